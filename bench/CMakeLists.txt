@@ -1,0 +1,1 @@
+# Google Benchmark programs for the inner loops.

@@ -1,0 +1,18 @@
+# All dependencies come from Debian 12 packages (scripts/install-deps.sh).
+find_package(Threads REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(Boost 1.81 REQUIRED CONFIG)
+
+# Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4, which is
+# absent unless OpenCV is installed; its pkg-config file has no such problem.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+
+if(MCVR_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+endif()
+if(MCVR_BUILD_BENCH)
+  find_package(benchmark REQUIRED)
+endif()

@@ -1,0 +1,1 @@
+target_sources(mcvr_core PRIVATE point_cloud.cpp)

@@ -1,0 +1,68 @@
+#pragma once
+// What a point cloud is: the volume it was drawn from, how it was drawn, and
+// how its samples are stored. It is the JSON header of a .mcpc file and the
+// description a server sends before streaming chunks.
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <glm/vec3.hpp>
+#include <nlohmann/json_fwd.hpp>
+
+#include "core/sampling/kernel.h"
+#include "core/volume/volume_info.h"
+
+namespace mcvr {
+
+enum class SamplingMethod { MonteCarlo, QuasiMonteCarlo, Hybrid };
+std::string methodName(SamplingMethod m);  ///< "mc", "qmc", "hybrid"
+SamplingMethod parseMethod(const std::string& name);
+
+/// How sample positions are stored in a chunk.
+enum class PositionEncoding {
+    UNorm16,  ///< three uint16 per sample over the frame box (6 bytes)
+    Float32,  ///< three float32 voxel-index coordinates (12 bytes)
+};
+std::string encodingName(PositionEncoding e);  ///< "unorm16", "float32"
+PositionEncoding parseEncoding(const std::string& name);
+
+/// The box in voxel-index coordinates (voxel (i,j,k) centred at (i,j,k))
+/// over which positions are quantized: the support of the reconstruction,
+/// [-r, n - 1 + r] per axis for a kernel of radius r.
+struct PositionFrame {
+    glm::dvec3 lo{0.0};
+    glm::dvec3 hi{1.0};
+
+    static PositionFrame forSupport(const VolumeInfo& volume, KernelType kernel);
+    /// Voxel-index coordinate of a stored uint16 value q on each axis.
+    glm::dvec3 decode(const glm::dvec3& q) const { return lo + q * ((hi - lo) / 65535.0); }
+};
+
+/// Header of a point cloud. Every field is written to and read from the
+/// file's JSON header; unknown JSON fields are kept in `extra`.
+struct CloudHeader {
+    static constexpr int kFormatVersion = 1;
+
+    int formatVersion = kFormatVersion;
+    VolumeInfo volume;              ///< dims, spacing, name of the source volume
+    std::string volumeHash;         ///< content hash of the source samples (hex)
+    SamplingMethod method = SamplingMethod::MonteCarlo;
+    KernelType kernel = KernelType::Tent;
+    uint64_t seed = 0;
+    uint64_t sampleCount = 0;       ///< samples in the whole cloud
+    double totalMass = 0.0;         ///< sum of voxel densities times voxel volume
+    PositionEncoding positions = PositionEncoding::UNorm16;
+    PositionFrame frame;
+    std::vector<std::string> attributes;  ///< per-sample attributes, none for X-ray
+    uint32_t chunkSamples = 65536;  ///< samples per chunk (the last may hold fewer)
+
+    /// Identity of the cloud: a hash of the volume hash and every parameter
+    /// that changes the samples. Two clouds with equal ids hold equal samples.
+    std::string contentHash() const;
+};
+
+void to_json(nlohmann::json& j, const CloudHeader& h);
+void from_json(const nlohmann::json& j, CloudHeader& h);
+
+}  // namespace mcvr

@@ -1,0 +1,1 @@
+# Camera, accumulator, quantization and error estimate, image output.

@@ -1,0 +1,48 @@
+#include "core/volume/slab_source.h"
+
+#include <algorithm>
+#include <cassert>
+#include <string>
+
+#include "core/util/error.h"
+
+namespace mcvr {
+
+InMemoryVolume::InMemoryVolume(VolumeInfo info, std::vector<float> samples)
+    : info_(std::move(info)), samples_(std::move(samples)) {
+    if (static_cast<int64_t>(samples_.size()) != info_.voxelCount())
+        throw ArgumentError("in-memory volume '" + info_.name + "' has " +
+                            std::to_string(samples_.size()) + " samples but its dimensions need " +
+                            std::to_string(info_.voxelCount()));
+}
+
+int64_t InMemoryVolume::read(int64_t slices, std::span<float> out) {
+    const int64_t n = std::min(slices, info_.dims[2] - nextSlice_);
+    if (n <= 0) return 0;
+    const size_t count = static_cast<size_t>(n * info_.sliceVoxels());
+    assert(out.size() >= count);
+    const auto first = samples_.begin() + static_cast<std::ptrdiff_t>(nextSlice_ * info_.sliceVoxels());
+    std::copy(first, first + static_cast<std::ptrdiff_t>(count), out.begin());
+    nextSlice_ += n;
+    return n;
+}
+
+std::unique_ptr<InMemoryVolume> readAll(SlabSource& source) {
+    const VolumeInfo& info = source.info();
+    std::vector<float> samples(static_cast<size_t>(info.voxelCount()));
+    source.rewind();
+    int64_t done = 0;
+    while (done < info.dims[2]) {
+        const int64_t got = source.read(
+            info.dims[2] - done,
+            std::span<float>(samples).subspan(static_cast<size_t>(done * info.sliceVoxels())));
+        if (got == 0) break;
+        done += got;
+    }
+    if (done != info.dims[2])
+        throw VolumeError(info.path + ": ended after " + std::to_string(done) + " of " +
+                          std::to_string(info.dims[2]) + " slices");
+    return std::make_unique<InMemoryVolume>(info, std::move(samples));
+}
+
+}  // namespace mcvr

@@ -1,0 +1,59 @@
+#pragma once
+// A volume read front to back in slabs of whole z-slices. Preprocessing walks
+// the volume this way (a first pass for the voxel CDF, a second to place the
+// samples), so a volume never has to fit in memory at once.
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <vector>
+
+#include "core/volume/volume_info.h"
+
+namespace mcvr {
+
+/// Sequential reader of a volume's z-slices as non-negative float densities.
+class SlabSource {
+public:
+    virtual ~SlabSource() = default;
+
+    virtual const VolumeInfo& info() const = 0;
+
+    /// Reads the next `slices` z-slices (fewer at the end of the volume) into
+    /// `out`, which must hold at least slices * nx * ny floats, x fastest.
+    /// Returns the number of slices read; 0 once the volume is exhausted.
+    /// Throws VolumeError (naming the file and slice) on truncated or
+    /// corrupt data and on negative or non-finite samples unless the source
+    /// was opened to clamp them.
+    virtual int64_t read(int64_t slices, std::span<float> out) = 0;
+
+    /// Starts again at slice 0, for another pass.
+    virtual void rewind() = 0;
+};
+
+/// A volume held in memory: phantoms, tests, and the bench command, which
+/// reads a file once and preprocesses it many times.
+class InMemoryVolume final : public SlabSource {
+public:
+    InMemoryVolume(VolumeInfo info, std::vector<float> samples);
+
+    const VolumeInfo& info() const override { return info_; }
+    int64_t read(int64_t slices, std::span<float> out) override;
+    void rewind() override { nextSlice_ = 0; }
+
+    std::span<const float> samples() const { return samples_; }
+    float at(int64_t i, int64_t j, int64_t k) const {
+        return samples_[static_cast<size_t>((k * info_.dims[1] + j) * info_.dims[0] + i)];
+    }
+
+private:
+    VolumeInfo info_;
+    std::vector<float> samples_;
+    int64_t nextSlice_ = 0;
+};
+
+/// Reads every slice of `source` into memory (from its current position to
+/// the end, after a rewind).
+std::unique_ptr<InMemoryVolume> readAll(SlabSource& source);
+
+}  // namespace mcvr

@@ -1,0 +1,24 @@
+include(GoogleTest)
+
+# Where the shared CT volumes live; tests that need them skip with a printed
+# reason when the folder is absent.
+set(MCVR_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+  "Folder with the shared test volumes (*.nhdr + *.raw.gz)")
+
+# mcvr_add_test(NAME SOURCES... [LABELS l...] [LIBS lib...])
+# One GoogleTest executable per room; each test case becomes a ctest test.
+function(mcvr_add_test name)
+  cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  add_executable(${name} ${T_SOURCES})
+  target_link_libraries(${name} PRIVATE mcvr_core ${T_LIBS} mcvr_warnings GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE
+    MCVR_SHARED_DATA="${MCVR_SHARED_DATA}"
+    MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  set(labels core)
+  if(T_LABELS)
+    set(labels ${T_LABELS})
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+endfunction()
+
+add_subdirectory(core)

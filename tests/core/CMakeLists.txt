@@ -1,0 +1,5 @@
+add_subdirectory(volume)
+add_subdirectory(sampling)
+add_subdirectory(cloud)
+add_subdirectory(render)
+add_subdirectory(reference)
