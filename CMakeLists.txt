@@ -20,7 +20,7 @@ include(cmake/Sanitizers.cmake)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(core)
-# add_subdirectory(server)  -- once the commands exist
+add_subdirectory(server)
 
 if(MCVR_BUILD_BENCH)
   add_subdirectory(bench)

@@ -1,1 +1,7 @@
-target_sources(mcvr_core PRIVATE point_cloud.cpp)
+target_sources(mcvr_core PRIVATE
+  chunk_codec.cpp
+  cloud_header.cpp
+  cloud_reader.cpp
+  cloud_writer.cpp
+  point_cloud.cpp
+  sample_attribute.cpp)

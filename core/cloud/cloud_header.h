@@ -4,6 +4,7 @@
 // description a server sends before streaming chunks.
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -26,6 +27,8 @@ enum class PositionEncoding {
 };
 std::string encodingName(PositionEncoding e);  ///< "unorm16", "float32"
 PositionEncoding parseEncoding(const std::string& name);
+/// Bytes of one stored position (6 or 12).
+int positionBytes(PositionEncoding e);
 
 /// The box in voxel-index coordinates (voxel (i,j,k) centred at (i,j,k))
 /// over which positions are quantized: the support of the reconstruction,
@@ -40,29 +43,37 @@ struct PositionFrame {
 };
 
 /// Header of a point cloud. Every field is written to and read from the
-/// file's JSON header; unknown JSON fields are kept in `extra`.
+/// file's JSON header; unknown top-level JSON fields are kept in `extra`, so
+/// that a tool rewriting a header does not drop what a newer tool added.
 struct CloudHeader {
     static constexpr int kFormatVersion = 1;
 
     int formatVersion = kFormatVersion;
-    VolumeInfo volume;              ///< dims, spacing, name of the source volume
-    std::string volumeHash;         ///< content hash of the source samples (hex)
+    VolumeInfo volume;       ///< dims, spacing, name of the source volume
+    std::string volumeHash;  ///< content hash of the source samples (hex)
     SamplingMethod method = SamplingMethod::MonteCarlo;
     KernelType kernel = KernelType::Tent;
     uint64_t seed = 0;
-    uint64_t sampleCount = 0;       ///< samples in the whole cloud
-    double totalMass = 0.0;         ///< sum of voxel densities times voxel volume
+    uint64_t sampleCount = 0;  ///< samples in the whole cloud
+    double totalMass = 0.0;    ///< sum of voxel densities times voxel volume
     PositionEncoding positions = PositionEncoding::UNorm16;
     PositionFrame frame;
     std::vector<std::string> attributes;  ///< per-sample attributes, none for X-ray
-    uint32_t chunkSamples = 65536;  ///< samples per chunk (the last may hold fewer)
+    uint32_t chunkSamples = 65536;        ///< samples per chunk (the last may hold fewer)
+    /// Unknown top-level fields: name -> the field's value as JSON text.
+    std::map<std::string, std::string> extra;
 
     /// Identity of the cloud: a hash of the volume hash and every parameter
     /// that changes the samples. Two clouds with equal ids hold equal samples.
+    /// 32 lower-case hex digits; the cache key and the cloud id on the wire.
     std::string contentHash() const;
 };
 
+/// Writes every field, and "contentHash", as a readable JSON object.
 void to_json(nlohmann::json& j, const CloudHeader& h);
+/// Reads and validates a header: required fields present with the right
+/// types, sizes in range, names known, "contentHash" equal to the fields'
+/// hash. Throws CloudError naming the field and the value found.
 void from_json(const nlohmann::json& j, CloudHeader& h);
 
 }  // namespace mcvr

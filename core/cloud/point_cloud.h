@@ -2,11 +2,15 @@
 // A whole point cloud in memory, in generation order: what a sampler fills
 // and what the cloud writer stores. Samplers place samples out of order
 // (slab by slab), so storage is indexed by the generation index k.
+// Optional per-sample attributes (header.attributes) live in one byte array
+// each; an X-ray cloud has none and pays nothing for them.
 
 #include <cassert>
 #include <cmath>
 #include <cstdint>
+#include <optional>
 #include <span>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -33,7 +37,9 @@ struct PositionBlock {
 };
 
 class PointCloud {
-public:
+  public:
+    /// Storage for header.sampleCount samples (zero positions, zero
+    /// attribute bytes). Throws CloudError for an unknown attribute name.
     explicit PointCloud(CloudHeader header);
 
     const CloudHeader& header() const { return header_; }
@@ -57,16 +63,45 @@ public:
     /// Bytes of stored positions per sample (6 or 12).
     int bytesPerSample() const;
 
-private:
+    /// Stored positions, 3 per sample; empty unless the encoding is UNorm16.
+    std::span<uint16_t> unorm16() { return unorm16_; }
+    std::span<const uint16_t> unorm16() const { return unorm16_; }
+    /// Stored positions, 3 per sample; empty unless the encoding is Float32.
+    std::span<float> float32() { return float32_; }
+    std::span<const float> float32() const { return float32_; }
+
+    /// Number of attributes: header().attributes.size().
+    size_t attributeCount() const { return attributes_.size(); }
+    /// Bytes per sample of attribute `index`.
+    int attributeStride(size_t index) const { return strides_[index]; }
+    /// Bytes of attribute `index`; sample k's value is at k * attributeStride(index).
+    std::span<uint8_t> attribute(size_t index) { return attributes_[index]; }
+    std::span<const uint8_t> attribute(size_t index) const { return attributes_[index]; }
+    /// Index of the attribute called `name`, if the cloud has it.
+    std::optional<size_t> findAttribute(std::string_view name) const;
+
+    /// Keeps the first min(n, size()) samples (a prefix is a valid cloud),
+    /// zero-fills any new ones, and sets header().sampleCount to n.
+    void resize(uint64_t n);
+    /// Reserves storage for n samples, so that growing by resize() up to n
+    /// does not reallocate.
+    void reserve(uint64_t n);
+
+  private:
+    // Rounds to the nearest step. Clamping before the conversion lets the
+    // truncating cast round, with no call to floor (x86-64's baseline has
+    // no rounding instruction); the comparisons also send NaN to 0.
     static uint16_t quantize(double t) {
-        const double q = std::floor(t * 65535.0 + 0.5);
-        return static_cast<uint16_t>(q < 0.0 ? 0.0 : (q > 65535.0 ? 65535.0 : q));
+        const double q = t * 65535.0 + 0.5;
+        return static_cast<uint16_t>(q >= 1.0 ? (q < 65535.0 ? q : 65535.0) : 0.0);
     }
 
     CloudHeader header_;
     glm::dvec3 invExtent_;
     std::vector<uint16_t> unorm16_;
     std::vector<float> float32_;
+    std::vector<int> strides_;
+    std::vector<std::vector<uint8_t>> attributes_;
 };
 
 }  // namespace mcvr

@@ -1,1 +1,3 @@
-# tests for core/sampling
+mcvr_add_test(test_sampling
+  SOURCES test_kernel.cpp test_radical_inverse.cpp test_kernel_inversion.cpp test_samplers.cpp
+  LABELS core sampling)

@@ -1,1 +1,13 @@
 # tests for core/volume
+mcvr_add_test(test_volume
+  SOURCES
+    test_inflate_stream.cpp
+    test_metaimage_reader.cpp
+    test_nrrd_reader.cpp
+    test_raw_reader.cpp
+    test_shared_volumes.cpp
+    test_slab_interface.cpp
+    test_volume_hash.cpp
+    test_volume_stats.cpp
+  LABELS core volume
+  LIBS ZLIB::ZLIB)

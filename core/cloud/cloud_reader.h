@@ -1,0 +1,86 @@
+#pragma once
+// Reading .mcpc point clouds (layout in cloud_format.h): the header, then
+// chunk by chunk, or a whole prefix at once. A truncated file is readable up
+// to its last whole chunk, since every prefix of a cloud is a valid cloud;
+// corruption (bad CRC, bad magic, impossible lengths) is an error.
+
+#include <cstdint>
+#include <filesystem>
+#include <istream>
+#include <limits>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cloud/chunk_codec.h"
+#include "core/cloud/cloud_header.h"
+#include "core/cloud/point_cloud.h"
+
+namespace mcvr {
+
+/// Sequential reader of a cloud's chunks.
+class CloudReader {
+  public:
+    /// Reads the header from `in`, which must outlive the reader; `name`
+    /// stands for the input in messages. Throws CloudError when the input
+    /// is not a cloud, has a newer format version, or its header is
+    /// truncated, corrupted or invalid.
+    explicit CloudReader(std::istream& in, std::string name = "point cloud stream");
+    /// Opens the file at `path` and reads its header; messages name the file.
+    explicit CloudReader(const std::filesystem::path& path);
+
+    const CloudHeader& header() const { return header_; }
+    const std::string& name() const { return name_; }
+
+    /// The next chunk in generation order; nullopt after the last one, or
+    /// at the end of a truncated input (see truncated()). Throws CloudError
+    /// naming the input and chunk index on corruption, and on data after the
+    /// last chunk.
+    std::optional<DecodedChunk> next();
+
+    /// Samples returned by next() so far.
+    uint64_t samplesRead() const { return samplesRead_; }
+    /// Chunks returned by next() so far.
+    uint64_t chunksRead() const { return chunksRead_; }
+    /// Whether the input ended before all header.sampleCount samples.
+    bool truncated() const { return truncated_; }
+    /// "NAME is truncated: R of N samples readable" once truncated(), else "".
+    std::string warning() const;
+    /// Bytes left in the input after the current position, when the stream
+    /// can tell (files and string streams can, pipes cannot).
+    std::optional<uint64_t> bytesRemaining();
+
+  private:
+    void readHeader();
+    size_t readUpTo(uint8_t* dst, size_t n);
+    [[noreturn]] void fail(const std::string& what) const;
+    [[noreturn]] void failChunk(const std::string& what) const;
+
+    std::unique_ptr<std::istream> owned_;
+    std::istream* in_ = nullptr;
+    std::string name_;
+    CloudHeader header_;
+    std::vector<uint8_t> buffer_;
+    uint64_t samplesRead_ = 0;
+    uint64_t chunksRead_ = 0;
+    bool truncated_ = false;
+    bool finished_ = false;
+};
+
+/// Every sample of a cloud, as a prefix argument.
+inline constexpr uint64_t kAllSamples = std::numeric_limits<uint64_t>::max();
+
+/// Loads the first min(prefix, header.sampleCount) samples, exactly (the
+/// last chunk read is cut); the result's header.sampleCount is the number
+/// loaded. If the input is truncated before that many, it loads what is
+/// readable and sets `*warning` (when given) to the reader's warning;
+/// otherwise `*warning` is cleared. Throws CloudError as CloudReader does.
+PointCloud readCloud(CloudReader& reader, uint64_t prefix = kAllSamples,
+                     std::string* warning = nullptr);
+PointCloud readCloud(std::istream& in, uint64_t prefix = kAllSamples,
+                     std::string* warning = nullptr);
+PointCloud readCloud(const std::filesystem::path& path, uint64_t prefix = kAllSamples,
+                     std::string* warning = nullptr);
+
+}  // namespace mcvr

@@ -1,0 +1,178 @@
+#include "core/render/accumulator.h"
+
+#include <algorithm>
+#include <cassert>
+#include <numeric>
+#include <string>
+
+#include "core/render/pixel_map.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
+
+namespace mcvr {
+
+namespace {
+
+/// Blocks below this stay on one thread: a worker's count image costs a pass
+/// over all pixels to merge, which must stay small next to its samples.
+int64_t parallelGrain(ImageSize size) {
+    return std::max<int64_t>(int64_t(1) << 16, 2 * size.pixels());
+}
+
+/// The inner loop: per sample 6 multiply-adds (plus 3 and a divide for
+/// perspective), a bounds check in floating point (which also rejects NaN and
+/// makes the truncating conversion a floor) and one increment.
+template <typename Stored, bool Perspective>
+void scatter(const Stored* q, int64_t n, const PixelMap& map, ImageSize size, uint32_t* counts) {
+    const double m0 = map.m[0], m1 = map.m[1], m2 = map.m[2], m3 = map.m[3];
+    const double m4 = map.m[4], m5 = map.m[5], m6 = map.m[6], m7 = map.m[7];
+    const double m8 = map.m[8], m9 = map.m[9], m10 = map.m[10], m11 = map.m[11];
+    const double nearDepth = map.nearDepth;
+    const double w = size.width, h = size.height;
+    const int64_t stride = size.width;
+    for (int64_t k = 0; k < n; ++k, q += 3) {
+        const double a = q[0], b = q[1], c = q[2];
+        double x = m0 * a + m1 * b + m2 * c + m3;
+        double y = m4 * a + m5 * b + m6 * c + m7;
+        if constexpr (Perspective) {
+            const double z = m8 * a + m9 * b + m10 * c + m11;
+            if (!(z > nearDepth)) continue;
+            const double inv = 1.0 / z;
+            x *= inv;
+            y *= inv;
+        }
+        if (x >= 0.0 && x < w && y >= 0.0 && y < h)
+            ++counts[static_cast<int64_t>(y) * stride + static_cast<int64_t>(x)];
+    }
+}
+
+void scatterBlock(const PositionBlock& block, int64_t begin, int64_t end, const PixelMap& map,
+                  ImageSize size, uint32_t* counts) {
+    const int64_t n = end - begin;
+    if (block.encoding == PositionEncoding::UNorm16) {
+        const uint16_t* q = block.unorm16 + 3 * begin;
+        if (map.perspective)
+            scatter<uint16_t, true>(q, n, map, size, counts);
+        else
+            scatter<uint16_t, false>(q, n, map, size, counts);
+    } else {
+        const float* q = block.float32 + 3 * begin;
+        if (map.perspective)
+            scatter<float, true>(q, n, map, size, counts);
+        else
+            scatter<float, false>(q, n, map, size, counts);
+    }
+}
+
+void checkBlock(const PositionBlock& block) {
+    if (block.count == 0) return;
+    const bool unorm = block.encoding == PositionEncoding::UNorm16;
+    if ((unorm ? static_cast<const void*>(block.unorm16) : block.float32) == nullptr)
+        throw ArgumentError("position block of " + std::to_string(block.count) + " " +
+                            encodingName(block.encoding) +
+                            " samples has no data for that encoding");
+}
+
+}  // namespace
+
+Accumulator::Accumulator(ImageSize size) : size_(size) {
+    if (size.width < 1 || size.height < 1 || size.width > kMaxImageSide ||
+        size.height > kMaxImageSide)
+        throw ArgumentError("image size " + toString(size) + ": each side must be from 1 to " +
+                            std::to_string(kMaxImageSide) + " pixels");
+    counts_.assign(static_cast<size_t>(size.pixels()), 0);
+}
+
+Accumulator Accumulator::fromCounts(ImageSize size, std::vector<uint32_t> counts, uint64_t total) {
+    Accumulator acc(size);
+    if (counts.size() != acc.counts_.size())
+        throw ArgumentError("saved counts hold " + std::to_string(counts.size()) +
+                            " pixels but a " + toString(size) + " image needs " +
+                            std::to_string(acc.counts_.size()));
+    const uint64_t sum = std::accumulate(counts.begin(), counts.end(), uint64_t(0));
+    if (sum > total)
+        throw ArgumentError("saved counts sum to " + std::to_string(sum) +
+                            " samples but the saved total is " + std::to_string(total) +
+                            ": the counts and the total do not belong together");
+    acc.overflowed_ = std::find(counts.begin(), counts.end(), kMaxCount) != counts.end();
+    acc.counts_ = std::move(counts);
+    acc.total_ = total;
+    return acc;
+}
+
+void Accumulator::add(const CloudHeader& header, const PositionBlock& block, const Camera& camera) {
+    if (camera.size() != size_)
+        throw ArgumentError("camera renders " + toString(camera.size()) +
+                            " pixels but the accumulator holds a " + toString(size_) + " image");
+    checkBlock(block);
+    // A worker's own count image cannot wrap within a piece of < 2^32 samples.
+    for (uint64_t first = 0; first < block.count; first += kMaxCount) {
+        const uint64_t n = std::min<uint64_t>(kMaxCount, block.count - first);
+        addPiece(header, block.subblock(first, n), camera);
+    }
+}
+
+void Accumulator::addPiece(const CloudHeader& header, const PositionBlock& block,
+                           const Camera& camera) {
+    const PixelMap map = PixelMap::forPositions(header, block.encoding, camera);
+    // While M stays below 2^32 no pixel can reach kMaxCount: count straight
+    // into counts_ and merge with plain adds.
+    const bool direct = total_ + block.count <= kMaxCount;
+    used_.assign(static_cast<size_t>(workerCount()), 0);
+    if (scratch_.size() < used_.size()) scratch_.resize(used_.size());
+    parallelFor(0, static_cast<int64_t>(block.count), parallelGrain(size_),
+                [&](int worker, int64_t begin, int64_t end) {
+                    uint32_t* counts = workerCounts(worker, direct);
+                    scatterBlock(block, begin, end, map, size_, counts);
+                });
+    mergeWorkers(direct);
+    total_ += block.count;
+}
+
+uint32_t* Accumulator::workerCounts(int worker, bool direct) {
+    // Called concurrently, each worker touching only its own slots.
+    const size_t w = static_cast<size_t>(worker);
+    assert(w < used_.size());
+    if (direct && w == 0) return counts_.data();
+    used_[w] = 1;
+    if (scratch_[w].empty()) scratch_[w].assign(counts_.size(), 0);
+    return scratch_[w].data();
+}
+
+void Accumulator::mergeWorkers(bool direct) {
+    for (size_t w = 0; w < used_.size(); ++w) {
+        if (!used_[w]) continue;
+        uint32_t* s = scratch_[w].data();
+        uint32_t* c = counts_.data();
+        const size_t n = counts_.size();
+        if (direct) {
+            for (size_t i = 0; i < n; ++i) c[i] += s[i];
+        } else {
+            bool saturated = false;
+            for (size_t i = 0; i < n; ++i) {
+                const uint32_t sum = c[i] + s[i];
+                const bool wrapped = sum < c[i];
+                saturated |= wrapped;
+                c[i] = wrapped ? kMaxCount : sum;
+            }
+            overflowed_ |= saturated;
+        }
+        std::fill(s, s + n, 0u);
+    }
+}
+
+std::vector<float> Accumulator::intensity() const {
+    std::vector<float> out(counts_.size(), 0.0f);
+    if (total_ == 0) return out;
+    const double m = static_cast<double>(total_);
+    for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(counts_[i] / m);
+    return out;
+}
+
+void Accumulator::reset() {
+    std::fill(counts_.begin(), counts_.end(), 0u);
+    total_ = 0;
+    overflowed_ = false;
+}
+
+}  // namespace mcvr

@@ -1,0 +1,73 @@
+#pragma once
+// Per-pixel sample counts of an X-ray image: what the offline renderer, the
+// streaming client and the server all fill from position blocks, and the
+// source of the normalized intensity I = M_uv / M and its error estimate.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/cloud/cloud_header.h"
+#include "core/cloud/point_cloud.h"
+#include "core/render/camera.h"
+
+namespace mcvr {
+
+/// Progressive counts: add() takes any further block of samples, and the
+/// result depends only on the multiset of samples added, never on how they
+/// were split into blocks or over threads.
+///
+/// Counts are uint32 (a float counter stops counting at 2^24). They are exact
+/// up to kMaxCount = 2^32 - 1 per pixel; a pixel that would exceed it stays at
+/// kMaxCount and overflowed() turns true. No pixel can exceed the number of
+/// samples added, so below 2^32 samples in total no check is needed at all.
+class Accumulator {
+  public:
+    static constexpr uint32_t kMaxCount = 0xFFFFFFFFu;
+
+    /// An empty image; throws ArgumentError for sides outside 1 .. kMaxImageSide.
+    explicit Accumulator(ImageSize size);
+
+    /// Restores saved state (a cache, a resumed session). Throws ArgumentError
+    /// when counts does not hold W*H values or they sum to more than `total`.
+    /// Pixels at kMaxCount count as overflowed.
+    static Accumulator fromCounts(ImageSize size, std::vector<uint32_t> counts, uint64_t total);
+
+    /// Projects every sample of `block` (positions of the cloud `header`
+    /// describes) with `camera` and counts it in its pixel; every sample,
+    /// inside the image or not, adds one to total(). Multithreaded for large
+    /// blocks. Throws ArgumentError when the camera's image size differs or
+    /// the block has no data for its encoding.
+    void add(const CloudHeader& header, const PositionBlock& block, const Camera& camera);
+
+    ImageSize size() const { return size_; }
+    /// W*H counts, row 0 at the top, x fastest.
+    std::span<const uint32_t> counts() const { return counts_; }
+    /// M: all samples added, including those outside the image.
+    uint64_t total() const { return total_; }
+    /// True once some pixel saturated at kMaxCount (its count is then a lower bound).
+    bool overflowed() const { return overflowed_; }
+
+    /// I = count / M per pixel (computed in double, stored as float); zeros
+    /// while M = 0.
+    std::vector<float> intensity() const;
+
+    /// Back to an empty image of the same size.
+    void reset();
+
+  private:
+    void addPiece(const CloudHeader& header, const PositionBlock& block, const Camera& camera);
+    uint32_t* workerCounts(int worker, bool direct);
+    void mergeWorkers(bool direct);
+
+    ImageSize size_;
+    std::vector<uint32_t> counts_;
+    uint64_t total_ = 0;
+    bool overflowed_ = false;
+    // Per-worker count images, kept zero between calls so large adds need
+    // no allocation; worker 0 writes counts_ directly while no pixel can overflow.
+    std::vector<std::vector<uint32_t>> scratch_;
+    std::vector<char> used_;
+};
+
+}  // namespace mcvr

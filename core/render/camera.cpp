@@ -1,0 +1,103 @@
+#include "core/render/camera.h"
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <glm/geometric.hpp>
+
+#include "core/util/error.h"
+
+namespace mcvr {
+
+namespace {
+
+/// sin and cos of an angle in degrees, exact at multiples of 90 so that axis
+/// views put world axes exactly on image axes.
+glm::dvec2 sinCosDeg(double deg) {
+    const double quarter = deg / 90.0;
+    if (quarter == std::floor(quarter) && std::abs(quarter) < 1e15) {
+        static constexpr double kSin[4] = {0.0, 1.0, 0.0, -1.0};
+        const int q = static_cast<int>(std::fmod(quarter, 4.0) + 4.0) % 4;
+        return {kSin[q], kSin[(q + 1) % 4]};
+    }
+    const double rad = deg * std::numbers::pi / 180.0;
+    return {std::sin(rad), std::cos(rad)};
+}
+
+int parseSide(const std::string& text, const char* first, const char* last) {
+    int value = 0;
+    const auto [end, ec] = std::from_chars(first, last, value);
+    if (ec != std::errc() || end != last || value < 1 || value > kMaxImageSide)
+        throw ArgumentError("image size '" + text + "': expected WIDTHxHEIGHT with whole numbers " +
+                            "from 1 to " + std::to_string(kMaxImageSide) + ", e.g. 512x512");
+    return value;
+}
+
+void checkView(const ViewParams& view, ImageSize size) {
+    if (size.width < 1 || size.height < 1 || size.width > kMaxImageSide ||
+        size.height > kMaxImageSide)
+        throw ArgumentError("image size " + toString(size) + ": each side must be from 1 to " +
+                            std::to_string(kMaxImageSide) + " pixels");
+    if (!(view.zoom > 0.0) || !std::isfinite(view.zoom))
+        throw ArgumentError("zoom " + std::to_string(view.zoom) +
+                            ": expected a finite number > 0 (1 frames the whole volume)");
+    if (!std::isfinite(view.azimuthDeg) || !std::isfinite(view.elevationDeg))
+        throw ArgumentError("azimuth and elevation must be finite numbers of degrees");
+    if (!view.perspective) return;
+    if (!(view.fovDeg > 0.0 && view.fovDeg < 180.0))
+        throw ArgumentError("field of view " + std::to_string(view.fovDeg) +
+                            " degrees: expected more than 0 and less than 180");
+    if (!(view.distance > 0.0) || !std::isfinite(view.distance))
+        throw ArgumentError("camera distance " + std::to_string(view.distance) +
+                            ": expected a finite number > 0 in units of the bounding radius "
+                            "(> 1 keeps the eye outside the volume)");
+}
+
+}  // namespace
+
+ImageSize parseImageSize(const std::string& text) {
+    const size_t x = text.find_first_of("xX");
+    if (x == std::string::npos)
+        throw ArgumentError("image size '" + text + "': expected WIDTHxHEIGHT, e.g. 512x512");
+    const char* s = text.data();
+    return {parseSide(text, s, s + x), parseSide(text, s + x + 1, s + text.size())};
+}
+
+std::string toString(ImageSize size) {
+    return std::to_string(size.width) + "x" + std::to_string(size.height);
+}
+
+Camera::Camera(const VolumeInfo& volume, ViewParams view, ImageSize size)
+    : view_(view), size_(size), baseRadius_(volume.boundingRadius()) {
+    checkView(view_, size_);
+    if (!(baseRadius_ > 0.0))
+        throw ArgumentError("volume '" + volume.name + "' has an empty box (dims or spacing 0)");
+    const glm::dvec2 az = sinCosDeg(view_.azimuthDeg);
+    const glm::dvec2 el = sinCosDeg(view_.elevationDeg);
+    forward_ = {az.x * el.y, -el.x, az.y * el.y};
+    right_ = {az.y, 0.0, -az.x};
+    up_ = glm::cross(forward_, right_);
+    pixelSize_ = 2.0 * radius() / std::min(size_.width, size_.height);
+    tanHalfFov_ = std::tan(view_.fovDeg * std::numbers::pi / 360.0) / view_.zoom;
+}
+
+glm::dvec2 Camera::project(const glm::dvec3& world, double* depth) const {
+    const glm::dvec3 d = world - eye();
+    const double z = glm::dot(d, forward_);
+    if (depth) *depth = z;
+    const double w = size_.width, h = size_.height;
+    if (!view_.perspective) {
+        return {glm::dot(world, right_) / pixelSize_ + 0.5 * w,
+                0.5 * h - glm::dot(world, up_) / pixelSize_};
+    }
+    if (!(z > nearDistance())) {
+        const double nan = std::numeric_limits<double>::quiet_NaN();
+        return {nan, nan};
+    }
+    const double scale = 0.5 * h / (z * tanHalfFov_);
+    return {0.5 * w + glm::dot(d, right_) * scale, 0.5 * h - glm::dot(d, up_) * scale};
+}
+
+}  // namespace mcvr

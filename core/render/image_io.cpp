@@ -1,0 +1,129 @@
+#include "core/render/image_io.h"
+
+#include <filesystem>
+#include <random>
+
+#include <OpenImageIO/imageio.h>
+
+#include "core/util/error.h"
+
+namespace mcvr {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+/// Caps what a file header can make the reader allocate.
+constexpr int kMaxChannels = 64;
+
+void checkLayout(size_t values, ImageSize size, int channels, const std::string& path) {
+    if (channels < 1 || channels > 4)
+        throw ArgumentError(path + ": " + std::to_string(channels) +
+                            " channels requested; expected 1 (gray), 3 (RGB) or 4 (RGBA)");
+    if (size.width < 1 || size.height < 1)
+        throw ArgumentError(path + ": cannot write an empty " + toString(size) + " image");
+    if (static_cast<int64_t>(values) != size.pixels() * channels)
+        throw ArgumentError(path + ": " + std::to_string(values) + " values given but a " +
+                            toString(size) + " image of " + std::to_string(channels) +
+                            " channels needs " + std::to_string(size.pixels() * channels));
+}
+
+/// A name beside `path`, hidden, with the same extension so that format
+/// plugins which look at the name see what they expect.
+fs::path temporaryBeside(const fs::path& path) {
+    static thread_local std::mt19937_64 rng{std::random_device{}()};
+    // Appending piece by piece: GCC 12 warns (-Wrestrict, falsely) on "." + string&&.
+    std::string name(1, '.');
+    name.append(path.stem().string());
+    name.append(".tmp");
+    name.append(std::to_string(rng() % 1000000000000ull));
+    name.append(path.extension().string());
+    return path.parent_path() / name;
+}
+
+void nameChannels(OIIO::ImageSpec& spec) {
+    static const char* kColour[] = {"R", "G", "B", "A"};
+    spec.channelnames.clear();
+    if (spec.nchannels == 1) {
+        spec.channelnames.emplace_back("Y");
+        return;
+    }
+    for (int c = 0; c < spec.nchannels; ++c) spec.channelnames.emplace_back(kColour[c]);
+    spec.alpha_channel = spec.nchannels == 4 ? 3 : -1;
+}
+
+void writePixels(const std::string& path, OIIO::TypeDesc type, const void* data, ImageSize size,
+                 int channels) {
+    auto out = OIIO::ImageOutput::create(path);
+    if (!out)
+        throw Error(path + ": cannot write this kind of image (" + OIIO::geterror() +
+                    "); use an extension such as .png, .tif or .exr");
+    OIIO::ImageSpec spec(size.width, size.height, channels, type);
+    nameChannels(spec);
+    const fs::path temp = temporaryBeside(path);
+    if (!out->open(temp.string(), spec))
+        throw Error(path + ": cannot create the image file: " + out->geterror() +
+                    " (does the folder exist and is it writable?)");
+    const bool written = out->write_image(type, data);
+    const bool closed = out->close();
+    if (!written || !closed) {
+        const std::string why = out->geterror();
+        std::error_code ignored;
+        fs::remove(temp, ignored);
+        throw Error(path + ": writing the image failed: " + why);
+    }
+    std::error_code ec;
+    fs::rename(temp, path, ec);
+    if (ec) {
+        std::error_code ignored;
+        fs::remove(temp, ignored);
+        throw Error(path + ": cannot move the finished image into place: " + ec.message());
+    }
+}
+
+template <typename T>
+ImageData<T> readPixels(const std::string& path, OIIO::TypeDesc type) {
+    auto in = OIIO::ImageInput::open(path);
+    if (!in) throw Error(path + ": cannot read the image: " + OIIO::geterror());
+    const OIIO::ImageSpec& spec = in->spec();
+    if (spec.depth > 1 || spec.width < 1 || spec.height < 1 || spec.nchannels < 1 ||
+        spec.width > kMaxImageSide || spec.height > kMaxImageSide || spec.nchannels > kMaxChannels)
+        throw Error(path + ": expected a 2-D image of at most " + std::to_string(kMaxImageSide) +
+                    " pixels per side and " + std::to_string(kMaxChannels) + " channels, found " +
+                    std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
+                    std::to_string(spec.depth) + " with " + std::to_string(spec.nchannels) +
+                    " channels");
+    ImageData<T> image;
+    image.width = spec.width;
+    image.height = spec.height;
+    image.channels = spec.nchannels;
+    image.data.resize(static_cast<size_t>(image.width) * image.height * image.channels);
+    if (!in->read_image(0, 0, 0, spec.nchannels, type, image.data.data()))
+        throw Error(path + ": reading the pixels failed: " + in->geterror());
+    in->close();
+    return image;
+}
+
+}  // namespace
+
+void writeImage8(const std::string& path, std::span<const uint8_t> pixels, ImageSize size,
+                 int channels) {
+    checkLayout(pixels.size(), size, channels, path);
+    writePixels(path, OIIO::TypeDesc::UINT8, pixels.data(), size, channels);
+}
+
+void writeImageFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
+                     int channels) {
+    checkLayout(pixels.size(), size, channels, path);
+    writePixels(path, OIIO::TypeDesc::FLOAT, pixels.data(), size, channels);
+}
+
+ImageData<float> readImageFloat(const std::string& path) {
+    return readPixels<float>(path, OIIO::TypeDesc::FLOAT);
+}
+
+ImageData<uint8_t> readImage8(const std::string& path) {
+    return readPixels<uint8_t>(path, OIIO::TypeDesc::UINT8);
+}
+
+}  // namespace mcvr

@@ -1,0 +1,47 @@
+#pragma once
+// Image files through OpenImageIO: 8-bit display images in any format OIIO
+// writes by extension (png, jpg, tif, ...) and the unquantized intensity as
+// 32-bit float OpenEXR. Row 0 is the top of the image in every file.
+
+#include <cstdint>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "core/render/camera.h"
+
+namespace mcvr {
+
+/// Writes W * H * channels bytes (row 0 at the top, channels interleaved) as
+/// an 8-bit image whose format follows the extension of `path`. One channel
+/// is gray, three are R, G, B. The file appears complete or not at all
+/// (written to a temporary file beside it, then renamed). Throws ArgumentError
+/// for a wrong pixel count or channel count and Error naming the file and
+/// OpenImageIO's message when it cannot be written.
+void writeImage8(const std::string& path, std::span<const uint8_t> pixels, ImageSize size,
+                 int channels = 1);
+
+/// As writeImage8 for 32-bit floats; meant for .exr (float is kept exactly),
+/// other formats convert as OpenImageIO does (8-bit ones clamp to [0, 1]).
+void writeImageFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
+                     int channels = 1);
+
+/// Pixels of an image file, row 0 at the top, channels interleaved.
+template <typename T>
+struct ImageData {
+    int width = 0;
+    int height = 0;
+    int channels = 0;
+    std::vector<T> data;
+
+    ImageSize size() const { return {width, height}; }
+};
+
+/// Reads the first subimage as float. 8-bit files come back as value / 255
+/// (OpenImageIO's convention). Throws Error naming the file and the reason.
+ImageData<float> readImageFloat(const std::string& path);
+/// Reads the first subimage as 8-bit values (float files are clamped to
+/// [0, 1] and scaled to 0 .. 255 by OpenImageIO).
+ImageData<uint8_t> readImage8(const std::string& path);
+
+}  // namespace mcvr

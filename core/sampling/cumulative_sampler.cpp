@@ -1,0 +1,417 @@
+// The cumulative method (Sec. 3, Eq. 14) for Monte Carlo and hybrid clouds.
+//
+// Monte Carlo: r_k is uniform, from the sample's own counter-based stream,
+// so sample k can be placed whenever its slab is in memory; the cloud is in
+// generation order by construction and every prefix is an i.i.d. sample.
+// The r_k are sorted into buckets by one O(M) counting sort of their
+// indices k (4 bytes per sample while preprocessing), so that the voxel CDF
+// is walked front to back, slab by slab, as the paper's sorted r_k walk it.
+// Inside a bucket the voxel is found by indexed search (Chen & Asau 1974):
+// a guide table gives the first candidate, and about one step more the
+// voxel, from a stretch of the table that is already in cache.
+//
+// Hybrid (Sec. 7): r_k = H2(k). With M = 2^m - 1 the values H2(1..M) are
+// j / 2^m for j = 1..M, so walking j upwards walks the CDF in sorted order
+// with no sort at all, and sample j is generation index k = reverse(j).
+
+#include <algorithm>
+#include <cassert>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <span>
+
+#include "core/sampling/chunk_shuffle.h"
+#include "core/sampling/counter_rng.h"
+#include "core/sampling/kernel_offset.h"
+#include "core/sampling/radical_inverse.h"
+#include "core/sampling/sampler_passes.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
+
+namespace mcvr {
+namespace {
+
+// The voxel CDF of one slab, over its non-zero voxels only, so that no
+// search walks across empty space (an angiogram is 99 % empty).
+class SlabCdf {
+public:
+    // Builds the table from a slab's samples; `base` is the mass of all
+    // slabs before it, so that entries hold absolute cumulative masses.
+    void build(const float* samples, int64_t count, double base) {
+        cum_.clear();
+        voxel_.clear();
+        double run = base;
+        for (int64_t v = 0; v < count; ++v) {
+            if (samples[v] > 0.0f) {
+                run += samples[v];
+                cum_.push_back(run);
+                voxel_.push_back(static_cast<uint32_t>(v));
+            }
+        }
+        lo_ = base;
+        hi_ = run;
+        buildGuide();
+    }
+
+    bool empty() const { return cum_.empty(); }
+
+    // Index of the voxel whose CDF interval holds t: the first entry with
+    // cum > t, or the last entry when rounding puts t past the end.
+    size_t find(double t) const {
+        const double g = (t - lo_) * guideScale_;
+        size_t i = guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
+        const size_t last = cum_.size() - 1;
+        while (i < last && cum_[i] <= t) ++i;
+        return i;
+    }
+
+    // First entry with cum > t, by bisection: the start of a sorted walk.
+    size_t lowerBound(double t) const {
+        const auto it = std::upper_bound(cum_.begin(), cum_.end(), t);
+        return std::min<size_t>(static_cast<size_t>(it - cum_.begin()), cum_.size() - 1);
+    }
+
+    // Steps from entry i to the entry holding t >= cum[i-1] (sorted walks).
+    size_t walk(size_t i, double t) const {
+        const size_t last = cum_.size() - 1;
+        while (i < last && cum_[i] <= t) ++i;
+        return i;
+    }
+
+    uint32_t voxel(size_t i) const { return voxel_[i]; }
+
+private:
+    void buildGuide() {
+        const size_t n = std::max<size_t>(cum_.size(), 1);
+        guide_.assign(n, 0);
+        guideScale_ = hi_ > lo_ ? double(n) / (hi_ - lo_) : 0.0;
+        size_t i = 0;
+        for (size_t g = 0; g < n; ++g) {
+            const double t = lo_ + double(g) / guideScale_;
+            while (i + 1 < cum_.size() && cum_[i] <= t) ++i;
+            guide_[g] = static_cast<uint32_t>(i);
+        }
+    }
+
+    std::vector<double> cum_;
+    std::vector<uint32_t> voxel_;
+    std::vector<uint32_t> guide_;
+    double lo_ = 0.0, hi_ = 0.0, guideScale_ = 0.0;
+};
+
+// Slabs of whole slices and their absolute cumulative masses from pass one.
+struct SlabPlan {
+    int64_t depth = 1;           // slices per slab
+    std::vector<double> before;  // mass of all slabs before slab s; before.back() = total
+    int64_t count() const { return static_cast<int64_t>(before.size()) - 1; }
+};
+
+SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t slabBytes) {
+    SlabPlan plan;
+    // One byte per sample names its slab, so there are at most 255 slabs.
+    plan.depth = std::max(slicesPerSlab(info, slabBytes), (info.dims[2] + 254) / 255);
+    plan.before.push_back(0.0);
+    for (int64_t z = 0; z < info.dims[2]; z += plan.depth) {
+        double mass = 0.0;
+        for (int64_t s = z; s < std::min(z + plan.depth, info.dims[2]); ++s)
+            mass += masses.slice[static_cast<size_t>(s)];
+        plan.before.push_back(plan.before.back() + mass);
+    }
+    return plan;
+}
+
+// Reads the next slab of the plan into `slab` and builds its CDF.
+int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s, std::vector<float>& slab,
+                 SlabCdf& cdf) {
+    const VolumeInfo& info = source.info();
+    const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
+    const int64_t got = source.read(want, slab);
+    if (got != want)
+        throw VolumeError(info.path + ": the data ended inside slab " + std::to_string(s) +
+                          " on the second pass (the file changed while it was read?)");
+    cdf.build(slab.data(), got * info.sliceVoxels(), plan.before[static_cast<size_t>(s)]);
+    return got;
+}
+
+// Division of 32-bit numbers by a fixed divisor as one multiplication:
+// with m = ceil(2^64 / d), floor(v m / 2^64) = floor(v / d) for every v and
+// d below 2^32, since the rounding error v (m - 2^64 / d) / 2^64 < 1 / d.
+class FixedDivisor {
+public:
+    explicit FixedDivisor(uint32_t d) : d_(d), m_(~uint64_t(0) / d + 1) {}
+    uint32_t quotient(uint32_t v) const {
+        return d_ == 1 ? v : uint32_t((Wide(v) * m_) >> 64);
+    }
+    uint32_t divisor() const { return d_; }
+
+private:
+    __extension__ typedef unsigned __int128 Wide;
+    uint32_t d_;
+    uint64_t m_;
+};
+
+template <KernelType K>
+class Placer {
+public:
+    Placer(const VolumeInfo& info, const CounterRng& rng, PointCloud& cloud)
+        : nx_(uint32_t(info.dims[0])), ny_(uint32_t(info.dims[1])), rng_(rng), cloud_(cloud) {}
+
+    // Stores at `slot` a point at a kernel offset, drawn from the streams
+    // of generation index k, from voxel v of the slab starting at slice z0.
+    void place(uint64_t slot, uint64_t k, uint32_t v, int64_t z0) const {
+        const uint32_t row = nx_.quotient(v), slice = ny_.quotient(row);
+        const glm::dvec3 centre(double(v - row * nx_.divisor()),
+                                double(row - slice * ny_.divisor()), double(z0 + slice));
+        cloud_.set(slot, centre + drawKernelOffset<K>(rng_, k));
+    }
+
+private:
+    FixedDivisor nx_, ny_;
+    const CounterRng& rng_;
+    PointCloud& cloud_;
+};
+
+// Monte Carlo samples grouped by where their r_k falls: a stable counting
+// sort of the generation indices k into buckets of equal share of one
+// slab's mass. Buckets are visited in order, so the voxel CDF is read
+// front to back and the part of it a bucket touches stays in cache; the
+// r_k themselves are recomputed from k rather than stored.
+template <class Index>
+class BucketOrder {
+public:
+    BucketOrder(const SlabPlan& plan, const CounterRng& rng, uint64_t M)
+        : plan_(plan), rng_(rng), total_(plan.before.back()) {
+        planBuckets(M);
+        sort(M);
+    }
+
+    // Generation indices of the samples in buckets [first, last).
+    std::span<const Index> samples(size_t first, size_t last) const {
+        return std::span<const Index>(order_).subspan(start_[first], start_[last] - start_[first]);
+    }
+    size_t firstBucket(int64_t slab) const { return slabBucket_[size_t(slab)]; }
+    double target(uint64_t k) const { return rng_.uniform(k, 0) * total_; }
+
+private:
+    void planBuckets(uint64_t M) {
+        // About 2^10 buckets in all (fewer for small clouds): few enough
+        // that the scatter's write streams stay in cache, many enough that a
+        // bucket's stretch of the CDF does.
+        const double perMass = double(std::clamp<uint64_t>(M / 64, 1, 1024)) / total_;
+        slabBucket_.push_back(0);
+        for (int64_t s = 0; s < plan_.count(); ++s) {
+            const double mass = plan_.before[size_t(s) + 1] - plan_.before[size_t(s)];
+            const size_t n = mass > 0.0 ? std::max<size_t>(1, size_t(mass * perMass)) : 0;
+            scale_.push_back(mass > 0.0 ? double(n) / mass : 0.0);
+            slabBucket_.push_back(slabBucket_.back() + n);
+        }
+    }
+
+    size_t bucketOf(uint64_t k) const {
+        const double t = target(k);
+        size_t s = 0;
+        if (plan_.count() > 1) {
+            const auto it = std::upper_bound(plan_.before.begin() + 1, plan_.before.end() - 1, t);
+            s = size_t(it - (plan_.before.begin() + 1));
+        }
+        const size_t n = slabBucket_[s + 1] - slabBucket_[s];
+        const size_t b = size_t((t - plan_.before[s]) * scale_[s]);
+        return slabBucket_[s] + std::min(b, n - 1);
+    }
+
+    void sort(uint64_t M) {
+        const size_t buckets = slabBucket_.back();
+        const int workers = workerCount();
+        std::vector<std::vector<uint64_t>> cursor(size_t(workers), std::vector<uint64_t>(buckets, 0));
+        const auto range = [&](int w) {
+            return std::pair<uint64_t, uint64_t>(M * uint64_t(w) / uint64_t(workers),
+                                                 M * uint64_t(w + 1) / uint64_t(workers));
+        };
+        parallelFor(0, workers, 1, [&](int, int64_t wb, int64_t we) {
+            for (int64_t w = wb; w < we; ++w) {
+                auto [b, e] = range(int(w));
+                for (uint64_t k = b; k < e; ++k) ++cursor[size_t(w)][bucketOf(k)];
+            }
+        });
+        // Worker w's entries of a bucket follow those of workers before it:
+        // the order is the same on any number of threads that split alike.
+        start_.assign(buckets + 1, 0);
+        uint64_t run = 0;
+        for (size_t b = 0; b < buckets; ++b) {
+            start_[b] = run;
+            for (int w = 0; w < workers; ++w) {
+                const uint64_t n = cursor[size_t(w)][b];
+                cursor[size_t(w)][b] = run;
+                run += n;
+            }
+        }
+        start_[buckets] = run;
+        order_.resize(M);
+        parallelFor(0, workers, 1, [&](int, int64_t wb, int64_t we) {
+            for (int64_t w = wb; w < we; ++w) {
+                auto [b, e] = range(int(w));
+                auto& c = cursor[size_t(w)];
+                for (uint64_t k = b; k < e; ++k) order_[c[bucketOf(k)]++] = Index(k);
+            }
+        });
+    }
+
+    const SlabPlan& plan_;
+    const CounterRng& rng_;
+    double total_;
+    std::vector<size_t> slabBucket_;  // first bucket of each slab; back() = bucket count
+    std::vector<double> scale_;       // buckets per unit mass in each slab
+    std::vector<uint64_t> start_;     // first entry of each bucket in order_
+    std::vector<Index> order_;
+};
+
+// Where each sample of a slab goes: chunk by chunk in generation order, and
+// inside a chunk in the order the slab's samples are visited. Each worker
+// takes a fixed part of the slab's samples and gets, for every chunk, its
+// own run of slots after those of the workers and slabs before it, so the
+// result does not depend on timing. Writing through one cursor per chunk
+// keeps the stores in a few hundred streams instead of scattered over the
+// whole cloud, which costs a TLB and cache miss per sample.
+class ChunkCursors {
+public:
+    ChunkCursors(uint64_t samples, uint32_t chunk)
+        : chunk_(chunk), fill_(size_t((samples + chunk - 1) / chunk)) {
+        for (size_t c = 0; c < fill_.size(); ++c) fill_[c] = uint64_t(c) * chunk;
+    }
+
+    template <class Index>
+    std::vector<std::vector<uint64_t>> assign(std::span<const Index> samples, int parts) {
+        std::vector<std::vector<uint64_t>> start(size_t(parts), std::vector<uint64_t>(fill_.size(), 0));
+        parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
+            for (int64_t p = pb; p < pe; ++p) {
+                const auto [b, e] = part(samples.size(), parts, int(p));
+                for (size_t n = b; n < e; ++n) ++start[size_t(p)][chunkOf(samples[n])];
+            }
+        });
+        for (size_t c = 0; c < fill_.size(); ++c)
+            for (int p = 0; p < parts; ++p) {
+                const uint64_t n = start[size_t(p)][c];
+                start[size_t(p)][c] = fill_[c];
+                fill_[c] += n;
+            }
+        return start;
+    }
+
+    size_t chunkOf(uint64_t k) const { return size_t(k / chunk_); }
+
+    static std::pair<size_t, size_t> part(size_t n, int parts, int p) {
+        return {n * size_t(p) / size_t(parts), n * size_t(p + 1) / size_t(parts)};
+    }
+
+private:
+    uint64_t chunk_;
+    std::vector<uint64_t> fill_;
+};
+
+template <KernelType K, class Index>
+void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan, const PreprocessOptions& options,
+                          PointCloud& cloud) {
+    const VolumeInfo& info = source.info();
+    const CounterRng rng(options.seed);
+    const BucketOrder<Index> order(plan, rng, cloud.size());
+    ChunkCursors cursors(cloud.size(), cloud.header().chunkSamples);
+    std::vector<float> slab(size_t(plan.depth * info.sliceVoxels()));
+    SlabCdf cdf;
+    const Placer<K> placer(info, rng, cloud);
+    const int parts = workerCount();
+    for (int64_t s = 0; s < plan.count(); ++s) {
+        readSlab(source, plan, s, slab, cdf);
+        const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
+        if (!cdf.empty() && !samples.empty()) {
+            auto start = cursors.assign(samples, parts);
+            const int64_t z0 = s * plan.depth;
+            parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
+                for (int64_t p = pb; p < pe; ++p) {
+                    auto& slot = start[size_t(p)];
+                    const auto [b, e] = ChunkCursors::part(samples.size(), parts, int(p));
+                    for (size_t n = b; n < e; ++n) {
+                        const uint64_t k = samples[n];
+                        placer.place(slot[cursors.chunkOf(k)]++, k,
+                                     cdf.voxel(cdf.find(order.target(k))), z0);
+                    }
+                }
+            });
+        }
+        if (options.progress) options.progress("sample", double(s + 1) / double(plan.count()));
+    }
+    shuffleWithinChunks(cloud, options.seed);
+}
+
+template <KernelType K>
+void sampleMonteCarlo(SlabSource& source, const SliceMasses& masses,
+                      const PreprocessOptions& options, PointCloud& cloud) {
+    const SlabPlan plan = planSlabs(source.info(), masses, options.slabBytes);
+    if (cloud.size() <= std::numeric_limits<uint32_t>::max())
+        sampleMonteCarloWith<K, uint32_t>(source, plan, options, cloud);
+    else
+        sampleMonteCarloWith<K, uint64_t>(source, plan, options, cloud);
+}
+
+template <KernelType K>
+void sampleHybrid(SlabSource& source, const SliceMasses& masses, const PreprocessOptions& options,
+                  PointCloud& cloud) {
+    const VolumeInfo& info = source.info();
+    const SlabPlan plan = planSlabs(info, masses, options.slabBytes);
+    const uint64_t M = cloud.size();
+    const int m = std::countr_one(M);  // M = 2^m - 1
+    assert(M == (uint64_t(1) << m) - 1);
+    const double total = plan.before.back();
+    const double step = total / double(uint64_t(1) << m);
+    const CounterRng rng(options.seed);
+    // Sample j of the sorted sequence targets t_j = j * step; its slab is the
+    // one whose mass interval holds t_j.
+    auto firstJ = [&](double mass) {
+        int64_t j = std::max<int64_t>(1, int64_t(std::ceil(mass / step)) - 1);
+        while (j <= int64_t(M) && double(j) * step < mass) ++j;
+        return j;
+    };
+    std::vector<float> slab(size_t(plan.depth * info.sliceVoxels()));
+    SlabCdf cdf;
+    const Placer<K> placer(info, rng, cloud);
+    for (int64_t s = 0; s < plan.count(); ++s) {
+        readSlab(source, plan, s, slab, cdf);
+        const int64_t jb = firstJ(plan.before[size_t(s)]);
+        const int64_t je = s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);
+        if (!cdf.empty() && jb < je) {
+            const int64_t z0 = s * plan.depth;
+            parallelFor(jb, je, 1 << 14, [&](int, int64_t b, int64_t e) {
+                size_t i = cdf.lowerBound(double(b) * step);
+                for (int64_t j = b; j < e; ++j) {
+                    i = cdf.walk(i, double(j) * step);
+                    const uint64_t k = reverseBits(uint64_t(j), m);
+                    placer.place(k - 1, k - 1, cdf.voxel(i), z0);
+                }
+            });
+        }
+        if (options.progress) options.progress("sample", double(s + 1) / double(plan.count()));
+    }
+}
+
+template <KernelType K>
+void sampleCumulativeWith(SlabSource& source, const SliceMasses& masses,
+                          const PreprocessOptions& options, PointCloud& cloud) {
+    if (options.method == SamplingMethod::Hybrid)
+        sampleHybrid<K>(source, masses, options, cloud);
+    else
+        sampleMonteCarlo<K>(source, masses, options, cloud);
+}
+
+}  // namespace
+
+void sampleCumulative(SlabSource& source, const SliceMasses& masses,
+                      const PreprocessOptions& options, PointCloud& cloud) {
+    switch (options.kernel) {
+        case KernelType::Box: return sampleCumulativeWith<KernelType::Box>(source, masses, options, cloud);
+        case KernelType::Tent: return sampleCumulativeWith<KernelType::Tent>(source, masses, options, cloud);
+        case KernelType::BSpline:
+            return sampleCumulativeWith<KernelType::BSpline>(source, masses, options, cloud);
+    }
+}
+
+}  // namespace mcvr

@@ -1,0 +1,83 @@
+#include "core/sampling/preprocess.h"
+
+#include <algorithm>
+#include <bit>
+#include <cmath>
+#include <limits>
+
+#include "core/sampling/sampler_passes.h"
+#include "core/util/error.h"
+
+namespace mcvr {
+
+uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested) {
+    if (method == SamplingMethod::MonteCarlo) return requested;
+    if (requested <= 1) return 1;
+    const int m = static_cast<int>(std::lround(std::log2(double(requested) + 1.0)));
+    return (uint64_t(1) << std::clamp(m, 1, 62)) - 1;
+}
+
+int64_t slicesPerSlab(const VolumeInfo& info, size_t slabBytes) {
+    // A slab costs its floats plus, at most, a 12-byte CDF entry per voxel.
+    const int64_t perSlice = info.sliceVoxels() * 16;
+    return std::clamp<int64_t>(static_cast<int64_t>(slabBytes) / std::max<int64_t>(perSlice, 1), 1,
+                               info.dims[2]);
+}
+
+SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options) {
+    const VolumeInfo& info = source.info();
+    const int64_t depth = slicesPerSlab(info, options.slabBytes);
+    std::vector<float> slab(static_cast<size_t>(depth * info.sliceVoxels()));
+    SliceMasses masses;
+    masses.slice.reserve(static_cast<size_t>(info.dims[2]));
+    source.rewind();
+    while (static_cast<int64_t>(masses.slice.size()) < info.dims[2]) {
+        const int64_t got = source.read(depth, slab);
+        if (got == 0)
+            throw VolumeError(info.path + ": the data ended after " +
+                              std::to_string(masses.slice.size()) + " of " +
+                              std::to_string(info.dims[2]) + " slices");
+        for (int64_t s = 0; s < got; ++s) {
+            const float* p = slab.data() + s * info.sliceVoxels();
+            double sum = 0.0;
+            for (int64_t v = 0; v < info.sliceVoxels(); ++v) sum += p[v];
+            masses.slice.push_back(sum);
+            masses.total += sum;
+        }
+        if (options.progress)
+            options.progress("scan", double(masses.slice.size()) / double(info.dims[2]));
+    }
+    if (!(masses.total > 0.0))
+        throw VolumeError(info.path + ": every sample is zero: there is nothing to sample " +
+                          "(check the file, or its type and byte order)");
+    return masses;
+}
+
+PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
+    const VolumeInfo& info = source.info();
+    if (options.samples == 0) throw ArgumentError("a cloud needs at least one sample");
+    if (options.chunkSamples == 0) throw ArgumentError("chunks need at least one sample");
+
+    CloudHeader header;
+    header.volume = info;
+    header.method = options.method;
+    header.kernel = options.kernel;
+    header.seed = options.seed;
+    header.sampleCount = roundedSampleCount(options.method, options.samples);
+    header.positions = options.positions;
+    header.frame = PositionFrame::forSupport(info, options.kernel);
+    header.chunkSamples = options.chunkSamples;
+
+    const SliceMasses masses = scanSliceMasses(source, options);
+    header.totalMass = masses.total * info.spacing.x * info.spacing.y * info.spacing.z;
+
+    PointCloud cloud(std::move(header));
+    source.rewind();
+    if (options.method == SamplingMethod::QuasiMonteCarlo)
+        sampleConditional(source, masses, options, cloud);
+    else
+        sampleCumulative(source, masses, options, cloud);
+    return cloud;
+}
+
+}  // namespace mcvr

@@ -1,0 +1,53 @@
+#pragma once
+// Preprocessing: a volume becomes an ordered point cloud whose samples are
+// distributed with density proportional to the reconstructed density, in an
+// order in which every prefix is itself an unbiased sample (the paper's
+// Sec. 3, 6 and 7). The volume is read slab by slab, twice: once for the
+// masses of its slices, once to place the samples.
+
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "core/cloud/point_cloud.h"
+#include "core/volume/slab_source.h"
+
+namespace mcvr {
+
+/// The seed used when none is given, so that default clouds are reproducible.
+inline constexpr uint64_t kDefaultSeed = 20030101;
+
+struct PreprocessOptions {
+    SamplingMethod method = SamplingMethod::MonteCarlo;
+    KernelType kernel = KernelType::Tent;
+    uint64_t samples = uint64_t(1) << 24;  ///< requested; see roundedSampleCount
+    uint64_t seed = kDefaultSeed;
+    PositionEncoding positions = PositionEncoding::UNorm16;
+    uint32_t chunkSamples = 65536;
+    /// Upper bound on the bytes of volume data held at once (one slab as
+    /// float plus the sampler's tables); at least one slice is always held.
+    size_t slabBytes = size_t(64) << 20;
+    /// Called with a phase name ("scan", "sample") and the fraction done.
+    std::function<void(const std::string& phase, double fraction)> progress;
+};
+
+/// The sample count a method produces for a request: Monte Carlo takes any
+/// count; quasi-Monte Carlo and hybrid take M = 2^m - 1 (the base-2 ordering
+/// of Sec. 6 needs it), with m the nearest on a log scale.
+uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested);
+
+/// Mass of each z-slice (sum of its samples) and of the whole volume: the
+/// first pass of every sampler, and the z-marginal of the QMC sampler.
+struct SliceMasses {
+    std::vector<double> slice;
+    double total = 0.0;
+};
+
+/// Reads the whole volume once (from slice 0) and sums each slice. Throws
+/// VolumeError when every sample is zero: there is nothing to sample.
+SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options);
+
+/// Draws the cloud. Deterministic for a given volume and options.
+PointCloud preprocess(SlabSource& source, const PreprocessOptions& options);
+
+}  // namespace mcvr

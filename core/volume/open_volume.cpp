@@ -1,0 +1,45 @@
+#include "core/volume/open_volume.h"
+
+#include <system_error>
+
+#include "core/util/error.h"
+#include "core/volume/metaimage_reader.h"
+#include "core/volume/nrrd_reader.h"
+#include "core/volume/volume_name.h"
+
+namespace mcvr {
+namespace {
+
+bool isRawExtension(const std::string& ext) {
+    return ext == ".raw" || ext == ".bin" || ext == ".raw.gz" || ext == ".bin.gz" || ext == ".gz";
+}
+
+void checkReadable(const std::filesystem::path& path) {
+    std::error_code ec;
+    const auto status = std::filesystem::status(path, ec);
+    if (ec || !std::filesystem::exists(status)) throw VolumeError(path.string() + ": no such file");
+    if (!std::filesystem::is_regular_file(status))
+        throw VolumeError(path.string() +
+                          ": not a regular file (a volume is one file, or a "
+                          "header that names its data files)");
+}
+
+}  // namespace
+
+std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
+                                       const VolumeOpenOptions& options) {
+    checkReadable(path);
+    const std::string ext = volumeExtension(path);
+    if (ext == ".nrrd" || ext == ".nhdr") return openNrrd(path, options.clampNegative);
+    if (ext == ".mhd" || ext == ".mha") return openMetaImage(path, options.clampNegative);
+    if (options.raw) return openRaw(path, *options.raw, options.clampNegative);
+    if (isRawExtension(ext))
+        throw VolumeError(path.string() + ": headerless raw file " + path.string() +
+                          " needs --dims, --type and --spacing (its sizes, sample type and "
+                          "voxel spacing)");
+    throw VolumeError(path.string() + ": unknown volume format '" + ext +
+                      "': expected .nrrd, .nhdr, .mhd, .mha, or a headerless .raw, .raw.gz, "
+                      ".gz or .bin file with --dims, --type and --spacing");
+}
+
+}  // namespace mcvr

@@ -1,0 +1,30 @@
+#pragma once
+// The one entry point that opens any volume file the project reads, chosen
+// by its extension: NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) and
+// headerless raw (.raw, .bin, .raw.gz, .gz) with a layout from the caller.
+
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include "core/volume/raw_reader.h"
+#include "core/volume/slab_source.h"
+
+namespace mcvr {
+
+/// How to read a volume beyond what its file says.
+struct VolumeOpenOptions {
+    /// The layout of a headerless raw file (required for one, else ignored).
+    std::optional<RawLayout> raw;
+    /// Map negative samples to 0 instead of refusing the file.
+    bool clampNegative = false;
+};
+
+/// Opens `path` for slab reading. VolumeInfo::name is the file name without
+/// its extensions and VolumeInfo::path the path as given. Throws VolumeError
+/// for a missing or unreadable file, an unknown extension, or a raw file
+/// without options.raw.
+std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
+                                       const VolumeOpenOptions& options = {});
+
+}  // namespace mcvr

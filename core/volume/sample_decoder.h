@@ -1,0 +1,29 @@
+#pragma once
+// Turns stored samples (any ScalarType, either byte order) into float
+// densities and enforces the contract of CONVENTIONS.md: densities are finite
+// and non-negative, or a file is refused unless told to clamp negatives.
+
+#include <cstddef>
+#include <cstdint>
+#include <span>
+
+#include "core/volume/volume_info.h"
+
+namespace mcvr {
+
+/// Whether samples stored with the given byte order must be swapped here.
+bool needsByteSwap(bool bigEndian);
+
+/// Converts bytes.size() / scalarBytes(type) samples into `out` (which must
+/// hold that many), swapping each sample's bytes first when `swap` is set.
+void decodeSamples(std::span<const std::byte> bytes, ScalarType type, bool swap,
+                   std::span<float> out);
+
+/// Checks decoded samples that start at voxel index `firstVoxel` of `info`.
+/// A negative sample throws VolumeError naming the file, the voxel (i, j, k)
+/// and the value, unless `clampNegative`, which sets it to 0; NaN and
+/// infinity always throw. Unsigned types need no check and cost nothing.
+void checkSamples(std::span<float> samples, const VolumeInfo& info, int64_t firstVoxel,
+                  bool clampNegative);
+
+}  // namespace mcvr

@@ -1,0 +1,9 @@
+#!/usr/bin/env bash
+# Installs what is missing, builds with warnings as errors, and runs the
+# whole test suite. Extra arguments go to ctest (for example -L stability).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+scripts/install-deps.sh
+scripts/build.sh -DMCVR_WERROR=ON
+cd "${MCVR_BUILD_DIR:-build}"
+ctest --output-on-failure -j "$(nproc)" "$@"

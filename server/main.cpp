@@ -1,0 +1,53 @@
+// mcvr-server: preprocesses volumes into ordered point clouds and renders
+// them. Each subcommand lives in server/offline; main only dispatches.
+
+#include <cstdio>
+#include <cstring>
+#include <exception>
+
+#include "core/util/error.h"
+#include "server/offline/commands.h"
+
+namespace {
+
+struct Command {
+    const char* name;
+    int (*run)(int, char**);
+    const char* summary;
+};
+
+constexpr Command kCommands[] = {
+    {"preprocess", mcvr::runPreprocess, "turn a volume into an ordered point cloud (.mcpc)"},
+    {"render", mcvr::runRender, "render an X-ray image of a cloud or a volume"},
+    {"info", mcvr::runInfo, "describe a cloud or a volume"},
+    {"bench", mcvr::runBench, "measure preprocessing and rendering speed"},
+};
+
+void usage(FILE* out) {
+    std::fprintf(out, "usage: mcvr-server COMMAND [options]   (COMMAND --help for its options)\n\n");
+    for (const auto& c : kCommands) std::fprintf(out, "  %-11s %s\n", c.name, c.summary);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+    if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
+        usage(argc < 2 ? stderr : stdout);
+        return argc < 2 ? 2 : 0;
+    }
+    for (const auto& c : kCommands) {
+        if (std::strcmp(argv[1], c.name) != 0) continue;
+        try {
+            return c.run(argc - 1, argv + 1);
+        } catch (const mcvr::Error& e) {
+            std::fprintf(stderr, "mcvr-server %s: %s\n", c.name, e.what());
+            return 2;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "mcvr-server %s: unexpected error: %s\n", c.name, e.what());
+            return 1;
+        }
+    }
+    std::fprintf(stderr, "mcvr-server: unknown command '%s'\n\n", argv[1]);
+    usage(stderr);
+    return 2;
+}

@@ -1,0 +1,125 @@
+// mcvr-server bench VOLUME: end-to-end figures measured in one run. The
+// volume is read once; then in-memory preprocessing and orthographic X-ray
+// rendering of the whole cloud are each repeated and their medians
+// reported, beside the bare projection loop on the same points so that the
+// ratio between them is visible (a shared machine is noisy; ratios measured
+// in one run are not).
+
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "core/render/accumulator.h"
+#include "core/render/bare_loop.h"
+#include "core/render/pixel_map.h"
+#include "core/util/parallel.h"
+#include "core/util/parse.h"
+#include "server/offline/commands.h"
+#include "server/offline/command_options.h"
+
+namespace mcvr {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+template <class F>
+double medianSeconds(int repeat, F&& f) {
+    std::vector<double> t;
+    for (int r = 0; r < repeat; ++r) {
+        const auto start = Clock::now();
+        f();
+        t.push_back(std::chrono::duration<double>(Clock::now() - start).count());
+    }
+    std::sort(t.begin(), t.end());
+    return t[t.size() / 2];
+}
+
+double peakRssMb() {
+    rusage usage{};
+    getrusage(RUSAGE_SELF, &usage);
+    return double(usage.ru_maxrss) / 1024.0;
+}
+
+}  // namespace
+
+int runBench(int argc, char** argv) {
+    ArgParser args("mcvr-server bench VOLUME [options]",
+                   "Reads the volume once, then reports medians over the repeats of in-memory\n"
+                   "preprocessing time and of orthographic X-ray rendering of the whole cloud,\n"
+                   "beside the bare loop that projects the same 6-byte points into a 32-bit image.");
+    args.positional("VOLUME", "a volume (see preprocess --help)");
+    args.option("samples", "N", "samples per cloud", "16M");
+    addViewOptions(args, "512x512", "30", "20");
+    args.option("repeat", "N", "repetitions of each measurement", "15");
+    args.flag("json", "print one JSON object instead of a table");
+    addSamplingOptions(args);
+    addVolumeOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+
+    const int repeat = int(parseInteger(args.get("repeat"), "--repeat", 1, 1000));
+    const ImageSize size = sizeOption(args);
+    auto file = openVolume(args.positionalValue(0), volumeOptions(args));
+    auto volume = readAll(*file);
+    file.reset();
+    PreprocessOptions options = samplingOptions(args, parseCount(args.get("samples"), "--samples"));
+    options.slabBytes = size_t(volume->info().voxelCount()) * 16 + (size_t(1) << 20);
+
+    std::optional<PointCloud> cloud;
+    const double preprocessSeconds = medianSeconds(repeat, [&] {
+        cloud.reset();
+        cloud.emplace(preprocess(*volume, options));
+    });
+    const Camera camera(volume->info(), viewOptions(args), size);
+    Accumulator acc(size);
+    const double renderSeconds = medianSeconds(repeat, [&] {
+        acc.reset();
+        acc.add(cloud->header(), cloud->positions(), camera);
+    });
+    double baselineSeconds = 0.0;
+    if (cloud->header().positions == PositionEncoding::UNorm16) {
+        const PixelMap map = PixelMap::forPositions(cloud->header(), PositionEncoding::UNorm16, camera);
+        std::vector<uint32_t> image;
+        baselineSeconds = medianSeconds(repeat, [&] {
+            bareProjectionLoop(cloud->positions().unorm16, cloud->size(), map, size, image);
+        });
+    }
+
+    nlohmann::json r;
+    r["volume"] = volume->info().name;
+    r["method"] = methodName(options.method);
+    r["kernel"] = kernelName(options.kernel);
+    r["samples"] = cloud->size();
+    r["width"] = size.width;
+    r["height"] = size.height;
+    r["repeat"] = repeat;
+    r["threads"] = workerCount();
+    r["preprocess_s"] = preprocessSeconds;
+    r["render_s"] = renderSeconds;
+    r["render_hz"] = 1.0 / renderSeconds;
+    if (baselineSeconds > 0.0) {
+        r["baseline_hz"] = 1.0 / baselineSeconds;
+        r["render_to_baseline"] = baselineSeconds / renderSeconds;
+    }
+    r["peak_rss_mb"] = peakRssMb();
+    if (args.has("json")) {
+        std::printf("%s\n", r.dump().c_str());
+        return 0;
+    }
+    std::printf("volume        %s, %llu samples (%s, %s), %dx%d, %d repeats, %d threads\n",
+                volume->info().name.c_str(), (unsigned long long)cloud->size(),
+                methodName(options.method).c_str(), kernelName(options.kernel).c_str(), size.width,
+                size.height, repeat, workerCount());
+    std::printf("preprocess    %.4f s (median)\n", preprocessSeconds);
+    std::printf("render        %.4f s = %.1f Hz (median)\n", renderSeconds, 1.0 / renderSeconds);
+    if (baselineSeconds > 0.0)
+        std::printf("bare loop     %.4f s = %.1f Hz; renderer at %.2f x the bare loop\n",
+                    baselineSeconds, 1.0 / baselineSeconds, baselineSeconds / renderSeconds);
+    std::printf("peak RSS      %.0f MB\n", peakRssMb());
+    return 0;
+}
+
+}  // namespace mcvr

@@ -1,0 +1,74 @@
+// mcvr-server info (CLOUD.mcpc | VOLUME): what a cloud or a volume holds,
+// checking every chunk's CRC or scanning every sample on the way.
+
+#include <cstdio>
+#include <filesystem>
+
+#include <nlohmann/json.hpp>
+
+#include "core/cloud/cloud_reader.h"
+#include "core/render/image_quantization.h"
+#include "core/volume/volume_hash.h"
+#include "core/volume/volume_stats.h"
+#include "server/offline/commands.h"
+#include "server/offline/command_options.h"
+
+namespace mcvr {
+namespace {
+
+int cloudInfo(const std::string& path) {
+    CloudReader reader{std::filesystem::path(path)};
+    nlohmann::json header = reader.header();
+    std::printf("%s\n", header.dump(2).c_str());
+    uint64_t smallest = UINT64_MAX, largest = 0;
+    while (auto chunk = reader.next()) {
+        smallest = std::min<uint64_t>(smallest, chunk->count);
+        largest = std::max<uint64_t>(largest, chunk->count);
+    }
+    const auto bytes = std::filesystem::file_size(path);
+    std::printf("chunks       %llu (%llu to %llu samples), every CRC valid\n",
+                (unsigned long long)reader.chunksRead(),
+                (unsigned long long)(reader.chunksRead() ? smallest : 0),
+                (unsigned long long)largest);
+    std::printf("samples      %llu readable of %llu\n", (unsigned long long)reader.samplesRead(),
+                (unsigned long long)reader.header().sampleCount);
+    std::printf("file         %llu bytes, %.2f bytes per sample\n", (unsigned long long)bytes,
+                double(bytes) / double(std::max<uint64_t>(reader.samplesRead(), 1)));
+    if (reader.truncated()) std::printf("warning      %s\n", reader.warning().c_str());
+    return 0;
+}
+
+int volumeInfo(const std::string& path, const VolumeOpenOptions& options) {
+    auto volume = openVolume(path, options);
+    const VolumeInfo& v = volume->info();
+    const VolumeStats stats = scanVolume(*volume);
+    std::printf("volume       %s\n", v.path.c_str());
+    std::printf("name         %s\n", v.name.c_str());
+    std::printf("dims         %lld %lld %lld (%lld voxels)\n", (long long)v.dims[0],
+                (long long)v.dims[1], (long long)v.dims[2], (long long)v.voxelCount());
+    std::printf("spacing      %g %g %g\n", v.spacing.x, v.spacing.y, v.spacing.z);
+    std::printf("type         %s\n", scalarName(v.type).c_str());
+    std::printf("range        %g .. %g, mean %.3f, %lld non-zero voxels (%.1f %%)\n",
+                double(stats.min), double(stats.max), stats.sum / double(v.voxelCount()),
+                (long long)stats.nonZero, 100.0 * double(stats.nonZero) / double(v.voxelCount()));
+    std::printf("hash         %s\n", hashVolume(*volume).c_str());
+    for (int side : {256, 512, 1024})
+        std::printf("Eq. 17       %llu samples for one gray level at %dx%d, B = 1/16\n",
+                    (unsigned long long)samplesForOneGrayLevel({side, side}), side, side);
+    return 0;
+}
+
+}  // namespace
+
+int runInfo(int argc, char** argv) {
+    ArgParser args("mcvr-server info (CLOUD.mcpc | VOLUME) [options]",
+                   "Prints a cloud's header and chunk summary (checking every CRC), or a volume's\n"
+                   "geometry, value range and content hash.");
+    args.positional("INPUT", "a point cloud (.mcpc) or a volume");
+    addVolumeOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+    const std::string input = args.positionalValue(0);
+    return isCloudPath(input) ? cloudInfo(input) : volumeInfo(input, volumeOptions(args));
+}
+
+}  // namespace mcvr

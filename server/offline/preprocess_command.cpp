@@ -1,0 +1,63 @@
+// mcvr-server preprocess VOLUME -o CLOUD.mcpc: a volume becomes an ordered
+// point cloud file, written through a temporary file and renamed at the end.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "core/cloud/cloud_writer.h"
+#include "core/util/parse.h"
+#include "core/util/progress_bar.h"
+#include "server/offline/commands.h"
+#include "server/offline/command_options.h"
+
+namespace mcvr {
+
+int runPreprocess(int argc, char** argv) {
+    ArgParser args("mcvr-server preprocess VOLUME -o CLOUD.mcpc [options]",
+                   "Draws samples with density proportional to the volume's reconstructed density\n"
+                   "and stores them in generation order: every prefix of the file is itself an\n"
+                   "unbiased cloud. The volume is read slab by slab, never whole.");
+    args.positional("VOLUME", "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) or raw (.raw[.gz] with --dims, --type)");
+    args.option("output", "CLOUD.mcpc", "the point-cloud file to write");
+    args.alias('o', "output");
+    args.option("samples", "N", "samples to draw (K, M, G are powers of two)", "16M");
+    args.option("slab-mb", "MB", "memory for volume data held at once", "160");
+    addSamplingOptions(args);
+    addVolumeOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+
+    const std::string input = args.positionalValue(0), output = args.get("output");
+    PreprocessOptions options = samplingOptions(args, parseCount(args.get("samples"), "--samples"));
+    options.slabBytes = size_t(parseInteger(args.get("slab-mb"), "--slab-mb", 1, 1 << 20)) << 20;
+    auto volume = openVolume(input, volumeOptions(args));
+
+    ProgressBar bar("preprocess");
+    options.progress = [&](const std::string& phase, double f) {
+        bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f, phase);
+    };
+    const auto start = std::chrono::steady_clock::now();
+    PointCloud cloud = preprocess(*volume, options);
+    const double sampleSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    saveCloud(output, cloud, [&](uint64_t done, uint64_t total) {
+        bar.update(0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)), "write");
+    });
+    bar.finish();
+
+    const auto bytes = std::filesystem::file_size(output);
+    const auto& h = cloud.header();
+    std::printf("cloud        %s\n", output.c_str());
+    std::printf("volume       %s (%lldx%lldx%lld)\n", input.c_str(), (long long)h.volume.dims[0],
+                (long long)h.volume.dims[1], (long long)h.volume.dims[2]);
+    std::printf("samples      %llu (%s, %s kernel, seed %llu)\n", (unsigned long long)h.sampleCount,
+                methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
+                (unsigned long long)h.seed);
+    std::printf("sampling     %.3f s\n", sampleSeconds);
+    std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
+                double(bytes) / double(h.sampleCount));
+    std::printf("id           %s\n", h.contentHash().c_str());
+    return 0;
+}
+
+}  // namespace mcvr

@@ -1,0 +1,139 @@
+// mcvr-server render (CLOUD.mcpc | VOLUME) -o IMAGE.png: the simulated X-ray
+// image of a cloud prefix (or of a volume sampled in memory), with the
+// samples used and the image's own estimated error.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+
+#include "core/cloud/cloud_reader.h"
+#include "core/render/accumulator.h"
+#include "core/render/image_io.h"
+#include "core/render/image_quantization.h"
+#include "core/util/error.h"
+#include "core/util/parse.h"
+#include "core/util/progress_bar.h"
+#include "server/offline/commands.h"
+#include "server/offline/command_options.h"
+
+namespace mcvr {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double secondsSince(Clock::time_point t) {
+    return std::chrono::duration<double>(Clock::now() - t).count();
+}
+
+// The samples the image asks for: --prefix, --samples N, --samples auto
+// (Eq. 17 for this size and brightness), or `fallback`.
+uint64_t requestedSamples(const ArgParser& args, uint64_t needed, uint64_t fallback) {
+    if (auto prefix = args.find("prefix")) return parseCount(*prefix, "--prefix");
+    if (auto samples = args.find("samples"))
+        return *samples == "auto" ? needed : parseCount(*samples, "--samples");
+    return fallback;
+}
+
+PointCloud loadInput(const ArgParser& args, uint64_t needed) {
+    const std::string input = args.positionalValue(0);
+    if (isCloudPath(input)) {
+        std::string warning;
+        PointCloud cloud = readCloud(std::filesystem::path(input),
+                                     requestedSamples(args, needed, kAllSamples), &warning);
+        if (!warning.empty()) std::fprintf(stderr, "warning: %s\n", warning.c_str());
+        return cloud;
+    }
+    auto volume = openVolume(input, volumeOptions(args));
+    PreprocessOptions options =
+        samplingOptions(args, requestedSamples(args, needed, uint64_t(1) << 24));
+    ProgressBar bar("sample");
+    options.progress = [&](const std::string& phase, double f) {
+        bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.8 * f, phase);
+    };
+    return preprocess(*volume, options);
+}
+
+void writeImages(const ArgParser& args, const Accumulator& acc, const std::string& png,
+                 double brightness) {
+    writeImage8(png, quantize(acc, brightness), acc.size());
+    if (auto exr = args.find("float")) writeImageFloat(*exr, acc.intensity(), acc.size());
+}
+
+// Frames at each doubling of the sample count, accumulated progressively as
+// a streaming client would: each frame adds only the samples it lacks.
+void renderProgressive(const PointCloud& cloud, const Camera& camera, Accumulator& acc,
+                       const std::filesystem::path& dir, double brightness) {
+    std::filesystem::create_directories(dir);
+    std::ofstream csv(dir / "frames.csv");
+    csv << "frame,samples,estimated_rms_gray,file\n";
+    const uint64_t total = cloud.size();
+    uint64_t done = 0, next = std::min<uint64_t>(total, 16384);
+    for (int frame = 0; done < total; ++frame) {
+        acc.add(cloud.header(), cloud.positions().subblock(done, next - done), camera);
+        done = next;
+        char name[64];
+        std::snprintf(name, sizeof name, "frame_%02d_%llu.png", frame, (unsigned long long)done);
+        writeImage8((dir / name).string(), quantize(acc, brightness), acc.size());
+        const double rms = estimatedRmsGray(acc, brightness);
+        csv << frame << ',' << done << ',' << rms << ',' << name << '\n';
+        std::printf("frame %2d     %10llu samples  %7.3f gray levels RMS (estimated)\n", frame,
+                    (unsigned long long)done, rms);
+        next = std::min(total, 2 * next);
+    }
+}
+
+}  // namespace
+
+int runRender(int argc, char** argv) {
+    ArgParser args(
+        "mcvr-server render (CLOUD.mcpc | VOLUME) -o IMAGE.png [options]",
+        "Projects the samples of a cloud (or of a volume sampled in memory) and counts them per\n"
+        "pixel: a simulated X-ray image I = M_uv / M, written as 8-bit Eq. 15 and optionally as\n"
+        "float. Prints the samples used and the image's estimated RMS error in gray levels.");
+    args.positional("INPUT", "a point cloud (.mcpc) or a volume (see preprocess --help)");
+    args.option("output", "IMAGE.png", "the 8-bit image (PNG, or any format OpenImageIO writes)");
+    args.alias('o', "output");
+    args.option("float", "IMAGE.exr", "also write I unquantized as one-channel float EXR");
+    addViewOptions(args);
+    addBrightnessOption(args);
+    args.option("prefix", "N", "render the first N samples of the cloud");
+    args.option("samples", "N|auto",
+                "samples to render; auto = Eq. 17's count for one gray level at this size");
+    args.option("progressive", "DIR", "also write frames at each doubling of the samples to DIR");
+    addSamplingOptions(args);
+    addVolumeOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+
+    const ImageSize size = sizeOption(args);
+    const double brightness = brightnessOption(args);
+    const uint64_t needed = samplesForOneGrayLevel(size, brightness);
+    const auto loadStart = Clock::now();
+    const PointCloud cloud = loadInput(args, needed);
+    const double loadSeconds = secondsSince(loadStart);
+
+    const Camera camera(cloud.header().volume, viewOptions(args), size);
+    Accumulator acc(size);
+    const auto renderStart = Clock::now();
+    if (auto dir = args.find("progressive"))
+        renderProgressive(cloud, camera, acc, *dir, brightness);
+    else
+        acc.add(cloud.header(), cloud.positions(), camera);
+    const double renderSeconds = secondsSince(renderStart);
+    writeImages(args, acc, args.get("output"), brightness);
+
+    std::printf("image        %s (%s)\n", args.get("output").c_str(), toString(size).c_str());
+    std::printf("samples      %llu (Eq. 17 asks %llu for one gray level at B = %g)\n",
+                (unsigned long long)acc.total(), (unsigned long long)needed, brightness);
+    std::printf("rms error    %.3f gray levels (estimated)\n", estimatedRmsGray(acc, brightness));
+    std::printf("load         %.3f s\n", loadSeconds);
+    std::printf("render       %.3f s\n", renderSeconds);
+    if (acc.total() < needed)
+        std::fprintf(stderr,
+                     "warning: %llu samples are fewer than the %llu this image needs for an error "
+                     "under one gray level; the noise is reported above, not hidden\n",
+                     (unsigned long long)acc.total(), (unsigned long long)needed);
+    return 0;
+}
+
+}  // namespace mcvr
