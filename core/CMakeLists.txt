@@ -4,7 +4,13 @@ add_library(mcvr_core STATIC)
 target_include_directories(mcvr_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mcvr_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE mcvr_warnings ZLIB::ZLIB PkgConfig::OpenImageIO)
+  PRIVATE mcvr_warnings ZLIB::ZLIB)
+
+# Image files through OpenImageIO, apart from the core: OpenImageIO pulls in
+# some 260 shared libraries, which every process that links it pays for at
+# start-up; programs that write no image files stay free of it.
+add_library(mcvr_image_io STATIC render/image_io.cpp)
+target_link_libraries(mcvr_image_io PUBLIC mcvr_core PRIVATE mcvr_warnings PkgConfig::OpenImageIO)
 
 add_subdirectory(util)
 add_subdirectory(volume)

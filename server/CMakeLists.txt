@@ -6,7 +6,7 @@ add_library(mcvr_server_lib STATIC
   offline/render_command.cpp
   offline/info_command.cpp
   offline/bench_command.cpp)
-target_link_libraries(mcvr_server_lib PUBLIC mcvr_core PRIVATE mcvr_warnings)
+target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_image_io PRIVATE mcvr_warnings)
 
 add_executable(mcvr-server main.cpp)
 target_link_libraries(mcvr-server PRIVATE mcvr_server_lib mcvr_warnings)

@@ -14,11 +14,15 @@ function(mcvr_add_test name)
   target_compile_definitions(${name} PRIVATE
     MCVR_SHARED_DATA="${MCVR_SHARED_DATA}"
     MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # gtest_discover_tests keeps only the first element of a list-valued
+  # property, so the labels travel as one ":"-joined label; `ctest -L RE`
+  # matches a regular expression, so `ctest -L stability` still selects.
   set(labels core)
   if(T_LABELS)
     set(labels ${T_LABELS})
   endif()
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${labels}")
+  list(JOIN labels ":" joined)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${joined}")
 endfunction()
 
 add_subdirectory(core)

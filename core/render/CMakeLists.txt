@@ -3,7 +3,6 @@ target_sources(mcvr_core PRIVATE
   accumulator.cpp
   bare_loop.cpp
   camera.cpp
-  image_io.cpp
   image_metrics.cpp
   image_quantization.cpp
   pixel_map.cpp)

@@ -276,7 +276,7 @@ private:
 class ChunkCursors {
 public:
     ChunkCursors(uint64_t samples, uint32_t chunk)
-        : chunk_(chunk), fill_(size_t((samples + chunk - 1) / chunk)) {
+        : chunk_(chunk), divisor_(chunk), fill_(size_t((samples + chunk - 1) / chunk)) {
         for (size_t c = 0; c < fill_.size(); ++c) fill_[c] = uint64_t(c) * chunk;
     }
 
@@ -298,7 +298,10 @@ public:
         return start;
     }
 
-    size_t chunkOf(uint64_t k) const { return size_t(k / chunk_); }
+    size_t chunkOf(uint64_t k) const {
+        return k <= std::numeric_limits<uint32_t>::max() ? divisor_.quotient(uint32_t(k))
+                                                          : size_t(k / chunk_);
+    }
 
     static std::pair<size_t, size_t> part(size_t n, int parts, int p) {
         return {n * size_t(p) / size_t(parts), n * size_t(p + 1) / size_t(parts)};
@@ -306,6 +309,7 @@ public:
 
 private:
     uint64_t chunk_;
+    FixedDivisor divisor_;
     std::vector<uint64_t> fill_;
 };
 

@@ -7,6 +7,7 @@
 
 #include "core/sampling/sampler_passes.h"
 #include "core/util/error.h"
+#include "core/volume/volume_hash.h"
 
 namespace mcvr {
 
@@ -30,6 +31,7 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
     std::vector<float> slab(static_cast<size_t>(depth * info.sliceVoxels()));
     SliceMasses masses;
     masses.slice.reserve(static_cast<size_t>(info.dims[2]));
+    VolumeHasher hasher = VolumeHasher::forVolume(info);
     source.rewind();
     while (static_cast<int64_t>(masses.slice.size()) < info.dims[2]) {
         const int64_t got = source.read(depth, slab);
@@ -37,6 +39,7 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
             throw VolumeError(info.path + ": the data ended after " +
                               std::to_string(masses.slice.size()) + " of " +
                               std::to_string(info.dims[2]) + " slices");
+        hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
         for (int64_t s = 0; s < got; ++s) {
             const float* p = slab.data() + s * info.sliceVoxels();
             double sum = 0.0;
@@ -47,6 +50,7 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
         if (options.progress)
             options.progress("scan", double(masses.slice.size()) / double(info.dims[2]));
     }
+    masses.volumeHash = hasher.hex();
     if (!(masses.total > 0.0))
         throw VolumeError(info.path + ": every sample is zero: there is nothing to sample " +
                           "(check the file, or its type and byte order)");
@@ -70,6 +74,7 @@ PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
 
     const SliceMasses masses = scanSliceMasses(source, options);
     header.totalMass = masses.total * info.spacing.x * info.spacing.y * info.spacing.z;
+    header.volumeHash = masses.volumeHash;
 
     PointCloud cloud(std::move(header));
     source.rewind();

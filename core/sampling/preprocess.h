@@ -41,9 +41,11 @@ uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested);
 struct SliceMasses {
     std::vector<double> slice;
     double total = 0.0;
+    std::string volumeHash;  ///< hashVolume() of the same samples, on the same pass
 };
 
-/// Reads the whole volume once (from slice 0) and sums each slice. Throws
+/// Reads the whole volume once (from slice 0), sums each slice and hashes
+/// the samples. Throws
 /// VolumeError when every sample is zero: there is nothing to sample.
 SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options);
 

@@ -76,11 +76,15 @@ std::string VolumeHasher::hex() const {
     return out;
 }
 
-std::string hashVolume(SlabSource& source) {
-    const VolumeInfo& info = source.info();
+VolumeHasher VolumeHasher::forVolume(const VolumeInfo& info) {
     VolumeHasher hasher;
     for (int a = 0; a < 3; ++a) hasher.updateWord(static_cast<uint64_t>(info.dims[a]));
     for (int a = 0; a < 3; ++a) hasher.updateWord(std::bit_cast<uint64_t>(info.spacing[a]));
+    return hasher;
+}
+
+std::string hashVolume(SlabSource& source) {
+    VolumeHasher hasher = VolumeHasher::forVolume(source.info());
     forEachSlab(source, [&](std::span<const float> samples, int64_t) { hasher.update(samples); });
     return hasher.hex();
 }

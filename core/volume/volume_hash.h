@@ -17,6 +17,10 @@ namespace mcvr {
 /// sequence of samples, not on how it was split into update() calls.
 class VolumeHasher {
   public:
+    /// A hasher with the geometry of `info` (dimensions, spacing) mixed in,
+    /// ready for the samples in file order: what hashVolume() uses.
+    static VolumeHasher forVolume(const VolumeInfo& info);
+
     /// Mixes one word (dimensions, spacing) in; call before the samples.
     void updateWord(uint64_t word);
     void update(std::span<const float> samples);

@@ -18,8 +18,22 @@ namespace {
 
 int cloudInfo(const std::string& path) {
     CloudReader reader{std::filesystem::path(path)};
-    nlohmann::json header = reader.header();
-    std::printf("%s\n", header.dump(2).c_str());
+    const CloudHeader& h = reader.header();
+    const VolumeInfo& v = h.volume;
+    std::printf("cloud        %s\n", path.c_str());
+    std::printf("id           %s (format version %d)\n", h.contentHash().c_str(), h.formatVersion);
+    std::printf("volume       %s, %lldx%lldx%lld, spacing %g %g %g, hash %s\n", v.name.c_str(),
+                (long long)v.dims[0], (long long)v.dims[1], (long long)v.dims[2], v.spacing.x,
+                v.spacing.y, v.spacing.z, h.volumeHash.c_str());
+    std::printf("sampling     %s, %s kernel, seed %llu\n", methodName(h.method).c_str(),
+                kernelName(h.kernel).c_str(), (unsigned long long)h.seed);
+    std::printf("positions    %s over [%g, %g] x [%g, %g] x [%g, %g] voxels\n",
+                encodingName(h.positions).c_str(), h.frame.lo.x, h.frame.hi.x, h.frame.lo.y,
+                h.frame.hi.y, h.frame.lo.z, h.frame.hi.z);
+    std::string attributes;
+    for (const auto& a : h.attributes) attributes += (attributes.empty() ? "" : ", ") + a;
+    std::printf("attributes   %s\n", attributes.empty() ? "none" : attributes.c_str());
+    std::printf("header       %s\n", nlohmann::json(h).dump().c_str());
     uint64_t smallest = UINT64_MAX, largest = 0;
     while (auto chunk = reader.next()) {
         smallest = std::min<uint64_t>(smallest, chunk->count);

@@ -119,8 +119,9 @@ TEST(ChunkCodec, RoundTripsEveryLayoutAndChunkSize) {
                                            cloud.unorm16().begin() + 3 * first));
                 } else {
                     ASSERT_EQ(d.float32.size(), 3 * size_t(n));
-                    EXPECT_EQ(0, std::memcmp(d.float32.data(), cloud.float32().data() + 3 * first,
-                                             d.float32.size() * sizeof(float)));
+                    EXPECT_TRUE(d.float32.empty() ||  // memcmp must not see null pointers
+                                std::memcmp(d.float32.data(), cloud.float32().data() + 3 * first,
+                                            d.float32.size() * sizeof(float)) == 0);
                 }
                 ASSERT_EQ(d.attributes.size(), layout.attributes.size());
                 for (size_t a = 0; a < d.attributes.size(); ++a) {

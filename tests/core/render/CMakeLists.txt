@@ -7,4 +7,5 @@ mcvr_add_test(test_render
     image_metrics_test.cpp
     image_quantization_test.cpp
     pixel_map_test.cpp
-  LABELS core render)
+  LABELS core render
+  LIBS mcvr_image_io)
