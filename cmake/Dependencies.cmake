@@ -9,6 +9,9 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 # absent unless OpenCV is installed; its pkg-config file has no such problem.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Set-coded chunks (entropy stage) and Fourier volume rendering.
+pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
 
 if(MCVR_BUILD_TESTS)
   find_package(GTest REQUIRED)

@@ -7,6 +7,7 @@ packages=(
   build-essential cmake pkg-config git ca-certificates
   libboost1.81-dev libglm-dev libopenimageio-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libzstd-dev libfftw3-dev
 )
 
 missing=()

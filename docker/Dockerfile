@@ -1,0 +1,18 @@
+# Multi-stage image: build with the same install script as the README and CI,
+# then a slim Debian 12 runtime with mcvr-server and the embedded volume.
+# Build from the repository root: docker build -f docker/Dockerfile .
+FROM debian:12 AS build
+WORKDIR /src
+COPY scripts/install-deps.sh scripts/
+RUN scripts/install-deps.sh
+COPY . .
+RUN MCVR_BUILD_DIR=/build scripts/build.sh -DMCVR_BUILD_TESTS=OFF -DMCVR_BUILD_BENCH=OFF
+
+FROM debian:12-slim AS runtime
+RUN apt-get update -qq \
+ && apt-get install -y -qq --no-install-recommends libopenimageio2.4 zlib1g libzstd1 libfftw3-double3 \
+ && rm -rf /var/lib/apt/lists/*
+COPY --from=build /build/server/mcvr-server /usr/local/bin/mcvr-server
+COPY data /usr/share/mcvr/data
+ENTRYPOINT ["mcvr-server"]
+CMD ["--help"]
