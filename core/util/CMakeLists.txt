@@ -1,1 +1,2 @@
-target_sources(mcvr_core PRIVATE arg_parser.cpp crc32c.cpp parallel.cpp parse.cpp progress_bar.cpp)
+target_sources(mcvr_core PRIVATE arg_parser.cpp crc32c.cpp parallel.cpp parse.cpp progress_bar.cpp
+  resource_usage.cpp)

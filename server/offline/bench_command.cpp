@@ -5,8 +5,6 @@
 // ratio between them is visible (a shared machine is noisy; ratios measured
 // in one run are not).
 
-#include <sys/resource.h>
-
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -18,6 +16,7 @@
 #include "core/render/pixel_map.h"
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
+#include "core/util/resource_usage.h"
 #include "server/offline/commands.h"
 #include "server/offline/command_options.h"
 
@@ -36,12 +35,6 @@ double medianSeconds(int repeat, F&& f) {
     }
     std::sort(t.begin(), t.end());
     return t[t.size() / 2];
-}
-
-double peakRssMb() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return double(usage.ru_maxrss) / 1024.0;
 }
 
 }  // namespace
@@ -104,7 +97,7 @@ int runBench(int argc, char** argv) {
         r["baseline_hz"] = 1.0 / baselineSeconds;
         r["render_to_baseline"] = baselineSeconds / renderSeconds;
     }
-    r["peak_rss_mb"] = peakRssMb();
+    r["peak_rss_mib"] = peakResidentMiB();
     if (args.has("json")) {
         std::printf("%s\n", r.dump().c_str());
         return 0;
@@ -118,7 +111,7 @@ int runBench(int argc, char** argv) {
     if (baselineSeconds > 0.0)
         std::printf("bare loop     %.4f s = %.1f Hz; renderer at %.2f x the bare loop\n",
                     baselineSeconds, 1.0 / baselineSeconds, baselineSeconds / renderSeconds);
-    std::printf("peak RSS      %.0f MB\n", peakRssMb());
+    std::printf("peak RSS      %.0f MiB\n", peakResidentMiB());
     return 0;
 }
 

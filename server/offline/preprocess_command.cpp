@@ -8,6 +8,7 @@
 #include "core/cloud/cloud_writer.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
+#include "core/util/resource_usage.h"
 #include "server/offline/commands.h"
 #include "server/offline/command_options.h"
 
@@ -57,6 +58,8 @@ int runPreprocess(int argc, char** argv) {
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
                 double(bytes) / double(h.sampleCount));
     std::printf("id           %s\n", h.contentHash().c_str());
+    std::printf("peak memory  %.0f MiB resident (the cloud itself: %.0f MiB)\n", peakResidentMiB(),
+                double(h.sampleCount) * cloud.bytesPerSample() / 1048576.0);
     return 0;
 }
 

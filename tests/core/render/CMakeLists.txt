@@ -1,11 +1,15 @@
-# tests for core/render
+# tests for core/render. The image-file tests link OpenImageIO, whose start-up
+# cost every test process would otherwise pay, so they get an executable of
+# their own.
 mcvr_add_test(test_render
   SOURCES
     accumulator_test.cpp
     camera_test.cpp
-    image_io_test.cpp
     image_metrics_test.cpp
     image_quantization_test.cpp
     pixel_map_test.cpp
+  LABELS core render)
+mcvr_add_test(test_image_io
+  SOURCES image_io_test.cpp
   LABELS core render
   LIBS mcvr_image_io)

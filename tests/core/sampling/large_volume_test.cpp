@@ -3,7 +3,6 @@
 // own ru_maxrss; ctest runs each test in a process of its own).
 
 #include <gtest/gtest.h>
-#include <sys/resource.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -11,16 +10,11 @@
 #include <vector>
 
 #include "core/sampling/preprocess.h"
+#include "core/util/resource_usage.h"
 #include "core/volume/open_volume.h"
 
 namespace mcvr {
 namespace {
-
-double peakRssMiB() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return double(usage.ru_maxrss) / 1024.0;
-}
 
 // A 1024 x 1024 x 512 uint8 volume: nested shells, written slice by slice.
 std::filesystem::path writeLargeVolume() {
@@ -49,7 +43,7 @@ TEST(LargeVolume, PreprocessingMemoryStaysFarBelowTheVolumeSize) {
     } cleanup{path};
     VolumeOpenOptions open;
     open.raw = RawLayout{{1024, 1024, 512}, ScalarType::UInt8, {1, 1, 1}, false, 0};
-    const double before = peakRssMiB();
+    const double before = peakResidentMiB();
     for (SamplingMethod m : {SamplingMethod::MonteCarlo, SamplingMethod::QuasiMonteCarlo}) {
         auto volume = openVolume(path, open);
         PreprocessOptions o;
@@ -59,7 +53,7 @@ TEST(LargeVolume, PreprocessingMemoryStaysFarBelowTheVolumeSize) {
         const PointCloud cloud = preprocess(*volume, o);
         ASSERT_EQ(cloud.size(), roundedSampleCount(m, o.samples));
     }
-    const double peak = peakRssMiB(), volumeMiB = 512.0;
+    const double peak = peakResidentMiB(), volumeMiB = 512.0;
     std::printf("volume %.0f MiB, peak RSS %.0f MiB (%.0f MiB before preprocessing)\n", volumeMiB,
                 peak, before);
     // The cloud is 24 MiB, the sort index 16 MiB, a slab and its tables 64 MiB.
