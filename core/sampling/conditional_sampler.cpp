@@ -8,49 +8,24 @@
 //   x given y,z: c_i = sum_jk h(y - j) h(z - k) f_ijk
 // With M = 2^m - 1 the values H2(1..M) are j / 2^m, j = 1..M, so visiting j
 // in order visits z in order: the volume is read once, slice by slice, and
-// sample j is generation index k = reverse_m(j), with no sort.
+// sample j is generation index k = reverse_m(j), with no sort. Samples are
+// stored at j - 1 as they are made and moved to k - 1 by one bit-reversal
+// pass at the end (bit_reversal.h).
 
 #include <algorithm>
 #include <bit>
 #include <cassert>
-#include <deque>
 
+#include "core/sampling/bit_reversal.h"
 #include "core/sampling/kernel_inversion.h"
 #include "core/sampling/radical_inverse.h"
 #include "core/sampling/sampler_passes.h"
+#include "core/sampling/slice_window.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
 namespace mcvr {
 namespace {
-
-// Padded prefix sums along x of every row of one slice, and along y of the
-// row sums: everything the y and x conditionals read from that slice.
-struct SliceTable {
-    int64_t z = 0;
-    std::vector<double> rows;  // ny rows of (nx + 2 pad) padded prefixes
-    std::vector<double> sums;  // ny + 2 pad padded prefix of row sums
-
-    void build(int64_t slice, const float* f, int64_t nx, int64_t ny) {
-        z = slice;
-        const int64_t stride = nx + 2 * kPrefixPad;
-        rows.assign(size_t(ny * stride), 0.0);
-        sums.assign(size_t(ny + 2 * kPrefixPad), 0.0);
-        double sumRun = 0.0;
-        for (int64_t j = 0; j < ny; ++j) {
-            double* p = rows.data() + j * stride + kPrefixPad;
-            double run = 0.0;
-            for (int64_t i = 0; i < nx; ++i) p[i] = run += f[j * nx + i];
-            for (int64_t i = nx; i < nx + kPrefixPad; ++i) p[i] = run;
-            sums[size_t(kPrefixPad + j)] = sumRun += run;
-        }
-        for (int64_t j = ny; j < ny + kPrefixPad; ++j) sums[size_t(kPrefixPad + j)] = sumRun;
-    }
-    const double* row(int64_t j, int64_t nx) const {
-        return rows.data() + j * (nx + 2 * kPrefixPad) + kPrefixPad;
-    }
-    const double* rowSums() const { return sums.data() + kPrefixPad; }
-};
 
 // A weighted mixture of padded prefix arrays: the prefix of the mixture of
 // their series. Up to 4 slices times 4 rows for the B-spline.
@@ -70,100 +45,91 @@ struct MixSeries {
 };
 
 template <KernelType K>
-constexpr int64_t kTapLo = K == KernelType::BSpline ? -1 : 0;  // first slice a piece reads
-template <KernelType K>
-constexpr int64_t kTapHi = K == KernelType::Box ? 0 : (K == KernelType::Tent ? 1 : 2);
-
-// The slice tables that the pieces being sampled need, read in order.
-class SliceWindow {
-public:
-    SliceWindow(SlabSource& source) : source_(source), info_(source.info()) {
-        buffer_.resize(size_t(info_.sliceVoxels()));
-    }
-
-    // Makes slices [lo, hi] (clamped to the volume) available.
-    void require(int64_t lo, int64_t hi) {
-        while (!tables_.empty() && tables_.front().z < lo) tables_.pop_front();
-        hi = std::min(hi, info_.dims[2] - 1);
-        while (next_ <= hi) {
-            if (source_.read(1, buffer_) != 1)
-                throw VolumeError(info_.path + ": the data ended at slice " +
-                                  std::to_string(next_) + " on the second pass");
-            if (next_ >= lo) {
-                tables_.emplace_back();
-                tables_.back().build(next_, buffer_.data(), info_.dims[0], info_.dims[1]);
-            }
-            ++next_;
-        }
-    }
-
-    const SliceTable* find(int64_t z) const {
-        if (tables_.empty() || z < tables_.front().z || z > tables_.back().z) return nullptr;
-        return &tables_[size_t(z - tables_.front().z)];
-    }
-
-private:
-    SlabSource& source_;
-    const VolumeInfo& info_;
-    std::vector<float> buffer_;
-    std::deque<SliceTable> tables_;
-    int64_t next_ = 0;
-};
-
-template <KernelType K>
 class ConditionalSampler {
-public:
-    ConditionalSampler(const VolumeInfo& info, const SliceMasses& masses, PointCloud& cloud)
-        : nx_(info.dims[0]), ny_(info.dims[1]), nz_(info.dims[2]), cloud_(cloud) {
+  public:
+    ConditionalSampler(const VolumeInfo& info, const SliceMasses& masses, const PointCloud& cloud)
+        : nx_(info.dims[0]), ny_(info.dims[1]), nz_(info.dims[2]), samples_(cloud.size()) {
         zPrefix_.assign(size_t(nz_ + 2 * kPrefixPad), 0.0);
         double run = 0.0;
         for (int64_t z = 0; z < nz_ + kPrefixPad; ++z) {
             if (z < nz_) run += masses.slice[size_t(z)];
             zPrefix_[size_t(kPrefixPad + z)] = run;
         }
-        m_ = std::countr_one(cloud.size());
-        assert(cloud.size() == (uint64_t(1) << m_) - 1);
+        zTotal_ = cdfAtPiece<K>(zSeries(), endPiece());
+        m_ = std::countr_one(samples_);
+        assert(samples_ == (uint64_t(1) << m_) - 1);
         uScale_ = 1.0 / double(uint64_t(1) << m_);
     }
 
     int64_t firstPiece() const { return KernelPieces<K>::kFirst; }
     int64_t endPiece() const { return nz_ + KernelPieces<K>::kLastOffset; }
+    int64_t yPieces() const { return ny_ + KernelPieces<K>::kLastOffset - KernelPieces<K>::kFirst; }
+    int64_t nx() const { return nx_; }
+    int64_t ny() const { return ny_; }
+    int64_t endJ() const { return int64_t(samples_) + 1; }
+    uint64_t generationIndex(int64_t j) const { return reverseBits(uint64_t(j), m_); }
 
     PiecePosition zOf(int64_t j) const {
-        return invertSeries<K>(PrefixSeries{zPrefix_.data() + kPrefixPad}, nz_, double(j) * uScale_);
+        return invertSeries<K>(zSeries(), nz_, double(j) * uScale_);
+    }
+
+    // z of sample j when its piece p is known: zOf without the search.
+    PiecePosition zInPiece(int64_t j, int64_t p) const {
+        return solvePiece<K>(zSeries(), p, massTarget(double(j) * uScale_, zTotal_));
     }
 
     // First sorted index j (1..M+1) whose z falls in piece `piece` or later.
     int64_t firstJ(int64_t piece) const {
-        int64_t lo = 1, hi = int64_t(cloud_.size()) + 1;
+        int64_t lo = 1, hi = endJ();
         while (lo < hi) {
             const int64_t mid = lo + (hi - lo) / 2;
-            if (zOf(mid).piece >= piece) hi = mid; else lo = mid + 1;
+            if (zOf(mid).piece >= piece)
+                hi = mid;
+            else
+                lo = mid + 1;
         }
         return lo;
     }
 
-    // Places sample j, whose z lies in pieces [pa, pb) of the window.
-    void place(int64_t j, int64_t pa, int64_t pb, const SliceWindow& window) const {
+    // The definition of sample j, whose z lies in pieces [pa, pb) of the window.
+    glm::dvec3 position(int64_t j, int64_t pa, int64_t pb, const SliceWindow<K>& window) const {
         PiecePosition pz = clampPiece(zOf(j), pa, pb);
-        const uint64_t k = reverseBits(uint64_t(j), m_);
+        const uint64_t k = generationIndex(j);
+        PiecePosition py = invertY(pz, k, window);
+        const PiecePosition px = invertX(pz, py, k, window);
+        return position(px, py, pz);
+    }
+
+    // y given z for generation index k. A z on a boundary with no mass on
+    // one side moves just inside the side with mass first.
+    PiecePosition invertY(PiecePosition& pz, uint64_t k, const SliceWindow<K>& window) const {
         MixSeries ys = ySeries(pz, window);
         if (!(cdfAtPiece<K>(ys, ny_ + KernelPieces<K>::kLastOffset) > 0.0)) {
-            pz.tau = pz.tau < 0.5 ? 1e-9 : 1.0 - 1e-9;  // on a boundary with no mass
+            pz.tau = pz.tau < 0.5 ? 1e-9 : 1.0 - 1e-9;
             ys = ySeries(pz, window);
         }
-        PiecePosition py = invertSeries<K>(ys, ny_, unit(radicalInverse3(k)));
+        return invertSeries<K>(ys, ny_, unit(radicalInverse3(k)));
+    }
+
+    // x given y and z, moving y off a boundary without mass the same way.
+    PiecePosition invertX(const PiecePosition& pz, PiecePosition& py, uint64_t k,
+                          const SliceWindow<K>& window) const {
         MixSeries xs = xSeries(pz, py, window);
         if (!(cdfAtPiece<K>(xs, nx_ + KernelPieces<K>::kLastOffset) > 0.0)) {
             py.tau = py.tau < 0.5 ? 1e-9 : 1.0 - 1e-9;
             xs = xSeries(pz, py, window);
         }
-        const PiecePosition px = invertSeries<K>(xs, nx_, unit(radicalInverse5(k)));
-        cloud_.set(k - 1, glm::dvec3(coordinate(px), coordinate(py), coordinate(pz)));
+        return invertSeries<K>(xs, nx_, unit(radicalInverse5(k)));
     }
 
-private:
+    static glm::dvec3 position(const PiecePosition& px, const PiecePosition& py,
+                               const PiecePosition& pz) {
+        return glm::dvec3(coordinate(px), coordinate(py), coordinate(pz));
+    }
+
     static double unit(double u) { return std::min(u, 1.0 - 0x1.0p-53); }
+
+  private:
     static double coordinate(const PiecePosition& p) { return pieceStart<K>(p.piece) + p.tau; }
 
     // Rounding can put a boundary sample one piece outside its block.
@@ -173,61 +139,318 @@ private:
         return p;
     }
 
-    MixSeries ySeries(const PiecePosition& pz, const SliceWindow& window) const {
+    PrefixSeries zSeries() const { return PrefixSeries{zPrefix_.data() + kPrefixPad}; }
+
+    MixSeries ySeries(const PiecePosition& pz, const SliceWindow<K>& window) const {
         const KernelTaps tz = kernelTaps<K>(pz);
         MixSeries s;
         for (int a = 0; a < tz.count; ++a)
-            if (const SliceTable* t = window.find(tz.first + a); t && tz.w[a] > 0.0)
+            if (const SliceTable<K>* t = window.find(tz.first + a); t && tz.w[a] > 0.0)
                 s.add(t->rowSums(), tz.w[a]);
         return s;
     }
 
     MixSeries xSeries(const PiecePosition& pz, const PiecePosition& py,
-                      const SliceWindow& window) const {
+                      const SliceWindow<K>& window) const {
         const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
         MixSeries s;
         for (int a = 0; a < tz.count; ++a) {
-            const SliceTable* t = window.find(tz.first + a);
+            const SliceTable<K>* t = window.find(tz.first + a);
             if (!t || !(tz.w[a] > 0.0)) continue;
             for (int b = 0; b < ty.count; ++b) {
                 const int64_t j = ty.first + b;
-                if (j >= 0 && j < ny_ && ty.w[b] > 0.0) s.add(t->row(j, nx_), tz.w[a] * ty.w[b]);
+                if (j >= 0 && j < ny_ && ty.w[b] > 0.0) s.add(t->row(j), tz.w[a] * ty.w[b]);
             }
         }
         return s;
     }
 
     int64_t nx_, ny_, nz_;
-    PointCloud& cloud_;
+    uint64_t samples_;
     std::vector<double> zPrefix_;
+    double zTotal_ = 0.0;
     int m_ = 0;
     double uScale_ = 0.0;
+};
+
+// Places the samples of one z-piece in two sweeps. The first inverts y for
+// a batch of them and sorts them by their y piece (a stable counting sort);
+// the second inverts x in that order, so that the few rows the x conditional
+// mixes stay in the L1 cache instead of being fetched afresh for every
+// sample, as they are when y jumps at random with H3. Within a sweep, kLanes
+// searches start from the quantile guides of the rows they mix and run in
+// lockstep (findMixedPieces); each piece found is checked against its own
+// CDF values, which the solve inside the piece reads anyway, and searched
+// again over all pieces in the rare case that rounding put it outside the
+// guides' bounds. Every series is the kernel-weighted mixture that
+// ConditionalSampler builds, with the rows it skips (zero weight, outside
+// the volume) present as rows of zeros: each adds +0 to a non-negative sum
+// and leaves it unchanged, so sums, pieces and positions are the same bits
+// as sample by sample. Each sample is stored at j - 1, inside the batch's
+// short stretch of the cloud.
+template <KernelType K>
+class PieceBatch {
+  public:
+    PieceBatch(const ConditionalSampler<K>& sampler, const SliceWindow<K>& window,
+               PointCloud& cloud)
+        : sampler_(sampler),
+          window_(window),
+          cloud_(cloud),
+          zeros_(size_t(std::max(sampler.nx(), sampler.ny()) + 2 * kPrefixPad), 0.0),
+          start_(size_t(sampler.yPieces()) + 1) {
+        pending_.resize(kBatch);
+        sorted_.resize(kBatch);
+    }
+
+    // Places samples [jb, je), whose z lies in piece p.
+    void place(int64_t p, int64_t jb, int64_t je) {
+        for (int64_t b = jb; b < je; b += kBatch)
+            placeBatch(p, b, std::min<int64_t>(je - b, kBatch));
+    }
+
+  private:
+    static constexpr int kTaps = K == KernelType::Box ? 1 : (K == KernelType::Tent ? 2 : 4);
+    static constexpr int kLanes = 16;
+    static constexpr int64_t kBatch = 1 << 13;
+    using Pieces = KernelPieces<K>;
+
+    struct Pending {
+        uint32_t offset;  // j - first j of the batch
+        int32_t yPiece;
+        double zTau, yTau;
+    };
+
+    // The inversions of one sweep: the T rows that its series mix, the
+    // guides of those with mass, and each lane's weights, target and range.
+    template <int T>
+    struct Lanes {
+        const double* rows[T];
+        const int32_t* guides[T];
+        int guided = 0;
+        double w[kLanes][T];
+        double t[kLanes];
+        int64_t piece[kLanes], len[kLanes];
+        int slot[kLanes];  // the lane's sample within the sweep
+        int active = 0;
+
+        WeightedPrefixes<T> series(int l) const { return WeightedPrefixes<T>{rows, w[l]}; }
+
+        // Starts lane l's search in the pieces the guides allow for the fraction u.
+        void bracket(int l, double u, int cells, int64_t end) {
+            const int c = std::min(int(u * cells), cells - 1);
+            int64_t lo = end, hi = Pieces::kFirst - 1;
+            for (int g = 0; g < guided; ++g) {
+                lo = std::min<int64_t>(lo, guides[g][c]);
+                hi = std::max<int64_t>(hi, guides[g][c + 1]);
+            }
+            if (lo > hi) lo = Pieces::kFirst, hi = end - 1;
+            piece[l] = lo;
+            len[l] = hi - lo + 1;
+        }
+
+        void search() { findMixedPieces<K, T>(rows, &w[0][0], t, active, piece, len); }
+
+        // Lane l's position in the piece found, which is checked first.
+        PiecePosition finish(int l, int64_t end) const {
+            const WeightedPrefixes<T> s = series(l);
+            int64_t m = piece[l];
+            double v[kSolveWidth<K>];
+            solveWindow<K>(s, m, v);
+            if (!windowHolds<K>(v, t[l])) {
+                m = findPiece<K>(s, Pieces::kFirst, end, t[l]);
+                solveWindow<K>(s, m, v);
+            }
+            return solveInWindow<K>(v, m, t[l]);
+        }
+    };
+
+    const double* zeros() const { return zeros_.data() + kPrefixPad; }
+
+    void placeBatch(int64_t p, int64_t jb, int64_t n) {
+        std::fill(start_.begin(), start_.end(), 0u);
+        for (int64_t i = 0; i < n; i += kLanes) sweepY(p, jb, i, std::min<int64_t>(n - i, kLanes));
+        for (size_t y = 1; y < start_.size(); ++y) start_[y] += start_[y - 1];
+        for (int64_t i = 0; i < n; ++i) {
+            const Pending& s = pending_[size_t(i)];
+            sorted_[start_[size_t(s.yPiece - Pieces::kFirst)]++] = s;
+        }
+        for (int64_t i = 0; i < n;) {
+            const int32_t q = sorted_[size_t(i)].yPiece;
+            int64_t e = i;
+            while (e < n && e - i < kLanes && sorted_[size_t(e)].yPiece == q) ++e;
+            sweepX(p, q, jb, i, e);
+            i = e;
+        }
+    }
+
+    // y given z for samples jb + i0 .. jb + i0 + n - 1, into pending_.
+    void sweepY(int64_t p, int64_t jb, int64_t i0, int64_t n) {
+        Lanes<kTaps> lanes;
+        const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
+        for (int a = 0; a < kTaps; ++a) {
+            const SliceTable<K>* t = window_.find(z0 + a);
+            lanes.rows[a] = t ? t->rowSums() : zeros();
+            if (t && t->sumGuide()) lanes.guides[lanes.guided++] = t->sumGuide();
+        }
+        const int64_t end = sampler_.ny() + Pieces::kLastOffset;
+        for (int l = 0; l < int(n); ++l) {
+            const int64_t i = i0 + l, j = jb + i;
+            PiecePosition pz = sampler_.zInPiece(j, p);
+            const uint64_t k = sampler_.generationIndex(j);
+            const KernelTaps tz = kernelTaps<K>(pz);
+            const int a = lanes.active;
+            for (int b = 0; b < kTaps; ++b) lanes.w[a][b] = tz.w[b];
+            const double total = cdfAtPiece<K>(lanes.series(a), end);
+            if (!(total > 0.0)) {  // rare: the sampler moves z off the boundary first
+                const PiecePosition py = sampler_.invertY(pz, k, window_);
+                record(i, py, pz.tau);
+                continue;
+            }
+            const double u = ConditionalSampler<K>::unit(radicalInverse3(k));
+            lanes.t[a] = massTarget(u, total);
+            lanes.bracket(a, u, kSumGuideCells, end);
+            lanes.slot[a] = l;
+            pending_[size_t(i)].zTau = pz.tau;
+            ++lanes.active;
+        }
+        lanes.search();
+        for (int a = 0; a < lanes.active; ++a) {
+            const int64_t i = i0 + lanes.slot[a];
+            record(i, lanes.finish(a, end), pending_[size_t(i)].zTau);
+        }
+    }
+
+    void record(int64_t i, const PiecePosition& py, double zTau) {
+        pending_[size_t(i)] = {uint32_t(i), int32_t(py.piece), zTau, py.tau};
+        ++start_[size_t(py.piece - Pieces::kFirst) + 1];
+    }
+
+    // x given y and z for sorted_[i0, i1), which share z piece p and y piece q.
+    void sweepX(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
+        Lanes<kTaps * kTaps> lanes;
+        const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
+        const int64_t y0 = kernelTaps<K>(PiecePosition{q, 0.0}).first;
+        for (int a = 0; a < kTaps; ++a) {
+            const SliceTable<K>* t = window_.find(z0 + a);
+            for (int b = 0; b < kTaps; ++b) {
+                const int64_t y = y0 + b;
+                const bool inside = t && y >= 0 && y < sampler_.ny();
+                lanes.rows[a * kTaps + b] = inside ? t->row(y) : zeros();
+                if (inside && t->rowGuide(y)) lanes.guides[lanes.guided++] = t->rowGuide(y);
+            }
+        }
+        const int64_t end = sampler_.nx() + Pieces::kLastOffset;
+        for (int64_t i = i0; i < i1; ++i) {
+            const Pending& s = sorted_[size_t(i)];
+            const int64_t j = jb + s.offset;
+            const uint64_t k = sampler_.generationIndex(j);
+            const PiecePosition pz{p, s.zTau};
+            PiecePosition py{q, s.yTau};
+            const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
+            const int l = lanes.active;
+            for (int a = 0; a < kTaps; ++a)
+                for (int b = 0; b < kTaps; ++b) lanes.w[l][a * kTaps + b] = tz.w[a] * ty.w[b];
+            const double total = cdfAtPiece<K>(lanes.series(l), end);
+            if (!(total > 0.0)) {  // rare: the sampler moves y off the boundary first
+                const PiecePosition px = sampler_.invertX(pz, py, k, window_);
+                cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(px, py, pz));
+                continue;
+            }
+            const double u = ConditionalSampler<K>::unit(radicalInverse5(k));
+            lanes.t[l] = massTarget(u, total);
+            lanes.bracket(l, u, kRowGuideCells, end);
+            lanes.slot[l] = int(i - i0);
+            ++lanes.active;
+        }
+        lanes.search();
+        for (int l = 0; l < lanes.active; ++l) {
+            const Pending& s = sorted_[size_t(i0 + lanes.slot[l])];
+            const PiecePosition px = lanes.finish(l, end);
+            cloud_.set(uint64_t(jb + s.offset - 1),
+                       ConditionalSampler<K>::position(px, {q, s.yTau}, {p, s.zTau}));
+        }
+    }
+
+    const ConditionalSampler<K>& sampler_;
+    const SliceWindow<K>& window_;
+    PointCloud& cloud_;
+    std::vector<double> zeros_;    // a padded prefix of zeros, for rows that do not exist
+    std::vector<uint32_t> start_;  // first sorted slot of each y piece
+    std::vector<Pending> pending_, sorted_;
+};
+
+// Blocks of z pieces whose slice tables fit the memory budget, in order.
+template <KernelType K>
+class BlockWalk {
+  public:
+    BlockWalk(const VolumeInfo& info, const PreprocessOptions& options,
+              const ConditionalSampler<K>& sampler)
+        : sampler_(sampler), end_(sampler.endPiece()) {
+        const int64_t tableBytes = info.dims[1] * (info.dims[0] + 2 * kPrefixPad) * 8;
+        const int64_t span = kTapHi<K> - kTapLo<K>;
+        pieces_ = std::max<int64_t>(
+            1, int64_t(options.slabBytes) / std::max<int64_t>(tableBytes, 1) - span);
+    }
+
+    // Calls f(pa, pb, jb, je) for each block of pieces [pa, pb) holding the
+    // sorted indices [jb, je), with its slice tables in the window.
+    template <class F>
+    void forEach(SliceWindow<K>& window, const PreprocessOptions& options, F&& f) const {
+        const int64_t first = sampler_.firstPiece();
+        int64_t jb = 1;
+        for (int64_t pa = first; pa < end_; pa += pieces_) {
+            const int64_t pb = std::min(pa + pieces_, end_);
+            const int64_t je = pb == end_ ? sampler_.endJ() : sampler_.firstJ(pb);
+            if (jb < je) {
+                window.require(pa + kTapLo<K>, pb - 1 + kTapHi<K>);
+                f(pa, pb, jb, je);
+            }
+            jb = je;
+            if (options.progress)
+                options.progress("sample", double(pb - first) / double(end_ - first));
+        }
+    }
+
+  private:
+    const ConditionalSampler<K>& sampler_;
+    int64_t end_, pieces_ = 1;
 };
 
 template <KernelType K>
 void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
                            const PreprocessOptions& options, PointCloud& cloud) {
-    const VolumeInfo& info = source.info();
-    const ConditionalSampler<K> sampler(info, masses, cloud);
-    SliceWindow window(source);
-    const int64_t tableBytes = info.dims[1] * (info.dims[0] + 2 * kPrefixPad) * 8;
-    const int64_t span = kTapHi<K> - kTapLo<K>;
-    const int64_t blockPieces =
-        std::max<int64_t>(1, int64_t(options.slabBytes) / std::max<int64_t>(tableBytes, 1) - span);
-    const int64_t first = sampler.firstPiece(), end = sampler.endPiece();
-    int64_t jb = 1;
-    for (int64_t pa = first; pa < end; pa += blockPieces) {
-        const int64_t pb = std::min(pa + blockPieces, end);
-        const int64_t je = pb == end ? int64_t(cloud.size()) + 1 : sampler.firstJ(pb);
-        if (jb < je) {
-            window.require(pa + kTapLo<K>, pb - 1 + kTapHi<K>);
+    const ConditionalSampler<K> sampler(source.info(), masses, cloud);
+    SliceWindow<K> window(source);
+    BlockWalk<K>(source.info(), options, sampler)
+        .forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
+            // Sorted indices of each piece of the block: pieceJ[p - pa] .. pieceJ[p - pa + 1].
+            std::vector<int64_t> pieceJ{jb};
+            for (int64_t p = pa + 1; p < pb; ++p) pieceJ.push_back(sampler.firstJ(p));
+            pieceJ.push_back(je);
             parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
-                for (int64_t j = b; j < e; ++j) sampler.place(j, pa, pb, window);
+                PieceBatch<K> batch(sampler, window, cloud);
+                for (int64_t p = pa; p < pb; ++p) {
+                    const int64_t lo = std::max(b, pieceJ[size_t(p - pa)]);
+                    const int64_t hi = std::min(e, pieceJ[size_t(p - pa) + 1]);
+                    if (lo < hi) batch.place(p, lo, hi);
+                }
             });
-        }
-        jb = je;
-        if (options.progress) options.progress("sample", double(pb - first) / double(end - first));
-    }
+        });
+    sortedToGenerationOrder(cloud);
+}
+
+template <KernelType K>
+void sampleConditionalDirectWith(SlabSource& source, const SliceMasses& masses,
+                                 const PreprocessOptions& options, PointCloud& cloud) {
+    const ConditionalSampler<K> sampler(source.info(), masses, cloud);
+    SliceWindow<K> window(source);
+    BlockWalk<K>(source.info(), options, sampler)
+        .forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
+            parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
+                for (int64_t j = b; j < e; ++j)
+                    cloud.set(sampler.generationIndex(j) - 1, sampler.position(j, pa, pb, window));
+            });
+        });
 }
 
 }  // namespace
@@ -235,11 +458,24 @@ void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
 void sampleConditional(SlabSource& source, const SliceMasses& masses,
                        const PreprocessOptions& options, PointCloud& cloud) {
     switch (options.kernel) {
-        case KernelType::Box: return sampleConditionalWith<KernelType::Box>(source, masses, options, cloud);
+        case KernelType::Box:
+            return sampleConditionalWith<KernelType::Box>(source, masses, options, cloud);
         case KernelType::Tent:
             return sampleConditionalWith<KernelType::Tent>(source, masses, options, cloud);
         case KernelType::BSpline:
             return sampleConditionalWith<KernelType::BSpline>(source, masses, options, cloud);
+    }
+}
+
+void sampleConditionalDirect(SlabSource& source, const SliceMasses& masses,
+                             const PreprocessOptions& options, PointCloud& cloud) {
+    switch (options.kernel) {
+        case KernelType::Box:
+            return sampleConditionalDirectWith<KernelType::Box>(source, masses, options, cloud);
+        case KernelType::Tent:
+            return sampleConditionalDirectWith<KernelType::Tent>(source, masses, options, cloud);
+        case KernelType::BSpline:
+            return sampleConditionalDirectWith<KernelType::BSpline>(source, masses, options, cloud);
     }
 }
 

@@ -13,6 +13,8 @@
 // Hybrid (Sec. 7): r_k = H2(k). With M = 2^m - 1 the values H2(1..M) are
 // j / 2^m for j = 1..M, so walking j upwards walks the CDF in sorted order
 // with no sort at all, and sample j is generation index k = reverse(j).
+// Samples are stored at j - 1 as the walk makes them, and moved to k - 1 by
+// one bit-reversal pass at the end (bit_reversal.h).
 
 #include <algorithm>
 #include <cassert>
@@ -21,6 +23,7 @@
 #include <limits>
 #include <span>
 
+#include "core/sampling/bit_reversal.h"
 #include "core/sampling/chunk_shuffle.h"
 #include "core/sampling/counter_rng.h"
 #include "core/sampling/kernel_offset.h"
@@ -28,6 +31,7 @@
 #include "core/sampling/sampler_passes.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
+#include "core/util/uninitialized.h"
 
 namespace mcvr {
 namespace {
@@ -35,18 +39,21 @@ namespace {
 // The voxel CDF of one slab, over its non-zero voxels only, so that no
 // search walks across empty space (an angiogram is 99 % empty).
 class SlabCdf {
-public:
+  public:
     // Builds the table from a slab's samples; `base` is the mass of all
     // slabs before it, so that entries hold absolute cumulative masses.
     void build(const float* samples, int64_t count, double base) {
-        cum_.clear();
-        voxel_.clear();
+        const size_t n =
+            size_t(std::count_if(samples, samples + count, [](float f) { return f > 0.0f; }));
+        cum_.resize(n);
+        voxel_.resize(n);
         double run = base;
+        size_t e = 0;
         for (int64_t v = 0; v < count; ++v) {
             if (samples[v] > 0.0f) {
                 run += samples[v];
-                cum_.push_back(run);
-                voxel_.push_back(static_cast<uint32_t>(v));
+                cum_[e] = run;
+                voxel_[e++] = static_cast<uint32_t>(v);
             }
         }
         lo_ = base;
@@ -58,12 +65,17 @@ public:
 
     // Index of the voxel whose CDF interval holds t: the first entry with
     // cum > t, or the last entry when rounding puts t past the end.
-    size_t find(double t) const {
-        const double g = (t - lo_) * guideScale_;
-        size_t i = guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
-        const size_t last = cum_.size() - 1;
-        while (i < last && cum_[i] <= t) ++i;
-        return i;
+    size_t find(double t) const { return walk(step(step(guess(t), t), t), t); }
+
+    // find() in stages, for n targets at once (see placeBucketRun): the
+    // guide's candidate, then two steps that the guide leaves in all but
+    // sparse stretches, taken without a branch (their outcome would be a coin
+    // toss), then the rest. The loads of each stage are independent.
+    void find(const double* t, size_t* entry, int n) const {
+        for (int l = 0; l < n; ++l) entry[l] = guess(t[l]);
+        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], t[l]);
+        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], t[l]);
+        for (int l = 0; l < n; ++l) entry[l] = walk(entry[l], t[l]);
     }
 
     // First entry with cum > t, by bisection: the start of a sorted walk.
@@ -81,22 +93,35 @@ public:
 
     uint32_t voxel(size_t i) const { return voxel_[i]; }
 
-private:
-    void buildGuide() {
-        const size_t n = std::max<size_t>(cum_.size(), 1);
-        guide_.assign(n, 0);
-        guideScale_ = hi_ > lo_ ? double(n) / (hi_ - lo_) : 0.0;
-        size_t i = 0;
-        for (size_t g = 0; g < n; ++g) {
-            const double t = lo_ + double(g) / guideScale_;
-            while (i + 1 < cum_.size() && cum_[i] <= t) ++i;
-            guide_[g] = static_cast<uint32_t>(i);
-        }
+  private:
+    size_t guess(double t) const {
+        const double g = (t - lo_) * guideScale_;
+        return guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
+    }
+    size_t step(size_t i, double t) const {
+        return i + (size_t(i < cum_.size() - 1) & size_t(cum_[i] <= t));
     }
 
-    std::vector<double> cum_;
-    std::vector<uint32_t> voxel_;
-    std::vector<uint32_t> guide_;
+    // guide_[g]: the first entry with cum > lo + g / guideScale (or the last).
+    // Each part of the table starts with a bisection, so the parts are
+    // independent and the table is the same on any number of threads.
+    void buildGuide() {
+        const size_t n = std::max<size_t>(cum_.size(), 1);
+        guide_.resize(n);
+        guideScale_ = hi_ > lo_ ? double(n) / (hi_ - lo_) : 0.0;
+        parallelFor(0, int64_t(n), 1 << 16, [&](int, int64_t b, int64_t e) {
+            size_t i = b == 0 ? 0 : lowerBound(lo_ + double(b) / guideScale_);
+            for (int64_t g = b; g < e; ++g) {
+                const double t = lo_ + double(g) / guideScale_;
+                while (i + 1 < cum_.size() && cum_[i] <= t) ++i;
+                guide_[size_t(g)] = static_cast<uint32_t>(i);
+            }
+        });
+    }
+
+    UninitializedVector<double> cum_;
+    UninitializedVector<uint32_t> voxel_;
+    UninitializedVector<uint32_t> guide_;
     double lo_ = 0.0, hi_ = 0.0, guideScale_ = 0.0;
 };
 
@@ -122,7 +147,7 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
 }
 
 // Reads the next slab of the plan into `slab` and builds its CDF.
-int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s, std::vector<float>& slab,
+int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s, std::span<float> slab,
                  SlabCdf& cdf) {
     const VolumeInfo& info = source.info();
     const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
@@ -138,14 +163,12 @@ int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s, std::vecto
 // with m = ceil(2^64 / d), floor(v m / 2^64) = floor(v / d) for every v and
 // d below 2^32, since the rounding error v (m - 2^64 / d) / 2^64 < 1 / d.
 class FixedDivisor {
-public:
+  public:
     explicit FixedDivisor(uint32_t d) : d_(d), m_(~uint64_t(0) / d + 1) {}
-    uint32_t quotient(uint32_t v) const {
-        return d_ == 1 ? v : uint32_t((Wide(v) * m_) >> 64);
-    }
+    uint32_t quotient(uint32_t v) const { return d_ == 1 ? v : uint32_t((Wide(v) * m_) >> 64); }
     uint32_t divisor() const { return d_; }
 
-private:
+  private:
     __extension__ typedef unsigned __int128 Wide;
     uint32_t d_;
     uint64_t m_;
@@ -153,7 +176,7 @@ private:
 
 template <KernelType K>
 class Placer {
-public:
+  public:
     Placer(const VolumeInfo& info, const CounterRng& rng, PointCloud& cloud)
         : nx_(uint32_t(info.dims[0])), ny_(uint32_t(info.dims[1])), rng_(rng), cloud_(cloud) {}
 
@@ -166,7 +189,7 @@ public:
         cloud_.set(slot, centre + drawKernelOffset<K>(rng_, k));
     }
 
-private:
+  private:
     FixedDivisor nx_, ny_;
     const CounterRng& rng_;
     PointCloud& cloud_;
@@ -176,14 +199,19 @@ private:
 // sort of the generation indices k into buckets of equal share of one
 // slab's mass. Buckets are visited in order, so the voxel CDF is read
 // front to back and the part of it a bucket touches stays in cache; the
-// r_k themselves are recomputed from k rather than stored.
+// r_k themselves are recomputed from k rather than stored. Between the
+// counting and the scattering pass each sample's bucket waits in `scratch`
+// (2 bytes a sample: the cloud's storage, free until samples are placed),
+// so that r_k is drawn once for the sort.
 template <class Index>
 class BucketOrder {
-public:
-    BucketOrder(const SlabPlan& plan, const CounterRng& rng, uint64_t M)
+  public:
+    BucketOrder(const SlabPlan& plan, const CounterRng& rng, uint64_t M,
+                std::span<std::byte> scratch)
         : plan_(plan), rng_(rng), total_(plan.before.back()) {
+        assert(scratch.size() >= 2 * M);
         planBuckets(M);
-        sort(M);
+        sort(M, scratch.data());
     }
 
     // Generation indices of the samples in buckets [first, last).
@@ -193,7 +221,7 @@ public:
     size_t firstBucket(int64_t slab) const { return slabBucket_[size_t(slab)]; }
     double target(uint64_t k) const { return rng_.uniform(k, 0) * total_; }
 
-private:
+  private:
     void planBuckets(uint64_t M) {
         // About 2^10 buckets in all (fewer for small clouds): few enough
         // that the scatter's write streams stay in cache, many enough that a
@@ -206,6 +234,7 @@ private:
             scale_.push_back(mass > 0.0 ? double(n) / mass : 0.0);
             slabBucket_.push_back(slabBucket_.back() + n);
         }
+        assert(slabBucket_.back() <= 65536);  // a bucket is 2 bytes in scratch
     }
 
     size_t bucketOf(uint64_t k) const {
@@ -220,10 +249,11 @@ private:
         return slabBucket_[s] + std::min(b, n - 1);
     }
 
-    void sort(uint64_t M) {
+    void sort(uint64_t M, std::byte* scratch) {
         const size_t buckets = slabBucket_.back();
         const int workers = workerCount();
-        std::vector<std::vector<uint64_t>> cursor(size_t(workers), std::vector<uint64_t>(buckets, 0));
+        std::vector<std::vector<uint64_t>> cursor(size_t(workers),
+                                                  std::vector<uint64_t>(buckets, 0));
         const auto range = [&](int w) {
             return std::pair<uint64_t, uint64_t>(M * uint64_t(w) / uint64_t(workers),
                                                  M * uint64_t(w + 1) / uint64_t(workers));
@@ -231,7 +261,12 @@ private:
         parallelFor(0, workers, 1, [&](int, int64_t wb, int64_t we) {
             for (int64_t w = wb; w < we; ++w) {
                 auto [b, e] = range(int(w));
-                for (uint64_t k = b; k < e; ++k) ++cursor[size_t(w)][bucketOf(k)];
+                auto& count = cursor[size_t(w)];
+                for (uint64_t k = b; k < e; ++k) {
+                    const uint16_t bucket = uint16_t(bucketOf(k));
+                    ++count[bucket];
+                    std::memcpy(scratch + 2 * k, &bucket, 2);
+                }
             }
         });
         // Worker w's entries of a bucket follow those of workers before it:
@@ -252,7 +287,11 @@ private:
             for (int64_t w = wb; w < we; ++w) {
                 auto [b, e] = range(int(w));
                 auto& c = cursor[size_t(w)];
-                for (uint64_t k = b; k < e; ++k) order_[c[bucketOf(k)]++] = Index(k);
+                for (uint64_t k = b; k < e; ++k) {
+                    uint16_t bucket;
+                    std::memcpy(&bucket, scratch + 2 * k, 2);
+                    order_[c[bucket]++] = Index(k);
+                }
             }
         });
     }
@@ -263,7 +302,7 @@ private:
     std::vector<size_t> slabBucket_;  // first bucket of each slab; back() = bucket count
     std::vector<double> scale_;       // buckets per unit mass in each slab
     std::vector<uint64_t> start_;     // first entry of each bucket in order_
-    std::vector<Index> order_;
+    UninitializedVector<Index> order_;
 };
 
 // Where each sample of a slab goes: chunk by chunk in generation order, and
@@ -274,7 +313,7 @@ private:
 // keeps the stores in a few hundred streams instead of scattered over the
 // whole cloud, which costs a TLB and cache miss per sample.
 class ChunkCursors {
-public:
+  public:
     ChunkCursors(uint64_t samples, uint32_t chunk)
         : chunk_(chunk), divisor_(chunk), fill_(size_t((samples + chunk - 1) / chunk)) {
         for (size_t c = 0; c < fill_.size(); ++c) fill_[c] = uint64_t(c) * chunk;
@@ -282,7 +321,8 @@ public:
 
     template <class Index>
     std::vector<std::vector<uint64_t>> assign(std::span<const Index> samples, int parts) {
-        std::vector<std::vector<uint64_t>> start(size_t(parts), std::vector<uint64_t>(fill_.size(), 0));
+        std::vector<std::vector<uint64_t>> start(size_t(parts),
+                                                 std::vector<uint64_t>(fill_.size(), 0));
         parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
             for (int64_t p = pb; p < pe; ++p) {
                 const auto [b, e] = part(samples.size(), parts, int(p));
@@ -300,27 +340,55 @@ public:
 
     size_t chunkOf(uint64_t k) const {
         return k <= std::numeric_limits<uint32_t>::max() ? divisor_.quotient(uint32_t(k))
-                                                          : size_t(k / chunk_);
+                                                         : size_t(k / chunk_);
     }
 
     static std::pair<size_t, size_t> part(size_t n, int parts, int p) {
         return {n * size_t(p) / size_t(parts), n * size_t(p + 1) / size_t(parts)};
     }
 
-private:
+  private:
     uint64_t chunk_;
     FixedDivisor divisor_;
     std::vector<uint64_t> fill_;
 };
 
+// The bytes of a cloud's positions, which samplers may use as scratch until
+// they place the samples.
+std::span<std::byte> scratchBytes(PointCloud& cloud) {
+    if (cloud.header().positions == PositionEncoding::UNorm16)
+        return std::as_writable_bytes(cloud.unorm16());
+    return std::as_writable_bytes(cloud.float32());
+}
+
+// Places a run of a bucket's samples, in order, each stage for the whole run
+// before the next: one sample's chain of a hash, two table loads and a
+// compare leaves the processor idle, and the run's chains overlap.
+constexpr size_t kRun = 16;
+
 template <KernelType K, class Index>
-void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan, const PreprocessOptions& options,
-                          PointCloud& cloud) {
+void placeRun(std::span<const Index> samples, const BucketOrder<Index>& order, const SlabCdf& cdf,
+              const ChunkCursors& cursors, std::vector<uint64_t>& slot, const Placer<K>& placer,
+              int64_t z0) {
+    const int n = int(samples.size());
+    double t[kRun];
+    size_t entry[kRun];
+    for (int l = 0; l < n; ++l) t[l] = order.target(samples[size_t(l)]);
+    cdf.find(t, entry, n);
+    for (int l = 0; l < n; ++l) {
+        const uint64_t k = samples[size_t(l)];
+        placer.place(slot[cursors.chunkOf(k)]++, k, cdf.voxel(entry[l]), z0);
+    }
+}
+
+template <KernelType K, class Index>
+void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
+                          const PreprocessOptions& options, PointCloud& cloud) {
     const VolumeInfo& info = source.info();
     const CounterRng rng(options.seed);
-    const BucketOrder<Index> order(plan, rng, cloud.size());
+    const BucketOrder<Index> order(plan, rng, cloud.size(), scratchBytes(cloud));
     ChunkCursors cursors(cloud.size(), cloud.header().chunkSamples);
-    std::vector<float> slab(size_t(plan.depth * info.sliceVoxels()));
+    UninitializedVector<float> slab(size_t(plan.depth * info.sliceVoxels()));
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     const int parts = workerCount();
@@ -332,13 +400,10 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan, const Prepro
             const int64_t z0 = s * plan.depth;
             parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
                 for (int64_t p = pb; p < pe; ++p) {
-                    auto& slot = start[size_t(p)];
                     const auto [b, e] = ChunkCursors::part(samples.size(), parts, int(p));
-                    for (size_t n = b; n < e; ++n) {
-                        const uint64_t k = samples[n];
-                        placer.place(slot[cursors.chunkOf(k)]++, k,
-                                     cdf.voxel(cdf.find(order.target(k))), z0);
-                    }
+                    for (size_t n = b; n < e; n += kRun)
+                        placeRun(samples.subspan(n, std::min(kRun, e - n)), order, cdf, cursors,
+                                 start[size_t(p)], placer, z0);
                 }
             });
         }
@@ -357,9 +422,13 @@ void sampleMonteCarlo(SlabSource& source, const SliceMasses& masses,
         sampleMonteCarloWith<K, uint64_t>(source, plan, options, cloud);
 }
 
+// Stores sample j at j - 1 and moves all of them to their generation
+// index k - 1 in one pass at the end (bit_reversal.h); `direct` stores each
+// at k - 1 at once, a store scattered over the whole cloud, as the
+// reference that tests compare with.
 template <KernelType K>
 void sampleHybrid(SlabSource& source, const SliceMasses& masses, const PreprocessOptions& options,
-                  PointCloud& cloud) {
+                  PointCloud& cloud, bool direct) {
     const VolumeInfo& info = source.info();
     const SlabPlan plan = planSlabs(info, masses, options.slabBytes);
     const uint64_t M = cloud.size();
@@ -375,13 +444,14 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
         while (j <= int64_t(M) && double(j) * step < mass) ++j;
         return j;
     };
-    std::vector<float> slab(size_t(plan.depth * info.sliceVoxels()));
+    UninitializedVector<float> slab(size_t(plan.depth * info.sliceVoxels()));
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     for (int64_t s = 0; s < plan.count(); ++s) {
         readSlab(source, plan, s, slab, cdf);
         const int64_t jb = firstJ(plan.before[size_t(s)]);
-        const int64_t je = s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);
+        const int64_t je =
+            s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);
         if (!cdf.empty() && jb < je) {
             const int64_t z0 = s * plan.depth;
             parallelFor(jb, je, 1 << 14, [&](int, int64_t b, int64_t e) {
@@ -389,19 +459,20 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
                 for (int64_t j = b; j < e; ++j) {
                     i = cdf.walk(i, double(j) * step);
                     const uint64_t k = reverseBits(uint64_t(j), m);
-                    placer.place(k - 1, k - 1, cdf.voxel(i), z0);
+                    placer.place(direct ? k - 1 : uint64_t(j - 1), k - 1, cdf.voxel(i), z0);
                 }
             });
         }
         if (options.progress) options.progress("sample", double(s + 1) / double(plan.count()));
     }
+    if (!direct) sortedToGenerationOrder(cloud);
 }
 
 template <KernelType K>
 void sampleCumulativeWith(SlabSource& source, const SliceMasses& masses,
                           const PreprocessOptions& options, PointCloud& cloud) {
     if (options.method == SamplingMethod::Hybrid)
-        sampleHybrid<K>(source, masses, options, cloud);
+        sampleHybrid<K>(source, masses, options, cloud, false);
     else
         sampleMonteCarlo<K>(source, masses, options, cloud);
 }
@@ -411,10 +482,24 @@ void sampleCumulativeWith(SlabSource& source, const SliceMasses& masses,
 void sampleCumulative(SlabSource& source, const SliceMasses& masses,
                       const PreprocessOptions& options, PointCloud& cloud) {
     switch (options.kernel) {
-        case KernelType::Box: return sampleCumulativeWith<KernelType::Box>(source, masses, options, cloud);
-        case KernelType::Tent: return sampleCumulativeWith<KernelType::Tent>(source, masses, options, cloud);
+        case KernelType::Box:
+            return sampleCumulativeWith<KernelType::Box>(source, masses, options, cloud);
+        case KernelType::Tent:
+            return sampleCumulativeWith<KernelType::Tent>(source, masses, options, cloud);
         case KernelType::BSpline:
             return sampleCumulativeWith<KernelType::BSpline>(source, masses, options, cloud);
+    }
+}
+
+void sampleHybridDirect(SlabSource& source, const SliceMasses& masses,
+                        const PreprocessOptions& options, PointCloud& cloud) {
+    switch (options.kernel) {
+        case KernelType::Box:
+            return sampleHybrid<KernelType::Box>(source, masses, options, cloud, true);
+        case KernelType::Tent:
+            return sampleHybrid<KernelType::Tent>(source, masses, options, cloud, true);
+        case KernelType::BSpline:
+            return sampleHybrid<KernelType::BSpline>(source, masses, options, cloud, true);
     }
 }
 

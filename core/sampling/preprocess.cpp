@@ -5,8 +5,11 @@
 #include <cmath>
 #include <limits>
 
+#include "core/cloud/set_chunk.h"
 #include "core/sampling/sampler_passes.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
+#include "core/util/uninitialized.h"
 #include "core/volume/volume_hash.h"
 
 namespace mcvr {
@@ -28,22 +31,35 @@ int64_t slicesPerSlab(const VolumeInfo& info, size_t slabBytes) {
 SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options) {
     const VolumeInfo& info = source.info();
     const int64_t depth = slicesPerSlab(info, options.slabBytes);
-    std::vector<float> slab(static_cast<size_t>(depth * info.sliceVoxels()));
+    UninitializedVector<float> slab(static_cast<size_t>(depth * info.sliceVoxels()));
     SliceMasses masses;
     masses.slice.reserve(static_cast<size_t>(info.dims[2]));
     VolumeHasher hasher = VolumeHasher::forVolume(info);
     source.rewind();
+    std::vector<double> sums;
     while (static_cast<int64_t>(masses.slice.size()) < info.dims[2]) {
         const int64_t got = source.read(depth, slab);
         if (got == 0)
             throw VolumeError(info.path + ": the data ended after " +
                               std::to_string(masses.slice.size()) + " of " +
                               std::to_string(info.dims[2]) + " slices");
-        hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
-        for (int64_t s = 0; s < got; ++s) {
-            const float* p = slab.data() + s * info.sliceVoxels();
-            double sum = 0.0;
-            for (int64_t v = 0; v < info.sliceVoxels(); ++v) sum += p[v];
+        // The hash is one sequential chain (job 0); each slice's sum is
+        // another (jobs 1..got), added in the same order as one loop would.
+        sums.resize(size_t(got));
+        parallelFor(0, got + 1, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t job = b; job < e; ++job) {
+                if (job == 0) {
+                    hasher.update(
+                        std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
+                    continue;
+                }
+                const float* p = slab.data() + (job - 1) * info.sliceVoxels();
+                double sum = 0.0;
+                for (int64_t v = 0; v < info.sliceVoxels(); ++v) sum += p[v];
+                sums[size_t(job - 1)] = sum;
+            }
+        });
+        for (const double sum : sums) {
             masses.slice.push_back(sum);
             masses.total += sum;
         }
@@ -71,17 +87,22 @@ PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
     header.positions = options.positions;
     header.frame = PositionFrame::forSupport(info, options.kernel);
     header.chunkSamples = options.chunkSamples;
+    header.chunkSchedule = options.chunkSchedule;
+    header.formatVersion = requiredFormatVersion(header);
+    if (options.coding == ChunkCoding::Set) useSetCoding(header, options.precision);
+    if (const std::string why = chunkLayoutProblem(header); !why.empty()) throw ArgumentError(why);
 
     const SliceMasses masses = scanSliceMasses(source, options);
     header.totalMass = masses.total * info.spacing.x * info.spacing.y * info.spacing.z;
     header.volumeHash = masses.volumeHash;
 
-    PointCloud cloud(std::move(header));
+    PointCloud cloud(std::move(header), PointCloud::Unwritten{});  // every sample is placed
     source.rewind();
     if (options.method == SamplingMethod::QuasiMonteCarlo)
         sampleConditional(source, masses, options, cloud);
     else
         sampleCumulative(source, masses, options, cloud);
+    if (cloud.header().chunkCoding == ChunkCoding::Set) snapToCells(cloud);
     return cloud;
 }
 

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "core/cloud/point_cloud.h"
 #include "core/volume/slab_source.h"
@@ -24,6 +25,13 @@ struct PreprocessOptions {
     uint64_t seed = kDefaultSeed;
     PositionEncoding positions = PositionEncoding::UNorm16;
     uint32_t chunkSamples = 65536;
+    /// Sizes of the first chunks (format version 2); then chunks of chunkSamples.
+    std::vector<uint32_t> chunkSchedule;
+    /// Set coding (format version 2) stores each chunk as a set of cells of
+    /// `precision` voxels; the cloud's positions are moved to the points
+    /// those chunks decode to (snapToCells), so the file holds them exactly.
+    ChunkCoding coding = ChunkCoding::Plain;
+    double precision = kDefaultPrecision;
     /// Upper bound on the bytes of volume data held at once (one slab as
     /// float plus the sampler's tables); at least one slice is always held.
     size_t slabBytes = size_t(64) << 20;

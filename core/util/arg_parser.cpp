@@ -62,6 +62,7 @@ bool ArgParser::parse(int argc, char** argv, int first) {
             throw ArgumentError("--" + name + " takes no value");
         }
         values_[name] = value;
+        repeated_[name].push_back(value);
     }
     if (positionalValues_.size() < positionals_.size())
         throw ArgumentError("missing " + positionals_[positionalValues_.size()].first +
@@ -78,6 +79,11 @@ std::optional<std::string> ArgParser::find(const std::string& name) const {
     if (auto it = values_.find(name); it != values_.end()) return it->second;
     if (const Spec* s = spec(name); s && s->defaultValue) return s->defaultValue;
     return std::nullopt;
+}
+
+std::vector<std::string> ArgParser::all(const std::string& name) const {
+    auto it = repeated_.find(name);
+    return it == repeated_.end() ? std::vector<std::string>{} : it->second;
 }
 
 std::string ArgParser::get(const std::string& name) const {

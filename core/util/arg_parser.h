@@ -33,6 +33,9 @@ public:
     /// The value given, or the default; throws if neither exists.
     std::string get(const std::string& name) const;
     std::optional<std::string> find(const std::string& name) const;
+    /// Every value given for `name`, in order, for an option that may be
+    /// repeated (--light); get() and find() return the last. Empty if none.
+    std::vector<std::string> all(const std::string& name) const;
     const std::string& positionalValue(size_t index) const { return positionalValues_.at(index); }
 
     std::string help() const;
@@ -50,6 +53,7 @@ private:
     std::vector<Spec> specs_;
     std::map<char, std::string> aliases_;
     std::map<std::string, std::string> values_;
+    std::map<std::string, std::vector<std::string>> repeated_;
     std::vector<std::string> positionalValues_;
 };
 

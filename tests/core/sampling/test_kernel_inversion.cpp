@@ -99,3 +99,127 @@ TEST(KernelInversion, TapsSumToOneAndMatchTheKernel) {
 
 }  // namespace
 }  // namespace mcvr
+
+namespace mcvr {
+namespace {
+
+// Series with long empty stretches and repeated values, where the CDF is
+// flat and a target can equal a breakpoint's value exactly.
+std::vector<PaddedSeries> flatSeries() {
+    std::vector<PaddedSeries> out;
+    out.emplace_back(std::vector<double>{0, 0, 3, 0, 0, 0, 1, 1, 0, 5, 0, 0});
+    out.emplace_back(std::vector<double>{7});
+    out.emplace_back(std::vector<double>{0, 0, 0, 2});
+    std::mt19937 rng(11);
+    std::uniform_int_distribution<int> value(0, 3);
+    std::vector<double> c(40);
+    for (auto& x : c) x = value(rng) == 0 ? 0.0 : double(value(rng));
+    out.emplace_back(c);
+    return out;
+}
+
+// The definition findPiece stands for: the largest m with G(m) <= t.
+template <KernelType K>
+int64_t lastPieceAtMost(const PrefixSeries& s, int64_t n, double t) {
+    int64_t m = KernelPieces<K>::kFirst;
+    while (m + 1 < n + KernelPieces<K>::kLastOffset && cdfAtPiece<K>(s, m + 1) <= t) ++m;
+    return m;
+}
+
+// Targets at every breakpoint value, just around it, and in between.
+template <KernelType K>
+std::vector<double> targets(const PrefixSeries& s, int64_t n) {
+    const int64_t end = n + KernelPieces<K>::kLastOffset;
+    const double total = cdfAtPiece<K>(s, end);
+    std::vector<double> t;
+    for (int64_t m = KernelPieces<K>::kFirst; m < end; ++m) {
+        const double g = cdfAtPiece<K>(s, m);
+        for (double x : {g, std::nextafter(g, 0.0), std::nextafter(g, total),
+                         0.5 * (g + cdfAtPiece<K>(s, m + 1))})
+            if (x >= 0.0 && x < total) t.push_back(x);
+    }
+    return t;
+}
+
+template <KernelType K>
+void expectSearchesAgree() {
+    using Pieces = KernelPieces<K>;
+    for (const PaddedSeries& p : flatSeries()) {
+        const int64_t n = int64_t(p.c.size()), end = n + Pieces::kLastOffset;
+        const PrefixSeries s = p.series();
+        for (double t : targets<K>(s, n)) {
+            const int64_t want = lastPieceAtMost<K>(s, n, t);
+            ASSERT_EQ(findPiece<K>(s, Pieces::kFirst, end, t), want) << kernelName(K) << " t=" << t;
+            double v[kSolveWidth<K>];
+            solveWindow<K>(s, want, v);
+            EXPECT_TRUE(windowHolds<K>(v, t));
+            if (want > Pieces::kFirst) {
+                solveWindow<K>(s, want - 1, v);
+                EXPECT_FALSE(windowHolds<K>(v, t)) << "a second piece claims t=" << t;
+            }
+            // The lockstep search on one series, from any range that holds the answer.
+            const double* rows[1] = {p.prefix.data() + kPrefixPad};
+            const double w[3] = {1.0, 1.0, 1.0};
+            const double tt[3] = {t, t, t};
+            int64_t piece[3] = {Pieces::kFirst, want, std::max(Pieces::kFirst, want - 3)};
+            int64_t len[3] = {end - Pieces::kFirst, 1, std::min(end, want + 5) - piece[2]};
+            findMixedPieces<K, 1>(rows, w, tt, 3, piece, len);
+            for (int i = 0; i < 3; ++i) EXPECT_EQ(piece[i], want) << kernelName(K) << " lane " << i;
+        }
+    }
+}
+
+TEST(KernelInversion, SearchesFindTheLastPieceAtOrBelowTheTarget) {
+    expectSearchesAgree<KernelType::Box>();
+    expectSearchesAgree<KernelType::Tent>();
+    expectSearchesAgree<KernelType::BSpline>();
+}
+
+// A mixture's piece lies between its parts' pieces for the same fraction of
+// their own mass, which is what lets a search start from the guides.
+template <KernelType K>
+void expectGuidesBracketMixtures() {
+    using Pieces = KernelPieces<K>;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> value(0.0, 1.0);
+    constexpr int kCells = 16;
+    int inside = 0, total = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+        std::vector<PaddedSeries> parts;
+        for (int r = 0; r < 2; ++r) {
+            std::vector<double> c(30);
+            for (auto& x : c) x = value(rng) < 0.3 ? 0.0 : value(rng);
+            parts.emplace_back(c);
+        }
+        int32_t guide[2][kCells + 1];
+        for (int r = 0; r < 2; ++r)
+            ASSERT_TRUE(quantileGuide<K>(parts[size_t(r)].series(), 30, kCells, guide[r]));
+        const double* rows[2] = {parts[0].prefix.data() + kPrefixPad,
+                                 parts[1].prefix.data() + kPrefixPad};
+        const double w[2] = {value(rng), value(rng)};
+        const WeightedPrefixes<2> mix{rows, w};
+        const int64_t end = 30 + Pieces::kLastOffset;
+        for (int q = 0; q < 200; ++q) {
+            const double u = (q + 0.5) / 200.0;
+            const double t = massTarget(u, cdfAtPiece<K>(mix, end));
+            const int64_t m = findPiece<K>(mix, Pieces::kFirst, end, t);
+            const int c = std::min(int(u * kCells), kCells - 1);
+            const int64_t lo = std::min(guide[0][c], guide[1][c]),
+                          hi = std::max(guide[0][c + 1], guide[1][c + 1]);
+            inside += lo <= m && m <= hi;
+            ++total;
+        }
+    }
+    // Exact in exact arithmetic; rounding may move a target on a flat
+    // stretch across its end, which the samplers check for.
+    EXPECT_GE(inside, total - total / 100) << kernelName(K);
+}
+
+TEST(KernelInversion, QuantileGuidesBracketMixtures) {
+    expectGuidesBracketMixtures<KernelType::Box>();
+    expectGuidesBracketMixtures<KernelType::Tent>();
+    expectGuidesBracketMixtures<KernelType::BSpline>();
+}
+
+}  // namespace
+}  // namespace mcvr

@@ -1,0 +1,103 @@
+// Preprocessing speed: in-memory Monte Carlo, hybrid and quasi-Monte Carlo
+// sampling of the engine CT (data/engine.nhdr in the source tree; a
+// synthetic volume of the same size when it is absent), 1M and 16M samples,
+// tent kernel, the volume in one slab as `mcvr-server bench` holds it.
+// Real time is the figure to compare with the targets; the process CPU time
+// beside it is the steadier one on a shared machine. items/s = samples/s.
+//
+//   bench_preprocess --benchmark_min_time=1 --benchmark_repetitions=5
+
+#include <malloc.h>
+
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+
+#include <benchmark/benchmark.h>
+
+#include "core/sampling/preprocess.h"
+#include "core/util/error.h"
+#include "core/volume/open_volume.h"
+
+namespace mcvr {
+namespace {
+
+// A smooth blob with an empty margin, 256 x 256 x 128 like the engine.
+std::unique_ptr<SlabSource> syntheticVolume() {
+    VolumeInfo info;
+    info.dims = {256, 256, 128};
+    info.name = "synthetic";
+    info.path = "(synthetic volume)";
+    std::vector<float> v(size_t(info.voxelCount()));
+    for (int64_t k = 0; k < info.dims[2]; ++k)
+        for (int64_t j = 0; j < info.dims[1]; ++j)
+            for (int64_t i = 0; i < info.dims[0]; ++i) {
+                const double x = (i - 128.0) / 100.0, y = (j - 128.0) / 100.0,
+                             z = (k - 64.0) / 50.0;
+                const double r2 = x * x + y * y + z * z;
+                v[size_t((k * info.dims[1] + j) * info.dims[0] + i)] =
+                    r2 < 1.0 ? float(std::round(255.0 * (1.0 - r2))) : 0.0f;
+            }
+    return std::make_unique<InMemoryVolume>(info, std::move(v));
+}
+
+SlabSource& volume() {
+    static const std::unique_ptr<SlabSource> v = []() -> std::unique_ptr<SlabSource> {
+        const std::filesystem::path engine =
+            std::filesystem::path(MCVR_SOURCE_DIR) / "data/engine.nhdr";
+        if (std::filesystem::exists(engine)) return readAll(*openVolume(engine));
+        std::fprintf(stderr, "bench_preprocess: %s is absent; using a synthetic volume\n",
+                     engine.string().c_str());
+        return syntheticVolume();
+    }();
+    return *v;
+}
+
+void BM_Preprocess(benchmark::State& state, SamplingMethod method) {
+    SlabSource& source = volume();
+    PreprocessOptions options;
+    options.method = method;
+    options.samples = roundedSampleCount(method, uint64_t(state.range(0)));
+    options.slabBytes = size_t(source.info().voxelCount()) * 16 + (size_t(1) << 20);
+    std::optional<PointCloud> cloud;
+    for (auto _ : state) {
+        cloud.reset();
+        cloud.emplace(preprocess(source, options));
+        benchmark::DoNotOptimize(cloud->positions().unorm16);
+    }
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(options.samples));
+    state.SetLabel(source.info().name);
+}
+
+void sizes(benchmark::internal::Benchmark* b) {
+    b->Arg(int64_t(1) << 20)->Arg(int64_t(1) << 24);
+    b->Unit(benchmark::kMillisecond)->UseRealTime()->MeasureProcessCPUTime();
+}
+
+BENCHMARK_CAPTURE(BM_Preprocess, mc, SamplingMethod::MonteCarlo)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Preprocess, hybrid, SamplingMethod::Hybrid)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Preprocess, qmc, SamplingMethod::QuasiMonteCarlo)->Apply(sizes);
+
+}  // namespace
+}  // namespace mcvr
+
+int main(int argc, char** argv) {
+    // As mcvr-server does: keep freed memory for the next iteration, since a
+    // fresh page costs a fault on virtual machines that is dearer than the
+    // work done on it, and every iteration allocates the same cloud again.
+    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_TRIM_THRESHOLD, -1);
+    benchmark::Initialize(&argc, argv);
+    if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+    try {
+        benchmark::RunSpecifiedBenchmarks();
+    } catch (const mcvr::Error& e) {
+        std::fprintf(stderr, "bench_preprocess: %s\n", e.what());
+        return 2;
+    }
+    benchmark::Shutdown();
+    return 0;
+}

@@ -1,0 +1,139 @@
+#pragma once
+// What the quasi-Monte Carlo sampler (conditional_sampler.cpp) reads of the
+// volume: for each z-slice, padded prefix sums of its rows and of its row
+// sums, with quantile guides that start each inversion near its answer;
+// and the window of such slices that the z-pieces being sampled need, read
+// front to back in one pass. Internal to core/sampling.
+
+#include <algorithm>
+#include <cstdint>
+#include <deque>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "core/sampling/kernel_inversion.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
+#include "core/volume/slab_source.h"
+
+namespace mcvr {
+
+/// Cells of the quantile guides of a slice's rows and of its row sums. More
+/// cells start a search closer to its answer, and cost 4 bytes a cell a row
+/// and the time to build them.
+inline constexpr int kRowGuideCells = 64;
+inline constexpr int kSumGuideCells = 256;
+
+/// Slices that the pieces of z read: piece p mixes slices p + kTapLo .. p + kTapHi.
+template <KernelType K>
+inline constexpr int64_t kTapLo = K == KernelType::BSpline ? -1 : 0;
+template <KernelType K>
+inline constexpr int64_t kTapHi = K == KernelType::Box ? 0 : (K == KernelType::Tent ? 1 : 2);
+
+/// Everything the y and x conditionals read from one slice.
+template <KernelType K>
+class SliceTable {
+  public:
+    void build(int64_t slice, const float* f, int64_t nx, int64_t ny) {
+        z_ = slice;
+        nx_ = nx;
+        const int64_t stride = nx + 2 * kPrefixPad;
+        rows_.assign(size_t(ny * stride), 0.0);
+        sums_.assign(size_t(ny + 2 * kPrefixPad), 0.0);
+        double sumRun = 0.0;
+        for (int64_t j = 0; j < ny; ++j) {
+            double* p = rows_.data() + j * stride + kPrefixPad;
+            double run = 0.0;
+            for (int64_t i = 0; i < nx; ++i) p[i] = run += f[j * nx + i];
+            for (int64_t i = nx; i < nx + kPrefixPad; ++i) p[i] = run;
+            sums_[size_t(kPrefixPad + j)] = sumRun += run;
+        }
+        for (int64_t j = ny; j < ny + kPrefixPad; ++j) sums_[size_t(kPrefixPad + j)] = sumRun;
+        buildGuides(ny);
+    }
+
+    int64_t z() const { return z_; }
+    /// Padded prefix of row j (offset so that p[0] = P(0)).
+    const double* row(int64_t j) const {
+        return rows_.data() + j * (nx_ + 2 * kPrefixPad) + kPrefixPad;
+    }
+    /// Padded prefix of the row sums.
+    const double* rowSums() const { return sums_.data() + kPrefixPad; }
+    /// Quantile guide of row j (kRowGuideCells + 1 pieces), null without mass.
+    const int32_t* rowGuide(int64_t j) const { return guide(rowGuides_, j, kRowGuideCells); }
+    /// Quantile guide of the row sums (kSumGuideCells + 1 pieces), null without mass.
+    const int32_t* sumGuide() const { return guide(sumGuide_, 0, kSumGuideCells); }
+
+  private:
+    static constexpr int32_t kNoMass = std::numeric_limits<int32_t>::min();
+
+    void buildGuides(int64_t ny) {
+        rowGuides_.resize(size_t(ny * (kRowGuideCells + 1)));
+        for (int64_t j = 0; j < ny; ++j) {
+            int32_t* g = rowGuides_.data() + j * (kRowGuideCells + 1);
+            if (!quantileGuide<K>(PrefixSeries{row(j)}, nx_, kRowGuideCells, g)) g[0] = kNoMass;
+        }
+        sumGuide_.resize(kSumGuideCells + 1);
+        if (!quantileGuide<K>(PrefixSeries{rowSums()}, ny, kSumGuideCells, sumGuide_.data()))
+            sumGuide_[0] = kNoMass;
+    }
+
+    static const int32_t* guide(const std::vector<int32_t>& g, int64_t j, int cells) {
+        const int32_t* p = g.data() + j * (cells + 1);
+        return p[0] == kNoMass ? nullptr : p;
+    }
+
+    int64_t z_ = 0, nx_ = 0;
+    std::vector<double> rows_;  // ny rows of (nx + 2 pad) padded prefixes
+    std::vector<double> sums_;  // ny + 2 pad padded prefix of row sums
+    std::vector<int32_t> rowGuides_, sumGuide_;
+};
+
+/// The slice tables that the pieces being sampled need, read in order.
+template <KernelType K>
+class SliceWindow {
+  public:
+    explicit SliceWindow(SlabSource& source) : source_(source), info_(source.info()) {}
+
+    /// Makes slices [lo, hi] (clamped to the volume) available. Slices are
+    /// read a few at a time and their tables built side by side.
+    void require(int64_t lo, int64_t hi) {
+        while (!tables_.empty() && tables_.front().z() < lo) tables_.pop_front();
+        hi = std::min(hi, info_.dims[2] - 1);
+        while (next_ <= hi) {
+            const int64_t count = std::min(hi - next_ + 1, kReadAhead);
+            buffer_.resize(size_t(count * info_.sliceVoxels()));
+            if (source_.read(count, buffer_) != count)
+                throw VolumeError(info_.path + ": the data ended before slice " +
+                                  std::to_string(next_ + count) + " on the second pass");
+            const int64_t first = std::max(lo, next_);
+            const size_t built = tables_.size();
+            tables_.resize(built + size_t(next_ + count - first));
+            parallelFor(first, next_ + count, 1, [&](int, int64_t b, int64_t e) {
+                for (int64_t z = b; z < e; ++z)
+                    tables_[built + size_t(z - first)].build(
+                        z, buffer_.data() + (z - next_) * info_.sliceVoxels(), info_.dims[0],
+                        info_.dims[1]);
+            });
+            next_ += count;
+        }
+    }
+
+    /// The table of slice z, or null when it is outside the volume.
+    const SliceTable<K>* find(int64_t z) const {
+        if (tables_.empty() || z < tables_.front().z() || z > tables_.back().z()) return nullptr;
+        return &tables_[size_t(z - tables_.front().z())];
+    }
+
+  private:
+    static constexpr int64_t kReadAhead = 8;
+
+    SlabSource& source_;
+    const VolumeInfo& info_;
+    std::vector<float> buffer_;
+    std::deque<SliceTable<K>> tables_;
+    int64_t next_ = 0;
+};
+
+}  // namespace mcvr
