@@ -1,7 +1,11 @@
 target_sources(mcvr_core PRIVATE
   chunk_codec.cpp
+  chunk_schedule.cpp
   cloud_header.cpp
   cloud_reader.cpp
   cloud_writer.cpp
+  image_target.cpp
   point_cloud.cpp
-  sample_attribute.cpp)
+  position_grid.cpp
+  sample_attribute.cpp
+  set_chunk.cpp)

@@ -10,6 +10,8 @@
 
 #include "core/cloud/cloud_format.h"
 #include "core/cloud/sample_attribute.h"
+#include "core/cloud/set_chunk.h"
+#include "core/sampling/counter_rng.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
 
@@ -81,6 +83,53 @@ void checkLayout(const CloudHeader& header, const PointCloud& cloud) {
                             " samples; change the size with PointCloud::resize()");
 }
 
+void appendPlainPayload(const CloudHeader& header, const PointCloud& cloud, uint64_t firstSample,
+                        uint32_t count, std::vector<uint8_t>& out) {
+    const size_t start = out.size();
+    out.resize(start + chunkPayloadBytes(header, count));
+    uint8_t* p = out.data() + start;
+    const size_t first = static_cast<size_t>(firstSample);
+    if (header.positions == PositionEncoding::UNorm16)
+        storeLE(p, cloud.unorm16().subspan(3 * first, 3 * size_t(count)));
+    else
+        storeLE(p, cloud.float32().subspan(3 * first, 3 * size_t(count)));
+    p += size_t(positionBytes(header.positions)) * count;
+    for (size_t a = 0; a < cloud.attributeCount(); ++a) {
+        const size_t stride = static_cast<size_t>(cloud.attributeStride(a));
+        const auto bytes = cloud.attribute(a).subspan(first * stride, size_t(count) * stride);
+        if (!bytes.empty()) std::memcpy(p, bytes.data(), bytes.size());
+        p += bytes.size();
+    }
+    assert(p == out.data() + out.size());
+}
+
+void decodePlainPayload(const CloudHeader& header, std::span<const uint8_t> payload, uint32_t count,
+                        uint64_t chunkIndex, DecodedChunk& chunk) {
+    const size_t n = count;
+    const uint8_t* p = payload.data();
+    if (header.positions == PositionEncoding::UNorm16) {
+        chunk.float32.clear();
+        chunk.unorm16.resize(3 * n);
+        loadLE(std::span(chunk.unorm16), p);
+    } else {
+        chunk.unorm16.clear();
+        chunk.float32.resize(3 * n);
+        loadLE(std::span(chunk.float32), p);
+        for (size_t i = 0; i < chunk.float32.size(); ++i)
+            if (!std::isfinite(chunk.float32[i]))
+                chunkError(chunkIndex, "sample " + std::to_string(i / 3) +
+                                           " has a non-finite float32 coordinate");
+    }
+    p += size_t(positionBytes(header.positions)) * n;
+    chunk.attributes.resize(header.attributes.size());
+    for (size_t a = 0; a < header.attributes.size(); ++a) {
+        const size_t bytesOf = n * static_cast<size_t>(attributeBytes(header.attributes[a]));
+        chunk.attributes[a].assign(p, p + bytesOf);
+        p += bytesOf;
+    }
+    assert(p == payload.data() + payload.size());
+}
+
 }  // namespace
 
 size_t sampleBytes(const CloudHeader& header) {
@@ -97,15 +146,9 @@ size_t chunkBytes(const CloudHeader& header, uint32_t count) {
     return kChunkPrefixBytes + chunkPayloadBytes(header, count) + kCrcBytes;
 }
 
-uint64_t chunkCount(const CloudHeader& header) {
-    assert(header.chunkSamples > 0);
-    return (header.sampleCount + header.chunkSamples - 1) / header.chunkSamples;
-}
-
-uint32_t chunkSampleCount(const CloudHeader& header, uint64_t chunkIndex) {
-    assert(chunkIndex < chunkCount(header));
-    const uint64_t rest = header.sampleCount - chunkIndex * header.chunkSamples;
-    return static_cast<uint32_t>(std::min<uint64_t>(rest, header.chunkSamples));
+size_t maxChunkPayloadBytes(const CloudHeader& header, uint32_t count) {
+    return header.chunkCoding == ChunkCoding::Set ? maxSetPayloadBytes(header, count)
+                                                  : chunkPayloadBytes(header, count);
 }
 
 std::vector<uint8_t> encodeChunk(const CloudHeader& header, const PointCloud& cloud,
@@ -119,28 +162,18 @@ std::vector<uint8_t> encodeChunk(const CloudHeader& header, const PointCloud& cl
         throw ArgumentError("cannot encode samples [" + std::to_string(firstSample) + ", " +
                             std::to_string(firstSample + count) + "): the cloud holds " +
                             std::to_string(cloud.size()));
-    const size_t payload = chunkPayloadBytes(header, count);
-    assert(payload <= UINT32_MAX);
-    std::vector<uint8_t> out(kChunkPrefixBytes + payload + kCrcBytes);
+    std::vector<uint8_t> out(kChunkPrefixBytes);
     storeLE32(&out[0], kChunkMagic);
     storeLE32(&out[4], count);
-    storeLE32(&out[8], static_cast<uint32_t>(payload));
-
-    uint8_t* p = out.data() + kChunkPrefixBytes;
-    const size_t first = static_cast<size_t>(firstSample);
-    if (header.positions == PositionEncoding::UNorm16)
-        storeLE(p, cloud.unorm16().subspan(3 * first, 3 * size_t(count)));
+    if (header.chunkCoding == ChunkCoding::Set)
+        encodeSetPayload(header, PositionGrid(header), cloud, firstSample, count, out);
     else
-        storeLE(p, cloud.float32().subspan(3 * first, 3 * size_t(count)));
-    p += size_t(positionBytes(header.positions)) * count;
-    for (size_t a = 0; a < cloud.attributeCount(); ++a) {
-        const size_t stride = static_cast<size_t>(cloud.attributeStride(a));
-        const auto bytes = cloud.attribute(a).subspan(first * stride, size_t(count) * stride);
-        if (!bytes.empty()) std::memcpy(p, bytes.data(), bytes.size());
-        p += bytes.size();
-    }
-    assert(p == out.data() + kChunkPrefixBytes + payload);
-    storeLE32(p, crc32c(std::span(out).subspan(4, 8 + payload)));
+        appendPlainPayload(header, cloud, firstSample, count, out);
+    const size_t payload = out.size() - kChunkPrefixBytes;
+    assert(payload <= maxChunkPayloadBytes(header, count));
+    storeLE32(&out[8], static_cast<uint32_t>(payload));
+    out.resize(out.size() + kCrcBytes);
+    storeLE32(&out[kChunkPrefixBytes + payload], crc32c(std::span(out).subspan(4, 8 + payload)));
     return out;
 }
 
@@ -171,6 +204,17 @@ ChunkPrefix decodeChunkPrefix(const CloudHeader& header, std::span<const uint8_t
                                    " samples but the header allows at most " +
                                    std::to_string(header.chunkSamples) +
                                    " per chunk: the data is corrupted");
+    if (header.chunkCoding == ChunkCoding::Set) {
+        const size_t lo = minSetPayloadBytes(header, prefix.count);
+        const size_t hi = maxSetPayloadBytes(header, prefix.count);
+        if (prefix.payloadBytes < lo || prefix.payloadBytes > hi)
+            chunkError(chunkIndex, "payload length " + std::to_string(prefix.payloadBytes) +
+                                       " bytes, but a set-coded chunk of " +
+                                       std::to_string(prefix.count) + " samples takes " +
+                                       std::to_string(lo) + " to " + std::to_string(hi) +
+                                       ": the data is corrupted");
+        return prefix;
+    }
     const size_t expected = chunkPayloadBytes(header, prefix.count);
     if (prefix.payloadBytes != expected)
         chunkError(chunkIndex, "payload length " + std::to_string(prefix.payloadBytes) +
@@ -182,42 +226,64 @@ ChunkPrefix decodeChunkPrefix(const CloudHeader& header, std::span<const uint8_t
 
 DecodedChunk decodeChunk(const CloudHeader& header, std::span<const uint8_t> bytes,
                          uint64_t chunkIndex) {
-    const ChunkPrefix prefix = decodeChunkPrefix(header, bytes, chunkIndex);
+    DecodedChunk chunk;
+    ChunkDecoder(header).decode(bytes, chunkIndex, chunk);
+    return chunk;
+}
+
+ChunkDecoder::ChunkDecoder(const CloudHeader& header) : header_(header) {
+    if (header_.chunkCoding == ChunkCoding::Set) grid_.emplace(header_);
+}
+
+void ChunkDecoder::decode(std::span<const uint8_t> bytes, uint64_t chunkIndex,
+                          DecodedChunk& out) const {
+    const ChunkPrefix prefix = decodeChunkPrefix(header_, bytes, chunkIndex);
     const size_t total = kChunkPrefixBytes + prefix.payloadBytes + kCrcBytes;
     if (bytes.size() != total)
         chunkError(chunkIndex, std::to_string(bytes.size()) + " bytes given, but a chunk of " +
-                                   std::to_string(prefix.count) + " samples is " +
+                                   std::to_string(prefix.count) + " samples with a " +
+                                   std::to_string(prefix.payloadBytes) + "-byte payload is " +
                                    std::to_string(total) + " bytes");
     const uint32_t stored = loadLE32(bytes.data() + total - kCrcBytes);
     const uint32_t computed = crc32c(bytes.subspan(4, 8 + size_t(prefix.payloadBytes)));
     if (stored != computed)
         chunkError(chunkIndex, "CRC32C mismatch (stored " + hex32(stored) + ", computed " +
                                    hex32(computed) + "): the chunk is corrupted");
+    out.count = prefix.count;
+    out.encoding = header_.positions;
+    const auto payload = bytes.subspan(kChunkPrefixBytes, prefix.payloadBytes);
+    if (!grid_) return decodePlainPayload(header_, payload, prefix.count, chunkIndex, out);
+    try {
+        decodeSetPayload(header_, *grid_, payload, prefix.count, chunkIndex, out);
+    } catch (const CloudError& e) {
+        chunkError(chunkIndex, std::string(e.what()) + ": the chunk is corrupted");
+    }
+}
 
-    DecodedChunk chunk;
-    chunk.count = prefix.count;
-    chunk.encoding = header.positions;
-    const size_t n = prefix.count;
-    const uint8_t* p = bytes.data() + kChunkPrefixBytes;
-    if (header.positions == PositionEncoding::UNorm16) {
-        chunk.unorm16.resize(3 * n);
-        loadLE(std::span(chunk.unorm16), p);
-    } else {
-        chunk.float32.resize(3 * n);
-        loadLE(std::span(chunk.float32), p);
-        for (size_t i = 0; i < chunk.float32.size(); ++i)
-            if (!std::isfinite(chunk.float32[i]))
-                chunkError(chunkIndex, "sample " + std::to_string(i / 3) +
-                                           " has a non-finite float32 coordinate");
+void shuffleChunk(const CloudHeader& header, uint64_t chunkIndex, DecodedChunk& chunk,
+                  uint32_t count) {
+    if (count > chunk.count)
+        throw ArgumentError("cannot put " + std::to_string(count) + " samples first in a chunk of " +
+                            std::to_string(chunk.count));
+    const CounterRng rng(header.seed ^ kPrefixOrderKey);
+    const uint64_t first = firstSampleOfChunk(header, chunkIndex);
+    const uint64_t n = chunk.count;
+    std::vector<size_t> strides;
+    for (const auto& name : header.attributes) strides.push_back(size_t(attributeBytes(name)));
+    for (uint64_t i = 0; i < count && i + 1 < n; ++i) {
+        __extension__ typedef unsigned __int128 Wide;
+        const uint64_t j = i + uint64_t((Wide(rng.bits(first + i, 0)) * (n - i)) >> 64);
+        if (j == i) continue;
+        if (chunk.encoding == PositionEncoding::UNorm16)
+            std::swap_ranges(&chunk.unorm16[3 * i], &chunk.unorm16[3 * i] + 3, &chunk.unorm16[3 * j]);
+        else
+            std::swap_ranges(&chunk.float32[3 * i], &chunk.float32[3 * i] + 3, &chunk.float32[3 * j]);
+        for (size_t a = 0; a < strides.size(); ++a) {
+            uint8_t* bytes = chunk.attributes[a].data();
+            std::swap_ranges(bytes + strides[a] * i, bytes + strides[a] * (i + 1),
+                             bytes + strides[a] * j);
+        }
     }
-    p += size_t(positionBytes(header.positions)) * n;
-    for (const auto& name : header.attributes) {
-        const size_t bytesOf = n * static_cast<size_t>(attributeBytes(name));
-        chunk.attributes.emplace_back(p, p + bytesOf);
-        p += bytesOf;
-    }
-    assert(p == bytes.data() + kChunkPrefixBytes + prefix.payloadBytes);
-    return chunk;
 }
 
 }  // namespace mcvr

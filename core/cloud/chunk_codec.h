@@ -4,25 +4,27 @@
 // frame, so the server never re-encodes and the client decodes with this.
 
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
+#include "core/cloud/chunk_schedule.h"
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
+#include "core/cloud/position_grid.h"
 
 namespace mcvr {
 
-/// Payload bytes per sample: the position and every attribute.
+/// Bytes per sample of a plain payload, and of a decoded chunk: the
+/// position and every attribute.
 size_t sampleBytes(const CloudHeader& header);
-/// Payload bytes of a chunk of `count` samples.
+/// Payload bytes of a plain chunk of `count` samples.
 size_t chunkPayloadBytes(const CloudHeader& header, uint32_t count);
-/// Framed bytes of a chunk of `count` samples (magic to CRC).
+/// Framed bytes of a plain chunk of `count` samples (magic to CRC).
 size_t chunkBytes(const CloudHeader& header, uint32_t count);
-
-/// Number of chunks of a whole cloud: ceil(sampleCount / chunkSamples).
-uint64_t chunkCount(const CloudHeader& header);
-/// Samples in chunk `chunkIndex` of a whole cloud (chunkSamples but the last).
-uint32_t chunkSampleCount(const CloudHeader& header, uint64_t chunkIndex);
+/// The most payload bytes a chunk of `count` samples may have: what
+/// readers check a chunk's length against before allocating for it.
+size_t maxChunkPayloadBytes(const CloudHeader& header, uint32_t count);
 
 /// The framed chunk holding samples [firstSample, firstSample + count) of
 /// `cloud`, whose encoding and attributes must be those of `header`.
@@ -31,7 +33,9 @@ uint32_t chunkSampleCount(const CloudHeader& header, uint64_t chunkIndex);
 std::vector<uint8_t> encodeChunk(const CloudHeader& header, const PointCloud& cloud,
                                  uint64_t firstSample, uint32_t count);
 
-/// The samples of one chunk, as decoded into host byte order.
+/// The samples of one chunk, as decoded into host byte order: generation
+/// order for plain chunks, curve order for set-coded ones (shuffleChunk
+/// gives those the order a prefix needs).
 struct DecodedChunk {
     uint32_t count = 0;
     PositionEncoding encoding = PositionEncoding::UNorm16;
@@ -50,17 +54,43 @@ struct ChunkPrefix {
 };
 
 /// Checks the first kChunkPrefixBytes of a chunk (`bytes` may hold more):
-/// the magic, count <= header.chunkSamples and a payload length equal to
-/// what the count implies. Readers call it before allocating for the rest.
+/// the magic, count <= header.chunkSamples and a payload length that the
+/// count allows (equal to chunkPayloadBytes for plain chunks, within the
+/// set-coded bounds otherwise). Readers call it before allocating for the rest.
 /// Throws CloudError naming the chunk index and what is wrong.
 ChunkPrefix decodeChunkPrefix(const CloudHeader& header, std::span<const uint8_t> bytes,
                               uint64_t chunkIndex);
 
 /// Decodes one whole framed chunk: `bytes` must be exactly its bytes. Checks
 /// the prefix (as above) before allocating, the size, the CRC and, for
-/// float32, that positions are finite. Throws CloudError naming the chunk
-/// index and what is wrong.
+/// float32, that positions are finite; set-coded chunks also that every
+/// position is in the grid and the stream ends at its length. Throws
+/// CloudError naming the chunk index and what is wrong.
 DecodedChunk decodeChunk(const CloudHeader& header, std::span<const uint8_t> bytes,
                          uint64_t chunkIndex);
+
+/// Decodes the chunks of one cloud, keeping what they share (the cell grid
+/// of set coding) so that a stream of chunks pays for it once.
+class ChunkDecoder {
+  public:
+    /// Throws CloudError when a set-coded header's precision cannot be used.
+    explicit ChunkDecoder(const CloudHeader& header);
+
+    const CloudHeader& header() const { return header_; }
+    /// As decodeChunk, into `out`, whose storage is reused.
+    void decode(std::span<const uint8_t> bytes, uint64_t chunkIndex, DecodedChunk& out) const;
+
+  private:
+    CloudHeader header_;
+    std::optional<PositionGrid> grid_;
+};
+
+/// Puts a uniformly random `count` of the chunk's samples first, in random
+/// order, by the documented forward Fisher-Yates of cloud_format.h (seeded
+/// by the cloud's seed and the chunk's first sample index): the same
+/// samples for every reader, and an unbiased prefix. `count` = chunk.count
+/// shuffles the whole chunk. Throws ArgumentError for count > chunk.count.
+void shuffleChunk(const CloudHeader& header, uint64_t chunkIndex, DecodedChunk& chunk,
+                  uint32_t count);
 
 }  // namespace mcvr

@@ -9,6 +9,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/cloud/chunk_schedule.h"
+#include "core/cloud/position_grid.h"
 #include "core/cloud/sample_attribute.h"
 #include "core/util/error.h"
 
@@ -49,6 +51,35 @@ PositionEncoding parseEncoding(const std::string& name) {
     if (name == "unorm16") return PositionEncoding::UNorm16;
     if (name == "float32") return PositionEncoding::Float32;
     throw ArgumentError("unknown position encoding '" + name + "': expected unorm16 or float32");
+}
+
+std::string codingName(ChunkCoding c) {
+    return c == ChunkCoding::Set ? "set" : "plain";
+}
+
+ChunkCoding parseCoding(const std::string& name) {
+    if (name == "plain") return ChunkCoding::Plain;
+    if (name == "set") return ChunkCoding::Set;
+    throw ArgumentError("unknown chunk coding '" + name + "': expected plain or set");
+}
+
+int requiredFormatVersion(const CloudHeader& h) {
+    return h.chunkCoding == ChunkCoding::Set || !h.chunkSchedule.empty() ? 2 : 1;
+}
+
+std::string chunkLayoutProblem(const CloudHeader& h) {
+    if (h.chunkSamples < 1 || h.chunkSamples > (1u << 24))
+        return "chunks of " + std::to_string(h.chunkSamples) +
+               " samples: a chunk holds from 1 to 2^24 samples";
+    if (h.chunkSchedule.size() > kMaxScheduleEntries)
+        return "a chunk schedule of " + std::to_string(h.chunkSchedule.size()) +
+               " sizes: at most " + std::to_string(kMaxScheduleEntries) + " are allowed";
+    for (const uint32_t n : h.chunkSchedule)
+        if (n < 1 || n > h.chunkSamples)
+            return "a scheduled chunk of " + std::to_string(n) +
+                   " samples: scheduled chunks hold from 1 to chunkSamples (" +
+                   std::to_string(h.chunkSamples) + ")";
+    return h.chunkCoding == ChunkCoding::Set ? PositionGrid::problem(h) : std::string();
 }
 
 int positionBytes(PositionEncoding e) {
@@ -229,10 +260,43 @@ std::vector<std::string> readAttributes(const json& j) {
     return names;
 }
 
+std::vector<uint32_t> readSchedule(const json& j, uint32_t chunkSamples) {
+    const json& v = require(j, "chunkSchedule", "chunkSchedule");
+    const std::string expected = "an array of at most " + std::to_string(kMaxScheduleEntries) +
+                                 " chunk sizes from 1 to chunkSamples (" +
+                                 std::to_string(chunkSamples) + ")";
+    if (!v.is_array() || v.size() > kMaxScheduleEntries) badField("chunkSchedule", v, expected);
+    std::vector<uint32_t> sizes;
+    for (const json& n : v)
+        sizes.push_back(uint32_t(readUnsigned(n, "chunkSchedule", 1, chunkSamples, expected)));
+    return sizes;
+}
+
+// Version 2 fields: absent from version 1, required in version 2.
+void readChunkLayout(const json& j, CloudHeader& h) {
+    if (h.formatVersion < 2) {
+        for (const char* key : {"chunkSchedule", "chunkCoding", "precision"})
+            if (j.contains(key))
+                badField(key, j[key], "no such field in format version 1 (it needs version 2)");
+        return;
+    }
+    h.chunkSchedule = readSchedule(j, h.chunkSamples);
+    h.chunkCoding = readName(j, "chunkCoding", parseCoding, "\"plain\" or \"set\"");
+    if (h.chunkCoding == ChunkCoding::Plain) {
+        if (j.contains("precision"))
+            badField("precision", j["precision"], "no precision for plain chunks");
+        return;
+    }
+    h.precision = readFinite(require(j, "precision", "precision"), "precision");
+    if (const std::string why = PositionGrid::problem(h); !why.empty())
+        badField("precision", j["precision"], "a usable precision: " + why);
+}
+
 constexpr std::string_view kKnownFields[] = {
     "formatVersion", "volume",       "volumeHash", "method",    "kernel",
     "seed",          "sampleCount",  "totalMass",  "positions", "frame",
-    "attributes",    "chunkSamples", "contentHash"};
+    "attributes",    "chunkSamples", "contentHash", "chunkSchedule", "chunkCoding",
+    "precision"};
 
 bool isKnownField(std::string_view key) {
     for (std::string_view known : kKnownFields)
@@ -247,7 +311,7 @@ std::string CloudHeader::contentHash() const {
     // Dims and spacing are included although the frame and the volume hash
     // imply most of them: a cache must never serve a cloud drawn for another
     // geometry.
-    const json identity = {
+    json identity = {
         {"formatVersion", formatVersion},
         {"volumeHash", volumeHash},
         {"volumeDims", volume.dims},
@@ -261,12 +325,25 @@ std::string CloudHeader::contentHash() const {
         {"attributes", attributes},
         {"chunkSamples", chunkSamples},
     };
+    // Version-1 identities stay as they were, so version-1 ids do not change.
+    if (formatVersion >= 2) {
+        identity["chunkSchedule"] = chunkSchedule;
+        identity["chunkCoding"] = codingName(chunkCoding);
+        if (chunkCoding == ChunkCoding::Set) identity["precision"] = precision;
+    }
     // Invalid UTF-8 (a volume hash from a careless caller) hashes as U+FFFD
     // rather than throwing.
     return hash128Hex(identity.dump(-1, ' ', false, json::error_handler_t::replace));
 }
 
 void to_json(json& j, const CloudHeader& h) {
+    if (h.formatVersion < requiredFormatVersion(h))
+        throw CloudError("cloud header: format version " + std::to_string(h.formatVersion) +
+                         " cannot hold " +
+                         (h.chunkCoding == ChunkCoding::Set ? "set-coded chunks"
+                                                            : "a chunk schedule") +
+                         "; set formatVersion to requiredFormatVersion(header) = " +
+                         std::to_string(requiredFormatVersion(h)));
     j = json::object();
     for (const auto& [key, text] : h.extra) {
         if (isKnownField(key)) continue;  // the typed fields below are the truth
@@ -292,6 +369,11 @@ void to_json(json& j, const CloudHeader& h) {
     j["frame"] = frameJson(h.frame);
     j["attributes"] = h.attributes;
     j["chunkSamples"] = h.chunkSamples;
+    if (h.formatVersion >= 2) {
+        j["chunkSchedule"] = h.chunkSchedule;
+        j["chunkCoding"] = codingName(h.chunkCoding);
+        if (h.chunkCoding == ChunkCoding::Set) j["precision"] = h.precision;
+    }
     j["contentHash"] = h.contentHash();
 }
 
@@ -320,6 +402,7 @@ void from_json(const json& j, CloudHeader& h) {
     r.chunkSamples = static_cast<uint32_t>(readUnsigned(require(j, "chunkSamples", "chunkSamples"),
                                                         "chunkSamples", 1, uint64_t(1) << 24,
                                                         "an integer in [1, 2^24 = 16777216]"));
+    readChunkLayout(j, r);
     for (const auto& [key, value] : j.items())
         if (!isKnownField(key)) r.extra[key] = value.dump();
 

@@ -30,6 +30,17 @@ PositionEncoding parseEncoding(const std::string& name);
 /// Bytes of one stored position (6 or 12).
 int positionBytes(PositionEncoding e);
 
+/// How a chunk stores its samples.
+enum class ChunkCoding {
+    Plain,  ///< positions and attributes as stored, in generation order (version 1 layout)
+    Set,    ///< a set on cells of `precision` voxels, sorted along a Morton curve (version 2)
+};
+std::string codingName(ChunkCoding c);  ///< "plain", "set"
+ChunkCoding parseCoding(const std::string& name);
+
+/// Cell edge of set-coded positions, in voxels, when none is asked for.
+inline constexpr double kDefaultPrecision = 0.25;
+
 /// The box in voxel-index coordinates (voxel (i,j,k) centred at (i,j,k))
 /// over which positions are quantized: the support of the reconstruction,
 /// [-r, n - 1 + r] per axis for a kernel of radius r.
@@ -46,9 +57,11 @@ struct PositionFrame {
 /// file's JSON header; unknown top-level JSON fields are kept in `extra`, so
 /// that a tool rewriting a header does not drop what a newer tool added.
 struct CloudHeader {
-    static constexpr int kFormatVersion = 1;
+    /// The newest format version this build reads and writes.
+    static constexpr int kFormatVersion = 2;
 
-    int formatVersion = kFormatVersion;
+    /// 1 unless the header needs version 2 (see requiredFormatVersion).
+    int formatVersion = 1;
     VolumeInfo volume;       ///< dims, spacing, name of the source volume
     std::string volumeHash;  ///< content hash of the source samples (hex)
     SamplingMethod method = SamplingMethod::MonteCarlo;
@@ -59,7 +72,14 @@ struct CloudHeader {
     PositionEncoding positions = PositionEncoding::UNorm16;
     PositionFrame frame;
     std::vector<std::string> attributes;  ///< per-sample attributes, none for X-ray
-    uint32_t chunkSamples = 65536;        ///< samples per chunk (the last may hold fewer)
+    /// Samples per chunk after the chunkSchedule ones (the last chunk may hold fewer).
+    uint32_t chunkSamples = 65536;
+    /// Version 2: sizes of the first chunks, each at most chunkSamples, so that
+    /// the first image of a stream arrives quickly; empty for equal chunks.
+    std::vector<uint32_t> chunkSchedule;
+    ChunkCoding chunkCoding = ChunkCoding::Plain;  ///< Set needs version 2
+    /// Set coding: the edge of a position cell in voxels, a power of two.
+    double precision = kDefaultPrecision;
     /// Unknown top-level fields: name -> the field's value as JSON text.
     std::map<std::string, std::string> extra;
 
@@ -68,6 +88,15 @@ struct CloudHeader {
     /// 32 lower-case hex digits; the cache key and the cloud id on the wire.
     std::string contentHash() const;
 };
+
+/// The lowest format version that holds `h`: 2 with set coding or a chunk
+/// schedule, else 1 (which older builds read).
+int requiredFormatVersion(const CloudHeader& h);
+
+/// Why the chunk fields of `h` cannot be used, or "" when they can:
+/// chunkSamples from 1 to 2^24, at most kMaxScheduleEntries schedule entries
+/// from 1 to chunkSamples, and for set coding a precision PositionGrid takes.
+std::string chunkLayoutProblem(const CloudHeader& h);
 
 /// Writes every field, and "contentHash", as a readable JSON object.
 void to_json(nlohmann::json& j, const CloudHeader& h);

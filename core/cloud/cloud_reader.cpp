@@ -33,6 +33,13 @@ std::string describeMagic(const uint8_t* p, size_t n) {
     return "\"" + text + "\" (0x" + hex + ")";
 }
 
+// "10", or "3, 6, then 10" for a schedule.
+std::string scheduleText(const CloudHeader& h) {
+    std::string text;
+    for (const uint32_t n : h.chunkSchedule) text += std::to_string(n) + ", ";
+    return text + (h.chunkSchedule.empty() ? "" : "then ") + std::to_string(h.chunkSamples);
+}
+
 void append(PointCloud& cloud, const DecodedChunk& chunk, uint64_t take) {
     const size_t first = static_cast<size_t>(cloud.size());
     const size_t n = static_cast<size_t>(take);
@@ -136,10 +143,17 @@ void CloudReader::readHeader() {
     if (uint32_t(header_.formatVersion) != version)
         fail(": header JSON says format version " + std::to_string(header_.formatVersion) +
              " but the file header says " + std::to_string(version) + ": the file is corrupted");
+    decoder_.emplace(header_);
 }
 
 std::optional<DecodedChunk> CloudReader::next() {
-    if (finished_) return std::nullopt;
+    DecodedChunk chunk;
+    if (!next(chunk)) return std::nullopt;
+    return chunk;
+}
+
+bool CloudReader::next(DecodedChunk& chunk) {
+    if (finished_) return false;
     if (chunksRead_ == chunkCount(header_)) {
         finished_ = true;
         if (in_->peek() != std::istream::traits_type::eof())
@@ -147,11 +161,11 @@ std::optional<DecodedChunk> CloudReader::next() {
                  std::to_string(header_.sampleCount) + " samples in " +
                  std::to_string(chunksRead_) +
                  " chunks): the file is corrupted or was appended to");
-        return std::nullopt;
+        return false;
     }
     auto endTruncated = [this] {
         finished_ = truncated_ = true;
-        return std::nullopt;
+        return false;
     };
     uint8_t prefixBytes[kChunkPrefixBytes];
     if (readUpTo(prefixBytes, sizeof prefixBytes) < sizeof prefixBytes) return endTruncated();
@@ -166,22 +180,21 @@ std::optional<DecodedChunk> CloudReader::next() {
         failChunk("chunk " + std::to_string(chunksRead_) + ": holds " +
                   std::to_string(prefix.count) + " samples; expected " + std::to_string(expected) +
                   " (the header says " + std::to_string(header_.sampleCount) +
-                  " samples in chunks of " + std::to_string(header_.chunkSamples) +
-                  "): the file is corrupted");
+                  " samples in chunks of " + scheduleText(header_) + "): the file is corrupted");
 
     buffer_.resize(kChunkPrefixBytes + prefix.payloadBytes + kCrcBytes);
     std::memcpy(buffer_.data(), prefixBytes, sizeof prefixBytes);
     const size_t rest = buffer_.size() - kChunkPrefixBytes;
     if (readUpTo(buffer_.data() + kChunkPrefixBytes, rest) < rest) return endTruncated();
-    std::optional<DecodedChunk> chunk;
     try {
-        chunk = decodeChunk(header_, buffer_, chunksRead_);
+        decoder_->decode(buffer_, chunksRead_, chunk);
     } catch (const CloudError& e) {
         failChunk(e.what());
     }
     ++chunksRead_;
-    samplesRead_ += chunk->count;
-    return chunk;
+    samplesRead_ += chunk.count;
+    lastChunkBytes_ = buffer_.size();
+    return true;
 }
 
 std::string CloudReader::warning() const {
@@ -209,14 +222,19 @@ PointCloud readCloud(CloudReader& reader, uint64_t prefix, std::string* warning)
     const uint64_t target = std::min(prefix, header.sampleCount);
     // Allocate by what the input can hold, not by what its header claims.
     const auto remaining = reader.bytesRemaining();
-    const uint64_t bound = remaining ? *remaining / sampleBytes(header) : header.chunkSamples;
+    // A set-coded sample takes one bit at the least.
+    const bool set = header.chunkCoding == ChunkCoding::Set;
+    const uint64_t bound = !remaining ? header.chunkSamples
+                           : set      ? *remaining * 8
+                                      : *remaining / sampleBytes(header);
     header.sampleCount = 0;
     PointCloud cloud(std::move(header));
     cloud.reserve(std::min(target, bound));
-    while (cloud.size() < target) {
-        const std::optional<DecodedChunk> chunk = reader.next();
-        if (!chunk) break;
-        append(cloud, *chunk, std::min<uint64_t>(chunk->count, target - cloud.size()));
+    DecodedChunk chunk;
+    while (cloud.size() < target && reader.next(chunk)) {
+        const uint32_t take = uint32_t(std::min<uint64_t>(chunk.count, target - cloud.size()));
+        if (set) shuffleChunk(reader.header(), reader.chunksRead() - 1, chunk, take);
+        append(cloud, chunk, take);
     }
     // A whole cloud is checked to its end, so that appended garbage is noticed.
     if (cloud.size() == reader.header().sampleCount) (void)reader.next();

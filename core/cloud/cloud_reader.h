@@ -36,8 +36,14 @@ class CloudReader {
     /// The next chunk in generation order; nullopt after the last one, or
     /// at the end of a truncated input (see truncated()). Throws CloudError
     /// naming the input and chunk index on corruption, and on data after the
-    /// last chunk.
+    /// last chunk. A set-coded chunk comes in curve order (shuffleChunk).
     std::optional<DecodedChunk> next();
+    /// As next(), into `chunk` (whose storage is reused); false where next()
+    /// gives nullopt.
+    bool next(DecodedChunk& chunk);
+
+    /// Framed bytes (magic to CRC) of the chunk next() returned last.
+    uint64_t lastChunkBytes() const { return lastChunkBytes_; }
 
     /// Samples returned by next() so far.
     uint64_t samplesRead() const { return samplesRead_; }
@@ -61,7 +67,9 @@ class CloudReader {
     std::istream* in_ = nullptr;
     std::string name_;
     CloudHeader header_;
+    std::optional<ChunkDecoder> decoder_;
     std::vector<uint8_t> buffer_;
+    uint64_t lastChunkBytes_ = 0;
     uint64_t samplesRead_ = 0;
     uint64_t chunksRead_ = 0;
     bool truncated_ = false;
@@ -73,7 +81,9 @@ inline constexpr uint64_t kAllSamples = std::numeric_limits<uint64_t>::max();
 
 /// Loads the first min(prefix, header.sampleCount) samples, exactly (the
 /// last chunk read is cut); the result's header.sampleCount is the number
-/// loaded. If the input is truncated before that many, it loads what is
+/// loaded. Set-coded chunks are shuffled (shuffleChunk), so that every
+/// prefix of the result is unbiased and a cut chunk gives the documented
+/// random subset. If the input is truncated before that many, it loads what is
 /// readable and sets `*warning` (when given) to the reader's warning;
 /// otherwise `*warning` is cleared. Throws CloudError as CloudReader does.
 PointCloud readCloud(CloudReader& reader, uint64_t prefix = kAllSamples,

@@ -16,6 +16,7 @@
 #include <glm/vec3.hpp>
 
 #include "core/cloud/cloud_header.h"
+#include "core/util/uninitialized.h"
 
 namespace mcvr {
 
@@ -41,6 +42,12 @@ class PointCloud {
     /// Storage for header.sampleCount samples (zero positions, zero
     /// attribute bytes). Throws CloudError for an unknown attribute name.
     explicit PointCloud(CloudHeader header);
+    /// Tag for the constructor below.
+    struct Unwritten {};
+    /// Storage for header.sampleCount samples whose positions are left
+    /// unwritten (attribute bytes are zero), for a sampler that sets every
+    /// one: zeroing them first would cost a pass over the whole cloud.
+    PointCloud(CloudHeader header, Unwritten);
 
     const CloudHeader& header() const { return header_; }
     CloudHeader& header() { return header_; }
@@ -79,6 +86,10 @@ class PointCloud {
     std::span<const uint8_t> attribute(size_t index) const { return attributes_[index]; }
     /// Index of the attribute called `name`, if the cloud has it.
     std::optional<size_t> findAttribute(std::string_view name) const;
+    /// Appends attribute `name` (zero bytes for every sample) to the cloud and
+    /// to header().attributes, for passes that run after sampling (normals);
+    /// returns its index. Throws CloudError for an unknown or present name.
+    size_t addAttribute(const std::string& name);
 
     /// Keeps the first min(n, size()) samples (a prefix is a valid cloud),
     /// zero-fills any new ones, and sets header().sampleCount to n.
@@ -98,8 +109,10 @@ class PointCloud {
 
     CloudHeader header_;
     glm::dvec3 invExtent_;
-    std::vector<uint16_t> unorm16_;
-    std::vector<float> float32_;
+    void resizePositions(size_t count, bool zero);
+
+    UninitializedVector<uint16_t> unorm16_;
+    UninitializedVector<float> float32_;
     std::vector<int> strides_;
     std::vector<std::vector<uint8_t>> attributes_;
 };

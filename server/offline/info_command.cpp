@@ -1,20 +1,65 @@
 // mcvr-server info (CLOUD.mcpc | VOLUME): what a cloud or a volume holds,
 // checking every chunk's CRC or scanning every sample on the way.
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <map>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "core/cloud/cloud_reader.h"
 #include "core/render/image_quantization.h"
+#include "core/util/parse.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
+#include "server/offline/cloud_layout_options.h"
 #include "server/offline/commands.h"
 #include "server/offline/command_options.h"
 
 namespace mcvr {
 namespace {
+
+void printChunkLayout(const CloudHeader& h) {
+    if (h.chunkCoding == ChunkCoding::Set) {
+        const glm::dvec3 cell = h.precision * h.volume.spacing;
+        std::printf("coding       set: cells of %s voxel (%g x %g x %g mm), sorted along a Morton "
+                    "curve, Rice-coded gaps\n",
+                    precisionText(h.precision).c_str(), cell.x, cell.y, cell.z);
+    } else {
+        std::printf("coding       plain: positions in generation order\n");
+    }
+    std::string sizes;
+    for (const uint32_t n : h.chunkSchedule) sizes += formatCount(n) + ", ";
+    std::printf("chunk sizes  %s%s%s each\n", sizes.c_str(), sizes.empty() ? "" : "then ",
+                formatCount(h.chunkSamples).c_str());
+}
+
+struct ChunkSize {
+    uint32_t samples = 0;
+    uint64_t bytes = 0;  ///< framed, magic to CRC
+};
+
+// Every chunk's bytes per sample when there are few, else a summary for each
+// chunk size: how many, the range and the median.
+void printBytesPerSample(const std::vector<ChunkSize>& chunks) {
+    auto perSample = [](const ChunkSize& c) { return double(c.bytes) / std::max(1u, c.samples); };
+    if (chunks.size() <= 12) {
+        for (size_t i = 0; i < chunks.size(); ++i)
+            std::printf("chunk %-6zu %9u samples, %6.3f bytes per sample\n", i, chunks[i].samples,
+                        perSample(chunks[i]));
+        return;
+    }
+    std::map<uint32_t, std::vector<double>> bySize;
+    for (const ChunkSize& c : chunks) bySize[c.samples].push_back(perSample(c));
+    for (auto& [samples, values] : bySize) {
+        std::sort(values.begin(), values.end());
+        std::printf("chunks of %-4s %zu: %.3f to %.3f bytes per sample, median %.3f\n",
+                    formatCount(samples).c_str(), values.size(), values.front(), values.back(),
+                    values[values.size() / 2]);
+    }
+}
 
 int cloudInfo(const std::string& path) {
     CloudReader reader{std::filesystem::path(path)};
@@ -34,10 +79,14 @@ int cloudInfo(const std::string& path) {
     for (const auto& a : h.attributes) attributes += (attributes.empty() ? "" : ", ") + a;
     std::printf("attributes   %s\n", attributes.empty() ? "none" : attributes.c_str());
     std::printf("header       %s\n", nlohmann::json(h).dump().c_str());
+    printChunkLayout(h);
+    std::vector<ChunkSize> chunks;
+    DecodedChunk chunk;
     uint64_t smallest = UINT64_MAX, largest = 0;
-    while (auto chunk = reader.next()) {
-        smallest = std::min<uint64_t>(smallest, chunk->count);
-        largest = std::max<uint64_t>(largest, chunk->count);
+    while (reader.next(chunk)) {
+        smallest = std::min<uint64_t>(smallest, chunk.count);
+        largest = std::max<uint64_t>(largest, chunk.count);
+        chunks.push_back({chunk.count, reader.lastChunkBytes()});
     }
     const auto bytes = std::filesystem::file_size(path);
     std::printf("chunks       %llu (%llu to %llu samples), every CRC valid\n",
@@ -48,6 +97,7 @@ int cloudInfo(const std::string& path) {
                 (unsigned long long)reader.header().sampleCount);
     std::printf("file         %llu bytes, %.2f bytes per sample\n", (unsigned long long)bytes,
                 double(bytes) / double(std::max<uint64_t>(reader.samplesRead(), 1)));
+    printBytesPerSample(chunks);
     if (reader.truncated()) std::printf("warning      %s\n", reader.warning().c_str());
     return 0;
 }

@@ -10,7 +10,9 @@
 #include "core/util/progress_bar.h"
 #include "core/util/resource_usage.h"
 #include "server/offline/commands.h"
+#include "server/offline/cloud_layout_options.h"
 #include "server/offline/command_options.h"
+#include "server/offline/shading_options.h"
 
 namespace mcvr {
 
@@ -26,19 +28,22 @@ int runPreprocess(int argc, char** argv) {
     args.option("slab-mb", "MB", "memory for volume data held at once", "160");
     addSamplingOptions(args);
     addVolumeOptions(args);
+    addCloudLayoutOptions(args);
+    addShadedSamplingOptions(args);
     if (!args.parse(argc, argv)) return 0;
 
     const std::string input = args.positionalValue(0), output = args.get("output");
     PreprocessOptions options = samplingOptions(args, parseCount(args.get("samples"), "--samples"));
     options.slabBytes = size_t(parseInteger(args.get("slab-mb"), "--slab-mb", 1, 1 << 20)) << 20;
     auto volume = openVolume(input, volumeOptions(args));
+    applyCloudLayoutOptions(args, volume->info(), options);
 
     ProgressBar bar("preprocess");
     options.progress = [&](const std::string& phase, double f) {
         bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f, phase);
     };
     const auto start = std::chrono::steady_clock::now();
-    PointCloud cloud = preprocess(*volume, options);
+    PointCloud cloud = preprocessForShading(*volume, options, shadedSamplingOptions(args));
     const double sampleSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     saveCloud(output, cloud, [&](uint64_t done, uint64_t total) {
@@ -55,6 +60,7 @@ int runPreprocess(int argc, char** argv) {
                 methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
                 (unsigned long long)h.seed);
     std::printf("sampling     %.3f s\n", sampleSeconds);
+    std::printf("format       %s\n", describeCloudLayout(args, options).c_str());
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
                 double(bytes) / double(h.sampleCount));
     std::printf("id           %s\n", h.contentHash().c_str());

@@ -12,6 +12,7 @@
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/cloud/point_cloud.h"
+#include "core/cloud/set_chunk.h"
 
 namespace mcvr::test {
 
@@ -37,12 +38,22 @@ inline CloudHeader makeHeader(uint64_t samples, uint32_t chunkSamples = 10,
     return h;
 }
 
+/// makeHeader's phantom as a set-coded version-2 header with a schedule.
+inline CloudHeader makeSetHeader(uint64_t samples, std::vector<uint32_t> schedule = {3, 6},
+                                 uint32_t chunkSamples = 10, double precision = 0.25,
+                                 PositionEncoding encoding = PositionEncoding::UNorm16,
+                                 std::vector<std::string> attributes = {}) {
+    CloudHeader h = makeHeader(samples, chunkSamples, encoding, std::move(attributes));
+    h.chunkSchedule = std::move(schedule);
+    useSetCoding(h, precision);
+    return h;
+}
+
 /// A cloud with pseudo-random positions inside the frame and random
-/// attribute bytes, the same for the same arguments.
-inline PointCloud makeCloud(uint64_t samples, uint32_t chunkSamples = 10,
-                            PositionEncoding encoding = PositionEncoding::UNorm16,
-                            std::vector<std::string> attributes = {}, uint64_t seed = 7) {
-    PointCloud cloud(makeHeader(samples, chunkSamples, encoding, std::move(attributes)));
+/// attribute bytes, the same for the same header and seed.
+inline PointCloud makeCloudFor(CloudHeader header, uint64_t seed = 7) {
+    const uint64_t samples = header.sampleCount;
+    PointCloud cloud(std::move(header));
     std::mt19937_64 rng(seed);
     const PositionFrame& f = cloud.header().frame;
     std::uniform_real_distribution<double> u(0.0, 1.0);
@@ -53,6 +64,14 @@ inline PointCloud makeCloud(uint64_t samples, uint32_t chunkSamples = 10,
     for (size_t a = 0; a < cloud.attributeCount(); ++a)
         for (uint8_t& b : cloud.attribute(a)) b = static_cast<uint8_t>(rng());
     return cloud;
+}
+
+/// A cloud with pseudo-random positions inside the frame and random
+/// attribute bytes, the same for the same arguments.
+inline PointCloud makeCloud(uint64_t samples, uint32_t chunkSamples = 10,
+                            PositionEncoding encoding = PositionEncoding::UNorm16,
+                            std::vector<std::string> attributes = {}, uint64_t seed = 7) {
+    return makeCloudFor(makeHeader(samples, chunkSamples, encoding, std::move(attributes)), seed);
 }
 
 /// The bytes writeCloud produces for `cloud`.

@@ -187,7 +187,7 @@ std::vector<BadHeader> badHeaders() {
         {"no name", [](json& j) { j["volume"].erase("name"); }, {"\"volume.name\"", "missing"}},
         {"no frame.lo", [](json& j) { j["frame"].erase("lo"); }, {"\"frame.lo\"", "missing"}},
         {"no frame.hi", [](json& j) { j["frame"].erase("hi"); }, {"\"frame.hi\"", "missing"}},
-        {"future version", [](json& j) { j["formatVersion"] = 2; }, {"\"formatVersion\"", "2"}},
+        {"future version", [](json& j) { j["formatVersion"] = 3; }, {"\"formatVersion\"", "3"}},
         {"version 0", [](json& j) { j["formatVersion"] = 0; }, {"\"formatVersion\"", "0"}},
         {"volume not object", [](json& j) { j["volume"] = "engine"; }, {"\"volume\"", "engine"}},
         {"zero dim",
@@ -287,6 +287,121 @@ TEST(CloudHeader, EveryValidationErrorNamesTheFieldAndValue) {
             for (const std::string& part : bad.mentions)
                 EXPECT_NE(message.find(part), std::string::npos)
                     << bad.what << ": \"" << message << "\" does not mention " << part;
+        }
+    }
+}
+
+}  // namespace
+}  // namespace mcvr
+
+namespace mcvr {
+namespace {
+
+TEST(CloudHeader, VersionTwoKeepsTheChunkLayout) {
+    const CloudHeader h = test::makeSetHeader(12345, {100, 200, 400}, 1000, 0.125,
+                                              PositionEncoding::UNorm16, {"normal_oct16"});
+    EXPECT_EQ(requiredFormatVersion(h), 2);
+    const json j = h;
+    EXPECT_EQ(j["formatVersion"], 2);
+    EXPECT_EQ(j["chunkSchedule"], json::array({100, 200, 400}));
+    EXPECT_EQ(j["chunkCoding"], "set");
+    EXPECT_EQ(j["precision"], 0.125);
+    const CloudHeader r = json::parse(j.dump(2)).get<CloudHeader>();
+    EXPECT_EQ(r.formatVersion, 2);
+    EXPECT_EQ(r.chunkSchedule, h.chunkSchedule);
+    EXPECT_EQ(r.chunkCoding, ChunkCoding::Set);
+    EXPECT_EQ(r.precision, 0.125);
+    EXPECT_EQ(r.frame.hi, h.frame.hi);
+    EXPECT_EQ(r.contentHash(), h.contentHash());
+    // A version-2 header may also hold plain chunks on a schedule.
+    CloudHeader plain = test::makeHeader(50);
+    plain.chunkSchedule = {5};
+    plain.formatVersion = requiredFormatVersion(plain);
+    EXPECT_EQ(plain.formatVersion, 2);
+    const json jp = plain;
+    EXPECT_EQ(jp["chunkCoding"], "plain");
+    EXPECT_FALSE(jp.contains("precision"));
+    EXPECT_EQ(jp.get<CloudHeader>().chunkSchedule, plain.chunkSchedule);
+    // Version 1 headers are written as before.
+    const json j1 = test::makeHeader(100);
+    for (const char* key : {"chunkSchedule", "chunkCoding", "precision"})
+        EXPECT_FALSE(j1.contains(key)) << key;
+}
+
+TEST(CloudHeader, ALayoutVersionOneCannotHoldIsNeverWritten) {
+    CloudHeader h = test::makeSetHeader(10);
+    h.formatVersion = 1;
+    try {
+        (void)json(h);
+        FAIL() << "a version-1 header with set coding was written";
+    } catch (const CloudError& e) {
+        EXPECT_NE(std::string(e.what()).find("format version 1 cannot hold set-coded chunks"),
+                  std::string::npos)
+            << e.what();
+    }
+    EXPECT_EQ(chunkLayoutProblem(test::makeSetHeader(10)), "");
+    CloudHeader wrong = test::makeSetHeader(10, {11});
+    EXPECT_NE(chunkLayoutProblem(wrong).find("scheduled chunk of 11"), std::string::npos);
+    wrong = test::makeSetHeader(10, {}, 10, 0.3);
+    EXPECT_NE(chunkLayoutProblem(wrong).find("power of two"), std::string::npos);
+}
+
+TEST(CloudHeader, ContentHashFollowsTheChunkLayout) {
+    const CloudHeader base = test::makeSetHeader(1000, {100}, 400, 0.25);
+    const std::vector<std::pair<const char*, std::function<void(CloudHeader&)>>> changes = {
+        {"chunkSchedule", [](CloudHeader& h) { h.chunkSchedule = {200}; }},
+        {"chunkCoding", [](CloudHeader& h) { h.chunkCoding = ChunkCoding::Plain; }},
+        {"precision", [](CloudHeader& h) { h.precision = 0.125; }},
+    };
+    for (const auto& [field, change] : changes) {
+        CloudHeader h = base;
+        change(h);
+        EXPECT_NE(h.contentHash(), base.contentHash()) << field;
+    }
+    // Version 1 ids stay what they were: the layout fields are not in them.
+    CloudHeader v1 = test::makeHeader(1000);
+    const std::string id = v1.contentHash();
+    v1.precision = 0.5;
+    EXPECT_EQ(v1.contentHash(), id);
+}
+
+TEST(CloudHeader, EveryVersionTwoValidationErrorNamesTheField) {
+    const std::vector<BadHeader> bad = {
+        {"no chunkSchedule", [](json& j) { j.erase("chunkSchedule"); }, {"\"chunkSchedule\"", "missing"}},
+        {"schedule not array", [](json& j) { j["chunkSchedule"] = 5; }, {"\"chunkSchedule\"", "5"}},
+        {"zero scheduled chunk", [](json& j) { j["chunkSchedule"] = {0}; }, {"\"chunkSchedule\"", "0"}},
+        {"scheduled chunk past the cap",
+         [](json& j) { j["chunkSchedule"] = {11}; },
+         {"\"chunkSchedule\"", "11", "chunkSamples (10)"}},
+        {"long schedule",
+         [](json& j) { j["chunkSchedule"] = std::vector<int>(65, 1); },
+         {"\"chunkSchedule\"", "at most 64"}},
+        {"no chunkCoding", [](json& j) { j.erase("chunkCoding"); }, {"\"chunkCoding\"", "missing"}},
+        {"bad chunkCoding", [](json& j) { j["chunkCoding"] = "zip"; }, {"\"chunkCoding\"", "zip"}},
+        {"no precision", [](json& j) { j.erase("precision"); }, {"\"precision\"", "missing"}},
+        {"bad precision", [](json& j) { j["precision"] = 0.3; }, {"\"precision\"", "0.3", "power of two"}},
+        {"text precision", [](json& j) { j["precision"] = "1/4"; }, {"\"precision\"", "\"1/4\""}},
+        {"precision for plain chunks",
+         [](json& j) { j["chunkCoding"] = "plain"; },
+         {"\"precision\"", "no precision for plain chunks"}},
+        {"support frame for unorm16 cells",
+         [](json& j) { j["frame"]["hi"] = {7.0, 5.0, 3.0}; },
+         {"\"precision\"", "cellFrame"}},
+        {"layout in version 1",
+         [](json& j) { j["formatVersion"] = 1; },
+         {"\"chunkSchedule\"", "version 2"}},
+    };
+    for (const BadHeader& b : bad) {
+        json j = test::makeSetHeader(100);
+        b.edit(j);
+        try {
+            (void)j.get<CloudHeader>();
+            ADD_FAILURE() << b.what << ": accepted";
+        } catch (const CloudError& e) {
+            const std::string message = e.what();
+            for (const std::string& part : b.mentions)
+                EXPECT_NE(message.find(part), std::string::npos)
+                    << b.what << ": \"" << message << "\" does not mention " << part;
         }
     }
 }

@@ -1,0 +1,267 @@
+#include "core/cloud/set_chunk.h"
+
+#include <algorithm>
+#include <array>
+#include <bit>
+#include <cassert>
+#include <cstring>
+#include <string>
+#include <type_traits>
+#include <utility>
+
+#include <immintrin.h>
+
+#include "core/cloud/chunk_schedule.h"
+#include "core/cloud/cloud_format.h"
+#include "core/cloud/gap_coder.h"
+#include "core/cloud/sample_attribute.h"
+#include "core/sampling/counter_rng.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
+
+namespace mcvr {
+namespace {
+
+size_t attributeBytesPerSample(const CloudHeader& header) {
+    size_t bytes = 0;
+    for (const auto& name : header.attributes) bytes += static_cast<size_t>(attributeBytes(name));
+    return bytes;
+}
+
+// The mean gap of `count` codes spread evenly over the grid: where the
+// adaptive Rice parameter starts, so that the first gap costs few bits.
+uint64_t initialMean(const PositionGrid& grid, uint32_t count) {
+    return grid.codeLimit() / (uint64_t(count) + 1);
+}
+
+uint64_t codeOf(const PositionGrid& grid, const PointCloud& cloud, uint64_t k) {
+    return cloud.header().positions == PositionEncoding::UNorm16
+               ? grid.codeOf(&cloud.unorm16()[size_t(3 * k)])
+               : grid.codeOf(&cloud.float32()[size_t(3 * k)]);
+}
+
+// Sample indices [0, count) ordered by (code, index): the curve order, ties
+// in generation order so that attributes are stored deterministically.
+std::vector<uint32_t> curveOrder(const std::vector<uint64_t>& codes, int codeBits) {
+    const size_t n = codes.size();
+    std::vector<uint32_t> order(n);
+    const int indexBits = n <= 1 ? 0 : int(std::bit_width(n - 1));
+    if (codeBits + indexBits <= 64) {
+        // One key per sample: sorting plain integers is several times faster.
+        std::vector<uint64_t> keys(n);
+        for (size_t i = 0; i < n; ++i) keys[i] = codes[i] << indexBits | i;
+        std::sort(keys.begin(), keys.end());
+        const uint64_t mask = (uint64_t(1) << indexBits) - 1;
+        for (size_t i = 0; i < n; ++i) order[i] = uint32_t(keys[i] & mask);
+    } else {
+        for (size_t i = 0; i < n; ++i) order[i] = uint32_t(i);
+        std::sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+            return codes[a] != codes[b] ? codes[a] < codes[b] : a < b;
+        });
+    }
+    return order;
+}
+
+std::vector<uint64_t> chunkCodes(const PositionGrid& grid, const PointCloud& cloud, uint64_t first,
+                                 uint32_t count) {
+    std::vector<uint64_t> codes(count);
+    for (uint32_t i = 0; i < count; ++i) codes[i] = codeOf(grid, cloud, first + i);
+    return codes;
+}
+
+void writeGaps(const PositionGrid& grid, const std::vector<uint64_t>& sorted,
+               std::vector<uint8_t>& out) {
+    GapWriter writer(out, initialMean(grid, uint32_t(sorted.size())));
+    uint64_t previous = 0;
+    for (const uint64_t code : sorted) {
+        writer.put(code - previous);
+        previous = code;
+    }
+    writer.finish();
+}
+
+// Cell coordinates of a code through the grid's table decoder.
+struct TableCells {
+    const PositionGrid& grid;
+    std::array<uint32_t, 3> operator()(uint64_t code) const { return grid.cellOf(code); }
+};
+
+// The same with BMI2's parallel bit extract: three instructions.
+struct PextCells {
+    __attribute__((target("bmi2"))) std::array<uint32_t, 3> operator()(uint64_t code) const {
+        return {uint32_t(_pext_u64(code, 0x1249249249249249ull)),
+                uint32_t(_pext_u64(code, 0x2492492492492492ull)),
+                uint32_t(_pext_u64(code, 0x4924924924924924ull))};
+    }
+};
+
+// Zen 1 and 2 run pext in microcode, slower than the table.
+bool fastPext() {
+    static const bool fast = __builtin_cpu_supports("bmi2") && !__builtin_cpu_is("znver1") &&
+                             !__builtin_cpu_is("znver2");
+    return fast;
+}
+
+// The decoding loop: a block of gaps, then their codes, cells and
+// positions. Returns false when a code falls outside the grid.
+template <typename Stored, typename Cells>
+[[gnu::always_inline]] inline bool decodePositions(const PositionGrid& grid, const Cells& cells,
+                                                   GapReader& reader, const CellJitter& jitter,
+                                                   uint64_t firstSample, uint32_t count,
+                                                   Stored* out) {
+    uint64_t gaps[kGapBlock];
+    uint32_t jitters[kGapBlock];
+    uint64_t code = 0, outside = 0;
+    const uint64_t outsideBits = grid.outsideBits();
+    // Float32 grids may end inside a power of two: check their cells.
+    const bool checkCells = !std::is_same_v<Stored, uint16_t>;
+    bool bad = false;
+    for (uint32_t b = 0; b < count; b += kGapBlock) {
+        const int n = int(std::min<uint32_t>(kGapBlock, count - b));
+        reader.block(gaps, n);
+        jitter.fill(firstSample + b, n, jitters);
+        for (int i = 0; i < n; ++i, out += 3) {
+            code += gaps[i];
+            bad |= code < gaps[i];  // wrapped past 2^64
+            outside |= code & outsideBits;
+            const auto cell = cells(code);
+            if (checkCells) bad |= !grid.contains(cell);
+            grid.place(cell, jitters[i], out);
+        }
+    }
+    return !bad && outside == 0 && code < grid.codeLimit();
+}
+
+__attribute__((target("bmi2"))) bool decodeUnormPext(const PositionGrid& grid, GapReader& reader,
+                                                     const CellJitter& jitter, uint64_t firstSample,
+                                                     uint32_t count, uint16_t* out) {
+    return decodePositions(grid, PextCells{}, reader, jitter, firstSample, count, out);
+}
+
+template <typename Stored>
+bool decodeAny(const PositionGrid& grid, GapReader& reader, const CellJitter& jitter,
+               uint64_t firstSample, uint32_t count, Stored* out) {
+    if constexpr (std::is_same_v<Stored, uint16_t>)
+        if (fastPext()) return decodeUnormPext(grid, reader, jitter, firstSample, count, out);
+    return decodePositions(grid, TableCells{grid}, reader, jitter, firstSample, count, out);
+}
+
+}  // namespace
+
+void useSetCoding(CloudHeader& header, double precision) {
+    header.chunkCoding = ChunkCoding::Set;
+    header.precision = precision;
+    header.formatVersion = 2;
+    if (header.positions == PositionEncoding::UNorm16)
+        header.frame = cellFrame(header.frame, precision);
+}
+
+size_t minSetPayloadBytes(const CloudHeader& header, uint32_t count) {
+    return 4 + attributeBytesPerSample(header) * count;
+}
+
+size_t maxSetPayloadBytes(const CloudHeader& header, uint32_t count) {
+    // An escaped gap (32 zeros, 6 length bits, at most 63 value bits) and
+    // a 7-bit k for every block.
+    constexpr size_t kWorstGapBits = kRiceEscape + 6 + 63;
+    const size_t blocks = (size_t(count) + kGapBlock - 1) / kGapBlock;
+    return minSetPayloadBytes(header, count) + (kWorstGapBits * count + 7 * blocks + 7) / 8;
+}
+
+void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const PointCloud& cloud,
+                      uint64_t first, uint32_t count, std::vector<uint8_t>& out) {
+    std::vector<uint64_t> codes = chunkCodes(grid, cloud, first, count);
+    std::vector<uint32_t> order;
+    if (!header.attributes.empty()) {
+        order = curveOrder(codes, 3 * grid.axisBits());
+        std::vector<uint64_t> sorted(count);
+        for (uint32_t i = 0; i < count; ++i) sorted[i] = codes[order[i]];
+        codes = std::move(sorted);
+    } else {
+        std::sort(codes.begin(), codes.end());
+    }
+    const size_t lengthAt = out.size();
+    out.resize(lengthAt + 4);
+    writeGaps(grid, codes, out);
+    const size_t streamBytes = out.size() - lengthAt - 4;
+    assert(streamBytes <= UINT32_MAX);
+    storeLE32(&out[lengthAt], static_cast<uint32_t>(streamBytes));
+    for (size_t a = 0; a < cloud.attributeCount(); ++a) {
+        const size_t stride = static_cast<size_t>(cloud.attributeStride(a));
+        const uint8_t* bytes = cloud.attribute(a).data() + first * stride;
+        const size_t at = out.size();
+        out.resize(at + stride * count);
+        for (uint32_t i = 0; i < count; ++i)
+            std::memcpy(&out[at + i * stride], bytes + size_t(order[i]) * stride, stride);
+    }
+}
+
+void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
+                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
+                      DecodedChunk& out) {
+    if (payload.size() < 4)
+        throw CloudError("set-coded payload of " + std::to_string(payload.size()) +
+                         " bytes has no stream length");
+    const size_t streamBytes = loadLE32(payload.data());
+    const size_t attributes = attributeBytesPerSample(header) * count;
+    if (payload.size() != 4 + streamBytes + attributes)
+        throw CloudError("set-coded payload of " + std::to_string(payload.size()) +
+                         " bytes does not hold its position stream of " +
+                         std::to_string(streamBytes) + " bytes and " + std::to_string(attributes) +
+                         " attribute bytes");
+    out.count = count;
+    out.encoding = header.positions;
+    GapReader reader(payload.subspan(4, streamBytes), initialMean(grid, count));
+    const CellJitter jitter(header.seed);
+    const uint64_t first = firstSampleOfChunk(header, chunkIndex);
+    bool inside;
+    // Every position is overwritten, so storage of the right size is kept as it is.
+    if (header.positions == PositionEncoding::UNorm16) {
+        out.float32.clear();
+        out.unorm16.resize(3 * size_t(count));
+        inside = decodeAny(grid, reader, jitter, first, count, out.unorm16.data());
+    } else {
+        out.unorm16.clear();
+        out.float32.resize(3 * size_t(count));
+        inside = decodeAny(grid, reader, jitter, first, count, out.float32.data());
+    }
+    if (!inside) throw CloudError("set-coded positions fall outside the grid of cells");
+    if (!reader.finish())
+        throw CloudError("the position stream does not end after its " + std::to_string(count) +
+                         " samples at its length of " + std::to_string(streamBytes) + " bytes");
+    out.attributes.resize(header.attributes.size());
+    const uint8_t* p = payload.data() + 4 + streamBytes;
+    for (size_t a = 0; a < header.attributes.size(); ++a) {
+        const size_t bytes = size_t(attributeBytes(header.attributes[a])) * count;
+        out.attributes[a].assign(p, p + bytes);
+        p += bytes;
+    }
+}
+
+void snapToCells(PointCloud& cloud) {
+    const CloudHeader& header = cloud.header();
+    if (header.chunkCoding != ChunkCoding::Set)
+        throw CloudError("snapToCells needs a set-coded cloud; this one stores " +
+                         codingName(header.chunkCoding) + " chunks");
+    const PositionGrid grid(header);
+    const CellJitter jitter(header.seed);
+    parallelFor(0, int64_t(chunkCount(header)), 1, [&](int, int64_t begin, int64_t end) {
+        for (int64_t c = begin; c < end; ++c) {
+            const uint64_t first = firstSampleOfChunk(header, uint64_t(c));
+            const uint32_t count = chunkSampleCount(header, uint64_t(c));
+            const std::vector<uint64_t> codes = chunkCodes(grid, cloud, first, count);
+            const std::vector<uint32_t> order = curveOrder(codes, 3 * grid.axisBits());
+            for (uint32_t rank = 0; rank < count; ++rank) {
+                const uint64_t k = first + order[rank];
+                const auto cell = grid.cellOf(codes[order[rank]]);
+                const uint32_t bits = jitter.at(first + rank);
+                if (header.positions == PositionEncoding::UNorm16)
+                    grid.place(cell, bits, &cloud.unorm16()[size_t(3 * k)]);
+                else
+                    grid.place(cell, bits, &cloud.float32()[size_t(3 * k)]);
+            }
+        }
+    });
+}
+
+}  // namespace mcvr

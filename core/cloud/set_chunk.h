@@ -1,0 +1,71 @@
+#pragma once
+// Set-coded chunk payloads (format version 2; layout in cloud_format.h).
+// Within a chunk the order of the samples carries no information, so a
+// chunk is stored as a set: its cells sorted along the Morton curve, the
+// gaps between consecutive codes Rice-coded, the attributes in the same
+// order. Sorting drops about log2(n!) / n bits per sample of ordering, and
+// the cells hold no more precision than the images need.
+
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include "core/cloud/chunk_codec.h"
+#include "core/cloud/cloud_format.h"
+#include "core/cloud/position_grid.h"
+#include "core/sampling/counter_rng.h"
+
+namespace mcvr {
+
+/// Makes `header` set-coded at `precision` voxels: chunk coding, precision,
+/// format version 2 and, for unorm16 positions, the frame cellFrame(frame).
+/// Checks nothing; chunkLayoutProblem(header) says whether it can be used.
+void useSetCoding(CloudHeader& header, double precision);
+
+/// The jitter of set-coded samples: for the sample at slot g of a chunk's
+/// curve order (the chunk's first sample index plus its rank), the 32 bits
+/// [32 (g mod 2), 32 (g mod 2) + 32) of CounterRng(seed ^ kCellJitterKey)
+/// .bits(g / 2, 0); PositionGrid::place uses the low 24. One hash serves
+/// two samples.
+class CellJitter {
+  public:
+    explicit CellJitter(uint64_t seed) : rng_(seed ^ kCellJitterKey) {}
+    uint32_t at(uint64_t g) const { return uint32_t(rng_.bits(g >> 1, 0) >> (32 * (g & 1))); }
+    /// The jitter of slots [first, first + n) into out[0, n).
+    void fill(uint64_t first, int n, uint32_t* out) const {
+        uint64_t bits = rng_.bits(first >> 1, 0);
+        for (int i = 0; i < n; ++i) {
+            const uint64_t g = first + uint64_t(i);
+            if ((g & 1) == 0) bits = rng_.bits(g >> 1, 0);
+            out[i] = uint32_t(bits >> (32 * (g & 1)));
+        }
+    }
+
+  private:
+    CounterRng rng_;
+};
+
+/// Bounds on the payload of a set-coded chunk of `count` samples: the
+/// attributes and the stream length alone, and every gap escaped.
+size_t minSetPayloadBytes(const CloudHeader& header, uint32_t count);
+size_t maxSetPayloadBytes(const CloudHeader& header, uint32_t count);
+
+/// Appends the payload of samples [first, first + count) of `cloud`.
+void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const PointCloud& cloud,
+                      uint64_t first, uint32_t count, std::vector<uint8_t>& out);
+
+/// Decodes the payload of chunk `chunkIndex`, `count` samples, into `out`
+/// (in curve order, storage reused). Throws CloudError, without naming the
+/// chunk, when the payload is not one encodeSetPayload writes.
+void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
+                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
+                      DecodedChunk& out);
+
+/// Moves every sample of a set-coded cloud to where its chunk decodes it:
+/// its cell, at the jitter of its rank in the chunk's curve order. The
+/// samples keep their places in the cloud, so its order is untouched; its
+/// chunks are then stored without loss. Throws CloudError for a header
+/// that is not set-coded or whose precision cannot be used.
+void snapToCells(PointCloud& cloud);
+
+}  // namespace mcvr
