@@ -3,4 +3,8 @@ mcvr_add_test(test_reference
   SOURCES
     axis_projection_test.cpp
     monte_carlo_versus_exact_test.cpp
+    numerical_image_test.cpp
+    baselines_test.cpp
   LABELS core reference)
+# The eval command end to end (it lives in the server library).
+mcvr_add_test(test_eval SOURCES eval_command_test.cpp LABELS reference LIBS mcvr_server_lib)

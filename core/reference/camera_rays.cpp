@@ -1,0 +1,60 @@
+#include "core/reference/camera_rays.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <glm/geometric.hpp>
+
+namespace mcvr {
+
+CameraRays::CameraRays(const Camera& camera, const ReconstructedDensity& density)
+    : camera_(camera),
+      lo_(density.supportLo()),
+      hi_(density.supportHi()),
+      cellPerWorld_(density.cellPerWorld()),
+      originCell_(density.toCell(glm::dvec3(0.0))) {
+    // Camera::project scales perspective by H / (2 z tan(fov / 2)): one pixel
+    // spans 2 tan(fov / 2) / H in the tangent plane.
+    scale_ = camera.perspective() ? 2.0 * camera.tanHalfFov() / camera.size().height
+                                  : camera.pixelSize();
+    pixelMeasure_ = scale_ * scale_;
+}
+
+bool CameraRays::ray(glm::dvec2 pixel, CellRay* out) const {
+    const double a = (pixel.x - 0.5 * camera_.size().width) * scale_;
+    const double b = (0.5 * camera_.size().height - pixel.y) * scale_;
+    glm::dvec3 start, direction;
+    double tMin = -INFINITY;
+    if (camera_.perspective()) {
+        start = camera_.eye();
+        direction = camera_.forward() + a * camera_.right() + b * camera_.up();
+        tMin = camera_.nearDistance();
+    } else {
+        start = a * camera_.right() + b * camera_.up();
+        direction = camera_.forward();
+    }
+    CellRay r;
+    r.origin = originCell_ + start * cellPerWorld_;
+    r.direction = direction * cellPerWorld_;
+    r.depthWeighted = camera_.perspective();
+    r.worldPerT = glm::length(direction);
+    double tMax = INFINITY;
+    for (int axis = 0; axis < 3; ++axis) {
+        const double o = r.origin[axis], d = r.direction[axis];
+        if (d == 0.0) {
+            if (o < lo_[axis] || o >= hi_[axis]) return false;
+            continue;
+        }
+        double t0 = (lo_[axis] - o) / d, t1 = (hi_[axis] - o) / d;
+        if (t0 > t1) std::swap(t0, t1);
+        tMin = std::max(tMin, t0);
+        tMax = std::min(tMax, t1);
+    }
+    if (!(tMax > tMin)) return false;
+    r.tMin = tMin;
+    r.tMax = tMax;
+    *out = r;
+    return true;
+}
+
+}  // namespace mcvr

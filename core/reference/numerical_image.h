@@ -1,0 +1,58 @@
+#pragma once
+// The exact normalized image I_uv = integral over V_uv of f / integral of f
+// for any view, orthographic or perspective, by numerical integration: the
+// ground truth where the closed form of axis_projection.h does not apply.
+//
+// Each pixel is integrated with N x N rays at the centres of an N x N grid
+// of sub-squares (the midpoint rule over the pixel), and each ray exactly
+// (ray_integral.h), so the only error is the midpoint rule's over the pixel.
+// For the tent and the B-spline the ray integral is a continuous, piecewise
+// smooth function of the ray's position and the midpoint rule's error is
+// c h^2 + o(h^2) in the sub-square side h; Richardson extrapolation from the
+// N/2 grid, (4 I_N - I_{N/2}) / 3, removes the h^2 term. For the box the ray
+// integral jumps across voxel faces and the error is O(h) with no regular
+// leading term: no extrapolation. Nor for the tent when the image axes run
+// along world axes (see numerical_image.cpp).
+//
+// Measured RMS errors in gray levels (Eq. 15, B = 1/16; numerical_image_test
+// and the eval command's check): random integer voxels, 40 x 32 pixels, tent:
+// plain N = 4, 8, 16: 0.037, 0.012, 0.003 on axis views (against the closed
+// form); on oblique views 0.016 plain and 0.0004 extrapolated at N = 4
+// (against N = 64), 0.012 extrapolated at azimuth 5, elevation 2. B-spline:
+// 0.0004 at N = 4 extrapolated, axis views included. Box: N = 4 1.8, N = 32
+// 0.18. Engine CT, 256 x 256, tent, front view: N = 4 plain 0.025, N = 8
+// 0.006; azimuth 30, elevation 20 (128 x 128): N = 4 extrapolated 0.003.
+// The default (N = 4, extrapolated: 20 rays a pixel) takes a few seconds at
+// 256 x 256 on the engine on two cores.
+
+#include <vector>
+
+#include "core/reference/reconstructed_density.h"
+#include "core/render/camera.h"
+
+namespace mcvr {
+
+struct NumericalImageOptions {
+    /// N: rays per pixel side (N^2 per pixel), at least 1; even to extrapolate.
+    int subpixels = 4;
+    /// Richardson extrapolation from the N/2 grid where it applies (see
+    /// above; ignored for odd N).
+    bool extrapolate = true;
+};
+
+/// Whether numericalImage extrapolates for this kernel, camera and options.
+bool numericalImageExtrapolates(KernelType kernel, const Camera& camera,
+                                const NumericalImageOptions& options);
+
+/// W * H values, row 0 at the top, x fastest. Values sum to the share of the
+/// mass inside the pixels' prisms (or, in perspective, pyramids, which start
+/// at the camera's near distance). Throws ArgumentError for subpixels < 1.
+/// Multithreaded over rows.
+std::vector<double> numericalImage(const ReconstructedDensity& density, const Camera& camera,
+                                   const NumericalImageOptions& options = {});
+
+/// The same from the samples; throws VolumeError as ReconstructedDensity does.
+std::vector<double> numericalImage(const InMemoryVolume& volume, KernelType kernel,
+                                   const Camera& camera, const NumericalImageOptions& options = {});
+
+}  // namespace mcvr

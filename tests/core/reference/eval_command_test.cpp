@@ -1,0 +1,178 @@
+// `mcvr-server eval` end to end on a small volume written to a temporary
+// folder: the CSV has the stated columns first and a row per method,
+// parameter, sample count and view, with errors that behave as they must.
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include <gtest/gtest.h>
+
+#include "core/util/error.h"
+#include "server/offline/commands.h"
+#include "server/offline/plastimatch_peer.h"
+
+namespace mcvr {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::vector<std::string> splitCsv(const std::string& line) {
+    std::vector<std::string> cells;
+    std::stringstream in(line);
+    for (std::string cell; std::getline(in, cell, ',');) cells.push_back(cell);
+    if (!line.empty() && line.back() == ',') cells.emplace_back();
+    return cells;
+}
+
+struct Csv {
+    std::vector<std::string> header;
+    std::vector<std::map<std::string, std::string>> rows;
+};
+
+Csv readCsv(const fs::path& path) {
+    std::ifstream in(path);
+    Csv csv;
+    std::string line;
+    std::getline(in, line);
+    csv.header = splitCsv(line);
+    while (std::getline(in, line)) {
+        const auto cells = splitCsv(line);
+        std::map<std::string, std::string> row;
+        for (size_t i = 0; i < csv.header.size() && i < cells.size(); ++i)
+            row[csv.header[i]] = cells[i];
+        csv.rows.push_back(row);
+    }
+    return csv;
+}
+
+/// A 20 x 16 x 12 uint8 NRRD volume: a bright ellipsoid with a dimmer shell.
+fs::path writeVolume(const fs::path& dir) {
+    const int nx = 20, ny = 16, nz = 12;
+    std::vector<uint8_t> v;
+    for (int k = 0; k < nz; ++k)
+        for (int j = 0; j < ny; ++j)
+            for (int i = 0; i < nx; ++i) {
+                const double r = std::hypot((i - 9.5) / 8.0, (j - 7.0) / 6.0, (k - 6.0) / 5.0);
+                v.push_back(uint8_t(r < 0.6 ? 200 : r < 1.0 ? 60 : 0));
+            }
+    std::ofstream(dir / "phantom.raw", std::ios::binary)
+        .write(reinterpret_cast<const char*>(v.data()), std::streamsize(v.size()));
+    std::ofstream(dir / "phantom.nhdr")
+        << "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 20 16 12\nspacings: 1 1.2 0.9\n"
+           "endian: little\nencoding: raw\ndata file: phantom.raw\n";
+    return dir / "phantom.nhdr";
+}
+
+class EvalCommand : public testing::Test {
+  protected:
+    void SetUp() override {
+        dir_ =
+            fs::temp_directory_path() /
+            ("mcvr_eval_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+             "_" + std::to_string(std::rand()));
+        fs::create_directories(dir_);
+    }
+    void TearDown() override { fs::remove_all(dir_); }
+
+    int run(std::vector<std::string> args) {
+        args.insert(args.begin(), "eval");
+        std::vector<char*> argv;
+        for (auto& a : args) argv.push_back(a.data());
+        return runEval(int(argv.size()), argv.data());
+    }
+
+    fs::path dir_;
+};
+
+TEST_F(EvalCommand, WritesTheStatedColumnsAndRows) {
+    const fs::path volume = writeVolume(dir_);
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(run({volume.string(), "--out", out.string(), "--size", "24x24", "--samples",
+                   "16K,64K,256K,1M,4M", "--steps", "2,1,0.5", "--repeat", "1", "--no-plot"}),
+              0);
+    const Csv csv = readCsv(out / "results.csv");
+    const std::vector<std::string> first = {"method",       "parameter", "samples",  "view",
+                                            "preprocess_s", "render_s",  "rms_gray", "bias_z"};
+    ASSERT_GE(csv.header.size(), first.size());
+    EXPECT_EQ(std::vector<std::string>(csv.header.begin(), csv.header.begin() + 8), first);
+
+    std::map<std::string, int> perMethod;
+    for (const auto& row : csv.rows) ++perMethod[row.at("method")];
+    // Two views (the defaults: azimuth 30 elevation 20, and the front view).
+    EXPECT_EQ(perMethod["mc"], 2 * 5);
+    EXPECT_EQ(perMethod["qmc"], 2 * 5);
+    EXPECT_EQ(perMethod["hybrid"], 2 * 5);
+    EXPECT_EQ(perMethod["raycast"], 2 * 3);
+    EXPECT_EQ(perMethod["siddon"], 2);
+    EXPECT_EQ(perMethod["fvr"], 2 * 4);
+    EXPECT_EQ(perMethod["plastimatch"], PlastimatchPeer::available() ? 2 * 2 : 0);
+
+    std::map<std::string, std::map<std::string, double>> rmsAt;  // method+view -> samples -> rms
+    for (const auto& row : csv.rows) {
+        const std::string& m = row.at("method");
+        SCOPED_TRACE(m + " " + row.at("parameter") + " " + row.at("view"));
+        if (m != "plastimatch") {
+            EXPECT_GT(std::stoull(row.at("samples")), 0u);
+        }
+        const double rms = std::stod(row.at("rms_gray"));
+        EXPECT_TRUE(std::isfinite(rms) && rms > 0.0);
+        EXPECT_GE(std::stod(row.at("render_s")), 0.0);
+        const bool monteCarlo = m == "mc" || m == "qmc" || m == "hybrid";
+        EXPECT_EQ(row.at("bias_z").empty(), !monteCarlo);
+        if (monteCarlo) {
+            EXPECT_LT(std::abs(std::stod(row.at("bias_z"))), 5.0);
+            rmsAt[m + row.at("view")][row.at("samples")] = rms;
+        }
+    }
+    // Monte Carlo: 256 times the samples, 16 times less error (within noise).
+    for (const char* view : {"az30_el20", "az0_el0"}) {
+        const auto& mc = rmsAt[std::string("mc") + view];
+        EXPECT_NEAR(mc.at("16384") / mc.at("4194304"), 16.0, 5.0) << view;
+        const auto& qmc = rmsAt[std::string("qmc") + view];
+        EXPECT_LT(qmc.at("4194303"), mc.at("4194304")) << view;
+    }
+}
+
+TEST_F(EvalCommand, RejectsUnknownMethodsAndMissingOutput) {
+    const fs::path volume = writeVolume(dir_);
+    EXPECT_THROW(run({volume.string(), "--out", (dir_ / "o").string(), "--methods", "mc,magic"}),
+                 Error);
+    EXPECT_THROW(run({volume.string()}), Error);
+    EXPECT_THROW(run({volume.string(), "--out", (dir_ / "o").string(), "--views", "30"}), Error);
+}
+
+// The chart script on a CSV from a short run, where matplotlib is installed.
+TEST_F(EvalCommand, ChartScriptDrawsBothCharts) {
+    const fs::path script = fs::path(MCVR_SOURCE_DIR) / "bench" / "plot_eval.py";
+    std::string python;
+    for (const char* py : {"python3", "/usr/bin/python3"})
+        if (std::system((std::string(py) + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) ==
+            0) {
+            python = py;
+            break;
+        }
+    if (python.empty())
+        GTEST_SKIP() << "no python3 with matplotlib (apt-get install python3-matplotlib)";
+    const fs::path volume = writeVolume(dir_);
+    const fs::path out = dir_ / "out";
+    ASSERT_EQ(run({volume.string(), "--out", out.string(), "--size", "16x16", "--samples",
+                   "1K,4K,16K", "--methods", "mc,qmc,raycast,fvr", "--filters", "cubic", "--repeat",
+                   "1", "--no-plot"}),
+              0);
+    const std::string cmd =
+        python + " '" + script.string() + "' '" + (out / "results.csv").string() + "' >/dev/null";
+    ASSERT_EQ(std::system(cmd.c_str()), 0);
+    for (const char* png : {"error_vs_time.png", "error_vs_samples.png"}) {
+        ASSERT_TRUE(fs::exists(out / png)) << png;
+        EXPECT_GT(fs::file_size(out / png), 10000u) << png;
+    }
+}
+
+}  // namespace
+}  // namespace mcvr
