@@ -6,3 +6,4 @@ target_sources(mcvr_core PRIVATE
   image_metrics.cpp
   image_quantization.cpp
   pixel_map.cpp)
+target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

@@ -16,6 +16,8 @@
 #include "core/util/progress_bar.h"
 #include "server/offline/commands.h"
 #include "server/offline/command_options.h"
+#include "server/offline/shading_options.h"
+#include "server/offline/weighted_render.h"
 
 namespace mcvr {
 namespace {
@@ -51,7 +53,7 @@ PointCloud loadInput(const ArgParser& args, uint64_t needed) {
     options.progress = [&](const std::string& phase, double f) {
         bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.8 * f, phase);
     };
-    return preprocess(*volume, options);
+    return preprocessForRender(args, *volume, options);
 }
 
 void writeImages(const ArgParser& args, const Accumulator& acc, const std::string& png,
@@ -103,6 +105,7 @@ int runRender(int argc, char** argv) {
     args.option("progressive", "DIR", "also write frames at each doubling of the samples to DIR");
     addSamplingOptions(args);
     addVolumeOptions(args);
+    addShadingOptions(args);
     if (!args.parse(argc, argv)) return 0;
 
     const ImageSize size = sizeOption(args);
@@ -111,6 +114,7 @@ int runRender(int argc, char** argv) {
     const auto loadStart = Clock::now();
     const PointCloud cloud = loadInput(args, needed);
     const double loadSeconds = secondsSince(loadStart);
+    if (isWeightedMode(args)) return renderWeighted(args, cloud, size, loadSeconds);
 
     const Camera camera(cloud.header().volume, viewOptions(args), size);
     Accumulator acc(size);

@@ -1,0 +1,240 @@
+#include "core/shading/shaded_axis_reference.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include <glm/geometric.hpp>
+
+#include "core/shading/lambert_shading.h"
+#include "core/util/error.h"
+#include "core/util/parallel.h"
+
+namespace mcvr {
+namespace {
+
+/// Gauss-Legendre nodes and weights on [0, 1].
+struct Rule {
+    std::vector<double> x, w;
+};
+
+Rule gaussLegendre(int n) {
+    Rule r;
+    for (int i = 0; i < n; ++i) {
+        // Newton on P_n from the Chebyshev guess; the recurrence gives P_n and P_n'.
+        double z = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5)), dp = 1.0;
+        for (int iter = 0; iter < 100; ++iter) {
+            double p0 = 1.0, p1 = 0.0;
+            for (int j = 1; j <= n; ++j) {
+                const double p2 = p1;
+                p1 = p0;
+                p0 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p2) / j;
+            }
+            dp = n * (z * p0 - p1) / (z * z - 1.0);
+            const double dz = p0 / dp;
+            z -= dz;
+            if (std::abs(dz) < 1e-15) break;
+        }
+        r.x.push_back(0.5 * (1.0 - z));
+        r.w.push_back(1.0 / ((1.0 - z * z) * dp * dp));
+    }
+    return r;
+}
+
+/// Quadrature nodes along one volume axis, in voxel-index coordinates.
+struct AxisNodes {
+    std::vector<double> u, w;
+};
+
+/// Pieces over the kernel's support [-r, n - 1 + r], cut at every half
+/// voxel and at every pixel edge in `edges`.
+AxisNodes axisNodes(int64_t n, double r, std::vector<double> edges, const Rule& rule) {
+    const double lo = -r, hi = double(n - 1) + r;
+    for (double b = std::ceil(2.0 * lo) / 2.0; b <= hi; b += 0.5) edges.push_back(b);
+    edges.push_back(lo);
+    edges.push_back(hi);
+    std::sort(edges.begin(), edges.end());
+    AxisNodes nodes;
+    for (size_t i = 0; i + 1 < edges.size(); ++i) {
+        const double a = std::max(edges[i], lo), b = std::min(edges[i + 1], hi);
+        if (!(b - a > 1e-12)) continue;
+        for (size_t j = 0; j < rule.x.size(); ++j) {
+            nodes.u.push_back(a + (b - a) * rule.x[j]);
+            nodes.w.push_back((b - a) * rule.w[j]);
+        }
+    }
+    return nodes;
+}
+
+int axisOf(const glm::dvec3& v) {
+    for (int a = 0; a < 3; ++a)
+        if (std::abs(std::abs(v[a]) - 1.0) < 1e-12) return a;
+    return -1;
+}
+
+/// Pixel edges along world axis `a` in voxel-index coordinates, when the
+/// image axis `dir` (right or up) lies along it: the pixel coordinate is
+/// `origin + sign * dot(world, dir) / p`, an integer at each edge.
+std::vector<double> pixelEdges(const VolumeInfo& info, int a, const glm::dvec3& dir, int pixels,
+                               double origin, double sign, double p) {
+    std::vector<double> edges;
+    if (axisOf(dir) != a) return edges;
+    const double half = 0.5 * double(info.dims[size_t(a)]) * info.spacing[a];
+    for (int m = 0; m <= pixels; ++m) {
+        const double world = (m - origin) * p / (sign * dir[a]);
+        edges.push_back((world + half) / info.spacing[a] - 0.5);
+    }
+    return edges;
+}
+
+/// f and grad f of the reconstruction at voxel-index points, straight from
+/// the samples with kernelPdf: independent of the renderer's fast paths.
+class Field {
+  public:
+    Field(const InMemoryVolume& volume, KernelType kernel) : v_(volume), kernel_(kernel) {
+        const VolumeInfo& info = volume.info();
+        g_.resize(size_t(info.voxelCount()));
+        for (int64_t k = 0; k < info.dims[2]; ++k)
+            for (int64_t j = 0; j < info.dims[1]; ++j)
+                for (int64_t i = 0; i < info.dims[0]; ++i)
+                    g_[index(i, j, k)] = {
+                        (at(i + 1, j, k) - at(i - 1, j, k)) / (2.0 * info.spacing.x),
+                        (at(i, j + 1, k) - at(i, j - 1, k)) / (2.0 * info.spacing.y),
+                        (at(i, j, k + 1) - at(i, j, k - 1)) / (2.0 * info.spacing.z)};
+    }
+
+    void evaluate(const glm::dvec3& u, double& f, glm::dvec3& g) const {
+        const VolumeInfo& info = v_.info();
+        const double r = kernelRadius(kernel_);
+        int64_t lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) {
+            lo[a] = std::max<int64_t>(0, int64_t(std::ceil(u[a] - r)));
+            hi[a] = std::min<int64_t>(info.dims[size_t(a)] - 1, int64_t(std::floor(u[a] + r)));
+        }
+        f = 0.0;
+        g = glm::dvec3(0.0);
+        for (int64_t k = lo[2]; k <= hi[2]; ++k) {
+            const double wz = kernelPdf(kernel_, u.z - double(k));
+            for (int64_t j = lo[1]; j <= hi[1]; ++j) {
+                const double wzy = wz * kernelPdf(kernel_, u.y - double(j));
+                for (int64_t i = lo[0]; i <= hi[0]; ++i) {
+                    const double w = wzy * kernelPdf(kernel_, u.x - double(i));
+                    f += w * v_.at(i, j, k);
+                    g += w * g_[index(i, j, k)];
+                }
+            }
+        }
+    }
+
+  private:
+    size_t index(int64_t i, int64_t j, int64_t k) const {
+        const auto& d = v_.info().dims;
+        return size_t((k * d[1] + j) * d[0] + i);
+    }
+    double at(int64_t i, int64_t j, int64_t k) const {
+        const auto& d = v_.info().dims;
+        if (i < 0 || j < 0 || k < 0 || i >= d[0] || j >= d[1] || k >= d[2]) return 0.0;
+        return v_.at(i, j, k);
+    }
+
+    const InMemoryVolume& v_;
+    KernelType kernel_;
+    std::vector<glm::dvec3> g_;
+};
+
+void checkView(const Camera& camera) {
+    if (camera.perspective() || axisOf(camera.forward()) < 0 || axisOf(camera.right()) < 0 ||
+        axisOf(camera.up()) < 0)
+        throw ArgumentError(
+            "the shaded reference image needs an orthographic view along a volume axis: azimuth " +
+            std::to_string(camera.view().azimuthDeg) + " and elevation " +
+            std::to_string(camera.view().elevationDeg) +
+            " degrees given; use an azimuth that is a multiple of 90 with elevation 0 or +-90");
+}
+
+}  // namespace
+
+WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kernel,
+                                  const Camera& camera, const ShadingScene& unchecked, int channels,
+                                  int nodes) {
+    checkView(camera);
+    if (channels != 1 && channels != 3)
+        throw ArgumentError("the reference has 1 or 3 channels, not " + std::to_string(channels));
+    if (nodes < 1 || nodes > 8)
+        throw ArgumentError("Gauss-Legendre nodes per piece: expected 1 to 8, got " +
+                            std::to_string(nodes));
+    const ShadingScene scene = validatedScene(unchecked);
+    const VolumeInfo& info = volume.info();
+    double total = 0.0;
+    for (float f : volume.samples()) total += f;
+    if (!(total > 0.0))
+        throw VolumeError(info.name + ": every sample is 0, so there is no density to render");
+
+    const Rule rule = gaussLegendre(nodes);
+    const ImageSize size = camera.size();
+    const double p = camera.pixelSize();
+    std::vector<AxisNodes> axes;
+    for (int a = 0; a < 3; ++a) {
+        std::vector<double> edges =
+            pixelEdges(info, a, camera.right(), size.width, 0.5 * size.width, 1.0, p);
+        const std::vector<double> rows =
+            pixelEdges(info, a, camera.up(), size.height, 0.5 * size.height, -1.0, p);
+        edges.insert(edges.end(), rows.begin(), rows.end());
+        axes.push_back(axisNodes(info.dims[size_t(a)], kernelRadius(kernel), edges, rule));
+    }
+
+    const Field field(volume, kernel);
+    const size_t cells = size_t(size.pixels()) * size_t(channels);
+    const size_t workers = static_cast<size_t>(workerCount());
+    std::vector<std::vector<double>> first(workers), second(workers);
+    const AxisNodes &ax = axes[0], &ay = axes[1], &az = axes[2];
+    parallelFor(0, int64_t(az.u.size()), 1, [&](int worker, int64_t begin, int64_t end) {
+        std::vector<double>& m1 = first[size_t(worker)];
+        std::vector<double>& m2 = second[size_t(worker)];
+        m1.assign(cells, 0.0);
+        m2.assign(cells, 0.0);
+        for (int64_t kz = begin; kz < end; ++kz)
+            for (size_t ky = 0; ky < ay.u.size(); ++ky)
+                for (size_t kx = 0; kx < ax.u.size(); ++kx) {
+                    const glm::dvec3 u(ax.u[kx], ay.u[ky], az.u[size_t(kz)]);
+                    double f;
+                    glm::dvec3 g;
+                    field.evaluate(u, f, g);
+                    if (f == 0.0) continue;
+                    const glm::dvec3 world = info.indexToWorld(u);
+                    const glm::dvec2 pixel = camera.project(world);
+                    const int px = int(std::floor(pixel.x)), py = int(std::floor(pixel.y));
+                    if (px < 0 || py < 0 || px >= size.width || py >= size.height) continue;
+                    const double d = depthCueFactor(
+                        scene.depthCue, glm::dot(world, camera.forward()) / camera.radius());
+                    glm::dvec3 s(1.0);
+                    if (channels == 3) {
+                        const double length = glm::length(g);
+                        s = lambertShading(scene, length > 0.0
+                                                      ? std::optional<glm::dvec3>(-g / length)
+                                                      : std::nullopt);
+                    }
+                    const double weight = f * ax.w[kx] * ay.w[ky] * az.w[size_t(kz)] / total;
+                    const size_t at =
+                        (size_t(py) * size_t(size.width) + size_t(px)) * size_t(channels);
+                    for (int c = 0; c < channels; ++c) {
+                        const double w = s[c] * d;
+                        m1[at + size_t(c)] += weight * w;
+                        m2[at + size_t(c)] += weight * w * w;
+                    }
+                }
+    });
+    WeightedReference ref;
+    ref.channels = channels;
+    ref.mean.assign(cells, 0.0);
+    ref.second.assign(cells, 0.0);
+    for (size_t w = 0; w < first.size(); ++w)
+        for (size_t i = 0; i < first[w].size(); ++i) {
+            ref.mean[i] += first[w][i];
+            ref.second[i] += second[w][i];
+        }
+    return ref;
+}
+
+}  // namespace mcvr

@@ -1,0 +1,101 @@
+#include "server/offline/weighted_render.h"
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <optional>
+
+#include "core/render/image_io.h"
+#include "core/render/weighted_accumulator.h"
+#include "core/shading/normal_pass.h"
+#include "core/shading/shading_table.h"
+#include "core/util/error.h"
+#include "server/offline/command_options.h"
+#include "server/offline/shading_options.h"
+
+namespace mcvr {
+namespace {
+
+// The mean weight of samples spread evenly over depth, with normals spread
+// evenly over the sphere: max(0, n . w) averages 1/4 (|n . w| 1/2), the
+// linear cue 1/2 and the exponential one (1 - exp(-2k)) / 2k over t in [-1, 1].
+double meanWeight(const ShadingRequest& r) {
+    const DepthCue& cue = r.scene.depthCue;
+    double d = 1.0;
+    if (cue.kind == DepthCueKind::Linear) d = 0.5;
+    if (cue.kind == DepthCueKind::Exponential && cue.strength > 0.0)
+        d = -std::expm1(-2.0 * cue.strength) / (2.0 * cue.strength);
+    if (r.mode != RenderMode::Shaded) return d;
+    const double cosine = r.scene.twoSided ? 0.5 : 0.25;
+    glm::dvec3 s = r.scene.ambient;
+    for (const Light& light : r.scene.lights) s += cosine * light.color;
+    return d * (s.r + s.g + s.b) / 3.0;
+}
+
+// Without --brightness, the default 1/16 divided by the mean weight: an
+// evenly spread image then sits at the grey levels of its X-ray image
+// (1/4 for the default lights, 1/8 for the linear cue).
+double displayBrightness(const ArgParser& args, const ShadingRequest& r) {
+    if (args.has("brightness")) return brightnessOption(args);
+    const double mean = meanWeight(r);
+    return mean > 0.0 ? kDefaultBrightness / mean : kDefaultBrightness;
+}
+
+std::span<const uint8_t> normalsOf(const ArgParser& args, const PointCloud& cloud) {
+    const auto index = cloud.findAttribute(kNormalAttribute);
+    if (!index)
+        throw ArgumentError(args.positionalValue(0) +
+                            " has no normals: preprocess with --normals (or render the volume "
+                            "itself, which computes them)");
+    return cloud.attribute(*index);
+}
+
+}  // namespace
+
+bool isWeightedMode(const ArgParser& args) {
+    // Parses every shading option, so that one the mode does not use is an
+    // error in X-ray mode too.
+    return shadingOptions(args).mode != RenderMode::XRay;
+}
+
+int renderWeighted(const ArgParser& args, const PointCloud& cloud, ImageSize size,
+                   double loadSeconds) {
+    const ShadingRequest request = shadingOptions(args);
+    if (args.has("progressive"))
+        throw ArgumentError("--progressive writes X-ray frames only; drop it for --mode " +
+                            renderModeName(request.mode));
+    const double brightness = displayBrightness(args, request);
+    const int channels = renderModeChannels(request.mode);
+    std::optional<ShadingTable> table;
+    std::span<const uint8_t> normals;
+    if (request.mode == RenderMode::Shaded) {
+        normals = normalsOf(args, cloud);
+        table.emplace(request.scene);
+    }
+    const Camera camera(cloud.header().volume, viewOptions(args), size);
+    WeightedAccumulator acc(size, channels);
+    const auto start = std::chrono::steady_clock::now();
+    acc.add(cloud.header(), cloud.positions(), normals, camera,
+            {table ? &*table : nullptr, request.scene.depthCue});
+    const double renderSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const std::string png = args.get("output");
+    writeImage8(png, quantize(acc, brightness), size, channels);
+    if (auto exr = args.find("float")) writeImageFloat(*exr, acc.intensity(), size, channels);
+
+    std::printf("image        %s (%s, %s, %d channel%s)\n", png.c_str(), toString(size).c_str(),
+                renderModeName(request.mode).c_str(), channels, channels > 1 ? "s" : "");
+    std::printf("weights      %zu light%s, ambient %g %g %g, %s, depth cue %s (k = %g)\n",
+                request.scene.lights.size(), request.scene.lights.size() == 1 ? "" : "s",
+                request.scene.ambient.r, request.scene.ambient.g, request.scene.ambient.b,
+                request.scene.twoSided ? "two-sided" : "one-sided",
+                depthCueName(request.scene.depthCue.kind).c_str(), request.scene.depthCue.strength);
+    std::printf("samples      %llu\n", (unsigned long long)acc.total());
+    std::printf("rms error    %.3f gray levels at B = %g (estimated)\n",
+                estimatedRmsGray(acc, brightness), brightness);
+    std::printf("load         %.3f s\n", loadSeconds);
+    std::printf("render       %.3f s\n", renderSeconds);
+    return 0;
+}
+
+}  // namespace mcvr
