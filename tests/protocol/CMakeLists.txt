@@ -1,0 +1,5 @@
+mcvr_add_test(test_protocol
+  SOURCES test_version.cpp test_client_messages.cpp test_server_messages.cpp
+          test_chunk_frame.cpp test_wire_bytes.cpp test_mutation.cpp
+  LABELS protocol
+  LIBS mcvr_protocol)
