@@ -20,6 +20,7 @@ include(cmake/Sanitizers.cmake)
 include(cmake/Dependencies.cmake)
 
 add_subdirectory(core)
+add_subdirectory(protocol)
 add_subdirectory(server)
 
 if(MCVR_BUILD_BENCH)

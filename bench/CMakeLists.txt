@@ -1,3 +1,23 @@
 # Google Benchmark programs for the inner loops.
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE mcvr_core mcvr_warnings benchmark::benchmark)
+
+# Set-coded chunks: decode and decode + render speed, and `bench_chunks --table`
+# for bytes per sample against 16-bit positions, varints and the entropy bound.
+set(MCVR_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
+  "Folder with the shared test volumes (*.nhdr + *.raw.gz)")
+add_executable(bench_chunks bench_chunks.cpp)
+target_link_libraries(bench_chunks PRIVATE mcvr_core mcvr_warnings benchmark::benchmark PkgConfig::ZSTD)
+target_compile_definitions(bench_chunks PRIVATE
+  MCVR_SHARED_DATA="${MCVR_SHARED_DATA}" MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Shaded rendering against the bare shaded loop, and shaded preprocessing
+# (the normal pass) of the embedded engine CT.
+add_executable(bench_shading bench_shading.cpp)
+target_link_libraries(bench_shading PRIVATE mcvr_core mcvr_warnings benchmark::benchmark)
+target_compile_definitions(bench_shading PRIVATE MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# Preprocessing speed of the three samplers on the embedded engine CT.
+add_executable(bench_preprocess bench_preprocess.cpp)
+target_link_libraries(bench_preprocess PRIVATE mcvr_core mcvr_warnings benchmark::benchmark)
+target_compile_definitions(bench_preprocess PRIVATE MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -5,8 +5,21 @@ add_library(mcvr_server_lib STATIC
   offline/preprocess_command.cpp
   offline/render_command.cpp
   offline/info_command.cpp
-  offline/bench_command.cpp)
+  offline/bench_command.cpp
+  offline/eval_command.cpp
+  offline/plastimatch_peer.cpp)
 target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_image_io PRIVATE mcvr_warnings)
 
 add_executable(mcvr-server main.cpp)
 target_link_libraries(mcvr-server PRIVATE mcvr_server_lib mcvr_warnings)
+
+# `serve`: the HTTP server in server/http.
+add_subdirectory(http)
+target_sources(mcvr_server_lib PRIVATE offline/serve_command.cpp)
+target_link_libraries(mcvr_server_lib PRIVATE mcvr_http)
+
+# Shaded, depth-cued and surface-enhanced rendering options (render, preprocess).
+target_sources(mcvr_server_lib PRIVATE offline/shading_options.cpp offline/weighted_render.cpp)
+
+# Cloud format and chunk layout options of preprocess (set-coded chunks).
+target_sources(mcvr_server_lib PRIVATE offline/cloud_layout_options.cpp)

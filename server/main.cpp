@@ -23,6 +23,8 @@ constexpr Command kCommands[] = {
     {"render", mcvr::runRender, "render an X-ray image of a cloud or a volume"},
     {"info", mcvr::runInfo, "describe a cloud or a volume"},
     {"bench", mcvr::runBench, "measure preprocessing and rendering speed"},
+    {"eval", mcvr::runEval, "chart speed against accuracy of every method (results.csv)"},
+    {"serve", mcvr::runServe, "serve volumes and clouds over HTTP (server/README.md)"},
 };
 
 void usage(FILE* out) {

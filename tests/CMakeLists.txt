@@ -26,3 +26,5 @@ function(mcvr_add_test name)
 endfunction()
 
 add_subdirectory(core)
+add_subdirectory(protocol)
+add_subdirectory(server)

@@ -9,5 +9,7 @@ int runPreprocess(int argc, char** argv);
 int runRender(int argc, char** argv);
 int runInfo(int argc, char** argv);
 int runBench(int argc, char** argv);
+int runEval(int argc, char** argv);
+int runServe(int argc, char** argv);
 
 }  // namespace mcvr

@@ -1,0 +1,25 @@
+# mcvr_http: the HTTP side of `mcvr-server serve` (Boost.Beast): listener,
+# sessions, routes, the volume catalogue and the cloud cache.
+add_library(mcvr_http STATIC
+  api_routes.cpp
+  byte_range.cpp
+  cloud_cache.cpp
+  cloud_download.cpp
+  cloud_params.cpp
+  file_lock.cpp
+  file_range_body.cpp
+  file_stamp.cpp
+  http_message.cpp
+  http_server.cpp
+  http_session.cpp
+  job_queue.cpp
+  json_error.cpp
+  listener.cpp
+  request_target.cpp
+  router.cpp
+  server_log.cpp
+  server_metrics.cpp
+  volume_catalogue.cpp
+  volume_hash_cache.cpp)
+target_link_libraries(mcvr_http PUBLIC mcvr_core Boost::headers Threads::Threads
+  PRIVATE mcvr_warnings)

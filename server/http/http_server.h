@@ -1,0 +1,63 @@
+#pragma once
+// `mcvr-server serve` as an object: the volume catalogue, the cloud cache,
+// the routes and the network threads, started and stopped together. Tests
+// run one in-process on an ephemeral loopback port; the serve command runs
+// one until SIGINT or SIGTERM.
+
+#include <memory>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+#include <boost/asio/io_context.hpp>
+
+#include "server/http/listener.h"
+#include "server/http/router.h"
+#include "server/http/server_context.h"
+
+namespace mcvr::http {
+
+class HttpServer {
+  public:
+    /// Opens the catalogue and the cache and binds the listening socket
+    /// (nothing is served before start()). Throws Error for a data folder
+    /// that cannot be read, a cache folder that cannot be written, or an
+    /// address that cannot be bound.
+    HttpServer(ServerConfig config, ServerLog& log);
+    ~HttpServer();  ///< stop()
+    HttpServer(const HttpServer&) = delete;
+    HttpServer& operator=(const HttpServer&) = delete;
+
+    uint16_t port() const { return listener_->port(); }
+    ServerMetrics& metrics() { return metrics_; }
+    VolumeCatalogue& catalogue() { return catalogue_; }
+
+    /// Starts accepting on config.ioThreads threads and returns.
+    void start();
+    /// Graceful shutdown: stops accepting, closes idle connections, lets
+    /// in-flight responses finish (for up to limits.shutdownTimeout, then
+    /// closes the rest), stops the cloud jobs and joins every thread.
+    /// Idempotent; call from any thread but the server's own.
+    void stop();
+
+  private:
+    void closeSessions();
+
+    ServerConfig config_;
+    ServerLog& log_;
+    ServerMetrics metrics_;
+    VolumeCatalogue catalogue_;
+    VolumeHashCache hashes_;
+    CloudCache clouds_;
+    ServerContext context_;
+    Router router_;
+    boost::asio::io_context io_;
+    std::shared_ptr<Listener> listener_;
+    std::vector<std::thread> threads_;
+
+    std::mutex sessionsMutex_;
+    std::vector<std::weak_ptr<HttpSession>> sessions_;
+    bool stopped_ = false;
+};
+
+}  // namespace mcvr::http

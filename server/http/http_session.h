@@ -1,0 +1,66 @@
+#pragma once
+// One HTTP/1.1 connection: read a request within the header and body limits
+// and the timeouts, answer it through the router, write the response, and
+// go round again while the client keeps the connection alive. It holds one
+// request and one response at a time. Every error ends only this
+// connection; the ones worth knowing (timeouts, limits, malformed requests)
+// are counted by reason and logged.
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/core/tcp_stream.hpp>
+#include <boost/beast/http/parser.hpp>
+
+#include "server/http/router.h"
+#include "server/http/server_context.h"
+
+namespace mcvr::http {
+
+class HttpSession : public std::enable_shared_from_this<HttpSession> {
+  public:
+    HttpSession(boost::asio::ip::tcp::socket&& socket, ServerContext& context,
+                const Router& router);
+    ~HttpSession();
+
+    void start();
+    /// Graceful stop: an idle connection closes now, a busy one after the
+    /// response it is writing. Safe from any thread.
+    void stop();
+
+    /// The 503 a connection over the limit gets before it is closed,
+    /// written without waiting (a client that does not read it loses it).
+    static void refuse(boost::asio::ip::tcp::socket& socket, ServerMetrics& metrics);
+
+    /// A response being written (defined in the .cpp file).
+    struct Outgoing;
+
+  private:
+    using Clock = std::chrono::steady_clock;
+
+    void waitForRequest();
+    void readRequest();
+    void onRead(boost::beast::error_code ec);
+    void reject(boost::beast::error_code ec);
+    void respond(Response&& response, const std::string& route, bool close);
+    void writeSome();
+    void onWrite(boost::beast::error_code ec, size_t bytes);
+    void finishResponse();
+    void close(const std::string& reason, const std::string& detail = "");
+
+    ServerContext& context_;
+    const Router& router_;
+    boost::beast::tcp_stream stream_;
+    boost::beast::flat_buffer buffer_;
+    std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> parser_;
+    std::unique_ptr<Outgoing> out_;
+    std::string remote_;
+    bool stopping_ = false;
+    bool closed_ = false;
+};
+
+}  // namespace mcvr::http

@@ -1,0 +1,43 @@
+#pragma once
+// The server's error replies: {"error": {"code": "...", "message": "..."}}
+// with a fitting status. Routes throw HttpError; the session turns it (and
+// any other exception, as a 500) into a response, so no route has to build
+// error bodies itself and no error escapes a connection.
+
+#include <nlohmann/json_fwd.hpp>
+#include <string>
+
+#include "core/util/error.h"
+#include "server/http/http_message.h"
+
+namespace mcvr::http {
+
+/// An error to report to the client: the HTTP status, a stable code that
+/// programs can test ("bad_parameter", "not_found", ...) and a message a
+/// person can act on.
+class HttpError : public Error {
+  public:
+    HttpError(beast_http::status status, std::string code, const std::string& message)
+        : Error(message), status_(status), code_(std::move(code)) {}
+
+    beast_http::status status() const { return status_; }
+    const std::string& code() const { return code_; }
+    /// Seconds for a Retry-After header (503), 0 for none.
+    int retryAfter = 0;
+
+  private:
+    beast_http::status status_;
+    std::string code_;
+};
+
+/// A JSON response with Content-Type, Content-Length and keep-alive set.
+StringResponse jsonResponse(beast_http::status status, const nlohmann::json& body,
+                            unsigned version = 11, bool keepAlive = true);
+
+/// The error object for `status`, `code` and `message` as a response.
+StringResponse errorResponse(beast_http::status status, const std::string& code,
+                             const std::string& message, unsigned version = 11,
+                             bool keepAlive = true);
+StringResponse errorResponse(const HttpError& error, unsigned version = 11, bool keepAlive = true);
+
+}  // namespace mcvr::http

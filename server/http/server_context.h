@@ -1,0 +1,23 @@
+#pragma once
+// The parts of a running server that routes and sessions share. The server
+// owns them; everything else holds references.
+
+#include "server/http/cloud_cache.h"
+#include "server/http/server_config.h"
+#include "server/http/server_log.h"
+#include "server/http/server_metrics.h"
+#include "server/http/volume_catalogue.h"
+#include "server/http/volume_hash_cache.h"
+
+namespace mcvr::http {
+
+struct ServerContext {
+    const ServerConfig& config;
+    ServerLog& log;
+    ServerMetrics& metrics;
+    VolumeCatalogue& catalogue;
+    VolumeHashCache& hashes;
+    CloudCache& clouds;
+};
+
+}  // namespace mcvr::http

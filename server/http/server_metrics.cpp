@@ -1,0 +1,103 @@
+#include "server/http/server_metrics.h"
+
+#include <cstdio>
+
+namespace mcvr::http {
+namespace {
+
+void metric(std::string& out, const char* name, const char* type, const char* help) {
+    out += "# HELP " + std::string(name) + " " + help + "\n";
+    out += "# TYPE " + std::string(name) + " " + type + "\n";
+}
+
+template <typename T>
+void sample(std::string& out, const std::string& name, T value) {
+    out += name + " " + std::to_string(value) + "\n";
+}
+
+// Label values are route patterns and reasons the server chose, but are
+// escaped anyway as the format asks (backslash, quote, newline).
+std::string label(std::string_view value) {
+    std::string s;
+    for (char c : value) {
+        if (c == '\\' || c == '"') s += '\\';
+        if (c == '\n') {
+            s += "\\n";
+            continue;
+        }
+        s += c;
+    }
+    return s;
+}
+
+std::string number(double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", v);
+    return text;
+}
+
+}  // namespace
+
+void ServerMetrics::connectionClosed(std::string_view reason) {
+    std::lock_guard lock(mutex_);
+    ++closed_[std::string(reason)];
+}
+
+void ServerMetrics::request(std::string_view route, int status, double seconds) {
+    std::lock_guard lock(mutex_);
+    ++requests_[{std::string(route), status}];
+    size_t b = 0;
+    while (b < kLatencyBounds.size() && seconds > kLatencyBounds[b]) ++b;
+    ++buckets_[b];
+    latencySum_ += seconds;
+    ++latencyCount_;
+}
+
+std::string ServerMetrics::text() const {
+    std::string out;
+    metric(out, "mcvr_http_connections_open", "gauge", "Connections open now.");
+    sample(out, "mcvr_http_connections_open", connectionsOpen.load());
+    metric(out, "mcvr_http_connections_total", "counter", "Connections accepted.");
+    sample(out, "mcvr_http_connections_total", connectionsTotal.load());
+    metric(out, "mcvr_http_bytes_sent_total", "counter", "Response bytes written to sockets.");
+    sample(out, "mcvr_http_bytes_sent_total", bytesSent.load());
+
+    std::lock_guard lock(mutex_);
+    metric(out, "mcvr_http_connections_closed_total", "counter", "Connections closed, by reason.");
+    for (const auto& [reason, n] : closed_)
+        sample(out, "mcvr_http_connections_closed_total{reason=\"" + label(reason) + "\"}", n);
+    metric(out, "mcvr_http_requests_total", "counter", "Requests answered, by route and status.");
+    for (const auto& [key, n] : requests_)
+        sample(out,
+               "mcvr_http_requests_total{route=\"" + label(key.first) + "\",status=\"" +
+                   std::to_string(key.second) + "\"}",
+               n);
+    metric(out, "mcvr_http_request_duration_seconds", "histogram",
+           "Time from a whole request read to its response written.");
+    uint64_t cumulative = 0;
+    for (size_t b = 0; b <= kLatencyBounds.size(); ++b) {
+        cumulative += buckets_[b];
+        const std::string le = b < kLatencyBounds.size() ? number(kLatencyBounds[b]) : "+Inf";
+        sample(out, "mcvr_http_request_duration_seconds_bucket{le=\"" + le + "\"}", cumulative);
+    }
+    out += "mcvr_http_request_duration_seconds_sum " + number(latencySum_) + "\n";
+    sample(out, "mcvr_http_request_duration_seconds_count", latencyCount_);
+
+    metric(out, "mcvr_cloud_jobs", "gauge", "Cloud jobs by state: queued or running.");
+    sample(out, "mcvr_cloud_jobs{state=\"queued\"}", jobsQueued.load());
+    sample(out, "mcvr_cloud_jobs{state=\"running\"}", jobsRunning.load());
+    metric(out, "mcvr_cloud_jobs_total", "counter",
+           "Cloud jobs by outcome: started (one per single-flight key), done, failed, rejected.");
+    sample(out, "mcvr_cloud_jobs_total{outcome=\"started\"}", jobsStarted.load());
+    sample(out, "mcvr_cloud_jobs_total{outcome=\"done\"}", jobsDone.load());
+    sample(out, "mcvr_cloud_jobs_total{outcome=\"failed\"}", jobsFailed.load());
+    sample(out, "mcvr_cloud_jobs_total{outcome=\"rejected\"}", jobsRejected.load());
+    metric(out, "mcvr_clouds_built_total", "counter", "Preprocessing runs that wrote a cloud.");
+    sample(out, "mcvr_clouds_built_total", cloudsBuilt.load());
+    metric(out, "mcvr_cloud_cache_corrupt_total", "counter",
+           "Cache entries that failed their checksums and were set aside.");
+    sample(out, "mcvr_cloud_cache_corrupt_total", cacheCorrupt.load());
+    return out;
+}
+
+}  // namespace mcvr::http

@@ -1,0 +1,54 @@
+#pragma once
+// The server's counters, served by GET /metrics in the Prometheus text
+// format (version 0.0.4): connections, bytes, requests by route and status,
+// a request latency histogram, and the cloud jobs. Counters are atomics or
+// sit behind one mutex, so sessions and job threads update them freely.
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <map>
+#include <mutex>
+#include <string>
+#include <string_view>
+#include <utility>
+
+namespace mcvr::http {
+
+class ServerMetrics {
+  public:
+    /// Upper bounds (seconds) of the latency histogram's buckets, +Inf aside.
+    static constexpr std::array<double, 10> kLatencyBounds = {0.0005, 0.001, 0.0025, 0.005, 0.01,
+                                                              0.025,  0.05,  0.1,    0.5,   2.5};
+
+    std::atomic<int64_t> connectionsOpen{0};
+    std::atomic<uint64_t> connectionsTotal{0};
+    std::atomic<uint64_t> bytesSent{0};
+
+    std::atomic<int64_t> jobsQueued{0};
+    std::atomic<int64_t> jobsRunning{0};
+    std::atomic<uint64_t> jobsStarted{0};  ///< jobs created (one per single-flight key)
+    std::atomic<uint64_t> jobsDone{0};
+    std::atomic<uint64_t> jobsFailed{0};
+    std::atomic<uint64_t> jobsRejected{0};  ///< refused because the queue was full
+    std::atomic<uint64_t> cloudsBuilt{0};   ///< preprocessing runs that wrote a cloud
+    std::atomic<uint64_t> cacheCorrupt{0};  ///< cache entries that failed their checks
+
+    /// One closed connection and why: "client", "timeout", "limit", "error", "shutdown".
+    void connectionClosed(std::string_view reason);
+    /// One answered request: its route pattern ("/api/v1/volumes/{name}"), status, duration.
+    void request(std::string_view route, int status, double seconds);
+
+    /// Every metric in the Prometheus text exposition format.
+    std::string text() const;
+
+  private:
+    mutable std::mutex mutex_;
+    std::map<std::string, uint64_t> closed_;
+    std::map<std::pair<std::string, int>, uint64_t> requests_;
+    std::array<uint64_t, kLatencyBounds.size() + 1> buckets_{};  ///< not cumulative
+    double latencySum_ = 0.0;
+    uint64_t latencyCount_ = 0;
+};
+
+}  // namespace mcvr::http

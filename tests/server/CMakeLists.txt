@@ -1,0 +1,12 @@
+# tests for server/http: a real server on loopback driven by a real HTTP
+# client; the executable's own test starts `mcvr-server serve` and signals it.
+mcvr_add_test(test_server
+  SOURCES
+    test_http_units.cpp
+    test_http_routes.cpp
+    test_cloud_cache.cpp
+    test_http_robustness.cpp
+  LABELS server
+  LIBS mcvr_http)
+add_dependencies(test_server mcvr-server)
+target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")

@@ -1,0 +1,132 @@
+#pragma once
+// A real mcvr HTTP server on an ephemeral loopback port, over a temporary
+// data folder of small NRRD volumes and a temporary cache folder, with its
+// log lines kept for the tests to read.
+
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <regex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+#include "server/http/http_server.h"
+#include "tests/core/volume/volume_test_files.h"
+#include "tests/server/http_test_client.h"
+
+namespace mcvr::test {
+
+/// Writes NAME.nhdr and NAME.raw (uint8, detached) into `dir`: a smooth
+/// blob with a non-zero floor, so that every voxel can be sampled.
+inline void writeNrrdVolume(const std::filesystem::path& dir, const std::string& name, int n,
+                            const std::string& dataFile = "") {
+    std::vector<double> v;
+    for (int k = 0; k < n; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i) v.push_back(double(1 + (i * 7 + j * 3 + k * 5) % 50));
+    const std::string raw = dataFile.empty() ? name + ".raw" : dataFile;
+    if (dataFile.empty()) writeFile(dir / raw, encodeSamples(v, ScalarType::UInt8));
+    const std::string sizes = std::to_string(n) + " " + std::to_string(n) + " " + std::to_string(n);
+    writeFile(dir / (name + ".nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: " + sizes +
+                                          "\nspacings: 1 1 2\nencoding: raw\ndata file: " + raw +
+                                          "\n");
+}
+
+/// Server limits short enough for tests of timeouts to run quickly.
+inline http::ServerLimits testLimits() {
+    http::ServerLimits l;
+    l.idleTimeout = std::chrono::milliseconds(1500);
+    l.readTimeout = std::chrono::milliseconds(400);
+    l.writeTimeout = std::chrono::milliseconds(2000);
+    l.shutdownTimeout = std::chrono::milliseconds(5000);
+    l.maxSamples = uint64_t(8) << 20;
+    return l;
+}
+
+class ServerFixture : public ::testing::Test {
+  protected:
+    void SetUp() override {
+        dataDir = data.path();
+        cacheDir = cache.path();
+        writeNrrdVolume(dataDir, "blob", 12);
+        writeNrrdVolume(dataDir, "cube", 8);
+    }
+    void TearDown() override {
+        if (server) server->stop();
+    }
+
+    void startServer(http::ServerLimits limits = testLimits()) {
+        http::ServerConfig config;
+        config.dataDir = dataDir;
+        config.cacheDir = cacheDir;
+        config.port = 0;
+        config.limits = limits;
+        log = std::make_unique<http::ServerLog>([this](const std::string& line) {
+            std::lock_guard lock(logMutex);
+            logLines.push_back(line);
+        });
+        server = std::make_unique<http::HttpServer>(config, *log);
+        server->start();
+        port = server->port();
+    }
+
+    HttpReply get(const std::string& target, const HeaderList& headers = {}) {
+        return httpGet(port, target, headers);
+    }
+    nlohmann::json getJson(const std::string& target, int expectedStatus) {
+        const HttpReply r = get(target);
+        EXPECT_EQ(r.status, expectedStatus) << target << ": " << r.body;
+        EXPECT_EQ(r.header("content-type"), "application/json");
+        return nlohmann::json::parse(r.body);
+    }
+
+    /// Polls the cloud URL until the cloud is ready; returns its last status.
+    nlohmann::json waitForCloud(const std::string& target,
+                                std::chrono::seconds limit = std::chrono::seconds(60)) {
+        const auto deadline = std::chrono::steady_clock::now() + limit;
+        nlohmann::json j;
+        while (std::chrono::steady_clock::now() < deadline) {
+            const HttpReply r = get(target);
+            j = nlohmann::json::parse(r.body);
+            if (r.status == 200 && j.value("state", "") == "ready") return j;
+            EXPECT_TRUE(r.status == 202 || r.status == 200) << r.status << " " << r.body;
+            if (r.status != 202 && r.status != 200) return j;
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        ADD_FAILURE() << target << " not ready within the time limit: " << j.dump();
+        return j;
+    }
+
+    /// The value of one sample of /metrics ("name{labels}"), or -1 if absent.
+    double metric(const std::string& sample) {
+        const std::string text = get("/metrics").body;
+        const std::string key = sample + " ";
+        size_t at = 0;
+        while ((at = text.find(key, at)) != std::string::npos) {
+            if (at == 0 || text[at - 1] == '\n') return std::stod(text.substr(at + key.size()));
+            at += key.size();
+        }
+        return -1;
+    }
+
+    bool logHas(const std::string& text) {
+        std::lock_guard lock(logMutex);
+        for (const auto& l : logLines)
+            if (l.find(text) != std::string::npos) return true;
+        return false;
+    }
+
+    TempDir data, cache;
+    std::filesystem::path dataDir, cacheDir;
+    std::unique_ptr<http::ServerLog> log;
+    std::unique_ptr<http::HttpServer> server;
+    uint16_t port = 0;
+    std::mutex logMutex;
+    std::vector<std::string> logLines;
+};
+
+}  // namespace mcvr::test

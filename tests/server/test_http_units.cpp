@@ -1,0 +1,165 @@
+// The server's small parts on their own: request targets and what they
+// refuse, Range headers, If-None-Match, the cloud identity (which must equal
+// the header preprocess() writes), the lock file, names and metrics.
+
+#include <gtest/gtest.h>
+
+#include "core/sampling/preprocess.h"
+#include "core/volume/volume_hash.h"
+#include "server/http/byte_range.h"
+#include "server/http/cloud_download.h"
+#include "server/http/cloud_params.h"
+#include "server/http/file_lock.h"
+#include "server/http/json_error.h"
+#include "server/http/request_target.h"
+#include "server/http/server_metrics.h"
+#include "server/http/volume_catalogue.h"
+#include "tests/core/volume/volume_test_files.h"
+#include "tests/support/test_volumes.h"
+
+namespace mcvr::http {
+namespace {
+
+int statusOf(const std::string& target) {
+    try {
+        parseTarget(target);
+        return 200;
+    } catch (const HttpError& e) {
+        return int(e.status());
+    }
+}
+
+TEST(RequestTarget, SplitsAndDecodes) {
+    const RequestTarget t = parseTarget("/api/v1/volumes/a%20b?samples=1M&seed=7&x=a+b%26c");
+    EXPECT_EQ(t.segments, (std::vector<std::string>{"api", "v1", "volumes", "a b"}));
+    EXPECT_EQ(t.query.at("samples"), "1M");
+    EXPECT_EQ(t.query.at("seed"), "7");
+    EXPECT_EQ(t.query.at("x"), "a b&c");
+    EXPECT_TRUE(parseTarget("/").segments.empty());
+    EXPECT_EQ(parseTarget("/healthz/").segments, std::vector<std::string>{"healthz"});
+}
+
+TEST(RequestTarget, RefusesEveryWayOutOfAFolder) {
+    for (const char* bad :
+         {"/api/v1/volumes/..", "/api/v1/volumes/../../etc/passwd", "/api/v1/volumes/%2e%2e",
+          "/api/v1/volumes/%2E%2e/x", "/api/v1/volumes/.", "/api/v1/volumes/a%2Fb",
+          "/api/v1/volumes/%2Fetc%2Fpasswd", "/api/v1/volumes/a%5Cb", "/api/v1/volumes/a%00b",
+          "/api/v1/volumes/%zz", "/x%4", "http://example.com/healthz", "*", ""})
+        EXPECT_EQ(statusOf(bad), 400) << bad;
+    EXPECT_EQ(statusOf("/a?x=1&x=2"), 400);
+    EXPECT_EQ(statusOf("/api/v1/volumes/engine..v2"), 200);  // dots inside a name are fine
+}
+
+TEST(ByteRange, ParsesTheThreeFormsAndRefusesWhatIsOutside) {
+    using K = RangeRequest::Kind;
+    auto r = parseRange("bytes=0-99", 1000);
+    EXPECT_EQ(r.kind, K::Partial);
+    EXPECT_EQ(r.range.first, 0u);
+    EXPECT_EQ(r.range.length, 100u);
+    r = parseRange("bytes=900-", 1000);
+    EXPECT_EQ(r.range.first, 900u);
+    EXPECT_EQ(r.range.length, 100u);
+    r = parseRange("bytes=-10", 1000);
+    EXPECT_EQ(r.range.first, 990u);
+    EXPECT_EQ(r.range.length, 10u);
+    r = parseRange("bytes=-5000", 1000);  // a suffix longer than the file is the file
+    EXPECT_EQ(r.range.first, 0u);
+    EXPECT_EQ(r.range.length, 1000u);
+    r = parseRange("bytes=990-5000", 1000);  // cut at the end
+    EXPECT_EQ(r.range.length, 10u);
+    EXPECT_EQ(parseRange("bytes=1000-", 1000).kind, K::Unsatisfiable);
+    EXPECT_EQ(parseRange("bytes=-0", 1000).kind, K::Unsatisfiable);
+    for (const char* ignored : {"bytes=0-1,5-9", "items=0-9", "bytes=9-1", "bytes=a-b", "bytes=5"})
+        EXPECT_EQ(parseRange(ignored, 1000).kind, K::Whole) << ignored;
+}
+
+TEST(CloudDownload, IfNoneMatchComparesWeaklyAndAcceptsLists) {
+    const std::string tag = "\"0123\"";
+    EXPECT_TRUE(noneMatchHits("\"0123\"", tag));
+    EXPECT_TRUE(noneMatchHits("W/\"0123\"", tag));
+    EXPECT_TRUE(noneMatchHits("\"x\", \"0123\"", tag));
+    EXPECT_TRUE(noneMatchHits("*", tag));
+    EXPECT_FALSE(noneMatchHits("\"01234\"", tag));
+    EXPECT_FALSE(noneMatchHits("0123", tag));
+}
+
+TEST(CloudParams, IdentityIsTheHeaderPreprocessWrites) {
+    auto volume = test::makeLumpyVolume(9, 7, 5);
+    const std::string volumeHash = hashVolume(*volume);
+    for (const char* method : {"mc", "qmc", "hybrid"}) {
+        for (const char* kernel : {"box", "tent"}) {
+            const CloudParams p = parseCloudParams(
+                {{"method", method}, {"kernel", kernel}, {"samples", "3000"}, {"seed", "5"}},
+                1 << 20);
+            const PointCloud cloud = preprocess(*volume, p.preprocessOptions());
+            EXPECT_EQ(
+                cloudIdentity(volume->info(), volumeHash, p.preprocessOptions()).contentHash(),
+                cloud.header().contentHash())
+                << method << " " << kernel;
+        }
+    }
+}
+
+TEST(CloudParams, RefusesBadValuesNamingTheParameter) {
+    auto messageOf = [](std::map<std::string, std::string> q) -> std::string {
+        try {
+            parseCloudParams(q, 1 << 20);
+        } catch (const HttpError& e) {
+            EXPECT_EQ(e.status(), beast_http::status::bad_request);
+            return e.what();
+        }
+        return "";
+    };
+    EXPECT_NE(messageOf({{"samples", "lots"}}).find("'samples'"), std::string::npos);
+    EXPECT_NE(messageOf({{"samples", "2M"}}).find("limit"), std::string::npos);
+    EXPECT_NE(messageOf({{"method", "magic"}}).find("'method'"), std::string::npos);
+    EXPECT_NE(messageOf({{"kernel", "gauss"}}).find("'kernel'"), std::string::npos);
+    EXPECT_NE(messageOf({{"seed", "-1"}}).find("'seed'"), std::string::npos);
+    EXPECT_NE(messageOf({{"colour", "red"}}).find("'colour'"), std::string::npos);
+    EXPECT_EQ(parseCloudParams({{"method", "qmc"}, {"samples", "1000"}}, 1 << 20).samples, 1023u);
+}
+
+TEST(FileLock, ExcludesASecondHolderUntilReleased) {
+    test::TempDir dir;
+    const auto path = dir / "x.lock";
+    std::optional<FileLock> first = FileLock::tryLock(path);
+    ASSERT_TRUE(first);
+    EXPECT_FALSE(FileLock::tryLock(path));  // a second open file in this process
+    std::atomic<bool> stop{true};
+    EXPECT_FALSE(FileLock::lock(path, stop));  // a waiter told to stop gives up
+    first.reset();
+    EXPECT_TRUE(FileLock::tryLock(path));
+    EXPECT_THROW(FileLock::tryLock(dir / "missing" / "x.lock"), Error);
+}
+
+TEST(VolumeCatalogue, SafeNames) {
+    for (const char* ok : {"engine", "CT_head-2", "a.b", "x"})
+        EXPECT_TRUE(VolumeCatalogue::isSafeName(ok)) << ok;
+    for (const char* bad : {"", ".hidden", "..", "a/b", "a b", "a\\b", "é", "a%2Fb"})
+        EXPECT_FALSE(VolumeCatalogue::isSafeName(bad)) << bad;
+    EXPECT_FALSE(VolumeCatalogue::isSafeName(std::string(129, 'a')));
+}
+
+TEST(ServerMetrics, PrometheusTextWithCumulativeHistogram) {
+    ServerMetrics m;
+    m.request("/healthz", 200, 0.0002);
+    m.request("/healthz", 200, 0.03);
+    m.request("/x", 404, 10.0);
+    m.connectionClosed("timeout");
+    const std::string t = m.text();
+    EXPECT_NE(t.find("# TYPE mcvr_http_requests_total counter"), std::string::npos);
+    EXPECT_NE(t.find("mcvr_http_requests_total{route=\"/healthz\",status=\"200\"} 2\n"),
+              std::string::npos);
+    EXPECT_NE(t.find("mcvr_http_request_duration_seconds_bucket{le=\"0.0005\"} 1\n"),
+              std::string::npos);
+    EXPECT_NE(t.find("mcvr_http_request_duration_seconds_bucket{le=\"0.05\"} 2\n"),
+              std::string::npos);
+    EXPECT_NE(t.find("mcvr_http_request_duration_seconds_bucket{le=\"+Inf\"} 3\n"),
+              std::string::npos);
+    EXPECT_NE(t.find("mcvr_http_request_duration_seconds_count 3\n"), std::string::npos);
+    EXPECT_NE(t.find("mcvr_http_connections_closed_total{reason=\"timeout\"} 1\n"),
+              std::string::npos);
+}
+
+}  // namespace
+}  // namespace mcvr::http
