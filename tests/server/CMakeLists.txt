@@ -10,3 +10,9 @@ mcvr_add_test(test_server
   LIBS mcvr_http)
 add_dependencies(test_server mcvr-server)
 target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
+
+# nginx (Debian package) as a caching reverse proxy in front of the server.
+mcvr_add_test(test_nginx_cache
+  SOURCES test_nginx_cache.cpp
+  LABELS server nginx
+  LIBS mcvr_http)

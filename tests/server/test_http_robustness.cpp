@@ -11,6 +11,7 @@
 #include <cstdio>
 
 #include "tests/server/server_fixture.h"
+#include "tests/support/child_process.h"
 
 namespace mcvr::test {
 namespace {
@@ -166,48 +167,7 @@ TEST_F(Robustness, ShutdownFinishesTheDownloadInFlight) {
 
 // ---- the executable --------------------------------------------------------
 
-struct Child {
-    pid_t pid = -1;
-    FILE* err = nullptr;
-};
-
-Child startServe(const std::vector<std::string>& args) {
-    int pipeFds[2];
-    if (pipe(pipeFds) != 0) throw std::runtime_error("pipe");
-    const pid_t pid = fork();
-    if (pid == 0) {
-        dup2(pipeFds[1], 2);
-        close(pipeFds[0]);
-        std::vector<char*> argv;
-        argv.push_back(const_cast<char*>(MCVR_SERVER_EXE));
-        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        execv(MCVR_SERVER_EXE, argv.data());
-        _exit(127);
-    }
-    close(pipeFds[1]);
-    return {pid, fdopen(pipeFds[0], "r")};
-}
-
-std::string readLineWith(FILE* f, const std::string& text) {
-    char line[4096];
-    while (std::fgets(line, sizeof line, f))
-        if (std::string(line).find(text) != std::string::npos) return line;
-    return "";
-}
-
-int waitExit(pid_t pid, std::chrono::seconds limit) {
-    const auto deadline = std::chrono::steady_clock::now() + limit;
-    while (std::chrono::steady_clock::now() < deadline) {
-        int status = 0;
-        if (waitpid(pid, &status, WNOHANG) == pid)
-            return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-        std::this_thread::sleep_for(10ms);
-    }
-    kill(pid, SIGKILL);
-    waitpid(pid, nullptr, 0);
-    return -2;
-}
+Child startServe(const std::vector<std::string>& args) { return startChild(MCVR_SERVER_EXE, args); }
 
 class ServeCommand : public ServerFixture, public ::testing::WithParamInterface<int> {};
 
