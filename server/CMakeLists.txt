@@ -7,8 +7,10 @@ add_library(mcvr_server_lib STATIC
   offline/info_command.cpp
   offline/bench_command.cpp
   offline/eval_command.cpp
+  offline/bytes_eval_command.cpp
+  offline/chart_script.cpp
   offline/plastimatch_peer.cpp)
-target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_image_io PRIVATE mcvr_warnings)
+target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_image_io PRIVATE mcvr_warnings ZLIB::ZLIB)
 
 add_executable(mcvr-server main.cpp)
 target_link_libraries(mcvr-server PRIVATE mcvr_server_lib mcvr_warnings)

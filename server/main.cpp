@@ -24,6 +24,7 @@ constexpr Command kCommands[] = {
     {"info", mcvr::runInfo, "describe a cloud or a volume"},
     {"bench", mcvr::runBench, "measure preprocessing and rendering speed"},
     {"eval", mcvr::runEval, "chart speed against accuracy of every method (results.csv)"},
+    {"eval-bytes", mcvr::runEvalBytes, "chart accuracy against the bytes a viewer receives"},
     {"serve", mcvr::runServe, "serve volumes and clouds over HTTP (server/README.md)"},
 };
 

@@ -10,6 +10,7 @@ int runRender(int argc, char** argv);
 int runInfo(int argc, char** argv);
 int runBench(int argc, char** argv);
 int runEval(int argc, char** argv);
+int runEvalBytes(int argc, char** argv);
 int runServe(int argc, char** argv);
 
 }  // namespace mcvr

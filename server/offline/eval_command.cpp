@@ -36,6 +36,7 @@
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
+#include "server/offline/chart_script.h"
 #include "server/offline/command_options.h"
 #include "server/offline/commands.h"
 #include "server/offline/plastimatch_peer.h"
@@ -437,49 +438,6 @@ void printSummary(const std::vector<Row>& rows) {
                     r.biasZ ? number(*r.biasZ).c_str() : "");
 }
 
-/// The chart script: $MCVR_PLOT_EVAL, or bench/plot_eval.py found from the
-/// executable's folder (a build tree inside the source tree, or an install).
-std::optional<fs::path> plotScript() {
-    if (const char* env = std::getenv("MCVR_PLOT_EVAL")) return fs::path(env);
-    std::error_code ec;
-    const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (ec) return std::nullopt;
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
-         dir = dir.parent_path())
-        for (const char* rel : {"bench/plot_eval.py", "share/mcvr/plot_eval.py"})
-            if (fs::exists(dir / rel)) return dir / rel;
-    return std::nullopt;
-}
-
-/// A Python that has matplotlib: $MCVR_PYTHON, python3 on PATH, or Debian's
-/// /usr/bin/python3 (where python3-matplotlib installs) when PATH's differs.
-std::optional<std::string> plottingPython() {
-    std::vector<std::string> candidates;
-    if (const char* env = std::getenv("MCVR_PYTHON")) candidates.push_back(env);
-    candidates.push_back("python3");
-    candidates.push_back("/usr/bin/python3");
-    for (const std::string& py : candidates)
-        if (std::system((py + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) == 0) return py;
-    return std::nullopt;
-}
-
-void drawCharts(const fs::path& out) {
-    const auto script = plotScript();
-    const auto python = plottingPython();
-    const std::string csv = (out / "results.csv").string();
-    if (!script || !python) {
-        std::printf("charts: %s; draw them with\n  python3 bench/plot_eval.py %s\n",
-                    !python ? "no python3 with matplotlib (Debian: apt-get install "
-                              "python3-matplotlib)"
-                            : "bench/plot_eval.py not found beside the executable",
-                    csv.c_str());
-        return;
-    }
-    const std::string cmd = *python + " '" + script->string() + "' '" + csv + "'";
-    if (std::system(cmd.c_str()) != 0)
-        std::fprintf(stderr, "warning: the chart script failed: %s\n", cmd.c_str());
-}
-
 }  // namespace
 
 int runEval(int argc, char** argv) {
@@ -535,7 +493,7 @@ int runEval(int argc, char** argv) {
     printSummary(evaluation.rows());
     std::printf("\nwrote %s (%zu rows)\n", (settings.out / "results.csv").string().c_str(),
                 evaluation.rows().size());
-    if (!args.has("no-plot")) drawCharts(settings.out);
+    if (!args.has("no-plot")) drawCharts("plot_eval.py", settings.out / "results.csv");
     return 0;
 }
 
