@@ -42,21 +42,35 @@ std::string nginxConfig(const std::filesystem::path& dir, uint16_t listen, uint1
     const std::string d = dir.string();
     return "daemon off;\nmaster_process off;\npid " + d + "/nginx.pid;\nerror_log " + d +
            "/error.log info;\nevents { worker_connections 64; }\nhttp {\n"
-           "  access_log " + d + "/access.log;\n"
-           "  client_body_temp_path " + d + "/body;\n  proxy_temp_path " + d + "/proxy;\n"
-           "  fastcgi_temp_path " + d + "/fastcgi;\n  uwsgi_temp_path " + d + "/uwsgi;\n"
-           "  scgi_temp_path " + d + "/scgi;\n"
-           "  proxy_cache_path " + d + "/cache levels=1:2 keys_zone=clouds:1m max_size=256m "
+           "  access_log " +
+           d +
+           "/access.log;\n"
+           "  client_body_temp_path " +
+           d + "/body;\n  proxy_temp_path " + d +
+           "/proxy;\n"
+           "  fastcgi_temp_path " +
+           d + "/fastcgi;\n  uwsgi_temp_path " + d +
+           "/uwsgi;\n"
+           "  scgi_temp_path " +
+           d +
+           "/scgi;\n"
+           "  proxy_cache_path " +
+           d +
+           "/cache levels=1:2 keys_zone=clouds:1m max_size=256m "
            "inactive=7d use_temp_path=off;\n"
-           "  server {\n    listen 127.0.0.1:" + std::to_string(listen) + ";\n"
+           "  server {\n    listen 127.0.0.1:" +
+           std::to_string(listen) +
+           ";\n"
            "    location /api/v1/clouds/ {\n"
-           "      proxy_pass http://127.0.0.1:" + std::to_string(upstream) + ";\n"
+           "      proxy_pass http://127.0.0.1:" +
+           std::to_string(upstream) +
+           ";\n"
            "      proxy_http_version 1.1;\n"
            "      proxy_cache clouds;\n      proxy_cache_valid 200 7d;\n"
            "      proxy_cache_lock on;\n"
            "      add_header X-Cache-Status $upstream_cache_status always;\n    }\n"
-           "    location / {\n      proxy_pass http://127.0.0.1:" + std::to_string(upstream) +
-           ";\n      proxy_http_version 1.1;\n    }\n  }\n}\n";
+           "    location / {\n      proxy_pass http://127.0.0.1:" +
+           std::to_string(upstream) + ";\n      proxy_http_version 1.1;\n    }\n  }\n}\n";
 }
 
 class NginxCache : public ServerFixture {
