@@ -21,6 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 STYLE = {
+    "points_float32": ("tab:cyan", ".", "point stream, float32 positions"),
     "points16": ("tab:blue", "o", "point stream, 16-bit positions"),
     "points_set": ("tab:green", "s", "point stream, set-coded (1/4 pixel)"),
     "png": ("tab:orange", "^", "server-rendered PNG (one per view)"),

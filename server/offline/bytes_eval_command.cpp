@@ -5,6 +5,7 @@
 // exact image (gray levels of Eq. 15) and the bytes it has received:
 //
 //   points16    a version-1 cloud (16-bit positions), whole chunks;
+//   points_float32  the same with float32 positions (12 bytes a sample);
 //   points_set  a version-2 cloud (set-coded at a quarter of a pixel, chunks
 //               4K..64K);
 //               a cloud serves every view, so its bytes do not grow with them;
@@ -418,6 +419,10 @@ int runEvalBytes(int argc, char** argv) {
     options.samples = parseCount(args.get("samples"), "--samples");
     options.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX));
     evaluation.points("points16", options);
+    // What a cloud made with no image in mind holds: float32 positions.
+    options.positions = PositionEncoding::Float32;
+    evaluation.points("points_float32", options);
+    options.positions = PositionEncoding::UNorm16;
     options.coding = ChunkCoding::Set;
     // Positions only as fine as the images resolve: a quarter of a pixel.
     options.precision = precisionForImages(info, {size.width, size.height, 1.0});

@@ -75,7 +75,8 @@ TEST_F(BytesEval, WritesEveryTransportForOneViewAndTheOrbit) {
     ASSERT_EQ(status_, 0);
     EXPECT_EQ(csv_->header, (std::vector<std::string>{"transport", "views", "samples", "parameter",
                                                       "bytes", "rms_gray"}));
-    for (const char* t : {"points16", "points_set", "png", "png_progressive", "volume"})
+    for (const char* t :
+         {"points16", "points_float32", "points_set", "png", "png_progressive", "volume"})
         for (const int views : {1, 3}) EXPECT_FALSE(series(t, views).empty()) << t << " " << views;
     EXPECT_EQ(series("volume", 1).size(), 3u);  // full, half and quarter resolution
     // Nothing is left behind but the results.
@@ -95,6 +96,10 @@ TEST_F(BytesEval, PointBytesAreTheFileUpToTheLastWholeChunk) {
     const auto orbit = series("points16", 3);
     ASSERT_EQ(orbit.size(), plain.size());
     for (size_t i = 0; i < plain.size(); ++i) EXPECT_EQ(orbit[i].bytes, plain[i].bytes);
+    // float32 positions: twice the position bytes for the same samples.
+    const auto floats = series("points_float32", 1);
+    ASSERT_EQ(floats.size(), plain.size());
+    EXPECT_NEAR(double(floats.back().bytes) / double(plain.back().bytes), 2.0, 0.01);
     // Set coding: well under half the bytes of 16-bit positions for the same samples.
     const auto set = series("points_set", 1);
     EXPECT_EQ(set.back().samples, plain.back().samples);
