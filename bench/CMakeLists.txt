@@ -21,3 +21,11 @@ target_compile_definitions(bench_shading PRIVATE MCVR_SOURCE_DIR="${PROJECT_SOUR
 add_executable(bench_preprocess bench_preprocess.cpp)
 target_link_libraries(bench_preprocess PRIVATE mcvr_core mcvr_warnings benchmark::benchmark)
 target_compile_definitions(bench_preprocess PRIVATE MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# A slow link on loopback (token bucket + latency) for the stream benchmarks
+# and the tests that measure bandwidth adaptation.
+add_library(mcvr_throttle STATIC throttle_proxy.cpp)
+target_include_directories(mcvr_throttle PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mcvr_throttle PUBLIC Boost::headers Threads::Threads PRIVATE mcvr_warnings)
+add_executable(throttle-proxy throttle_proxy_main.cpp)
+target_link_libraries(throttle-proxy PRIVATE mcvr_throttle mcvr_core mcvr_warnings)

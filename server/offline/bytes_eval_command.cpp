@@ -9,7 +9,7 @@
 //   points_set  a version-2 cloud (set-coded at a quarter of a pixel, chunks
 //               4K..64K);
 //               a cloud serves every view, so its bytes do not grow with them;
-//   volume      the volume compressed (zlib level 9, at full, half and
+//   volume      the volume compressed (zlib at gzip's default level 6, at full, half and
 //               quarter resolution), then ray cast by the client (trilinear,
 //               step 0.5 voxel);
 //   png         one server-rendered 8-bit PNG per view at each sample count;
@@ -237,7 +237,9 @@ class BytesEvaluation {
     }
 
     // The samples rounded to 8 bits (16 when the values need them), as a
-    // volume viewer would download them, through zlib at level 9.
+    // volume viewer would download them, through zlib at gzip's default
+    // level: on the engine CT level 9 saves 0.9 % for 3.3 times the time, and
+    // on a 1024^3 volume it runs for tens of minutes.
     static uint64_t compressedBytes(const InMemoryVolume& v) {
         const auto& s = v.samples();
         const float top = *std::max_element(s.begin(), s.end());
@@ -250,7 +252,7 @@ class BytesEvaluation {
         }
         uLongf length = compressBound(uLong(raw.size()));
         std::vector<uint8_t> packed(length);
-        if (compress2(packed.data(), &length, raw.data(), uLong(raw.size()), 9) != Z_OK)
+        if (compress2(packed.data(), &length, raw.data(), uLong(raw.size()), 6) != Z_OK)
             throw Error("zlib could not compress the volume");
         return length;
     }

@@ -16,3 +16,11 @@ mcvr_add_test(test_nginx_cache
   SOURCES test_nginx_cache.cpp
   LABELS server nginx
   LIBS mcvr_http)
+
+# The benchmarks' slow link, against the real server.
+if(TARGET mcvr_throttle)
+  mcvr_add_test(test_throttle_proxy
+    SOURCES test_throttle_proxy.cpp
+    LABELS server bench
+    LIBS mcvr_http mcvr_throttle)
+endif()
