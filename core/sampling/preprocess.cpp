@@ -73,11 +73,9 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
     return masses;
 }
 
-PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
-    const VolumeInfo& info = source.info();
+CloudHeader cloudHeaderFor(const VolumeInfo& info, const PreprocessOptions& options) {
     if (options.samples == 0) throw ArgumentError("a cloud needs at least one sample");
     if (options.chunkSamples == 0) throw ArgumentError("chunks need at least one sample");
-
     CloudHeader header;
     header.volume = info;
     header.method = options.method;
@@ -91,6 +89,12 @@ PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
     header.formatVersion = requiredFormatVersion(header);
     if (options.coding == ChunkCoding::Set) useSetCoding(header, options.precision);
     if (const std::string why = chunkLayoutProblem(header); !why.empty()) throw ArgumentError(why);
+    return header;
+}
+
+PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
+    const VolumeInfo& info = source.info();
+    CloudHeader header = cloudHeaderFor(info, options);
 
     const SliceMasses masses = scanSliceMasses(source, options);
     header.totalMass = masses.total * info.spacing.x * info.spacing.y * info.spacing.z;

@@ -57,6 +57,12 @@ struct SliceMasses {
 /// VolumeError when every sample is zero: there is nothing to sample.
 SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options);
 
+/// The header preprocess() gives the cloud of `info` and `options`, all but
+/// what it reads from the samples (totalMass, volumeHash): a cache can know a
+/// cloud's content hash before it is built. Throws ArgumentError for a zero
+/// sample or chunk count and a chunk layout that cannot be used.
+CloudHeader cloudHeaderFor(const VolumeInfo& info, const PreprocessOptions& options);
+
 /// Draws the cloud. Deterministic for a given volume and options.
 PointCloud preprocess(SlabSource& source, const PreprocessOptions& options);
 

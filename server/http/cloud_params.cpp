@@ -66,22 +66,8 @@ CloudParams parseCloudParams(const std::map<std::string, std::string>& query, ui
 
 CloudHeader cloudIdentity(const VolumeInfo& volume, const std::string& volumeHash,
                           const PreprocessOptions& options) {
-    // Mirrors the header preprocess() builds; a test checks that the two
-    // content hashes agree, so the cache key cannot drift from the file.
-    CloudHeader h;
-    h.volume = volume;
+    CloudHeader h = cloudHeaderFor(volume, options);
     h.volumeHash = volumeHash;
-    h.method = options.method;
-    h.kernel = options.kernel;
-    h.seed = options.seed;
-    h.sampleCount = roundedSampleCount(options.method, options.samples);
-    h.positions = options.positions;
-    h.frame = PositionFrame::forSupport(volume, options.kernel);
-    h.chunkSamples = options.chunkSamples;
-    h.chunkSchedule = options.chunkSchedule;
-    h.chunkCoding = options.coding;
-    h.precision = options.precision;
-    h.formatVersion = requiredFormatVersion(h);
     return h;
 }
 
