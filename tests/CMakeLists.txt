@@ -5,10 +5,11 @@ include(GoogleTest)
 set(MCVR_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "Folder with the shared test volumes (*.nhdr + *.raw.gz)")
 
-# mcvr_add_test(NAME SOURCES... [LABELS l...] [LIBS lib...])
+# mcvr_add_test(NAME SOURCES... [LABELS l...] [LIBS lib...] [SERIAL])
 # One GoogleTest executable per room; each test case becomes a ctest test.
+# SERIAL: its cases run alone (they measure throughput).
 function(mcvr_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LABELS;LIBS" ${ARGN})
+  cmake_parse_arguments(T "SERIAL" "" "SOURCES;LABELS;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES})
   target_link_libraries(${name} PRIVATE mcvr_core ${T_LIBS} mcvr_warnings GTest::gtest GTest::gtest_main)
   target_compile_definitions(${name} PRIVATE
@@ -22,7 +23,12 @@ function(mcvr_add_test name)
     set(labels ${T_LABELS})
   endif()
   list(JOIN labels ":" joined)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS "${joined}")
+  set(serial FALSE)
+  if(T_SERIAL)
+    set(serial TRUE)
+  endif()
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+    PROPERTIES LABELS "${joined}" RUN_SERIAL ${serial})
 endfunction()
 
 add_subdirectory(core)

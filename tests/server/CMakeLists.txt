@@ -24,3 +24,10 @@ if(TARGET mcvr_throttle)
     LABELS server bench
     LIBS mcvr_http mcvr_throttle)
 endif()
+
+# 200 abusive connections beside a normal client (measures throughput: alone).
+mcvr_add_test(test_load_faults
+  SOURCES test_load_faults.cpp
+  LABELS server load
+  LIBS mcvr_http
+  SERIAL)

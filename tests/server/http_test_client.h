@@ -74,6 +74,13 @@ class RawConnection {
     explicit RawConnection(uint16_t port) : socket_(io_) {
         socket_.connect({net::ip::make_address("127.0.0.1"), port});
     }
+    /// With a receive buffer of `receiveBytes`, set before connecting so that
+    /// the window the connection agrees on follows it.
+    RawConnection(uint16_t port, int receiveBytes) : socket_(io_) {
+        socket_.open(net::ip::tcp::v4());
+        socket_.set_option(net::socket_base::receive_buffer_size(receiveBytes));
+        socket_.connect({net::ip::make_address("127.0.0.1"), port});
+    }
     void send(const std::string& bytes) { net::write(socket_, net::buffer(bytes)); }
 
     /// Everything the server sends until it closes the connection, or what
