@@ -5,5 +5,6 @@ target_sources(mcvr_core PRIVATE
   camera.cpp
   image_metrics.cpp
   image_quantization.cpp
-  pixel_map.cpp)
+  pixel_map.cpp
+  view_budget.cpp)
 target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

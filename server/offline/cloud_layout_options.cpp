@@ -28,8 +28,9 @@ void addCloudLayoutOptions(ArgParser& args) {
     args.option("precision", "FRACTION",
                 "v2 cell edge in voxels, a power of two (default 1/4); implies --format v2");
     args.option("for-size", "WxH",
-                "derive --precision from the largest image the cloud is for: a quarter of its "
-                "finest pixel; implies --format v2");
+                "derive --precision from the largest image the cloud is for (a quarter of its "
+                "finest pixel) and, without --samples, the sample count (Eq. 17 for it, at most "
+                "the default); implies --format v2");
     args.option("max-zoom", "Z", "with --for-size: the deepest zoom those images use", "1");
     args.option("chunk-schedule", "SIZES",
                 "v2 chunk sizes: FIRST..CAP doubles from FIRST up to CAP, A,B,...,CAP lists "

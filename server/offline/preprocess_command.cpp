@@ -6,22 +6,51 @@
 #include <filesystem>
 
 #include "core/cloud/cloud_writer.h"
+#include "core/render/view_budget.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "core/util/resource_usage.h"
-#include "server/offline/commands.h"
 #include "server/offline/cloud_layout_options.h"
 #include "server/offline/command_options.h"
+#include "server/offline/commands.h"
 #include "server/offline/shading_options.h"
 
 namespace mcvr {
+namespace {
+
+struct SampleChoice {
+    uint64_t count = 0;
+    std::string reason;  ///< why, when the count was not given
+};
+
+// --samples when given; with --for-size and no --samples, the default capped
+// at Eq. 17 for the largest image the cloud is for (at zoom Z shown at
+// B Z^2, the gray levels of zoom 1): more samples would not show.
+SampleChoice chooseSamples(const ArgParser& args) {
+    const uint64_t given = parseCount(args.get("samples"), "--samples");
+    const auto target = imageTargetOption(args);
+    if (args.has("samples") || !target) return {given, ""};
+    const ImageSize size{target->width, target->height};
+    const uint64_t needed = samplesForZoomedImage(size, target->maxZoom);
+    const std::string why = "Eq. 17 for " + toString(size) + " at zoom " + args.get("max-zoom") +
+                            " (B = 1/16, gray levels of zoom 1) is " + formatCount(needed);
+    if (needed < given)
+        return {needed, "chose " + formatCount(needed) + " samples: " + why + "; the default " +
+                            args.get("samples") + " would not show"};
+    return {given, "kept the default " + args.get("samples") + " samples: " + why +
+                       "; pass --samples " + formatCount(needed) + " for one gray level"};
+}
+
+}  // namespace
 
 int runPreprocess(int argc, char** argv) {
     ArgParser args("mcvr-server preprocess VOLUME -o CLOUD.mcpc [options]",
                    "Draws samples with density proportional to the volume's reconstructed density\n"
                    "and stores them in generation order: every prefix of the file is itself an\n"
                    "unbiased cloud. The volume is read slab by slab, never whole.");
-    args.positional("VOLUME", "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) or raw (.raw[.gz] with --dims, --type)");
+    args.positional(
+        "VOLUME",
+        "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) or raw (.raw[.gz] with --dims, --type)");
     args.option("output", "CLOUD.mcpc", "the point-cloud file to write");
     args.alias('o', "output");
     args.option("samples", "N", "samples to draw (K, M, G are powers of two)", "16M");
@@ -33,7 +62,8 @@ int runPreprocess(int argc, char** argv) {
     if (!args.parse(argc, argv)) return 0;
 
     const std::string input = args.positionalValue(0), output = args.get("output");
-    PreprocessOptions options = samplingOptions(args, parseCount(args.get("samples"), "--samples"));
+    const SampleChoice samples = chooseSamples(args);
+    PreprocessOptions options = samplingOptions(args, samples.count);
     options.slabBytes = size_t(parseInteger(args.get("slab-mb"), "--slab-mb", 1, 1 << 20)) << 20;
     auto volume = openVolume(input, volumeOptions(args));
     applyCloudLayoutOptions(args, volume->info(), options);
@@ -59,6 +89,7 @@ int runPreprocess(int argc, char** argv) {
     std::printf("samples      %llu (%s, %s kernel, seed %llu)\n", (unsigned long long)h.sampleCount,
                 methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
                 (unsigned long long)h.seed);
+    if (!samples.reason.empty()) std::printf("             %s\n", samples.reason.c_str());
     std::printf("sampling     %.3f s\n", sampleSeconds);
     std::printf("format       %s\n", describeCloudLayout(args, options).c_str());
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,

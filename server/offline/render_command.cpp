@@ -3,6 +3,7 @@
 // samples used and the image's own estimated error.
 
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,11 +12,12 @@
 #include "core/render/accumulator.h"
 #include "core/render/image_io.h"
 #include "core/render/image_quantization.h"
+#include "core/render/view_budget.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
-#include "server/offline/commands.h"
 #include "server/offline/command_options.h"
+#include "server/offline/commands.h"
 #include "server/offline/shading_options.h"
 #include "server/offline/weighted_render.h"
 
@@ -85,6 +87,40 @@ void renderProgressive(const PointCloud& cloud, const Camera& camera, Accumulato
     }
 }
 
+// The samples used against what this image needs (Eq. 17 for the samples
+// that land in it), the positions' useful precision, and the warnings.
+void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera& camera,
+                 double brightness) {
+    const ViewBudget b = viewBudget(acc, header.volume, camera, brightness);
+    const double zoom = camera.view().zoom;
+    std::printf("samples      %llu (Eq. 17 asks %llu for one gray level at B = %g)\n",
+                (unsigned long long)b.samples,
+                (unsigned long long)samplesForOneGrayLevel(acc.size(), brightness), brightness);
+    std::printf("in image     %llu samples (%.2f %%), %.1f a pixel on average\n",
+                (unsigned long long)b.samplesInImage, 100.0 * b.fractionInImage,
+                double(b.samplesInImage) / double(acc.size().pixels()));
+    std::printf("this view    needs %llu samples for one gray level at B = %g\n",
+                (unsigned long long)b.samplesNeeded, brightness);
+    if (zoom != 1.0)
+        std::printf(
+            "             at zoom %g, B = %g keeps the gray levels of zoom 1 and needs %llu\n",
+            zoom, brightness * zoom * zoom,
+            (unsigned long long)std::ceil(double(b.samplesNeeded) * std::pow(zoom, 4)));
+    std::printf("rms error    %.3f gray levels (estimated)\n", estimatedRmsGray(acc, brightness));
+    std::printf("positions    %d bits per axis resolve a quarter pixel (the cloud stores %d)\n",
+                b.positionBits, header.positions == PositionEncoding::UNorm16 ? 16 : 32);
+    if (b.samples < b.samplesNeeded)
+        std::fprintf(stderr,
+                     "warning: %llu samples are fewer than the %llu this image needs for an error "
+                     "under one gray level; the noise is reported above, not hidden\n",
+                     (unsigned long long)b.samples, (unsigned long long)b.samplesNeeded);
+    if (acc.overflowed())
+        std::fprintf(stderr,
+                     "warning: a pixel received more than %llu samples and stays at that count; "
+                     "render a shorter --prefix or a larger image\n",
+                     (unsigned long long)Accumulator::kMaxCount);
+}
+
 }  // namespace
 
 int runRender(int argc, char** argv) {
@@ -127,16 +163,9 @@ int runRender(int argc, char** argv) {
     writeImages(args, acc, args.get("output"), brightness);
 
     std::printf("image        %s (%s)\n", args.get("output").c_str(), toString(size).c_str());
-    std::printf("samples      %llu (Eq. 17 asks %llu for one gray level at B = %g)\n",
-                (unsigned long long)acc.total(), (unsigned long long)needed, brightness);
-    std::printf("rms error    %.3f gray levels (estimated)\n", estimatedRmsGray(acc, brightness));
+    printBudget(acc, cloud.header(), camera, brightness);
     std::printf("load         %.3f s\n", loadSeconds);
     std::printf("render       %.3f s\n", renderSeconds);
-    if (acc.total() < needed)
-        std::fprintf(stderr,
-                     "warning: %llu samples are fewer than the %llu this image needs for an error "
-                     "under one gray level; the noise is reported above, not hidden\n",
-                     (unsigned long long)acc.total(), (unsigned long long)needed);
     return 0;
 }
 

@@ -1,0 +1,16 @@
+# The stability suite: each test measures what a method does where methods
+# fail (too few samples, zoom, close perspective, degenerate volumes,
+# accumulation limits, poor baseline settings) and asserts a bound, an
+# error message or a warning. `ctest -L stability` runs exactly these.
+mcvr_add_test(test_stability
+  SOURCES
+    stability_support.cpp
+    too_few_samples_test.cpp
+    zoom_test.cpp
+    perspective_test.cpp
+    degenerate_volumes_test.cpp
+    accumulation_limits_test.cpp
+    baseline_settings_test.cpp
+    scene_budget_test.cpp
+  LABELS stability
+  LIBS mcvr_server_lib mcvr_image_io ZLIB::ZLIB)
