@@ -71,9 +71,10 @@ TEST(Perspective, CloseAndInsideTheVolumeMonteCarloMatchesTheReference) {
         // The share in the image is the reference's (binomial, 5 sd).
         const double share = std::accumulate(exact.begin(), exact.end(), 0.0);
         EXPECT_NEAR(b.fractionInImage, share, 5 * std::sqrt(share * (1 - share) / double(m)));
-        // The ray caster has no noise but misses the pyramid: bounded here,
-        // and printed above.
-        EXPECT_LT(rayRms, 3.0);
+        // The ray caster has no noise but misses the pyramid: measured 0.06
+        // and 0.01 gray levels (printed above); the bound is five times the
+        // larger, a regression bound rather than a theory.
+        EXPECT_LT(rayRms, 0.3);
     }
 }
 
