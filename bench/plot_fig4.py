@@ -16,6 +16,8 @@ import argparse
 import os
 import sys
 
+from matplotlib.ticker import FuncFormatter, LogLocator
+
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_eval import fitted_slope, plt, read_rows, views_of  # noqa: E402
 
@@ -55,6 +57,9 @@ def main():
         ax.axhline(1.0, color="black", linewidth=0.8, linestyle="--")
         ax.set_xscale("log", base=2)
         ax.set_yscale("log")
+        # Gray levels read better as plain numbers than as powers of ten.
+        ax.yaxis.set_major_locator(LogLocator(base=10, subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda y, _: f"{y:g}"))
         ax.set_xlabel("number of sample points M")
         ax.set_title(f"{title}; dotted: slope {'-1/2' if theory == -0.5 else '-2/3'}")
         ax.grid(True, which="both", alpha=0.3)
