@@ -25,7 +25,8 @@ struct SampleChoice {
 
 // --samples when given; with --for-size and no --samples, the default capped
 // at Eq. 17 for the largest image the cloud is for (at zoom Z shown at
-// B Z^2, the gray levels of zoom 1): more samples would not show.
+// B Z^2, the gray levels of zoom 1): more would only push the error of
+// those images further under one gray level, at the cost of bytes.
 SampleChoice chooseSamples(const ArgParser& args) {
     const uint64_t given = parseCount(args.get("samples"), "--samples");
     const auto target = imageTargetOption(args);
@@ -35,8 +36,9 @@ SampleChoice chooseSamples(const ArgParser& args) {
     const std::string why = "Eq. 17 for " + toString(size) + " at zoom " + args.get("max-zoom") +
                             " (B = 1/16, gray levels of zoom 1) is " + formatCount(needed);
     if (needed < given)
-        return {needed, "chose " + formatCount(needed) + " samples: " + why + "; the default " +
-                            args.get("samples") + " would not show"};
+        return {needed, "chose " + formatCount(needed) + " samples: " + why +
+                            ", enough for one gray level and fewer than the default " +
+                            args.get("samples")};
     return {given, "kept the default " + args.get("samples") + " samples: " + why +
                        "; pass --samples " + formatCount(needed) + " for one gray level"};
 }

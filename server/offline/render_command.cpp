@@ -2,6 +2,7 @@
 // image of a cloud prefix (or of a volume sampled in memory), with the
 // samples used and the image's own estimated error.
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -16,6 +17,7 @@
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
+#include "server/offline/cloud_layout_options.h"
 #include "server/offline/command_options.h"
 #include "server/offline/commands.h"
 #include "server/offline/shading_options.h"
@@ -87,6 +89,18 @@ void renderProgressive(const PointCloud& cloud, const Camera& camera, Accumulato
     }
 }
 
+// How finely the cloud holds its positions: 16-bit fixed point or float32
+// over the frame, or, set-coded, cells of `precision` voxels, which over
+// the frame's longest side are worth ceil(log2(side / precision)) bits.
+std::string storedPrecision(const CloudHeader& header) {
+    if (header.chunkCoding != ChunkCoding::Set)
+        return header.positions == PositionEncoding::UNorm16 ? "16" : "float32";
+    const glm::dvec3 side = header.frame.hi - header.frame.lo;
+    const double cells = std::max({side.x, side.y, side.z}) / header.precision;
+    return "cells of " + precisionText(header.precision) + " voxel, " +
+           std::to_string(int(std::ceil(std::log2(cells)))) + " bits";
+}
+
 // The samples used against what this image needs (Eq. 17 for the samples
 // that land in it), the positions' useful precision, and the warnings.
 void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera& camera,
@@ -107,8 +121,8 @@ void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera
             zoom, brightness * zoom * zoom,
             (unsigned long long)std::ceil(double(b.samplesNeeded) * std::pow(zoom, 4)));
     std::printf("rms error    %.3f gray levels (estimated)\n", estimatedRmsGray(acc, brightness));
-    std::printf("positions    %d bits per axis resolve a quarter pixel (the cloud stores %d)\n",
-                b.positionBits, header.positions == PositionEncoding::UNorm16 ? 16 : 32);
+    std::printf("positions    %d bits per axis resolve a quarter pixel (the cloud stores %s)\n",
+                b.positionBits, storedPrecision(header).c_str());
     if (b.samples < b.samplesNeeded)
         std::fprintf(stderr,
                      "warning: %llu samples are fewer than the %llu this image needs for an error "

@@ -97,6 +97,23 @@ TEST_F(PreprocessForSize, StoresTheEq17CountOfItsLargestImage) {
     EXPECT_NE(out.find("chose 1048320 samples: Eq. 17 for 64x64 at zoom 1"), std::string::npos)
         << out;
 
+    // The cloud's cells resolve the image it was made for.
+    const test::CommandOutput r = test::runCommand(
+        runRender, {"render", (dir / "c.mcpc").string(), "-o", (dir / "c.png").string(), "--size",
+                    "64x64", "--azimuth", "30", "--elevation", "20"});
+    std::smatch m;
+    ASSERT_TRUE(std::regex_search(
+        r.out, m,
+        std::regex(R"((\d+) bits per axis resolve a quarter pixel \(the cloud stores cells of )"
+                   R"(1/(\d+) voxel, (\d+) bits\))")))
+        << r.out;
+    test::report(
+        "preprocess --for-size 64x64: rendering it at 64x64 needs %s bits, the cloud's "
+        "cells of 1/%s voxel hold %s",
+        m[1].str().c_str(), m[2].str().c_str(), m[3].str().c_str());
+    EXPECT_GE(std::stoi(m[3].str()), std::stoi(m[1].str()));
+    EXPECT_EQ(r.err.find("warning"), std::string::npos) << r.err;
+
     const uint64_t zoomed = samplesStored({"--for-size", "64x64", "--max-zoom", "2"}, &out);
     EXPECT_EQ(zoomed, samplesForOneGrayLevel({128, 128}));
     EXPECT_EQ(zoomed, samplesForZoomedImage({64, 64}, 2.0));
