@@ -12,5 +12,11 @@ mcvr_add_test(test_stability
     accumulation_limits_test.cpp
     baseline_settings_test.cpp
     scene_budget_test.cpp
+  LABELS stability)
+# The same cases through the offline commands, on real files.
+mcvr_add_test(test_stability_commands
+  SOURCES
+    stability_support.cpp
+    stability_commands_test.cpp
   LABELS stability
   LIBS mcvr_server_lib mcvr_image_io ZLIB::ZLIB)

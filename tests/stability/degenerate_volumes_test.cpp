@@ -1,64 +1,19 @@
-// Volumes where methods fail in other ways: no mass at all, all the mass in
-// one voxel, one voxel holding almost all of it, voxels five times deeper
-// than wide, and a volume one slice thin. Each image is held to the exact
-// axis reference.
+// Volumes where methods fail in other ways: all the mass in one voxel, one
+// voxel holding almost all of it, voxels five times deeper than wide, and a
+// volume one slice thin. Each image is held to the exact axis reference.
+// (The empty volume goes through the commands: stability_commands_test.cpp.)
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
 #include "core/reference/axis_projection.h"
-#include "core/reference/fourier_projector.h"
-#include "core/reference/ray_caster.h"
-#include "core/reference/reconstructed_density.h"
 #include "core/sampling/kernel.h"
-#include "core/util/error.h"
-#include "core/volume/open_volume.h"
-#include "server/offline/commands.h"
-#include "tests/core/volume/volume_test_files.h"
 #include "tests/stability/stability_support.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {
 namespace {
-
-template <typename F>
-std::string errorOf(F&& f) {
-    try {
-        f();
-    } catch (const Error& e) {
-        return e.what();
-    }
-    return "(no error)";
-}
-
-TEST(EmptyVolume, EveryMethodRefusesItNamingTheFile) {
-    test::TempDir dir;
-    const std::string path = (dir / "empty.nrrd").string();
-    test::writeNrrd(path,
-                    *test::makeVolume(8, 8, 8, [](int64_t, int64_t, int64_t) { return 0.f; }));
-    const std::string png = (dir / "empty.png").string();
-    const std::string cloud = (dir / "empty.mcpc").string();
-    const auto volume = readAll(*openVolume(path));
-    const Camera camera = test::axisCamera(volume->info(), {8, 8});
-    const std::vector<std::pair<const char*, std::string>> messages = {
-        {"preprocess", errorOf([&] {
-             test::runCommand(runPreprocess, {"preprocess", path, "-o", cloud, "--samples", "1K"});
-         })},
-        {"render", errorOf([&] {
-             test::runCommand(runRender, {"render", path, "-o", png});
-         })},
-        {"exact reference", errorOf([&] { exactAxisImage(*volume, KernelType::Tent, camera); })},
-        {"ray caster", errorOf([&] { ReconstructedDensity(*volume, KernelType::Tent); })},
-        {"fourier", errorOf([&] { FourierProjector(*volume, KernelType::Tent); })},
-    };
-    for (const auto& [who, message] : messages) {
-        test::report("empty volume: %s: %s", who, message.c_str());
-        EXPECT_NE(message.find(path), std::string::npos) << who << ": " << message;
-        EXPECT_NE(message.find("every sample is"), std::string::npos) << who << ": " << message;
-    }
-    EXPECT_FALSE(std::filesystem::exists(cloud));
-}
 
 // One voxel holds all the mass: the image is the kernel's footprint, the
 // tent's CDF differenced over each pixel's edges along both image axes.

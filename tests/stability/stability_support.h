@@ -4,7 +4,9 @@
 // image with a reference, and print each measured figure on a line of its
 // own ("[stability] ...") so that the README can quote what the tests saw.
 
+#include <cmath>
 #include <cstdio>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -15,6 +17,7 @@
 #include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
 #include "core/volume/slab_source.h"
+#include "tests/support/test_volumes.h"
 
 namespace mcvr::test {
 
@@ -25,6 +28,21 @@ void report(const char* format, Args... args) {
     std::printf(format, args...);
     std::printf("\n");
     std::fflush(stdout);
+}
+
+/// A smooth blob over a faint background, 24^3 voxels.
+inline std::unique_ptr<InMemoryVolume> smoothBlob() {
+    return makeVolume(24, 24, 24, [](int64_t i, int64_t j, int64_t k) {
+        const double r2 =
+            (i - 11.5) * (i - 11.5) + (j - 12.0) * (j - 12.0) + (k - 11.0) * (k - 11.0);
+        return float(std::exp(-r2 / 40.0) + 0.05);
+    });
+}
+
+/// A uniform 32^3 cube: seen along z its projection is flat wherever the
+/// tent's edges do not reach, so a deep zoom into its middle is a uniform image.
+inline std::unique_ptr<InMemoryVolume> uniformCube() {
+    return makeVolume(32, 32, 32, [](int64_t, int64_t, int64_t) { return 1.0f; });
 }
 
 inline PointCloud sampleCloud(InMemoryVolume& volume, uint64_t samples, uint64_t seed,

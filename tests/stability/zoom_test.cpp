@@ -6,26 +6,16 @@
 
 #include <cmath>
 #include <numeric>
-#include <regex>
 
 #include <gtest/gtest.h>
 
 #include "core/reference/axis_projection.h"
 #include "core/render/image_quantization.h"
 #include "core/render/view_budget.h"
-#include "server/offline/commands.h"
-#include "tests/core/volume/volume_test_files.h"
 #include "tests/stability/stability_support.h"
-#include "tests/support/test_volumes.h"
 
 namespace mcvr {
 namespace {
-
-// A uniform cube: seen along z its projection is flat wherever the tent's
-// edges do not reach, so a deep zoom into its middle is a uniform image.
-std::unique_ptr<InMemoryVolume> cube() {
-    return test::makeVolume(32, 32, 32, [](int64_t, int64_t, int64_t) { return 1.0f; });
-}
 
 struct ZoomedImage {
     std::vector<double> exact;
@@ -67,7 +57,7 @@ double relativeRms(const Accumulator& acc, const std::vector<double>& exact,
 }
 
 TEST(Zoom, ErrorGrowsAsTheTheoryOfEq13And15Says) {
-    auto volume = cube();
+    auto volume = test::uniformCube();
     const ImageSize size{32, 32};
     const uint64_t m = 1 << 20;
     const PointCloud cloud = test::sampleCloud(*volume, m, 11);
@@ -115,7 +105,7 @@ TEST(Zoom, ErrorGrowsAsTheTheoryOfEq13And15Says) {
 }
 
 TEST(Zoom, BudgetCountsTheSamplesInTheImage) {
-    auto volume = cube();
+    auto volume = test::uniformCube();
     const ImageSize size{32, 32};
     const uint64_t m = 1 << 20;
     const PointCloud cloud = test::sampleCloud(*volume, m, 12);
@@ -140,7 +130,7 @@ TEST(Zoom, BudgetCountsTheSamplesInTheImage) {
 // The view inside the cube is a uniform image, Eq. 17's worst case: at the
 // count the view is said to need, the measured error is one gray level.
 TEST(Zoom, TheCountAViewNeedsReachesOneGrayLevel) {
-    auto volume = cube();
+    auto volume = test::uniformCube();
     const ImageSize size{16, 16};
     const double zoom = 4, brightness = kDefaultBrightness * zoom * zoom;
     const Camera camera = test::axisCamera(volume->info(), size, 0, 0, zoom);
@@ -162,30 +152,6 @@ TEST(Zoom, TheCountAViewNeedsReachesOneGrayLevel) {
     // many times more.
     EXPECT_NEAR(double(needed) / double(samplesForZoomedImage(size, zoom)), share * zoom * zoom,
                 0.01);
-}
-
-// What render prints at --zoom 8, on a real file.
-TEST(Zoom, RenderReportsSamplesInTheImageAndTheirBudget) {
-    test::TempDir dir;
-    auto volume = cube();
-    const std::string path = (dir / "cube.nrrd").string();
-    test::writeNrrd(path, *volume);
-    const test::CommandOutput r =
-        test::runCommand(runRender, {"render", path, "-o", (dir / "z.png").string(), "--size",
-                                     "32x32", "--zoom", "8", "--samples", "1M"});
-    ASSERT_EQ(r.status, 0);
-    test::report("zoom: render --zoom 8 prints:\n%s", r.out.c_str());
-    std::smatch m;
-    ASSERT_TRUE(
-        std::regex_search(r.out, m, std::regex(R"(in image\s+(\d+) samples \(([0-9.]+) %)")))
-        << r.out;
-    const Camera camera = test::axisCamera(volume->info(), {32, 32}, 0, 0, 8.0);
-    const std::vector<double> exact = exactAxisImage(*volume, KernelType::Tent, camera);
-    const double share = std::accumulate(exact.begin(), exact.end(), 0.0);
-    const double sd = std::sqrt(double(1 << 20) * share * (1 - share));
-    EXPECT_NEAR(std::stod(m[1].str()), double(1 << 20) * share, 5 * sd);
-    EXPECT_NE(r.out.find("at zoom 8, B = 4 keeps the gray levels of zoom 1 and needs"),
-              std::string::npos);
 }
 
 }  // namespace
