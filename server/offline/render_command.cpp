@@ -113,14 +113,21 @@ void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera
     std::printf("in image     %llu samples (%.2f %%), %.1f a pixel on average\n",
                 (unsigned long long)b.samplesInImage, 100.0 * b.fractionInImage,
                 double(b.samplesInImage) / double(acc.size().pixels()));
-    std::printf("this view    needs %llu samples for one gray level at B = %g\n",
-                (unsigned long long)b.samplesNeeded, brightness);
+    // The estimate falls as 1 / sqrt(M) for the same image: what this image
+    // would reach at the count it needs (one level at most, and close to one
+    // whenever every pixel holds a small share of the samples).
+    const double rms = estimatedRmsGray(acc, brightness);
+    std::printf(
+        "this view    needs %llu samples for one gray level at B = %g (this image would "
+        "then err about %.3f)\n",
+        (unsigned long long)b.samplesNeeded, brightness,
+        rms * std::sqrt(double(b.samples) / double(b.samplesNeeded)));
     if (zoom != 1.0)
         std::printf(
             "             at zoom %g, B = %g keeps the gray levels of zoom 1 and needs %llu\n",
             zoom, brightness * zoom * zoom,
             (unsigned long long)std::ceil(double(b.samplesNeeded) * std::pow(zoom, 4)));
-    std::printf("rms error    %.3f gray levels (estimated)\n", estimatedRmsGray(acc, brightness));
+    std::printf("rms error    %.3f gray levels (estimated)\n", rms);
     std::printf("positions    %d bits per axis resolve a quarter pixel (the cloud stores %s)\n",
                 b.positionBits, storedPrecision(header).c_str());
     if (b.samples < b.samplesNeeded)

@@ -194,7 +194,25 @@ TEST(RenderBudget, PrintsTheBitsAndTheViewsBudget) {
         r.out, m, std::regex(R"(in image\s+(\d+) samples[^\n]*\nthis view\s+needs (\d+) samples)")))
         << r.out;
     const double share = std::stod(m[1].str()) / 65536.0;
-    EXPECT_EQ(std::stoull(m[2].str()), samplesForOneGrayLevelInView({64, 64}, share));
+    const uint64_t needed = std::stoull(m[2].str());
+    EXPECT_EQ(needed, samplesForOneGrayLevelInView({64, 64}, share));
+
+    // At the count it names, the image errs what the first render foretold:
+    // one gray level at most, and about one, since with every p small
+    // mean p (1 - p) is about share / (W H) whatever the image looks like.
+    ASSERT_TRUE(std::regex_search(r.out, m, std::regex(R"(would then err about ([0-9.]+))")));
+    const double foretold = std::stod(m[1].str());
+    const test::CommandOutput again =
+        test::runCommand(runRender, {"render", path, "-o", (dir / "l.png").string(), "--size",
+                                     "64x64", "--zoom", "2", "--samples", std::to_string(needed)});
+    ASSERT_TRUE(std::regex_search(again.out, m, std::regex(R"(rms error\s+([0-9.]+) gray)")));
+    test::report(
+        "render budget: 64K samples foretell %.3f gray levels at the %llu the view "
+        "needs; rendering that many estimates %s",
+        foretold, (unsigned long long)needed, m[1].str().c_str());
+    EXPECT_NEAR(std::stod(m[1].str()) / foretold, 1.0, 0.03);
+    EXPECT_LE(std::stod(m[1].str()), 1.0005);
+    EXPECT_EQ(again.err.find("warning"), std::string::npos) << again.err;
 }
 
 }  // namespace
