@@ -2,7 +2,9 @@
 // image of a cloud prefix (or of a volume sampled in memory), with the
 // samples used and the image's own estimated error.
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -11,11 +13,13 @@
 #include "core/render/accumulator.h"
 #include "core/render/image_io.h"
 #include "core/render/image_quantization.h"
+#include "core/render/view_budget.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
-#include "server/offline/commands.h"
+#include "server/offline/cloud_layout_options.h"
 #include "server/offline/command_options.h"
+#include "server/offline/commands.h"
 #include "server/offline/shading_options.h"
 #include "server/offline/weighted_render.h"
 
@@ -85,6 +89,59 @@ void renderProgressive(const PointCloud& cloud, const Camera& camera, Accumulato
     }
 }
 
+// How finely the cloud holds its positions: 16-bit fixed point or float32
+// over the frame, or, set-coded, cells of `precision` voxels, which over
+// the frame's longest side are worth ceil(log2(side / precision)) bits.
+std::string storedPrecision(const CloudHeader& header) {
+    if (header.chunkCoding != ChunkCoding::Set)
+        return header.positions == PositionEncoding::UNorm16 ? "16" : "float32";
+    const glm::dvec3 side = header.frame.hi - header.frame.lo;
+    const double cells = std::max({side.x, side.y, side.z}) / header.precision;
+    return "cells of " + precisionText(header.precision) + " voxel, " +
+           std::to_string(int(std::ceil(std::log2(cells)))) + " bits";
+}
+
+// The samples used against what this image needs (Eq. 17 for the samples
+// that land in it), the positions' useful precision, and the warnings.
+void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera& camera,
+                 double brightness) {
+    const ViewBudget b = viewBudget(acc, header.volume, camera, brightness);
+    const double zoom = camera.view().zoom;
+    std::printf("samples      %llu (Eq. 17 asks %llu for one gray level at B = %g)\n",
+                (unsigned long long)b.samples,
+                (unsigned long long)samplesForOneGrayLevel(acc.size(), brightness), brightness);
+    std::printf("in image     %llu samples (%.2f %%), %.1f a pixel on average\n",
+                (unsigned long long)b.samplesInImage, 100.0 * b.fractionInImage,
+                double(b.samplesInImage) / double(acc.size().pixels()));
+    // The estimate falls as 1 / sqrt(M) for the same image: what this image
+    // would reach at the count it needs (one level at most, and close to one
+    // whenever every pixel holds a small share of the samples).
+    const double rms = estimatedRmsGray(acc, brightness);
+    std::printf(
+        "this view    needs %llu samples for one gray level at B = %g (this image would "
+        "then err about %.3f)\n",
+        (unsigned long long)b.samplesNeeded, brightness,
+        rms * std::sqrt(double(b.samples) / double(b.samplesNeeded)));
+    if (zoom != 1.0)
+        std::printf(
+            "             at zoom %g, B = %g keeps the gray levels of zoom 1 and needs %llu\n",
+            zoom, brightness * zoom * zoom,
+            (unsigned long long)std::ceil(double(b.samplesNeeded) * std::pow(zoom, 4)));
+    std::printf("rms error    %.3f gray levels (estimated)\n", rms);
+    std::printf("positions    %d bits per axis resolve a quarter pixel (the cloud stores %s)\n",
+                b.positionBits, storedPrecision(header).c_str());
+    if (b.samples < b.samplesNeeded)
+        std::fprintf(stderr,
+                     "warning: %llu samples are fewer than the %llu this image needs for an error "
+                     "under one gray level; the noise is reported above, not hidden\n",
+                     (unsigned long long)b.samples, (unsigned long long)b.samplesNeeded);
+    if (acc.overflowed())
+        std::fprintf(stderr,
+                     "warning: a pixel received more than %llu samples and stays at that count; "
+                     "render a shorter --prefix or a larger image\n",
+                     (unsigned long long)Accumulator::kMaxCount);
+}
+
 }  // namespace
 
 int runRender(int argc, char** argv) {
@@ -127,16 +184,9 @@ int runRender(int argc, char** argv) {
     writeImages(args, acc, args.get("output"), brightness);
 
     std::printf("image        %s (%s)\n", args.get("output").c_str(), toString(size).c_str());
-    std::printf("samples      %llu (Eq. 17 asks %llu for one gray level at B = %g)\n",
-                (unsigned long long)acc.total(), (unsigned long long)needed, brightness);
-    std::printf("rms error    %.3f gray levels (estimated)\n", estimatedRmsGray(acc, brightness));
+    printBudget(acc, cloud.header(), camera, brightness);
     std::printf("load         %.3f s\n", loadSeconds);
     std::printf("render       %.3f s\n", renderSeconds);
-    if (acc.total() < needed)
-        std::fprintf(stderr,
-                     "warning: %llu samples are fewer than the %llu this image needs for an error "
-                     "under one gray level; the noise is reported above, not hidden\n",
-                     (unsigned long long)acc.total(), (unsigned long long)needed);
     return 0;
 }
 
