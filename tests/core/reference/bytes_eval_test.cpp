@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/cloud/cloud_format.h"
@@ -32,7 +34,7 @@ class BytesEval : public testing::Test {
   protected:
     static void SetUpTestSuite() {
         dir_ = new fs::path(fs::temp_directory_path() /
-                            ("mcvr_bytes_eval_test_" + std::to_string(std::rand())));
+                            ("mcvr_bytes_eval_test_" + std::to_string(::getpid())));
         fs::create_directories(*dir_);
         const fs::path volume = test::writeVolume(*dir_);
         std::vector<std::string> args = {"eval-bytes", volume.string(),

@@ -11,6 +11,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #include <gtest/gtest.h>
 
 #include "core/util/error.h"
@@ -29,10 +31,8 @@ using test::writeVolume;
 class EvalCommand : public testing::Test {
   protected:
     void SetUp() override {
-        dir_ =
-            fs::temp_directory_path() /
-            ("mcvr_eval_test_" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
-             "_" + std::to_string(std::rand()));
+        dir_ = fs::temp_directory_path() /
+               ("mcvr_eval_test_" + std::to_string(::getpid()) + "_" + std::to_string(std::rand()));
         fs::create_directories(dir_);
     }
     void TearDown() override { fs::remove_all(dir_); }
