@@ -117,6 +117,8 @@ uint64_t fmix64(uint64_t k) {
     return k ^ (k >> 33);
 }
 
+}  // namespace
+
 // Two 64-bit lanes over the same bytes: FNV-1a, and a rotate-multiply lane
 // with a different start, each finished by MurmurHash3's fmix64. Not a
 // cryptographic hash: it only has to keep distinct clouds apart in a cache.
@@ -135,6 +137,8 @@ std::string hash128Hex(std::string_view text) {
                   static_cast<unsigned long long>(lanes[1]));
     return hex;
 }
+
+namespace {
 
 // ---- Validation of a header read from outside -----------------------------
 

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <glm/vec3.hpp>
@@ -97,6 +98,11 @@ int requiredFormatVersion(const CloudHeader& h);
 /// chunkSamples from 1 to 2^24, at most kMaxScheduleEntries schedule entries
 /// from 1 to chunkSamples, and for set coding a precision PositionGrid takes.
 std::string chunkLayoutProblem(const CloudHeader& h);
+
+/// The 128-bit hash contentHash() uses, as 32 lower-case hex digits: what
+/// names anything derived from a cloud (an image, say) from its description.
+/// Not cryptographic.
+std::string hash128Hex(std::string_view text);
 
 /// Writes every field, and "contentHash", as a readable JSON object.
 void to_json(nlohmann::json& j, const CloudHeader& h);

@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <random>
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include "core/util/error.h"
@@ -81,6 +82,26 @@ void writePixels(const std::string& path, OIIO::TypeDesc type, const void* data,
     }
 }
 
+// The same encoder writePixels() uses, writing into memory: a server's image
+// is then byte for byte the file the offline renderer writes.
+std::string encodePixels(const std::string& format, OIIO::TypeDesc type, const void* data,
+                         ImageSize size, int channels) {
+    const std::string name = "image." + format;
+    auto out = OIIO::ImageOutput::create(name);
+    if (!out || !out->supports("ioproxy"))
+        throw ArgumentError("cannot encode ." + format + " images in memory (" + OIIO::geterror() +
+                            "); use png, jpg or exr");
+    OIIO::ImageSpec spec(size.width, size.height, channels, type);
+    nameChannels(spec);
+    std::vector<unsigned char> bytes;
+    OIIO::Filesystem::IOVecOutput proxy(bytes);
+    if (!out->set_ioproxy(&proxy) || !out->open(name, spec) || !out->write_image(type, data) ||
+        !out->close())
+        throw Error("encoding a " + toString(size) + " ." + format + " image failed: " +
+                    out->geterror());
+    return std::string(bytes.begin(), bytes.end());
+}
+
 template <typename T>
 ImageData<T> readPixels(const std::string& path, OIIO::TypeDesc type) {
     auto in = OIIO::ImageInput::open(path);
@@ -116,6 +137,18 @@ void writeImageFloat(const std::string& path, std::span<const float> pixels, Ima
                      int channels) {
     checkLayout(pixels.size(), size, channels, path);
     writePixels(path, OIIO::TypeDesc::FLOAT, pixels.data(), size, channels);
+}
+
+std::string encodeImage8(const std::string& format, std::span<const uint8_t> pixels,
+                         ImageSize size, int channels) {
+    checkLayout(pixels.size(), size, channels, "a ." + format + " image");
+    return encodePixels(format, OIIO::TypeDesc::UINT8, pixels.data(), size, channels);
+}
+
+std::string encodeImageFloat(const std::string& format, std::span<const float> pixels,
+                             ImageSize size, int channels) {
+    checkLayout(pixels.size(), size, channels, "a ." + format + " image");
+    return encodePixels(format, OIIO::TypeDesc::FLOAT, pixels.data(), size, channels);
 }
 
 ImageData<float> readImageFloat(const std::string& path) {

@@ -26,6 +26,16 @@ void writeImage8(const std::string& path, std::span<const uint8_t> pixels, Image
 void writeImageFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
                      int channels = 1);
 
+/// The bytes writeImage8() would write to a file ending in "." + format
+/// (png, jpg, exr, ...), made in memory. Throws ArgumentError as writeImage8
+/// does and for a format OpenImageIO cannot write to memory, Error when
+/// encoding fails.
+std::string encodeImage8(const std::string& format, std::span<const uint8_t> pixels,
+                         ImageSize size, int channels = 1);
+/// The bytes writeImageFloat() would write, made in memory.
+std::string encodeImageFloat(const std::string& format, std::span<const float> pixels,
+                             ImageSize size, int channels = 1);
+
 /// Pixels of an image file, row 0 at the top, channels interleaved.
 template <typename T>
 struct ImageData {

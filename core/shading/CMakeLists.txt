@@ -2,6 +2,7 @@
 # lights, the normal attribute pass and the shaded reference integrator.
 target_sources(mcvr_core PRIVATE
   depth_cue.cpp
+  display_brightness.cpp
   gradient_magnitude_volume.cpp
   grid_gradient.cpp
   lambert_shading.cpp

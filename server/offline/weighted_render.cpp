@@ -1,12 +1,12 @@
 #include "server/offline/weighted_render.h"
 
 #include <chrono>
-#include <cmath>
 #include <cstdio>
 #include <optional>
 
 #include "core/render/image_io.h"
 #include "core/render/weighted_accumulator.h"
+#include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/shading_table.h"
 #include "core/util/error.h"
@@ -16,29 +16,12 @@
 namespace mcvr {
 namespace {
 
-// The mean weight of samples spread evenly over depth, with normals spread
-// evenly over the sphere: max(0, n . w) averages 1/4 (|n . w| 1/2), the
-// linear cue 1/2 and the exponential one (1 - exp(-2k)) / 2k over t in [-1, 1].
-double meanWeight(const ShadingRequest& r) {
-    const DepthCue& cue = r.scene.depthCue;
-    double d = 1.0;
-    if (cue.kind == DepthCueKind::Linear) d = 0.5;
-    if (cue.kind == DepthCueKind::Exponential && cue.strength > 0.0)
-        d = -std::expm1(-2.0 * cue.strength) / (2.0 * cue.strength);
-    if (r.mode != RenderMode::Shaded) return d;
-    const double cosine = r.scene.twoSided ? 0.5 : 0.25;
-    glm::dvec3 s = r.scene.ambient;
-    for (const Light& light : r.scene.lights) s += cosine * light.color;
-    return d * (s.r + s.g + s.b) / 3.0;
-}
-
 // Without --brightness, the default 1/16 divided by the mean weight: an
 // evenly spread image then sits at the grey levels of its X-ray image
 // (1/4 for the default lights, 1/8 for the linear cue).
 double displayBrightness(const ArgParser& args, const ShadingRequest& r) {
     if (args.has("brightness")) return brightnessOption(args);
-    const double mean = meanWeight(r);
-    return mean > 0.0 ? kDefaultBrightness / mean : kDefaultBrightness;
+    return defaultBrightness(r.mode, r.scene);
 }
 
 std::span<const uint8_t> normalsOf(const ArgParser& args, const PointCloud& cloud) {
