@@ -15,7 +15,7 @@ target_link_libraries(mcvr-server PRIVATE mcvr_server_lib mcvr_warnings)
 
 # `serve`: the HTTP server in server/http.
 add_subdirectory(http)
-target_sources(mcvr_server_lib PRIVATE offline/serve_command.cpp)
+target_sources(mcvr_server_lib PRIVATE offline/serve_command.cpp offline/render_serve_options.cpp)
 target_link_libraries(mcvr_server_lib PRIVATE mcvr_http)
 
 # Shaded, depth-cued and surface-enhanced rendering options (render, preprocess).

@@ -23,3 +23,17 @@ add_library(mcvr_http STATIC
   volume_hash_cache.cpp)
 target_link_libraries(mcvr_http PUBLIC mcvr_core Boost::headers Threads::Threads
   PRIVATE mcvr_warnings)
+
+# Server-side rendering for thin clients: the render route, its parameters,
+# queue and caches, per-volume tokens.
+target_sources(mcvr_http PRIVATE
+  image_cache.cpp
+  loaded_clouds.cpp
+  query_parameter.cpp
+  render_params.cpp
+  render_queue.cpp
+  render_route.cpp
+  render_service.cpp
+  volume_lookup.cpp
+  volume_tokens.cpp)
+target_link_libraries(mcvr_http PRIVATE mcvr_image_io)

@@ -6,6 +6,7 @@
 #include "core/util/parse.h"
 #include "server/http/cloud_download.h"
 #include "server/http/json_error.h"
+#include "server/http/volume_lookup.h"
 
 namespace mcvr::http {
 namespace {
@@ -14,18 +15,6 @@ using beast_http::status;
 using nlohmann::json;
 
 const std::string kVolumes = "/api/v1/volumes/";
-
-CatalogueVolume volumeNamed(ServerContext& c, const std::string& name) {
-    if (!VolumeCatalogue::isSafeName(name))
-        throw HttpError(status::bad_request, "bad_name",
-                        "'" + name + "' is not a volume name: names are 1 to 128 letters, " +
-                            "digits, '.', '_' or '-', not starting with '.'");
-    auto v = c.catalogue.find(name);
-    if (!v)
-        throw HttpError(status::not_found, "not_found",
-                        "no volume named '" + name + "' (GET /api/v1/volumes lists them)");
-    return *v;
-}
 
 json volumeSummary(const CatalogueVolume& v) {
     const VolumeInfo& i = v.info;

@@ -2,6 +2,7 @@
 
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
+#include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 #include "core/volume/open_volume.h"
 #include "server/http/file_lock.h"
@@ -128,7 +129,8 @@ CloudStatus CloudCache::request(const CatalogueVolume& volume, const CloudParams
     const std::optional<std::string> volumeHash = hashes_.find(volume);
     const PreprocessOptions options = params.preprocessOptions();
     const std::string hash =
-        volumeHash ? cloudIdentity(volume.info, *volumeHash, options).contentHash() : "";
+        volumeHash ? cloudIdentity(volume.info, *volumeHash, options, params.attributes()).contentHash()
+                   : "";
     const std::string key =
         volume.files.front().string() + "|" + volume.stamp + "|" + params.canonical();
 
@@ -267,7 +269,8 @@ void CloudCache::build(Job& job) {
     if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
     const CatalogueVolume& v = *job.volume;
     PreprocessOptions options = job.params.preprocessOptions();
-    const std::string hash = cloudIdentity(v.info, job.volumeHash, options).contentHash();
+    const std::string hash =
+        cloudIdentity(v.info, job.volumeHash, options, job.params.attributes()).contentHash();
     {
         std::lock_guard lock(mutex_);
         job.hash = hash;
@@ -286,7 +289,15 @@ void CloudCache::build(Job& job) {
         setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
     };
     auto source = openVolume(v.header);
-    const PointCloud cloud = preprocess(*source, options);
+    PointCloud cloud = preprocess(*source, options);
+    if (job.params.normals) {
+        NormalPassOptions pass;
+        pass.progress = [&](double) {  // progress stays at 0.9 until "write"
+            if (stopping_) throw Stopped{};
+            setPhase(job, "normals", 0.9);
+        };
+        addNormals(cloud, *source, pass);
+    }
     if (cloud.header().contentHash() != hash)
         throw Error("internal error: the cloud drawn from " + v.header.string() +
                     " has content hash " + cloud.header().contentHash() + ", not the " + hash +

@@ -1,34 +1,20 @@
 #include "server/http/cloud_params.h"
 
+#include "core/shading/normal_pass.h"
 #include "core/util/parse.h"
-#include "server/http/json_error.h"
+#include "server/http/query_parameter.h"
 
 namespace mcvr::http {
-namespace {
-
-[[noreturn]] void badParameter(const std::string& name, const std::string& message) {
-    throw HttpError(beast_http::status::bad_request, "bad_parameter",
-                    "parameter '" + name + "': " + message);
-}
-
-// Core parsers name the option in their messages; wrap the others so that
-// every message names the query parameter.
-template <typename F>
-auto parsed(const std::string& name, F&& f) {
-    try {
-        return f();
-    } catch (const HttpError&) {
-        throw;
-    } catch (const Error& e) {
-        badParameter(name, e.what());
-    }
-}
-
-}  // namespace
 
 std::string CloudParams::canonical() const {
     return "method=" + methodName(method) + "&kernel=" + kernelName(kernel) +
-           "&samples=" + std::to_string(samples) + "&seed=" + std::to_string(seed);
+           "&samples=" + std::to_string(samples) + "&seed=" + std::to_string(seed) +
+           (normals ? "&normals=1" : "");
+}
+
+std::vector<std::string> CloudParams::attributes() const {
+    if (normals) return {kNormalAttribute};
+    return {};
 }
 
 PreprocessOptions CloudParams::preprocessOptions() const {
@@ -45,19 +31,22 @@ CloudParams parseCloudParams(const std::map<std::string, std::string>& query, ui
     CloudParams p;
     for (const auto& [key, value] : query) {
         if (key == "method") {
-            p.method = parsed(key, [&] { return parseMethod(value); });
+            p.method = parsedParameter(key, [&] { return parseMethod(value); });
         } else if (key == "kernel") {
-            p.kernel = parsed(key, [&] { return parseKernel(value); });
+            p.kernel = parsedParameter(key, [&] { return parseKernel(value); });
         } else if (key == "seed") {
             p.seed =
-                parsed(key, [&] { return uint64_t(parseInteger(value, "seed", 0, INT64_MAX)); });
+                parsedParameter(key, [&] { return uint64_t(parseInteger(value, "seed", 0, INT64_MAX)); });
         } else if (key == "samples") {
-            p.samples = parsed(key, [&] { return parseCount(value, "samples"); });
+            p.samples = parsedParameter(key, [&] { return parseCount(value, "samples"); });
             if (p.samples > maxSamples)
                 badParameter(key, value + " samples is more than this server's limit of " +
                                       formatCount(maxSamples) + " (--max-samples)");
+        } else if (key == "normals") {
+            if (value != "0" && value != "1") badParameter(key, "'" + value + "'; expected 0 or 1");
+            p.normals = value == "1";
         } else if (key != ignored) {
-            badParameter(key, "unknown; expected samples, method, kernel, seed");
+            badParameter(key, "unknown; expected samples, method, kernel, seed, normals");
         }
     }
     p.samples = roundedSampleCount(p.method, p.samples);
@@ -65,7 +54,8 @@ CloudParams parseCloudParams(const std::map<std::string, std::string>& query, ui
 }
 
 CloudHeader cloudIdentity(const VolumeInfo& volume, const std::string& volumeHash,
-                          const PreprocessOptions& options) {
+                          const PreprocessOptions& options,
+                          const std::vector<std::string>& attributes) {
     // Mirrors the header preprocess() builds; a test checks that the two
     // content hashes agree, so the cache key cannot drift from the file.
     CloudHeader h;
@@ -81,6 +71,7 @@ CloudHeader cloudIdentity(const VolumeInfo& volume, const std::string& volumeHas
     h.chunkSchedule = options.chunkSchedule;
     h.chunkCoding = options.coding;
     h.precision = options.precision;
+    h.attributes = attributes;
     h.formatVersion = requiredFormatVersion(h);
     return h;
 }

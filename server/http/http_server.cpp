@@ -4,6 +4,7 @@
 
 #include "core/util/error.h"
 #include "server/http/api_routes.h"
+#include "server/http/render_route.h"
 
 namespace mcvr::http {
 namespace net = boost::asio;
@@ -32,8 +33,10 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       hashes_(config_.cacheDir / "volume-hashes.json"),
       clouds_(cacheOptions(config_, catalogue_), hashes_, metrics_, log_),
       context_{config_, log_, metrics_, catalogue_, hashes_, clouds_},
+      renders_(config_.render, clouds_, metrics_),
       io_(std::max(1, config_.ioThreads)) {
     addApiRoutes(router_, context_);
+    addRenderRoutes(router_, context_, renders_);
     listener_ = std::make_shared<Listener>(
         io_, endpointOf(config_), context_, router_,
         [this](const std::shared_ptr<HttpSession>& session) {

@@ -12,6 +12,7 @@
 #include <boost/asio/io_context.hpp>
 
 #include "server/http/listener.h"
+#include "server/http/render_service.h"
 #include "server/http/router.h"
 #include "server/http/server_context.h"
 
@@ -50,6 +51,7 @@ class HttpServer {
     VolumeHashCache hashes_;
     CloudCache clouds_;
     ServerContext context_;
+    RenderService renders_;
     Router router_;
     boost::asio::io_context io_;
     std::shared_ptr<Listener> listener_;

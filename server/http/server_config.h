@@ -9,6 +9,8 @@
 #include <filesystem>
 #include <string>
 
+#include "server/http/render_limits.h"
+
 namespace mcvr::http {
 
 /// Caps and timeouts of the HTTP server. A connection holds at most one
@@ -42,6 +44,7 @@ struct ServerConfig {
     int ioThreads = 2;     ///< threads running the network side
     int buildThreads = 1;  ///< cloud jobs run at once (each uses every core)
     ServerLimits limits;
+    RenderLimits render;  ///< the image endpoints
 };
 
 }  // namespace mcvr::http

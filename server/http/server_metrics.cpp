@@ -97,6 +97,18 @@ std::string ServerMetrics::text() const {
     metric(out, "mcvr_cloud_cache_corrupt_total", "counter",
            "Cache entries that failed their checksums and were set aside.");
     sample(out, "mcvr_cloud_cache_corrupt_total", cacheCorrupt.load());
+    metric(out, "mcvr_renders_total", "counter",
+           "Image requests by outcome: rendered, cache_hit, not_modified, rejected (queue "
+           "full), deadline.");
+    sample(out, "mcvr_renders_total{outcome=\"rendered\"}", rendersDone.load());
+    sample(out, "mcvr_renders_total{outcome=\"cache_hit\"}", renderCacheHits.load());
+    sample(out, "mcvr_renders_total{outcome=\"not_modified\"}", renderNotModified.load());
+    sample(out, "mcvr_renders_total{outcome=\"rejected\"}", renderQueueRejected.load());
+    sample(out, "mcvr_renders_total{outcome=\"deadline\"}", renderDeadline.load());
+    metric(out, "mcvr_render_seconds", "summary",
+           "Time renders took, from a slot to the encoded image.");
+    out += "mcvr_render_seconds_sum " + number(double(renderMicroseconds.load()) * 1e-6) + "\n";
+    sample(out, "mcvr_render_seconds_count", rendersDone.load());
     return out;
 }
 

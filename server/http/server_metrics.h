@@ -34,6 +34,13 @@ class ServerMetrics {
     std::atomic<uint64_t> cloudsBuilt{0};   ///< preprocessing runs that wrote a cloud
     std::atomic<uint64_t> cacheCorrupt{0};  ///< cache entries that failed their checks
 
+    std::atomic<uint64_t> rendersDone{0};         ///< images rendered
+    std::atomic<uint64_t> renderCacheHits{0};     ///< images served from the image cache
+    std::atomic<uint64_t> renderNotModified{0};   ///< 304s to If-None-Match
+    std::atomic<uint64_t> renderQueueRejected{0};  ///< 503s: the render queue was full
+    std::atomic<uint64_t> renderDeadline{0};       ///< 503s: the deadline passed
+    std::atomic<uint64_t> renderMicroseconds{0};   ///< time spent rendering, summed
+
     /// One closed connection and why: "client", "timeout", "limit", "error", "shutdown".
     void connectionClosed(std::string_view reason);
     /// One answered request: its route pattern ("/api/v1/volumes/{name}"), status, duration.

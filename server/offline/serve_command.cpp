@@ -11,6 +11,7 @@
 #include "core/util/parse.h"
 #include "server/http/http_server.h"
 #include "server/offline/commands.h"
+#include "server/offline/render_serve_options.h"
 
 namespace mcvr {
 namespace {
@@ -65,6 +66,7 @@ http::ServerConfig serveConfig(const ArgParser& args) {
     l.jobQueueLimit = size_t(parseInteger(args.get("job-queue"), "--job-queue", 1, 1 << 16));
     l.maxSamples = parseCount(args.get("max-samples"), "--max-samples");
     l.shutdownTimeout = secondsOption(args, "shutdown-timeout");
+    c.render = renderServeOptions(args);
     return c;
 }
 
@@ -77,6 +79,7 @@ int runServe(int argc, char** argv) {
                    "with Range and ETag support, and Prometheus metrics. One JSON log line per\n"
                    "request on standard error. Stops gracefully on SIGINT or SIGTERM.");
     addServeOptions(args);
+    addRenderServeOptions(args);
     if (!args.parse(argc, argv)) return 0;
     const http::ServerConfig config = serveConfig(args);
 

@@ -16,3 +16,11 @@ mcvr_add_test(test_nginx_cache
   SOURCES test_nginx_cache.cpp
   LABELS server nginx
   LIBS mcvr_http)
+
+# Server-side rendering (the render route) against the offline renderer.
+mcvr_add_test(test_render_route
+  SOURCES test_render_route.cpp test_render_units.cpp
+  LABELS server
+  LIBS mcvr_http mcvr_image_io)
+add_dependencies(test_render_route mcvr-server)
+target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")

@@ -65,6 +65,8 @@ class ServerFixture : public ::testing::Test {
         config.cacheDir = cacheDir;
         config.port = 0;
         config.limits = limits;
+        config.render = renderLimits;
+        config.ioThreads = ioThreads;
         log = std::make_unique<http::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
             logLines.push_back(line);
@@ -120,6 +122,8 @@ class ServerFixture : public ::testing::Test {
         return false;
     }
 
+    http::RenderLimits renderLimits;  ///< for the image endpoints
+    int ioThreads = 2;
     TempDir data, cache;
     std::filesystem::path dataDir, cacheDir;
     std::unique_ptr<http::ServerLog> log;

@@ -1,0 +1,218 @@
+#include "server/http/render_service.h"
+
+#include <cstdio>
+#include <optional>
+
+#include "core/render/accumulator.h"
+#include "core/render/image_io.h"
+#include "core/render/image_quantization.h"
+#include "core/render/weighted_accumulator.h"
+#include "core/shading/normal_pass.h"
+#include "core/shading/shading_table.h"
+#include "server/http/cloud_download.h"
+#include "server/http/json_error.h"
+
+namespace mcvr::http {
+namespace {
+
+using beast_http::status;
+
+// The image follows the volume's name, whose cloud can change when the
+// volume's file does: caches keep it an hour and revalidate by ETag.
+constexpr const char* kCacheControl = "public, max-age=3600";
+
+// X-ray images are projected in blocks of this many samples, the deadline
+// checked between them; counts are exact integers, so the blocks do not
+// change the image.
+constexpr uint64_t kDeadlineBlock = uint64_t(1) << 20;
+
+[[noreturn]] void deadlinePassed(const RenderLimits& limits) {
+    HttpError e(status::service_unavailable, "deadline_exceeded",
+                "the render did not finish within the server's " +
+                    std::to_string(limits.deadline.count()) +
+                    " ms deadline (--render-deadline): ask for fewer samples or pixels, or "
+                    "try again when the server is less busy");
+    e.retryAfter = 1;
+    throw e;
+}
+
+// Appending piece by piece: GCC 12 warns (-Wrestrict, falsely) on "\"" + string&&.
+std::string quoted(const std::string& tag) {
+    std::string s(1, '"');
+    s.append(tag);
+    s.push_back('"');
+    return s;
+}
+
+std::string rmsText(double rms) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", rms);
+    return text;
+}
+
+template <class Message>
+void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* image) {
+    m.set(beast_http::field::server, "mcvr-server");
+    m.set(beast_http::field::etag, etag);
+    m.set(beast_http::field::cache_control, kCacheControl);
+    m.set(beast_http::field::vary, "Accept");
+    if (!image) return;
+    m.set(beast_http::field::content_type, image->mediaType);
+    m.set("X-Samples", std::to_string(image->samples));
+    m.set("X-Estimated-RMSE", rmsText(image->estimatedRms));
+}
+
+RenderedImage xrayImage(const PointCloud& cloud, const Camera& camera, const RenderParams& p,
+                        uint64_t samples, std::chrono::steady_clock::time_point deadline,
+                        const RenderLimits& limits) {
+    Accumulator acc(p.size);
+    const PositionBlock all = cloud.positions();
+    for (uint64_t done = 0; done < samples; done += kDeadlineBlock) {
+        if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
+        acc.add(cloud.header(), all.subblock(done, std::min(kDeadlineBlock, samples - done)),
+                camera);
+    }
+    const double b = p.displayBrightness();
+    RenderedImage image;
+    image.samples = acc.total();
+    image.estimatedRms = estimatedRmsGray(acc, b);
+    image.bytes = p.format == ImageFormat::Exr
+                      ? encodeImageFloat("exr", acc.intensity(), p.size)
+                      : encodeImage8(formatExtension(p.format), quantize(acc, b), p.size);
+    return image;
+}
+
+// One add() of the whole prefix, as the offline renderer makes it: the
+// float partial sums depend on how samples are split, so splitting them
+// here would change the last bits.
+RenderedImage weightedImage(const PointCloud& cloud, const Camera& camera, const RenderParams& p,
+                            uint64_t samples, std::chrono::steady_clock::time_point deadline,
+                            const RenderLimits& limits) {
+    if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
+    const ShadingScene scene = p.scene();
+    const int channels = renderModeChannels(p.mode);
+    std::optional<ShadingTable> table;
+    std::span<const uint8_t> normals;
+    if (p.mode == RenderMode::Shaded) {
+        const auto index = cloud.findAttribute(kNormalAttribute);
+        if (!index) throw Error("internal error: the shaded image's cloud has no normals");
+        normals = cloud.attribute(*index).subspan(0, 2 * samples);
+        table.emplace(scene);
+    }
+    WeightedAccumulator acc(p.size, channels);
+    acc.add(cloud.header(), cloud.positions().subblock(0, samples), normals, camera,
+            {table ? &*table : nullptr, scene.depthCue});
+    const double b = p.displayBrightness();
+    RenderedImage image;
+    image.samples = acc.total();
+    image.estimatedRms = estimatedRmsGray(acc, b);
+    image.bytes = p.format == ImageFormat::Exr
+                      ? encodeImageFloat("exr", acc.intensity(), p.size, channels)
+                      : encodeImage8(formatExtension(p.format), quantize(acc, b), p.size, channels);
+    return image;
+}
+
+}  // namespace
+
+RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, ServerMetrics& metrics)
+    : limits_(limits),
+      clouds_(clouds),
+      metrics_(metrics),
+      tokens_(limits.tokensFile.empty() ? VolumeTokens() : VolumeTokens(limits.tokensFile)),
+      images_(limits.imageCacheBytes),
+      queue_(limits.concurrency, limits.queueLimit),
+      loaded_(limits.loadedClouds) {}
+
+std::string RenderService::readyCloud(const CatalogueVolume& volume, const CloudParams& cloud) {
+    const CloudStatus s = clouds_.request(volume, cloud, true);
+    if (s.state == CloudStatus::State::Ready) return s.hash;
+    if (s.state == CloudStatus::State::Failed)
+        throw HttpError(
+            status::internal_server_error, "build_failed",
+            "preprocessing " + volume.name + " (" + cloud.canonical() + ") failed: " + s.error);
+    char progress[16];
+    std::snprintf(progress, sizeof progress, "%.0f%%", 100.0 * s.progress);
+    HttpError wait(status::service_unavailable, "not_ready",
+                   "the cloud of " + volume.name + " (" + cloud.canonical() +
+                       ") is being prepared (phase " + s.phase + ", " + progress +
+                       "): try again after Retry-After seconds");
+    wait.retryAfter = 2;
+    throw wait;
+}
+
+Response RenderService::respond(const CatalogueVolume& volume, const RenderParams& params,
+                                const Request& request) {
+    const auto deadline = Clock::now() + limits_.deadline;
+    if (auto refused = tokens_.refusal(volume.name, request)) return std::move(*refused);
+    const CloudParams cloud = params.cloud(limits_);
+    const std::string hash = readyCloud(volume, cloud);
+    const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
+    const std::string etag = quoted(hash128Hex(hash + "|" + params.canonical(samples)));
+
+    if (auto inm = request.find(beast_http::field::if_none_match);
+        inm != request.end() && noneMatchHits(inm->value(), etag)) {
+        ++metrics_.renderNotModified;
+        EmptyResponse notModified{status::not_modified, request.version()};
+        setImageHeaders(notModified, etag, nullptr);
+        return notModified;
+    }
+    auto image = images_.find(etag);
+    if (image) {
+        ++metrics_.renderCacheHits;
+    } else {
+        image = render(hash, params, samples, deadline);
+        images_.insert(etag, image);
+    }
+    StringResponse res{status::ok, request.version()};
+    setImageHeaders(res, etag, image.get());
+    res.body() = image->bytes;
+    res.prepare_payload();
+    return res;
+}
+
+std::shared_ptr<const RenderedImage> RenderService::render(const std::string& hash,
+                                                           const RenderParams& params,
+                                                           uint64_t samples,
+                                                           Clock::time_point deadline) {
+    RenderQueue::Refusal why;
+    const RenderQueue::Slot slot = queue_.acquire(deadline, &why);
+    if (why == RenderQueue::Refusal::Deadline) {
+        ++metrics_.renderDeadline;
+        deadlinePassed(limits_);
+    }
+    if (!slot) {
+        ++metrics_.renderQueueRejected;
+        HttpError busy(status::service_unavailable, "busy",
+                       "the render queue is full (" + std::to_string(limits_.concurrency) +
+                           " running, " + std::to_string(limits_.queueLimit) +
+                           " waiting): try again shortly");
+        busy.retryAfter = 1;
+        throw busy;
+    }
+    const auto start = Clock::now();
+    const auto file = clouds_.find(hash);
+    if (!file) {
+        HttpError gone(status::service_unavailable, "not_ready",
+                       "the cloud " + hash + " is being checked again: try again shortly");
+        gone.retryAfter = 1;
+        throw gone;
+    }
+    const auto cloud = loaded_.get(hash, file->path);
+    const Camera camera(cloud->header().volume, params.view, params.size);
+    RenderedImage image;
+    try {
+        image = params.mode == RenderMode::XRay
+                    ? xrayImage(*cloud, camera, params, samples, deadline, limits_)
+                    : weightedImage(*cloud, camera, params, samples, deadline, limits_);
+    } catch (const HttpError& e) {
+        if (e.code() == "deadline_exceeded") ++metrics_.renderDeadline;
+        throw;
+    }
+    image.mediaType = formatMediaType(params.format);
+    ++metrics_.rendersDone;
+    metrics_.renderMicroseconds += uint64_t(
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
+    return std::make_shared<const RenderedImage>(std::move(image));
+}
+
+}  // namespace mcvr::http

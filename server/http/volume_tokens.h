@@ -1,0 +1,39 @@
+#pragma once
+// Optional bearer tokens per volume (serve --tokens FILE.json): a volume
+// named in the file is shown only to requests that carry one of its tokens
+// as "Authorization: Bearer TOKEN"; volumes not named stay open. The file:
+//
+//   {"volumes": {"engine": ["s3cret", "another"], "head": ["t0ken"]}}
+//
+// Read once at start-up; a malformed file stops the server with a message
+// naming it.
+
+#include <filesystem>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "server/http/http_message.h"
+
+namespace mcvr::http {
+
+class VolumeTokens {
+  public:
+    VolumeTokens() = default;  ///< no tokens: every volume is open
+    /// Reads `file`; throws Error naming it for a file that cannot be read,
+    /// is not the JSON above, or has an empty token.
+    explicit VolumeTokens(const std::filesystem::path& file);
+
+    bool guards(const std::string& volume) const { return tokens_.count(volume) != 0; }
+
+    /// None when `request` may see `volume`; otherwise the JSON error to
+    /// send: 401 "unauthorized" (with WWW-Authenticate) without a bearer
+    /// token, 403 "forbidden" with a wrong one.
+    std::optional<StringResponse> refusal(const std::string& volume, const Request& request) const;
+
+  private:
+    std::map<std::string, std::vector<std::string>> tokens_;
+};
+
+}  // namespace mcvr::http

@@ -1,0 +1,339 @@
+// GET /api/v1/volumes/{name}/render against a real server on loopback: the
+// images equal those of the offline `mcvr-server render` of the same cloud
+// and prefix (decoded pixels and EXR floats, bit for bit), the headers, the
+// caches, the limits and errors, and the bearer tokens.
+
+#include <cstdio>
+#include <future>
+#include <regex>
+
+#include "core/render/image_io.h"
+#include "core/render/image_quantization.h"
+#include "tests/server/server_fixture.h"
+
+namespace mcvr::test {
+namespace {
+
+using nlohmann::json;
+
+constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
+
+class Render : public ServerFixture {
+  protected:
+    void SetUp() override {
+        ServerFixture::SetUp();
+        renderLimits.cloudSamples = kCloudSamples;
+    }
+
+    /// The reply once the cloud is ready: 503 not_ready is polled again.
+    HttpReply render(const std::string& query, const HeaderList& headers = {},
+                     const std::string& volume = "blob") {
+        const std::string target = "/api/v1/volumes/" + volume + "/render?" + query;
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        HttpReply r;
+        while (std::chrono::steady_clock::now() < deadline) {
+            r = get(target, headers);
+            if (r.status != 503 || r.body.find("not_ready") == std::string::npos) return r;
+            EXPECT_FALSE(r.header("retry-after").empty());
+            std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
+        ADD_FAILURE() << target << " never ready: " << r.body;
+        return r;
+    }
+
+    /// The cloud the server renders from, downloaded into a file.
+    std::filesystem::path cloudFile(bool normals) {
+        const std::string query =
+            "?samples=" + std::to_string(kCloudSamples) + (normals ? "&normals=1" : "");
+        const json status = waitForCloud("/api/v1/volumes/blob/cloud" + query);
+        const HttpReply bytes = get(status["url"].get<std::string>());
+        EXPECT_EQ(bytes.status, 200);
+        const auto path = scratch.path() / (normals ? "normals.mcpc" : "plain.mcpc");
+        writeFile(path, bytes.body);
+        return path;
+    }
+
+    /// `mcvr-server render ARGS`: its standard output; fails the test on a
+    /// non-zero exit.
+    std::string offline(const std::string& args) {
+        const std::string command = std::string(MCVR_SERVER_EXE) + " render " + args + " 2>&1";
+        FILE* p = popen(command.c_str(), "r");
+        std::string out;
+        char buffer[4096];
+        while (p && std::fgets(buffer, sizeof buffer, p)) out += buffer;
+        const int status = p ? pclose(p) : -1;
+        EXPECT_EQ(status, 0) << command << "\n" << out;
+        return out;
+    }
+
+    std::filesystem::path saved(const HttpReply& r, const std::string& name) {
+        const auto path = scratch.path() / name;
+        writeFile(path, r.body);
+        return path;
+    }
+
+    TempDir scratch;
+};
+
+void expectError(const HttpReply& r, int status, const std::string& code,
+                 const std::string& inMessage = "") {
+    EXPECT_EQ(r.status, status) << r.body;
+    ASSERT_EQ(r.header("content-type"), "application/json") << r.body;
+    const json j = json::parse(r.body);
+    EXPECT_EQ(j["error"]["code"], code) << r.body;
+    EXPECT_NE(j["error"]["message"].get<std::string>().find(inMessage), std::string::npos)
+        << r.body;
+}
+
+double printedRms(const std::string& out) {
+    std::smatch m;
+    const std::regex rms("rms error +([0-9.]+) gray");
+    EXPECT_TRUE(std::regex_search(out, m, rms)) << out;
+    return m.empty() ? -1.0 : std::stod(m[1]);
+}
+
+struct Case {
+    std::string query;    ///< the render route's parameters
+    std::string options;  ///< the same for `mcvr-server render`
+    bool normals;
+};
+
+TEST_F(Render, ImagesEqualTheOfflineRenderOfTheSameCloudAndPrefix) {
+    startServer();
+    const std::vector<Case> cases = {
+        {"width=64&height=48&azimuth=30&elevation=10&samples=200000",
+         "--size 64x48 --azimuth 30 --elevation 10 --samples 200000", false},
+        {"width=40&height=40&zoom=1.5&perspective=40&samples=300000&brightness=1/8",
+         "--size 40x40 --zoom 1.5 --perspective 40 --samples 300000 --brightness 1/8", false},
+        {"width=32&height=32&mode=depth&azimuth=-20&samples=100000",
+         "--size 32x32 --mode depth --azimuth -20 --samples 100000", false},
+        {"width=48&height=32&mode=shaded&azimuth=45&elevation=-15&samples=500000",
+         "--size 48x32 --mode shaded --azimuth 45 --elevation -15 --samples 500000", true},
+    };
+    const auto plain = cloudFile(false), normals = cloudFile(true);
+    for (const Case& c : cases) {
+        SCOPED_TRACE(c.query);
+        const HttpReply png = render(c.query);
+        ASSERT_EQ(png.status, 200) << png.body;
+        EXPECT_EQ(png.header("content-type"), "image/png");
+        const HttpReply exr = render(c.query + "&format=exr");
+        ASSERT_EQ(exr.status, 200) << exr.body;
+        EXPECT_EQ(exr.header("content-type"), "image/x-exr");
+
+        const auto cloud = c.normals ? normals : plain;
+        const auto png8 = scratch.path() / "offline.png", exrF = scratch.path() / "offline.exr";
+        const std::string out = offline(cloud.string() + " " + c.options + " -o " + png8.string() +
+                                        " --float " + exrF.string());
+        const auto served8 = readImage8(saved(png, "served.png").string());
+        const auto want8 = readImage8(png8.string());
+        EXPECT_EQ(served8.size(), want8.size());
+        EXPECT_EQ(served8.channels, c.normals ? 3 : 1);
+        EXPECT_EQ(served8.data, want8.data);
+        const auto servedF = readImageFloat(saved(exr, "served.exr").string());
+        const auto wantF = readImageFloat(exrF.string());
+        EXPECT_EQ(servedF.channels, want8.channels);
+        EXPECT_EQ(servedF.data, wantF.data);  // bit for bit
+        // Not a vacuous comparison: the image has content.
+        EXPECT_GT(*std::max_element(want8.data.begin(), want8.data.end()), 0);
+
+        const std::string samples =
+            std::regex_replace(c.query, std::regex(".*samples=(\\d+).*"), "$1");
+        EXPECT_EQ(png.header("x-samples"), samples);
+        EXPECT_NEAR(std::stod(png.header("x-estimated-rmse")), printedRms(out), 0.0005);
+    }
+}
+
+TEST_F(Render, AutoUsesEquation17AndTheCloudBoundsIt) {
+    startServer();
+    const HttpReply small = render("width=16&height=16&samples=auto");
+    ASSERT_EQ(small.status, 200) << small.body;
+    EXPECT_EQ(small.header("x-samples"), std::to_string(samplesForOneGrayLevel({16, 16})));
+    const HttpReply bright = render("width=16&height=16&brightness=1/4");  // auto is the default
+    EXPECT_EQ(bright.header("x-samples"), std::to_string(samplesForOneGrayLevel({16, 16}, 0.25)));
+    // 128^2 at B = 1/16 asks for 4.2M samples, more than the 1M of the cloud.
+    ASSERT_GT(samplesForOneGrayLevel({128, 128}), kCloudSamples);
+    const HttpReply big = render("width=128&height=128&samples=auto");
+    EXPECT_EQ(big.header("x-samples"), std::to_string(kCloudSamples));
+    EXPECT_GT(std::stod(big.header("x-estimated-rmse")), 1.0);  // and says so
+}
+
+TEST_F(Render, StrongEtagRevalidationAndTheImageCache) {
+    startServer();
+    const std::string q = "width=32&height=32&azimuth=10&samples=50000";
+    const HttpReply first = render(q);
+    ASSERT_EQ(first.status, 200);
+    const std::string etag = first.header("etag");
+    ASSERT_GE(etag.size(), 34u);
+    EXPECT_EQ(etag.front(), '"');  // strong: no W/
+    EXPECT_FALSE(first.header("cache-control").empty());
+    const double rendered = metric("mcvr_renders_total{outcome=\"rendered\"}");
+
+    // The same image spelled differently: same tag, served from the cache.
+    const HttpReply again = render("samples=50000&azimuth=10.0&height=32&width=32");
+    EXPECT_EQ(again.header("etag"), etag);
+    EXPECT_EQ(again.body, first.body);
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"rendered\"}"), rendered);
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"cache_hit\"}"), 1);
+
+    const HttpReply notModified = render(q, {{"If-None-Match", etag}});
+    EXPECT_EQ(notModified.status, 304);
+    EXPECT_EQ(notModified.header("etag"), etag);
+    EXPECT_TRUE(notModified.body.empty());
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"not_modified\"}"), 1);
+
+    // Another view, another tag.
+    const HttpReply other = render("width=32&height=32&azimuth=11&samples=50000");
+    EXPECT_NE(other.header("etag"), etag);
+    EXPECT_EQ(render(q, {{"If-None-Match", other.header("etag")}}).status, 200);
+    EXPECT_GT(metric("mcvr_render_seconds_count"), 0);
+}
+
+TEST_F(Render, TheImageCacheIsBoundedByBytes) {
+    const std::string a = "width=32&height=32&azimuth=1&samples=20000";
+    const std::string b = "width=32&height=32&azimuth=2&samples=20000";
+    startServer();
+    const size_t sizeA = render(a).body.size(), sizeB = render(b).body.size();
+    const size_t key = render(a).header("etag").size();
+    ASSERT_GT(sizeA, 100u);
+    ASSERT_GT(sizeB, 100u);
+    server->stop();
+    // Room for either image, not for both.
+    renderLimits.imageCacheBytes = std::max(sizeA, sizeB) + key + std::min(sizeA, sizeB) / 2;
+    startServer();
+    render(a);
+    render(b);  // evicts a
+    render(a);  // rendered again, evicts b
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"cache_hit\"}"), 0);
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"rendered\"}"), 3);
+    render(a);
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"cache_hit\"}"), 1);
+}
+
+TEST_F(Render, FormatFollowsAcceptWhenNotGiven) {
+    startServer();
+    const std::string q = "width=16&height=16&samples=10000";
+    EXPECT_EQ(render(q, {{"Accept", "image/x-exr"}}).header("content-type"), "image/x-exr");
+    EXPECT_EQ(render(q, {{"Accept", "image/png;q=0.5, image/jpeg"}}).header("content-type"),
+              "image/jpeg");
+    EXPECT_EQ(render(q, {{"Accept", "text/html, */*;q=0.1"}}).header("content-type"), "image/png");
+    EXPECT_EQ(render(q + "&format=exr", {{"Accept", "image/png"}}).header("content-type"),
+              "image/x-exr");
+    expectError(render(q, {{"Accept", "text/html"}}), 406, "not_acceptable", "Accept");
+    const HttpReply jpeg = render(q + "&format=jpg");
+    EXPECT_EQ(jpeg.header("content-type"), "image/jpeg");
+    EXPECT_EQ(readImage8(saved(jpeg, "served.jpg").string()).width, 16);
+}
+
+TEST_F(Render, BadParametersAreNamed) {
+    renderLimits.maxPixels = 512 * 512;  // the default size
+    startServer();
+    const std::vector<std::pair<std::string, std::string>> bad = {
+        {"width=100000", "'width'"},
+        {"width=0", "'width'"},
+        {"height=abc", "'height'"},
+        {"width=1000&height=1000", "--render-max-pixels"},
+        {"mode=sepia", "'mode'"},
+        {"method=magic", "'method'"},
+        {"format=gif", "'format'"},
+        {"zoom=0", "'zoom'"},
+        {"azimuth=nan", "'azimuth'"},
+        {"perspective=180", "'perspective'"},
+        {"brightness=-1", "'brightness'"},
+        {"samples=0", "'samples'"},
+        {"samples=2M", "--render-cloud-samples"},
+        {"colour=red", "'colour'"},
+        {"width=10&width=20", "width"},
+    };
+    for (const auto& [query, named] : bad) {
+        SCOPED_TRACE(query);
+        expectError(render(query), 400, "bad_parameter", named);
+    }
+    expectError(render("width=8", {}, "nosuch"), 404, "not_found", "nosuch");
+}
+
+TEST_F(Render, NoPathOutsideTheDataFolderIsReachable) {
+    TempDir outside;
+    writeNrrdVolume(outside.path(), "secret", 4);
+    std::filesystem::create_symlink(outside / "secret.nhdr", dataDir / "linked.nhdr");
+    startServer();
+    for (const std::string target :
+         {"/api/v1/volumes/../render", "/api/v1/volumes/..%2F..%2Fsecret/render",
+          "/api/v1/volumes/%2e%2e/render", "/api/v1/volumes/%2Ftmp%2Fsecret/render",
+          "/api/v1/volumes/a%5C..%5Csecret/render"}) {
+        const HttpReply r = get(target + "?width=8&height=8");
+        EXPECT_EQ(r.status, 400) << target << ": " << r.body;
+    }
+    expectError(render("width=8&height=8", {}, "linked"), 404, "not_found");
+    expectError(render("width=8&height=8", {}, "secret"), 404, "not_found");
+}
+
+TEST_F(Render, AFullRenderQueueAnswers503WithRetryAfter) {
+    renderLimits.concurrency = 1;
+    renderLimits.queueLimit = 0;
+    ioThreads = 8;
+    startServer();
+    ASSERT_EQ(render("width=8&height=8&mode=shaded&samples=10").status, 200);  // clouds ready
+    // Slow renders (large float images) sent at once: one runs, the others
+    // find the line full.
+    std::vector<std::future<HttpReply>> replies;
+    for (int i = 0; i < 6; ++i)
+        replies.push_back(std::async(std::launch::async, [this, i] {
+            return get(
+                "/api/v1/volumes/blob/render?width=2048&height=2048&mode=shaded&format=exr"
+                "&samples=1M&azimuth=" +
+                std::to_string(i));
+        }));
+    int ok = 0, busy = 0;
+    for (auto& f : replies) {
+        const HttpReply r = f.get();
+        if (r.status == 200) ++ok;
+        if (r.status == 503) {
+            expectError(r, 503, "busy", "queue");
+            EXPECT_EQ(r.header("retry-after"), "1");
+            ++busy;
+        }
+    }
+    EXPECT_GE(ok, 1);
+    EXPECT_GE(busy, 1);
+    EXPECT_EQ(ok + busy, 6);
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"rejected\"}"), busy);
+}
+
+TEST_F(Render, APassedDeadlineAnswers503) {
+    renderLimits.deadline = std::chrono::milliseconds(1);
+    startServer();
+    // Loading the cloud alone takes longer than the deadline.
+    const HttpReply r = render("width=64&height=64&samples=1M");
+    expectError(r, 503, "deadline_exceeded", "deadline");
+    EXPECT_EQ(r.header("retry-after"), "1");
+    EXPECT_GE(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
+}
+
+TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
+    const auto tokens = scratch.path() / "tokens.json";
+    writeFile(tokens, R"({"volumes": {"blob": ["s3cret", "other"]}})");
+    renderLimits.tokensFile = tokens;
+    startServer();
+    const std::string q = "width=8&height=8&samples=1000";
+    const HttpReply none = render(q);
+    expectError(none, 401, "unauthorized", "bearer");
+    EXPECT_EQ(none.header("www-authenticate"), "Bearer realm=\"mcvr\"");
+    expectError(render(q, {{"Authorization", "Basic czNjcmV0"}}), 401, "unauthorized");
+    expectError(render(q, {{"Authorization", "Bearer wrong"}}), 403, "forbidden");
+    expectError(render(q, {{"Authorization", "Bearer s3cre"}}), 403, "forbidden");
+    // Refused before the parameters are looked at.
+    expectError(render("width=100000", {{"Authorization", "Bearer wrong"}}), 403, "forbidden");
+    EXPECT_EQ(render(q, {{"Authorization", "Bearer s3cret"}}).status, 200);
+    EXPECT_EQ(render(q, {{"Authorization", "Bearer other"}}).status, 200);
+    EXPECT_EQ(render(q, {}, "cube").status, 200);  // not in the file: open
+}
+
+TEST_F(Render, AMalformedTokensFileStopsTheServer) {
+    const auto tokens = scratch.path() / "tokens.json";
+    writeFile(tokens, R"({"volumes": {"blob": "s3cret"}})");
+    renderLimits.tokensFile = tokens;
+    EXPECT_THROW(startServer(), Error);
+}
+
+}  // namespace
+}  // namespace mcvr::test

@@ -1,0 +1,89 @@
+// The parts of server-side rendering that need no server: the image cache's
+// byte bound and recency, the render queue's admission, the Accept header.
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "server/http/image_cache.h"
+#include "server/http/render_params.h"
+#include "server/http/render_queue.h"
+
+namespace mcvr::http {
+namespace {
+
+std::shared_ptr<const RenderedImage> imageOf(size_t bytes) {
+    auto image = std::make_shared<RenderedImage>();
+    image->bytes.assign(bytes, 'x');
+    return image;
+}
+
+TEST(ImageCache, EvictsTheLeastRecentlyUsedToStayWithinItsBytes) {
+    ImageCache cache(300);
+    cache.insert("a", imageOf(99));  // 100 bytes with the key
+    cache.insert("b", imageOf(99));
+    cache.insert("c", imageOf(99));
+    EXPECT_EQ(cache.bytes(), 300u);
+    ASSERT_NE(cache.find("a"), nullptr);  // a is now the most recent
+    cache.insert("d", imageOf(99));       // evicts b
+    EXPECT_EQ(cache.find("b"), nullptr);
+    EXPECT_NE(cache.find("a"), nullptr);
+    EXPECT_NE(cache.find("c"), nullptr);
+    EXPECT_NE(cache.find("d"), nullptr);
+    EXPECT_EQ(cache.entries(), 3u);
+    cache.insert("big", imageOf(400));  // larger than the bound: not kept, nothing evicted
+    EXPECT_EQ(cache.find("big"), nullptr);
+    EXPECT_EQ(cache.entries(), 3u);
+    cache.insert("a", imageOf(199));  // replaces a, and evicts what no longer fits
+    EXPECT_LE(cache.bytes(), 300u);
+    EXPECT_EQ(cache.find("a")->bytes.size(), 199u);
+}
+
+TEST(RenderQueue, RefusesWhenTheLineIsFullAndGivesUpAtTheDeadline) {
+    using Clock = RenderQueue::Clock;
+    RenderQueue queue(1, 1);
+    RenderQueue::Refusal why;
+    auto first = queue.acquire(Clock::now() + std::chrono::seconds(1), &why);
+    ASSERT_TRUE(first);
+    EXPECT_EQ(queue.running(), 1);
+    // One may wait; its deadline passes while the slot is held.
+    auto late = queue.acquire(Clock::now() + std::chrono::milliseconds(20), &why);
+    EXPECT_FALSE(late);
+    EXPECT_EQ(why, RenderQueue::Refusal::Deadline);
+    // While one waits, the next finds the line full at once.
+    std::thread waiter([&] {
+        RenderQueue::Refusal w;
+        auto slot = queue.acquire(Clock::now() + std::chrono::seconds(10), &w);
+        EXPECT_TRUE(slot);
+    });
+    while (queue.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    auto full = queue.acquire(Clock::now() + std::chrono::seconds(10), &why);
+    EXPECT_FALSE(full);
+    EXPECT_EQ(why, RenderQueue::Refusal::Full);
+    { auto released = std::move(first); }  // frees the slot for the waiter
+    waiter.join();
+    EXPECT_EQ(queue.running(), 0);
+}
+
+TEST(RenderParams, AcceptPicksTheHighestQualityFormat) {
+    EXPECT_EQ(formatForAccept("image/png"), ImageFormat::Png);
+    EXPECT_EQ(formatForAccept("image/x-exr, image/png"), ImageFormat::Exr);
+    EXPECT_EQ(formatForAccept("image/png;q=0.4, image/jpeg;q=0.9"), ImageFormat::Jpeg);
+    EXPECT_EQ(formatForAccept("image/webp, image/*;q=0.8"), ImageFormat::Png);
+    EXPECT_EQ(formatForAccept("image/jpeg;q=0"), std::nullopt);
+    EXPECT_EQ(formatForAccept("text/html, application/json"), std::nullopt);
+}
+
+TEST(RenderParams, CanonicalFormIgnoresSpellingButNotValues) {
+    const RenderLimits limits;
+    const auto a = parseRenderParams({{"azimuth", "30"}, {"brightness", "1/8"}}, "", limits);
+    const auto b = parseRenderParams({{"azimuth", "30.0"}, {"brightness", "0.125"}}, "", limits);
+    const auto c =
+        parseRenderParams({{"azimuth", "30.000001"}, {"brightness", "0.125"}}, "", limits);
+    EXPECT_EQ(a.canonical(100), b.canonical(100));
+    EXPECT_NE(a.canonical(100), c.canonical(100));
+    EXPECT_NE(a.canonical(100), a.canonical(101));
+}
+
+}  // namespace
+}  // namespace mcvr::http
