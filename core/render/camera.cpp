@@ -45,6 +45,8 @@ void checkView(const ViewParams& view, ImageSize size) {
                             ": expected a finite number > 0 (1 frames the whole volume)");
     if (!std::isfinite(view.azimuthDeg) || !std::isfinite(view.elevationDeg))
         throw ArgumentError("azimuth and elevation must be finite numbers of degrees");
+    if (!std::isfinite(view.panX) || !std::isfinite(view.panY))
+        throw ArgumentError("pan must be finite numbers (units of the bounding radius)");
     if (!view.perspective) return;
     if (!(view.fovDeg > 0.0 && view.fovDeg < 180.0))
         throw ArgumentError("field of view " + std::to_string(view.fovDeg) +
@@ -81,23 +83,27 @@ Camera::Camera(const VolumeInfo& volume, ViewParams view, ImageSize size)
     up_ = glm::cross(forward_, right_);
     pixelSize_ = 2.0 * radius() / std::min(size_.width, size_.height);
     tanHalfFov_ = std::tan(view_.fovDeg * std::numbers::pi / 360.0) / view_.zoom;
+    // The pan in pixels: R0 / p each way orthographic; tan(fov / 2) k with
+    // k = H / (2 tanHalfFov) in perspective, i.e. H zoom / 2.
+    const double unit =
+        view_.perspective ? 0.5 * size_.height * view_.zoom : baseRadius_ / pixelSize_;
+    center_ = {0.5 * size_.width - view_.panX * unit, 0.5 * size_.height + view_.panY * unit};
 }
 
 glm::dvec2 Camera::project(const glm::dvec3& world, double* depth) const {
     const glm::dvec3 d = world - eye();
     const double z = glm::dot(d, forward_);
     if (depth) *depth = z;
-    const double w = size_.width, h = size_.height;
     if (!view_.perspective) {
-        return {glm::dot(world, right_) / pixelSize_ + 0.5 * w,
-                0.5 * h - glm::dot(world, up_) / pixelSize_};
+        return {glm::dot(world, right_) / pixelSize_ + center_.x,
+                center_.y - glm::dot(world, up_) / pixelSize_};
     }
     if (!(z > nearDistance())) {
         const double nan = std::numeric_limits<double>::quiet_NaN();
         return {nan, nan};
     }
-    const double scale = 0.5 * h / (z * tanHalfFov_);
-    return {0.5 * w + glm::dot(d, right_) * scale, 0.5 * h - glm::dot(d, up_) * scale};
+    const double scale = 0.5 * size_.height / (z * tanHalfFov_);
+    return {center_.x + glm::dot(d, right_) * scale, center_.y - glm::dot(d, up_) * scale};
 }
 
 }  // namespace mcvr

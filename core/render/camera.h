@@ -39,6 +39,14 @@ struct ViewParams {
     bool perspective = false;
     double fovDeg = 30.0;   ///< vertical field of view (perspective), in (0, 180)
     double distance = 3.0;  ///< eye distance from the origin in units of R0 (perspective)
+    /// Moves the window across the view plane, along image right and up:
+    /// orthographic, its centre sits at (panX, panY) R0 instead of the origin;
+    /// perspective, at (panX, panY) tan(fov / 2) on the plane one unit in
+    /// front of the eye. Zero keeps the origin at the image centre. The
+    /// accumulators (PixelMap) and project() honour it; the reference
+    /// integrators take unpanned views.
+    double panX = 0.0;
+    double panY = 0.0;
 };
 
 /// Maps world points to continuous pixel coordinates for one volume, view and
@@ -74,6 +82,8 @@ class Camera {
     /// -forward * distance * R0. The perspective centre of projection; for
     /// orthographic views only the origin of depth().
     glm::dvec3 eye() const { return -forward_ * (view_.distance * baseRadius_); }
+    /// Continuous pixel coordinates of the view axis: (W/2, H/2) unless panned.
+    glm::dvec2 center() const { return center_; }
     /// Distance in front of the eye below which perspective drops a point.
     double nearDistance() const { return kNearFraction * baseRadius_; }
 
@@ -88,6 +98,7 @@ class Camera {
     double baseRadius_;
     double pixelSize_;
     double tanHalfFov_;
+    glm::dvec2 center_;
     glm::dvec3 forward_, right_, up_;
 };
 

@@ -42,28 +42,29 @@ void setRow(PixelMap& map, int r, const std::array<double, 4>& a, double sa,
 PixelMap PixelMap::forPositions(const CloudHeader& header, PositionEncoding encoding,
                                 const Camera& camera) {
     const StoredToWorld toWorld(header, encoding);
-    const double w = camera.size().width, h = camera.size().height;
+    const double h = camera.size().height;
+    const glm::dvec2 c = camera.center();  // (W/2, H/2) unless panned
     PixelMap map;
     map.perspective = camera.perspective();
     if (!map.perspective) {
-        // x = dot(w, r) / p + W / 2,  y = H / 2 - dot(w, u) / p.
+        // x = dot(w, r) / p + cx,  y = cy - dot(w, u) / p.
         const double inv = 1.0 / camera.pixelSize();
         const glm::dvec3 origin(0.0);
         const auto r = toWorld.row(camera.right(), origin);
         const auto u = toWorld.row(camera.up(), origin);
-        setRow(map, 0, r, inv, u, 0.0, 0.5 * w);
-        setRow(map, 1, r, 0.0, u, -inv, 0.5 * h);
+        setRow(map, 0, r, inv, u, 0.0, c.x);
+        setRow(map, 1, r, 0.0, u, -inv, c.y);
         map.m[11] = 1.0;
         return map;
     }
-    // With d = w - eye and z = dot(d, f): x = W/2 + k dot(d, r) / z and
-    // y = H/2 - k dot(d, u) / z, k = H / (2 tan): homogeneous rows over z.
+    // With d = w - eye and z = dot(d, f): x = cx + k dot(d, r) / z and
+    // y = cy - k dot(d, u) / z, k = H / (2 tan): homogeneous rows over z.
     const double k = 0.5 * h / camera.tanHalfFov();
     const auto r = toWorld.row(camera.right(), camera.eye());
     const auto u = toWorld.row(camera.up(), camera.eye());
     const auto f = toWorld.row(camera.forward(), camera.eye());
-    setRow(map, 0, f, 0.5 * w, r, k, 0.0);
-    setRow(map, 1, f, 0.5 * h, u, -k, 0.0);
+    setRow(map, 0, f, c.x, r, k, 0.0);
+    setRow(map, 1, f, c.y, u, -k, 0.0);
     setRow(map, 2, f, 1.0, r, 0.0, 0.0);
     map.nearDepth = camera.nearDistance();
     return map;

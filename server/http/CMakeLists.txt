@@ -24,9 +24,11 @@ add_library(mcvr_http STATIC
 target_link_libraries(mcvr_http PUBLIC mcvr_core Boost::headers Threads::Threads
   PRIVATE mcvr_warnings)
 
-# Server-side rendering for thin clients: the render route, its parameters,
-# queue and caches, per-volume tokens.
+# Server-side rendering for thin clients: the render and IIIF routes, their
+# parameters, queue and caches, per-volume tokens.
 target_sources(mcvr_http PRIVATE
+  iiif_request.cpp
+  iiif_route.cpp
   image_cache.cpp
   loaded_clouds.cpp
   query_parameter.cpp

@@ -4,6 +4,7 @@
 
 #include "core/util/error.h"
 #include "server/http/api_routes.h"
+#include "server/http/iiif_route.h"
 #include "server/http/render_route.h"
 
 namespace mcvr::http {
@@ -37,6 +38,7 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       io_(std::max(1, config_.ioThreads)) {
     addApiRoutes(router_, context_);
     addRenderRoutes(router_, context_, renders_);
+    addIiifRoutes(router_, context_, renders_);
     listener_ = std::make_shared<Listener>(
         io_, endpointOf(config_), context_, router_,
         [this](const std::shared_ptr<HttpSession>& session) {

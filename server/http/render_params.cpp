@@ -157,6 +157,8 @@ CloudParams RenderParams::cloud(const RenderLimits& limits) const {
 std::string RenderParams::canonical(uint64_t samplesUsed) const {
     std::string s = "size=" + toString(size) + "&azimuth=" + number(view.azimuthDeg) +
                     "&elevation=" + number(view.elevationDeg) + "&zoom=" + number(view.zoom);
+    if (view.panX != 0.0 || view.panY != 0.0)
+        s += "&pan=" + number(view.panX) + "," + number(view.panY);
     if (view.perspective)
         s += "&perspective=" + number(view.fovDeg) + "&distance=" + number(view.distance);
     return s + "&mode=" + renderModeName(mode) + "&samples=" + std::to_string(samplesUsed) +

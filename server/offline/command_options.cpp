@@ -90,6 +90,7 @@ void addViewOptions(ArgParser& args, const std::string& defaultSize,
     args.option("zoom", "Z", "magnification; the window is 2R/Z wide", "1");
     args.option("perspective", "FOV_DEG", "perspective projection with this vertical field of view");
     args.option("distance", "D", "perspective camera distance in units of R", "3");
+    args.option("pan", "X,Y", "move the window along image right and up, in units of R", "0,0");
 }
 
 ViewParams viewOptions(const ArgParser& args) {
@@ -98,6 +99,10 @@ ViewParams viewOptions(const ArgParser& args) {
     v.elevationDeg = parseNumber(args.get("elevation"), "--elevation");
     v.zoom = parseNumber(args.get("zoom"), "--zoom");
     if (!(v.zoom > 0.0)) throw ArgumentError("--zoom must be positive");
+    const auto pan = split(args.get("pan"), ",");
+    if (pan.size() != 2) throw ArgumentError("--pan: '" + args.get("pan") + "' is not X,Y");
+    v.panX = parseNumber(pan[0], "--pan");
+    v.panY = parseNumber(pan[1], "--pan");
     if (auto fov = args.find("perspective")) {
         v.perspective = true;
         v.fovDeg = parseNumber(*fov, "--perspective");

@@ -21,7 +21,7 @@ VolumeOpenOptions volumeOptions(const ArgParser& args);
 void addSamplingOptions(ArgParser& args);
 PreprocessOptions samplingOptions(const ArgParser& args, uint64_t samples);
 
-/// --size, --azimuth, --elevation, --zoom, --perspective, --distance.
+/// --size, --azimuth, --elevation, --zoom, --perspective, --distance, --pan.
 void addViewOptions(ArgParser& args, const std::string& defaultSize = "512x512",
                     const std::string& defaultAzimuth = "0", const std::string& defaultElevation = "0");
 ViewParams viewOptions(const ArgParser& args);

@@ -19,7 +19,7 @@ mcvr_add_test(test_nginx_cache
 
 # Server-side rendering (the render route) against the offline renderer.
 mcvr_add_test(test_render_route
-  SOURCES test_render_route.cpp test_render_units.cpp
+  SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
   LABELS server
   LIBS mcvr_http mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)

@@ -228,5 +228,44 @@ TEST(ImageSize, ParsesWidthByHeight) {
     }
 }
 
+TEST(Camera, PanMovesTheWindowAcrossTheViewPlane) {
+    ViewParams view;
+    view.azimuthDeg = 30;
+    view.elevationDeg = -20;
+    view.zoom = 4.0;
+    const ImageSize size{80, 60};
+    const Camera still(cube(), view, size);
+    view.panX = 0.25;
+    view.panY = -0.5;
+    const Camera panned(cube(), view, size);
+    const double r0 = still.baseRadius();
+    // Orthographic: the point (panX, panY) R0 in the view plane is the new
+    // centre, and every point moves by the same whole shift.
+    const glm::dvec3 target = (0.25 * still.right() - 0.5 * still.up()) * r0;
+    const glm::dvec2 c = panned.project(target);
+    EXPECT_NEAR(c.x, 40.0, 1e-12);
+    EXPECT_NEAR(c.y, 30.0, 1e-12);
+    const glm::dvec2 shift = {-0.25 * r0 / still.pixelSize(), -0.5 * r0 / still.pixelSize()};
+    for (const glm::dvec3 p : {glm::dvec3(0.3, -0.2, 0.7), glm::dvec3(-0.9, 0.4, 0.1)}) {
+        const glm::dvec2 a = still.project(p), b = panned.project(p);
+        EXPECT_NEAR(b.x - a.x, shift.x, 1e-12);
+        EXPECT_NEAR(b.y - a.y, shift.y, 1e-12);
+    }
+    // Perspective: the ray at (panX, panY) tan(fov / 2) on the plane one
+    // unit in front of the eye goes through the image centre.
+    view.perspective = true;
+    view.fovDeg = 40.0;
+    view.zoom = 1.0;
+    const Camera eye(cube(), view, size);
+    const double t = std::tan(20.0 * std::numbers::pi / 180.0);
+    const glm::dvec3 onRay =
+        eye.eye() + 2.0 * (eye.forward() + t * (0.25 * eye.right() - 0.5 * eye.up()));
+    const glm::dvec2 e = eye.project(onRay);
+    EXPECT_NEAR(e.x, 40.0, 1e-9);
+    EXPECT_NEAR(e.y, 30.0, 1e-9);
+    view.panX = std::nan("");
+    EXPECT_THROW(Camera(cube(), view, size), ArgumentError);
+}
+
 }  // namespace
 }  // namespace mcvr

@@ -39,6 +39,19 @@ TEST(PixelMap, FoldsDecodeWorldAndProjectionForBothEncodings) {
     }
 }
 
+TEST(PixelMap, FollowsAPannedCamera) {
+    ViewParams view;
+    view.azimuthDeg = -40;
+    view.elevationDeg = 15;
+    view.zoom = 2.5;
+    view.panX = 0.3;
+    view.panY = -0.45;
+    const CloudHeader h = testHeader(PositionEncoding::UNorm16);
+    expectMatchesCamera(h, Camera(h.volume, view, {64, 48}));
+    view.perspective = true;
+    expectMatchesCamera(h, Camera(h.volume, view, {64, 48}));
+}
+
 TEST(PixelMap, PerspectiveMapDropsPointsBehindTheEye) {
     const CloudHeader h = testHeader(PositionEncoding::Float32);
     ViewParams view;
