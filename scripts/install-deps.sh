@@ -8,7 +8,7 @@ packages=(
   libboost1.81-dev libglm-dev libopenimageio-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libzstd-dev libfftw3-dev
-  nginx
+  nginx wrk
   python3-matplotlib plastimatch
 )
 
