@@ -31,3 +31,11 @@ mcvr_add_test(test_load_faults
   LABELS server load
   LIBS mcvr_http
   SERIAL)
+
+# Server-side rendering (the render route) against the offline renderer.
+mcvr_add_test(test_render_route
+  SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
+  LABELS server
+  LIBS mcvr_http mcvr_image_io)
+add_dependencies(test_render_route mcvr-server)
+target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
