@@ -21,7 +21,9 @@ include(cmake/Dependencies.cmake)
 
 add_subdirectory(core)
 add_subdirectory(protocol)
+add_subdirectory(cli)
 add_subdirectory(server)
+add_subdirectory(client)
 
 if(MCVR_BUILD_BENCH)
   add_subdirectory(bench)

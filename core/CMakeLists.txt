@@ -9,7 +9,7 @@ target_link_libraries(mcvr_core
 # Image files through OpenImageIO, apart from the core: OpenImageIO pulls in
 # some 260 shared libraries, which every process that links it pays for at
 # start-up; programs that write no image files stay free of it.
-add_library(mcvr_image_io STATIC render/image_io.cpp)
+add_library(mcvr_image_io STATIC render/image_io.cpp render/progressive_frames.cpp)
 target_link_libraries(mcvr_image_io PUBLIC mcvr_core PRIVATE mcvr_warnings PkgConfig::OpenImageIO)
 
 add_subdirectory(util)

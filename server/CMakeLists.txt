@@ -1,14 +1,13 @@
 # mcvr-server: the offline commands (preprocess, render, info, bench) and,
 # later, the streaming server. The library holds the commands; main dispatches.
 add_library(mcvr_server_lib STATIC
-  offline/command_options.cpp
   offline/preprocess_command.cpp
   offline/render_command.cpp
   offline/info_command.cpp
   offline/bench_command.cpp
   offline/eval_command.cpp
   offline/plastimatch_peer.cpp)
-target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_image_io PRIVATE mcvr_warnings)
+target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_cli mcvr_image_io PRIVATE mcvr_warnings)
 
 add_executable(mcvr-server main.cpp)
 target_link_libraries(mcvr-server PRIVATE mcvr_server_lib mcvr_warnings)

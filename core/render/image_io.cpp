@@ -1,11 +1,11 @@
 #include "core/render/image_io.h"
 
 #include <filesystem>
-#include <random>
 
 #include <OpenImageIO/imageio.h>
 
 #include "core/util/error.h"
+#include "core/util/text_file.h"
 
 namespace mcvr {
 
@@ -26,19 +26,6 @@ void checkLayout(size_t values, ImageSize size, int channels, const std::string&
         throw ArgumentError(path + ": " + std::to_string(values) + " values given but a " +
                             toString(size) + " image of " + std::to_string(channels) +
                             " channels needs " + std::to_string(size.pixels() * channels));
-}
-
-/// A name beside `path`, hidden, with the same extension so that format
-/// plugins which look at the name see what they expect.
-fs::path temporaryBeside(const fs::path& path) {
-    static thread_local std::mt19937_64 rng{std::random_device{}()};
-    // Appending piece by piece: GCC 12 warns (-Wrestrict, falsely) on "." + string&&.
-    std::string name(1, '.');
-    name.append(path.stem().string());
-    name.append(".tmp");
-    name.append(std::to_string(rng() % 1000000000000ull));
-    name.append(path.extension().string());
-    return path.parent_path() / name;
 }
 
 void nameChannels(OIIO::ImageSpec& spec) {

@@ -1,8 +1,10 @@
 # mcvr_http: the HTTP side of `mcvr-server serve` (Boost.Beast): listener,
-# sessions, routes, the volume catalogue and the cloud cache.
+# sessions, routes, the volume catalogue, the cloud cache and the WebSocket
+# stream sessions.
 add_library(mcvr_http STATIC
   api_routes.cpp
   byte_range.cpp
+  chunk_file.cpp
   cloud_cache.cpp
   cloud_download.cpp
   cloud_params.cpp
@@ -15,11 +17,15 @@ add_library(mcvr_http STATIC
   job_queue.cpp
   json_error.cpp
   listener.cpp
+  rate_control.cpp
   request_target.cpp
   router.cpp
   server_log.cpp
   server_metrics.cpp
+  session_registry.cpp
+  stream_session.cpp
   volume_catalogue.cpp
   volume_hash_cache.cpp)
-target_link_libraries(mcvr_http PUBLIC mcvr_core Boost::headers Threads::Threads
+target_link_libraries(mcvr_http PUBLIC mcvr_core mcvr_protocol Boost::headers Threads::Threads
   PRIVATE mcvr_warnings)
+target_compile_definitions(mcvr_http PRIVATE MCVR_VERSION_STRING="${PROJECT_VERSION}")

@@ -108,12 +108,17 @@ Response requestCloud(ServerContext& c, const RouteRequest& r) {
                         statusJson(v, params, s));
 }
 
+// Reached only by requests that are not a WebSocket upgrade (HttpSession
+// hands those over to a StreamSession).
 Response stream(ServerContext& c, const RouteRequest& r) {
     volumeNamed(c, r.params[0]);
-    return errorResponse(status::not_implemented, "not_implemented",
-                         "streaming not implemented yet: fetch the cloud over HTTP from "
-                         "/api/v1/volumes/" +
-                             r.params[0] + "/cloud instead");
+    StringResponse res = errorResponse(
+        status::upgrade_required, "upgrade_required",
+        "/api/v1/volumes/" + r.params[0] +
+            "/stream is a WebSocket: connect with a WebSocket client (mcvr-client view)");
+    res.set(beast_http::field::upgrade, "websocket");
+    res.set(beast_http::field::connection, "Upgrade");
+    return res;
 }
 
 Response downloadCloud(ServerContext& c, const RouteRequest& r) {

@@ -31,16 +31,12 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       catalogue_(config_.dataDir),
       hashes_(config_.cacheDir / "volume-hashes.json"),
       clouds_(cacheOptions(config_, catalogue_), hashes_, metrics_, log_),
-      context_{config_, log_, metrics_, catalogue_, hashes_, clouds_},
+      context_{config_, log_, metrics_, catalogue_, hashes_, clouds_, sessions_},
       io_(std::max(1, config_.ioThreads)) {
     addApiRoutes(router_, context_);
     listener_ = std::make_shared<Listener>(
         io_, endpointOf(config_), context_, router_,
-        [this](const std::shared_ptr<HttpSession>& session) {
-            std::lock_guard lock(sessionsMutex_);
-            std::erase_if(sessions_, [](const auto& w) { return w.expired(); });
-            sessions_.push_back(session);
-        });
+        [this](const std::shared_ptr<HttpSession>& session) { sessions_.add(session); });
 }
 
 HttpServer::~HttpServer() {
@@ -53,17 +49,11 @@ void HttpServer::start() {
         threads_.emplace_back([this] { io_.run(); });
 }
 
-void HttpServer::closeSessions() {
-    std::lock_guard lock(sessionsMutex_);
-    for (const auto& w : sessions_)
-        if (auto s = w.lock()) s->stop();
-}
-
 void HttpServer::stop() {
     if (stopped_) return;
     stopped_ = true;
     listener_->stop();
-    closeSessions();
+    sessions_.stopAll();
     clouds_.stop();
     // The io_context has no work guard: once the listener and the last
     // session are gone its threads return on their own.

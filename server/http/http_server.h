@@ -5,7 +5,6 @@
 // one until SIGINT or SIGTERM.
 
 #include <memory>
-#include <mutex>
 #include <thread>
 #include <vector>
 
@@ -41,22 +40,18 @@ class HttpServer {
     void stop();
 
   private:
-    void closeSessions();
-
     ServerConfig config_;
     ServerLog& log_;
     ServerMetrics metrics_;
     VolumeCatalogue catalogue_;
     VolumeHashCache hashes_;
     CloudCache clouds_;
+    SessionRegistry sessions_;
     ServerContext context_;
     Router router_;
     boost::asio::io_context io_;
     std::shared_ptr<Listener> listener_;
     std::vector<std::thread> threads_;
-
-    std::mutex sessionsMutex_;
-    std::vector<std::weak_ptr<HttpSession>> sessions_;
     bool stopped_ = false;
 };
 

@@ -8,8 +8,10 @@
 #include <boost/beast/http/error.hpp>
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/write.hpp>
+#include <boost/beast/websocket/rfc6455.hpp>
 
 #include "server/http/json_error.h"
+#include "server/http/stream_session.h"
 
 namespace mcvr::http {
 namespace beast = boost::beast;
@@ -131,6 +133,7 @@ void HttpSession::onRead(beast::error_code ec) {
     if (ec) return reject(ec);
     Request request = parser_->release();
     parser_.reset();
+    if (upgrade(request)) return;
     const auto start = Clock::now();
     Router::Result result = router_.dispatch(request);
     const bool close = stopping_ || !request.keep_alive();
@@ -140,6 +143,22 @@ void HttpSession::onRead(beast::error_code ec) {
     out_->target = std::string(request.target());
     out_->start = start;
     writeSome();
+}
+
+bool HttpSession::upgrade(Request& request) {
+    if (stopping_ || !beast::websocket::is_upgrade(request)) return false;
+    const auto name = StreamSession::volumeOf(request);
+    if (!name || !VolumeCatalogue::isSafeName(*name)) return false;
+    auto volume = context_.catalogue.find(*name);
+    if (!volume) return false;  // the route answers 404
+    // The connection is the stream's from here: this session ends without
+    // closing it (closed_ keeps close() from touching the socket).
+    closed_ = true;
+    auto stream =
+        std::make_shared<StreamSession>(std::move(stream_), context_, std::move(*volume), remote_);
+    context_.sessions.add(stream);
+    stream->start(std::move(request));
+    return true;
 }
 
 void HttpSession::reject(beast::error_code ec) {

@@ -4,7 +4,8 @@
 // go round again while the client keeps the connection alive. It holds one
 // request and one response at a time. Every error ends only this
 // connection; the ones worth knowing (timeouts, limits, malformed requests)
-// are counted by reason and logged.
+// are counted by reason and logged. An upgrade to a volume's WebSocket
+// stream hands the connection over to a StreamSession.
 
 #include <chrono>
 #include <memory>
@@ -21,16 +22,16 @@
 
 namespace mcvr::http {
 
-class HttpSession : public std::enable_shared_from_this<HttpSession> {
+class HttpSession : public StoppableSession, public std::enable_shared_from_this<HttpSession> {
   public:
     HttpSession(boost::asio::ip::tcp::socket&& socket, ServerContext& context,
                 const Router& router);
-    ~HttpSession();
+    ~HttpSession() override;
 
     void start();
     /// Graceful stop: an idle connection closes now, a busy one after the
     /// response it is writing. Safe from any thread.
-    void stop();
+    void stop() override;
 
     /// The 503 a connection over the limit gets before it is closed,
     /// written without waiting (a client that does not read it loses it).
@@ -45,6 +46,9 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     void waitForRequest();
     void readRequest();
     void onRead(boost::beast::error_code ec);
+    /// Hands a WebSocket upgrade to the stream of a known volume over to a
+    /// StreamSession; false for every other request.
+    bool upgrade(Request& request);
     void reject(boost::beast::error_code ec);
     void respond(Response&& response, const std::string& route, bool close);
     void writeSome();

@@ -31,6 +31,19 @@ struct ServerLimits {
     uint64_t maxSamples = uint64_t(64) << 20;  ///< largest cloud a request may ask for
     /// How long a graceful shutdown waits for in-flight responses.
     std::chrono::milliseconds shutdownTimeout{std::chrono::seconds(10)};
+
+    /// WebSocket streams. A stream connection counts against maxConnections.
+    /// `hello` must come within streamIdleTimeout of the upgrade, and an ack
+    /// within it of the last one while frames are unacknowledged; a peer that
+    /// sends nothing at all (not even the pong to the server's ping) for that
+    /// long is closed. Frame writes share writeTimeout.
+    std::chrono::milliseconds streamIdleTimeout{std::chrono::seconds(30)};
+    uint32_t streamMaxUnackedFrames = 2;           ///< 1 .. 64 (protocol/limits.h)
+    uint32_t streamMaxFrameBytes = 64u << 20;      ///< payload cap of a frame
+    /// Fault injection for resume tests and benches: after this many frames
+    /// on one connection the server drops it without a close handshake, as a
+    /// broken network would. 0 (the default) never drops.
+    uint64_t dropStreamAfterFrames = 0;
 };
 
 /// Where the server finds its volumes and keeps its clouds, and where it listens.

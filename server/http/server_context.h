@@ -6,6 +6,7 @@
 #include "server/http/server_config.h"
 #include "server/http/server_log.h"
 #include "server/http/server_metrics.h"
+#include "server/http/session_registry.h"
 #include "server/http/volume_catalogue.h"
 #include "server/http/volume_hash_cache.h"
 
@@ -18,6 +19,7 @@ struct ServerContext {
     VolumeCatalogue& catalogue;
     VolumeHashCache& hashes;
     CloudCache& clouds;
+    SessionRegistry& sessions;  ///< every open connection, for a graceful shutdown
 };
 
 }  // namespace mcvr::http

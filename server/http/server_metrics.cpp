@@ -53,6 +53,37 @@ void ServerMetrics::request(std::string_view route, int status, double seconds) 
     ++latencyCount_;
 }
 
+void ServerMetrics::streamDone(std::string_view reason) {
+    std::lock_guard lock(mutex_);
+    ++streamsDone_[std::string(reason)];
+}
+
+void ServerMetrics::streamError(std::string_view code) {
+    std::lock_guard lock(mutex_);
+    ++streamErrors_[std::string(code)];
+}
+
+void ServerMetrics::streamText(std::string& out) const {
+    metric(out, "mcvr_stream_sessions_open", "gauge", "WebSocket stream connections open now.");
+    sample(out, "mcvr_stream_sessions_open", streamSessionsOpen.load());
+    metric(out, "mcvr_streams_total", "counter", "Stream requests that reached their cloud.");
+    sample(out, "mcvr_streams_total", streamsStarted.load());
+    metric(out, "mcvr_stream_frames_total", "counter", "Chunk frames written.");
+    sample(out, "mcvr_stream_frames_total", streamFrames.load());
+    metric(out, "mcvr_stream_chunks_total", "counter", "Cloud chunks written in frames.");
+    sample(out, "mcvr_stream_chunks_total", streamChunks.load());
+    metric(out, "mcvr_stream_samples_total", "counter", "Samples written in frames.");
+    sample(out, "mcvr_stream_samples_total", streamSamples.load());
+    metric(out, "mcvr_stream_bytes_sent_total", "counter", "Frame bytes written, headers included.");
+    sample(out, "mcvr_stream_bytes_sent_total", streamBytes.load());
+    metric(out, "mcvr_streams_done_total", "counter", "Streams ended, by done reason.");
+    for (const auto& [reason, n] : streamsDone_)
+        sample(out, "mcvr_streams_done_total{reason=\"" + label(reason) + "\"}", n);
+    metric(out, "mcvr_stream_errors_total", "counter", "Error messages sent on streams, by code.");
+    for (const auto& [code, n] : streamErrors_)
+        sample(out, "mcvr_stream_errors_total{code=\"" + label(code) + "\"}", n);
+}
+
 std::string ServerMetrics::text() const {
     std::string out;
     metric(out, "mcvr_http_connections_open", "gauge", "Connections open now.");
@@ -97,6 +128,7 @@ std::string ServerMetrics::text() const {
     metric(out, "mcvr_cloud_cache_corrupt_total", "counter",
            "Cache entries that failed their checksums and were set aside.");
     sample(out, "mcvr_cloud_cache_corrupt_total", cacheCorrupt.load());
+    streamText(out);
     return out;
 }
 

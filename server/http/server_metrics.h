@@ -1,7 +1,7 @@
 #pragma once
 // The server's counters, served by GET /metrics in the Prometheus text
 // format (version 0.0.4): connections, bytes, requests by route and status,
-// a request latency histogram, and the cloud jobs. Counters are atomics or
+// a request latency histogram, the cloud jobs and the WebSocket streams. Counters are atomics or
 // sit behind one mutex, so sessions and job threads update them freely.
 
 #include <array>
@@ -34,18 +34,33 @@ class ServerMetrics {
     std::atomic<uint64_t> cloudsBuilt{0};   ///< preprocessing runs that wrote a cloud
     std::atomic<uint64_t> cacheCorrupt{0};  ///< cache entries that failed their checks
 
+    std::atomic<int64_t> streamSessionsOpen{0};  ///< WebSocket stream connections open now
+    std::atomic<uint64_t> streamsStarted{0};     ///< `stream` requests that reached `cloud`
+    std::atomic<uint64_t> streamFrames{0};       ///< chunk frames written
+    std::atomic<uint64_t> streamChunks{0};       ///< chunks in those frames
+    std::atomic<uint64_t> streamSamples{0};      ///< samples in those chunks
+    std::atomic<uint64_t> streamBytes{0};        ///< frame bytes written (headers and payloads)
+
     /// One closed connection and why: "client", "timeout", "limit", "error", "shutdown".
     void connectionClosed(std::string_view reason);
     /// One answered request: its route pattern ("/api/v1/volumes/{name}"), status, duration.
     void request(std::string_view route, int status, double seconds);
+    /// One stream that ended, by its `done` reason ("stop_rule", "end_of_cloud", "stopped").
+    void streamDone(std::string_view reason);
+    /// One `error` message sent on a stream, by its code ("bad_message", ...).
+    void streamError(std::string_view code);
 
     /// Every metric in the Prometheus text exposition format.
     std::string text() const;
 
   private:
+    void streamText(std::string& out) const;  ///< the stream metrics; mutex_ held
+
     mutable std::mutex mutex_;
     std::map<std::string, uint64_t> closed_;
     std::map<std::pair<std::string, int>, uint64_t> requests_;
+    std::map<std::string, uint64_t> streamsDone_;
+    std::map<std::string, uint64_t> streamErrors_;
     std::array<uint64_t, kLatencyBounds.size() + 1> buckets_{};  ///< not cumulative
     double latencySum_ = 0.0;
     uint64_t latencyCount_ = 0;

@@ -18,7 +18,7 @@
 #include "core/util/parse.h"
 #include "core/util/resource_usage.h"
 #include "server/offline/commands.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 
 namespace mcvr {
 namespace {

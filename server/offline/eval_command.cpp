@@ -36,7 +36,7 @@
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 #include "server/offline/commands.h"
 #include "server/offline/plastimatch_peer.h"
 

@@ -16,7 +16,7 @@
 #include "core/volume/volume_stats.h"
 #include "server/offline/cloud_layout_options.h"
 #include "server/offline/commands.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 
 namespace mcvr {
 namespace {

@@ -11,7 +11,7 @@
 #include "core/util/resource_usage.h"
 #include "server/offline/commands.h"
 #include "server/offline/cloud_layout_options.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 #include "server/offline/shading_options.h"
 
 namespace mcvr {

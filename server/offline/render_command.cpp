@@ -5,17 +5,17 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 
 #include "core/cloud/cloud_reader.h"
 #include "core/render/accumulator.h"
 #include "core/render/image_io.h"
 #include "core/render/image_quantization.h"
+#include "core/render/progressive_frames.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "server/offline/commands.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 #include "server/offline/shading_options.h"
 #include "server/offline/weighted_render.h"
 
@@ -66,22 +66,14 @@ void writeImages(const ArgParser& args, const Accumulator& acc, const std::strin
 // a streaming client would: each frame adds only the samples it lacks.
 void renderProgressive(const PointCloud& cloud, const Camera& camera, Accumulator& acc,
                        const std::filesystem::path& dir, double brightness) {
-    std::filesystem::create_directories(dir);
-    std::ofstream csv(dir / "frames.csv");
-    csv << "frame,samples,estimated_rms_gray,file\n";
+    ProgressiveFrames frames(dir, brightness);
     const uint64_t total = cloud.size();
-    uint64_t done = 0, next = std::min<uint64_t>(total, 16384);
-    for (int frame = 0; done < total; ++frame) {
+    while (acc.total() < total) {
+        const uint64_t done = acc.total(), next = std::min(total, frames.next());
         acc.add(cloud.header(), cloud.positions().subblock(done, next - done), camera);
-        done = next;
-        char name[64];
-        std::snprintf(name, sizeof name, "frame_%02d_%llu.png", frame, (unsigned long long)done);
-        writeImage8((dir / name).string(), quantize(acc, brightness), acc.size());
-        const double rms = estimatedRmsGray(acc, brightness);
-        csv << frame << ',' << done << ',' << rms << ',' << name << '\n';
-        std::printf("frame %2d     %10llu samples  %7.3f gray levels RMS (estimated)\n", frame,
-                    (unsigned long long)done, rms);
-        next = std::min(total, 2 * next);
+        const double rms = frames.write(acc);
+        std::printf("frame %2d     %10llu samples  %7.3f gray levels RMS (estimated)\n",
+                    frames.frames() - 1, (unsigned long long)next, rms);
     }
 }
 

@@ -7,7 +7,7 @@
 #include "core/shading/surface_enhancement.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 
 namespace mcvr {
 namespace {

@@ -10,7 +10,7 @@
 #include "core/shading/normal_pass.h"
 #include "core/shading/shading_table.h"
 #include "core/util/error.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 #include "server/offline/shading_options.h"
 
 namespace mcvr {

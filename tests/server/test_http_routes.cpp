@@ -82,8 +82,8 @@ TEST_F(Routes, ErrorsCarryStatusAndCode) {
     expectError(post, 405, "method_not_allowed");
     EXPECT_EQ(post.header("allow"), "GET, HEAD");
     const HttpReply stream = get("/api/v1/volumes/blob/stream");
-    expectError(stream, 501, "not_implemented");
-    EXPECT_NE(stream.body.find("streaming not implemented yet"), std::string::npos);
+    expectError(stream, 426, "upgrade_required");
+    EXPECT_EQ(lower(stream.header("upgrade")), "websocket");
     expectError(get("/api/v1/volumes/nothing/stream"), 404, "not_found");
     // Each answered request is counted by its route pattern and status.
     EXPECT_EQ(

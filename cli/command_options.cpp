@@ -1,4 +1,4 @@
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 
 #include <cstdio>
 #include <sstream>
@@ -60,20 +60,28 @@ VolumeOpenOptions volumeOptions(const ArgParser& args) {
     return options;
 }
 
-void addSamplingOptions(ArgParser& args) {
+void addMethodOptions(ArgParser& args) {
     args.option("method", "mc|qmc|hybrid", "sampling method (Sec. 3, 6, 7 of the paper)", "mc");
     args.option("kernel", "tent|box|bspline", "reconstruction kernel", "tent");
     args.option("seed", "N", "random seed (Monte Carlo and hybrid offsets)",
                 std::to_string(kDefaultSeed));
+}
+
+void methodOptions(const ArgParser& args, PreprocessOptions& o) {
+    o.method = parseMethod(args.get("method"));
+    o.kernel = parseKernel(args.get("kernel"));
+    o.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, std::numeric_limits<int64_t>::max()));
+}
+
+void addSamplingOptions(ArgParser& args) {
+    addMethodOptions(args);
     args.flag("float32", "store positions as 32-bit floats instead of 16-bit fixed point");
     args.option("chunk", "N", "samples per chunk of the cloud file", "64K");
 }
 
 PreprocessOptions samplingOptions(const ArgParser& args, uint64_t samples) {
     PreprocessOptions o;
-    o.method = parseMethod(args.get("method"));
-    o.kernel = parseKernel(args.get("kernel"));
-    o.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, std::numeric_limits<int64_t>::max()));
+    methodOptions(args, o);
     o.positions = args.has("float32") ? PositionEncoding::Float32 : PositionEncoding::UNorm16;
     const uint64_t chunk = parseCount(args.get("chunk"), "--chunk");
     if (chunk > (uint64_t(1) << 24)) throw ArgumentError("--chunk: at most 16M samples per chunk");

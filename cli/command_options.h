@@ -1,7 +1,8 @@
 #pragma once
-// Options that several offline commands share: how to open a volume, how
-// to sample it, and which view to render. Declared once so that every
-// command spells and documents them the same way.
+// Options that several commands share (the offline commands of mcvr-server
+// and mcvr-client view): how to open a volume, how to sample it, and which
+// view to render. Declared once so that every command spells and documents
+// them the same way.
 
 #include <string>
 
@@ -16,7 +17,12 @@ namespace mcvr {
 void addVolumeOptions(ArgParser& args);
 VolumeOpenOptions volumeOptions(const ArgParser& args);
 
-/// --method, --kernel, --seed, --float32, --chunk. --samples is declared by
+/// --method, --kernel, --seed: what names a cloud besides its volume and size.
+void addMethodOptions(ArgParser& args);
+/// Those three, parsed into `options` (the rest is left as it is).
+void methodOptions(const ArgParser& args, PreprocessOptions& options);
+
+/// The method options and --float32, --chunk. --samples is declared by
 /// each command, whose default and meaning differ.
 void addSamplingOptions(ArgParser& args);
 PreprocessOptions samplingOptions(const ArgParser& args, uint64_t samples);

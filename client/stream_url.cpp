@@ -1,0 +1,62 @@
+#include "client/stream_url.h"
+
+#include "core/util/error.h"
+#include "core/util/parse.h"
+#include "protocol/client_messages.h"
+
+namespace mcvr::client {
+namespace {
+
+constexpr std::string_view kScheme = "http://";
+constexpr std::string_view kVolumes = "/api/v1/volumes/";
+
+[[noreturn]] void bad(std::string_view url, const std::string& why) {
+    throw ArgumentError("'" + std::string(url) + "' is not a volume URL: " + why +
+                        "; expected http://HOST:PORT/api/v1/volumes/NAME");
+}
+
+}  // namespace
+
+StreamUrl StreamUrl::parse(std::string_view url) {
+    if (url.substr(0, kScheme.size()) != kScheme) bad(url, "it does not start with http://");
+    const std::string_view rest = url.substr(kScheme.size());
+    const size_t slash = rest.find('/');
+    if (slash == std::string_view::npos) bad(url, "it has no path");
+    std::string_view hostPort = rest.substr(0, slash);
+    const std::string_view path = rest.substr(slash);
+    StreamUrl u;
+    // A port follows the last colon, unless that colon is inside an IPv6
+    // address, which a URL puts in brackets ([::1]:8080).
+    const size_t colon = hostPort.rfind(':');
+    const size_t bracket = hostPort.rfind(']');
+    const bool hasPort =
+        colon != std::string_view::npos &&
+        (bracket == std::string_view::npos ? hostPort.find(':') == colon : colon > bracket);
+    if (hasPort) {
+        u.port = uint16_t(parseInteger(hostPort.substr(colon + 1), "the URL's port", 1, 65535));
+        hostPort = hostPort.substr(0, colon);
+    }
+    if (hostPort.size() > 2 && hostPort.front() == '[' && hostPort.back() == ']')
+        hostPort = hostPort.substr(1, hostPort.size() - 2);  // [::1]
+    if (hostPort.empty()) bad(url, "it names no host");
+    u.host = std::string(hostPort);
+    if (path.substr(0, kVolumes.size()) != kVolumes)
+        bad(url, "its path does not start with /api/v1/volumes/");
+    std::string_view name = path.substr(kVolumes.size());
+    if (!name.empty() && name.back() == '/') name.remove_suffix(1);
+    if (!protocol::isValidVolumeName(name) || name.find('?') != std::string_view::npos)
+        bad(url, "'" + std::string(name) + "' is not a volume name");
+    u.volume = std::string(name);
+    return u;
+}
+
+std::string StreamUrl::streamTarget() const {
+    return std::string(kVolumes) + volume + "/stream";
+}
+
+std::string StreamUrl::authority() const {
+    const bool v6 = host.find(':') != std::string::npos;
+    return (v6 ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
+}  // namespace mcvr::client

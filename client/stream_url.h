@@ -1,0 +1,27 @@
+#pragma once
+// The volume URL `mcvr-client view` is given,
+// http://HOST[:PORT]/api/v1/volumes/NAME, and what the client connects to:
+// the host, the port and the WebSocket target of the volume's stream.
+
+#include <cstdint>
+#include <string>
+#include <string_view>
+
+namespace mcvr::client {
+
+struct StreamUrl {
+    std::string host;
+    uint16_t port = 80;
+    std::string volume;
+
+    /// Parses the URL; throws ArgumentError naming what is wrong and
+    /// showing the expected form.
+    static StreamUrl parse(std::string_view url);
+
+    /// "/api/v1/volumes/NAME/stream".
+    std::string streamTarget() const;
+    /// "HOST:PORT", for messages and the Host header.
+    std::string authority() const;
+};
+
+}  // namespace mcvr::client

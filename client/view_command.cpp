@@ -1,0 +1,164 @@
+#include "client/view_command.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include <nlohmann/json.hpp>
+
+#include "cli/command_options.h"
+#include "client/view_session.h"
+#include "core/render/image_quantization.h"
+#include "core/util/error.h"
+#include "core/util/parse.h"
+#include "core/util/progress_bar.h"
+#include "core/util/text_file.h"
+
+namespace mcvr::client {
+namespace {
+
+void addOptions(ArgParser& args) {
+    args.positional("URL", "the volume on a server: http://HOST:PORT/api/v1/volumes/NAME");
+    addMethodOptions(args);
+    addViewOptions(args);
+    addBrightnessOption(args);
+    args.option("out", "DIR", "folder for the frames, final.png, final.exr and session.json",
+                "view");
+    args.option("samples", "N|auto",
+                "stop after N samples; auto = Eq. 17's count for one gray level at this size",
+                "auto");
+    args.option("target-error", "GRAY",
+                "stop once the image's RMS error is at most GRAY gray levels (Eq. 17 scaled, and "
+                "the image's own estimate)");
+    args.option("cloud-samples", "N",
+                "size of the cloud to stream from (the server's default cloud, shared by every "
+                "client, unless told otherwise)",
+                "16M");
+    args.option("interval", "MS", "aim for one frame this often", "250");
+}
+
+protocol::StopRule stopRule(const ArgParser& args, const ViewSettings& v) {
+    const bool target = args.has("target-error");
+    if (target && args.get("samples") != "auto")
+        throw ArgumentError("give --samples N or --target-error GRAY, not both");
+    if (args.get("samples") != "auto")
+        return protocol::SampleCountStop{parseCount(args.get("samples"), "--samples")};
+    const double gray = target ? parseNumber(args.get("target-error"), "--target-error") : 1.0;
+    if (!(gray >= protocol::kMinTargetErrorGray && gray <= protocol::kMaxTargetErrorGray))
+        throw ArgumentError("--target-error " + args.get("target-error") +
+                            ": expected gray levels in [0.001, 256]");
+    return protocol::TargetErrorStop{gray, v.size.width, v.size.height, v.brightness};
+}
+
+StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
+    StreamRequest r;
+    r.url = StreamUrl::parse(args.positionalValue(0));
+    PreprocessOptions o;
+    methodOptions(args, o);
+    r.cloud.volume = r.url.volume;
+    r.cloud.method = o.method;
+    r.cloud.kernel = o.kernel;
+    r.cloud.seed = o.seed;
+    r.cloud.samples = parseCount(args.get("cloud-samples"), "--cloud-samples");
+    r.stop = stopRule(args, view);
+    if (args.has("target-error"))
+        r.targetErrorGray = std::get<protocol::TargetErrorStop>(r.stop).grayLevels;
+    r.targetIntervalMs = parseNumber(args.get("interval"), "--interval");
+    if (!(r.targetIntervalMs >= protocol::kMinTargetIntervalMs &&
+          r.targetIntervalMs <= protocol::kMaxTargetIntervalMs))
+        throw ArgumentError("--interval " + args.get("interval") +
+                            ": expected milliseconds in [10, 60000]");
+    return r;
+}
+
+// "1.2M samples  34.5 MB/s  0.87 gray RMS  ~3 s left".
+std::string progressNote(const StreamStatus& s) {
+    if (s.phase != "streaming") return s.phase;
+    const double rate = s.seconds > 0 ? double(s.samples) / s.seconds : 0.0;
+    const uint64_t left = s.endSample > s.samples ? s.endSample - s.samples : 0;
+    char text[160];
+    std::snprintf(text, sizeof text, "%s samples  %.1f MB/s  %.2f gray RMS  ~%.0f s left",
+                  formatCount(s.samples).c_str(), s.seconds > 0 ? s.bytes / s.seconds / 1e6 : 0.0,
+                  s.rmsGray, rate > 0 ? double(left) / rate : 0.0);
+    return text;
+}
+
+void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSettings& v,
+                  const SessionResult& s, double rms) {
+    const nlohmann::ordered_json j = {{"cloud", s.cloud},
+                                      {"samples", s.samples},
+                                      {"bytes", s.bytes},
+                                      {"seconds", s.seconds},
+                                      {"frames", s.frames},
+                                      {"reconnects", s.reconnects},
+                                      {"reason", protocol::reasonName(s.reason)},
+                                      {"estimated_rms_gray", rms},
+                                      {"budget", protocol::sampleBudget(r.stop)},
+                                      {"url", args.positionalValue(0)},
+                                      {"volume", r.cloud.volume},
+                                      {"method", methodName(r.cloud.method)},
+                                      {"kernel", kernelName(r.cloud.kernel)},
+                                      {"seed", r.cloud.seed},
+                                      {"width", v.size.width},
+                                      {"height", v.size.height},
+                                      {"brightness", v.brightness}};
+    writeTextFile(v.outDir / "session.json", j.dump(2) + "\n");
+}
+
+}  // namespace
+
+int runView(int argc, char** argv) {
+    ArgParser args(
+        "mcvr-client view http://HOST:PORT/api/v1/volumes/NAME [options]",
+        "Streams the volume's point cloud from an mcvr server over a WebSocket and refines its\n"
+        "X-ray image as the samples arrive: frames at each doubling of the sample count, then\n"
+        "DIR/final.png, DIR/final.exr and DIR/session.json. Stops when the image needs no more\n"
+        "samples (Eq. 17 for its size and brightness, or --target-error); resumes a dropped\n"
+        "connection from the last whole chunk.");
+    addOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+    ViewSettings view;
+    view.size = sizeOption(args);
+    view.view = viewOptions(args);
+    view.brightness = brightnessOption(args);
+    view.outDir = args.get("out");
+    const StreamRequest request = streamRequest(args, view);
+
+    ProgressiveView image(view);
+    ProgressBar bar("stream");
+    ViewSession session(
+        request, image,
+        [&](const StreamStatus& s) {
+            const double f = s.phase == "streaming" && s.endSample > 0
+                                 ? double(s.samples) / double(s.endSample)
+                                 : s.phaseFraction;
+            bar.update(f, progressNote(s));
+        },
+        [&](const std::string& note) {
+            bar.finish();
+            std::fprintf(stderr, "note: %s\n", note.c_str());
+        });
+    const SessionResult result = session.run();
+    bar.finish();
+    image.writeFinal();
+    const double rms = image.estimatedRmsGray();
+    writeSession(args, request, view, result, rms);
+
+    std::printf("cloud        %s\n", result.cloud.c_str());
+    std::printf("samples      %llu (%s)\n", (unsigned long long)result.samples,
+                std::string(protocol::reasonName(result.reason)).c_str());
+    std::printf("rms error    %.3f gray levels (estimated)\n", rms);
+    std::printf("received     %.1f MB in %.2f s (%.1f MB/s), %llu frames, %d reconnects\n",
+                result.bytes / 1e6, result.seconds,
+                result.seconds > 0 ? result.bytes / result.seconds / 1e6 : 0.0,
+                (unsigned long long)result.frames, result.reconnects);
+    std::printf("images       %s/final.png, final.exr, frame_*.png\n", view.outDir.c_str());
+    const uint64_t budget = protocol::sampleBudget(request.stop);
+    if (result.reason == protocol::DoneReason::EndOfCloud && result.samples < budget)
+        std::fprintf(stderr,
+                     "warning: the cloud ended at %llu samples, fewer than the %llu the stopping "
+                     "rule asks for; ask for a larger cloud with --cloud-samples\n",
+                     (unsigned long long)result.samples, (unsigned long long)budget);
+    return 0;
+}
+
+}  // namespace mcvr::client

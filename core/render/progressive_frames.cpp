@@ -1,0 +1,38 @@
+#include "core/render/progressive_frames.h"
+
+#include <cstdio>
+
+#include "core/render/image_io.h"
+#include "core/render/image_quantization.h"
+#include "core/util/error.h"
+
+namespace mcvr {
+
+ProgressiveFrames::ProgressiveFrames(const std::filesystem::path& dir, double brightness,
+                                     uint64_t firstFrame)
+    : dir_(dir), brightness_(brightness), next_(std::max<uint64_t>(1, firstFrame)) {
+    std::filesystem::create_directories(dir_);
+    csv_.open(dir_ / "frames.csv", std::ios::trunc);
+    if (!csv_) throw Error((dir_ / "frames.csv").string() + ": cannot create the frame list");
+    csv_ << "frame,samples,estimated_rms_gray,file\n";
+}
+
+bool ProgressiveFrames::offer(const Accumulator& acc) {
+    if (acc.total() < next_) return false;
+    write(acc);
+    return true;
+}
+
+double ProgressiveFrames::write(const Accumulator& acc) {
+    char name[64];
+    std::snprintf(name, sizeof name, "frame_%02d_%llu.png", frame_,
+                  (unsigned long long)acc.total());
+    writeImage8((dir_ / name).string(), quantize(acc, brightness_), acc.size());
+    const double rms = estimatedRmsGray(acc, brightness_);
+    csv_ << frame_ << ',' << acc.total() << ',' << rms << ',' << name << '\n' << std::flush;
+    ++frame_;
+    while (next_ <= acc.total()) next_ *= 2;
+    return rms;
+}
+
+}  // namespace mcvr

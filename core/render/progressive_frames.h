@@ -1,0 +1,40 @@
+#pragma once
+// The frames of a progressive refinement, written to a folder at each
+// doubling of the sample count: frame_NN_SAMPLES.png (Eq. 15) and a
+// frames.csv listing each frame's samples and estimated error. The offline
+// `render --progressive` and the streaming client write the same sequence.
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+
+#include "core/render/accumulator.h"
+
+namespace mcvr {
+
+class ProgressiveFrames {
+  public:
+    /// The first frame once `firstFrame` samples are in; creates `dir`.
+    ProgressiveFrames(const std::filesystem::path& dir, double brightness,
+                      uint64_t firstFrame = 16384);
+
+    /// The sample count at which the next frame is due.
+    uint64_t next() const { return next_; }
+    /// Writes a frame of `acc` if it holds next() samples or more; returns
+    /// whether it did.
+    bool offer(const Accumulator& acc);
+    /// Writes a frame of `acc` now; the next one is due at the first
+    /// doubling past its count. Returns the frame's estimated RMS error in
+    /// gray levels.
+    double write(const Accumulator& acc);
+    int frames() const { return frame_; }
+
+  private:
+    std::filesystem::path dir_;
+    double brightness_;
+    std::ofstream csv_;
+    uint64_t next_;
+    int frame_ = 0;
+};
+
+}  // namespace mcvr
