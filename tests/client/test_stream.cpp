@@ -1,0 +1,313 @@
+// The WebSocket stream end to end: a real server on loopback, the real
+// client library, and the offline renderer's accumulation as the reference.
+
+#include <future>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "client/view_session.h"
+#include "core/cloud/cloud_reader.h"
+#include "core/render/image_io.h"
+#include "tests/client/ws_test_client.h"
+#include "tests/server/server_fixture.h"
+
+namespace mcvr::test {
+namespace {
+
+using namespace protocol;
+using client::ProgressiveView;
+using client::SessionResult;
+using client::StreamRequest;
+using client::ViewSession;
+using client::ViewSettings;
+
+// 1M samples in 64K-sample chunks: 16 chunks, enough for several frames.
+constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
+constexpr uint64_t kChunk = 65536;
+
+class StreamTest : public ServerFixture {
+  protected:
+    ViewSettings settings(const std::string& dir, double azimuth = 30.0) {
+        ViewSettings v;
+        v.size = {64, 48};
+        v.view.azimuthDeg = azimuth;
+        v.view.elevationDeg = 20.0;
+        v.outDir = out.path() / dir;
+        return v;
+    }
+
+    /// A request to the fixture's server, or to `at` when given.
+    StreamRequest request(StopRule stop, uint16_t at = 0) {
+        StreamRequest r;
+        r.url = client::StreamUrl::parse("http://127.0.0.1:" + std::to_string(at ? at : port) +
+                                         "/api/v1/volumes/blob");
+        r.cloud.volume = "blob";
+        r.cloud.samples = kCloudSamples;
+        r.stop = stop;
+        r.targetIntervalMs = 20;
+        r.timeout = std::chrono::seconds(10);
+        return r;
+    }
+
+    SessionResult run(const StreamRequest& r, ProgressiveView& view) {
+        return ViewSession(r, view).run();
+    }
+
+    /// The offline renderer's counts of the first `samples` of the cloud.
+    Accumulator offline(const std::string& hash, uint64_t samples, const ViewSettings& v) {
+        const PointCloud cloud = readCloud(cacheDir / "clouds" / (hash + ".mcpc"), samples);
+        EXPECT_EQ(cloud.size(), samples);
+        const Camera camera(cloud.header().volume, v.view, v.size);
+        Accumulator acc(v.size);
+        acc.add(cloud.header(), cloud.positions(), camera);
+        return acc;
+    }
+
+    void expectSameImage(const ProgressiveView& view, const Accumulator& reference) {
+        const auto a = view.accumulator().counts(), b = reference.counts();
+        EXPECT_EQ(view.accumulator().total(), reference.total());
+        ASSERT_EQ(a.size(), b.size());
+        EXPECT_TRUE(std::equal(a.begin(), a.end(), b.begin())) << "counts differ";
+    }
+
+    TempDir out;
+};
+
+TEST_F(StreamTest, FinalImageEqualsOfflineRenderOfTheSamePrefix) {
+    startServer();
+    const ViewSettings v = settings("a");
+    ProgressiveView view(v);
+    // 300000 samples round up to the fifth whole chunk.
+    const SessionResult r = run(request(SampleCountStop{300000}), view);
+    EXPECT_EQ(r.reason, DoneReason::StopRuleMet);
+    EXPECT_EQ(r.samples, 5 * kChunk);
+    EXPECT_EQ(r.reconnects, 0);
+    EXPECT_GE(r.frames, 2u);  // the first frame is one chunk
+    ASSERT_EQ(r.cloud.size(), 32u);
+    const Accumulator reference = offline(r.cloud, r.samples, v);
+    expectSameImage(view, reference);
+
+    // The float image on disk is the offline intensity, value for value.
+    view.writeFinal();
+    const ImageData<float> exr = readImageFloat((v.outDir / "final.exr").string());
+    const std::vector<float> expected = reference.intensity();
+    ASSERT_EQ(exr.data.size(), expected.size());
+    EXPECT_EQ(exr.data, expected);
+    EXPECT_TRUE(std::filesystem::exists(v.outDir / "frames.csv"));
+    EXPECT_TRUE(std::filesystem::exists(v.outDir / "frame_00_65536.png"));
+
+    EXPECT_EQ(metric("mcvr_streams_total"), 1);
+    EXPECT_EQ(metric("mcvr_stream_samples_total"), double(r.samples));
+    EXPECT_EQ(metric("mcvr_streams_done_total{reason=\"stop_rule\"}"), 1);
+    EXPECT_GT(metric("mcvr_stream_bytes_sent_total"), double(r.samples) * 6);
+    EXPECT_TRUE(logHas("\"event\":\"stream_done\""));
+}
+
+TEST_F(StreamTest, WholeCloudEndsAtEndOfCloud) {
+    startServer();
+    const ViewSettings v = settings("b");
+    ProgressiveView view(v);
+    const SessionResult r = run(request(SampleCountStop{kMaxSamples}), view);
+    EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
+    EXPECT_EQ(r.samples, kCloudSamples);
+    expectSameImage(view, offline(r.cloud, r.samples, v));
+}
+
+TEST_F(StreamTest, ResumesAfterTheServerDropsTheConnection) {
+    http::ServerLimits limits = testLimits();
+    limits.dropStreamAfterFrames = 2;
+    startServer(limits);
+    const ViewSettings v = settings("c", 75.0);
+    ProgressiveView view(v);
+    StreamRequest req = request(SampleCountStop{kMaxSamples});
+    req.maxReconnects = 3;
+    const SessionResult r = run(req, view);
+    EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
+    EXPECT_EQ(r.samples, kCloudSamples);
+    EXPECT_GE(r.reconnects, 1);
+    // Every sample once: the counts are those of the whole cloud.
+    expectSameImage(view, offline(r.cloud, r.samples, v));
+    EXPECT_GE(metric("mcvr_http_connections_closed_total{reason=\"fault\"}"), 1);
+    // Frames written into a connection that then broke are sent again.
+    EXPECT_GE(metric("mcvr_stream_samples_total"), double(kCloudSamples));
+}
+
+TEST_F(StreamTest, SeveralClientsAtOnce) {
+    startServer();
+    constexpr int kClients = 4;
+    std::vector<std::unique_ptr<ProgressiveView>> views;
+    std::vector<std::future<SessionResult>> results;
+    for (int i = 0; i < kClients; ++i) {
+        views.push_back(
+            std::make_unique<ProgressiveView>(settings("multi" + std::to_string(i), 20.0 * i)));
+        const uint64_t stop = (uint64_t(i) + 3) * kChunk;
+        results.push_back(std::async(std::launch::async, [&, i, stop] {
+            return ViewSession(request(SampleCountStop{stop}), *views[size_t(i)]).run();
+        }));
+    }
+    for (int i = 0; i < kClients; ++i) {
+        const SessionResult r = results[size_t(i)].get();
+        EXPECT_EQ(r.samples, (uint64_t(i) + 3) * kChunk);
+        expectSameImage(*views[size_t(i)],
+                        offline(r.cloud, r.samples, views[size_t(i)]->settings()));
+    }
+    // One cloud, built once for all of them (single flight).
+    EXPECT_EQ(metric("mcvr_clouds_built_total"), 1);
+    EXPECT_EQ(metric("mcvr_streams_total"), kClients);
+    EXPECT_EQ(metric("mcvr_stream_sessions_open"), 0);
+}
+
+TEST_F(StreamTest, ServerAnswersAnotherVersionWithVersionMismatchAndCloses) {
+    startServer();
+    RawStream s(port, "blob");
+    s.hello(kProtocolVersion + 1);
+    const ServerMessage m = s.readMessage();
+    const auto* mismatch = std::get_if<VersionMismatch>(&m);
+    ASSERT_NE(mismatch, nullptr) << messageType(m);
+    EXPECT_EQ(mismatch->clientProtocol, kProtocolVersion + 1);
+    EXPECT_EQ(mismatch->maxProtocol, kProtocolVersion);
+    EXPECT_FALSE(mismatch->message.empty());
+    EXPECT_TRUE(s.closedByServer());
+}
+
+// A server of another version, for the client's side of the mismatch.
+TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
+    boost::asio::io_context io;
+    boost::asio::ip::tcp::acceptor acceptor(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+    const uint16_t fakePort = acceptor.local_endpoint().port();
+    std::thread fake([&] {
+        boost::beast::websocket::stream<boost::asio::ip::tcp::socket> ws(acceptor.accept());
+        ws.accept();
+        boost::beast::flat_buffer buffer;
+        ws.read(buffer);
+        VersionMismatch reply{kProtocolVersion, kProtocolVersion + 1, kProtocolVersion + 1,
+                              "this server speaks protocol 2: upgrade the client"};
+        ws.write(boost::asio::buffer(serialize(ServerMessage{reply})));
+        boost::beast::error_code ec;
+        ws.close(boost::beast::websocket::close_code::normal, ec);
+    });
+    ProgressiveView view(settings("v"));
+    const StreamRequest r = request(SampleCountStop{kChunk}, fakePort);
+    std::string what;
+    try {
+        run(r, view);
+    } catch (const ProtocolError& e) {
+        what = e.what();
+    } catch (const std::exception& e) {
+        ADD_FAILURE() << "not a ProtocolError: " << e.what();
+    }
+    fake.join();
+    EXPECT_NE(what.find("protocol 2..2"), std::string::npos) << what;
+    EXPECT_NE(what.find("upgrade the client"), std::string::npos) << what;
+}
+
+TEST_F(StreamTest, ClientReportsAServerThatIsDown) {
+    uint16_t freePort = 0;
+    {
+        boost::asio::io_context io;
+        boost::asio::ip::tcp::acceptor a(io, {boost::asio::ip::make_address("127.0.0.1"), 0});
+        freePort = a.local_endpoint().port();
+    }
+    ProgressiveView view(settings("down"));
+    EXPECT_THROW(run(request(SampleCountStop{kChunk}, freePort), view), client::ConnectFailed);
+}
+
+TEST_F(StreamTest, MalformedMessagesGetAnErrorAndTheServerCarriesOn) {
+    startServer();
+    auto expectError = [](RawStream& s, ErrorCode code) {
+        const ServerMessage m = s.readMessage();
+        const auto* e = std::get_if<ErrorMessage>(&m);
+        ASSERT_NE(e, nullptr) << messageType(m);
+        EXPECT_EQ(e->code, code) << e->message;
+    };
+    {
+        RawStream s(port, "blob");
+        s.sendText("{\"type\": \"stream\"}");  // before hello
+        expectError(s, ErrorCode::BadMessage);
+        EXPECT_TRUE(s.closedByServer());
+    }
+    {
+        RawStream s(port, "blob");
+        s.sendText("not json at all");
+        expectError(s, ErrorCode::BadMessage);
+        EXPECT_TRUE(s.closedByServer());
+    }
+    {
+        RawStream s(port, "blob");
+        s.hello();
+        EXPECT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
+        s.sendBinary("MCVF and more");
+        expectError(s, ErrorCode::BadMessage);
+        EXPECT_TRUE(s.closedByServer());
+    }
+    {
+        RawStream s(port, "blob");
+        s.hello();
+        EXPECT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
+        s.sendText("{\"type\": \"pause\", \"pad\": \"" + std::string(100000, 'x') + "\"}");
+        expectError(s, ErrorCode::LimitExceeded);
+        EXPECT_TRUE(s.closedByServer());
+    }
+    {
+        // Well formed but not valid now: an error, and the connection stays.
+        RawStream s(port, "blob");
+        s.hello();
+        EXPECT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
+        s.sendText(serialize(ClientMessage{Ack{3, 0, 0}}));
+        expectError(s, ErrorCode::BadRequest);
+        s.sendText(serialize(ClientMessage{Pause{}}));
+        expectError(s, ErrorCode::BadRequest);
+        Stream st;
+        st.cloud.params = CloudParams{"blob", kCloudSamples};
+        st.firstSample = 12345;  // not a chunk boundary
+        s.sendText(serialize(ClientMessage{st}));
+        ServerMessage m = s.readMessage();
+        while (std::holds_alternative<Progress>(m)) m = s.readMessage();
+        ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+        EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::BadRequest);
+    }
+    EXPECT_GE(metric("mcvr_stream_errors_total{code=\"bad_message\"}"), 3);
+    EXPECT_EQ(metric("mcvr_stream_errors_total{code=\"limit_exceeded\"}"), 1);
+    // The server still streams to a well-behaved client.
+    ProgressiveView view(settings("after"));
+    const SessionResult r = run(request(SampleCountStop{kChunk}), view);
+    EXPECT_EQ(r.samples, kChunk);
+}
+
+TEST_F(StreamTest, PauseHoldsFramesAndStopEndsTheStream) {
+    startServer();
+    RawStream s(port, "blob");
+    s.hello();
+    ASSERT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
+    Stream st;
+    st.cloud.params = CloudParams{"blob", kCloudSamples};
+    s.sendText(serialize(ClientMessage{st}));
+    s.sendText(serialize(ClientMessage{Pause{}}));
+    ServerMessage m = s.readMessage();
+    while (std::holds_alternative<Progress>(m)) m = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
+    EXPECT_EQ(std::get<CloudDescription>(m).endSample, kCloudSamples);
+    // Paused before the cloud was ready: no frame comes, so "stop" is
+    // answered at once, at the first sample.
+    s.sendText(serialize(ClientMessage{protocol::Stop{}}));
+    m = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<Done>(m)) << messageType(m);
+    EXPECT_EQ(std::get<Done>(m).reason, DoneReason::Stopped);
+    EXPECT_EQ(std::get<Done>(m).samples, 0u);
+}
+
+TEST_F(StreamTest, NoHelloWithinTheIdleTimeoutIsClosed) {
+    http::ServerLimits limits = testLimits();
+    limits.streamIdleTimeout = std::chrono::milliseconds(300);
+    startServer(limits);
+    RawStream s(port, "blob");
+    const ServerMessage m = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+    EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::Timeout);
+    EXPECT_TRUE(s.closedByServer());
+    EXPECT_GE(metric("mcvr_http_connections_closed_total{reason=\"timeout\"}"), 1);
+}
+
+}  // namespace
+}  // namespace mcvr::test

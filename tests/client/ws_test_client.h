@@ -1,0 +1,65 @@
+#pragma once
+// A raw blocking WebSocket peer for the stream tests: it sends what a
+// well-behaved client would not (text before hello, binary messages,
+// oversized or malformed JSON) and reads the server's answers. Reads time
+// out (SO_RCVTIMEO) so that a server that fails to answer fails the test
+// instead of hanging it.
+
+#include <sys/socket.h>
+#include <sys/time.h>
+
+#include <string>
+
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/websocket.hpp>
+
+#include "protocol/protocol.h"
+
+namespace mcvr::test {
+
+class RawStream {
+  public:
+    RawStream(uint16_t port, const std::string& volume) : ws_(io_) {
+        auto& socket = ws_.next_layer();
+        socket.connect({boost::asio::ip::make_address("127.0.0.1"), port});
+        timeval tv{10, 0};
+        setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
+        ws_.handshake("127.0.0.1", "/api/v1/volumes/" + volume + "/stream");
+    }
+
+    void sendText(const std::string& text) {
+        ws_.text(true);
+        ws_.write(boost::asio::buffer(text));
+    }
+    void sendBinary(const std::string& bytes) {
+        ws_.binary(true);
+        ws_.write(boost::asio::buffer(bytes));
+    }
+    void hello(int64_t version = protocol::kProtocolVersion) {
+        sendText(
+            protocol::serialize(protocol::ClientMessage{protocol::Hello{version, "raw-test/1"}}));
+    }
+
+    /// The next text message from the server, parsed.
+    protocol::ServerMessage readMessage() {
+        boost::beast::flat_buffer buffer;
+        ws_.read(buffer);
+        return protocol::parseServerMessage(boost::beast::buffers_to_string(buffer.data()));
+    }
+    /// Whether the server closes the connection (rather than sending more).
+    bool closedByServer() {
+        boost::beast::flat_buffer buffer;
+        boost::beast::error_code ec;
+        ws_.read(buffer, ec);
+        return ec == boost::beast::websocket::error::closed || ec == boost::asio::error::eof ||
+               ec == boost::asio::error::connection_reset;
+    }
+
+  private:
+    boost::asio::io_context io_;
+    boost::beast::websocket::stream<boost::asio::ip::tcp::socket> ws_;
+};
+
+}  // namespace mcvr::test
