@@ -6,3 +6,11 @@ mcvr_add_test(test_client
     test_client_units.cpp
   LABELS client:server
   LIBS mcvr_client mcvr_http)
+
+# The executable: help, exit codes, files written.
+mcvr_add_test(test_client_command
+  SOURCES test_client_command.cpp
+  LABELS client:server
+  LIBS mcvr_http)
+add_dependencies(test_client_command mcvr-client)
+target_compile_definitions(test_client_command PRIVATE MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>")
