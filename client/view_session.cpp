@@ -162,7 +162,7 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     connection.send(
         serialize(ClientMessage{Ack{frame.header.sequence, view_.samples(), connectionBytes_}}));
     status("streaming");
-    if (request_.targetErrorGray && !stopSent_ &&
+    if (request_.targetErrorGray && !stopSent_ && view_.samples() < endSample_ &&
         view_.estimatedRmsGray() <= *request_.targetErrorGray) {
         stopSent_ = true;
         connection.send(serialize(ClientMessage{protocol::Stop{}}));

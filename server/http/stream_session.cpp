@@ -287,6 +287,9 @@ void StreamSession::handle(const SetStop& m) {
 }
 
 void StreamSession::handle(const Stop&) {
+    // A stop that crossed the server's `done` on the wire is not an error:
+    // the stream it meant has ended already.
+    if (phase_ == Phase::Idle && active_) return;
     requireStream("stop");
     endStream(DoneReason::Stopped);
 }

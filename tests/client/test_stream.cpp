@@ -297,6 +297,49 @@ TEST_F(StreamTest, PauseHoldsFramesAndStopEndsTheStream) {
     EXPECT_EQ(std::get<Done>(m).samples, 0u);
 }
 
+TEST_F(StreamTest, SetStopMidStreamMovesTheEnd) {
+    startServer();
+    RawStream s(port, "blob");
+    s.hello();
+    ASSERT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
+    Stream st;
+    st.cloud.params = CloudParams{"blob", kCloudSamples};
+    s.sendText(serialize(ClientMessage{st}));
+    uint64_t frames = 0, samples = 0;
+    for (;;) {
+        bool binary = false;
+        const std::string m = s.readRaw(&binary);
+        if (binary) {
+            const auto bytes = std::span(reinterpret_cast<const uint8_t*>(m.data()), m.size());
+            const FrameView f = decodeFrame(bytes);
+            EXPECT_EQ(f.header.firstSample, samples);
+            samples += f.header.sampleCount;
+            // After the first frame, the rule changes to three chunks.
+            if (frames++ == 0)
+                s.sendText(serialize(ClientMessage{SetStop{SampleCountStop{3 * kChunk}}}));
+            s.sendText(serialize(ClientMessage{Ack{f.header.sequence, samples, 0}}));
+            continue;
+        }
+        const ServerMessage msg = parseServerMessage(m);
+        if (const auto* c = std::get_if<CloudDescription>(&msg)) {
+            EXPECT_EQ(c->endSample, kCloudSamples);
+        }
+        if (const auto* d = std::get_if<Done>(&msg)) {
+            EXPECT_EQ(d->reason, DoneReason::StopRuleMet);
+            EXPECT_EQ(d->samples, 3 * kChunk);
+            break;
+        }
+        ASSERT_FALSE(std::holds_alternative<ErrorMessage>(msg)) << m;
+    }
+    EXPECT_EQ(samples, 3 * kChunk);
+    // A stop that crosses the done is no error; the connection still works.
+    s.sendText(serialize(ClientMessage{protocol::Stop{}}));
+    s.sendText(serialize(ClientMessage{Pause{}}));
+    const ServerMessage m = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+    EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::BadRequest);  // the pause, not the stop
+}
+
 TEST_F(StreamTest, NoHelloWithinTheIdleTimeoutIsClosed) {
     http::ServerLimits limits = testLimits();
     limits.streamIdleTimeout = std::chrono::milliseconds(300);

@@ -42,6 +42,14 @@ class RawStream {
             protocol::serialize(protocol::ClientMessage{protocol::Hello{version, "raw-test/1"}}));
     }
 
+    /// The next message, text or binary (then *binary is set).
+    std::string readRaw(bool* binary) {
+        boost::beast::flat_buffer buffer;
+        ws_.read(buffer);
+        *binary = ws_.got_binary();
+        return boost::beast::buffers_to_string(buffer.data());
+    }
+
     /// The next text message from the server, parsed.
     protocol::ServerMessage readMessage() {
         boost::beast::flat_buffer buffer;
