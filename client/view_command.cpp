@@ -92,6 +92,7 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                       {"reconnects", s.reconnects},
                                       {"reason", protocol::reasonName(s.reason)},
                                       {"estimated_rms_gray", rms},
+                                      {"first_frame_seconds", s.firstFrameSeconds},
                                       {"budget", protocol::sampleBudget(r.stop)},
                                       {"url", args.positionalValue(0)},
                                       {"volume", r.cloud.volume},
@@ -102,6 +103,12 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                       {"height", v.size.height},
                                       {"brightness", v.brightness}};
     writeTextFile(v.outDir / "session.json", j.dump(2) + "\n");
+    std::string csv = "frame,seconds,samples,bytes\n";
+    for (size_t i = 0; i < s.arrivals.size(); ++i)
+        csv += std::to_string(i) + "," + std::to_string(s.arrivals[i].seconds) + "," +
+               std::to_string(s.arrivals[i].samples) + "," + std::to_string(s.arrivals[i].bytes) +
+               "\n";
+    writeTextFile(v.outDir / "stream.csv", csv);
 }
 
 }  // namespace
@@ -111,9 +118,9 @@ int runView(int argc, char** argv) {
         "mcvr-client view http://HOST:PORT/api/v1/volumes/NAME [options]",
         "Streams the volume's point cloud from an mcvr server over a WebSocket and refines its\n"
         "X-ray image as the samples arrive: frames at each doubling of the sample count, then\n"
-        "DIR/final.png, DIR/final.exr and DIR/session.json. Stops when the image needs no more\n"
-        "samples (Eq. 17 for its size and brightness, or --target-error); resumes a dropped\n"
-        "connection from the last whole chunk.");
+        "DIR/final.png, DIR/final.exr, DIR/session.json and DIR/stream.csv (when each frame\n"
+        "arrived). Stops when the image needs no more samples (Eq. 17 for its size and\n"
+        "brightness, or --target-error); resumes a dropped connection from the last whole chunk.");
     addOptions(args);
     if (!args.parse(argc, argv)) return 0;
     ViewSettings view;

@@ -100,6 +100,7 @@ bool ViewSession::streamOnce(StreamConnection& connection) {
     samplesAtConnect_ = view_.samples();
     stopSent_ = false;
     connection.send(serialize(ClientMessage{s}));
+    if (!firstStreamSent_) firstStreamSent_ = Clock::now();
     for (;;) {
         const StreamConnection::Message m = connection.read();
         if (m.binary)
@@ -158,7 +159,11 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     view_.add(decoded);
     connectionBytes_ += bytes.size();
     result_.bytes += bytes.size();
-    ++result_.frames;
+    const auto now = Clock::now();
+    if (result_.frames++ == 0)
+        result_.firstFrameSeconds = std::chrono::duration<double>(now - *firstStreamSent_).count();
+    result_.arrivals.push_back(
+        {std::chrono::duration<double>(now - start_).count(), view_.samples(), result_.bytes});
     connection.send(
         serialize(ClientMessage{Ack{frame.header.sequence, view_.samples(), connectionBytes_}}));
     status("streaming");

@@ -13,6 +13,7 @@
 #include <functional>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "client/progressive_view.h"
 #include "client/stream_connection.h"
@@ -45,6 +46,14 @@ struct StreamStatus {
     double phaseFraction = 0.0;
 };
 
+/// When a frame arrived, for benches: seconds since run() began, and the
+/// samples and bytes held once it was added.
+struct FrameArrival {
+    double seconds = 0.0;
+    uint64_t samples = 0;
+    uint64_t bytes = 0;
+};
+
 struct SessionResult {
     std::string cloud;  ///< the content hash
     uint64_t samples = 0;
@@ -53,6 +62,10 @@ struct SessionResult {
     uint64_t frames = 0;
     int reconnects = 0;
     protocol::DoneReason reason = protocol::DoneReason::EndOfCloud;
+    /// From the first `stream` request sent to the first frame received:
+    /// a round trip plus the frame's transfer once the cloud exists.
+    double firstFrameSeconds = 0.0;
+    std::vector<FrameArrival> arrivals;
 };
 
 class ViewSession {
@@ -87,6 +100,7 @@ class ViewSession {
     std::optional<ChunkDecoder> decoder_;
     SessionResult result_;
     Clock::time_point start_ = Clock::now();
+    std::optional<Clock::time_point> firstStreamSent_;
     uint64_t endSample_ = 0;
     uint64_t connectionBytes_ = 0;
     uint64_t samplesAtConnect_ = 0;

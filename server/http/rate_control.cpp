@@ -10,33 +10,42 @@ namespace {
 constexpr double kNewSampleWeight = 0.3;
 // A frame may be at most this many times the largest one sent before.
 constexpr double kMaxGrowth = 4.0;
+// Acks a goodput sample spans.
+constexpr size_t kAckWindow = 4;
 
 }  // namespace
 
 RateControl::RateControl(double targetIntervalMs) : intervalS_(targetIntervalMs / 1000.0) {}
 
 void RateControl::sent(uint64_t sequence, uint64_t bytes, Clock::time_point t) {
+    // After an idle spell (nothing in flight) the time between the last ack
+    // and the next one is not delivery time: measure afresh from this send.
+    if (inFlight_.empty()) acks_.clear();
     inFlight_.push_back({sequence, bytes, t});
     largestFrame_ = std::max(largestFrame_, double(bytes));
 }
 
 void RateControl::acked(uint64_t sequence, Clock::time_point t) {
     if (inFlight_.empty() || inFlight_.front().sequence > sequence) return;
-    // The frames' bytes were delivered between the later of the first one's
-    // send and the previous ack, and now: while frames queue behind each
-    // other, the gap between acks is the time the link took for them.
-    const Clock::time_point first = inFlight_.front().sent;
-    const Clock::time_point from = lastAck_ ? std::max(*lastAck_, first) : first;
+    const Clock::time_point firstSent = inFlight_.front().sent;
     uint64_t bytes = 0;
     while (!inFlight_.empty() && inFlight_.front().sequence <= sequence) {
         bytes += inFlight_.front().bytes;
         inFlight_.pop_front();
     }
-    const double seconds = std::max(1e-6, std::chrono::duration<double>(t - from).count());
-    const double sample = double(bytes) / seconds;
+    if (acks_.empty()) acks_.push_back({firstSent, 0});  // delivery began with the send
+    acks_.push_back({t, bytes});
+    while (acks_.size() > kAckWindow + 1) acks_.pop_front();
+    // Bytes acknowledged over the span of the last few acks: a client that
+    // acks two frames at once (the second arrived while it added the first)
+    // does not look like an infinitely fast link.
+    uint64_t windowBytes = 0;
+    for (size_t i = 1; i < acks_.size(); ++i) windowBytes += acks_[i].bytes;
+    const double seconds =
+        std::max(1e-6, std::chrono::duration<double>(t - acks_.front().time).count());
+    const double sample = double(windowBytes) / seconds;
     goodput_ =
         goodput_ == 0.0 ? sample : (1.0 - kNewSampleWeight) * goodput_ + kNewSampleWeight * sample;
-    lastAck_ = t;
 }
 
 std::optional<double> RateControl::frameBytes() const {

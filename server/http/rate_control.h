@@ -41,11 +41,17 @@ class RateControl {
         Clock::time_point sent;
     };
 
+    struct AckEvent {
+        Clock::time_point time;
+        uint64_t bytes;  ///< acknowledged at `time`
+    };
+
     double intervalS_;
     double goodput_ = 0.0;
     double largestFrame_ = 0.0;
     std::deque<InFlight> inFlight_;
-    std::optional<Clock::time_point> lastAck_;
+    /// The last few acks, preceded by where their span starts.
+    std::deque<AckEvent> acks_;
 };
 
 }  // namespace mcvr::http

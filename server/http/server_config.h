@@ -38,8 +38,8 @@ struct ServerLimits {
     /// sends nothing at all (not even the pong to the server's ping) for that
     /// long is closed. Frame writes share writeTimeout.
     std::chrono::milliseconds streamIdleTimeout{std::chrono::seconds(30)};
-    uint32_t streamMaxUnackedFrames = 2;           ///< 1 .. 64 (protocol/limits.h)
-    uint32_t streamMaxFrameBytes = 64u << 20;      ///< payload cap of a frame
+    uint32_t streamMaxUnackedFrames = 2;       ///< 1 .. 64 (protocol/limits.h)
+    uint32_t streamMaxFrameBytes = 64u << 20;  ///< payload cap of a frame
     /// Fault injection for resume tests and benches: after this many frames
     /// on one connection the server drops it without a close handshake, as a
     /// broken network would. 0 (the default) never drops.

@@ -74,7 +74,8 @@ void ServerMetrics::streamText(std::string& out) const {
     sample(out, "mcvr_stream_chunks_total", streamChunks.load());
     metric(out, "mcvr_stream_samples_total", "counter", "Samples written in frames.");
     sample(out, "mcvr_stream_samples_total", streamSamples.load());
-    metric(out, "mcvr_stream_bytes_sent_total", "counter", "Frame bytes written, headers included.");
+    metric(out, "mcvr_stream_bytes_sent_total", "counter",
+           "Frame bytes written, headers included.");
     sample(out, "mcvr_stream_bytes_sent_total", streamBytes.load());
     metric(out, "mcvr_streams_done_total", "counter", "Streams ended, by done reason.");
     for (const auto& [reason, n] : streamsDone_)

@@ -411,16 +411,20 @@ void StreamSession::pump() {
     endStream(wholeCloud ? DoneReason::EndOfCloud : DoneReason::StopRuleMet);
 }
 
-// Whole chunks from nextChunk_ whose bytes fit the rate controller's frame
-// size and the caps: at least one.
+// Whole chunks from nextChunk_ whose bytes come nearest the rate
+// controller's frame size (rounding down would shorten every interval by
+// up to a chunk's time), within the caps: at least one.
 uint64_t StreamSession::chunksForNextFrame() const {
     const uint64_t cap = std::min<uint64_t>(context_.config.limits.streamMaxFrameBytes,
                                             active_->request.maxFrameBytes);
-    const double target = std::min<double>(double(cap), rate_->frameBytes().value_or(0.0));
+    const double target = rate_->frameBytes().value_or(0.0);
     uint64_t n = 1;
-    while (nextChunk_ + n < endChunk_ && n < kMaxChunksPerFrame &&
-           double(file_->bytes(nextChunk_, n + 1)) <= target)
+    while (nextChunk_ + n < endChunk_ && n < kMaxChunksPerFrame) {
+        const double now = double(file_->bytes(nextChunk_, n));
+        const double more = double(file_->bytes(nextChunk_, n + 1));
+        if (more > double(cap) || more - target >= target - now) break;
         ++n;
+    }
     return n;
 }
 
