@@ -36,7 +36,7 @@ struct ServerLimits {
     /// `hello` must come within streamIdleTimeout of the upgrade, and an ack
     /// within it of the last one while frames are unacknowledged; a peer that
     /// sends nothing at all (not even the pong to the server's ping) for that
-    /// long is closed. Frame writes share writeTimeout.
+    /// long is closed. A frame write must finish within writeTimeout.
     std::chrono::milliseconds streamIdleTimeout{std::chrono::seconds(30)};
     uint32_t streamMaxUnackedFrames = 2;       ///< 1 .. 64 (protocol/limits.h)
     uint32_t streamMaxFrameBytes = 64u << 20;  ///< payload cap of a frame

@@ -30,6 +30,14 @@ std::string label(std::string_view value) {
     return s;
 }
 
+// A counter with one label, one sample per value seen.
+void labelled(std::string& out, const char* name, const char* help, const char* key,
+              const std::map<std::string, uint64_t>& values) {
+    metric(out, name, "counter", help);
+    for (const auto& [value, n] : values)
+        sample(out, std::string(name) + "{" + key + "=\"" + label(value) + "\"}", n);
+}
+
 std::string number(double v) {
     char text[32];
     std::snprintf(text, sizeof text, "%.9g", v);
@@ -66,23 +74,25 @@ void ServerMetrics::streamError(std::string_view code) {
 void ServerMetrics::streamText(std::string& out) const {
     metric(out, "mcvr_stream_sessions_open", "gauge", "WebSocket stream connections open now.");
     sample(out, "mcvr_stream_sessions_open", streamSessionsOpen.load());
-    metric(out, "mcvr_streams_total", "counter", "Stream requests that reached their cloud.");
-    sample(out, "mcvr_streams_total", streamsStarted.load());
-    metric(out, "mcvr_stream_frames_total", "counter", "Chunk frames written.");
-    sample(out, "mcvr_stream_frames_total", streamFrames.load());
-    metric(out, "mcvr_stream_chunks_total", "counter", "Cloud chunks written in frames.");
-    sample(out, "mcvr_stream_chunks_total", streamChunks.load());
-    metric(out, "mcvr_stream_samples_total", "counter", "Samples written in frames.");
-    sample(out, "mcvr_stream_samples_total", streamSamples.load());
-    metric(out, "mcvr_stream_bytes_sent_total", "counter",
-           "Frame bytes written, headers included.");
-    sample(out, "mcvr_stream_bytes_sent_total", streamBytes.load());
-    metric(out, "mcvr_streams_done_total", "counter", "Streams ended, by done reason.");
-    for (const auto& [reason, n] : streamsDone_)
-        sample(out, "mcvr_streams_done_total{reason=\"" + label(reason) + "\"}", n);
-    metric(out, "mcvr_stream_errors_total", "counter", "Error messages sent on streams, by code.");
-    for (const auto& [code, n] : streamErrors_)
-        sample(out, "mcvr_stream_errors_total{code=\"" + label(code) + "\"}", n);
+    const struct {
+        const char* name;
+        const char* help;
+        uint64_t value;
+    } counters[] = {
+        {"mcvr_streams_total", "Stream requests that reached their cloud.", streamsStarted},
+        {"mcvr_stream_frames_total", "Chunk frames written.", streamFrames},
+        {"mcvr_stream_chunks_total", "Cloud chunks written in frames.", streamChunks},
+        {"mcvr_stream_samples_total", "Samples written in frames.", streamSamples},
+        {"mcvr_stream_bytes_sent_total", "Frame bytes written, headers included.", streamBytes},
+    };
+    for (const auto& c : counters) {
+        metric(out, c.name, "counter", c.help);
+        sample(out, c.name, c.value);
+    }
+    labelled(out, "mcvr_streams_done_total", "Streams ended, by done reason.", "reason",
+             streamsDone_);
+    labelled(out, "mcvr_stream_errors_total", "Error messages sent on streams, by code.", "code",
+             streamErrors_);
 }
 
 std::string ServerMetrics::text() const {
@@ -95,9 +105,8 @@ std::string ServerMetrics::text() const {
     sample(out, "mcvr_http_bytes_sent_total", bytesSent.load());
 
     std::lock_guard lock(mutex_);
-    metric(out, "mcvr_http_connections_closed_total", "counter", "Connections closed, by reason.");
-    for (const auto& [reason, n] : closed_)
-        sample(out, "mcvr_http_connections_closed_total{reason=\"" + label(reason) + "\"}", n);
+    labelled(out, "mcvr_http_connections_closed_total", "Connections closed, by reason.", "reason",
+             closed_);
     metric(out, "mcvr_http_requests_total", "counter", "Requests answered, by route and status.");
     for (const auto& [key, n] : requests_)
         sample(out,

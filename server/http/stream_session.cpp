@@ -599,7 +599,7 @@ void StreamSession::checkDeadlines() {
     const ServerLimits& l = context_.config.limits;
     const auto now = Clock::now();
     if (writing_ && now - writeStart_ > l.writeTimeout)
-        return finish("timeout", "a frame write made no progress within the write timeout");
+        return finish("timeout", "a write did not finish within the write timeout");
     if (closing_) return;
     if (phase_ == Phase::Hello && now - opened_ > l.streamIdleTimeout)
         return sendError(ErrorCode::Timeout, "no \"hello\" within " +

@@ -26,6 +26,21 @@ using client::ViewSettings;
 constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 constexpr uint64_t kChunk = 65536;
 
+/// Asks the raw peer's server for the blob's test cloud from `firstSample`.
+void requestCloud(RawStream& s, uint64_t firstSample = 0) {
+    Stream st;
+    st.cloud.params = CloudParams{"blob", kCloudSamples};
+    st.firstSample = firstSample;
+    s.sendText(serialize(ClientMessage{st}));
+}
+
+/// The next message that is not "progress".
+ServerMessage afterProgress(RawStream& s) {
+    ServerMessage m = s.readMessage();
+    while (std::holds_alternative<Progress>(m)) m = s.readMessage();
+    return m;
+}
+
 class StreamTest : public ServerFixture {
   protected:
     ViewSettings settings(const std::string& dir, double azimuth = 30.0) {
@@ -221,49 +236,36 @@ TEST_F(StreamTest, MalformedMessagesGetAnErrorAndTheServerCarriesOn) {
         ASSERT_NE(e, nullptr) << messageType(m);
         EXPECT_EQ(e->code, code) << e->message;
     };
-    {
+    // Errors about the connection itself: the error, then the close.
+    const struct {
+        bool greet;
+        bool binary;
+        std::string bytes;
+        ErrorCode code;
+    } closing[] = {
+        {false, false, "{\"type\": \"stream\"}", ErrorCode::BadMessage},  // before hello
+        {false, false, "not json at all", ErrorCode::BadMessage},
+        {true, true, "MCVF and more", ErrorCode::BadMessage},
+        {true, false, "{\"type\": \"pause\", \"pad\": \"" + std::string(100000, 'x') + "\"}",
+         ErrorCode::LimitExceeded},
+    };
+    for (const auto& c : closing) {
         RawStream s(port, "blob");
-        s.sendText("{\"type\": \"stream\"}");  // before hello
-        expectError(s, ErrorCode::BadMessage);
-        EXPECT_TRUE(s.closedByServer());
-    }
-    {
-        RawStream s(port, "blob");
-        s.sendText("not json at all");
-        expectError(s, ErrorCode::BadMessage);
-        EXPECT_TRUE(s.closedByServer());
-    }
-    {
-        RawStream s(port, "blob");
-        s.hello();
-        EXPECT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
-        s.sendBinary("MCVF and more");
-        expectError(s, ErrorCode::BadMessage);
-        EXPECT_TRUE(s.closedByServer());
-    }
-    {
-        RawStream s(port, "blob");
-        s.hello();
-        EXPECT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
-        s.sendText("{\"type\": \"pause\", \"pad\": \"" + std::string(100000, 'x') + "\"}");
-        expectError(s, ErrorCode::LimitExceeded);
-        EXPECT_TRUE(s.closedByServer());
+        if (c.greet) s.greet();
+        c.binary ? s.sendBinary(c.bytes) : s.sendText(c.bytes);
+        expectError(s, c.code);
+        EXPECT_TRUE(s.closedByServer()) << c.bytes.substr(0, 40);
     }
     {
         // Well formed but not valid now: an error, and the connection stays.
         RawStream s(port, "blob");
-        s.hello();
-        EXPECT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
+        s.greet();
         s.sendText(serialize(ClientMessage{Ack{3, 0, 0}}));
         expectError(s, ErrorCode::BadRequest);
         s.sendText(serialize(ClientMessage{Pause{}}));
         expectError(s, ErrorCode::BadRequest);
-        Stream st;
-        st.cloud.params = CloudParams{"blob", kCloudSamples};
-        st.firstSample = 12345;  // not a chunk boundary
-        s.sendText(serialize(ClientMessage{st}));
-        ServerMessage m = s.readMessage();
-        while (std::holds_alternative<Progress>(m)) m = s.readMessage();
+        requestCloud(s, 12345);  // not a chunk boundary
+        const ServerMessage m = afterProgress(s);
         ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
         EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::BadRequest);
     }
@@ -278,14 +280,10 @@ TEST_F(StreamTest, MalformedMessagesGetAnErrorAndTheServerCarriesOn) {
 TEST_F(StreamTest, PauseHoldsFramesAndStopEndsTheStream) {
     startServer();
     RawStream s(port, "blob");
-    s.hello();
-    ASSERT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
-    Stream st;
-    st.cloud.params = CloudParams{"blob", kCloudSamples};
-    s.sendText(serialize(ClientMessage{st}));
+    s.greet();
+    requestCloud(s);
     s.sendText(serialize(ClientMessage{Pause{}}));
-    ServerMessage m = s.readMessage();
-    while (std::holds_alternative<Progress>(m)) m = s.readMessage();
+    ServerMessage m = afterProgress(s);
     ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
     EXPECT_EQ(std::get<CloudDescription>(m).endSample, kCloudSamples);
     // Paused before the cloud was ready: no frame comes, so "stop" is
@@ -300,11 +298,8 @@ TEST_F(StreamTest, PauseHoldsFramesAndStopEndsTheStream) {
 TEST_F(StreamTest, SetStopMidStreamMovesTheEnd) {
     startServer();
     RawStream s(port, "blob");
-    s.hello();
-    ASSERT_TRUE(std::holds_alternative<Welcome>(s.readMessage()));
-    Stream st;
-    st.cloud.params = CloudParams{"blob", kCloudSamples};
-    s.sendText(serialize(ClientMessage{st}));
+    s.greet();
+    requestCloud(s);
     uint64_t frames = 0, samples = 0;
     for (;;) {
         bool binary = false;
@@ -338,6 +333,22 @@ TEST_F(StreamTest, SetStopMidStreamMovesTheEnd) {
     const ServerMessage m = s.readMessage();
     ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
     EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::BadRequest);  // the pause, not the stop
+}
+
+TEST_F(StreamTest, ShutdownTellsAStreamingClientAndCloses) {
+    startServer();
+    RawStream s(port, "blob");
+    s.greet();
+    requestCloud(s);
+    s.sendText(serialize(ClientMessage{Pause{}}));
+    ASSERT_TRUE(std::holds_alternative<CloudDescription>(afterProgress(s)));
+    // A future's destructor waits for it, even when an assertion returns early.
+    auto stopper = std::async(std::launch::async, [this] { server->stop(); });
+    const ServerMessage m = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+    EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::ShuttingDown);
+    EXPECT_TRUE(s.closedByServer());
+    stopper.get();
 }
 
 TEST_F(StreamTest, NoHelloWithinTheIdleTimeoutIsClosed) {

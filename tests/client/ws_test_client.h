@@ -10,6 +10,8 @@
 
 #include <string>
 
+#include <gtest/gtest.h>
+
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
@@ -40,6 +42,13 @@ class RawStream {
     void hello(int64_t version = protocol::kProtocolVersion) {
         sendText(
             protocol::serialize(protocol::ClientMessage{protocol::Hello{version, "raw-test/1"}}));
+    }
+
+    /// hello, and the welcome that must answer it.
+    void greet() {
+        hello();
+        const protocol::ServerMessage m = readMessage();
+        EXPECT_TRUE(std::holds_alternative<protocol::Welcome>(m)) << protocol::messageType(m);
     }
 
     /// The next message, text or binary (then *binary is set).
