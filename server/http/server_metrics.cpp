@@ -30,6 +30,14 @@ std::string label(std::string_view value) {
     return s;
 }
 
+// A counter with one label, one sample per value seen.
+void labelled(std::string& out, const char* name, const char* help, const char* key,
+              const std::map<std::string, uint64_t>& values) {
+    metric(out, name, "counter", help);
+    for (const auto& [value, n] : values)
+        sample(out, std::string(name) + "{" + key + "=\"" + label(value) + "\"}", n);
+}
+
 std::string number(double v) {
     char text[32];
     std::snprintf(text, sizeof text, "%.9g", v);
@@ -53,6 +61,40 @@ void ServerMetrics::request(std::string_view route, int status, double seconds) 
     ++latencyCount_;
 }
 
+void ServerMetrics::streamDone(std::string_view reason) {
+    std::lock_guard lock(mutex_);
+    ++streamsDone_[std::string(reason)];
+}
+
+void ServerMetrics::streamError(std::string_view code) {
+    std::lock_guard lock(mutex_);
+    ++streamErrors_[std::string(code)];
+}
+
+void ServerMetrics::streamText(std::string& out) const {
+    metric(out, "mcvr_stream_sessions_open", "gauge", "WebSocket stream connections open now.");
+    sample(out, "mcvr_stream_sessions_open", streamSessionsOpen.load());
+    const struct {
+        const char* name;
+        const char* help;
+        uint64_t value;
+    } counters[] = {
+        {"mcvr_streams_total", "Stream requests that reached their cloud.", streamsStarted},
+        {"mcvr_stream_frames_total", "Chunk frames written.", streamFrames},
+        {"mcvr_stream_chunks_total", "Cloud chunks written in frames.", streamChunks},
+        {"mcvr_stream_samples_total", "Samples written in frames.", streamSamples},
+        {"mcvr_stream_bytes_sent_total", "Frame bytes written, headers included.", streamBytes},
+    };
+    for (const auto& c : counters) {
+        metric(out, c.name, "counter", c.help);
+        sample(out, c.name, c.value);
+    }
+    labelled(out, "mcvr_streams_done_total", "Streams ended, by done reason.", "reason",
+             streamsDone_);
+    labelled(out, "mcvr_stream_errors_total", "Error messages sent on streams, by code.", "code",
+             streamErrors_);
+}
+
 std::string ServerMetrics::text() const {
     std::string out;
     metric(out, "mcvr_http_connections_open", "gauge", "Connections open now.");
@@ -63,9 +105,8 @@ std::string ServerMetrics::text() const {
     sample(out, "mcvr_http_bytes_sent_total", bytesSent.load());
 
     std::lock_guard lock(mutex_);
-    metric(out, "mcvr_http_connections_closed_total", "counter", "Connections closed, by reason.");
-    for (const auto& [reason, n] : closed_)
-        sample(out, "mcvr_http_connections_closed_total{reason=\"" + label(reason) + "\"}", n);
+    labelled(out, "mcvr_http_connections_closed_total", "Connections closed, by reason.", "reason",
+             closed_);
     metric(out, "mcvr_http_requests_total", "counter", "Requests answered, by route and status.");
     for (const auto& [key, n] : requests_)
         sample(out,
@@ -109,6 +150,7 @@ std::string ServerMetrics::text() const {
            "Time renders took, from a slot to the encoded image.");
     out += "mcvr_render_seconds_sum " + number(double(renderMicroseconds.load()) * 1e-6) + "\n";
     sample(out, "mcvr_render_seconds_count", rendersDone.load());
+    streamText(out);
     return out;
 }
 

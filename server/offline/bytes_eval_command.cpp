@@ -45,7 +45,7 @@
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "server/offline/chart_script.h"
-#include "server/offline/command_options.h"
+#include "cli/command_options.h"
 #include "server/offline/commands.h"
 
 namespace mcvr {
