@@ -30,6 +30,7 @@
 #include <string>
 #include <vector>
 
+#include "cli/command_options.h"
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/cloud/image_target.h"
@@ -45,7 +46,6 @@
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "server/offline/chart_script.h"
-#include "cli/command_options.h"
 #include "server/offline/commands.h"
 
 namespace mcvr {
@@ -376,11 +376,12 @@ int runEvalBytes(int argc, char** argv) {
         "mcvr-server eval-bytes VOLUME --out DIR [options]",
         "Measures the RMS error (gray levels of Eq. 15, against the exact image) of what a remote\n"
         "viewer has after receiving each number of bytes: a point cloud streamed whole chunk by\n"
-        "whole chunk (16-bit positions, and set-coded at 1/4 voxel), the volume compressed with\n"
-        "zlib and ray cast by the client (full, half and quarter resolution), and 8-bit PNG\n"
-        "images rendered by the server (one per view and sample count, or every doubling of a\n"
-        "progressive stream). Rows for the first view and for an orbit of --orbit views go to\n"
-        "DIR/bytes.csv; bench/plot_bytes.py draws DIR/bytes_vs_error.png from it.");
+        "whole chunk (16-bit and float32 positions, and set-coded at a quarter of a pixel), the\n"
+        "volume compressed with zlib and ray cast by the client (full, half and quarter\n"
+        "resolution), and 8-bit PNG images rendered by the server (one per view and sample\n"
+        "count, or every doubling of a progressive stream). Rows for the first view and for an\n"
+        "orbit of --orbit views go to DIR/bytes.csv; bench/plot_bytes.py draws\n"
+        "DIR/bytes_vs_error.png from it.");
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("out", "DIR", "folder for bytes.csv and the chart");
     args.option("samples", "N", "samples of the streamed clouds", "16M");
