@@ -7,9 +7,9 @@
 starts `mcvr-server serve --data data` on a free port, builds the engine's
 default cloud with one direct client run, then for each rate (Mbit/s) puts a
 proxy between `mcvr-client view` and the server and streams a prefix sized to
-take about --seconds at that rate. The proxy is a token bucket (the rate, a
-16 KiB burst) on the server-to-client direction and a fixed one-way latency on
-both directions. It prints, per rate:
+take about --seconds at that rate. The proxy is bench/throttle-proxy: each
+direction a token bucket of the rate and a fixed one-way latency, with at most
+1 MiB in flight. It prints, per rate:
 
   frames        frames received
   interval      median and 10..90th percentile of the time between frames
@@ -26,7 +26,6 @@ Python 3 standard library only.
 """
 
 import argparse
-import asyncio
 import csv
 import json
 import os
@@ -35,7 +34,6 @@ import statistics
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 
 CHUNK_SAMPLES = 65536
@@ -44,87 +42,23 @@ FRAME_HEADER = 72
 
 
 class ThrottlingProxy:
-    """A TCP proxy on 127.0.0.1: token bucket downstream, latency both ways."""
+    """bench/throttle-proxy (throttle_proxy.h) between the client and the server:
+    a token bucket of the rate and the one-way latency, each direction."""
 
-    def __init__(self, target_port, rate_bytes, latency_s, burst=16384):
-        self.target_port = target_port
-        self.rate = rate_bytes
-        self.latency = latency_s
-        self.burst = burst
-        self.port = None
-        self.loop = asyncio.new_event_loop()
-        self.ready = threading.Event()
-        self.thread = threading.Thread(target=self._run, daemon=True)
-        self.thread.start()
-        self.ready.wait()
-
-    def _run(self):
-        asyncio.set_event_loop(self.loop)
-        server = self.loop.run_until_complete(
-            asyncio.start_server(self._client, "127.0.0.1", 0))
-        self.port = server.sockets[0].getsockname()[1]
-        self.server = server
-        self.ready.set()
-        self.loop.run_forever()
+    def __init__(self, proxy_bin, target_port, rate_bits, latency_ms):
+        self.proc = subprocess.Popen(
+            [proxy_bin, "--upstream", str(target_port), "--rate", "%g" % rate_bits,
+             "--latency-ms", "%g" % latency_ms], stdout=subprocess.PIPE, text=True)
+        line = self.proc.stdout.readline()
+        m = re.search(r'"port":(\d+)', line)
+        if not m:
+            self.proc.kill()
+            sys.exit("throttle-proxy did not start: " + line)
+        self.port = int(m.group(1))
 
     def stop(self):
-        self.loop.call_soon_threadsafe(self.loop.stop)
-        self.thread.join(timeout=5)
-
-    async def _client(self, reader, writer):
-        try:
-            up_reader, up_writer = await asyncio.open_connection("127.0.0.1", self.target_port)
-        except OSError:
-            writer.close()
-            return
-        await asyncio.gather(self._pipe(reader, up_writer, None),
-                             self._pipe(up_reader, writer, self.rate),
-                             return_exceptions=True)
-
-    async def _pipe(self, reader, writer, rate):
-        # Bytes are read, held for the latency (in order, by a queue of
-        # release times), and written no faster than the token bucket allows.
-        queue = asyncio.Queue()
-
-        async def delayed_writer():
-            tokens, last = float(self.burst), time.monotonic()
-            while True:
-                item = await queue.get()
-                if item is None:
-                    break
-                due, data = item
-                wait = due - time.monotonic()
-                if wait > 0:
-                    await asyncio.sleep(wait)
-                view = memoryview(data)
-                while view:
-                    if rate is None:
-                        writer.write(view)
-                        break
-                    now = time.monotonic()
-                    tokens = min(self.burst, tokens + (now - last) * rate)
-                    last = now
-                    if tokens < 1:
-                        await asyncio.sleep(min(0.05, (1 - tokens) / rate + 0.0005))
-                        continue
-                    n = min(len(view), int(tokens))
-                    writer.write(view[:n])
-                    tokens -= n
-                    view = view[n:]
-                    await writer.drain()
-                await writer.drain()
-            writer.close()
-
-        task = asyncio.ensure_future(delayed_writer())
-        try:
-            while True:
-                data = await reader.read(65536)
-                if not data:
-                    break
-                await queue.put((time.monotonic() + self.latency, data))
-        finally:
-            await queue.put(None)
-            await task
+        self.proc.terminate()
+        self.proc.wait(timeout=15)
 
 
 def start_server(server_bin, data, cache):
@@ -190,6 +124,7 @@ def main():
     a = p.parse_args()
     server_bin = os.path.join(a.build, "server", "mcvr-server")
     client_bin = os.path.join(a.build, "client", "mcvr-client")
+    proxy_bin = os.path.join(a.build, "bench", "throttle-proxy")
     with tempfile.TemporaryDirectory(prefix="mcvr_stream_bench_") as tmp:
         proc, port = start_server(server_bin, a.data, tmp)
         try:
@@ -200,7 +135,7 @@ def main():
             for rate in [float(r) for r in a.rates.split(",")]:
                 rate_bytes = rate * 1e6 / 8
                 budget = max(CHUNK_SAMPLES, int(rate_bytes * a.seconds / 6))
-                proxy = ThrottlingProxy(port, rate_bytes, a.latency_ms / 1000)
+                proxy = ThrottlingProxy(proxy_bin, port, rate * 1e6, a.latency_ms)
                 try:
                     session, frames = run_client(client_bin, proxy.port,
                                                  os.path.join(tmp, "r%g" % rate), budget,
