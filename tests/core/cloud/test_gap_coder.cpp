@@ -49,7 +49,9 @@ TEST(GapCoder, RoundTripsEveryKindOfGap) {
     expectRoundTrip({uint64_t(1) << 62, (uint64_t(1) << 63) - 1, 1, 0, uint64_t(1) << 33}, 1,
                     "escapes of every length");
     std::vector<uint64_t> lengths;
-    for (int b = 0; b < 63; ++b) lengths.push_back((uint64_t(1) << b) | (rng() >> (64 - b)));
+    // Bit b and random bits below it (none for b = 0: a shift by 64 is undefined).
+    for (int b = 0; b < 63; ++b)
+        lengths.push_back((uint64_t(1) << b) | (b == 0 ? 0 : rng() >> (64 - b)));
     expectRoundTrip(lengths, 7, "one gap of each bit length");
     for (double mean : {0.5, 3.0, 100.0, 1e4, 1e9}) {
         std::geometric_distribution<uint64_t> geometric(1.0 / (1.0 + mean));

@@ -36,6 +36,11 @@ std::filesystem::path writeLargeVolume() {
 }
 
 TEST(LargeVolume, PreprocessingMemoryStaysFarBelowTheVolumeSize) {
+#if defined(__SANITIZE_ADDRESS__)
+    // AddressSanitizer's shadow memory and freed-memory quarantine are part of
+    // the resident set: the bound would measure the sanitizer, not the code.
+    GTEST_SKIP() << "resident memory is not the program's own under AddressSanitizer";
+#endif
     const auto path = writeLargeVolume();
     struct Remove {
         std::filesystem::path p;
