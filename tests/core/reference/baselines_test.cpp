@@ -16,24 +16,14 @@
 #include "core/reference/siddon_projector.h"
 #include "core/render/image_metrics.h"
 #include "core/util/error.h"
+#include "tests/core/reference/reference_test_views.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {
 namespace {
 
-Camera orbitCamera(const VolumeInfo& info, double az, double el, ImageSize size, double zoom = 1) {
-    ViewParams view;
-    view.azimuthDeg = az;
-    view.elevationDeg = el;
-    view.zoom = zoom;
-    return Camera(info, view, size);
-}
-
-double rmsGray(const std::vector<double>& image, const std::vector<double>& reference,
-               ImageSize size) {
-    const std::vector<float> f(image.begin(), image.end());
-    return rmsDifferenceGray(f, reference, size);
-}
+using test::orbitCamera;
+using test::rmsGray;
 
 /// A Gaussian blob of standard deviation sigma voxels, off-centre: smooth
 /// and, for sigma of two voxels or more, band-limited to the grid.

@@ -18,6 +18,7 @@
 #include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
 #include "core/util/error.h"
+#include "tests/core/reference/reference_test_views.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {
@@ -31,19 +32,8 @@ std::unique_ptr<InMemoryVolume> anisotropicLumps() {
         info, std::vector<float>(v->samples().begin(), v->samples().end()));
 }
 
-Camera orbitCamera(const VolumeInfo& info, double az, double el, ImageSize size, double zoom = 1) {
-    ViewParams view;
-    view.azimuthDeg = az;
-    view.elevationDeg = el;
-    view.zoom = zoom;
-    return Camera(info, view, size);
-}
-
-double rmsGray(const std::vector<double>& image, const std::vector<double>& reference,
-               ImageSize size) {
-    const std::vector<float> f(image.begin(), image.end());
-    return rmsDifferenceGray(f, reference, size);
-}
+using test::orbitCamera;
+using test::rmsGray;
 
 struct Axis {
     double az, el;
