@@ -20,6 +20,7 @@
 
 #include "core/sampling/preprocess.h"
 #include "core/util/error.h"
+#include "core/util/huge_pages.h"
 #include "core/volume/open_volume.h"
 
 namespace mcvr {
@@ -88,8 +89,9 @@ int main(int argc, char** argv) {
     // As mcvr-server does: keep freed memory for the next iteration, since a
     // fresh page costs a fault on virtual machines that is dearer than the
     // work done on it, and every iteration allocates the same cloud again.
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, -1);
+    mcvr::keepFreedHugePages(size_t(512) << 20);
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     try {

@@ -8,6 +8,7 @@
 #include <exception>
 
 #include "core/util/error.h"
+#include "core/util/huge_pages.h"
 #include "server/offline/commands.h"
 
 namespace {
@@ -37,9 +38,12 @@ void usage(FILE* out) {
 // it to the system: on virtual machines a fresh page costs a fault that is
 // far dearer than the work done on it (about 7 ms per MB measured here), and
 // preprocessing and rendering allocate the same large buffers again and again.
+// malloc keeps blocks up to its largest mmap threshold (32 MiB); the huge-page
+// buffers above that are kept up to a bound of their own.
 void keepFreedMemory() {
-    mallopt(M_MMAP_THRESHOLD, 1 << 30);
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
     mallopt(M_TRIM_THRESHOLD, -1);
+    mcvr::keepFreedHugePages(size_t(512) << 20);
 }
 
 }  // namespace

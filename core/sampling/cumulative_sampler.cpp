@@ -45,6 +45,13 @@ class SlabCdf {
     void build(const float* samples, int64_t count, double base) {
         const size_t n =
             size_t(std::count_if(samples, samples + count, [](float f) { return f > 0.0f; }));
+        // Room for a whole slab once (the slab budget allows for it), so
+        // that slabs of different fill do not reallocate the tables.
+        if (cum_.capacity() < size_t(count)) {
+            cum_.reserve(size_t(count));
+            voxel_.reserve(size_t(count));
+            guide_.reserve(size_t(count));
+        }
         cum_.resize(n);
         voxel_.resize(n);
         double run = base;
