@@ -1,9 +1,13 @@
 #!/usr/bin/env python3
-"""The paper's Fig. 4 (a, b) from `mcvr-server eval` runs: RMS error of X-ray images
-against the number of samples, Monte Carlo in one panel and quasi-Monte Carlo in the
-other, a line per volume.
+"""The paper's Fig. 4 from `mcvr-server eval` runs: RMS error of X-ray (a, b) or shaded
+(c, d) images against the number of samples, Monte Carlo in one panel and quasi-Monte
+Carlo in the other, a line per volume.
 
     python3 bench/plot_fig4.py NAME=DIR/results.csv [NAME=DIR/results.csv ...] --out FIG.png
+        [--image xray|shaded]
+
+For the shaded panels, run eval with `--mode shaded` (axis views: its reference is
+integrated numerically for those only).
 
 Each results.csv should hold mc and qmc rows at several sample counts (for example
 `--methods mc,qmc --samples 1M,2M,4M,8M,16M`, the paper's range); a file with several
@@ -21,7 +25,12 @@ from matplotlib.ticker import FuncFormatter, LogLocator
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from plot_eval import fitted_slope, plt, read_rows, views_of  # noqa: E402
 
-PANELS = (("mc", "(a) Monte Carlo", -0.5), ("qmc", "(b) quasi-Monte Carlo", -2.0 / 3.0))
+PANELS = {
+    "xray": (("mc", "(a) Monte Carlo, X-ray", -0.5),
+             ("qmc", "(b) quasi-Monte Carlo, X-ray", -2.0 / 3.0)),
+    "shaded": (("mc", "(c) Monte Carlo, shaded", -0.5),
+               ("qmc", "(d) quasi-Monte Carlo, shaded", -2.0 / 3.0)),
+}
 
 
 def series(rows, method, view):
@@ -34,6 +43,8 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("runs", nargs="+", help="NAME=results.csv, one per volume")
     parser.add_argument("--out", required=True, help="the PNG to write")
+    parser.add_argument("--image", choices=sorted(PANELS), default="xray",
+                        help="which panels: the X-ray pair (a, b) or the shaded pair (c, d)")
     args = parser.parse_args()
     runs = []
     for run in args.runs:
@@ -43,7 +54,7 @@ def main():
         runs.append((name, read_rows(path)))
 
     fig, axes = plt.subplots(1, 2, figsize=(12.0, 4.8), sharey=True)
-    for ax, (method, title, theory) in zip(axes, PANELS):
+    for ax, (method, title, theory) in zip(axes, PANELS[args.image]):
         for name, rows in runs:
             for view in views_of(rows):
                 xs, ys = series(rows, method, view)

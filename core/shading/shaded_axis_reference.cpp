@@ -88,11 +88,35 @@ std::vector<double> pixelEdges(const VolumeInfo& info, int a, const glm::dvec3& 
     return edges;
 }
 
-/// f and grad f of the reconstruction at voxel-index points, straight from
+/// The voxels the kernel reaches from one node along one axis and their
+/// kernelPdf weights, found once per node rather than once per evaluation
+/// (the nodes form a tensor grid, so each axis's node recurs for every
+/// node of the other two).
+struct NodeTaps {
+    int64_t first = 0;
+    int count = 0;
+    double w[5] = {};  // the B-spline's support [-2, 2] holds five voxels at an integer
+};
+
+std::vector<NodeTaps> nodeTaps(const AxisNodes& nodes, KernelType kernel, int64_t n) {
+    const double r = kernelRadius(kernel);
+    std::vector<NodeTaps> taps;
+    for (const double u : nodes.u) {
+        NodeTaps t;
+        t.first = std::max<int64_t>(0, int64_t(std::ceil(u - r)));
+        const int64_t last = std::min<int64_t>(n - 1, int64_t(std::floor(u + r)));
+        for (int64_t i = t.first; i <= last && t.count < 5; ++i)
+            t.w[t.count++] = kernelPdf(kernel, u - double(i));
+        taps.push_back(t);
+    }
+    return taps;
+}
+
+/// f and grad f of the reconstruction at the quadrature nodes, straight from
 /// the samples with kernelPdf: independent of the renderer's fast paths.
 class Field {
   public:
-    Field(const InMemoryVolume& volume, KernelType kernel) : v_(volume), kernel_(kernel) {
+    explicit Field(const InMemoryVolume& volume) : v_(volume) {
         const VolumeInfo& info = volume.info();
         g_.resize(size_t(info.voxelCount()));
         for (int64_t k = 0; k < info.dims[2]; ++k)
@@ -104,24 +128,20 @@ class Field {
                         (at(i, j, k + 1) - at(i, j, k - 1)) / (2.0 * info.spacing.z)};
     }
 
-    void evaluate(const glm::dvec3& u, double& f, glm::dvec3& g) const {
-        const VolumeInfo& info = v_.info();
-        const double r = kernelRadius(kernel_);
-        int64_t lo[3], hi[3];
-        for (int a = 0; a < 3; ++a) {
-            lo[a] = std::max<int64_t>(0, int64_t(std::ceil(u[a] - r)));
-            hi[a] = std::min<int64_t>(info.dims[size_t(a)] - 1, int64_t(std::floor(u[a] + r)));
-        }
+    void evaluate(const NodeTaps& tx, const NodeTaps& ty, const NodeTaps& tz, double& f,
+                  glm::dvec3& g) const {
         f = 0.0;
         g = glm::dvec3(0.0);
-        for (int64_t k = lo[2]; k <= hi[2]; ++k) {
-            const double wz = kernelPdf(kernel_, u.z - double(k));
-            for (int64_t j = lo[1]; j <= hi[1]; ++j) {
-                const double wzy = wz * kernelPdf(kernel_, u.y - double(j));
-                for (int64_t i = lo[0]; i <= hi[0]; ++i) {
-                    const double w = wzy * kernelPdf(kernel_, u.x - double(i));
-                    f += w * v_.at(i, j, k);
-                    g += w * g_[index(i, j, k)];
+        for (int c = 0; c < tz.count; ++c) {
+            const int64_t k = tz.first + c;
+            for (int b = 0; b < ty.count; ++b) {
+                const int64_t j = ty.first + b;
+                const double wzy = tz.w[c] * ty.w[b];
+                const size_t row = index(tx.first, j, k);
+                for (int a = 0; a < tx.count; ++a) {
+                    const double w = wzy * tx.w[a];
+                    f += w * double(v_.samples()[row + size_t(a)]);
+                    g += w * g_[row + size_t(a)];
                 }
             }
         }
@@ -139,7 +159,6 @@ class Field {
     }
 
     const InMemoryVolume& v_;
-    KernelType kernel_;
     std::vector<glm::dvec3> g_;
 };
 
@@ -184,7 +203,9 @@ WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kerne
         axes.push_back(axisNodes(info.dims[size_t(a)], kernelRadius(kernel), edges, rule));
     }
 
-    const Field field(volume, kernel);
+    const Field field(volume);
+    std::vector<NodeTaps> taps[3];
+    for (int a = 0; a < 3; ++a) taps[a] = nodeTaps(axes[size_t(a)], kernel, info.dims[size_t(a)]);
     const size_t cells = size_t(size.pixels()) * size_t(channels);
     const size_t workers = static_cast<size_t>(workerCount());
     std::vector<std::vector<double>> first(workers), second(workers);
@@ -200,7 +221,7 @@ WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kerne
                     const glm::dvec3 u(ax.u[kx], ay.u[ky], az.u[size_t(kz)]);
                     double f;
                     glm::dvec3 g;
-                    field.evaluate(u, f, g);
+                    field.evaluate(taps[0][kx], taps[1][ky], taps[2][size_t(kz)], f, g);
                     if (f == 0.0) continue;
                     const glm::dvec3 world = info.indexToWorld(u);
                     const glm::dvec2 pixel = camera.project(world);

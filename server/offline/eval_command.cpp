@@ -11,6 +11,12 @@
 // for an unbiased renderer; the multinomial counts are negatively
 // correlated, which only shrinks it. |bias_z| well above 3 is a bias. It is
 // left empty when no pixel expects that many samples.
+//
+// --mode shaded|depth measures the weighted estimators of CONVENTIONS.md
+// instead, against the numerically integrated reference of
+// core/shading/shaded_axis_reference.h (axis views only): rms_gray over
+// every pixel and channel, predicted_rms_gray and the z-scores from that
+// reference's moments, for mc, qmc and hybrid clouds with normals.
 
 #include <algorithm>
 #include <chrono>
@@ -25,6 +31,7 @@
 #include <set>
 #include <sstream>
 
+#include "cli/command_options.h"
 #include "core/reference/fourier_projector.h"
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
@@ -32,14 +39,19 @@
 #include "core/render/accumulator.h"
 #include "core/render/image_io.h"
 #include "core/render/image_metrics.h"
+#include "core/render/weighted_accumulator.h"
+#include "core/shading/display_brightness.h"
+#include "core/shading/normal_pass.h"
+#include "core/shading/shaded_axis_reference.h"
+#include "core/shading/shading_table.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
-#include "cli/command_options.h"
 #include "server/offline/chart_script.h"
 #include "server/offline/commands.h"
 #include "server/offline/plastimatch_peer.h"
+#include "server/offline/shading_options.h"
 
 namespace mcvr {
 namespace {
@@ -91,14 +103,18 @@ struct Settings {
     FourierOptions fourier;
     NumericalImageOptions numerical;
     std::set<std::string> methods;
+    ShadingRequest shading;  ///< X-ray, or the weighted image to measure
+    int referenceNodes = 3;  ///< Gauss-Legendre nodes per piece of the weighted reference
     bool images = false;
+    bool weighted() const { return shading.mode != RenderMode::XRay; }
     fs::path out;
 };
 
 struct EvalView {
     std::string name;
     Camera camera;
-    ReferenceImage reference;
+    ReferenceImage reference;    ///< X-ray mode
+    WeightedReference weighted;  ///< shaded and depth modes
 };
 
 struct Row {
@@ -225,18 +241,21 @@ class Evaluation {
         std::optional<PointCloud> shared;
         double sharedSeconds = 0.0;
         if (method == SamplingMethod::MonteCarlo)
-            sharedSeconds = secondsOf([&] {
-                shared.emplace(preprocess(volume_, samplingOptions(method, s_.counts.back())));
-            });
+            sharedSeconds = secondsOf([&] { shared.emplace(sampled(method, s_.counts.back())); });
         for (uint64_t requested : s_.counts) {
             std::optional<PointCloud> own;
             double seconds = sharedSeconds;
-            if (!shared)
-                seconds = secondsOf(
-                    [&] { own.emplace(preprocess(volume_, samplingOptions(method, requested))); });
+            if (!shared) seconds = secondsOf([&] { own.emplace(sampled(method, requested)); });
             const PointCloud& cloud = shared ? *shared : *own;
             const uint64_t m = std::min(cloud.size(), roundedSampleCount(method, requested));
             for (const EvalView& view : views_) {
+                if (s_.weighted()) {
+                    Row row = newRow(name, parameter, m);
+                    row.preprocessSeconds = seconds;
+                    if (shared) row.note = "prefix of one " + formatCount(cloud.size()) + " cloud";
+                    addWeighted(std::move(row), view, cloud);
+                    continue;
+                }
                 Accumulator acc(s_.size);
                 Row row = newRow(name, parameter, m);
                 row.preprocessSeconds = seconds;
@@ -248,6 +267,52 @@ class Evaluation {
                 add(std::move(row), view, acc.intensity(), true);
             }
         }
+    }
+
+    /// A cloud of the method, with the normals shaded and depth-cued images
+    /// need (their time is part of the preprocessing).
+    PointCloud sampled(SamplingMethod method, uint64_t samples) {
+        PointCloud cloud = preprocess(volume_, samplingOptions(method, samples));
+        if (s_.weighted()) addNormals(cloud, volume_);
+        return cloud;
+    }
+
+    /// Renders the first row.samples samples weighted as --mode asks and adds
+    /// the row, measured against the view's integrated reference.
+    void addWeighted(Row row, const EvalView& view, const PointCloud& cloud) {
+        const ShadingScene& scene = s_.shading.scene;
+        const int channels = renderModeChannels(s_.shading.mode);
+        const ShadingTable table(scene);
+        const auto normals = cloud.attribute(*cloud.findAttribute(kNormalAttribute));
+        const uint64_t m = *row.samples;
+        WeightedAccumulator acc(s_.size, channels);
+        row.renderSeconds = medianSeconds(s_.repeat, [&] {
+            acc.reset();
+            acc.add(cloud.header(), cloud.positions().subblock(0, m), normals.first(2 * m),
+                    view.camera, {channels == 3 ? &table : nullptr, scene.depthCue});
+        });
+        const std::vector<float> image = acc.intensity();
+        const WeightedReference& ref = view.weighted;
+        const double gray = grayScale(s_.size, s_.brightness);
+        double err2 = 0.0, var = 0.0, zSum = 0.0;
+        int64_t zCount = 0;
+        for (size_t i = 0; i < image.size(); ++i) {
+            const double d = double(image[i]) - ref.mean[i], v = ref.variance(i, double(m));
+            err2 += d * d;
+            var += v;
+            row.maxGray = std::max(row.maxGray, std::abs(d) * gray);
+            if (ref.mean[i] * double(m) >= kSignalSamples && v > 0.0)
+                zSum += d / std::sqrt(v), ++zCount;
+        }
+        const double n = double(image.size());
+        row.view = view.name;
+        row.rmsGray = std::sqrt(err2 / n) * gray;
+        row.predictedRms = std::sqrt(var / n) * gray;
+        if (zCount > 0) row.biasZ = zSum / std::sqrt(double(zCount));
+        row.note += std::string(row.note.empty() ? "" : "; ") + renderModeName(s_.shading.mode);
+        bar_.update(double(rows_.size() + 1) / std::max(1, total_),
+                    row.method + " " + row.parameter + " " + row.view);
+        rows_.push_back(std::move(row));
     }
 
     void runRayCast() {
@@ -388,10 +453,53 @@ Settings parseSettings(const ArgParser& args) {
     s.numerical.subpixels = int(parseInteger(args.get("subpixels"), "--subpixels", 1, 64));
     s.methods = parseMethods(args.get("methods"));
     s.images = args.has("images");
+    s.shading = shadingOptions(args);
+    s.referenceNodes = int(parseInteger(args.get("reference-nodes"), "--reference-nodes", 1, 8));
+    if (s.weighted()) {
+        for (const std::string& m : s.methods)
+            if (m != "mc" && m != "qmc" && m != "hybrid")
+                throw ArgumentError("--mode " + renderModeName(s.shading.mode) + ": method '" + m +
+                                    "' makes X-ray images only; use --methods mc,qmc,hybrid");
+        if (args.has("surface-enhance"))
+            throw ArgumentError(
+                "--surface-enhance: eval has no reference for surface-enhanced "
+                "images; leave it out");
+        if (s.images) throw ArgumentError("--images: eval writes X-ray images only");
+        // As render does: an evenly spread image at the gray levels of its X-ray image.
+        if (!args.has("brightness"))
+            s.brightness = defaultBrightness(s.shading.mode, s.shading.scene);
+    }
     if (s.counts.empty() &&
         (s.methods.count("mc") || s.methods.count("qmc") || s.methods.count("hybrid")))
         throw ArgumentError("--samples: give at least one sample count");
     return s;
+}
+
+/// The integrated reference of a shaded or depth view; with `check`, also
+/// the one with a node fewer per piece, whose distance from it bounds the
+/// reference's own error from above (the rule converges as nodes grow).
+WeightedReference weightedReference(const Settings& s, const InMemoryVolume& volume,
+                                    const Camera& camera, const ViewParams& p, bool check) {
+    const auto integrate = [&](int nodes) {
+        return shadedAxisImage(volume, s.kernel, camera, s.shading.scene,
+                               renderModeChannels(s.shading.mode), nodes);
+    };
+    WeightedReference reference;
+    const double seconds = secondsOf([&] { reference = integrate(s.referenceNodes); });
+    std::printf("reference    %-12s %s, numerically integrated (%d nodes a piece) in %.2f s\n",
+                viewName(p).c_str(), renderModeName(s.shading.mode).c_str(), s.referenceNodes,
+                seconds);
+    if (check && s.referenceNodes > 1) {
+        const WeightedReference coarser = integrate(s.referenceNodes - 1);
+        double d2 = 0.0;
+        for (size_t i = 0; i < reference.mean.size(); ++i)
+            d2 += (reference.mean[i] - coarser.mean[i]) * (reference.mean[i] - coarser.mean[i]);
+        std::printf(
+            "             with %d nodes a piece it differs by %.4f gray levels RMS\n",
+            s.referenceNodes - 1,
+            std::sqrt(d2 / double(reference.mean.size())) * grayScale(s.size, s.brightness));
+    }
+    return reference;
 }
 
 std::vector<EvalView> makeViews(const Settings& s, const InMemoryVolume& volume,
@@ -399,6 +507,11 @@ std::vector<EvalView> makeViews(const Settings& s, const InMemoryVolume& volume,
     std::vector<EvalView> views;
     for (const ViewParams& p : params) {
         const Camera camera(volume.info(), p, s.size);
+        if (s.weighted()) {
+            views.push_back(
+                {viewName(p), camera, {}, weightedReference(s, volume, camera, p, check)});
+            continue;
+        }
         ReferenceImage reference;
         const double seconds =
             secondsOf([&] { reference = referenceImage(volume, s.kernel, camera, s.numerical); });
@@ -423,7 +536,7 @@ std::vector<EvalView> makeViews(const Settings& s, const InMemoryVolume& volume,
             writeImage8(base + ".png", quantize(f, s.size, s.brightness), s.size);
             writeImageFloat(base + ".exr", f, s.size);
         }
-        views.push_back({viewName(p), camera, std::move(reference)});
+        views.push_back({viewName(p), camera, std::move(reference), {}});
     }
     return views;
 }
@@ -448,7 +561,9 @@ int runEval(int argc, char** argv) {
         "times and the RMS error in gray levels of Eq. 15 against the exact image (closed form\n"
         "for axis views, the numerical integrator otherwise). bias_z (Monte Carlo methods) is\n"
         "sum z / sqrt(n) over the n pixels expecting at least 20 samples, z the per-pixel\n"
-        "z-score: about N(0, 1) when unbiased (empty if no pixel qualifies). Then draws\n"
+        "z-score: about N(0, 1) when unbiased (empty if no pixel qualifies). --mode shaded or\n"
+        "depth measures those images of mc, qmc and hybrid clouds (with normals) instead,\n"
+        "against a numerically integrated reference (axis views only). Then draws\n"
         "DIR/error_vs_time.png and DIR/error_vs_samples.png with bench/plot_eval.py when\n"
         "matplotlib is available.");
     args.positional("VOLUME", "a volume (see preprocess --help)");
@@ -468,10 +583,16 @@ int runEval(int argc, char** argv) {
     args.option("seed", "N", "random seed of the samplers", std::to_string(kDefaultSeed));
     args.option("repeat", "N", "repetitions of each render; the median is reported", "3");
     addBrightnessOption(args);
+    addShadingOptions(args);
+    args.option("reference-nodes", "N",
+                "Gauss-Legendre nodes per piece of each axis of the shaded and depth reference "
+                "(its time grows as N^3)",
+                "3");
     args.flag("images", "also write every image (Eq. 15 PNG) to DIR/images");
     args.flag("no-plot", "do not draw the charts");
     args.flag("no-reference-check",
-              "skip comparing the numerical integrator with the closed form on axis views");
+              "skip checking the reference: the numerical integrator against the closed form on "
+              "axis views, or the shaded reference against one with a node fewer");
     addVolumeOptions(args);
     if (!args.parse(argc, argv)) return 0;
     if (!args.has("out")) throw ArgumentError("--out DIR is required");

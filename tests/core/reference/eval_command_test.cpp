@@ -104,6 +104,44 @@ TEST_F(EvalCommand, RejectsUnknownMethodsAndMissingOutput) {
     EXPECT_THROW(run({volume.string(), "--out", (dir_ / "o").string(), "--views", "30"}), Error);
 }
 
+// --mode shaded: rows for the sampling methods only, each error near the one
+// the integrated reference predicts for its sample count, and no bias.
+TEST_F(EvalCommand, ShadedModeMeasuresTheWeightedEstimatorAgainstItsReference) {
+    const fs::path volume = writeVolume(dir_);
+    const fs::path out = dir_ / "shaded";
+    ASSERT_EQ(run({volume.string(), "--out", out.string(), "--mode", "shaded", "--size", "16x16",
+                   "--samples", "16K,64K,256K", "--methods", "mc,qmc", "--views", "0,0;90,0",
+                   "--repeat", "1", "--no-plot"}),
+              0);
+    const Csv csv = readCsv(out / "results.csv");
+    ASSERT_EQ(csv.rows.size(), 2u * 3u * 2u);
+    std::map<std::string, double> mcRms;
+    for (const auto& row : csv.rows) {
+        SCOPED_TRACE(row.at("method") + " " + row.at("samples") + " " + row.at("view"));
+        const double rms = std::stod(row.at("rms_gray"));
+        const double predicted = std::stod(row.at("predicted_rms_gray"));
+        ASSERT_TRUE(std::isfinite(rms) && rms > 0.0);
+        EXPECT_NE(row.at("note").find("shaded"), std::string::npos);
+        if (row.at("method") == "mc") {
+            // 768 values a row: the RMS error's own spread is about 3 %.
+            EXPECT_NEAR(rms / predicted, 1.0, 0.15);
+            EXPECT_LT(std::abs(std::stod(row.at("bias_z"))), 4.0);
+            mcRms[row.at("view") + row.at("samples")] = rms;
+        } else {
+            EXPECT_LT(rms, 1.1 * predicted);  // quasi-Monte Carlo does no worse
+        }
+    }
+    EXPECT_NEAR(mcRms.at("az0_el016384") / mcRms.at("az0_el0262144"), 4.0, 0.6);
+
+    // X-ray-only methods and non-axis views are refused with their reason.
+    EXPECT_THROW(run({volume.string(), "--out", out.string(), "--mode", "shaded", "--methods",
+                      "mc,raycast"}),
+                 ArgumentError);
+    EXPECT_THROW(run({volume.string(), "--out", out.string(), "--mode", "shaded", "--methods", "mc",
+                      "--samples", "1K", "--views", "30,20", "--no-plot"}),
+                 ArgumentError);
+}
+
 // The chart script on a CSV from a short run, where matplotlib is installed.
 TEST_F(EvalCommand, ChartScriptDrawsBothCharts) {
     const fs::path script = fs::path(MCVR_SOURCE_DIR) / "bench" / "plot_eval.py";
