@@ -36,12 +36,17 @@ target_sources(mcvr_http PRIVATE
   iiif_route.cpp
   image_cache.cpp
   loaded_clouds.cpp
+  progressive_image.cpp
+  progressive_producer.cpp
+  progressive_session.cpp
+  render_socket_session.cpp
   query_parameter.cpp
   render_params.cpp
   render_queue.cpp
   render_route.cpp
   render_service.cpp
   volume_lookup.cpp
-  volume_tokens.cpp)
+  volume_tokens.cpp
+  web_assets.cpp)
 target_link_libraries(mcvr_http PRIVATE mcvr_image_io)
 target_compile_definitions(mcvr_http PRIVATE MCVR_VERSION_STRING="${PROJECT_VERSION}")

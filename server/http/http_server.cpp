@@ -35,10 +35,12 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       clouds_(cacheOptions(config_, catalogue_), hashes_, metrics_, log_),
       context_{config_, log_, metrics_, catalogue_, hashes_, clouds_, sessions_},
       renders_(config_.render, clouds_, metrics_),
+      web_(config_.webDir),
       io_(std::max(1, config_.ioThreads)) {
     addApiRoutes(router_, context_);
     addRenderRoutes(router_, context_, renders_);
     addIiifRoutes(router_, context_, renders_);
+    if (!config_.webDir.empty()) addWebRoutes(router_, web_);
     listener_ = std::make_shared<Listener>(
         io_, endpointOf(config_), context_, router_,
         [this](const std::shared_ptr<HttpSession>& session) { sessions_.add(session); });
@@ -60,6 +62,7 @@ void HttpServer::stop() {
     listener_->stop();
     sessions_.stopAll();
     clouds_.stop();
+    renders_.stop();  // the stream workers, told to stop by their sessions
     // The io_context has no work guard: once the listener and the last
     // session are gone its threads return on their own.
     const auto deadline = std::chrono::steady_clock::now() + config_.limits.shutdownTimeout;

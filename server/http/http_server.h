@@ -14,6 +14,7 @@
 #include "server/http/render_service.h"
 #include "server/http/router.h"
 #include "server/http/server_context.h"
+#include "server/http/web_assets.h"
 
 namespace mcvr::http {
 
@@ -50,6 +51,7 @@ class HttpServer {
     SessionRegistry sessions_;
     ServerContext context_;
     RenderService renders_;
+    WebAssets web_;
     Router router_;
     boost::asio::io_context io_;
     std::shared_ptr<Listener> listener_;

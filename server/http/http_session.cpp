@@ -136,6 +136,11 @@ void HttpSession::onRead(beast::error_code ec) {
     if (upgrade(request)) return;
     const auto start = Clock::now();
     Router::Result result = router_.dispatch(request);
+    if (result.takeover && !stopping_) {
+        // The connection is the stream's from here, as for an upgrade.
+        closed_ = true;
+        return result.takeover(std::move(stream_), remote_);
+    }
     const bool close = stopping_ || !request.keep_alive();
     if (close) std::visit([](auto& r) { r.keep_alive(false); }, result.response);
     respond(std::move(result.response), result.route, close);

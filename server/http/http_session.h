@@ -5,7 +5,8 @@
 // request and one response at a time. Every error ends only this
 // connection; the ones worth knowing (timeouts, limits, malformed requests)
 // are counted by reason and logged. An upgrade to a volume's WebSocket
-// stream hands the connection over to a StreamSession.
+// stream hands the connection over to a StreamSession, and a streaming
+// route (a progressive image stream) to the session its Takeover makes.
 
 #include <chrono>
 #include <memory>

@@ -1,6 +1,14 @@
 #include "server/http/image_cache.h"
 
+#include <cstdio>
+
 namespace mcvr::http {
+
+std::string rmseHeaderValue(double rms) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.6g", rms);
+    return text;
+}
 
 std::shared_ptr<const RenderedImage> ImageCache::find(const std::string& key) {
     std::lock_guard lock(mutex_);

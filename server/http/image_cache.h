@@ -21,6 +21,9 @@ struct RenderedImage {
     double estimatedRms = 0.0;  ///< X-Estimated-RMSE, gray levels
 };
 
+/// The X-Estimated-RMSE header's spelling of an error: six significant digits.
+std::string rmseHeaderValue(double rms);
+
 class ImageCache {
   public:
     explicit ImageCache(size_t maxBytes) : maxBytes_(maxBytes) {}

@@ -25,6 +25,9 @@ struct RenderLimits {
     size_t imageCacheBytes = size_t(64) << 20;  ///< encoded images kept for identical requests
     size_t loadedClouds = 2;           ///< clouds kept in memory (6 B a sample, +2 normals)
     std::filesystem::path tokensFile;  ///< per-volume bearer tokens; empty for none
+    /// The frame interval a progressive stream aims for; a connection that
+    /// takes longer to deliver one frame gets frames that far apart.
+    std::chrono::milliseconds frameInterval{250};
     int iiifSize = 1024;  ///< width and height of the full image of an IIIF view (info.json)
 };
 

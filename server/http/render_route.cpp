@@ -1,15 +1,23 @@
 #include "server/http/render_route.h"
 
+#include <boost/beast/websocket/rfc6455.hpp>
+
+#include "server/http/json_error.h"
+#include "server/http/progressive_session.h"
+#include "server/http/render_socket_session.h"
 #include "server/http/volume_lookup.h"
 
 namespace mcvr::http {
 namespace {
 
+std::string acceptOf(const Request& request) {
+    const auto accept = request.find(beast_http::field::accept);
+    return accept == request.end() ? std::string() : std::string(accept->value());
+}
+
 Response renderImage(ServerContext& c, RenderService& renders, const RouteRequest& r) {
     const CatalogueVolume volume = volumeNamed(c, r.params[0]);
-    const auto accept = r.request.find(beast_http::field::accept);
-    const std::string acceptText =
-        accept == r.request.end() ? std::string() : std::string(accept->value());
+    const std::string acceptText = acceptOf(r.request);
     // The tokens come before the parameters, so that a refused client
     // learns nothing from the parameter errors either.
     if (auto refused = renders.tokens().refusal(volume.name, r.request)) return std::move(*refused);
@@ -17,11 +25,62 @@ Response renderImage(ServerContext& c, RenderService& renders, const RouteReques
                            r.request);
 }
 
+constexpr const char* kStreamRoute = "/api/v1/volumes/{name}/render/stream";
+
+// The same checks as the image, in the same order; then the connection
+// goes to a ProgressiveSession, which writes the stream.
+std::variant<Response, Takeover> renderStream(ServerContext& c, RenderService& renders,
+                                              const RouteRequest& r) {
+    const CatalogueVolume volume = volumeNamed(c, r.params[0]);
+    if (auto refused = renders.tokens().refusal(volume.name, r.request)) return std::move(*refused);
+    ProgressiveSession::StreamRequest stream;
+    stream.params = parseRenderParams(r.target.query, acceptOf(r.request), renders.limits());
+    stream.start = renders.startProgressive(volume, stream.params);
+    stream.route = kStreamRoute;
+    stream.method = std::string(r.request.method_string());
+    stream.target = std::string(r.request.target());
+    stream.version = r.request.version();
+    return Takeover([&c, &renders, stream](boost::beast::tcp_stream&& socket,
+                                           const std::string& remote) mutable {
+        stream.remote = remote;
+        auto session =
+            std::make_shared<ProgressiveSession>(std::move(socket), c, renders, std::move(stream));
+        c.sessions.add(session);
+        session->start();
+    });
+}
+
+// The WebSocket variant: the same volume and token checks, then the
+// upgrade is completed by a RenderSocketSession, which reads the views.
+std::variant<Response, Takeover> renderSocket(ServerContext& c, RenderService& renders,
+                                              const RouteRequest& r) {
+    const CatalogueVolume volume = volumeNamed(c, r.params[0]);
+    if (auto refused = renders.tokens().refusal(volume.name, r.request)) return std::move(*refused);
+    if (!boost::beast::websocket::is_upgrade(r.request))
+        throw HttpError(beast_http::status::upgrade_required, "upgrade_required",
+                        "/render/ws is a WebSocket: send the upgrade request (or use "
+                        "/render/stream for a multipart stream)");
+    const Request upgrade = r.request;
+    return Takeover([&c, &renders, volume, upgrade](boost::beast::tcp_stream&& socket,
+                                                    const std::string& remote) {
+        auto session =
+            std::make_shared<RenderSocketSession>(std::move(socket), c, renders, volume, remote);
+        c.sessions.add(session);
+        session->start(upgrade);
+    });
+}
+
 }  // namespace
 
 void addRenderRoutes(Router& router, ServerContext& c, RenderService& renders) {
     router.get("/api/v1/volumes/{name}/render",
                [&c, &renders](const RouteRequest& r) { return renderImage(c, renders, r); });
+    router.getStream(kStreamRoute,
+                     {[&c, &renders](const RouteRequest& r) { return renderStream(c, renders, r); },
+                      std::string("multipart/x-mixed-replace; boundary=") + kFrameBoundary});
+    router.getStream("/api/v1/volumes/{name}/render/ws",
+                     {[&c, &renders](const RouteRequest& r) { return renderSocket(c, renders, r); },
+                      "application/json"});
 }
 
 }  // namespace mcvr::http

@@ -3,14 +3,9 @@
 #include <cstdio>
 #include <optional>
 
-#include "core/render/accumulator.h"
-#include "core/render/image_io.h"
-#include "core/render/image_quantization.h"
-#include "core/render/weighted_accumulator.h"
-#include "core/shading/normal_pass.h"
-#include "core/shading/shading_table.h"
 #include "server/http/cloud_download.h"
 #include "server/http/json_error.h"
+#include "server/http/progressive_image.h"
 
 namespace mcvr::http {
 namespace {
@@ -44,12 +39,6 @@ std::string quoted(const std::string& tag) {
     return s;
 }
 
-std::string rmsText(double rms) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.6g", rms);
-    return text;
-}
-
 template <class Message>
 void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* image) {
     m.set(beast_http::field::server, "mcvr-server");
@@ -59,57 +48,23 @@ void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* i
     if (!image) return;
     m.set(beast_http::field::content_type, image->mediaType);
     m.set("X-Samples", std::to_string(image->samples));
-    m.set("X-Estimated-RMSE", rmsText(image->estimatedRms));
+    m.set("X-Estimated-RMSE", rmseHeaderValue(image->estimatedRms));
 }
 
-RenderedImage xrayImage(const PointCloud& cloud, const Camera& camera, const RenderParams& p,
-                        uint64_t samples, std::chrono::steady_clock::time_point deadline,
-                        const RenderLimits& limits) {
-    Accumulator acc(p.size);
-    const PositionBlock all = cloud.positions();
-    for (uint64_t done = 0; done < samples; done += kDeadlineBlock) {
+// X-ray images are added block by block with the deadline checked between
+// blocks (the counts do not depend on the split). Shaded and depth images
+// are added in one go, as the offline renderer adds them: their float sums
+// depend on the split, so splitting here would change the last bits.
+RenderedImage renderImage(std::shared_ptr<const PointCloud> cloud, const RenderParams& p,
+                          uint64_t samples, std::chrono::steady_clock::time_point deadline,
+                          const RenderLimits& limits) {
+    ProgressiveImage image(std::move(cloud), p);
+    const uint64_t block = p.mode == RenderMode::XRay ? kDeadlineBlock : samples;
+    while (image.samples() < samples) {
         if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
-        acc.add(cloud.header(), all.subblock(done, std::min(kDeadlineBlock, samples - done)),
-                camera);
+        image.advance(std::min(samples, image.samples() + block));
     }
-    const double b = p.displayBrightness();
-    RenderedImage image;
-    image.samples = acc.total();
-    image.estimatedRms = estimatedRmsGray(acc, b);
-    image.bytes = p.format == ImageFormat::Exr
-                      ? encodeImageFloat("exr", acc.intensity(), p.size)
-                      : encodeImage8(formatExtension(p.format), quantize(acc, b), p.size);
-    return image;
-}
-
-// One add() of the whole prefix, as the offline renderer makes it: the
-// float partial sums depend on how samples are split, so splitting them
-// here would change the last bits.
-RenderedImage weightedImage(const PointCloud& cloud, const Camera& camera, const RenderParams& p,
-                            uint64_t samples, std::chrono::steady_clock::time_point deadline,
-                            const RenderLimits& limits) {
-    if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
-    const ShadingScene scene = p.scene();
-    const int channels = renderModeChannels(p.mode);
-    std::optional<ShadingTable> table;
-    std::span<const uint8_t> normals;
-    if (p.mode == RenderMode::Shaded) {
-        const auto index = cloud.findAttribute(kNormalAttribute);
-        if (!index) throw Error("internal error: the shaded image's cloud has no normals");
-        normals = cloud.attribute(*index).subspan(0, 2 * samples);
-        table.emplace(scene);
-    }
-    WeightedAccumulator acc(p.size, channels);
-    acc.add(cloud.header(), cloud.positions().subblock(0, samples), normals, camera,
-            {table ? &*table : nullptr, scene.depthCue});
-    const double b = p.displayBrightness();
-    RenderedImage image;
-    image.samples = acc.total();
-    image.estimatedRms = estimatedRmsGray(acc, b);
-    image.bytes = p.format == ImageFormat::Exr
-                      ? encodeImageFloat("exr", acc.intensity(), p.size, channels)
-                      : encodeImage8(formatExtension(p.format), quantize(acc, b), p.size, channels);
-    return image;
+    return image.encode();
 }
 
 }  // namespace
@@ -121,7 +76,8 @@ RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, Ser
       tokens_(limits.tokensFile.empty() ? VolumeTokens() : VolumeTokens(limits.tokensFile)),
       images_(limits.imageCacheBytes),
       queue_(limits.concurrency, limits.queueLimit),
-      loaded_(limits.loadedClouds) {}
+      loaded_(limits.loadedClouds),
+      streamWorkers_(limits.concurrency, limits.queueLimit) {}
 
 std::string RenderService::readyCloud(const CatalogueVolume& volume, const CloudParams& cloud) {
     const CloudStatus s = clouds_.request(volume, cloud, true);
@@ -170,12 +126,9 @@ Response RenderService::respond(const CatalogueVolume& volume, const RenderParam
     return res;
 }
 
-std::shared_ptr<const RenderedImage> RenderService::render(const std::string& hash,
-                                                           const RenderParams& params,
-                                                           uint64_t samples,
-                                                           Clock::time_point deadline) {
+RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
     RenderQueue::Refusal why;
-    const RenderQueue::Slot slot = queue_.acquire(deadline, &why);
+    RenderQueue::Slot slot = queue_.acquire(deadline, &why);
     if (why == RenderQueue::Refusal::Deadline) {
         ++metrics_.renderDeadline;
         deadlinePassed(limits_);
@@ -189,7 +142,10 @@ std::shared_ptr<const RenderedImage> RenderService::render(const std::string& ha
         busy.retryAfter = 1;
         throw busy;
     }
-    const auto start = Clock::now();
+    return slot;
+}
+
+std::shared_ptr<const PointCloud> RenderService::loadCloud(const std::string& hash) {
     const auto file = clouds_.find(hash);
     if (!file) {
         HttpError gone(status::service_unavailable, "not_ready",
@@ -197,22 +153,45 @@ std::shared_ptr<const RenderedImage> RenderService::render(const std::string& ha
         gone.retryAfter = 1;
         throw gone;
     }
-    const auto cloud = loaded_.get(hash, file->path);
-    const Camera camera(cloud->header().volume, params.view, params.size);
+    return loaded_.get(hash, file->path);
+}
+
+std::shared_ptr<const RenderedImage> RenderService::render(const std::string& hash,
+                                                           const RenderParams& params,
+                                                           uint64_t samples,
+                                                           Clock::time_point deadline) {
+    const RenderQueue::Slot slot = admit(deadline);
+    const auto start = Clock::now();
     RenderedImage image;
     try {
-        image = params.mode == RenderMode::XRay
-                    ? xrayImage(*cloud, camera, params, samples, deadline, limits_)
-                    : weightedImage(*cloud, camera, params, samples, deadline, limits_);
+        image = renderImage(loadCloud(hash), params, samples, deadline, limits_);
     } catch (const HttpError& e) {
         if (e.code() == "deadline_exceeded") ++metrics_.renderDeadline;
         throw;
     }
-    image.mediaType = formatMediaType(params.format);
     ++metrics_.rendersDone;
     metrics_.renderMicroseconds += uint64_t(
         std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
     return std::make_shared<const RenderedImage>(std::move(image));
+}
+
+ProgressiveStart RenderService::startProgressive(const CatalogueVolume& volume,
+                                                 const RenderParams& params) {
+    const CloudParams cloud = params.cloud(limits_);
+    ProgressiveStart start;
+    start.hash = readyCloud(volume, cloud);
+    start.samples = std::min(params.samplesWanted(), cloud.samples);
+    return start;
+}
+
+bool RenderService::submitProgressive(std::function<void()> job) {
+    if (streamWorkers_.trySubmit(std::move(job))) return true;
+    ++metrics_.renderQueueRejected;
+    return false;
+}
+
+void RenderService::stop() {
+    streamWorkers_.stop();
 }
 
 }  // namespace mcvr::http

@@ -8,14 +8,19 @@
 // image's ETag, the image cache when the same image was made before, else a
 // render under the render queue's admission and the request's deadline.
 // Renders run on the calling (network) thread: a request holds its thread
-// while it waits for a slot and while it renders.
+// while it waits for a slot and while it renders. Progressive streams run
+// on the service's own workers instead (ProgressiveSession), which take the
+// same render slots.
 
 #include <chrono>
+#include <functional>
+#include <memory>
 #include <string>
 
 #include "server/http/cloud_cache.h"
 #include "server/http/http_message.h"
 #include "server/http/image_cache.h"
+#include "server/http/job_queue.h"
 #include "server/http/loaded_clouds.h"
 #include "server/http/render_limits.h"
 #include "server/http/render_params.h"
@@ -25,6 +30,13 @@
 #include "server/http/volume_tokens.h"
 
 namespace mcvr::http {
+
+/// What a progressive stream renders: the cloud by hash and the samples of
+/// its last frame (the stopping rule's budget, at most the cloud).
+struct ProgressiveStart {
+    std::string hash;
+    uint64_t samples = 0;
+};
 
 class RenderService {
   public:
@@ -42,9 +54,26 @@ class RenderService {
     Response respond(const CatalogueVolume& volume, const RenderParams& params,
                      const Request& request);
 
-  private:
     using Clock = std::chrono::steady_clock;
 
+    /// The cloud and budget of a progressive stream of `params`; throws as
+    /// respond() does while the cloud is not ready (tokens are the caller's).
+    ProgressiveStart startProgressive(const CatalogueVolume& volume, const RenderParams& params);
+    /// Runs `job` (a stream's accumulation) on one of the service's
+    /// `concurrency` stream workers; false when `queueLimit` streams already
+    /// wait for one.
+    bool submitProgressive(std::function<void()> job);
+    /// A render slot, waiting until `deadline`; throws HttpError 503 busy
+    /// when the line is full, deadline_exceeded when the deadline passes.
+    RenderQueue::Slot admit(Clock::time_point deadline);
+    /// The checked cloud `hash` in memory; throws 503 not_ready while its
+    /// file is being checked again.
+    std::shared_ptr<const PointCloud> loadCloud(const std::string& hash);
+    /// Discards waiting streams and joins the stream workers (their
+    /// sessions must have been told to stop).
+    void stop();
+
+  private:
     std::string readyCloud(const CatalogueVolume& volume, const CloudParams& cloud);
     std::shared_ptr<const RenderedImage> render(const std::string& hash, const RenderParams& params,
                                                 uint64_t samples, Clock::time_point deadline);
@@ -56,6 +85,7 @@ class RenderService {
     ImageCache images_;
     RenderQueue queue_;
     LoadedClouds loaded_;
+    JobQueue streamWorkers_;
 };
 
 }  // namespace mcvr::http

@@ -49,11 +49,15 @@ void setConnection(Response& response, const Request& request) {
 }  // namespace
 
 void Router::get(const std::string& pattern, RouteHandler handler) {
-    routes_.push_back({pattern, split(pattern), std::move(handler)});
+    routes_.push_back({pattern, split(pattern), std::move(handler), {}});
 }
 
-Response Router::call(const Route& route, const Request& request,
-                      const RequestTarget& target) const {
+void Router::getStream(const std::string& pattern, StreamRoute route) {
+    routes_.push_back({pattern, split(pattern), {}, std::move(route)});
+}
+
+Response Router::call(const Route& route, const Request& request, const RequestTarget& target,
+                      Takeover* takeover) const {
     const auto method = request.method();
     if (method != beast_http::verb::get && method != beast_http::verb::head) {
         StringResponse r =
@@ -64,12 +68,19 @@ Response Router::call(const Route& route, const Request& request,
         return r;
     }
     RouteRequest routed{request, target, *match(route.segments, target.segments)};
-    return route.handler(routed);
+    if (route.handler) return route.handler(routed);
+    auto answer = route.stream.start(routed);
+    if (auto* refused = std::get_if<Response>(&answer)) return std::move(*refused);
+    if (method == beast_http::verb::get) *takeover = std::move(std::get<Takeover>(answer));
+    // A HEAD learns what the stream would be without starting it.
+    EmptyResponse head{beast_http::status::ok, request.version()};
+    head.set(beast_http::field::content_type, route.stream.headContentType);
+    return head;
 }
 
 Router::Result Router::dispatch(const Request& request) const {
     Result result{errorResponse(beast_http::status::internal_server_error, "internal", ""),
-                  "unmatched"};
+                  "unmatched", {}};
     try {
         const RequestTarget target = parseTarget(request.target());
         const Route* found = nullptr;
@@ -79,7 +90,7 @@ Router::Result Router::dispatch(const Request& request) const {
             throw HttpError(beast_http::status::not_found, "not_found",
                             "no such resource: " + std::string(targetPath(request.target())));
         result.route = found->pattern;
-        result.response = call(*found, request, target);
+        result.response = call(*found, request, target, &result.takeover);
     } catch (const HttpError& e) {
         result.response = errorResponse(e);
     } catch (const ArgumentError& e) {

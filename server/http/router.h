@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include <boost/beast/core/tcp_stream.hpp>
+
 #include "server/http/http_message.h"
 #include "server/http/request_target.h"
 
@@ -23,15 +25,32 @@ struct RouteRequest {
 
 using RouteHandler = std::function<Response(const RouteRequest&)>;
 
+/// What a streaming route answers a GET with once its checks pass: a
+/// function that takes the connection over and writes a response of its own
+/// making (a multipart stream). `remote` names the peer for the log.
+using Takeover = std::function<void(boost::beast::tcp_stream&& stream, const std::string& remote)>;
+/// A streaming route: throws HttpError or answers like any route for a
+/// request it refuses, else hands back the Takeover. A HEAD that passes the
+/// checks gets a 200 with `headContentType` and no body instead.
+struct StreamRoute {
+    std::function<std::variant<Response, Takeover>(const RouteRequest&)> start;
+    std::string headContentType;  ///< the Content-Type a HEAD is told
+};
+
 class Router {
   public:
     /// A GET route (HEAD is answered from it). A pattern segment "{x}"
     /// matches any one segment; the others match literally.
     void get(const std::string& pattern, RouteHandler handler);
+    /// A GET route whose answer is a stream the handler's Takeover writes.
+    void getStream(const std::string& pattern, StreamRoute route);
 
     struct Result {
         Response response;
         std::string route;  ///< the pattern matched, or "unmatched", for metrics
+        /// Set when a streaming route takes the connection: `response` is
+        /// then not to be written.
+        Takeover takeover;
     };
     /// The response to `request`, with its version and keep-alive set.
     Result dispatch(const Request& request) const;
@@ -41,8 +60,10 @@ class Router {
         std::string pattern;
         std::vector<std::string> segments;
         RouteHandler handler;
+        StreamRoute stream;  ///< used when `handler` is empty
     };
-    Response call(const Route& route, const Request& request, const RequestTarget& target) const;
+    Response call(const Route& route, const Request& request, const RequestTarget& target,
+                  Takeover* takeover) const;
 
     std::vector<Route> routes_;
 };

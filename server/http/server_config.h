@@ -52,6 +52,7 @@ struct ServerLimits {
 struct ServerConfig {
     std::filesystem::path dataDir;   ///< volumes, and clouds made ahead next to them
     std::filesystem::path cacheDir;  ///< clouds/, locks/, volume-hashes.json
+    std::filesystem::path webDir;    ///< the web viewer's files; empty serves no viewer
     std::string bind = "127.0.0.1";
     uint16_t port = 8080;  ///< 0 picks a free port (tests)
     int ioThreads = 2;     ///< threads running the network side

@@ -15,6 +15,8 @@ void addRenderServeOptions(ArgParser& args) {
     args.option("render-concurrency", "N", "renders run at once", "2");
     args.option("render-queue", "N", "renders waiting for a slot (503 beyond)", "8");
     args.option("render-deadline", "SEC", "time a render request may take (503 beyond)", "10");
+    args.option("render-frame-interval", "MS",
+                "time between the frames of a progressive stream, at least", "250");
     args.option("image-cache", "BYTES", "memory for rendered images kept for identical requests",
                 "64M");
     args.option("tokens", "FILE.json", "bearer tokens per volume (server/README.md)");
@@ -34,6 +36,8 @@ http::RenderLimits renderServeOptions(const ArgParser& args) {
         throw ArgumentError("--render-deadline: " + args.get("render-deadline") +
                             " seconds; expected a time in (0, 3600]");
     r.deadline = std::chrono::milliseconds(int64_t(std::ceil(deadline * 1000.0)));
+    r.frameInterval = std::chrono::milliseconds(
+        parseInteger(args.get("render-frame-interval"), "--render-frame-interval", 1, 60000));
     r.imageCacheBytes = size_t(parseCount(args.get("image-cache"), "--image-cache"));
     if (auto tokens = args.find("tokens")) r.tokensFile = *tokens;
     return r;

@@ -9,7 +9,8 @@
 namespace mcvr {
 
 /// --render-max-pixels, --render-cloud-samples, --render-concurrency,
-/// --render-queue, --render-deadline, --image-cache, --tokens.
+/// --render-queue, --render-deadline, --render-frame-interval, --image-cache,
+/// --tokens.
 void addRenderServeOptions(ArgParser& args);
 /// Throws ArgumentError naming the option for a value out of range.
 http::RenderLimits renderServeOptions(const ArgParser& args);

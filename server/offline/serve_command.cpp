@@ -43,6 +43,9 @@ void addServeOptions(ArgParser& args) {
     args.option("job-queue", "N", "cloud jobs waiting for a worker (503 beyond)", "16");
     args.option("max-samples", "N", "largest cloud a request may ask for", "64M");
     args.option("shutdown-timeout", "SEC", "wait for in-flight responses on shutdown", "10");
+    args.option("web", "DIR",
+                "the web viewer's files (default: web/ next to the executable, else "
+                "../share/mcvr/web)");
 }
 
 http::ServerConfig serveConfig(const ArgParser& args) {
@@ -67,6 +70,17 @@ http::ServerConfig serveConfig(const ArgParser& args) {
     l.maxSamples = parseCount(args.get("max-samples"), "--max-samples");
     l.shutdownTimeout = secondsOption(args, "shutdown-timeout");
     c.render = renderServeOptions(args);
+    if (auto web = args.find("web")) {
+        c.webDir = *web;
+        if (!std::filesystem::is_regular_file(c.webDir / "index.html"))
+            throw ArgumentError("--web " + *web +
+                                ": no index.html there; give the folder holding the viewer's "
+                                "files (server/web in the repository)");
+    } else {
+        std::error_code ec;
+        const auto executable = std::filesystem::read_symlink("/proc/self/exe", ec);
+        if (auto found = ec ? std::nullopt : http::WebAssets::find(executable)) c.webDir = *found;
+    }
     return c;
 }
 
@@ -97,6 +111,7 @@ int runServe(int argc, char** argv) {
         log.event("volume_skipped", {{"path", path.string()}, {"why", why}});
     server.start();
     log.event("listening", {{"address", config.bind},
+                            {"web", config.webDir.empty() ? std::string("none") : config.webDir.string()},
                             {"port", server.port()},
                             {"data", server.catalogue().root().string()},
                             {"cache", config.cacheDir.string()},

@@ -6,6 +6,7 @@ mcvr_add_test(test_server
     test_http_routes.cpp
     test_cloud_cache.cpp
     test_http_robustness.cpp
+    test_web_assets.cpp
   LABELS server
   LIBS mcvr_http)
 add_dependencies(test_server mcvr-server)
@@ -35,6 +36,7 @@ mcvr_add_test(test_load_faults
 # Server-side rendering (the render route) against the offline renderer.
 mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
+    test_progressive_stream.cpp
   LABELS server
   LIBS mcvr_http mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)

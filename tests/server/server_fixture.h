@@ -66,6 +66,7 @@ class ServerFixture : public ::testing::Test {
         config.port = 0;
         config.limits = limits;
         config.render = renderLimits;
+        config.webDir = webDir;
         config.ioThreads = ioThreads;
         log = std::make_unique<http::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
@@ -123,6 +124,7 @@ class ServerFixture : public ::testing::Test {
     }
 
     http::RenderLimits renderLimits;  ///< for the image endpoints
+    std::filesystem::path webDir;     ///< the viewer's files; empty serves none
     int ioThreads = 2;
     TempDir data, cache;
     std::filesystem::path dataDir, cacheDir;
