@@ -10,7 +10,12 @@ packages=(
   libzstd-dev libfftw3-dev
   nginx wrk
   python3-matplotlib plastimatch
+  chromium
 )
+# The web viewer's browser test also needs node with npm, from any source:
+# a machine with NodeSource's nodejs has npm in it, and Debian's npm
+# package would conflict with that.
+command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
