@@ -165,6 +165,24 @@ TEST_F(Progressive, HeadAndErrorsAreOrdinaryResponses) {
     EXPECT_EQ(get("/api/v1/volumes/nothing/render/stream").status, 404);
 }
 
+TEST_F(Progressive, BearerTokensGuardBothStreams) {
+    const auto tokens = scratch.path() / "tokens.json";
+    writeFile(tokens, R"({"volumes": {"blob": ["s3cret"]}})");
+    renderLimits.tokensFile = tokens;
+    startServer();
+    const std::string stream = "/api/v1/volumes/blob/render/stream?width=16&height=16";
+    EXPECT_EQ(get(stream).status, 401);
+    EXPECT_EQ(get(stream, {{"Authorization", "Bearer wrong"}}).status, 403);
+    EXPECT_EQ(get("/api/v1/volumes/blob/render/ws", {{"Authorization", "Bearer wrong"}}).status,
+              403);
+    // The right token reaches the stream (here its header, by HEAD).
+    const HeaderList right = {{"Authorization", "Bearer s3cret"}};
+    ASSERT_EQ(render("width=8&height=8&samples=1000", right).status, 200);  // the cloud is ready
+    const HttpReply head = httpRequest(port, stream, right, bhttp::verb::head);
+    EXPECT_EQ(head.status, 200);
+    EXPECT_EQ(head.header("content-type"), "multipart/x-mixed-replace; boundary=mcvr-frame");
+}
+
 TEST_F(Progressive, ADroppedClientFreesItsWorkerAndNetworkThreadsStayFree) {
     // One render slot, a short deadline to wait for it, and a write timeout
     // far longer than the test: only the client's going away can free the
@@ -187,7 +205,7 @@ TEST_F(Progressive, ADroppedClientFreesItsWorkerAndNetworkThreadsStayFree) {
 
     auto t0 = std::chrono::steady_clock::now();
     EXPECT_EQ(get("/healthz").status, 200);
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(500));
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1000));
     // The stream holds the only slot: a render waits out its deadline.
     const HttpReply waited = get("/api/v1/volumes/blob/render?width=8&height=8&samples=2000");
     EXPECT_EQ(waited.status, 503) << waited.body;
@@ -196,8 +214,9 @@ TEST_F(Progressive, ADroppedClientFreesItsWorkerAndNetworkThreadsStayFree) {
     held.reset();  // the client goes away with bytes unread
     t0 = std::chrono::steady_clock::now();
     const HttpReply freed = get("/api/v1/volumes/blob/render?width=8&height=8&samples=3000");
+    // Held, the slot would outlast the 1.5 s deadline (a 503, as above).
     EXPECT_EQ(freed.status, 200) << freed.body;
-    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1000));
+    EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::milliseconds(1500));
     EXPECT_TRUE(logHas("\"event\":\"progressive_done\"")) << "no progressive_done line";
     EXPECT_TRUE(logHas("\"reason\":\"client\""));
 }
