@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
+#include <map>
 #include <string>
 #include <thread>
 #include <vector>
@@ -27,6 +28,7 @@
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
 #include "core/sampling/preprocess.h"
+#include "core/util/parallel.h"
 #include "core/volume/open_volume.h"
 
 namespace mcvr {
@@ -119,23 +121,26 @@ void printTable(const std::vector<std::filesystem::path>& volumes, uint64_t samp
 
 constexpr ImageSize kImage{512, 512};
 
-// 16M engine samples: set-coded chunks of 64K at 1/4 voxel, and the same
-// samples as a plain in-memory cloud of 16-bit positions.
+// 16M engine samples: set-coded chunks of `chunkSamples` at 1/4 voxel, and
+// the same samples as a plain in-memory cloud of 16-bit positions.
 struct Scene {
     CloudHeader header;
     std::vector<std::vector<uint8_t>> chunks;
+    std::vector<ChunkBytes> refs;
     PointCloud plain{CloudHeader{}};
 
-    Scene() {
+    explicit Scene(uint32_t chunkSamples) {
         auto source = openVolume(kEngine);
         PreprocessOptions o;
         o.samples = uint64_t(1) << 24;
         o.coding = ChunkCoding::Set;
+        o.chunkSamples = chunkSamples;
         PointCloud cloud = preprocess(*source, o);
         header = cloud.header();
         for (uint64_t c = 0; c < chunkCount(header); ++c)
             chunks.push_back(encodeChunk(header, cloud, firstSampleOfChunk(header, c),
                                          chunkSampleCount(header, c)));
+        for (size_t c = 0; c < chunks.size(); ++c) refs.push_back({chunks[c], c});
         plain = std::move(cloud);
     }
 
@@ -147,64 +152,96 @@ struct Scene {
     }
 };
 
-const Scene& scene() {
-    static const Scene s;
-    return s;
+// Benchmark argument 0 is the chunk size in samples.
+const Scene& scene(const benchmark::State& state) {
+    static std::map<int64_t, Scene> scenes;
+    const int64_t n = state.range(0);
+    auto it = scenes.find(n);
+    if (it == scenes.end()) it = scenes.try_emplace(n, uint32_t(n)).first;
+    return it->second;
 }
 
-// Runs work(chunk index, decoded chunk, thread) over every chunk on `threads`
-// threads, chunk c on thread c % threads.
+void setItems(benchmark::State& state, const Scene& s) {
+    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.header.sampleCount));
+}
+
+// Runs work(chunk index, thread) over every chunk on `threads` threads,
+// chunk c on thread c % threads.
 template <typename Work>
 void overChunks(const Scene& s, int threads, Work&& work) {
-    const ChunkDecoder decoder(s.header);
     std::vector<std::thread> pool;
     for (int t = 0; t < threads; ++t)
         pool.emplace_back([&, t] {
-            DecodedChunk chunk;
-            for (size_t c = size_t(t); c < s.chunks.size(); c += size_t(threads)) {
-                decoder.decode(s.chunks[c], c, chunk);
-                work(chunk, t);
-            }
+            for (size_t c = size_t(t); c < s.chunks.size(); c += size_t(threads)) work(c, t);
         });
     for (auto& thread : pool) thread.join();
 }
 
+// Decoding whole chunks into DecodedChunk storage (what CloudReader does).
 void BM_Decode(benchmark::State& state) {
-    const Scene& s = scene();
-    const int threads = int(state.range(0));
+    const Scene& s = scene(state);
+    const int threads = int(state.range(1));
+    const ChunkDecoder decoder(s.header);
     for (auto _ : state)
-        overChunks(s, threads, [](const DecodedChunk& chunk, int) {
+        overChunks(s, threads, [&](size_t c, int) {
+            DecodedChunk chunk;
+            decoder.decode(s.chunks[c], c, chunk);
             benchmark::DoNotOptimize(chunk.unorm16.data());
         });
-    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.header.sampleCount));
+    setItems(state, s);
     state.counters["bytes/sample"] = double(s.bytes()) / double(s.header.sampleCount);
 }
-BENCHMARK(BM_Decode)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
-// What a streaming client does: decode each chunk and add it to its image.
-void BM_DecodeAndRender(benchmark::State& state) {
-    const Scene& s = scene();
-    const int threads = int(state.range(0));
+// Decoding alone, in the batches the fused renderer projects from.
+void BM_DecodeBatches(benchmark::State& state) {
+    const Scene& s = scene(state);
+    const int threads = int(state.range(1));
+    const ChunkDecoder decoder(s.header);
+    for (auto _ : state)
+        overChunks(s, threads, [&](size_t c, int) {
+            decoder.visitPositions(s.chunks[c], c, [](const PositionBlock& block) {
+                benchmark::DoNotOptimize(block.unorm16[3 * block.count - 1]);
+            });
+        });
+    setItems(state, s);
+}
+
+// Decode then render: each chunk decoded whole, then added to the image.
+void BM_DecodeThenRender(benchmark::State& state) {
+    const Scene& s = scene(state);
     const Camera camera = s.camera();
+    const ChunkDecoder decoder(s.header);
+    const int threads = workerCount();
     for (auto _ : state) {
         std::vector<Accumulator> images(size_t(threads), Accumulator{kImage});
-        overChunks(s, threads, [&](const DecodedChunk& chunk, int t) {
+        overChunks(s, threads, [&](size_t c, int t) {
+            DecodedChunk chunk;
+            decoder.decode(s.chunks[c], c, chunk);
             images[size_t(t)].add(s.header, chunk.positions(), camera);
         });
         benchmark::DoNotOptimize(images[0].counts().data());
     }
-    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.header.sampleCount));
+    setItems(state, s);
 }
-BENCHMARK(BM_DecodeAndRender)
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->MeasureProcessCPUTime();
+
+// Decode straight into the image (Accumulator::addChunks), on every core.
+void BM_DecodeIntoImage(benchmark::State& state) {
+    const Scene& s = scene(state);
+    const Camera camera = s.camera();
+    const ChunkDecoder decoder(s.header);
+    Accumulator image(kImage);
+    for (auto _ : state) {
+        image.reset();
+        image.addChunks(decoder, s.refs, camera);
+        benchmark::DoNotOptimize(image.counts().data());
+    }
+    setItems(state, s);
+}
 
 // The same samples as 16-bit positions in memory, rendered by the library
 // on every core: the cost set coding must not exceed.
 void BM_RenderUnorm16(benchmark::State& state) {
-    const Scene& s = scene();
+    const Scene& s = scene(state);
     const Camera camera = s.camera();
     Accumulator image(kImage);
     for (auto _ : state) {
@@ -212,13 +249,12 @@ void BM_RenderUnorm16(benchmark::State& state) {
         image.add(s.header, s.plain.positions(), camera);
         benchmark::DoNotOptimize(image.counts().data());
     }
-    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.header.sampleCount));
+    setItems(state, s);
 }
-BENCHMARK(BM_RenderUnorm16)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
 
 // The decoded samples, whole, in curve order: what sorting alone does to rendering.
 void BM_RenderCurveOrder(benchmark::State& state) {
-    const Scene& s = scene();
+    const Scene& s = scene(state);
     const Camera camera = s.camera();
     PointCloud sorted = s.plain;
     const ChunkDecoder decoder(s.header);
@@ -234,9 +270,78 @@ void BM_RenderCurveOrder(benchmark::State& state) {
         image.add(s.header, sorted.positions(), camera);
         benchmark::DoNotOptimize(image.counts().data());
     }
-    state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(s.header.sampleCount));
+    setItems(state, s);
 }
-BENCHMARK(BM_RenderCurveOrder)->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+
+constexpr int64_t k64K = 1 << 16, k1M = 1 << 20;
+
+void perChunkSizeAndThreads(benchmark::internal::Benchmark* b) {
+    b->ArgNames({"chunk", "threads"});
+    for (const int64_t n : {k64K, k1M})
+        for (const int64_t t : {1, 2}) b->Args({n, t});
+    b->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+}
+
+void perChunkSize(benchmark::internal::Benchmark* b) {
+    b->ArgNames({"chunk"})->Arg(k64K)->Arg(k1M);
+    b->Unit(benchmark::kMillisecond)->MeasureProcessCPUTime();
+}
+
+BENCHMARK(BM_Decode)->Apply(perChunkSizeAndThreads);
+BENCHMARK(BM_DecodeBatches)->Apply(perChunkSizeAndThreads);
+BENCHMARK(BM_DecodeThenRender)->Apply(perChunkSize);
+BENCHMARK(BM_DecodeIntoImage)->Apply(perChunkSize);
+BENCHMARK(BM_RenderUnorm16)
+    ->ArgNames({"chunk"})
+    ->Arg(k64K)
+    ->Unit(benchmark::kMillisecond)
+    ->MeasureProcessCPUTime();
+BENCHMARK(BM_RenderCurveOrder)->Apply(perChunkSize);
+
+// Keeps the medians of the repetitions, then prints decode + render beside
+// the render of 16-bit positions, with their ratio, in CPU and wall time.
+class RatioReporter : public benchmark::ConsoleReporter {
+  public:
+    void ReportRuns(const std::vector<Run>& runs) override {
+        ConsoleReporter::ReportRuns(runs);
+        for (const Run& run : runs)
+            if (run.run_type == Run::RT_Aggregate && run.aggregate_name == "median")
+                medians_[run.run_name.str()] = run;
+    }
+
+    void Finalize() override {
+        ConsoleReporter::Finalize();
+        const Run* base = find("BM_RenderUnorm16/chunk:65536");
+        if (!base) return;
+        std::printf("\n16M engine samples at 512x512, %d threads, medians:\n", workerCount());
+        std::printf("%-36s %9s %9s %9s %9s\n", "", "CPU ms", "wall ms", "CPU x", "wall x");
+        row("render 16-bit positions", *base, *base);
+        for (const char* name :
+             {"BM_DecodeThenRender", "BM_DecodeIntoImage", "BM_RenderCurveOrder"})
+            for (const char* chunk : {"65536", "1048576"})
+                if (const Run* r = find(std::string(name) + "/chunk:" + chunk))
+                    row(std::string(name + 3) + " " + (chunk[0] == '6' ? "64K" : "1M"), *r, *base);
+        std::printf("%-36s %12s\n", "decode alone", "samples/s (CPU time)");
+        for (const auto& [key, run] : medians_)
+            if (key.rfind("BM_Decode/", 0) == 0 || key.rfind("BM_DecodeBatches/", 0) == 0)
+                std::printf("%-36s %10.0fM\n", key.c_str() + 3,
+                            double(run.counters.at("items_per_second")) / 1e6);
+    }
+
+  private:
+    const Run* find(const std::string& name) const {
+        const auto it = medians_.find(name + "/process_time");
+        return it == medians_.end() ? nullptr : &it->second;
+    }
+
+    static void row(const std::string& name, const Run& r, const Run& base) {
+        const double cpu = r.GetAdjustedCPUTime(), wall = r.GetAdjustedRealTime();
+        std::printf("%-36s %9.1f %9.1f %9.2f %9.2f\n", name.c_str(), cpu, wall,
+                    cpu / base.GetAdjustedCPUTime(), wall / base.GetAdjustedRealTime());
+    }
+
+    std::map<std::string, Run> medians_;
+};
 
 }  // namespace
 }  // namespace mcvr
@@ -252,7 +357,8 @@ int main(int argc, char** argv) {
     }
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-    benchmark::RunSpecifiedBenchmarks();
+    mcvr::RatioReporter reporter;
+    benchmark::RunSpecifiedBenchmarks(&reporter);
     benchmark::Shutdown();
     return 0;
 }

@@ -235,9 +235,10 @@ ChunkDecoder::ChunkDecoder(const CloudHeader& header) : header_(header) {
     if (header_.chunkCoding == ChunkCoding::Set) grid_.emplace(header_);
 }
 
-void ChunkDecoder::decode(std::span<const uint8_t> bytes, uint64_t chunkIndex,
-                          DecodedChunk& out) const {
-    const ChunkPrefix prefix = decodeChunkPrefix(header_, bytes, chunkIndex);
+std::span<const uint8_t> ChunkDecoder::checkedPayload(std::span<const uint8_t> bytes,
+                                                      uint64_t chunkIndex,
+                                                      ChunkPrefix& prefix) const {
+    prefix = decodeChunkPrefix(header_, bytes, chunkIndex);
     const size_t total = kChunkPrefixBytes + prefix.payloadBytes + kCrcBytes;
     if (bytes.size() != total)
         chunkError(chunkIndex, std::to_string(bytes.size()) + " bytes given, but a chunk of " +
@@ -249,9 +250,15 @@ void ChunkDecoder::decode(std::span<const uint8_t> bytes, uint64_t chunkIndex,
     if (stored != computed)
         chunkError(chunkIndex, "CRC32C mismatch (stored " + hex32(stored) + ", computed " +
                                    hex32(computed) + "): the chunk is corrupted");
+    return bytes.subspan(kChunkPrefixBytes, prefix.payloadBytes);
+}
+
+void ChunkDecoder::decode(std::span<const uint8_t> bytes, uint64_t chunkIndex,
+                          DecodedChunk& out) const {
+    ChunkPrefix prefix;
+    const auto payload = checkedPayload(bytes, chunkIndex, prefix);
     out.count = prefix.count;
     out.encoding = header_.positions;
-    const auto payload = bytes.subspan(kChunkPrefixBytes, prefix.payloadBytes);
     if (!grid_) return decodePlainPayload(header_, payload, prefix.count, chunkIndex, out);
     try {
         decodeSetPayload(header_, *grid_, payload, prefix.count, chunkIndex, out);
@@ -260,11 +267,46 @@ void ChunkDecoder::decode(std::span<const uint8_t> bytes, uint64_t chunkIndex,
     }
 }
 
+void ChunkDecoder::visitPositions(std::span<const uint8_t> bytes, uint64_t chunkIndex,
+                                  const std::function<void(const PositionBlock&)>& visit) const {
+    if (!grid_) {
+        DecodedChunk chunk;
+        decode(bytes, chunkIndex, chunk);
+        visit(chunk.positions());
+        return;
+    }
+    ChunkPrefix prefix;
+    const auto payload = checkedPayload(bytes, chunkIndex, prefix);
+    try {
+        visitSetPositions(payload, prefix.count, chunkIndex, visit);
+    } catch (const CloudError& e) {
+        chunkError(chunkIndex, std::string(e.what()) + ": the chunk is corrupted");
+    }
+}
+
+void ChunkDecoder::visitSetPositions(std::span<const uint8_t> payload, uint32_t count,
+                                     uint64_t chunkIndex,
+                                     const std::function<void(const PositionBlock&)>& visit) const {
+    SetPositionReader reader(header_, *grid_, payload, count, chunkIndex);
+    PositionBlock block;
+    block.encoding = header_.positions;
+    if (header_.positions == PositionEncoding::UNorm16) {
+        uint16_t batch[3 * kPositionBatch];
+        block.unorm16 = batch;
+        while ((block.count = reader.read(batch, kPositionBatch)) > 0) visit(block);
+    } else {
+        float batch[3 * kPositionBatch];
+        block.float32 = batch;
+        while ((block.count = reader.read(batch, kPositionBatch)) > 0) visit(block);
+    }
+    reader.finish();
+}
+
 void shuffleChunk(const CloudHeader& header, uint64_t chunkIndex, DecodedChunk& chunk,
                   uint32_t count) {
     if (count > chunk.count)
-        throw ArgumentError("cannot put " + std::to_string(count) + " samples first in a chunk of " +
-                            std::to_string(chunk.count));
+        throw ArgumentError("cannot put " + std::to_string(count) +
+                            " samples first in a chunk of " + std::to_string(chunk.count));
     const CounterRng rng(header.seed ^ kPrefixOrderKey);
     const uint64_t first = firstSampleOfChunk(header, chunkIndex);
     const uint64_t n = chunk.count;
@@ -275,9 +317,11 @@ void shuffleChunk(const CloudHeader& header, uint64_t chunkIndex, DecodedChunk& 
         const uint64_t j = i + uint64_t((Wide(rng.bits(first + i, 0)) * (n - i)) >> 64);
         if (j == i) continue;
         if (chunk.encoding == PositionEncoding::UNorm16)
-            std::swap_ranges(&chunk.unorm16[3 * i], &chunk.unorm16[3 * i] + 3, &chunk.unorm16[3 * j]);
+            std::swap_ranges(&chunk.unorm16[3 * i], &chunk.unorm16[3 * i] + 3,
+                             &chunk.unorm16[3 * j]);
         else
-            std::swap_ranges(&chunk.float32[3 * i], &chunk.float32[3 * i] + 3, &chunk.float32[3 * j]);
+            std::swap_ranges(&chunk.float32[3 * i], &chunk.float32[3 * i] + 3,
+                             &chunk.float32[3 * j]);
         for (size_t a = 0; a < strides.size(); ++a) {
             uint8_t* bytes = chunk.attributes[a].data();
             std::swap_ranges(bytes + strides[a] * i, bytes + strides[a] * (i + 1),

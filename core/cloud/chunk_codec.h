@@ -4,6 +4,7 @@
 // frame, so the server never re-encodes and the client decodes with this.
 
 #include <cstdint>
+#include <functional>
 #include <optional>
 #include <span>
 #include <vector>
@@ -69,6 +70,12 @@ ChunkPrefix decodeChunkPrefix(const CloudHeader& header, std::span<const uint8_t
 DecodedChunk decodeChunk(const CloudHeader& header, std::span<const uint8_t> bytes,
                          uint64_t chunkIndex);
 
+/// The framed bytes of one chunk (magic to CRC) and its index in its cloud.
+struct ChunkBytes {
+    std::span<const uint8_t> bytes;
+    uint64_t index = 0;
+};
+
 /// Decodes the chunks of one cloud, keeping what they share (the cell grid
 /// of set coding) so that a stream of chunks pays for it once.
 class ChunkDecoder {
@@ -80,7 +87,25 @@ class ChunkDecoder {
     /// As decodeChunk, into `out`, whose storage is reused.
     void decode(std::span<const uint8_t> bytes, uint64_t chunkIndex, DecodedChunk& out) const;
 
+    /// Checks the chunk as decode() does, then hands its positions to
+    /// `visit`, the positions decode() gives in the same order, in blocks of
+    /// at most kPositionBatch samples for set-coded chunks (which are thus
+    /// never stored whole) and in one block for plain ones. Throws
+    /// CloudError as decode() does; a set-coded chunk found bad only at the
+    /// end of its stream throws after some blocks were visited.
+    void visitPositions(std::span<const uint8_t> bytes, uint64_t chunkIndex,
+                        const std::function<void(const PositionBlock&)>& visit) const;
+
+    /// Samples per block visitPositions hands out from a set-coded chunk: a
+    /// few kilobytes, which stay in the first-level cache.
+    static constexpr uint32_t kPositionBatch = 512;
+
   private:
+    std::span<const uint8_t> checkedPayload(std::span<const uint8_t> bytes, uint64_t chunkIndex,
+                                            ChunkPrefix& prefix) const;
+    void visitSetPositions(std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
+                           const std::function<void(const PositionBlock&)>& visit) const;
+
     CloudHeader header_;
     std::optional<PositionGrid> grid_;
 };

@@ -102,25 +102,24 @@ bool fastPext() {
     return fast;
 }
 
-// The decoding loop: a block of gaps, then their codes, cells and
-// positions. Returns false when a code falls outside the grid.
+// The decoding loop over n samples (whole gap blocks but for the chunk's
+// last): a block of gaps, then their codes, cells and positions. Records in
+// `state` a code that falls outside the grid.
 template <typename Stored, typename Cells>
-[[gnu::always_inline]] inline bool decodePositions(const PositionGrid& grid, const Cells& cells,
-                                                   GapReader& reader, const CellJitter& jitter,
-                                                   uint64_t firstSample, uint32_t count,
-                                                   Stored* out) {
+[[gnu::always_inline]] inline void decodePositions(const PositionGrid& grid, const Cells& cells,
+                                                   SetDecodeState& state, uint32_t n, Stored* out) {
     uint64_t gaps[kGapBlock];
     uint32_t jitters[kGapBlock];
-    uint64_t code = 0, outside = 0;
+    uint64_t code = state.code, outside = 0;
     const uint64_t outsideBits = grid.outsideBits();
     // Float32 grids may end inside a power of two: check their cells.
     const bool checkCells = !std::is_same_v<Stored, uint16_t>;
     bool bad = false;
-    for (uint32_t b = 0; b < count; b += kGapBlock) {
-        const int n = int(std::min<uint32_t>(kGapBlock, count - b));
-        reader.block(gaps, n);
-        jitter.fill(firstSample + b, n, jitters);
-        for (int i = 0; i < n; ++i, out += 3) {
+    for (uint32_t b = 0; b < n; b += kGapBlock) {
+        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
+        state.reader.block(gaps, m);
+        state.jitter.fill(state.slot + b, m, jitters);
+        for (int i = 0; i < m; ++i, out += 3) {
             code += gaps[i];
             bad |= code < gaps[i];  // wrapped past 2^64
             outside |= code & outsideBits;
@@ -129,21 +128,22 @@ template <typename Stored, typename Cells>
             grid.place(cell, jitters[i], out);
         }
     }
-    return !bad && outside == 0 && code < grid.codeLimit();
+    state.code = code;
+    state.slot += n;
+    state.bad |= bad || outside != 0;
 }
 
-__attribute__((target("bmi2"))) bool decodeUnormPext(const PositionGrid& grid, GapReader& reader,
-                                                     const CellJitter& jitter, uint64_t firstSample,
-                                                     uint32_t count, uint16_t* out) {
-    return decodePositions(grid, PextCells{}, reader, jitter, firstSample, count, out);
+__attribute__((target("bmi2"))) void decodeUnormPext(const PositionGrid& grid,
+                                                     SetDecodeState& state, uint32_t n,
+                                                     uint16_t* out) {
+    decodePositions(grid, PextCells{}, state, n, out);
 }
 
 template <typename Stored>
-bool decodeAny(const PositionGrid& grid, GapReader& reader, const CellJitter& jitter,
-               uint64_t firstSample, uint32_t count, Stored* out) {
+void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out) {
     if constexpr (std::is_same_v<Stored, uint16_t>)
-        if (fastPext()) return decodeUnormPext(grid, reader, jitter, firstSample, count, out);
-    return decodePositions(grid, TableCells{grid}, reader, jitter, firstSample, count, out);
+        if (fastPext()) return decodeUnormPext(grid, state, n, out);
+    decodePositions(grid, TableCells{grid}, state, n, out);
 }
 
 }  // namespace
@@ -196,9 +196,20 @@ void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const
     }
 }
 
-void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
-                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
-                      DecodedChunk& out) {
+SetPositionReader::SetPositionReader(const CloudHeader& header, const PositionGrid& grid,
+                                     std::span<const uint8_t> payload, uint32_t count,
+                                     uint64_t chunkIndex)
+    : grid_(grid),
+      count_(count),
+      state_{GapReader(streamOf(header, payload, count), initialMean(grid, count)),
+             CellJitter(header.seed), firstSampleOfChunk(header, chunkIndex)} {
+    streamBytes_ = loadLE32(payload.data());
+    attributes_ = payload.subspan(4 + streamBytes_);
+}
+
+std::span<const uint8_t> SetPositionReader::streamOf(const CloudHeader& header,
+                                                     std::span<const uint8_t> payload,
+                                                     uint32_t count) {
     if (payload.size() < 4)
         throw CloudError("set-coded payload of " + std::to_string(payload.size()) +
                          " bytes has no stream length");
@@ -209,28 +220,58 @@ void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
                          " bytes does not hold its position stream of " +
                          std::to_string(streamBytes) + " bytes and " + std::to_string(attributes) +
                          " attribute bytes");
+    return payload.subspan(4, streamBytes);
+}
+
+template <typename Stored>
+uint32_t SetPositionReader::readAny(Stored* out, uint32_t n) {
+    const uint32_t left = count_ - read_;
+    // Whole gap blocks, so that the next call starts at a block.
+    const uint32_t m = n >= left ? left : n / kGapBlock * kGapBlock;
+    assert(m > 0 || left == 0);
+    decodeAny(grid_, state_, m, out);
+    read_ += m;
+    return m;
+}
+
+uint32_t SetPositionReader::read(uint16_t* out, uint32_t n) {
+    return readAny(out, n);
+}
+
+uint32_t SetPositionReader::read(float* out, uint32_t n) {
+    return readAny(out, n);
+}
+
+void SetPositionReader::finish() const {
+    if (read_ != count_)
+        throw CloudError("set-coded positions read " + std::to_string(read_) + " of " +
+                         std::to_string(count_) + " samples");
+    if (state_.bad || state_.code >= grid_.codeLimit())
+        throw CloudError("set-coded positions fall outside the grid of cells");
+    if (!state_.reader.finish())
+        throw CloudError("the position stream does not end after its " + std::to_string(count_) +
+                         " samples at its length of " + std::to_string(streamBytes_) + " bytes");
+}
+
+void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
+                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
+                      DecodedChunk& out) {
+    SetPositionReader reader(header, grid, payload, count, chunkIndex);
     out.count = count;
     out.encoding = header.positions;
-    GapReader reader(payload.subspan(4, streamBytes), initialMean(grid, count));
-    const CellJitter jitter(header.seed);
-    const uint64_t first = firstSampleOfChunk(header, chunkIndex);
-    bool inside;
     // Every position is overwritten, so storage of the right size is kept as it is.
     if (header.positions == PositionEncoding::UNorm16) {
         out.float32.clear();
         out.unorm16.resize(3 * size_t(count));
-        inside = decodeAny(grid, reader, jitter, first, count, out.unorm16.data());
+        reader.read(out.unorm16.data(), count);
     } else {
         out.unorm16.clear();
         out.float32.resize(3 * size_t(count));
-        inside = decodeAny(grid, reader, jitter, first, count, out.float32.data());
+        reader.read(out.float32.data(), count);
     }
-    if (!inside) throw CloudError("set-coded positions fall outside the grid of cells");
-    if (!reader.finish())
-        throw CloudError("the position stream does not end after its " + std::to_string(count) +
-                         " samples at its length of " + std::to_string(streamBytes) + " bytes");
+    reader.finish();
     out.attributes.resize(header.attributes.size());
-    const uint8_t* p = payload.data() + 4 + streamBytes;
+    const uint8_t* p = reader.attributes().data();
     for (size_t a = 0; a < header.attributes.size(); ++a) {
         const size_t bytes = size_t(attributeBytes(header.attributes[a])) * count;
         out.attributes[a].assign(p, p + bytes);

@@ -12,6 +12,7 @@
 
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/cloud_format.h"
+#include "core/cloud/gap_coder.h"
 #include "core/cloud/position_grid.h"
 #include "core/sampling/counter_rng.h"
 
@@ -53,6 +54,55 @@ size_t maxSetPayloadBytes(const CloudHeader& header, uint32_t count);
 /// Appends the payload of samples [first, first + count) of `cloud`.
 void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const PointCloud& cloud,
                       uint64_t first, uint32_t count, std::vector<uint8_t>& out);
+
+/// Where the decoding of a set-coded position stream stands.
+struct SetDecodeState {
+    GapReader reader;
+    CellJitter jitter;
+    uint64_t slot;      ///< jitter slot of the next sample
+    uint64_t code = 0;  ///< the last code decoded
+    bool bad = false;   ///< some code wrapped or fell outside the grid
+};
+
+/// Decodes the positions of one set-coded payload in curve order, a batch
+/// at a time, so that a renderer can project them while they are still in
+/// the first-level cache instead of storing the whole chunk first. The
+/// positions are the ones decodeSetPayload gives, in the same order.
+class SetPositionReader {
+  public:
+    /// Checks the payload's lengths; throws CloudError without naming the
+    /// chunk. `grid` and `payload` must outlive the reader.
+    SetPositionReader(const CloudHeader& header, const PositionGrid& grid,
+                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex);
+
+    /// Decodes the next positions into out (3 values a sample): all that
+    /// are left when at most n are, otherwise the largest multiple of
+    /// kGapBlock up to n (n >= kGapBlock). Returns how many; 0 at the end.
+    /// The storage type is the header's position encoding.
+    uint32_t read(uint16_t* out, uint32_t n);
+    uint32_t read(float* out, uint32_t n);
+
+    /// After the last read: throws CloudError when not every sample was
+    /// read, a position fell outside the grid, or the stream does not end
+    /// where its length says.
+    void finish() const;
+
+    /// The attribute bytes of the payload, in header order.
+    std::span<const uint8_t> attributes() const { return attributes_; }
+
+  private:
+    static std::span<const uint8_t> streamOf(const CloudHeader& header,
+                                             std::span<const uint8_t> payload, uint32_t count);
+    template <typename Stored>
+    uint32_t readAny(Stored* out, uint32_t n);
+
+    const PositionGrid& grid_;
+    uint32_t count_;
+    uint32_t read_ = 0;
+    size_t streamBytes_ = 0;
+    SetDecodeState state_;
+    std::span<const uint8_t> attributes_;
+};
 
 /// Decodes the payload of chunk `chunkIndex`, `count` samples, into `out`
 /// (in curve order, storage reused). Throws CloudError, without naming the

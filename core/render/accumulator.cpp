@@ -64,6 +64,92 @@ void scatterBlock(const PositionBlock& block, int64_t begin, int64_t end, const 
     }
 }
 
+// The batched scatter of addChunks. Set-coded batches come in curve
+// order, where consecutive samples often land in the same pixel, and then
+// every increment waits for the one before it. So the batch is first
+// projected to pixel indices (the same arithmetic as scatter(), so the same
+// pixels; samples outside the image go to the extra slot W*H), then counted
+// in kStreams interleaved runs that lie far apart on the curve.
+constexpr int kStreams = 8;
+
+template <typename Stored, bool Perspective>
+[[gnu::always_inline]] inline void pixelIndices(const Stored* q, int n, const PixelMap& map,
+                                                ImageSize size, uint32_t* index) {
+    const double m0 = map.m[0], m1 = map.m[1], m2 = map.m[2], m3 = map.m[3];
+    const double m4 = map.m[4], m5 = map.m[5], m6 = map.m[6], m7 = map.m[7];
+    const double m8 = map.m[8], m9 = map.m[9], m10 = map.m[10], m11 = map.m[11];
+    const double nearDepth = map.nearDepth;
+    const double w = size.width, h = size.height;
+    const int64_t stride = size.width;
+    const uint32_t outside = uint32_t(size.pixels());
+    for (int k = 0; k < n; ++k) {
+        const double a = q[3 * k], b = q[3 * k + 1], c = q[3 * k + 2];
+        double x = m0 * a + m1 * b + m2 * c + m3;
+        double y = m4 * a + m5 * b + m6 * c + m7;
+        bool inside = true;
+        if constexpr (Perspective) {
+            const double z = m8 * a + m9 * b + m10 * c + m11;
+            inside = z > nearDepth;
+            const double inv = 1.0 / (inside ? z : 1.0);
+            x *= inv;
+            y *= inv;
+        }
+        inside = inside && x >= 0.0 && x < w && y >= 0.0 && y < h;
+        // Converted only when inside, where the result is in range.
+        const int64_t pixel = int64_t(inside ? y : 0.0) * stride + int64_t(inside ? x : 0.0);
+        index[k] = inside ? uint32_t(pixel) : outside;
+    }
+}
+
+template <typename Stored, bool Perspective>
+void batchIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
+    pixelIndices<Stored, Perspective>(q, n, map, size, index);
+}
+
+// AVX2 without FMA: wider vectors, and the same roundings as scatter().
+template <typename Stored, bool Perspective>
+__attribute__((target("avx2"))) void batchIndicesAvx2(const Stored* q, int n, const PixelMap& map,
+                                                      ImageSize size, uint32_t* index) {
+    pixelIndices<Stored, Perspective>(q, n, map, size, index);
+}
+
+template <typename Stored, bool Perspective>
+void projectBatch(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
+    static const bool avx2 = __builtin_cpu_supports("avx2");
+    if (avx2)
+        batchIndicesAvx2<Stored, Perspective>(q, n, map, size, index);
+    else
+        batchIndices<Stored, Perspective>(q, n, map, size, index);
+}
+
+void countIndices(const uint32_t* index, int n, uint32_t* counts) {
+    const int run = n / kStreams;
+    for (int j = 0; j < run; ++j)
+        for (int s = 0; s < kStreams; ++s) ++counts[index[s * run + j]];
+    for (int k = run * kStreams; k < n; ++k) ++counts[index[k]];
+}
+
+// Counts a batch of at most ChunkDecoder::kPositionBatch samples into a
+// worker image of W*H + 1 counts.
+void scatterBatch(const PositionBlock& block, const PixelMap& map, ImageSize size,
+                  uint32_t* counts) {
+    uint32_t index[ChunkDecoder::kPositionBatch];
+    const int n = int(block.count);
+    assert(block.count <= ChunkDecoder::kPositionBatch);
+    if (block.encoding == PositionEncoding::UNorm16) {
+        if (map.perspective)
+            projectBatch<uint16_t, true>(block.unorm16, n, map, size, index);
+        else
+            projectBatch<uint16_t, false>(block.unorm16, n, map, size, index);
+    } else {
+        if (map.perspective)
+            projectBatch<float, true>(block.float32, n, map, size, index);
+        else
+            projectBatch<float, false>(block.float32, n, map, size, index);
+    }
+    countIndices(index, n, counts);
+}
+
 void checkBlock(const PositionBlock& block) {
     if (block.count == 0) return;
     const bool unorm = block.encoding == PositionEncoding::UNorm16;
@@ -129,13 +215,60 @@ void Accumulator::addPiece(const CloudHeader& header, const PositionBlock& block
     total_ += block.count;
 }
 
+void Accumulator::addChunks(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
+                            const Camera& camera) {
+    if (camera.size() != size_)
+        throw ArgumentError("camera renders " + toString(camera.size()) +
+                            " pixels but the accumulator holds a " + toString(size_) + " image");
+    const CloudHeader& header = decoder.header();
+    const PixelMap map = PixelMap::forPositions(header, header.positions, camera);
+    // A worker's own count image cannot wrap within a group of < 2^32 samples.
+    const size_t group =
+        std::max<size_t>(1, kMaxCount / std::max<uint32_t>(header.chunkSamples, 1));
+    for (size_t first = 0; first < chunks.size(); first += group)
+        addChunkGroup(decoder, chunks.subspan(first, std::min(group, chunks.size() - first)), map);
+}
+
+void Accumulator::addChunkGroup(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
+                                const PixelMap& map) {
+    // Every worker counts into its own image, merged only once all its
+    // chunks decoded, so that a bad chunk leaves counts_ untouched.
+    used_.assign(static_cast<size_t>(workerCount()), 0);
+    if (scratch_.size() < used_.size()) scratch_.resize(used_.size());
+    std::vector<uint64_t> added(used_.size(), 0);
+    try {
+        parallelFor(0, int64_t(chunks.size()), 1, [&](int worker, int64_t begin, int64_t end) {
+            uint32_t* counts = workerCounts(worker, false);
+            uint64_t samples = 0;
+            const auto project = [&](const PositionBlock& block) {
+                // Plain chunks come whole; set-coded ones in batches.
+                for (uint64_t b = 0; b < block.count; b += ChunkDecoder::kPositionBatch)
+                    scatterBatch(block.subblock(b, std::min<uint64_t>(ChunkDecoder::kPositionBatch,
+                                                                      block.count - b)),
+                                 map, size_, counts);
+                samples += block.count;
+            };
+            for (int64_t c = begin; c < end; ++c)
+                decoder.visitPositions(chunks[size_t(c)].bytes, chunks[size_t(c)].index, project);
+            added[size_t(worker)] = samples;
+        });
+    } catch (...) {
+        discardWorkers();
+        throw;
+    }
+    const uint64_t samples = std::accumulate(added.begin(), added.end(), uint64_t(0));
+    mergeWorkers(total_ + samples <= kMaxCount);
+    total_ += samples;
+}
+
 uint32_t* Accumulator::workerCounts(int worker, bool direct) {
     // Called concurrently, each worker touching only its own slots.
     const size_t w = static_cast<size_t>(worker);
     assert(w < used_.size());
     if (direct && w == 0) return counts_.data();
     used_[w] = 1;
-    if (scratch_[w].empty()) scratch_[w].assign(counts_.size(), 0);
+    // One slot more than the image: where addChunks counts samples outside it.
+    if (scratch_[w].empty()) scratch_[w].assign(counts_.size() + 1, 0);
     return scratch_[w].data();
 }
 
@@ -157,8 +290,13 @@ void Accumulator::mergeWorkers(bool direct) {
             }
             overflowed_ |= saturated;
         }
-        std::fill(s, s + n, 0u);
+        std::fill(scratch_[w].begin(), scratch_[w].end(), 0u);
     }
+}
+
+void Accumulator::discardWorkers() {
+    for (size_t w = 0; w < used_.size(); ++w)
+        if (used_[w]) std::fill(scratch_[w].begin(), scratch_[w].end(), 0u);
 }
 
 std::vector<float> Accumulator::intensity() const {

@@ -7,9 +7,11 @@
 #include <span>
 #include <vector>
 
+#include "core/cloud/chunk_codec.h"
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
 #include "core/render/camera.h"
+#include "core/render/pixel_map.h"
 
 namespace mcvr {
 
@@ -40,6 +42,15 @@ class Accumulator {
     /// the block has no data for its encoding.
     void add(const CloudHeader& header, const PositionBlock& block, const Camera& camera);
 
+    /// Adds every sample of the given chunks of the decoder's cloud, as
+    /// decoding them and add()ing their positions would, count for count,
+    /// but projecting set-coded positions in small batches as they are
+    /// decoded, on every core (the chunks are split over the workers). On a
+    /// CloudError (naming the chunk, as ChunkDecoder::decode) or a camera of
+    /// another image size (ArgumentError) the image is left as it was.
+    void addChunks(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
+                   const Camera& camera);
+
     ImageSize size() const { return size_; }
     /// W*H counts, row 0 at the top, x fastest.
     std::span<const uint32_t> counts() const { return counts_; }
@@ -57,8 +68,11 @@ class Accumulator {
 
   private:
     void addPiece(const CloudHeader& header, const PositionBlock& block, const Camera& camera);
+    void addChunkGroup(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
+                       const PixelMap& map);
     uint32_t* workerCounts(int worker, bool direct);
     void mergeWorkers(bool direct);
+    void discardWorkers();
 
     ImageSize size_;
     std::vector<uint32_t> counts_;
@@ -66,6 +80,8 @@ class Accumulator {
     bool overflowed_ = false;
     // Per-worker count images, kept zero between calls so large adds need
     // no allocation; worker 0 writes counts_ directly while no pixel can overflow.
+    // Each holds one count more than the image, where addChunks counts the
+    // samples that fall outside it.
     std::vector<std::vector<uint32_t>> scratch_;
     std::vector<char> used_;
 };

@@ -4,6 +4,7 @@
 mcvr_add_test(test_render
   SOURCES
     accumulator_test.cpp
+    accumulator_chunks_test.cpp
     camera_test.cpp
     image_metrics_test.cpp
     image_quantization_test.cpp
