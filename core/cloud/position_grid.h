@@ -76,6 +76,11 @@ class PositionGrid {
     }
     void place(const std::array<uint32_t, 3>& c, uint32_t j, float* u) const;
 
+    /// Unorm16: s = 16 - B_a per axis, what place() shifts cell x by. The
+    /// slice of jitter byte j is then (j >> (8 - s)) for s <= 8, and
+    /// j << (s - 8) | 2^(s - 9) above: vector decoders compute it so.
+    const std::array<uint32_t, 3>& unormShifts() const { return shift_; }
+
   private:
     uint32_t floatCell(int axis, float u) const;
 

@@ -139,10 +139,112 @@ __attribute__((target("bmi2"))) void decodeUnormPext(const PositionGrid& grid,
     decodePositions(grid, PextCells{}, state, n, out);
 }
 
+// The unorm16 loop with AVX-512 (F, BW, VL), eight samples at a time:
+// codes as above, then the cells by the magic-bit compaction of each axis,
+// the jitter slices and positions by shifts, and the three coordinates of
+// eight samples interleaved by one word permutation into one masked store.
+// It writes the positions place() writes.
+struct UnormVectorGrid {
+    __m512i shift[3], sliceRight[3], sliceLeft[3], half[3];
+};
+
+#define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+
+// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
+// start from (maybe-uninitialized), which the instructions never do.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// (x | x >> bits) & mask, in one ternary-logic operation (0xA8).
+MCVR_AVX512 inline __m512i step(__m512i x, unsigned bits, uint64_t mask) {
+    return _mm512_ternarylogic_epi64(x, _mm512_srli_epi64(x, bits),
+                                     _mm512_set1_epi64(int64_t(mask)), 0xA8);
+}
+
+MCVR_AVX512 inline __m512i compactAxis(__m512i c) {
+    // Unorm16 grids have at most 16 bits an axis, so four steps suffice.
+    __m512i x = _mm512_and_si512(c, _mm512_set1_epi64(0x1249249249249249ll));
+    x = step(x, 2, 0x10c30c30c30c30c3ull);
+    x = step(x, 4, 0x100f00f00f00f00full);
+    x = step(x, 8, 0x1f0000ff0000ffull);
+    return step(x, 16, 0xffffull);
+}
+
+MCVR_AVX512 inline __m128i unormAxis(const UnormVectorGrid& g, int a, __m512i codes,
+                                     __m512i jitter) {
+    const __m512i cell = compactAxis(_mm512_srlv_epi64(codes, _mm512_set1_epi64(a)));
+    const __m512i j = _mm512_and_si512(_mm512_srlv_epi64(jitter, _mm512_set1_epi64(8 * a)),
+                                       _mm512_set1_epi64(255));
+    const __m512i slice = _mm512_or_si512(
+        _mm512_sllv_epi64(_mm512_srlv_epi64(j, g.sliceRight[a]), g.sliceLeft[a]), g.half[a]);
+    return _mm512_cvtepi64_epi16(_mm512_or_si512(_mm512_sllv_epi64(cell, g.shift[a]), slice));
+}
+
+MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
+                                   uint16_t* out) {
+    UnormVectorGrid g;
+    for (int a = 0; a < 3; ++a) {
+        const int s = int(grid.unormShifts()[size_t(a)]);
+        g.shift[a] = _mm512_set1_epi64(s);
+        g.sliceRight[a] = _mm512_set1_epi64(s < 8 ? 8 - s : 0);
+        g.sliceLeft[a] = _mm512_set1_epi64(s > 8 ? s - 8 : 0);
+        g.half[a] = _mm512_set1_epi64(s > 8 ? int64_t(1) << (s - 9) : 0);
+    }
+    // Word 3 i + a of the output is word 8 a + i of (x, y, z).
+    alignas(64) int16_t order[32] = {};
+    for (int i = 0; i < 8; ++i)
+        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(8 * a + i);
+    const __m512i interleave = _mm512_load_si512(order);
+
+    uint64_t gaps[kGapBlock], codes[kGapBlock];
+    uint32_t jitters[kGapBlock];
+    uint64_t code = state.code, outside = 0;
+    const uint64_t outsideBits = grid.outsideBits();
+    bool bad = false;
+    for (uint32_t b = 0; b < n; b += kGapBlock) {
+        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
+        state.reader.block(gaps, m);
+        state.jitter.fill(state.slot + b, m, jitters);
+        for (int i = 0; i < m; ++i) {
+            code += gaps[i];
+            bad |= code < gaps[i];  // wrapped past 2^64
+            outside |= code & outsideBits;
+            codes[i] = code;
+        }
+        for (int i = 0; i < m; i += 8, out += 24) {
+            const int lanes = std::min(8, m - i);
+            const __mmask8 mask = __mmask8((1u << lanes) - 1);
+            const __m512i c = _mm512_maskz_loadu_epi64(mask, codes + i);
+            const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i));
+            __m512i xyz = _mm512_castsi128_si512(unormAxis(g, 0, c, j));
+            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 1, c, j), 1);
+            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 2, c, j), 2);
+            _mm512_mask_storeu_epi16(out, __mmask32((1u << (3 * lanes)) - 1),
+                                     _mm512_permutexvar_epi16(interleave, xyz));
+        }
+        out -= 24 * ((m + 7) / 8) - 3 * m;
+    }
+    state.code = code;
+    state.slot += n;
+    state.bad |= bad || outside != 0;
+}
+
+#pragma GCC diagnostic pop
+#undef MCVR_AVX512
+
+bool hasAvx512() {
+    static const bool has = __builtin_cpu_supports("avx512f") &&
+                            __builtin_cpu_supports("avx512bw") &&
+                            __builtin_cpu_supports("avx512vl");
+    return has;
+}
+
 template <typename Stored>
 void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out) {
-    if constexpr (std::is_same_v<Stored, uint16_t>)
+    if constexpr (std::is_same_v<Stored, uint16_t>) {
+        if (hasAvx512()) return decodeUnormAvx512(grid, state, n, out);
         if (fastPext()) return decodeUnormPext(grid, state, n, out);
+    }
     decodePositions(grid, TableCells{grid}, state, n, out);
 }
 

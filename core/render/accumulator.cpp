@@ -4,6 +4,9 @@
 #include <cassert>
 #include <numeric>
 #include <string>
+#include <type_traits>
+
+#include <immintrin.h>
 
 #include "core/render/pixel_map.h"
 #include "core/util/error.h"
@@ -73,8 +76,7 @@ void scatterBlock(const PositionBlock& block, int64_t begin, int64_t end, const 
 constexpr int kStreams = 8;
 
 template <typename Stored, bool Perspective>
-[[gnu::always_inline]] inline void pixelIndices(const Stored* q, int n, const PixelMap& map,
-                                                ImageSize size, uint32_t* index) {
+void pixelIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
     const double m0 = map.m[0], m1 = map.m[1], m2 = map.m[2], m3 = map.m[3];
     const double m4 = map.m[4], m5 = map.m[5], m6 = map.m[6], m7 = map.m[7];
     const double m8 = map.m[8], m9 = map.m[9], m10 = map.m[10], m11 = map.m[11];
@@ -94,32 +96,82 @@ template <typename Stored, bool Perspective>
             x *= inv;
             y *= inv;
         }
-        inside = inside && x >= 0.0 && x < w && y >= 0.0 && y < h;
+        inside = inside & (x >= 0.0) & (x < w) & (y >= 0.0) & (y < h);
         // Converted only when inside, where the result is in range.
         const int64_t pixel = int64_t(inside ? y : 0.0) * stride + int64_t(inside ? x : 0.0);
         index[k] = inside ? uint32_t(pixel) : outside;
     }
 }
 
-template <typename Stored, bool Perspective>
-void batchIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
-    pixelIndices<Stored, Perspective>(q, n, map, size, index);
+// One row of the orthographic map over four samples, in the order of
+// scatter()'s expression, ((m0 a + m1 b) + m2 c) + m3: AVX2 has no fused
+// multiply-add, so every rounding is the same.
+__attribute__((target("avx2"))) inline __m256d rowAvx2(const double* m, __m256d a, __m256d b,
+                                                       __m256d c) {
+    __m256d r = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(m[0]), a),
+                              _mm256_mul_pd(_mm256_set1_pd(m[1]), b));
+    r = _mm256_add_pd(r, _mm256_mul_pd(_mm256_set1_pd(m[2]), c));
+    return _mm256_add_pd(r, _mm256_set1_pd(m[3]));
 }
 
-// AVX2 without FMA: wider vectors, and the same roundings as scatter().
-template <typename Stored, bool Perspective>
-__attribute__((target("avx2"))) void batchIndicesAvx2(const Stored* q, int n, const PixelMap& map,
+// Pixel indices of four samples (whose coordinates are int32 lanes).
+__attribute__((target("avx2"))) inline __m128i indicesAvx2(const PixelMap& map, __m128i a,
+                                                           __m128i b, __m128i c, __m256d w,
+                                                           __m256d h, __m128i stride,
+                                                           __m128i outside) {
+    const __m256d da = _mm256_cvtepi32_pd(a), db = _mm256_cvtepi32_pd(b),
+                  dc = _mm256_cvtepi32_pd(c);
+    const __m256d x = rowAvx2(&map.m[0], da, db, dc);
+    const __m256d y = rowAvx2(&map.m[4], da, db, dc);
+    const __m256d zero = _mm256_setzero_pd();
+    const __m256d inside = _mm256_and_pd(
+        _mm256_and_pd(_mm256_cmp_pd(x, zero, _CMP_GE_OQ), _mm256_cmp_pd(x, w, _CMP_LT_OQ)),
+        _mm256_and_pd(_mm256_cmp_pd(y, zero, _CMP_GE_OQ), _mm256_cmp_pd(y, h, _CMP_LT_OQ)));
+    // Truncation of the coordinates inside, which are >= 0: their floor.
+    const __m128i pixel =
+        _mm_add_epi32(_mm_mullo_epi32(_mm256_cvttpd_epi32(y), stride), _mm256_cvttpd_epi32(x));
+    // The 64-bit lane masks narrowed to 32 bits.
+    const __m128i keep = _mm256_cvtpd_epi32(_mm256_and_pd(inside, _mm256_set1_pd(-1.0)));
+    return _mm_blendv_epi8(outside, pixel, keep);
+}
+
+// The orthographic unorm16 case, eight samples at a time: the three
+// coordinates of each come in one gather each (32 bits read at every
+// sixth byte, the upper 16 bits masked off).
+__attribute__((target("avx2"))) void orthoIndicesAvx2(const uint16_t* q, int n, const PixelMap& map,
                                                       ImageSize size, uint32_t* index) {
-    pixelIndices<Stored, Perspective>(q, n, map, size, index);
+    const __m256d w = _mm256_set1_pd(size.width), h = _mm256_set1_pd(size.height);
+    const __m128i stride = _mm_set1_epi32(size.width);
+    const __m128i outside = _mm_set1_epi32(int(size.pixels()));
+    const __m256i offsets = _mm256_setr_epi32(0, 6, 12, 18, 24, 30, 36, 42);
+    const __m256i low = _mm256_set1_epi32(0xffff);
+    const char* bytes = reinterpret_cast<const char*>(q);
+    // The gathers take byte offsets from an int pointer that is never dereferenced as such.
+    const auto lanes = [](const char* p) { return reinterpret_cast<const int*>(p); };
+    int k = 0;
+    // Sample k + 7's last gather reads 2 bytes past it: stop before the last sample.
+    for (; k + 8 < n; k += 8) {
+        const char* p = bytes + 6 * k;
+        const __m256i a = _mm256_and_si256(_mm256_i32gather_epi32(lanes(p), offsets, 1), low);
+        const __m256i b = _mm256_and_si256(_mm256_i32gather_epi32(lanes(p + 2), offsets, 1), low);
+        const __m256i c = _mm256_and_si256(_mm256_i32gather_epi32(lanes(p + 4), offsets, 1), low);
+        for (int half = 0; half < 2; ++half) {
+            const __m128i ha = half ? _mm256_extracti128_si256(a, 1) : _mm256_castsi256_si128(a);
+            const __m128i hb = half ? _mm256_extracti128_si256(b, 1) : _mm256_castsi256_si128(b);
+            const __m128i hc = half ? _mm256_extracti128_si256(c, 1) : _mm256_castsi256_si128(c);
+            _mm_storeu_si128(reinterpret_cast<__m128i*>(index + k + 4 * half),
+                             indicesAvx2(map, ha, hb, hc, w, h, stride, outside));
+        }
+    }
+    pixelIndices<uint16_t, false>(q + 3 * k, n - k, map, size, index + k);
 }
 
 template <typename Stored, bool Perspective>
 void projectBatch(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
     static const bool avx2 = __builtin_cpu_supports("avx2");
-    if (avx2)
-        batchIndicesAvx2<Stored, Perspective>(q, n, map, size, index);
-    else
-        batchIndices<Stored, Perspective>(q, n, map, size, index);
+    if constexpr (std::is_same_v<Stored, uint16_t> && !Perspective)
+        if (avx2) return orthoIndicesAvx2(q, n, map, size, index);
+    pixelIndices<Stored, Perspective>(q, n, map, size, index);
 }
 
 void countIndices(const uint32_t* index, int n, uint32_t* counts) {

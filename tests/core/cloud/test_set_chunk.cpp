@@ -147,40 +147,47 @@ TEST(SetChunk, DuplicatesAndTheCornersOfTheFrame) {
 }
 
 TEST(SetChunk, SnappedCloudsAreStoredWithoutLoss) {
-    for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32}) {
-        PointCloud cloud =
-            test::makeCloudFor(test::makeSetHeader(5000, {100, 900}, 2000, 0.125, e, kAttributes));
-        snapToCells(cloud);
-        const PointCloud once = cloud;
-        snapToCells(cloud);
-        EXPECT_TRUE(test::sameSamples(cloud, once)) << "snapping twice moves samples";
-        // Every chunk decodes to exactly the snapped samples, as a set.
-        const CloudHeader& h = cloud.header();
-        for (uint64_t c = 0; c < chunkCount(h); ++c) {
-            const uint64_t first = firstSampleOfChunk(h, c);
-            const uint32_t n = chunkSampleCount(h, c);
-            const DecodedChunk d = decodeChunk(h, encodeChunk(h, cloud, first, n), c);
-            const PointCloud decoded = asCloud(h, d);
-            auto bytesOf = [](const PointCloud& p, uint64_t from, uint32_t count) {
-                const size_t stride = p.header().positions == PositionEncoding::UNorm16 ? 6 : 12;
-                const auto* raw = p.header().positions == PositionEncoding::UNorm16
-                                      ? reinterpret_cast<const uint8_t*>(p.unorm16().data())
-                                      : reinterpret_cast<const uint8_t*>(p.float32().data());
-                std::vector<std::string> samples;
-                for (uint64_t k = from; k < from + count; ++k) {
-                    std::string s(reinterpret_cast<const char*>(raw + k * stride), stride);
-                    for (size_t a = 0; a < p.attributeCount(); ++a) {
-                        const size_t w = size_t(p.attributeStride(a));
-                        s.append(reinterpret_cast<const char*>(p.attribute(a).data() + k * w), w);
+    // Precisions whose unorm16 cells take more, exactly and fewer than 8
+    // of the 16 bits on some axis, so that every form of jitter slice the
+    // decoders compute is compared with PositionGrid::place.
+    for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32})
+        for (double precision : {0.125, 1.0 / 32, 1.0 / 1024}) {
+            SCOPED_TRACE(encodingName(e) + " precision " + std::to_string(precision));
+            PointCloud cloud = test::makeCloudFor(
+                test::makeSetHeader(5000, {100, 900}, 2000, precision, e, kAttributes));
+            snapToCells(cloud);
+            const PointCloud once = cloud;
+            snapToCells(cloud);
+            EXPECT_TRUE(test::sameSamples(cloud, once)) << "snapping twice moves samples";
+            // Every chunk decodes to exactly the snapped samples, as a set.
+            const CloudHeader& h = cloud.header();
+            for (uint64_t c = 0; c < chunkCount(h); ++c) {
+                const uint64_t first = firstSampleOfChunk(h, c);
+                const uint32_t n = chunkSampleCount(h, c);
+                const DecodedChunk d = decodeChunk(h, encodeChunk(h, cloud, first, n), c);
+                const PointCloud decoded = asCloud(h, d);
+                auto bytesOf = [](const PointCloud& p, uint64_t from, uint32_t count) {
+                    const size_t stride =
+                        p.header().positions == PositionEncoding::UNorm16 ? 6 : 12;
+                    const auto* raw = p.header().positions == PositionEncoding::UNorm16
+                                          ? reinterpret_cast<const uint8_t*>(p.unorm16().data())
+                                          : reinterpret_cast<const uint8_t*>(p.float32().data());
+                    std::vector<std::string> samples;
+                    for (uint64_t k = from; k < from + count; ++k) {
+                        std::string s(reinterpret_cast<const char*>(raw + k * stride), stride);
+                        for (size_t a = 0; a < p.attributeCount(); ++a) {
+                            const size_t w = size_t(p.attributeStride(a));
+                            s.append(reinterpret_cast<const char*>(p.attribute(a).data() + k * w),
+                                     w);
+                        }
+                        samples.push_back(std::move(s));
                     }
-                    samples.push_back(std::move(s));
-                }
-                std::sort(samples.begin(), samples.end());
-                return samples;
-            };
-            ASSERT_EQ(bytesOf(decoded, 0, n), bytesOf(cloud, first, n)) << "chunk " << c;
+                    std::sort(samples.begin(), samples.end());
+                    return samples;
+                };
+                ASSERT_EQ(bytesOf(decoded, 0, n), bytesOf(cloud, first, n)) << "chunk " << c;
+            }
         }
-    }
     EXPECT_THROW(snapToCells(*std::make_unique<PointCloud>(test::makeHeader(5))), CloudError);
 }
 
