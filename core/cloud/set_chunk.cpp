@@ -16,6 +16,7 @@
 #include "core/cloud/gap_coder.h"
 #include "core/cloud/sample_attribute.h"
 #include "core/sampling/counter_rng.h"
+#include "core/util/cpu_features.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
@@ -231,13 +232,6 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
 
 #pragma GCC diagnostic pop
 #undef MCVR_AVX512
-
-bool hasAvx512() {
-    static const bool has = __builtin_cpu_supports("avx512f") &&
-                            __builtin_cpu_supports("avx512bw") &&
-                            __builtin_cpu_supports("avx512vl");
-    return has;
-}
 
 template <typename Stored>
 void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out) {

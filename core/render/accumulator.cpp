@@ -9,6 +9,7 @@
 #include <immintrin.h>
 
 #include "core/render/pixel_map.h"
+#include "core/util/cpu_features.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
@@ -103,74 +104,70 @@ void pixelIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, u
     }
 }
 
-// One row of the orthographic map over four samples, in the order of
-// scatter()'s expression, ((m0 a + m1 b) + m2 c) + m3: AVX2 has no fused
-// multiply-add, so every rounding is the same.
-__attribute__((target("avx2"))) inline __m256d rowAvx2(const double* m, __m256d a, __m256d b,
-                                                       __m256d c) {
-    __m256d r = _mm256_add_pd(_mm256_mul_pd(_mm256_set1_pd(m[0]), a),
-                              _mm256_mul_pd(_mm256_set1_pd(m[1]), b));
-    r = _mm256_add_pd(r, _mm256_mul_pd(_mm256_set1_pd(m[2]), c));
-    return _mm256_add_pd(r, _mm256_set1_pd(m[3]));
+#define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
+// start from (maybe-uninitialized), which the instructions never do.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// One row of the orthographic map over eight samples, in the order of
+// scatter()'s expression, ((m0 a + m1 b) + m2 c) + m3. The forms with an
+// explicit rounding are never contracted into fused multiply-adds, so
+// every rounding is the same as scatter()'s.
+MCVR_AVX512 inline __m512d rowAvx512(const double* m, __m512d a, __m512d b, __m512d c) {
+    constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+    __m512d r =
+        _mm512_add_round_pd(_mm512_mul_round_pd(_mm512_set1_pd(m[0]), a, kNearest),
+                            _mm512_mul_round_pd(_mm512_set1_pd(m[1]), b, kNearest), kNearest);
+    r = _mm512_add_round_pd(r, _mm512_mul_round_pd(_mm512_set1_pd(m[2]), c, kNearest), kNearest);
+    return _mm512_add_round_pd(r, _mm512_set1_pd(m[3]), kNearest);
 }
 
-// Pixel indices of four samples (whose coordinates are int32 lanes).
-__attribute__((target("avx2"))) inline __m128i indicesAvx2(const PixelMap& map, __m128i a,
-                                                           __m128i b, __m128i c, __m256d w,
-                                                           __m256d h, __m128i stride,
-                                                           __m128i outside) {
-    const __m256d da = _mm256_cvtepi32_pd(a), db = _mm256_cvtepi32_pd(b),
-                  dc = _mm256_cvtepi32_pd(c);
-    const __m256d x = rowAvx2(&map.m[0], da, db, dc);
-    const __m256d y = rowAvx2(&map.m[4], da, db, dc);
-    const __m256d zero = _mm256_setzero_pd();
-    const __m256d inside = _mm256_and_pd(
-        _mm256_and_pd(_mm256_cmp_pd(x, zero, _CMP_GE_OQ), _mm256_cmp_pd(x, w, _CMP_LT_OQ)),
-        _mm256_and_pd(_mm256_cmp_pd(y, zero, _CMP_GE_OQ), _mm256_cmp_pd(y, h, _CMP_LT_OQ)));
-    // Truncation of the coordinates inside, which are >= 0: their floor.
-    const __m128i pixel =
-        _mm_add_epi32(_mm_mullo_epi32(_mm256_cvttpd_epi32(y), stride), _mm256_cvttpd_epi32(x));
-    // The 64-bit lane masks narrowed to 32 bits.
-    const __m128i keep = _mm256_cvtpd_epi32(_mm256_and_pd(inside, _mm256_set1_pd(-1.0)));
-    return _mm_blendv_epi8(outside, pixel, keep);
+MCVR_AVX512 inline __m512d coordinate(__m512i xyz, int axis) {
+    const __m128i words = axis == 0   ? _mm512_castsi512_si128(xyz)
+                          : axis == 1 ? _mm512_extracti32x4_epi32(xyz, 1)
+                                      : _mm512_extracti32x4_epi32(xyz, 2);
+    return _mm512_cvtepi32_pd(_mm256_cvtepu16_epi32(words));
 }
 
-// The orthographic unorm16 case, eight samples at a time: the three
-// coordinates of each come in one gather each (32 bits read at every
-// sixth byte, the upper 16 bits masked off).
-__attribute__((target("avx2"))) void orthoIndicesAvx2(const uint16_t* q, int n, const PixelMap& map,
-                                                      ImageSize size, uint32_t* index) {
-    const __m256d w = _mm256_set1_pd(size.width), h = _mm256_set1_pd(size.height);
-    const __m128i stride = _mm_set1_epi32(size.width);
-    const __m128i outside = _mm_set1_epi32(int(size.pixels()));
-    const __m256i offsets = _mm256_setr_epi32(0, 6, 12, 18, 24, 30, 36, 42);
-    const __m256i low = _mm256_set1_epi32(0xffff);
-    const char* bytes = reinterpret_cast<const char*>(q);
-    // The gathers take byte offsets from an int pointer that is never dereferenced as such.
-    const auto lanes = [](const char* p) { return reinterpret_cast<const int*>(p); };
+// The orthographic unorm16 case, eight samples at a time: one masked load
+// of their 24 coordinates, one word permutation to (x, y, z) columns.
+MCVR_AVX512 void orthoIndicesAvx512(const uint16_t* q, int n, const PixelMap& map, ImageSize size,
+                                    uint32_t* index) {
+    alignas(64) int16_t order[32] = {};
+    for (int i = 0; i < 8; ++i)
+        for (int a = 0; a < 3; ++a) order[8 * a + i] = int16_t(3 * i + a);
+    const __m512i columns = _mm512_load_si512(order);
+    const __m512d zero = _mm512_setzero_pd();
+    const __m512d w = _mm512_set1_pd(size.width), h = _mm512_set1_pd(size.height);
+    const __m256i stride = _mm256_set1_epi32(size.width);
+    const __m256i outside = _mm256_set1_epi32(int(size.pixels()));
     int k = 0;
-    // Sample k + 7's last gather reads 2 bytes past it: stop before the last sample.
-    for (; k + 8 < n; k += 8) {
-        const char* p = bytes + 6 * k;
-        const __m256i a = _mm256_and_si256(_mm256_i32gather_epi32(lanes(p), offsets, 1), low);
-        const __m256i b = _mm256_and_si256(_mm256_i32gather_epi32(lanes(p + 2), offsets, 1), low);
-        const __m256i c = _mm256_and_si256(_mm256_i32gather_epi32(lanes(p + 4), offsets, 1), low);
-        for (int half = 0; half < 2; ++half) {
-            const __m128i ha = half ? _mm256_extracti128_si256(a, 1) : _mm256_castsi256_si128(a);
-            const __m128i hb = half ? _mm256_extracti128_si256(b, 1) : _mm256_castsi256_si128(b);
-            const __m128i hc = half ? _mm256_extracti128_si256(c, 1) : _mm256_castsi256_si128(c);
-            _mm_storeu_si128(reinterpret_cast<__m128i*>(index + k + 4 * half),
-                             indicesAvx2(map, ha, hb, hc, w, h, stride, outside));
-        }
+    for (; k + 8 <= n; k += 8) {
+        const __m512i xyz =
+            _mm512_permutexvar_epi16(columns, _mm512_maskz_loadu_epi16(0xffffff, q + 3 * k));
+        const __m512d a = coordinate(xyz, 0), b = coordinate(xyz, 1), c = coordinate(xyz, 2);
+        const __m512d x = rowAvx512(&map.m[0], a, b, c);
+        const __m512d y = rowAvx512(&map.m[4], a, b, c);
+        const __mmask8 inside =
+            _mm512_cmp_pd_mask(x, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(x, w, _CMP_LT_OQ) &
+            _mm512_cmp_pd_mask(y, zero, _CMP_GE_OQ) & _mm512_cmp_pd_mask(y, h, _CMP_LT_OQ);
+        // Truncation of the coordinates inside, which are >= 0: their floor.
+        const __m256i pixel = _mm256_add_epi32(_mm256_mullo_epi32(_mm512_cvttpd_epi32(y), stride),
+                                               _mm512_cvttpd_epi32(x));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(index + k),
+                            _mm256_mask_blend_epi32(inside, outside, pixel));
     }
     pixelIndices<uint16_t, false>(q + 3 * k, n - k, map, size, index + k);
 }
 
+#pragma GCC diagnostic pop
+#undef MCVR_AVX512
+
 template <typename Stored, bool Perspective>
 void projectBatch(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
-    static const bool avx2 = __builtin_cpu_supports("avx2");
     if constexpr (std::is_same_v<Stored, uint16_t> && !Perspective)
-        if (avx2) return orthoIndicesAvx2(q, n, map, size, index);
+        if (hasAvx512()) return orthoIndicesAvx512(q, n, map, size, index);
     pixelIndices<Stored, Perspective>(q, n, map, size, index);
 }
 

@@ -1,2 +1,2 @@
-target_sources(mcvr_core PRIVATE arg_parser.cpp crc32c.cpp parallel.cpp parse.cpp progress_bar.cpp
+target_sources(mcvr_core PRIVATE arg_parser.cpp cpu_features.cpp crc32c.cpp parallel.cpp parse.cpp progress_bar.cpp
   resource_usage.cpp text_file.cpp)
