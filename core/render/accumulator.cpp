@@ -1,6 +1,7 @@
 #include "core/render/accumulator.h"
 
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <numeric>
 #include <string>
@@ -23,28 +24,36 @@ int64_t parallelGrain(ImageSize size) {
     return std::max<int64_t>(int64_t(1) << 16, 2 * size.pixels());
 }
 
-/// The inner loop: per sample 6 multiply-adds (plus 3 and a divide for
-/// perspective), a bounds check in floating point (which also rejects NaN and
-/// makes the truncating conversion a floor) and one increment.
+/// Continuous pixel coordinates of one stored position: 6 multiply-adds
+/// (plus 3 and a divide for perspective); false when a perspective map
+/// drops the point. The one projection of both scatter loops below.
+template <typename Stored, bool Perspective>
+[[gnu::always_inline]] inline bool project(const PixelMap& map, const Stored* q, double& x,
+                                           double& y) {
+    const std::array<double, 12>& m = map.m;
+    const double a = q[0], b = q[1], c = q[2];
+    x = m[0] * a + m[1] * b + m[2] * c + m[3];
+    y = m[4] * a + m[5] * b + m[6] * c + m[7];
+    if constexpr (Perspective) {
+        const double z = m[8] * a + m[9] * b + m[10] * c + m[11];
+        if (!(z > map.nearDepth)) return false;
+        const double inv = 1.0 / z;
+        x *= inv;
+        y *= inv;
+    }
+    return true;
+}
+
+/// The inner loop: the projection, a bounds check in floating point (which
+/// also rejects NaN and makes the truncating conversion a floor) and one
+/// increment.
 template <typename Stored, bool Perspective>
 void scatter(const Stored* q, int64_t n, const PixelMap& map, ImageSize size, uint32_t* counts) {
-    const double m0 = map.m[0], m1 = map.m[1], m2 = map.m[2], m3 = map.m[3];
-    const double m4 = map.m[4], m5 = map.m[5], m6 = map.m[6], m7 = map.m[7];
-    const double m8 = map.m[8], m9 = map.m[9], m10 = map.m[10], m11 = map.m[11];
-    const double nearDepth = map.nearDepth;
     const double w = size.width, h = size.height;
     const int64_t stride = size.width;
     for (int64_t k = 0; k < n; ++k, q += 3) {
-        const double a = q[0], b = q[1], c = q[2];
-        double x = m0 * a + m1 * b + m2 * c + m3;
-        double y = m4 * a + m5 * b + m6 * c + m7;
-        if constexpr (Perspective) {
-            const double z = m8 * a + m9 * b + m10 * c + m11;
-            if (!(z > nearDepth)) continue;
-            const double inv = 1.0 / z;
-            x *= inv;
-            y *= inv;
-        }
+        double x, y;
+        if (!project<Stored, Perspective>(map, q, x, y)) continue;
         if (x >= 0.0 && x < w && y >= 0.0 && y < h)
             ++counts[static_cast<int64_t>(y) * stride + static_cast<int64_t>(x)];
     }
@@ -78,26 +87,13 @@ constexpr int kStreams = 8;
 
 template <typename Stored, bool Perspective>
 void pixelIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
-    const double m0 = map.m[0], m1 = map.m[1], m2 = map.m[2], m3 = map.m[3];
-    const double m4 = map.m[4], m5 = map.m[5], m6 = map.m[6], m7 = map.m[7];
-    const double m8 = map.m[8], m9 = map.m[9], m10 = map.m[10], m11 = map.m[11];
-    const double nearDepth = map.nearDepth;
     const double w = size.width, h = size.height;
     const int64_t stride = size.width;
     const uint32_t outside = uint32_t(size.pixels());
     for (int k = 0; k < n; ++k) {
-        const double a = q[3 * k], b = q[3 * k + 1], c = q[3 * k + 2];
-        double x = m0 * a + m1 * b + m2 * c + m3;
-        double y = m4 * a + m5 * b + m6 * c + m7;
-        bool inside = true;
-        if constexpr (Perspective) {
-            const double z = m8 * a + m9 * b + m10 * c + m11;
-            inside = z > nearDepth;
-            const double inv = 1.0 / (inside ? z : 1.0);
-            x *= inv;
-            y *= inv;
-        }
-        inside = inside & (x >= 0.0) & (x < w) & (y >= 0.0) & (y < h);
+        double x, y;
+        bool inside = project<Stored, Perspective>(map, q + 3 * k, x, y);
+        inside = inside && x >= 0.0 && x < w && y >= 0.0 && y < h;
         // Converted only when inside, where the result is in range.
         const int64_t pixel = int64_t(inside ? y : 0.0) * stride + int64_t(inside ? x : 0.0);
         index[k] = inside ? uint32_t(pixel) : outside;

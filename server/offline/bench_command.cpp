@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/cloud/chunk_codec.h"
 #include "core/render/accumulator.h"
 #include "core/render/bare_loop.h"
 #include "core/render/pixel_map.h"
@@ -24,6 +25,23 @@ namespace mcvr {
 namespace {
 
 using Clock = std::chrono::steady_clock;
+
+// Every chunk of a cloud encoded as a file stores it.
+struct SetCodedChunks {
+    std::vector<std::vector<uint8_t>> chunks;
+    std::vector<ChunkBytes> refs;
+    uint64_t bytes = 0;
+
+    explicit SetCodedChunks(const PointCloud& cloud) {
+        const CloudHeader& h = cloud.header();
+        for (uint64_t c = 0; c < chunkCount(h); ++c) {
+            chunks.push_back(
+                encodeChunk(h, cloud, firstSampleOfChunk(h, c), chunkSampleCount(h, c)));
+            bytes += chunks.back().size();
+        }
+        for (size_t c = 0; c < chunks.size(); ++c) refs.push_back({chunks[c], c});
+    }
+};
 
 template <class F>
 double medianSeconds(int repeat, F&& f) {
@@ -43,7 +61,9 @@ int runBench(int argc, char** argv) {
     ArgParser args("mcvr-server bench VOLUME [options]",
                    "Reads the volume once, then reports medians over the repeats of in-memory\n"
                    "preprocessing time and of orthographic X-ray rendering of the whole cloud,\n"
-                   "beside the bare loop that projects the same 6-byte points into a 32-bit image.");
+                   "beside the bare loop that projects the same 6-byte points into a 32-bit image,\n"
+                   "and of decoding the same samples set-coded (1/4 voxel, 64K chunks) straight\n"
+                   "into the image.");
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("samples", "N", "samples per cloud", "16M");
     addViewOptions(args, "512x512", "30", "20");
@@ -72,6 +92,18 @@ int runBench(int argc, char** argv) {
         acc.reset();
         acc.add(cloud->header(), cloud->positions(), camera);
     });
+    // The same samples set-coded at a quarter voxel in 64K chunks, decoded
+    // straight into the image as a streaming client can: beside the render
+    // of the 16-bit positions above.
+    PreprocessOptions setOptions = options;
+    setOptions.coding = ChunkCoding::Set;
+    const PointCloud setCloud = preprocess(*volume, setOptions);
+    const SetCodedChunks set(setCloud);
+    const ChunkDecoder decoder(setCloud.header());
+    const double setSeconds = medianSeconds(repeat, [&] {
+        acc.reset();
+        acc.addChunks(decoder, set.refs, camera);
+    });
     double baselineSeconds = 0.0;
     if (cloud->header().positions == PositionEncoding::UNorm16) {
         const PixelMap map = PixelMap::forPositions(cloud->header(), PositionEncoding::UNorm16, camera);
@@ -93,6 +125,9 @@ int runBench(int argc, char** argv) {
     r["preprocess_s"] = preprocessSeconds;
     r["render_s"] = renderSeconds;
     r["render_hz"] = 1.0 / renderSeconds;
+    r["set_decode_render_s"] = setSeconds;
+    r["set_to_render"] = setSeconds / renderSeconds;
+    r["set_bytes_per_sample"] = double(set.bytes) / double(setCloud.size());
     if (baselineSeconds > 0.0) {
         r["baseline_hz"] = 1.0 / baselineSeconds;
         r["render_to_baseline"] = baselineSeconds / renderSeconds;
@@ -108,6 +143,10 @@ int runBench(int argc, char** argv) {
                 size.height, repeat, workerCount());
     std::printf("preprocess    %.4f s (median)\n", preprocessSeconds);
     std::printf("render        %.4f s = %.1f Hz (median)\n", renderSeconds, 1.0 / renderSeconds);
+    std::printf("set-coded     %.4f s = %.1f Hz decode + render (median), %.2f x the render time; "
+                "%.2f bytes a sample\n",
+                setSeconds, 1.0 / setSeconds, setSeconds / renderSeconds,
+                double(set.bytes) / double(setCloud.size()));
     if (baselineSeconds > 0.0)
         std::printf("bare loop     %.4f s = %.1f Hz; renderer at %.2f x the bare loop\n",
                     baselineSeconds, 1.0 / baselineSeconds, baselineSeconds / renderSeconds);
