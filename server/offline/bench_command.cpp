@@ -11,6 +11,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/command_options.h"
 #include "core/cloud/chunk_codec.h"
 #include "core/render/accumulator.h"
 #include "core/render/bare_loop.h"
@@ -19,7 +20,6 @@
 #include "core/util/parse.h"
 #include "core/util/resource_usage.h"
 #include "server/offline/commands.h"
-#include "cli/command_options.h"
 
 namespace mcvr {
 namespace {
@@ -58,12 +58,13 @@ double medianSeconds(int repeat, F&& f) {
 }  // namespace
 
 int runBench(int argc, char** argv) {
-    ArgParser args("mcvr-server bench VOLUME [options]",
-                   "Reads the volume once, then reports medians over the repeats of in-memory\n"
-                   "preprocessing time and of orthographic X-ray rendering of the whole cloud,\n"
-                   "beside the bare loop that projects the same 6-byte points into a 32-bit image,\n"
-                   "and of decoding the same samples set-coded (1/4 voxel, 64K chunks) straight\n"
-                   "into the image.");
+    ArgParser args(
+        "mcvr-server bench VOLUME [options]",
+        "Reads the volume once, then reports medians over the repeats of in-memory\n"
+        "preprocessing time and of orthographic X-ray rendering of the whole cloud,\n"
+        "beside the bare loop that projects the same 6-byte points into a 32-bit image,\n"
+        "and of decoding the same samples set-coded (1/4 voxel, 64K chunks) straight\n"
+        "into the image.");
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("samples", "N", "samples per cloud", "16M");
     addViewOptions(args, "512x512", "30", "20");
@@ -143,10 +144,11 @@ int runBench(int argc, char** argv) {
                 size.height, repeat, workerCount());
     std::printf("preprocess    %.4f s (median)\n", preprocessSeconds);
     std::printf("render        %.4f s = %.1f Hz (median)\n", renderSeconds, 1.0 / renderSeconds);
-    std::printf("set-coded     %.4f s = %.1f Hz decode + render (median), %.2f x the render time; "
-                "%.2f bytes a sample\n",
-                setSeconds, 1.0 / setSeconds, setSeconds / renderSeconds,
-                double(set.bytes) / double(setCloud.size()));
+    std::printf(
+        "set-coded     %.4f s = %.1f Hz decode + render (median), %.2f x the render time; "
+        "%.2f bytes a sample\n",
+        setSeconds, 1.0 / setSeconds, setSeconds / renderSeconds,
+        double(set.bytes) / double(setCloud.size()));
     if (baselineSeconds > 0.0)
         std::printf("bare loop     %.4f s = %.1f Hz; renderer at %.2f x the bare loop\n",
                     baselineSeconds, 1.0 / baselineSeconds, baselineSeconds / renderSeconds);
