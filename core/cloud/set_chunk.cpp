@@ -16,6 +16,7 @@
 #include "core/cloud/gap_coder.h"
 #include "core/cloud/sample_attribute.h"
 #include "core/sampling/counter_rng.h"
+#include "core/util/cpu_features.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
@@ -102,25 +103,24 @@ bool fastPext() {
     return fast;
 }
 
-// The decoding loop: a block of gaps, then their codes, cells and
-// positions. Returns false when a code falls outside the grid.
+// The decoding loop over n samples (whole gap blocks but for the chunk's
+// last): a block of gaps, then their codes, cells and positions. Records in
+// `state` a code that falls outside the grid.
 template <typename Stored, typename Cells>
-[[gnu::always_inline]] inline bool decodePositions(const PositionGrid& grid, const Cells& cells,
-                                                   GapReader& reader, const CellJitter& jitter,
-                                                   uint64_t firstSample, uint32_t count,
-                                                   Stored* out) {
+[[gnu::always_inline]] inline void decodePositions(const PositionGrid& grid, const Cells& cells,
+                                                   SetDecodeState& state, uint32_t n, Stored* out) {
     uint64_t gaps[kGapBlock];
     uint32_t jitters[kGapBlock];
-    uint64_t code = 0, outside = 0;
+    uint64_t code = state.code, outside = 0;
     const uint64_t outsideBits = grid.outsideBits();
     // Float32 grids may end inside a power of two: check their cells.
     const bool checkCells = !std::is_same_v<Stored, uint16_t>;
     bool bad = false;
-    for (uint32_t b = 0; b < count; b += kGapBlock) {
-        const int n = int(std::min<uint32_t>(kGapBlock, count - b));
-        reader.block(gaps, n);
-        jitter.fill(firstSample + b, n, jitters);
-        for (int i = 0; i < n; ++i, out += 3) {
+    for (uint32_t b = 0; b < n; b += kGapBlock) {
+        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
+        state.reader.block(gaps, m);
+        state.jitter.fill(state.slot + b, m, jitters);
+        for (int i = 0; i < m; ++i, out += 3) {
             code += gaps[i];
             bad |= code < gaps[i];  // wrapped past 2^64
             outside |= code & outsideBits;
@@ -129,21 +129,117 @@ template <typename Stored, typename Cells>
             grid.place(cell, jitters[i], out);
         }
     }
-    return !bad && outside == 0 && code < grid.codeLimit();
+    state.code = code;
+    state.slot += n;
+    state.bad |= bad || outside != 0;
 }
 
-__attribute__((target("bmi2"))) bool decodeUnormPext(const PositionGrid& grid, GapReader& reader,
-                                                     const CellJitter& jitter, uint64_t firstSample,
-                                                     uint32_t count, uint16_t* out) {
-    return decodePositions(grid, PextCells{}, reader, jitter, firstSample, count, out);
+__attribute__((target("bmi2"))) void decodeUnormPext(const PositionGrid& grid,
+                                                     SetDecodeState& state, uint32_t n,
+                                                     uint16_t* out) {
+    decodePositions(grid, PextCells{}, state, n, out);
 }
+
+// The unorm16 loop with AVX-512 (F, BW, VL), eight samples at a time:
+// codes as above, then the cells by the magic-bit compaction of each axis,
+// the jitter slices and positions by shifts, and the three coordinates of
+// eight samples interleaved by one word permutation into one masked store.
+// It writes the positions place() writes.
+struct UnormVectorGrid {
+    __m512i shift[3], sliceRight[3], sliceLeft[3], half[3];
+};
+
+#define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
+
+// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
+// start from (maybe-uninitialized), which the instructions never do.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+// (x | x >> bits) & mask, in one ternary-logic operation (0xA8).
+MCVR_AVX512 inline __m512i step(__m512i x, unsigned bits, uint64_t mask) {
+    return _mm512_ternarylogic_epi64(x, _mm512_srli_epi64(x, bits),
+                                     _mm512_set1_epi64(int64_t(mask)), 0xA8);
+}
+
+MCVR_AVX512 inline __m512i compactAxis(__m512i c) {
+    // Unorm16 grids have at most 16 bits an axis, so four steps suffice.
+    __m512i x = _mm512_and_si512(c, _mm512_set1_epi64(0x1249249249249249ll));
+    x = step(x, 2, 0x10c30c30c30c30c3ull);
+    x = step(x, 4, 0x100f00f00f00f00full);
+    x = step(x, 8, 0x1f0000ff0000ffull);
+    return step(x, 16, 0xffffull);
+}
+
+MCVR_AVX512 inline __m128i unormAxis(const UnormVectorGrid& g, int a, __m512i codes,
+                                     __m512i jitter) {
+    const __m512i cell = compactAxis(_mm512_srlv_epi64(codes, _mm512_set1_epi64(a)));
+    const __m512i j = _mm512_and_si512(_mm512_srlv_epi64(jitter, _mm512_set1_epi64(8 * a)),
+                                       _mm512_set1_epi64(255));
+    const __m512i slice = _mm512_or_si512(
+        _mm512_sllv_epi64(_mm512_srlv_epi64(j, g.sliceRight[a]), g.sliceLeft[a]), g.half[a]);
+    return _mm512_cvtepi64_epi16(_mm512_or_si512(_mm512_sllv_epi64(cell, g.shift[a]), slice));
+}
+
+MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
+                                   uint16_t* out) {
+    UnormVectorGrid g;
+    for (int a = 0; a < 3; ++a) {
+        const int s = int(grid.unormShifts()[size_t(a)]);
+        g.shift[a] = _mm512_set1_epi64(s);
+        g.sliceRight[a] = _mm512_set1_epi64(s < 8 ? 8 - s : 0);
+        g.sliceLeft[a] = _mm512_set1_epi64(s > 8 ? s - 8 : 0);
+        g.half[a] = _mm512_set1_epi64(s > 8 ? int64_t(1) << (s - 9) : 0);
+    }
+    // Word 3 i + a of the output is word 8 a + i of (x, y, z).
+    alignas(64) int16_t order[32] = {};
+    for (int i = 0; i < 8; ++i)
+        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(8 * a + i);
+    const __m512i interleave = _mm512_load_si512(order);
+
+    uint64_t gaps[kGapBlock], codes[kGapBlock];
+    uint32_t jitters[kGapBlock];
+    uint64_t code = state.code, outside = 0;
+    const uint64_t outsideBits = grid.outsideBits();
+    bool bad = false;
+    for (uint32_t b = 0; b < n; b += kGapBlock) {
+        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
+        state.reader.block(gaps, m);
+        state.jitter.fill(state.slot + b, m, jitters);
+        for (int i = 0; i < m; ++i) {
+            code += gaps[i];
+            bad |= code < gaps[i];  // wrapped past 2^64
+            outside |= code & outsideBits;
+            codes[i] = code;
+        }
+        for (int i = 0; i < m; i += 8, out += 24) {
+            const int lanes = std::min(8, m - i);
+            const __mmask8 mask = __mmask8((1u << lanes) - 1);
+            const __m512i c = _mm512_maskz_loadu_epi64(mask, codes + i);
+            const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i));
+            __m512i xyz = _mm512_castsi128_si512(unormAxis(g, 0, c, j));
+            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 1, c, j), 1);
+            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 2, c, j), 2);
+            _mm512_mask_storeu_epi16(out, __mmask32((1u << (3 * lanes)) - 1),
+                                     _mm512_permutexvar_epi16(interleave, xyz));
+        }
+        out -= 24 * ((m + 7) / 8) - 3 * m;
+    }
+    state.code = code;
+    state.slot += n;
+    state.bad |= bad || outside != 0;
+}
+
+#pragma GCC diagnostic pop
+#undef MCVR_AVX512
 
 template <typename Stored>
-bool decodeAny(const PositionGrid& grid, GapReader& reader, const CellJitter& jitter,
-               uint64_t firstSample, uint32_t count, Stored* out) {
-    if constexpr (std::is_same_v<Stored, uint16_t>)
-        if (fastPext()) return decodeUnormPext(grid, reader, jitter, firstSample, count, out);
-    return decodePositions(grid, TableCells{grid}, reader, jitter, firstSample, count, out);
+void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out) {
+    if constexpr (std::is_same_v<Stored, uint16_t>) {
+        if (hasAvx512()) return decodeUnormAvx512(grid, state, n, out);
+        if (fastPext()) return decodeUnormPext(grid, state, n, out);
+    }
+    decodePositions(grid, TableCells{grid}, state, n, out);
 }
 
 }  // namespace
@@ -196,9 +292,20 @@ void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const
     }
 }
 
-void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
-                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
-                      DecodedChunk& out) {
+SetPositionReader::SetPositionReader(const CloudHeader& header, const PositionGrid& grid,
+                                     std::span<const uint8_t> payload, uint32_t count,
+                                     uint64_t chunkIndex)
+    : grid_(grid),
+      count_(count),
+      state_{GapReader(streamOf(header, payload, count), initialMean(grid, count)),
+             CellJitter(header.seed), firstSampleOfChunk(header, chunkIndex)} {
+    streamBytes_ = loadLE32(payload.data());
+    attributes_ = payload.subspan(4 + streamBytes_);
+}
+
+std::span<const uint8_t> SetPositionReader::streamOf(const CloudHeader& header,
+                                                     std::span<const uint8_t> payload,
+                                                     uint32_t count) {
     if (payload.size() < 4)
         throw CloudError("set-coded payload of " + std::to_string(payload.size()) +
                          " bytes has no stream length");
@@ -209,28 +316,58 @@ void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
                          " bytes does not hold its position stream of " +
                          std::to_string(streamBytes) + " bytes and " + std::to_string(attributes) +
                          " attribute bytes");
+    return payload.subspan(4, streamBytes);
+}
+
+template <typename Stored>
+uint32_t SetPositionReader::readAny(Stored* out, uint32_t n) {
+    const uint32_t left = count_ - read_;
+    // Whole gap blocks, so that the next call starts at a block.
+    const uint32_t m = n >= left ? left : n / kGapBlock * kGapBlock;
+    assert(m > 0 || left == 0);
+    decodeAny(grid_, state_, m, out);
+    read_ += m;
+    return m;
+}
+
+uint32_t SetPositionReader::read(uint16_t* out, uint32_t n) {
+    return readAny(out, n);
+}
+
+uint32_t SetPositionReader::read(float* out, uint32_t n) {
+    return readAny(out, n);
+}
+
+void SetPositionReader::finish() const {
+    if (read_ != count_)
+        throw CloudError("set-coded positions read " + std::to_string(read_) + " of " +
+                         std::to_string(count_) + " samples");
+    if (state_.bad || state_.code >= grid_.codeLimit())
+        throw CloudError("set-coded positions fall outside the grid of cells");
+    if (!state_.reader.finish())
+        throw CloudError("the position stream does not end after its " + std::to_string(count_) +
+                         " samples at its length of " + std::to_string(streamBytes_) + " bytes");
+}
+
+void decodeSetPayload(const CloudHeader& header, const PositionGrid& grid,
+                      std::span<const uint8_t> payload, uint32_t count, uint64_t chunkIndex,
+                      DecodedChunk& out) {
+    SetPositionReader reader(header, grid, payload, count, chunkIndex);
     out.count = count;
     out.encoding = header.positions;
-    GapReader reader(payload.subspan(4, streamBytes), initialMean(grid, count));
-    const CellJitter jitter(header.seed);
-    const uint64_t first = firstSampleOfChunk(header, chunkIndex);
-    bool inside;
     // Every position is overwritten, so storage of the right size is kept as it is.
     if (header.positions == PositionEncoding::UNorm16) {
         out.float32.clear();
         out.unorm16.resize(3 * size_t(count));
-        inside = decodeAny(grid, reader, jitter, first, count, out.unorm16.data());
+        reader.read(out.unorm16.data(), count);
     } else {
         out.unorm16.clear();
         out.float32.resize(3 * size_t(count));
-        inside = decodeAny(grid, reader, jitter, first, count, out.float32.data());
+        reader.read(out.float32.data(), count);
     }
-    if (!inside) throw CloudError("set-coded positions fall outside the grid of cells");
-    if (!reader.finish())
-        throw CloudError("the position stream does not end after its " + std::to_string(count) +
-                         " samples at its length of " + std::to_string(streamBytes) + " bytes");
+    reader.finish();
     out.attributes.resize(header.attributes.size());
-    const uint8_t* p = payload.data() + 4 + streamBytes;
+    const uint8_t* p = reader.attributes().data();
     for (size_t a = 0; a < header.attributes.size(); ++a) {
         const size_t bytes = size_t(attributeBytes(header.attributes[a])) * count;
         out.attributes[a].assign(p, p + bytes);
