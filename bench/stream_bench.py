@@ -18,8 +18,9 @@ direction a token bucket of the rate and a fixed one-way latency, with at most
   first frame   from the `stream` request to the first frame, against one
                 target interval plus two round trips
   bytes         frame bytes received, against the bytes of the whole chunks the
-                stopping rule needed (the budget rounded up to a chunk, plus
-                the 72-byte frame headers)
+                stopping rule needed (the budget rounded up to a chunk, read
+                from the cloud file's chunk prefixes, plus the 72-byte frame
+                headers)
   goodput       the client's bytes over its streaming time
 
 Python 3 standard library only.
@@ -31,14 +32,43 @@ import json
 import os
 import re
 import statistics
+import struct
 import subprocess
 import sys
 import tempfile
 import time
 
-CHUNK_SAMPLES = 65536
-CHUNK_BYTES = 12 + 6 * CHUNK_SAMPLES + 4  # plain unorm16 chunk, magic to CRC
 FRAME_HEADER = 72
+WARM_SAMPLES = 65536
+
+
+def cloud_chunks(path):
+    """(samples, bytes) of each chunk of a .mcpc file, magic to CRC, from the
+    12-byte chunk prefixes (core/cloud/cloud_format.h)."""
+    chunks = []
+    with open(path, "rb") as f:
+        magic, _version, json_len = struct.unpack("<8sII", f.read(16))
+        if magic != b"MCPCLOUD":
+            sys.exit(path + " is not a point cloud")
+        f.seek(json_len + 4, os.SEEK_CUR)
+        while True:
+            prefix = f.read(12)
+            if len(prefix) < 12:
+                return chunks
+            _magic, count, payload = struct.unpack("<III", prefix)
+            chunks.append((count, 12 + payload + 4))
+            f.seek(payload + 4, os.SEEK_CUR)
+
+
+def needed_bytes(chunks, budget):
+    """Bytes of the whole chunks that hold the first `budget` samples."""
+    samples = total = 0
+    for count, size in chunks:
+        if samples >= budget:
+            break
+        samples += count
+        total += size
+    return total
 
 
 class ThrottlingProxy:
@@ -93,12 +123,11 @@ def percentile(values, p):
     return values[min(len(values) - 1, int(p * (len(values) - 1) + 0.5))]
 
 
-def report(rate, session, frames, interval_ms, latency_s, budget):
+def report(rate, session, frames, interval_ms, latency_s, budget, chunks):
     # Steady state: the intervals after the first three frames, which ramp
     # up from one chunk while the server learns the link.
     intervals = [1000 * (b[0] - a[0]) for a, b in zip(frames[3:], frames[4:])]
-    chunks = -(-budget // CHUNK_SAMPLES)
-    needed = chunks * CHUNK_BYTES + len(frames) * FRAME_HEADER
+    needed = needed_bytes(chunks, budget) + len(frames) * FRAME_HEADER
     first_limit = interval_ms + 4000 * latency_s
     seconds = frames[-1][0] - frames[0][0] if len(frames) > 1 else 0.0
     goodput = 8e-6 * (frames[-1][1] - frames[0][1]) / seconds if seconds > 0 else 0.0
@@ -128,13 +157,19 @@ def main():
     with tempfile.TemporaryDirectory(prefix="mcvr_stream_bench_") as tmp:
         proc, port = start_server(server_bin, a.data, tmp)
         try:
-            run_client(client_bin, port, os.path.join(tmp, "warm"), CHUNK_SAMPLES, a.size,
-                       a.interval)
-            print("one-way latency %g ms, target interval %g ms, %s image, 64K-sample chunks "
-                  "of %d bytes" % (a.latency_ms, a.interval, a.size, CHUNK_BYTES))
+            warm, _ = run_client(client_bin, port, os.path.join(tmp, "warm"), WARM_SAMPLES,
+                                 a.size, a.interval)
+            chunks = cloud_chunks(os.path.join(tmp, "clouds", warm["cloud"] + ".mcpc"))
+            per_sample = sum(b for _, b in chunks) / sum(n for n, _ in chunks)
+            print("one-way latency %g ms, target interval %g ms, %s image, chunks of %s samples, "
+                  "first %d bytes, %.2f bytes a sample" % (
+                      a.latency_ms, a.interval, a.size,
+                      "..".join(str(n) for n in sorted({chunks[0][0], max(n for n, _ in chunks)})),
+                      chunks[0][1], per_sample))
             for rate in [float(r) for r in a.rates.split(",")]:
                 rate_bytes = rate * 1e6 / 8
-                budget = max(CHUNK_SAMPLES, int(rate_bytes * a.seconds / 6))
+                budget = max(WARM_SAMPLES, int(rate_bytes * a.seconds / per_sample))
+                budget = min(budget, sum(n for n, _ in chunks))  # at most the whole cloud
                 proxy = ThrottlingProxy(proxy_bin, port, rate * 1e6, a.latency_ms)
                 try:
                     session, frames = run_client(client_bin, proxy.port,
@@ -142,7 +177,7 @@ def main():
                                                  a.size, a.interval)
                 finally:
                     proxy.stop()
-                report(rate, session, frames, a.interval, a.latency_ms / 1000, budget)
+                report(rate, session, frames, a.interval, a.latency_ms / 1000, budget, chunks)
                 if a.verbose:
                     last = (0.0, 0)
                     for t, b in frames:

@@ -1,13 +1,19 @@
 #include "client/view_command.h"
 
+#include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <memory>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/command_options.h"
+#include "client/image_window.h"
 #include "client/view_session.h"
+#include "core/render/image_io.h"
 #include "core/render/image_quantization.h"
+#include "core/shading/display_brightness.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
@@ -21,6 +27,10 @@ void addOptions(ArgParser& args) {
     addMethodOptions(args);
     addViewOptions(args);
     addBrightnessOption(args);
+    args.option("mode", "xray|shaded|depth",
+                "what the image shows: X-ray, shaded by the default lights (from the cloud with "
+                "normals), or depth-cued; as render --mode",
+                "xray");
     args.option("out", "DIR", "folder for the frames, final.png, final.exr and session.json",
                 "view");
     args.option("samples", "N|auto",
@@ -34,6 +44,52 @@ void addOptions(ArgParser& args) {
                 "client, unless told otherwise)",
                 "16M");
     args.option("interval", "MS", "aim for one frame this often", "250");
+    args.flag("window",
+              "show the image in a window as it refines (title: samples and estimated error); "
+              "the window stays until it is closed");
+    args.option("window-screenshot", "FILE.png",
+                "with --window: write the window's final pixels, read back from its framebuffer, "
+                "to FILE and close it");
+}
+
+// "mcvr-client  blob  1.2M samples  0.87 gray RMS".
+std::string windowTitle(const std::string& volume, const ProgressiveView& image) {
+    char text[160];
+    std::snprintf(text, sizeof text, "mcvr-client  %s  %s samples  %.2f gray RMS", volume.c_str(),
+                  formatCount(image.samples()).c_str(),
+                  image.samples() ? image.estimatedRmsGray() : 0.0);
+    return text;
+}
+
+/// Shows the image in the window at most every 50 ms, as frames arrive.
+class WindowUpdates {
+  public:
+    WindowUpdates(ImageWindow* window, const ProgressiveView& image, std::string volume)
+        : window_(window), image_(image), volume_(std::move(volume)) {}
+
+    void offer() {
+        const auto now = std::chrono::steady_clock::now();
+        if (!window_ || now - last_ < std::chrono::milliseconds(50)) return;
+        last_ = now;
+        window_->show(image_.displayPixels(), image_.channels(), windowTitle(volume_, image_));
+    }
+
+  private:
+    ImageWindow* window_;
+    const ProgressiveView& image_;
+    std::string volume_;
+    std::chrono::steady_clock::time_point last_{};
+};
+
+void finishWindow(const ArgParser& args, ImageWindow& window, const ProgressiveView& image,
+                  const std::string& volume) {
+    window.show(image.finalPixels(), image.channels(), windowTitle(volume, image));
+    if (const auto file = args.find("window-screenshot")) {
+        writeImage8(*file, window.screenshot(), image.settings().size, 3);
+        return;
+    }
+    std::fprintf(stderr, "note: close the window to exit\n");
+    window.waitUntilClosed();
 }
 
 protocol::StopRule stopRule(const ArgParser& args, const ViewSettings& v) {
@@ -46,7 +102,10 @@ protocol::StopRule stopRule(const ArgParser& args, const ViewSettings& v) {
     if (!(gray >= protocol::kMinTargetErrorGray && gray <= protocol::kMaxTargetErrorGray))
         throw ArgumentError("--target-error " + args.get("target-error") +
                             ": expected gray levels in [0.001, 256]");
-    return protocol::TargetErrorStop{gray, v.size.width, v.size.height, v.brightness};
+    // Eq. 17 at the brightness asked for, else 1/16 in every mode, as
+    // `render --samples auto` counts.
+    const double brightness = args.has("brightness") ? v.brightness : kDefaultBrightness;
+    return protocol::TargetErrorStop{gray, v.size.width, v.size.height, brightness};
 }
 
 StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
@@ -59,6 +118,9 @@ StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     r.cloud.kernel = o.kernel;
     r.cloud.seed = o.seed;
     r.cloud.samples = parseCount(args.get("cloud-samples"), "--cloud-samples");
+    r.cloud.normals = view.mode == RenderMode::Shaded;
+    // Positions no finer than this view needs (a quarter of its finest pixel).
+    r.cloud.image = ImageTarget{view.size.width, view.size.height, std::max(1.0, view.view.zoom)};
     r.stop = stopRule(args, view);
     if (args.has("target-error"))
         r.targetErrorGray = std::get<protocol::TargetErrorStop>(r.stop).grayLevels;
@@ -101,7 +163,8 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                       {"seed", r.cloud.seed},
                                       {"width", v.size.width},
                                       {"height", v.size.height},
-                                      {"brightness", v.brightness}};
+                                      {"brightness", v.brightness},
+                                      {"mode", renderModeName(v.mode)}};
     writeTextFile(v.outDir / "session.json", j.dump(2) + "\n");
     std::string csv = "frame,seconds,samples,bytes\n";
     for (size_t i = 0; i < s.arrivals.size(); ++i)
@@ -117,7 +180,8 @@ int runView(int argc, char** argv) {
     ArgParser args(
         "mcvr-client view http://HOST:PORT/api/v1/volumes/NAME [options]",
         "Streams the volume's point cloud from an mcvr server over a WebSocket and refines its\n"
-        "X-ray image as the samples arrive: frames at each doubling of the sample count, then\n"
+        "image (X-ray, shaded or depth-cued) as the samples arrive: frames at each doubling of the "
+        "sample count, then\n"
         "DIR/final.png, DIR/final.exr, DIR/session.json and DIR/stream.csv (when each frame\n"
         "arrived). Stops when the image needs no more samples (Eq. 17 for its size and\n"
         "brightness, or --target-error); resumes a dropped connection from the last whole chunk.");
@@ -126,11 +190,22 @@ int runView(int argc, char** argv) {
     ViewSettings view;
     view.size = sizeOption(args);
     view.view = viewOptions(args);
-    view.brightness = brightnessOption(args);
+    view.mode = parseRenderMode(args.get("mode"));
+    view.scene = defaultScene(view.mode);
+    // As render: a weighted image's default brightness is 1/16 over its mean weight.
+    view.brightness =
+        args.has("brightness") ? brightnessOption(args) : defaultBrightness(view.mode, view.scene);
     view.outDir = args.get("out");
     const StreamRequest request = streamRequest(args, view);
+    if (args.has("window-screenshot") && !args.has("window"))
+        throw ArgumentError("--window-screenshot needs --window");
 
     ProgressiveView image(view);
+    // Opened before the stream, so that a missing display fails at once.
+    const std::unique_ptr<ImageWindow> window =
+        args.has("window") ? openImageWindow(view.size, "mcvr-client  " + request.cloud.volume)
+                           : nullptr;
+    WindowUpdates updates(window.get(), image, request.cloud.volume);
     ProgressBar bar("stream");
     ViewSession session(
         request, image,
@@ -139,6 +214,7 @@ int runView(int argc, char** argv) {
                                  ? double(s.samples) / double(s.endSample)
                                  : s.phaseFraction;
             bar.update(f, progressNote(s));
+            updates.offer();
         },
         [&](const std::string& note) {
             bar.finish();
@@ -165,6 +241,7 @@ int runView(int argc, char** argv) {
                      "warning: the cloud ended at %llu samples, fewer than the %llu the stopping "
                      "rule asks for; ask for a larger cloud with --cloud-samples\n",
                      (unsigned long long)result.samples, (unsigned long long)budget);
+    if (window) finishWindow(args, *window, image, request.cloud.volume);
     return 0;
 }
 

@@ -156,7 +156,7 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     std::vector<DecodedChunk> decoded(chunks.size());
     for (size_t i = 0; i < chunks.size(); ++i)
         decoder_->decode(chunks[i].bytes, chunks[i].index, decoded[i]);
-    view_.add(decoded);
+    view_.add(decoded, chunks.empty() ? 0 : chunks.front().index);
     connectionBytes_ += bytes.size();
     result_.bytes += bytes.size();
     const auto now = Clock::now();

@@ -7,7 +7,8 @@ WORKDIR /src
 COPY scripts/install-deps.sh scripts/
 RUN scripts/install-deps.sh
 COPY . .
-RUN MCVR_BUILD_DIR=/build scripts/build.sh -DMCVR_BUILD_TESTS=OFF -DMCVR_BUILD_BENCH=OFF
+# No --window in the container (no display there), so the runtime needs no GL.
+RUN MCVR_BUILD_DIR=/build scripts/build.sh -DMCVR_BUILD_TESTS=OFF -DMCVR_BUILD_BENCH=OFF -DMCVR_WINDOW=OFF
 
 FROM debian:12-slim AS runtime
 RUN apt-get update -qq \

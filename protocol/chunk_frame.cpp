@@ -177,7 +177,7 @@ std::array<uint8_t, kFrameHeaderBytes> encodeFrameHeader(const FrameHeader& h,
                             std::to_string(kMaxFramePayloadBytes) + "; send fewer chunks");
     std::array<uint8_t, kFrameHeaderBytes> b{};
     storeLE32(&b[kMagicAt], kFrameMagicLE);
-    storeLE16(&b[kVersionAt], static_cast<uint16_t>(kProtocolVersion));
+    storeLE16(&b[kVersionAt], static_cast<uint16_t>(kFrameVersion));
     storeLE16(&b[kTypeAt], static_cast<uint16_t>(h.type));
     std::copy(h.cloud.bytes.begin(), h.cloud.bytes.end(), &b[kCloudAt]);
     storeLE64(&b[kSequenceAt], h.sequence);

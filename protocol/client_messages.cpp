@@ -59,6 +59,19 @@ CloudParams readCloudParams(ObjectReader& r) {
     p.method = r.name("method", parseMethod, "\"mc\", \"qmc\" or \"hybrid\"");
     p.kernel = r.name("kernel", wireKernel, "\"box\", \"tent\" or \"bspline\"");
     p.seed = r.count("seed", 0, UINT64_MAX);
+    if (const json* normals = r.optional("normals")) {
+        if (!normals->is_boolean()) r.bad("normals", *normals, "true or false");
+        p.normals = normals->get<bool>();
+    }
+    if (r.optional("image")) {
+        ObjectReader image = r.object("image");
+        ImageTarget t;
+        t.width = int(image.count("width", 1, kMaxImageSide));
+        t.height = int(image.count("height", 1, kMaxImageSide));
+        t.maxZoom = image.number("max_zoom", 1.0, 65536.0, 1.0);
+        image.finish();
+        p.image = t;
+    }
     return p;
 }
 
@@ -139,6 +152,9 @@ void to_json(json& j, const CloudRequest& m) {
         j["method"] = methodName(m.params->method);
         j["kernel"] = kernelName(m.params->kernel);
         j["seed"] = m.params->seed;
+        if (m.params->normals) j["normals"] = true;
+        if (const auto& t = m.params->image)
+            j["image"] = {{"width", t->width}, {"height", t->height}, {"max_zoom", t->maxZoom}};
     }
 }
 

@@ -13,6 +13,7 @@
 #include <nlohmann/json_fwd.hpp>
 
 #include "core/cloud/cloud_header.h"
+#include "core/cloud/image_target.h"
 #include "core/sampling/preprocess.h"
 #include "protocol/cloud_id.h"
 #include "protocol/limits.h"
@@ -36,6 +37,14 @@ struct CloudParams {
     SamplingMethod method = SamplingMethod::MonteCarlo;
     KernelType kernel = KernelType::Tent;
     uint64_t seed = kDefaultSeed;
+    /// Version 2: the cloud with normals, which shaded images are drawn from.
+    bool normals = false;
+    /// Version 2: the largest image the cloud is for, from which the server
+    /// derives its set-coding precision (precisionForImages); absent, the
+    /// server's default precision.
+    std::optional<ImageTarget> image = std::nullopt;
+    /// Whether the parameters use a field version 1 lacks.
+    bool needsVersion2() const { return normals || image.has_value(); }
     bool operator==(const CloudParams&) const = default;
 };
 

@@ -9,6 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libzstd-dev libfftw3-dev
   nginx wrk
+  libglfw3-dev libgl-dev xvfb xauth
   python3-matplotlib plastimatch
 )
 

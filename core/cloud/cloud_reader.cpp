@@ -40,21 +40,6 @@ std::string scheduleText(const CloudHeader& h) {
     return text + (h.chunkSchedule.empty() ? "" : "then ") + std::to_string(h.chunkSamples);
 }
 
-void append(PointCloud& cloud, const DecodedChunk& chunk, uint64_t take) {
-    const size_t first = static_cast<size_t>(cloud.size());
-    const size_t n = static_cast<size_t>(take);
-    cloud.resize(first + n);
-    if (chunk.encoding == PositionEncoding::UNorm16)
-        std::copy_n(chunk.unorm16.begin(), 3 * n, cloud.unorm16().begin() + 3 * first);
-    else
-        std::copy_n(chunk.float32.begin(), 3 * n, cloud.float32().begin() + 3 * first);
-    for (size_t a = 0; a < cloud.attributeCount(); ++a) {
-        const size_t stride = static_cast<size_t>(cloud.attributeStride(a));
-        std::copy_n(chunk.attributes[a].begin(), n * stride,
-                    cloud.attribute(a).begin() + first * stride);
-    }
-}
-
 }  // namespace
 
 CloudReader::CloudReader(std::istream& in, std::string name) : in_(&in), name_(std::move(name)) {
@@ -214,6 +199,21 @@ std::optional<uint64_t> CloudReader::bytesRemaining() {
     return static_cast<uint64_t>(end - here);
 }
 
+void appendChunk(PointCloud& cloud, const DecodedChunk& chunk, uint64_t take) {
+    const size_t first = static_cast<size_t>(cloud.size());
+    const size_t n = static_cast<size_t>(take);
+    cloud.resize(first + n);
+    if (chunk.encoding == PositionEncoding::UNorm16)
+        std::copy_n(chunk.unorm16.begin(), 3 * n, cloud.unorm16().begin() + 3 * first);
+    else
+        std::copy_n(chunk.float32.begin(), 3 * n, cloud.float32().begin() + 3 * first);
+    for (size_t a = 0; a < cloud.attributeCount(); ++a) {
+        const size_t stride = static_cast<size_t>(cloud.attributeStride(a));
+        std::copy_n(chunk.attributes[a].begin(), n * stride,
+                    cloud.attribute(a).begin() + first * stride);
+    }
+}
+
 PointCloud readCloud(CloudReader& reader, uint64_t prefix, std::string* warning) {
     if (reader.chunksRead() != 0)
         throw ArgumentError("readCloud needs a reader at the first chunk; " + reader.name() +
@@ -234,7 +234,7 @@ PointCloud readCloud(CloudReader& reader, uint64_t prefix, std::string* warning)
     while (cloud.size() < target && reader.next(chunk)) {
         const uint32_t take = uint32_t(std::min<uint64_t>(chunk.count, target - cloud.size()));
         if (set) shuffleChunk(reader.header(), reader.chunksRead() - 1, chunk, take);
-        append(cloud, chunk, take);
+        appendChunk(cloud, chunk, take);
     }
     // A whole cloud is checked to its end, so that appended garbage is noticed.
     if (cloud.size() == reader.header().sampleCount) (void)reader.next();

@@ -76,6 +76,11 @@ class CloudReader {
     bool finished_ = false;
 };
 
+/// Appends the first `take` samples of `chunk` (positions and attributes, in
+/// the layout of `cloud`) to `cloud`. A set-coded chunk must be shuffled
+/// (shuffleChunk) first, as readCloud does, for the result to be its cloud.
+void appendChunk(PointCloud& cloud, const DecodedChunk& chunk, uint64_t take);
+
 /// Every sample of a cloud, as a prefix argument.
 inline constexpr uint64_t kAllSamples = std::numeric_limits<uint64_t>::max();
 

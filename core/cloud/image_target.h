@@ -11,6 +11,7 @@ struct ImageTarget {
     int width = 512;  ///< the largest image, in pixels
     int height = 512;
     double maxZoom = 1.0;  ///< the deepest zoom (CONVENTIONS.md), at least 1
+    bool operator==(const ImageTarget&) const = default;
 };
 
 /// Edge of the finest pixel the target renders, in voxels along the axis

@@ -24,14 +24,23 @@ bool ProgressiveFrames::offer(const Accumulator& acc) {
 }
 
 double ProgressiveFrames::write(const Accumulator& acc) {
+    return writeFrame(acc.total(), quantize(acc, brightness_), acc.size(), 1,
+                      estimatedRmsGray(acc, brightness_));
+}
+
+double ProgressiveFrames::write(const WeightedAccumulator& acc) {
+    return writeFrame(acc.total(), quantize(acc, brightness_), acc.size(), acc.channels(),
+                      estimatedRmsGray(acc, brightness_));
+}
+
+double ProgressiveFrames::writeFrame(uint64_t samples, const std::vector<uint8_t>& pixels,
+                                     ImageSize size, int channels, double rms) {
     char name[64];
-    std::snprintf(name, sizeof name, "frame_%02d_%llu.png", frame_,
-                  (unsigned long long)acc.total());
-    writeImage8((dir_ / name).string(), quantize(acc, brightness_), acc.size());
-    const double rms = estimatedRmsGray(acc, brightness_);
-    csv_ << frame_ << ',' << acc.total() << ',' << rms << ',' << name << '\n' << std::flush;
+    std::snprintf(name, sizeof name, "frame_%02d_%llu.png", frame_, (unsigned long long)samples);
+    writeImage8((dir_ / name).string(), pixels, size, channels);
+    csv_ << frame_ << ',' << samples << ',' << rms << ',' << name << '\n' << std::flush;
     ++frame_;
-    while (next_ <= acc.total()) next_ *= 2;
+    while (next_ <= samples) next_ *= 2;
     return rms;
 }
 

@@ -7,8 +7,10 @@
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
+#include <vector>
 
 #include "core/render/accumulator.h"
+#include "core/render/weighted_accumulator.h"
 
 namespace mcvr {
 
@@ -27,9 +29,16 @@ class ProgressiveFrames {
     /// doubling past its count. Returns the frame's estimated RMS error in
     /// gray levels.
     double write(const Accumulator& acc);
+    /// The same for a shaded or depth-cued image (Eq. 15 on each channel).
+    double write(const WeightedAccumulator& acc);
+    /// Whether a frame is due at `samples`.
+    bool due(uint64_t samples) const { return samples >= next_; }
     int frames() const { return frame_; }
 
   private:
+    double writeFrame(uint64_t samples, const std::vector<uint8_t>& pixels, ImageSize size,
+                      int channels, double rms);
+
     std::filesystem::path dir_;
     double brightness_;
     std::ofstream csv_;

@@ -14,4 +14,5 @@ target_sources(mcvr_core PRIVATE
   shading_scene.cpp
   shading_table.cpp
   slice_window.cpp
-  surface_enhancement.cpp)
+  surface_enhancement.cpp
+  weighted_image.cpp)

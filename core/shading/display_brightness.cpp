@@ -22,4 +22,11 @@ double defaultBrightness(RenderMode mode, const ShadingScene& scene) {
     return mean > 0.0 ? kDefaultBrightness / mean : kDefaultBrightness;
 }
 
+ShadingScene defaultScene(RenderMode mode) {
+    ShadingScene s;
+    if (mode == RenderMode::Shaded) s.lights = defaultLights();
+    if (mode == RenderMode::Depth) s.depthCue.kind = DepthCueKind::Linear;
+    return validatedScene(s);
+}
+
 }  // namespace mcvr

@@ -22,4 +22,8 @@ double meanSampleWeight(RenderMode mode, const ShadingScene& scene);
 /// linear cue).
 double defaultBrightness(RenderMode mode, const ShadingScene& scene);
 
+/// The scene of a mode when none is given: the default lights for shaded
+/// images, the linear depth cue for depth-cued ones, nothing for X-ray.
+ShadingScene defaultScene(RenderMode mode);
+
 }  // namespace mcvr

@@ -67,15 +67,21 @@ bool buildFlag(const RouteRequest& r) {
 }
 
 json statusJson(const CatalogueVolume& v, const CloudParams& p, const CloudStatus& s) {
-    json body = {{"volume", v.name},
-                 {"params",
-                  {{"samples", p.samples},
-                   {"method", methodName(p.method)},
-                   {"kernel", kernelName(p.kernel)},
-                   {"seed", p.seed}}},
-                 {"state", stateName(s.state)},
-                 {"progress", s.progress},
-                 {"hash", s.hash.empty() ? json(nullptr) : json(s.hash)}};
+    json body = {
+        {"volume", v.name},
+        {"params",
+         {{"samples", p.samples},
+          {"method", methodName(p.method)},
+          {"kernel", kernelName(p.kernel)},
+          {"seed", p.seed},
+          {"normals", p.normals},
+          {"chunks", p.chunks.toString()},
+          {"coding", codingName(p.coding)},
+          {"precision", p.coding == ChunkCoding::Set ? json(p.preprocessOptions(v.info).precision)
+                                                     : json(nullptr)}}},
+        {"state", stateName(s.state)},
+        {"progress", s.progress},
+        {"hash", s.hash.empty() ? json(nullptr) : json(s.hash)}};
     if (s.state == CloudStatus::State::Building) body["phase"] = s.phase;
     if (s.state == CloudStatus::State::Ready) {
         body["url"] = "/api/v1/clouds/" + s.hash;

@@ -127,7 +127,7 @@ std::shared_ptr<CloudCache::Job> CloudCache::submitLocked(std::shared_ptr<Job> j
 CloudStatus CloudCache::request(const CatalogueVolume& volume, const CloudParams& params,
                                 bool build) {
     const std::optional<std::string> volumeHash = hashes_.find(volume);
-    const PreprocessOptions options = params.preprocessOptions();
+    const PreprocessOptions options = params.preprocessOptions(volume.info);
     const std::string hash =
         volumeHash ? cloudIdentity(volume.info, *volumeHash, options, params.attributes()).contentHash()
                    : "";
@@ -268,7 +268,7 @@ std::string CloudCache::hashVolume(Job& job) {
 void CloudCache::build(Job& job) {
     if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
     const CatalogueVolume& v = *job.volume;
-    PreprocessOptions options = job.params.preprocessOptions();
+    PreprocessOptions options = job.params.preprocessOptions(v.info);
     const std::string hash =
         cloudIdentity(v.info, job.volumeHash, options, job.params.attributes()).contentHash();
     {

@@ -1,18 +1,32 @@
 #pragma once
 // The preprocessing parameters a cloud request names (samples, method,
-// kernel, seed), checked and put in canonical form, and the identity of the
-// cloud they describe: the header preprocess() would write, whose content
-// hash is the cache key, known before a single sample is drawn.
+// kernel, seed, normals, chunk sizes, chunk coding and its precision),
+// checked and put in canonical form, and the identity of the cloud they
+// describe: the header preprocess() would write, whose content hash is the
+// cache key, known before a single sample is drawn.
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "core/cloud/chunk_schedule.h"
 #include "core/cloud/cloud_header.h"
+#include "core/cloud/image_target.h"
 #include "core/sampling/preprocess.h"
 
 namespace mcvr::http {
+
+/// Chunk sizes of the clouds the server builds when a request names none:
+/// 4K samples first, doubling up to 64K. The first frame of a stream is one
+/// chunk, so a small first chunk gives a first image within a frame
+/// interval even at 1 Mbit/s; the large later chunks keep set coding
+/// compact (about 1.6 bytes a sample) and the chunk index short.
+inline constexpr const char* kDefaultChunkSizes = "4K..64K";
+/// Smallest chunk a request may ask for: smaller ones would make a chunk
+/// index (8 bytes a chunk) larger than the samples it indexes are worth.
+inline constexpr uint32_t kMinRequestChunkSamples = 256;
 
 /// What a request asks preprocessing for; the sample count is already
 /// rounded for the method, so equal clouds have equal parameters.
@@ -22,25 +36,42 @@ struct CloudParams {
     uint64_t samples = uint64_t(1) << 24;
     uint64_t seed = kDefaultSeed;
     bool normals = false;  ///< with the normal attribute, as `preprocess --normals` makes it
+    ChunkSizes chunks = ChunkSizes::parse(kDefaultChunkSizes, "chunks");
+    ChunkCoding coding = ChunkCoding::Set;
+    /// Set coding: the cell edge in voxels, unless `image` is given, from
+    /// which the precision follows (precisionForImages) for the volume.
+    double precision = kDefaultPrecision;
+    std::optional<ImageTarget> image;
 
     /// The per-sample attributes the cloud carries ({} or {"normal_oct16"}).
     std::vector<std::string> attributes() const;
 
     /// "method=mc&kernel=tent&samples=16777216&seed=20030101", then
-    /// "&normals=1" for a cloud with normals.
+    /// "&normals=1" for a cloud with normals, then the chunk layout
+    /// ("&chunks=4K..64K&coding=set&precision=0.25", or "&size=512x512&max_zoom=1"
+    /// in place of the precision).
     std::string canonical() const;
-    /// The options of `mcvr-server preprocess` with the same defaults (64K
-    /// chunks, unorm16 positions), so clouds made ahead match requests.
-    PreprocessOptions preprocessOptions() const;
+    /// The options of `mcvr-server preprocess` that make this cloud of
+    /// `volume` (for the defaults: `--format v2`, whose schedule and
+    /// precision are the same), so that clouds made ahead match requests.
+    PreprocessOptions preprocessOptions(const VolumeInfo& volume) const;
 };
 
 /// The parameters of a query: samples (default 16M; K, M, G suffixes), method
-/// (mc), kernel (tent), seed, normals (0 or 1). Throws HttpError 400 "bad_parameter" naming the
-/// parameter for a bad value, a sample count above `maxSamples`, or a
-/// parameter it does not know. `ignored` names parameters other routes
-/// share (such as "build") that are accepted without being parameters.
+/// (mc), kernel (tent), seed, normals (0 or 1), chunks (4K..64K, the forms of
+/// `preprocess --chunk-schedule`), coding (set or plain), precision (a power
+/// of two, 1/4 by default) or size (WxH) with max_zoom (1). Throws HttpError
+/// 400 "bad_parameter" naming the parameter for a bad value, a sample count
+/// above `maxSamples`, or a parameter it does not know. `ignored` names
+/// parameters other routes share (such as "build") that are accepted without
+/// being parameters.
 CloudParams parseCloudParams(const std::map<std::string, std::string>& query, uint64_t maxSamples,
                              const std::string& ignored = "build");
+
+/// Why `params`' chunk layout cannot be used, or "" when it can: chunks of
+/// at least kMinRequestChunkSamples, a schedule chunkLayoutProblem accepts
+/// and, for set coding, a precision PositionGrid takes.
+std::string chunkParamsProblem(const CloudParams& params);
 
 /// The header preprocess() writes for this volume and these options, then
 /// the normal pass when `attributes` names it, less the total mass (which

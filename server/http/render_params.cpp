@@ -130,10 +130,7 @@ std::string formatMediaType(ImageFormat format) {
 }
 
 ShadingScene RenderParams::scene() const {
-    ShadingScene s;
-    if (mode == RenderMode::Shaded) s.lights = defaultLights();
-    if (mode == RenderMode::Depth) s.depthCue.kind = DepthCueKind::Linear;
-    return validatedScene(s);
+    return defaultScene(mode);
 }
 
 double RenderParams::displayBrightness() const {
@@ -151,6 +148,10 @@ CloudParams RenderParams::cloud(const RenderLimits& limits) const {
     c.method = method;
     c.samples = roundedSampleCount(method, limits.cloudSamples);
     c.normals = mode == RenderMode::Shaded;
+    // IIIF regions zoom far past the quarter-voxel cells of the stream's
+    // set-coded clouds: images are drawn from 16-bit positions.
+    c.coding = ChunkCoding::Plain;
+    c.chunks = ChunkSizes::parse("64K", "chunks");
     return c;
 }
 

@@ -71,9 +71,45 @@ void ServerMetrics::streamError(std::string_view code) {
     ++streamErrors_[std::string(code)];
 }
 
+namespace {
+
+template <typename T>
+void raiseTo(std::atomic<T>& peak, T value) {
+    T seen = peak.load();
+    while (value > seen && !peak.compare_exchange_weak(seen, value)) {
+    }
+}
+
+}  // namespace
+
+void ServerMetrics::streamQueued(int64_t delta) {
+    raiseTo(streamQueuedBytesPeak, streamQueuedBytes += delta);
+}
+
+void ServerMetrics::streamUnacked(uint64_t frames) {
+    raiseTo(streamUnackedFramesPeak, frames);
+}
+
 void ServerMetrics::streamText(std::string& out) const {
     metric(out, "mcvr_stream_sessions_open", "gauge", "WebSocket stream connections open now.");
     sample(out, "mcvr_stream_sessions_open", streamSessionsOpen.load());
+    const struct {
+        const char* name;
+        const char* help;
+        int64_t value;
+    } gauges[] = {
+        {"mcvr_stream_queued_bytes", "Frame bytes read for streams and not yet written.",
+         streamQueuedBytes.load()},
+        {"mcvr_stream_queued_bytes_peak", "The most frame bytes queued at once since the start.",
+         streamQueuedBytesPeak.load()},
+        {"mcvr_stream_unacked_frames_peak",
+         "The most frames one stream had unacknowledged at once since the start.",
+         int64_t(streamUnackedFramesPeak.load())},
+    };
+    for (const auto& g : gauges) {
+        metric(out, g.name, "gauge", g.help);
+        sample(out, g.name, g.value);
+    }
     const struct {
         const char* name;
         const char* help;

@@ -46,6 +46,9 @@ class ServerMetrics {
     std::atomic<uint64_t> streamChunks{0};       ///< chunks in those frames
     std::atomic<uint64_t> streamSamples{0};      ///< samples in those chunks
     std::atomic<uint64_t> streamBytes{0};        ///< frame bytes written (headers and payloads)
+    std::atomic<int64_t> streamQueuedBytes{0};   ///< frame bytes sessions hold, not yet written
+    std::atomic<int64_t> streamQueuedBytesPeak{0};     ///< the most streamQueuedBytes has been
+    std::atomic<uint64_t> streamUnackedFramesPeak{0};  ///< the most frames one session had unacked
 
     /// One closed connection and why: "client", "timeout", "limit", "error", "shutdown".
     void connectionClosed(std::string_view reason);
@@ -55,6 +58,10 @@ class ServerMetrics {
     void streamDone(std::string_view reason);
     /// One `error` message sent on a stream, by its code ("bad_message", ...).
     void streamError(std::string_view code);
+    /// Frame bytes a session queued (delta > 0) or wrote or dropped (delta < 0).
+    void streamQueued(int64_t delta);
+    /// A session now has `frames` frames sent and not acknowledged.
+    void streamUnacked(uint64_t frames);
 
     /// Every metric in the Prometheus text exposition format.
     std::string text() const;

@@ -104,6 +104,7 @@ StreamSession::StreamSession(beast::tcp_stream&& stream, ServerContext& context,
 }
 
 StreamSession::~StreamSession() {
+    context_.metrics.streamQueued(-int64_t(queuedFrameBytes_));  // frames never written
     --context_.metrics.streamSessionsOpen;
     --context_.metrics.connectionsOpen;
 }
@@ -194,7 +195,7 @@ void StreamSession::handle(const std::string& text) {
 void StreamSession::handle(const Hello& m) {
     if (phase_ != Phase::Hello)
         throw ProtocolError("a second \"hello\": the connection already speaks protocol " +
-                                std::to_string(kProtocolVersion),
+                                std::to_string(protocol_),
                             ErrorCode::BadRequest);
     if (!isSupportedVersion(m.protocol)) {
         send(VersionMismatch::forClient(m.protocol));
@@ -209,6 +210,7 @@ void StreamSession::handle(const Hello& m) {
     limits.maxUnackedFrames = l.streamMaxUnackedFrames;
     limits.idleTimeoutS = seconds(l.streamIdleTimeout);
     send(Welcome{m.protocol, kServerName, limits});
+    protocol_ = m.protocol;
     phase_ = Phase::Idle;
     context_.log.event("stream_hello",
                        {{"remote", remote_}, {"volume", volume_.name}, {"client", m.client}});
@@ -235,10 +237,17 @@ void StreamSession::handle(const Stream& m) {
                                     volume_.name + "': connect to /api/v1/volumes/" + p->volume +
                                     "/stream",
                                 ErrorCode::BadRequest);
+        if (p->needsVersion2() && protocol_ < 2)
+            throw ProtocolError(
+                "\"normals\" and \"image\" are cloud fields of protocol version 2; this "
+                "connection speaks " +
+                std::to_string(protocol_));
         CloudParams c;
         c.method = p->method;
         c.kernel = p->kernel;
         c.seed = p->seed;
+        c.normals = p->normals;
+        c.image = p->image;
         c.samples = roundedSampleCount(p->method, p->samples);
         if (c.samples > context_.config.limits.maxSamples)
             throw ProtocolError("a cloud of " + std::to_string(c.samples) +
@@ -458,9 +467,12 @@ void StreamSession::sendFrame() {
     if (nextSequence_ == ackedThrough_) lastAck_ = now;  // the ack deadline starts here
     rate_->sent(nextSequence_, kFrameHeaderBytes + out.payload->size(), now);
     ++nextSequence_;
+    context_.metrics.streamUnacked(nextSequence_ - ackedThrough_);
     nextChunk_ += n;
     ++active_->frames;
     active_->bytes += kFrameHeaderBytes + out.payload->size();
+    queuedFrameBytes_ += kFrameHeaderBytes + out.payload->size();
+    context_.metrics.streamQueued(int64_t(kFrameHeaderBytes + out.payload->size()));
     queue_.push_back(std::move(out));
     write();
 }
@@ -526,6 +538,9 @@ void StreamSession::onWrite(beast::error_code ec, size_t bytes) {
     const Outgoing out = std::move(queue_.front());
     queue_.pop_front();
     if (out.payload) {
+        const uint64_t held = kFrameHeaderBytes + out.payload->size();
+        queuedFrameBytes_ -= held;
+        context_.metrics.streamQueued(-int64_t(held));
         ++context_.metrics.streamFrames;
         context_.metrics.streamChunks += out.chunks;
         context_.metrics.streamSamples += out.samples;

@@ -100,6 +100,8 @@ class StreamSession : public StoppableSession, public std::enable_shared_from_th
     boost::asio::steady_timer timer_;
 
     Phase phase_ = Phase::Hello;
+    /// The version the connection speaks, from hello.
+    int64_t protocol_ = protocol::kProtocolVersion;
     const Clock::time_point opened_ = Clock::now();
     std::unique_ptr<ActiveStream> active_;
     std::unique_ptr<ChunkFile> file_;
@@ -113,6 +115,8 @@ class StreamSession : public StoppableSession, public std::enable_shared_from_th
     bool writing_ = false;
     Clock::time_point writeStart_{};
     uint64_t framesWritten_ = 0;
+    uint64_t queuedFrameBytes_ =
+        0;  ///< frame bytes in queue_, counted in the metrics until written
     bool closing_ = false, closed_ = false;
     std::string closeReason_, closeDetail_;
 };

@@ -2,15 +2,14 @@
 
 #include <chrono>
 #include <cstdio>
-#include <optional>
 
+#include "cli/command_options.h"
 #include "core/render/image_io.h"
 #include "core/render/weighted_accumulator.h"
 #include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
-#include "core/shading/shading_table.h"
+#include "core/shading/weighted_image.h"
 #include "core/util/error.h"
-#include "cli/command_options.h"
 #include "server/offline/shading_options.h"
 
 namespace mcvr {
@@ -24,13 +23,13 @@ double displayBrightness(const ArgParser& args, const ShadingRequest& r) {
     return defaultBrightness(r.mode, r.scene);
 }
 
-std::span<const uint8_t> normalsOf(const ArgParser& args, const PointCloud& cloud) {
-    const auto index = cloud.findAttribute(kNormalAttribute);
-    if (!index)
+// The command's own words for a cloud without normals: it names the file
+// and the other way to a shaded image.
+void requireNormals(const ArgParser& args, const PointCloud& cloud) {
+    if (!cloud.findAttribute(kNormalAttribute))
         throw ArgumentError(args.positionalValue(0) +
                             " has no normals: preprocess with --normals (or render the volume "
                             "itself, which computes them)");
-    return cloud.attribute(*index);
 }
 
 }  // namespace
@@ -49,17 +48,11 @@ int renderWeighted(const ArgParser& args, const PointCloud& cloud, ImageSize siz
                             renderModeName(request.mode));
     const double brightness = displayBrightness(args, request);
     const int channels = renderModeChannels(request.mode);
-    std::optional<ShadingTable> table;
-    std::span<const uint8_t> normals;
-    if (request.mode == RenderMode::Shaded) {
-        normals = normalsOf(args, cloud);
-        table.emplace(request.scene);
-    }
+    if (request.mode == RenderMode::Shaded) requireNormals(args, cloud);
     const Camera camera(cloud.header().volume, viewOptions(args), size);
-    WeightedAccumulator acc(size, channels);
     const auto start = std::chrono::steady_clock::now();
-    acc.add(cloud.header(), cloud.positions(), normals, camera,
-            {table ? &*table : nullptr, request.scene.depthCue});
+    const WeightedAccumulator acc =
+        weightedImage(cloud, cloud.size(), camera, request.mode, request.scene);
     const double renderSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     const std::string png = args.get("output");

@@ -3,6 +3,7 @@
 mcvr_add_test(test_client
   SOURCES
     test_stream.cpp
+    test_stream_load.cpp
     test_client_units.cpp
   LABELS client:server
   LIBS mcvr_client mcvr_http)
@@ -11,6 +12,15 @@ mcvr_add_test(test_client
 mcvr_add_test(test_client_command
   SOURCES test_client_command.cpp
   LABELS client:server
-  LIBS mcvr_http)
-add_dependencies(test_client_command mcvr-client)
-target_compile_definitions(test_client_command PRIVATE MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>")
+  LIBS mcvr_http mcvr_image_io)
+add_dependencies(test_client_command mcvr-client mcvr-server)
+target_compile_definitions(test_client_command PRIVATE
+  MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>" MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
+
+# --window under Xvfb: a screenshot of the window against final.png.
+mcvr_add_test(test_client_window
+  SOURCES test_client_window.cpp
+  LABELS client:server
+  LIBS mcvr_client mcvr_http mcvr_image_io)
+add_dependencies(test_client_window mcvr-client)
+target_compile_definitions(test_client_window PRIVATE MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>")

@@ -1,34 +1,23 @@
 // The mcvr-client executable itself: its help, its exit codes and messages
 // when the server is down, and the files a view writes.
 
-#include <sys/wait.h>
-
 #include <cstdio>
 #include <fstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/render/image_io.h"
 #include "tests/server/server_fixture.h"
+#include "tests/support/child_process.h"
 
 namespace mcvr::test {
 namespace {
 
-struct ClientRun {
-    int exitCode = -1;
-    std::string output;  ///< standard output and error
-};
+using ClientRun = ProgramRun;
 
 ClientRun runClient(const std::string& args) {
-    ClientRun r;
-    FILE* p = popen((std::string(MCVR_CLIENT_EXE) + " " + args + " 2>&1").c_str(), "r");
-    if (!p) return r;
-    char buffer[4096];
-    size_t n = 0;
-    while ((n = std::fread(buffer, 1, sizeof buffer, p)) > 0) r.output.append(buffer, n);
-    const int status = pclose(p);
-    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
+    return runProgram(MCVR_CLIENT_EXE, args);
 }
 
 nlohmann::json readJson(const std::filesystem::path& path) {
@@ -89,12 +78,13 @@ TEST_F(ClientCommand, ViewWritesFramesFinalImagesAndTheSession) {
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const nlohmann::json s = readJson(dir / "session.json");
     EXPECT_EQ(s["cloud"].get<std::string>().size(), 32u);
-    EXPECT_EQ(s["samples"], 5 * 65536);  // the budget rounded up to a whole chunk
-    EXPECT_GT(s["bytes"].get<uint64_t>(), 5u * 65536u * 6u);
+    EXPECT_EQ(s["samples"], wholeChunkEnd(uint64_t(1) << 20, 300000));    // a whole chunk
+    EXPECT_GT(s["bytes"].get<uint64_t>(), s["samples"].get<uint64_t>());  // set-coded
     EXPECT_GT(s["seconds"].get<double>(), 0.0);
     EXPECT_EQ(s["reason"], "stop_rule");
-    for (const char* f : {"final.png", "final.exr", "frames.csv", "frame_00_65536.png"})
+    for (const char* f : {"final.png", "final.exr", "frames.csv"})
         EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
+    EXPECT_NE(firstFrameFile(dir), "");
 }
 
 TEST_F(ClientCommand, TargetErrorStopsOnceTheImageIsGoodEnough) {
@@ -108,6 +98,47 @@ TEST_F(ClientCommand, TargetErrorStopsOnceTheImageIsGoodEnough) {
     EXPECT_LE(s["estimated_rms_gray"].get<double>(), 3.0);
     EXPECT_LT(s["samples"].get<uint64_t>(), uint64_t(1) << 20);  // not the whole cloud
 }
+
+// The client's final images against `mcvr-server render` of the same
+// prefix of the cloud it streamed, with the same view: equal 8-bit pixels
+// and equal floats, channel for channel.
+class ClientMatchesRender : public ClientCommand,
+                            public ::testing::WithParamInterface<const char*> {};
+
+TEST_P(ClientMatchesRender, FinalImagesEqualTheOfflineRender) {
+    startServer();
+    const std::string view = std::string(GetParam()) + " --size 40x32 --azimuth 30 --elevation 15";
+    const auto dir = out.path() / "client";
+    const ClientRun c = runClient("view " + url() + " --cloud-samples 256K --samples 100000 " +
+                                  view + " --out " + dir.string());
+    ASSERT_EQ(c.exitCode, 0) << c.output;
+    const nlohmann::json s = readJson(dir / "session.json");
+    const std::string hash = s["cloud"];
+    const uint64_t samples = s["samples"];
+    EXPECT_EQ(samples, wholeChunkEnd(256u << 10, 100000));
+    const auto ref = out.path() / "ref";
+    const ClientRun r = runProgram(
+        MCVR_SERVER_EXE, "render " + (cacheDir / "clouds" / (hash + ".mcpc")).string() +
+                             " --prefix " + std::to_string(samples) + " " + view + " -o " +
+                             ref.string() + ".png --float " + ref.string() + ".exr");
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    const ImageData<uint8_t> a = readImage8((dir / "final.png").string());
+    const ImageData<uint8_t> b = readImage8(ref.string() + ".png");
+    EXPECT_EQ(a.channels, std::string(GetParam()).find("shaded") != std::string::npos ? 3 : 1);
+    EXPECT_EQ(a.channels, b.channels);
+    EXPECT_EQ(a.data, b.data) << "8-bit images differ";
+    const ImageData<float> fa = readImageFloat((dir / "final.exr").string());
+    const ImageData<float> fb = readImageFloat(ref.string() + ".exr");
+    EXPECT_EQ(fa.channels, fb.channels);
+    EXPECT_EQ(fa.data, fb.data) << "float images differ";
+    // Not a blank image: the comparison means something.
+    EXPECT_GT(*std::max_element(a.data.begin(), a.data.end()), 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(Modes, ClientMatchesRender,
+                         ::testing::Values("--mode xray", "--mode shaded", "--mode depth",
+                                           "--mode shaded --perspective 40 --distance 2.5",
+                                           "--mode xray --perspective 30 --zoom 1.5"));
 
 }  // namespace
 }  // namespace mcvr::test

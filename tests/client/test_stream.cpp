@@ -22,9 +22,15 @@ using client::StreamRequest;
 using client::ViewSession;
 using client::ViewSettings;
 
-// 1M samples in 64K-sample chunks: 16 chunks, enough for several frames.
+// 1M samples in chunks of 4K doubling to 64K: 20 chunks, enough for
+// several frames.
 constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 constexpr uint64_t kChunk = 65536;
+
+/// Where the stream of the test cloud ends for a budget of `n` samples.
+uint64_t endFor(uint64_t n) {
+    return wholeChunkEnd(kCloudSamples, n);
+}
 
 /// Asks the raw peer's server for the blob's test cloud from `firstSample`.
 void requestCloud(RawStream& s, uint64_t firstSample = 0) {
@@ -93,10 +99,11 @@ TEST_F(StreamTest, FinalImageEqualsOfflineRenderOfTheSamePrefix) {
     startServer();
     const ViewSettings v = settings("a");
     ProgressiveView view(v);
-    // 300000 samples round up to the fifth whole chunk.
+    // 300000 samples round up to a whole chunk: 4K + 8K + 16K + 32K + 4 * 64K.
     const SessionResult r = run(request(SampleCountStop{300000}), view);
     EXPECT_EQ(r.reason, DoneReason::StopRuleMet);
-    EXPECT_EQ(r.samples, 5 * kChunk);
+    EXPECT_EQ(r.samples, endFor(300000));
+    EXPECT_EQ(r.samples, 323584u);
     EXPECT_EQ(r.reconnects, 0);
     EXPECT_GE(r.frames, 2u);  // the first frame is one chunk
     ASSERT_EQ(r.cloud.size(), 32u);
@@ -110,12 +117,18 @@ TEST_F(StreamTest, FinalImageEqualsOfflineRenderOfTheSamePrefix) {
     ASSERT_EQ(exr.data.size(), expected.size());
     EXPECT_EQ(exr.data, expected);
     EXPECT_TRUE(std::filesystem::exists(v.outDir / "frames.csv"));
-    EXPECT_TRUE(std::filesystem::exists(v.outDir / "frame_00_65536.png"));
+    EXPECT_NE(firstFrameFile(v.outDir), "");
 
     EXPECT_EQ(metric("mcvr_streams_total"), 1);
     EXPECT_EQ(metric("mcvr_stream_samples_total"), double(r.samples));
     EXPECT_EQ(metric("mcvr_streams_done_total{reason=\"stop_rule\"}"), 1);
-    EXPECT_GT(metric("mcvr_stream_bytes_sent_total"), double(r.samples) * 6);
+    // The bytes of the cloud file's chunks the stream needed, and a header a frame.
+    CloudReader file(cacheDir / "clouds" / (r.cloud + ".mcpc"));
+    uint64_t chunkBytes = 0;
+    while (file.samplesRead() < r.samples && file.next()) chunkBytes += file.lastChunkBytes();
+    EXPECT_EQ(metric("mcvr_stream_bytes_sent_total"),
+              double(chunkBytes + r.frames * kFrameHeaderBytes));
+    EXPECT_LT(chunkBytes, r.samples * 6);  // set-coded: fewer than 16-bit positions take
     EXPECT_TRUE(logHas("\"event\":\"stream_done\""));
 }
 
@@ -163,7 +176,7 @@ TEST_F(StreamTest, SeveralClientsAtOnce) {
     }
     for (int i = 0; i < kClients; ++i) {
         const SessionResult r = results[size_t(i)].get();
-        EXPECT_EQ(r.samples, (uint64_t(i) + 3) * kChunk);
+        EXPECT_EQ(r.samples, endFor((uint64_t(i) + 3) * kChunk));
         expectSameImage(*views[size_t(i)],
                         offline(r.cloud, r.samples, views[size_t(i)]->settings()));
     }
@@ -197,7 +210,7 @@ TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
         boost::beast::flat_buffer buffer;
         ws.read(buffer);
         VersionMismatch reply{kProtocolVersion, kProtocolVersion + 1, kProtocolVersion + 1,
-                              "this server speaks protocol 2: upgrade the client"};
+                              "this server speaks protocol 3: upgrade the client"};
         ws.write(boost::asio::buffer(serialize(ServerMessage{reply})));
         boost::beast::error_code ec;
         ws.close(boost::beast::websocket::close_code::normal, ec);
@@ -213,7 +226,7 @@ TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
         ADD_FAILURE() << "not a ProtocolError: " << e.what();
     }
     fake.join();
-    EXPECT_NE(what.find("protocol 2..2"), std::string::npos) << what;
+    EXPECT_NE(what.find("protocol 3..3"), std::string::npos) << what;
     EXPECT_NE(what.find("upgrade the client"), std::string::npos) << what;
 }
 
@@ -274,7 +287,41 @@ TEST_F(StreamTest, MalformedMessagesGetAnErrorAndTheServerCarriesOn) {
     // The server still streams to a well-behaved client.
     ProgressiveView view(settings("after"));
     const SessionResult r = run(request(SampleCountStop{kChunk}), view);
-    EXPECT_EQ(r.samples, kChunk);
+    EXPECT_EQ(r.samples, endFor(kChunk));
+}
+
+TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
+    startServer();
+    Stream st;
+    st.cloud.params = CloudParams{"blob", kCloudSamples};
+    st.cloud.params->normals = true;
+    st.cloud.params->image = ImageTarget{256, 256, 1.0};
+    st.stop = SampleCountStop{1};
+    {
+        RawStream s(port, "blob");
+        s.hello(1);
+        const ServerMessage w = s.readMessage();
+        ASSERT_TRUE(std::holds_alternative<Welcome>(w)) << messageType(w);
+        EXPECT_EQ(std::get<Welcome>(w).protocol, 1);
+        s.sendText(serialize(ClientMessage{st}));
+        const ServerMessage m = s.readMessage();
+        ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+        EXPECT_NE(std::get<ErrorMessage>(m).message.find("protocol version 2"), std::string::npos);
+    }
+    RawStream s(port, "blob");
+    s.greet();
+    s.sendText(serialize(ClientMessage{st}));
+    const ServerMessage m = afterProgress(s);
+    ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
+    const CloudHeader& h = std::get<CloudDescription>(m).header;
+    EXPECT_EQ(h.attributes, std::vector<std::string>{"normal_oct16"});
+    EXPECT_EQ(h.chunkCoding, ChunkCoding::Set);
+    EXPECT_EQ(h.precision, precisionForImages(h.volume, ImageTarget{256, 256, 1.0}));
+    // The frames still say version 1, which every peer reads.
+    bool binary = false;
+    const std::string frame = s.readRaw(&binary);
+    ASSERT_TRUE(binary);
+    EXPECT_EQ(uint8_t(frame[4]) | (uint8_t(frame[5]) << 8), kFrameVersion);
 }
 
 TEST_F(StreamTest, PauseHoldsFramesAndStopEndsTheStream) {
@@ -321,12 +368,12 @@ TEST_F(StreamTest, SetStopMidStreamMovesTheEnd) {
         }
         if (const auto* d = std::get_if<Done>(&msg)) {
             EXPECT_EQ(d->reason, DoneReason::StopRuleMet);
-            EXPECT_EQ(d->samples, 3 * kChunk);
+            EXPECT_EQ(d->samples, endFor(3 * kChunk));
             break;
         }
         ASSERT_FALSE(std::holds_alternative<ErrorMessage>(msg)) << m;
     }
-    EXPECT_EQ(samples, 3 * kChunk);
+    EXPECT_EQ(samples, endFor(3 * kChunk));
     // A stop that crosses the done is no error; the connection still works.
     s.sendText(serialize(ClientMessage{protocol::Stop{}}));
     s.sendText(serialize(ClientMessage{Pause{}}));

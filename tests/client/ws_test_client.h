@@ -35,6 +35,11 @@ class RawStream {
         ws_.text(true);
         ws_.write(boost::asio::buffer(text));
     }
+    /// Closes the socket with no WebSocket close, as a client that dies does.
+    void abort() {
+        boost::system::error_code ec;
+        ws_.next_layer().close(ec);
+    }
     void sendBinary(const std::string& bytes) {
         ws_.binary(true);
         ws_.write(boost::asio::buffer(bytes));

@@ -27,8 +27,11 @@ inline std::vector<ClientMessage> everyClientMessage() {
                 10.0,
                 TargetErrorStop{0.5, 512, 256, 1.0 / 16.0},
                 kMaxFramePayloadBytes};
+    CloudParams version2 = params;  // with the fields version 2 added
+    version2.normals = true;
+    version2.image = ImageTarget{640, 480, 2.5};
     Stream byBoth{
-        {id, params}, 1u << 30, 60000.0, SampleCountStop{kMaxSamples}, kMinFramePayloadBytes};
+        {id, version2}, 1u << 30, 60000.0, SampleCountStop{kMaxSamples}, kMinFramePayloadBytes};
     return {Hello{kProtocolVersion, "mcvr-client/0.1.0"},
             byParams,
             byId,

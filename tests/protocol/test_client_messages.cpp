@@ -83,7 +83,7 @@ std::vector<BadMessage> badMessages() {
         {R"({"protocol":1})", "client message: required field \"type\" is missing"},
         {R"({"type":7})", "client message: field \"type\" is 7; expected a message type name"},
         {R"({"type":"subscribe"})",
-         "unknown message type \"subscribe\"; protocol 1 knows hello, "
+         "unknown message type \"subscribe\"; protocol 1..2 knows hello, "
          "stream, ack, pause, resume, set_stop, stop"},
         {R"({"type":"welcome"})", "unknown message type \"welcome\""},
         {R"({"type":"pause","x":)" + deep + "}", "nests arrays and objects deeper than 32"},
@@ -127,6 +127,16 @@ std::vector<BadMessage> badMessages() {
          "field \"cloud.id\" is \"0123456789ABCDEF0123456789ABCDEF\"; expected 32 lower-case"},
         {streamWith("/cloud/id", "0123"), "field \"cloud.id\" is \"0123\""},
         {streamWith("/cloud/colour", "red"), "unknown field \"cloud.colour\""},
+        {streamWith("/cloud/normals", 1), "field \"cloud.normals\" is 1; expected true or false"},
+        {streamWith("/cloud/image", 512), "field \"cloud.image\" is 512; expected a JSON object"},
+        {streamWith("/cloud/image", {{"width", 512}}),
+         "required field \"cloud.image.height\" is missing"},
+        {streamWith("/cloud/image", {{"width", 0}, {"height", 5}}),
+         "field \"cloud.image.width\" is 0; expected an integer in [1, 16384]"},
+        {streamWith("/cloud/image", {{"width", 5}, {"height", 5}, {"max_zoom", 0.5}}),
+         "field \"cloud.image.max_zoom\" is 0.5"},
+        {streamWith("/cloud/image", {{"width", 5}, {"height", 5}, {"depth", 5}}),
+         "unknown field \"cloud.image.depth\""},
         // stream: the other fields
         {streamWith("/first_sample", -1),
          "stream message: field \"first_sample\" is -1; expected an integer in [0, "},

@@ -14,6 +14,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
+#include "core/cloud/chunk_schedule.h"
+#include "server/http/cloud_params.h"
 #include "server/http/http_server.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/server/http_test_client.h"
@@ -34,6 +36,28 @@ inline void writeNrrdVolume(const std::filesystem::path& dir, const std::string&
     writeFile(dir / (name + ".nhdr"), "NRRD0004\ntype: uchar\ndimension: 3\nsizes: " + sizes +
                                           "\nspacings: 1 1 2\nencoding: raw\ndata file: " + raw +
                                           "\n");
+}
+
+/// Where a stream of a default-layout cloud of `cloudSamples` stops for a
+/// budget of `budget` samples: the budget rounded up to the end of a whole
+/// chunk of the server's default chunk sizes, at most the whole cloud.
+inline uint64_t wholeChunkEnd(uint64_t cloudSamples, uint64_t budget) {
+    CloudHeader h;
+    const ChunkSizes sizes = ChunkSizes::parse(http::kDefaultChunkSizes, "chunks");
+    h.sampleCount = cloudSamples;
+    h.chunkSamples = sizes.chunkSamples;
+    h.chunkSchedule = sizes.schedule;
+    if (budget >= cloudSamples) return cloudSamples;
+    return firstSampleOfChunk(h, chunkOfSample(h, budget - 1) + 1);
+}
+
+/// The first progressive frame a view wrote into `dir` (frame_00_*.png),
+/// or "" when there is none.
+inline std::string firstFrameFile(const std::filesystem::path& dir) {
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        if (e.path().filename().string().rfind("frame_00_", 0) == 0)
+            return e.path().filename().string();
+    return "";
 }
 
 /// Server limits short enough for tests of timeouts to run quickly.

@@ -44,7 +44,7 @@ std::string expectedHash(const std::filesystem::path& header,
     auto volume = openVolume(header);
     const http::CloudParams p = http::parseCloudParams(query, uint64_t(1) << 30);
     VolumeInfo info = volume->info();
-    return http::cloudIdentity(info, hashVolume(*volume), p.preprocessOptions()).contentHash();
+    return http::cloudIdentity(info, hashVolume(*volume), p.preprocessOptions(info)).contentHash();
 }
 
 using CloudCacheTest = ServerFixture;
@@ -204,9 +204,14 @@ TEST_F(CloudCacheTest, CorruptEntryFoundByABuildIsRebuilt) {
 }
 
 TEST_F(CloudCacheTest, CloudsMadeAheadAreUsed) {
-    // What `mcvr-server preprocess blob.nhdr -o CACHE/anything.mcpc` writes.
+    // What `mcvr-server preprocess blob.nhdr --format v2 -o CACHE/anything.mcpc`
+    // writes: set-coded at 1/4 voxel in chunks of 4K doubling to 64K.
     auto volume = openVolume(dataDir / "blob.nhdr");
     PreprocessOptions o;
+    const ChunkSizes sizes = ChunkSizes::parse("4K..64K", "--chunk-schedule");
+    o.coding = ChunkCoding::Set;
+    o.chunkSchedule = sizes.schedule;
+    o.chunkSamples = sizes.chunkSamples;
     o.samples = 25000;
     o.seed = 11;
     saveCloud(cacheDir / "made-ahead.mcpc", preprocess(*volume, o));
@@ -244,7 +249,8 @@ TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud
     EXPECT_EQ(s["hash"], hash);
     // The other replica finishes its build and lets go.
     auto volume = openVolume(dataDir / "blob.nhdr");
-    const PreprocessOptions o = http::parseCloudParams(q, 1 << 20).preprocessOptions();
+    const PreprocessOptions o =
+        http::parseCloudParams(q, 1 << 20).preprocessOptions(volume->info());
     saveCloud(cacheDir / "clouds" / (hash + ".mcpc"), preprocess(*volume, o));
     replica.reset();
     EXPECT_EQ(waitForCloud(url)["state"], "ready");

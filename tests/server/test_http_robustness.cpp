@@ -143,7 +143,8 @@ TEST_F(Robustness, ConnectionsOverTheLimitGet503) {
 
 TEST_F(Robustness, ShutdownFinishesTheDownloadInFlight) {
     startServer();
-    const json ready = waitForCloud("/api/v1/volumes/blob/cloud?samples=2M");
+    const json ready = waitForCloud(
+        "/api/v1/volumes/blob/cloud?samples=2M&coding=plain&chunks=64K");  // 6 bytes a sample
     const uint64_t size = ready["bytes"];
     ASSERT_GT(size, 8u << 20);  // larger than socket buffers: still being written at stop()
     RawConnection reader(port);

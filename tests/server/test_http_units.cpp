@@ -2,6 +2,8 @@
 // refuse, Range headers, If-None-Match, the cloud identity (which must equal
 // the header preprocess() writes), the lock file, names and metrics.
 
+#include <set>
+
 #include <gtest/gtest.h>
 
 #include "core/sampling/preprocess.h"
@@ -91,13 +93,46 @@ TEST(CloudParams, IdentityIsTheHeaderPreprocessWrites) {
             const CloudParams p = parseCloudParams(
                 {{"method", method}, {"kernel", kernel}, {"samples", "3000"}, {"seed", "5"}},
                 1 << 20);
-            const PointCloud cloud = preprocess(*volume, p.preprocessOptions());
-            EXPECT_EQ(
-                cloudIdentity(volume->info(), volumeHash, p.preprocessOptions()).contentHash(),
-                cloud.header().contentHash())
+            const PointCloud cloud = preprocess(*volume, p.preprocessOptions(volume->info()));
+            EXPECT_EQ(cloudIdentity(volume->info(), volumeHash, p.preprocessOptions(volume->info()))
+                          .contentHash(),
+                      cloud.header().contentHash())
                 << method << " " << kernel;
         }
     }
+}
+
+TEST(CloudParams, ChunkLayoutIsPartOfTheIdentity) {
+    auto volume = test::makeLumpyVolume(9, 7, 5);
+    const std::string volumeHash = hashVolume(*volume);
+    const std::vector<std::map<std::string, std::string>> layouts = {
+        {},
+        {{"coding", "plain"}},
+        {{"chunks", "1K..4K"}, {"precision", "1/8"}},
+        {{"size", "64x64"}, {"max_zoom", "2"}},
+        {{"chunks", "8K"}, {"coding", "plain"}}};
+    std::set<std::string> hashes, canonical;
+    for (auto query : layouts) {
+        query["samples"] = "10000";
+        const CloudParams p = parseCloudParams(query, 1 << 20);
+        const PreprocessOptions o = p.preprocessOptions(volume->info());
+        const PointCloud cloud = preprocess(*volume, o);
+        const std::string hash = cloudIdentity(volume->info(), volumeHash, o).contentHash();
+        EXPECT_EQ(hash, cloud.header().contentHash()) << p.canonical();
+        hashes.insert(hash);
+        canonical.insert(p.canonical());
+    }
+    EXPECT_EQ(hashes.size(), layouts.size());
+    EXPECT_EQ(canonical.size(), layouts.size());
+    // The defaults are what `preprocess --format v2` writes.
+    const PreprocessOptions d = parseCloudParams({}, 1 << 20).preprocessOptions(volume->info());
+    EXPECT_EQ(d.coding, ChunkCoding::Set);
+    EXPECT_EQ(d.precision, kDefaultPrecision);
+    EXPECT_EQ(ChunkSizes({d.chunkSchedule, d.chunkSamples}).toString(), "4K..64K");
+    // An image target gives the precision its finest pixel needs.
+    const CloudParams sized = parseCloudParams({{"size", "64x64"}, {"max_zoom", "2"}}, 1 << 20);
+    EXPECT_EQ(sized.preprocessOptions(volume->info()).precision,
+              precisionForImages(volume->info(), ImageTarget{64, 64, 2.0}));
 }
 
 TEST(CloudParams, RefusesBadValuesNamingTheParameter) {
@@ -116,6 +151,17 @@ TEST(CloudParams, RefusesBadValuesNamingTheParameter) {
     EXPECT_NE(messageOf({{"kernel", "gauss"}}).find("'kernel'"), std::string::npos);
     EXPECT_NE(messageOf({{"seed", "-1"}}).find("'seed'"), std::string::npos);
     EXPECT_NE(messageOf({{"colour", "red"}}).find("'colour'"), std::string::npos);
+    EXPECT_NE(messageOf({{"chunks", "many"}}).find("'chunks'"), std::string::npos);
+    EXPECT_NE(messageOf({{"chunks", "16..64K"}}).find("at least 256"), std::string::npos);
+    EXPECT_NE(messageOf({{"coding", "zip"}}).find("'coding'"), std::string::npos);
+    EXPECT_NE(messageOf({{"precision", "1/3"}}).find("'precision'"), std::string::npos);
+    EXPECT_NE(messageOf({{"precision", "1/8"}, {"size", "64x64"}}).find("not both"),
+              std::string::npos);
+    EXPECT_NE(messageOf({{"coding", "plain"}, {"precision", "1/8"}}).find("coding=set"),
+              std::string::npos);
+    EXPECT_NE(messageOf({{"max_zoom", "2"}}).find("needs size"), std::string::npos);
+    EXPECT_NE(messageOf({{"size", "64x64"}, {"max_zoom", "0.5"}}).find("'max_zoom'"),
+              std::string::npos);
     EXPECT_EQ(parseCloudParams({{"method", "qmc"}, {"samples", "1000"}}, 1 << 20).samples, 1023u);
 }
 

@@ -36,8 +36,9 @@ class Iiif : public ServerFixture {
     }
 
     std::filesystem::path cloudFile(bool normals) {
-        const json status = waitForCloud(std::string("/api/v1/volumes/blob/cloud?samples=1M") +
-                                         (normals ? "&normals=1" : ""));
+        const json status = waitForCloud(
+            std::string("/api/v1/volumes/blob/cloud?samples=1M&coding=plain&chunks=64K") +
+            (normals ? "&normals=1" : ""));
         const auto path = scratch.path() / (normals ? "normals.mcpc" : "plain.mcpc");
         writeFile(path, get(status["url"].get<std::string>()).body);
         return path;

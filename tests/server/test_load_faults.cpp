@@ -83,7 +83,8 @@ TEST_F(LoadAndFaults, AbusiveConnectionsCostNeitherMemoryNorThroughput) {
     limits.readTimeout = 4s;
     limits.writeTimeout = 4s;
     startServer(limits);
-    const nlohmann::json ready = waitForCloud("/api/v1/volumes/blob/cloud?samples=4M&seed=9");
+    const nlohmann::json ready = waitForCloud(
+        "/api/v1/volumes/blob/cloud?samples=4M&seed=9&coding=plain&chunks=64K");  // 24 MB
     ASSERT_EQ(ready["state"], "ready");
     const std::string path = ready["url"];
     const size_t bytes = ready["bytes"];

@@ -115,7 +115,8 @@ class NginxCache : public ServerFixture {
 
     /// A built cloud's download path, through the server directly.
     std::string cloudPath() {
-        const json ready = waitForCloud("/api/v1/volumes/blob/cloud?samples=200000&seed=5");
+        const json ready = waitForCloud(
+            "/api/v1/volumes/blob/cloud?samples=200000&seed=5&coding=plain&chunks=64K");
         EXPECT_EQ(ready["state"], "ready");
         return ready["url"];
     }

@@ -43,8 +43,8 @@ class Render : public ServerFixture {
 
     /// The cloud the server renders from, downloaded into a file.
     std::filesystem::path cloudFile(bool normals) {
-        const std::string query =
-            "?samples=" + std::to_string(kCloudSamples) + (normals ? "&normals=1" : "");
+        const std::string query = "?samples=" + std::to_string(kCloudSamples) +
+                                  "&coding=plain&chunks=64K" + (normals ? "&normals=1" : "");
         const json status = waitForCloud("/api/v1/volumes/blob/cloud" + query);
         const HttpReply bytes = get(status["url"].get<std::string>());
         EXPECT_EQ(bytes.status, 200);

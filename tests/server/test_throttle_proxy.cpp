@@ -17,7 +17,8 @@ class ThrottleProxyTest : public ServerFixture {};
 
 TEST_F(ThrottleProxyTest, DownloadsTakeTheLinksTime) {
     startServer();
-    const nlohmann::json ready = waitForCloud("/api/v1/volumes/blob/cloud?samples=100000&seed=2");
+    const nlohmann::json ready = waitForCloud(
+        "/api/v1/volumes/blob/cloud?samples=100000&seed=2&coding=plain&chunks=64K");
     ASSERT_EQ(ready["state"], "ready");
     const std::string path = ready["url"];
     const std::string direct = get(path).body;

@@ -15,6 +15,25 @@
 
 namespace mcvr::test {
 
+/// What a program that ran to its end printed, and how it ended.
+struct ProgramRun {
+    int exitCode = -1;   ///< -1 when it did not exit normally
+    std::string output;  ///< standard output and error
+};
+
+/// Runs the shell command `exe args` to its end.
+inline ProgramRun runProgram(const std::string& exe, const std::string& args) {
+    ProgramRun r;
+    FILE* p = popen((exe + " " + args + " 2>&1").c_str(), "r");
+    if (!p) return r;
+    char buffer[4096];
+    size_t n = 0;
+    while ((n = std::fread(buffer, 1, sizeof buffer, p)) > 0) r.output.append(buffer, n);
+    const int status = pclose(p);
+    r.exitCode = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
 /// A running child; `err` reads what it writes to standard error.
 struct Child {
     pid_t pid = -1;
