@@ -407,7 +407,11 @@ TEST_F(StreamTest, NoHelloWithinTheIdleTimeoutIsClosed) {
     ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
     EXPECT_EQ(std::get<ErrorMessage>(m).code, ErrorCode::Timeout);
     EXPECT_TRUE(s.closedByServer());
-    EXPECT_GE(metric("mcvr_http_connections_closed_total{reason=\"timeout\"}"), 1);
+    // The server counts the close after it has closed: allow it a moment.
+    const char* closed = "mcvr_http_connections_closed_total{reason=\"timeout\"}";
+    for (int i = 0; i < 100 && metric(closed) < 1; ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_GE(metric(closed), 1);
 }
 
 }  // namespace

@@ -110,7 +110,8 @@ function startServer() {
 }
 
 async function cloudFile(base) {
-  const target = `${base}/api/v1/volumes/${VOLUME}/cloud?samples=${CLOUD}`;
+  // The cloud the image routes render from: 16-bit positions in 64K chunks.
+  const target = `${base}/api/v1/volumes/${VOLUME}/cloud?samples=${CLOUD}&coding=plain&chunks=64K`;
   for (let i = 0; i < 600; ++i) {
     const status = await (await fetch(target)).json();
     if (status.state === 'ready') {
