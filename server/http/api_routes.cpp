@@ -38,14 +38,18 @@ Response health(const RouteRequest&) {
     return jsonResponse(status::ok, {{"status", "ok"}});
 }
 
-Response listVolumes(ServerContext& c) {
+// A volume guarded by tokens is listed only for a request that carries one
+// of them, as its own routes answer only such requests.
+Response listVolumes(ServerContext& c, const RouteRequest& r) {
     json list = json::array();
-    for (const CatalogueVolume& v : c.catalogue.list()) list.push_back(volumeSummary(v));
+    for (const CatalogueVolume& v : c.catalogue.list())
+        if (!c.tokens.refusal(v.name, r.request)) list.push_back(volumeSummary(v));
     return jsonResponse(status::ok, {{"volumes", list}});
 }
 
 Response describeVolume(ServerContext& c, const RouteRequest& r) {
     const CatalogueVolume v = volumeNamed(c, r.params[0]);
+    if (auto refused = c.tokens.refusal(v.name, r.request)) return std::move(*refused);
     json body = volumeSummary(v);
     body["voxels"] = v.info.voxelCount();
     body["boundingRadius"] = v.info.boundingRadius();
@@ -92,6 +96,7 @@ json statusJson(const CatalogueVolume& v, const CloudParams& p, const CloudStatu
 
 Response requestCloud(ServerContext& c, const RouteRequest& r) {
     const CatalogueVolume v = volumeNamed(c, r.params[0]);
+    if (auto refused = c.tokens.refusal(v.name, r.request)) return std::move(*refused);
     const CloudParams params = parseCloudParams(r.target.query, c.config.limits.maxSamples);
     const CloudStatus s = c.clouds.request(v, params, buildFlag(r));
     if (s.state == CloudStatus::State::Failed)
@@ -105,8 +110,10 @@ Response requestCloud(ServerContext& c, const RouteRequest& r) {
 
 // Reached only by requests that are not a WebSocket upgrade (HttpSession
 // hands those over to a StreamSession).
+// An upgrade refused for its token comes here too, and gets 401 or 403.
 Response stream(ServerContext& c, const RouteRequest& r) {
-    volumeNamed(c, r.params[0]);
+    const CatalogueVolume v = volumeNamed(c, r.params[0]);
+    if (auto refused = c.tokens.refusal(v.name, r.request)) return std::move(*refused);
     StringResponse res = errorResponse(
         status::upgrade_required, "upgrade_required",
         "/api/v1/volumes/" + r.params[0] +
@@ -116,6 +123,10 @@ Response stream(ServerContext& c, const RouteRequest& r) {
     return res;
 }
 
+// Open to every request, tokens or not: a cloud's hash is learnt only from
+// the guarded cloud route, is not guessable (128 bits), and names immutable
+// bytes, so the URL itself is the capability, and caches in front of the
+// server (which keep no Authorization) can serve it.
 Response downloadCloud(ServerContext& c, const RouteRequest& r) {
     const std::string& hash = r.params[0];
     if (!CloudCache::isHash(hash))
@@ -149,7 +160,7 @@ Response metrics(ServerContext& c) {
 void addApiRoutes(Router& router, ServerContext& c) {
     router.get("/healthz", health);
     router.get("/metrics", [&c](const RouteRequest&) { return metrics(c); });
-    router.get("/api/v1/volumes", [&c](const RouteRequest&) { return listVolumes(c); });
+    router.get("/api/v1/volumes", [&c](const RouteRequest& r) { return listVolumes(c, r); });
     router.get("/api/v1/volumes/{name}",
                [&c](const RouteRequest& r) { return describeVolume(c, r); });
     router.get("/api/v1/volumes/{name}/cloud",

@@ -33,8 +33,10 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       catalogue_(config_.dataDir),
       hashes_(config_.cacheDir / "volume-hashes.json"),
       clouds_(cacheOptions(config_, catalogue_), hashes_, metrics_, log_),
-      context_{config_, log_, metrics_, catalogue_, hashes_, clouds_, sessions_},
-      renders_(config_.render, clouds_, metrics_),
+      tokens_(config_.render.tokensFile.empty() ? VolumeTokens()
+                                                : VolumeTokens(config_.render.tokensFile)),
+      context_{config_, log_, metrics_, catalogue_, hashes_, clouds_, sessions_, tokens_},
+      renders_(config_.render, clouds_, metrics_, tokens_),
       web_(config_.webDir),
       io_(std::max(1, config_.ioThreads)) {
     addApiRoutes(router_, context_);

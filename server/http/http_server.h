@@ -49,6 +49,7 @@ class HttpServer {
     VolumeHashCache hashes_;
     CloudCache clouds_;
     SessionRegistry sessions_;
+    VolumeTokens tokens_;
     ServerContext context_;
     RenderService renders_;
     WebAssets web_;

@@ -155,7 +155,8 @@ bool HttpSession::upgrade(Request& request) {
     const auto name = StreamSession::volumeOf(request);
     if (!name || !VolumeCatalogue::isSafeName(*name)) return false;
     auto volume = context_.catalogue.find(*name);
-    if (!volume) return false;  // the route answers 404
+    if (!volume) return false;                                         // the route answers 404
+    if (context_.tokens.refusal(volume->name, request)) return false;  // and 401 or 403
     // The connection is the stream's from here: this session ends without
     // closing it (closed_ keeps close() from touching the socket).
     closed_ = true;

@@ -69,11 +69,12 @@ RenderedImage renderImage(std::shared_ptr<const PointCloud> cloud, const RenderP
 
 }  // namespace
 
-RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, ServerMetrics& metrics)
+RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, ServerMetrics& metrics,
+                             const VolumeTokens& tokens)
     : limits_(limits),
       clouds_(clouds),
       metrics_(metrics),
-      tokens_(limits.tokensFile.empty() ? VolumeTokens() : VolumeTokens(limits.tokensFile)),
+      tokens_(tokens),
       images_(limits.imageCacheBytes),
       queue_(limits.concurrency, limits.queueLimit),
       loaded_(limits.loadedClouds),

@@ -41,7 +41,8 @@ struct ProgressiveStart {
 class RenderService {
   public:
     /// Reads limits.tokensFile when it is set (throws Error as VolumeTokens does).
-    RenderService(const RenderLimits& limits, CloudCache& clouds, ServerMetrics& metrics);
+    RenderService(const RenderLimits& limits, CloudCache& clouds, ServerMetrics& metrics,
+                  const VolumeTokens& tokens);
 
     const RenderLimits& limits() const { return limits_; }
     const VolumeTokens& tokens() const { return tokens_; }
@@ -81,7 +82,7 @@ class RenderService {
     RenderLimits limits_;
     CloudCache& clouds_;
     ServerMetrics& metrics_;
-    VolumeTokens tokens_;
+    const VolumeTokens& tokens_;
     ImageCache images_;
     RenderQueue queue_;
     LoadedClouds loaded_;

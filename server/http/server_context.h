@@ -9,6 +9,7 @@
 #include "server/http/session_registry.h"
 #include "server/http/volume_catalogue.h"
 #include "server/http/volume_hash_cache.h"
+#include "server/http/volume_tokens.h"
 
 namespace mcvr::http {
 
@@ -19,7 +20,8 @@ struct ServerContext {
     VolumeCatalogue& catalogue;
     VolumeHashCache& hashes;
     CloudCache& clouds;
-    SessionRegistry& sessions;  ///< every open connection, for a graceful shutdown
+    SessionRegistry& sessions;   ///< every open connection, for a graceful shutdown
+    const VolumeTokens& tokens;  ///< who may see which volume (serve --tokens)
 };
 
 }  // namespace mcvr::http

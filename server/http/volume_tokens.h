@@ -1,7 +1,10 @@
 #pragma once
 // Optional bearer tokens per volume (serve --tokens FILE.json): a volume
 // named in the file is shown only to requests that carry one of its tokens
-// as "Authorization: Bearer TOKEN"; volumes not named stay open. The file:
+// as "Authorization: Bearer TOKEN" (in the list, its metadata, cloud and
+// stream routes and every image route); volumes not named stay open. A
+// cloud's bytes, /api/v1/clouds/{hash}, are reached by their unguessable
+// hash, which only the guarded cloud route tells. The file:
 //
 //   {"volumes": {"engine": ["s3cret", "another"], "head": ["t0ken"]}}
 //

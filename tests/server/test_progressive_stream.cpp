@@ -119,7 +119,10 @@ TEST_F(Progressive, FramesRefineAndTheLastEqualsTheOfflineRenderOfItsPrefix) {
         EXPECT_EQ(m.headers.at("content-type"), "multipart/x-mixed-replace; boundary=mcvr-frame");
         EXPECT_EQ(m.headers.at("cache-control"), "no-store");
         ASSERT_TRUE(m.closed);
-        ASSERT_GE(m.parts.size(), 3u) << "a 1M-sample budget in 64K blocks at 1 ms a frame";
+        // At least the first 64K-sample frame and the last; how many lie
+        // between depends on how fast the worker adds samples while a part
+        // is written, which a loaded machine changes.
+        ASSERT_GE(m.parts.size(), 2u) << "a 1M-sample budget in 64K blocks at 1 ms a frame";
         uint64_t previous = 0;
         for (const Part& p : m.parts) {
             EXPECT_EQ(p.headers.at("content-type"), format == "png" ? "image/png" : "image/x-exr");

@@ -271,6 +271,48 @@ TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
     EXPECT_EQ(render(q, {}, "cube").status, 200);  // not in the file: open
 }
 
+// Not only the images: a guarded volume's metadata, cloud and stream routes
+// refuse as /render does, and the list shows it only with a token.
+TEST_F(Render, BearerTokensGuardEveryRouteOfTheVolume) {
+    const auto tokens = scratch.path() / "tokens.json";
+    writeFile(tokens, R"({"volumes": {"blob": ["s3cret"]}})");
+    renderLimits.tokensFile = tokens;
+    startServer();
+    const HeaderList right = {{"Authorization", "Bearer s3cret"}};
+    const HeaderList wrong = {{"Authorization", "Bearer nope"}};
+    const auto names = [&](const HeaderList& headers) {
+        const json list = json::parse(get("/api/v1/volumes", headers).body);
+        std::vector<std::string> out;
+        for (const auto& v : list["volumes"]) out.push_back(v["name"]);
+        return out;
+    };
+    EXPECT_EQ(names({}), std::vector<std::string>({"cube"}));
+    EXPECT_EQ(names(wrong), std::vector<std::string>({"cube"}));
+    EXPECT_EQ(names(right), std::vector<std::string>({"blob", "cube"}));
+
+    for (const std::string target :
+         {"/api/v1/volumes/blob", "/api/v1/volumes/blob/cloud?samples=1000&build=0"}) {
+        SCOPED_TRACE(target);
+        expectError(get(target), 401, "unauthorized", "bearer");
+        expectError(get(target, wrong), 403, "forbidden");
+        EXPECT_EQ(get(target, right).status, 200);
+    }
+    EXPECT_EQ(get("/api/v1/volumes/cube").status, 200);
+
+    // A WebSocket upgrade without the token is not taken: the route refuses it.
+    const HeaderList upgrade = {{"Connection", "Upgrade"},
+                                {"Upgrade", "websocket"},
+                                {"Sec-WebSocket-Version", "13"},
+                                {"Sec-WebSocket-Key", "dGhlIHNhbXBsZSBub25jZQ=="}};
+    expectError(get("/api/v1/volumes/blob/stream", upgrade), 401, "unauthorized");
+    HeaderList wrongUpgrade = upgrade;
+    wrongUpgrade.push_back(wrong.front());
+    expectError(get("/api/v1/volumes/blob/stream", wrongUpgrade), 403, "forbidden");
+    HeaderList rightUpgrade = upgrade;
+    rightUpgrade.push_back(right.front());
+    EXPECT_EQ(get("/api/v1/volumes/blob/stream", rightUpgrade).status, 101);
+}
+
 TEST_F(Render, AMalformedTokensFileStopsTheServer) {
     const auto tokens = scratch.path() / "tokens.json";
     writeFile(tokens, R"({"volumes": {"blob": "s3cret"}})");
