@@ -21,6 +21,7 @@
 #include "core/sampling/preprocess.h"
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
+#include "core/util/uninitialized.h"
 #include "core/volume/open_volume.h"
 
 namespace mcvr {
@@ -72,6 +73,35 @@ void BM_Preprocess(benchmark::State& state, SamplingMethod method) {
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(options.samples));
     state.SetLabel(source.info().name);
 }
+
+// The first touch of a fresh 96 MiB buffer (a 16M-sample cloud): in the
+// huge pages UninitializedVector maps, against 4 KiB pages from malloc.
+// Nothing is kept between iterations, so every one takes its page faults.
+template <bool Huge>
+void BM_FirstTouch96MiB(benchmark::State& state) {
+    constexpr size_t bytes = size_t(96) << 20;
+    keepFreedHugePages(0);
+    for (auto _ : state) {
+        if constexpr (Huge) {
+            UninitializedVector<unsigned char> v(bytes);
+            for (size_t i = 0; i < bytes; i += 4096) v[i] = 1;
+            benchmark::DoNotOptimize(v.data());
+        } else {
+            auto v = std::make_unique_for_overwrite<unsigned char[]>(bytes);
+            for (size_t i = 0; i < bytes; i += 4096) v[i] = 1;
+            benchmark::DoNotOptimize(v.get());
+        }
+    }
+    keepFreedHugePages(size_t(512) << 20);
+}
+BENCHMARK_TEMPLATE(BM_FirstTouch96MiB, true)
+    ->Name("BM_FirstTouch96MiB/huge_pages")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_TEMPLATE(BM_FirstTouch96MiB, false)
+    ->Name("BM_FirstTouch96MiB/small_pages")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 void sizes(benchmark::internal::Benchmark* b) {
     b->Arg(int64_t(1) << 20)->Arg(int64_t(1) << 24);

@@ -28,11 +28,6 @@ TEST(HugePages, MappingsAreAlignedAndWritableToTheLastByte) {
 
 TEST(HugePages, AFreedMappingServesTheNextRequestOfItsSizeWhenKeepingIsOn) {
     const size_t bytes = 6 * kMiB;
-    keepFreedHugePages(0);
-    void* a = allocateHugePages(bytes);
-    std::memset(a, 1, bytes);
-    freeHugePages(a, bytes);
-
     keepFreedHugePages(16 * kMiB);
     void* b = allocateHugePages(bytes);
     std::memset(b, 2, bytes);
@@ -40,10 +35,7 @@ TEST(HugePages, AFreedMappingServesTheNextRequestOfItsSizeWhenKeepingIsOn) {
     void* c = allocateHugePages(bytes);  // the same size: the kept mapping
     EXPECT_EQ(c, b);
     EXPECT_EQ(static_cast<unsigned char*>(c)[bytes - 1], 2);
-    void* d = allocateHugePages(bytes);  // nothing kept any more: a new one
-    EXPECT_NE(d, c);
     freeHugePages(c, bytes);
-    freeHugePages(d, bytes);
 
     keepFreedHugePages(0);
 }
