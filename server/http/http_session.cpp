@@ -86,7 +86,7 @@ void HttpSession::stop() {
         self->stopping_ = true;
         // A pending read ends with operation_aborted and closes; a write in
         // progress finishes first and closes in finishResponse().
-        if (!self->out_) self->close("shutdown");
+        if (!self->out_ && !self->awaiting_) self->close("shutdown");
     });
 }
 
@@ -141,13 +141,32 @@ void HttpSession::onRead(beast::error_code ec) {
         closed_ = true;
         return result.takeover(std::move(stream_), remote_);
     }
-    const bool close = stopping_ || !request.keep_alive();
-    if (close) std::visit([](auto& r) { r.keep_alive(false); }, result.response);
-    respond(std::move(result.response), result.route, close);
-    out_->method = std::string(request.method_string());
-    out_->target = std::string(request.target());
-    out_->start = start;
+    Asked asked{result.route, std::string(request.method_string()), std::string(request.target()),
+                request.keep_alive(), start};
+    if (result.deferred) return defer(std::move(result.deferred), std::move(asked));
+    answer(std::move(result.response), asked);
+}
+
+void HttpSession::answer(Response&& response, const Asked& asked) {
+    const bool close = stopping_ || !asked.keepAlive;
+    if (close) std::visit([](auto& r) { r.keep_alive(false); }, response);
+    respond(std::move(response), asked.route, close);
+    out_->method = asked.method;
+    out_->target = asked.target;
+    out_->start = asked.start;
     writeSome();
+}
+
+void HttpSession::defer(Deferred work, Asked asked) {
+    awaiting_.emplace(stream_.get_executor());
+    work([self = shared_from_this(), asked = std::move(asked)](Response&& response) {
+        // Off the network thread: the response moves to the session's strand.
+        auto made = std::make_shared<Response>(std::move(response));
+        net::post(self->stream_.get_executor(), [self, made, asked] {
+            self->awaiting_.reset();
+            if (!self->closed_) self->answer(std::move(*made), asked);
+        });
+    });
 }
 
 bool HttpSession::upgrade(Request& request) {

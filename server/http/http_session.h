@@ -6,13 +6,16 @@
 // connection; the ones worth knowing (timeouts, limits, malformed requests)
 // are counted by reason and logged. An upgrade to a volume's WebSocket
 // stream hands the connection over to a StreamSession, and a streaming
-// route (a progressive image stream) to the session its Takeover makes.
+// route (a progressive image stream) to the session its Takeover makes. A
+// deferred route (a render) answers later from another thread; the session
+// waits for it without holding a network thread, then writes it.
 
 #include <chrono>
 #include <memory>
 #include <optional>
 #include <string>
 
+#include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
@@ -31,7 +34,7 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
 
     void start();
     /// Graceful stop: an idle connection closes now, a busy one after the
-    /// response it is writing. Safe from any thread.
+    /// response it is writing or waiting for. Safe from any thread.
     void stop() override;
 
     /// The 503 a connection over the limit gets before it is closed,
@@ -50,6 +53,17 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     /// Hands a WebSocket upgrade to the stream of a known volume over to a
     /// StreamSession; false for every other request.
     bool upgrade(Request& request);
+    /// What a response's log line and metrics need of its request.
+    struct Asked {
+        std::string route, method, target;
+        bool keepAlive = true;
+        Clock::time_point start;
+    };
+    /// Writes the response to the request `asked` describes.
+    void answer(Response&& response, const Asked& asked);
+    /// Starts `work` for a deferred route; its response is written when it
+    /// comes back to this session's executor.
+    void defer(Deferred work, Asked asked);
     void reject(boost::beast::error_code ec);
     void respond(Response&& response, const std::string& route, bool close);
     void writeSome();
@@ -64,6 +78,10 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> parser_;
     std::unique_ptr<Outgoing> out_;
     std::string remote_;
+    /// Held while a deferred response is being made: the io_context must
+    /// not run out of work before it comes back.
+    std::optional<boost::asio::executor_work_guard<boost::beast::tcp_stream::executor_type>>
+        awaiting_;
     bool stopping_ = false;
     bool closed_ = false;
 };

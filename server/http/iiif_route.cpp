@@ -49,15 +49,28 @@ Response info(ServerContext& c, RenderService& renders, const RouteRequest& r) {
     return crossOrigin(res);
 }
 
-Response image(ServerContext& c, RenderService& renders, const RouteRequest& r) {
+void crossOriginAny(Response& response) {
+    std::visit([](auto& m) { crossOrigin(m); }, response);
+}
+
+std::variant<Response, Deferred> image(ServerContext& c, RenderService& renders,
+                                       const RouteRequest& r) {
     IiifIdentifier id;
     std::optional<CatalogueVolume> volume;
     if (auto refused = refusal(c, renders, r, &id, &volume)) return std::move(*refused);
     const RenderParams params =
         iiifRenderParams(id, r.params[1], r.params[2], r.params[3], r.params[4], renders.limits());
-    Response res = renders.respond(*volume, params, r.request);
-    std::visit([](auto& m) { crossOrigin(m); }, res);
-    return res;
+    auto answer = renders.answer(*volume, params, r.request);
+    if (auto* now = std::get_if<Response>(&answer)) {
+        crossOriginAny(*now);
+        return std::move(*now);
+    }
+    return Deferred([render = std::move(std::get<Deferred>(answer))](Responder done) {
+        render([done = std::move(done)](Response&& response) {
+            crossOriginAny(response);
+            done(std::move(response));
+        });
+    });
 }
 
 Response base(ServerContext& c, RenderService& renders, const RouteRequest& r) {
@@ -75,8 +88,8 @@ void addIiifRoutes(Router& router, ServerContext& c, RenderService& renders) {
                [&c, &renders](const RouteRequest& r) { return base(c, renders, r); });
     router.get("/iiif/3/{id}/info.json",
                [&c, &renders](const RouteRequest& r) { return info(c, renders, r); });
-    router.get("/iiif/3/{id}/{region}/{size}/{rotation}/{file}",
-               [&c, &renders](const RouteRequest& r) { return image(c, renders, r); });
+    router.getDeferred("/iiif/3/{id}/{region}/{size}/{rotation}/{file}",
+                       [&c, &renders](const RouteRequest& r) { return image(c, renders, r); });
 }
 
 }  // namespace mcvr::http

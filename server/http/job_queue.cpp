@@ -25,12 +25,14 @@ size_t JobQueue::waiting() const {
     return jobs_.size();
 }
 
-void JobQueue::stop() {
+void JobQueue::stop(Waiting waiting) {
+    std::deque<std::function<void()>> discarded;
     {
         std::lock_guard lock(mutex_);
         stopping_ = true;
-        jobs_.clear();
+        if (waiting == Waiting::Discard) discarded.swap(jobs_);
     }
+    // Destroyed outside the lock: a job may own what submits more work.
     ready_.notify_all();
     for (auto& w : workers_)
         if (w.joinable()) w.join();

@@ -26,9 +26,11 @@ class JobQueue {
     bool trySubmit(std::function<void()> job);
     /// Jobs waiting for a worker.
     size_t waiting() const;
-    /// Discards the waiting jobs, lets the running ones finish and joins
-    /// the workers. Later submissions fail.
-    void stop();
+    /// What stop() does with the jobs still waiting for a worker.
+    enum class Waiting { Discard, Run };
+    /// Discards (or runs) the waiting jobs, lets the running ones finish and
+    /// joins the workers. Later submissions fail.
+    void stop(Waiting waiting = Waiting::Discard);
 
   private:
     void work();

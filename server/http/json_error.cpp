@@ -32,4 +32,20 @@ StringResponse errorResponse(const HttpError& error, unsigned version, bool keep
     return res;
 }
 
+StringResponse errorResponseOf(std::exception_ptr error) {
+    try {
+        std::rethrow_exception(error);
+    } catch (const HttpError& e) {
+        return errorResponse(e);
+    } catch (const ArgumentError& e) {
+        return errorResponse(beast_http::status::bad_request, "bad_parameter", e.what());
+    } catch (const std::exception& e) {
+        return errorResponse(beast_http::status::internal_server_error, "internal",
+                             std::string("internal error: ") + e.what());
+    } catch (...) {
+        return errorResponse(beast_http::status::internal_server_error, "internal",
+                             "internal error: an exception of unknown type");
+    }
+}
+
 }  // namespace mcvr::http

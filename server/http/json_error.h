@@ -4,6 +4,7 @@
 // any other exception, as a 500) into a response, so no route has to build
 // error bodies itself and no error escapes a connection.
 
+#include <exception>
 #include <nlohmann/json_fwd.hpp>
 #include <string>
 
@@ -39,5 +40,9 @@ StringResponse errorResponse(beast_http::status status, const std::string& code,
                              const std::string& message, unsigned version = 11,
                              bool keepAlive = true);
 StringResponse errorResponse(const HttpError& error, unsigned version = 11, bool keepAlive = true);
+
+/// The reply to a failed route, wherever it ran: an HttpError as itself, an
+/// ArgumentError as 400 bad_parameter, anything else as 500 internal.
+StringResponse errorResponseOf(std::exception_ptr error);
 
 }  // namespace mcvr::http

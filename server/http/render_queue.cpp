@@ -14,6 +14,10 @@ RenderQueue::Slot::~Slot() {
 RenderQueue::Slot RenderQueue::acquire(Clock::time_point deadline, Refusal* why) {
     std::unique_lock lock(mutex_);
     *why = Refusal::None;
+    if (closed_) {
+        *why = Refusal::Closed;
+        return Slot(nullptr);
+    }
     if (running_ < concurrency_) {
         ++running_;
         return Slot(this);
@@ -23,8 +27,13 @@ RenderQueue::Slot RenderQueue::acquire(Clock::time_point deadline, Refusal* why)
         return Slot(nullptr);
     }
     ++waiting_;
-    const bool got = freed_.wait_until(lock, deadline, [this] { return running_ < concurrency_; });
+    const bool got =
+        freed_.wait_until(lock, deadline, [this] { return closed_ || running_ < concurrency_; });
     --waiting_;
+    if (closed_) {
+        *why = Refusal::Closed;
+        return Slot(nullptr);
+    }
     if (!got) {
         *why = Refusal::Deadline;
         return Slot(nullptr);
@@ -39,6 +48,14 @@ void RenderQueue::release() {
         --running_;
     }
     freed_.notify_one();
+}
+
+void RenderQueue::close() {
+    {
+        std::lock_guard lock(mutex_);
+        closed_ = true;
+    }
+    freed_.notify_all();
 }
 
 int RenderQueue::running() const {

@@ -3,6 +3,7 @@
 // `queueLimit` wait for a slot. A request that finds the line full is
 // refused at once (the route answers 503 with Retry-After) rather than
 // growing a backlog, and one whose deadline passes while it waits gives up.
+// The waits happen on worker threads, never on the network threads.
 
 #include <chrono>
 #include <condition_variable>
@@ -32,10 +33,13 @@ class RenderQueue {
         RenderQueue* queue_;
     };
 
-    enum class Refusal { None, Full, Deadline };
+    enum class Refusal { None, Full, Deadline, Closed };
     /// A slot, waiting for one until `deadline`; an empty slot and the
-    /// reason when the line is full or the deadline passed.
+    /// reason when the line is full, the deadline passed or the queue closed.
     Slot acquire(Clock::time_point deadline, Refusal* why);
+    /// Refuses every later acquire() and wakes the waiting ones: the server
+    /// is shutting down and must not wait for their deadlines.
+    void close();
 
     int running() const;
     size_t waiting() const;
@@ -49,6 +53,7 @@ class RenderQueue {
     std::condition_variable freed_;
     int running_ = 0;
     size_t waiting_ = 0;
+    bool closed_ = false;
 };
 
 }  // namespace mcvr::http

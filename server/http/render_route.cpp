@@ -15,14 +15,15 @@ std::string acceptOf(const Request& request) {
     return accept == request.end() ? std::string() : std::string(accept->value());
 }
 
-Response renderImage(ServerContext& c, RenderService& renders, const RouteRequest& r) {
+std::variant<Response, Deferred> renderImage(ServerContext& c, RenderService& renders,
+                                             const RouteRequest& r) {
     const CatalogueVolume volume = volumeNamed(c, r.params[0]);
     const std::string acceptText = acceptOf(r.request);
     // The tokens come before the parameters, so that a refused client
     // learns nothing from the parameter errors either.
     if (auto refused = renders.tokens().refusal(volume.name, r.request)) return std::move(*refused);
-    return renders.respond(volume, parseRenderParams(r.target.query, acceptText, renders.limits()),
-                           r.request);
+    return renders.answer(volume, parseRenderParams(r.target.query, acceptText, renders.limits()),
+                          r.request);
 }
 
 constexpr const char* kStreamRoute = "/api/v1/volumes/{name}/render/stream";
@@ -73,8 +74,9 @@ std::variant<Response, Takeover> renderSocket(ServerContext& c, RenderService& r
 }  // namespace
 
 void addRenderRoutes(Router& router, ServerContext& c, RenderService& renders) {
-    router.get("/api/v1/volumes/{name}/render",
-               [&c, &renders](const RouteRequest& r) { return renderImage(c, renders, r); });
+    router.getDeferred("/api/v1/volumes/{name}/render", [&c, &renders](const RouteRequest& r) {
+        return renderImage(c, renders, r);
+    });
     router.getStream(kStreamRoute,
                      {[&c, &renders](const RouteRequest& r) { return renderStream(c, renders, r); },
                       std::string("multipart/x-mixed-replace; boundary=") + kFrameBoundary});

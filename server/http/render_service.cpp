@@ -1,5 +1,6 @@
 #include "server/http/render_service.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <optional>
 
@@ -78,6 +79,9 @@ RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, Ser
       images_(limits.imageCacheBytes),
       queue_(limits.concurrency, limits.queueLimit),
       loaded_(limits.loadedClouds),
+      // admitImage() bounds the image jobs, so this queue's limit never binds.
+      imageWorkers_(std::max(1, limits.concurrency),
+                    size_t(std::max(1, limits.concurrency)) + limits.queueLimit),
       streamWorkers_(limits.concurrency, limits.queueLimit) {}
 
 std::string RenderService::readyCloud(const CatalogueVolume& volume, const CloudParams& cloud) {
@@ -97,8 +101,9 @@ std::string RenderService::readyCloud(const CatalogueVolume& volume, const Cloud
     throw wait;
 }
 
-Response RenderService::respond(const CatalogueVolume& volume, const RenderParams& params,
-                                const Request& request) {
+std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& volume,
+                                                       const RenderParams& params,
+                                                       const Request& request) {
     const auto deadline = Clock::now() + limits_.deadline;
     if (auto refused = tokens_.refusal(volume.name, request)) return std::move(*refused);
     const CloudParams cloud = params.cloud(limits_);
@@ -113,18 +118,58 @@ Response RenderService::respond(const CatalogueVolume& volume, const RenderParam
         setImageHeaders(notModified, etag, nullptr);
         return notModified;
     }
-    auto image = images_.find(etag);
-    if (image) {
+    if (auto image = images_.find(etag)) {
         ++metrics_.renderCacheHits;
-    } else {
-        image = render(hash, params, samples, deadline);
-        images_.insert(etag, image);
+        return imageResponse(*image, etag, request.version());
     }
-    StringResponse res{status::ok, request.version()};
-    setImageHeaders(res, etag, image.get());
-    res.body() = image->bytes;
+    return Deferred(
+        [this, hash, params, samples, etag, deadline, version = request.version()](Responder done) {
+            if (!admitImage()) return done(errorResponse(busy()));
+            auto job = [this, hash, params, samples, etag, deadline, version, done] {
+                --metrics_.rendersQueued;
+                Response response;
+                try {
+                    auto image = render(hash, params, samples, deadline);
+                    images_.insert(etag, image);
+                    response = imageResponse(*image, etag, version);
+                } catch (...) {
+                    response = errorResponseOf(std::current_exception());
+                }
+                --admittedImages_;
+                done(std::move(response));
+            };
+            ++metrics_.rendersQueued;
+            if (imageWorkers_.trySubmit(job)) return;
+            --metrics_.rendersQueued;
+            --admittedImages_;
+            done(errorResponse(busy()));
+        });
+}
+
+StringResponse RenderService::imageResponse(const RenderedImage& image, const std::string& etag,
+                                            unsigned version) const {
+    StringResponse res{status::ok, version};
+    setImageHeaders(res, etag, &image);
+    res.body() = image.bytes;
     res.prepare_payload();
     return res;
+}
+
+bool RenderService::admitImage() {
+    const int limit = std::max(1, limits_.concurrency) + int(limits_.queueLimit);
+    int now = admittedImages_.load();
+    while (now < limit)
+        if (admittedImages_.compare_exchange_weak(now, now + 1)) return true;
+    return false;
+}
+
+HttpError RenderService::busy() {
+    ++metrics_.renderQueueRejected;
+    HttpError e(status::service_unavailable, "busy",
+                "the render queue is full (" + std::to_string(limits_.concurrency) + " running, " +
+                    std::to_string(limits_.queueLimit) + " waiting): try again shortly");
+    e.retryAfter = 1;
+    return e;
 }
 
 RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
@@ -134,15 +179,13 @@ RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
         ++metrics_.renderDeadline;
         deadlinePassed(limits_);
     }
-    if (!slot) {
-        ++metrics_.renderQueueRejected;
-        HttpError busy(status::service_unavailable, "busy",
-                       "the render queue is full (" + std::to_string(limits_.concurrency) +
-                           " running, " + std::to_string(limits_.queueLimit) +
-                           " waiting): try again shortly");
-        busy.retryAfter = 1;
-        throw busy;
+    if (why == RenderQueue::Refusal::Closed) {
+        HttpError closing(status::service_unavailable, "shutting_down",
+                          "the server is shutting down: try again once it is back");
+        closing.retryAfter = 5;
+        throw closing;
     }
+    if (!slot) throw busy();
     return slot;
 }
 
@@ -161,15 +204,26 @@ std::shared_ptr<const RenderedImage> RenderService::render(const std::string& ha
                                                            const RenderParams& params,
                                                            uint64_t samples,
                                                            Clock::time_point deadline) {
+    // The wait for an image worker counts against the deadline as well.
+    if (Clock::now() > deadline) {
+        ++metrics_.renderDeadline;
+        deadlinePassed(limits_);
+    }
     const RenderQueue::Slot slot = admit(deadline);
     const auto start = Clock::now();
+    ++metrics_.rendersRunning;
     RenderedImage image;
     try {
         image = renderImage(loadCloud(hash), params, samples, deadline, limits_);
     } catch (const HttpError& e) {
+        --metrics_.rendersRunning;
         if (e.code() == "deadline_exceeded") ++metrics_.renderDeadline;
         throw;
+    } catch (...) {
+        --metrics_.rendersRunning;
+        throw;
     }
+    --metrics_.rendersRunning;
     ++metrics_.rendersDone;
     metrics_.renderMicroseconds += uint64_t(
         std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
@@ -192,6 +246,9 @@ bool RenderService::submitProgressive(std::function<void()> job) {
 }
 
 void RenderService::stop() {
+    // Renders waiting for a slot give up at once; running ones finish.
+    queue_.close();
+    imageWorkers_.stop(JobQueue::Waiting::Run);
     streamWorkers_.stop();
 }
 

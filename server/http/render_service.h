@@ -7,11 +7,14 @@
 // A request is answered, in order of cost: 304 when If-None-Match holds the
 // image's ETag, the image cache when the same image was made before, else a
 // render under the render queue's admission and the request's deadline.
-// Renders run on the calling (network) thread: a request holds its thread
-// while it waits for a slot and while it renders. Progressive streams run
-// on the service's own workers instead (ProgressiveSession), which take the
-// same render slots.
+// The first two are answered on the network thread; a render runs on one
+// of the service's image workers and its response comes back to the
+// connection later (a Deferred), so network threads never wait for a
+// render. Progressive streams run on the service's stream workers
+// (ProgressiveSession). Both take the same render slots, so at most
+// `concurrency` renders run at once whatever asks for them.
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -20,11 +23,13 @@
 #include "server/http/cloud_cache.h"
 #include "server/http/http_message.h"
 #include "server/http/image_cache.h"
+#include "server/http/json_error.h"
 #include "server/http/job_queue.h"
 #include "server/http/loaded_clouds.h"
 #include "server/http/render_limits.h"
 #include "server/http/render_params.h"
 #include "server/http/render_queue.h"
+#include "server/http/router.h"
 #include "server/http/server_metrics.h"
 #include "server/http/volume_catalogue.h"
 #include "server/http/volume_tokens.h"
@@ -51,9 +56,10 @@ class RenderService {
     /// with the image and X-Samples, X-Estimated-RMSE, ETag, Cache-Control;
     /// 304; or a JSON error (401/403 from the tokens, 500 build_failed, 503
     /// not_ready while the cloud is built, busy when the queue is full,
-    /// deadline_exceeded).
-    Response respond(const CatalogueVolume& volume, const RenderParams& params,
-                     const Request& request);
+    /// deadline_exceeded, shutting_down). At once when no render is needed,
+    /// else as the Deferred that renders on an image worker.
+    std::variant<Response, Deferred> answer(const CatalogueVolume& volume,
+                                            const RenderParams& params, const Request& request);
 
     using Clock = std::chrono::steady_clock;
 
@@ -70,11 +76,19 @@ class RenderService {
     /// The checked cloud `hash` in memory; throws 503 not_ready while its
     /// file is being checked again.
     std::shared_ptr<const PointCloud> loadCloud(const std::string& hash);
-    /// Discards waiting streams and joins the stream workers (their
-    /// sessions must have been told to stop).
+    /// Refuses renders still waiting for a slot, answers the queued image
+    /// requests with 503 shutting_down, discards waiting streams and joins
+    /// the workers (the streams' sessions must have been told to stop).
     void stop();
 
   private:
+    StringResponse imageResponse(const RenderedImage& image, const std::string& etag,
+                                 unsigned version) const;
+    /// Counts one more image request in, unless `concurrency + queueLimit`
+    /// are already running or waiting.
+    bool admitImage();
+    /// The 503 for a full queue, counted.
+    HttpError busy();
     std::string readyCloud(const CatalogueVolume& volume, const CloudParams& cloud);
     std::shared_ptr<const RenderedImage> render(const std::string& hash, const RenderParams& params,
                                                 uint64_t samples, Clock::time_point deadline);
@@ -86,6 +100,8 @@ class RenderService {
     ImageCache images_;
     RenderQueue queue_;
     LoadedClouds loaded_;
+    std::atomic<int> admittedImages_{0};  ///< image jobs queued or running
+    JobQueue imageWorkers_;
     JobQueue streamWorkers_;
 };
 

@@ -37,27 +37,45 @@ std::optional<std::vector<std::string>> match(const std::vector<std::string>& pa
     return params;
 }
 
-void setConnection(Response& response, const Request& request) {
+void setConnection(Response& response, unsigned version, bool keepAlive) {
     std::visit(
         [&](auto& r) {
-            r.version(request.version());
-            r.keep_alive(request.keep_alive());
+            r.version(version);
+            r.keep_alive(keepAlive);
         },
         response);
+}
+
+// The deferred work's response, finished as dispatch() finishes the others.
+Deferred finishing(Deferred work, const Request& request) {
+    const bool head = request.method() == beast_http::verb::head;
+    const unsigned version = request.version();
+    const bool keepAlive = request.keep_alive();
+    return [work = std::move(work), head, version, keepAlive](Responder done) {
+        work([done = std::move(done), head, version, keepAlive](Response&& response) {
+            if (head) response = headOnly(std::move(response));
+            setConnection(response, version, keepAlive);
+            done(std::move(response));
+        });
+    };
 }
 
 }  // namespace
 
 void Router::get(const std::string& pattern, RouteHandler handler) {
-    routes_.push_back({pattern, split(pattern), std::move(handler), {}});
+    routes_.push_back({pattern, split(pattern), std::move(handler), {}, {}});
 }
 
 void Router::getStream(const std::string& pattern, StreamRoute route) {
-    routes_.push_back({pattern, split(pattern), {}, std::move(route)});
+    routes_.push_back({pattern, split(pattern), {}, std::move(route), {}});
+}
+
+void Router::getDeferred(const std::string& pattern, DeferredHandler handler) {
+    routes_.push_back({pattern, split(pattern), {}, {}, std::move(handler)});
 }
 
 Response Router::call(const Route& route, const Request& request, const RequestTarget& target,
-                      Takeover* takeover) const {
+                      Takeover* takeover, Deferred* deferred) const {
     const auto method = request.method();
     if (method != beast_http::verb::get && method != beast_http::verb::head) {
         StringResponse r =
@@ -69,6 +87,12 @@ Response Router::call(const Route& route, const Request& request, const RequestT
     }
     RouteRequest routed{request, target, *match(route.segments, target.segments)};
     if (route.handler) return route.handler(routed);
+    if (route.deferred) {
+        auto answer = route.deferred(routed);
+        if (auto* now = std::get_if<Response>(&answer)) return std::move(*now);
+        *deferred = std::move(std::get<Deferred>(answer));
+        return EmptyResponse{beast_http::status::ok, request.version()};  // not written
+    }
     auto answer = route.stream.start(routed);
     if (auto* refused = std::get_if<Response>(&answer)) return std::move(*refused);
     if (method == beast_http::verb::get) *takeover = std::move(std::get<Takeover>(answer));
@@ -80,7 +104,9 @@ Response Router::call(const Route& route, const Request& request, const RequestT
 
 Router::Result Router::dispatch(const Request& request) const {
     Result result{errorResponse(beast_http::status::internal_server_error, "internal", ""),
-                  "unmatched", {}};
+                  "unmatched",
+                  {},
+                  {}};
     try {
         const RequestTarget target = parseTarget(request.target());
         const Route* found = nullptr;
@@ -90,18 +116,14 @@ Router::Result Router::dispatch(const Request& request) const {
             throw HttpError(beast_http::status::not_found, "not_found",
                             "no such resource: " + std::string(targetPath(request.target())));
         result.route = found->pattern;
-        result.response = call(*found, request, target, &result.takeover);
-    } catch (const HttpError& e) {
-        result.response = errorResponse(e);
-    } catch (const ArgumentError& e) {
-        result.response = errorResponse(beast_http::status::bad_request, "bad_parameter", e.what());
-    } catch (const std::exception& e) {
-        result.response = errorResponse(beast_http::status::internal_server_error, "internal",
-                                        std::string("internal error: ") + e.what());
+        result.response = call(*found, request, target, &result.takeover, &result.deferred);
+        if (result.deferred) result.deferred = finishing(std::move(result.deferred), request);
+    } catch (...) {
+        result.response = errorResponseOf(std::current_exception());
     }
     if (request.method() == beast_http::verb::head)
         result.response = headOnly(std::move(result.response));
-    setConnection(result.response, request);
+    setConnection(result.response, request.version(), request.keep_alive());
     return result;
 }
 

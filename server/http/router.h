@@ -37,6 +37,17 @@ struct StreamRoute {
     std::string headContentType;  ///< the Content-Type a HEAD is told
 };
 
+/// Hands a deferred response to its connection: called exactly once, from
+/// any thread.
+using Responder = std::function<void(Response&&)>;
+/// What a route whose answer is made off the network threads hands back
+/// once its cheap checks pass: a function that queues the work and returns
+/// at once. The work calls the Responder when it is done, with an error
+/// response if it failed, so a slow answer never holds a network thread.
+using Deferred = std::function<void(Responder)>;
+/// A GET route that answers at once (a refusal, a cached answer) or later.
+using DeferredHandler = std::function<std::variant<Response, Deferred>(const RouteRequest&)>;
+
 class Router {
   public:
     /// A GET route (HEAD is answered from it). A pattern segment "{x}"
@@ -44,6 +55,8 @@ class Router {
     void get(const std::string& pattern, RouteHandler handler);
     /// A GET route whose answer is a stream the handler's Takeover writes.
     void getStream(const std::string& pattern, StreamRoute route);
+    /// A GET route whose answer may be made off the network threads.
+    void getDeferred(const std::string& pattern, DeferredHandler handler);
 
     struct Result {
         Response response;
@@ -51,6 +64,10 @@ class Router {
         /// Set when a streaming route takes the connection: `response` is
         /// then not to be written.
         Takeover takeover;
+        /// Set when the answer comes later: `response` is then not to be
+        /// written; the Responder given to it receives the response with
+        /// its version and keep-alive set (and no body for a HEAD).
+        Deferred deferred;
     };
     /// The response to `request`, with its version and keep-alive set.
     Result dispatch(const Request& request) const;
@@ -60,10 +77,11 @@ class Router {
         std::string pattern;
         std::vector<std::string> segments;
         RouteHandler handler;
-        StreamRoute stream;  ///< used when `handler` is empty
+        StreamRoute stream;        ///< used when `handler` and `deferred` are empty
+        DeferredHandler deferred;  ///< used when `handler` is empty
     };
     Response call(const Route& route, const Request& request, const RequestTarget& target,
-                  Takeover* takeover) const;
+                  Takeover* takeover, Deferred* deferred) const;
 
     std::vector<Route> routes_;
 };

@@ -182,6 +182,10 @@ std::string ServerMetrics::text() const {
     sample(out, "mcvr_renders_total{outcome=\"not_modified\"}", renderNotModified.load());
     sample(out, "mcvr_renders_total{outcome=\"rejected\"}", renderQueueRejected.load());
     sample(out, "mcvr_renders_total{outcome=\"deadline\"}", renderDeadline.load());
+    metric(out, "mcvr_renders", "gauge",
+           "Image renders now: queued for a worker, or running in a render slot.");
+    sample(out, "mcvr_renders{state=\"queued\"}", rendersQueued.load());
+    sample(out, "mcvr_renders{state=\"running\"}", rendersRunning.load());
     metric(out, "mcvr_render_seconds", "summary",
            "Time renders took, from a slot to the encoded image.");
     out += "mcvr_render_seconds_sum " + number(double(renderMicroseconds.load()) * 1e-6) + "\n";

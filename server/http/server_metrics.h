@@ -34,20 +34,22 @@ class ServerMetrics {
     std::atomic<uint64_t> cloudsBuilt{0};   ///< preprocessing runs that wrote a cloud
     std::atomic<uint64_t> cacheCorrupt{0};  ///< cache entries that failed their checks
 
-    std::atomic<uint64_t> rendersDone{0};         ///< images rendered
-    std::atomic<uint64_t> renderCacheHits{0};     ///< images served from the image cache
-    std::atomic<uint64_t> renderNotModified{0};   ///< 304s to If-None-Match
-    std::atomic<uint64_t> renderQueueRejected{0};  ///< 503s: the render queue was full
-    std::atomic<uint64_t> renderDeadline{0};       ///< 503s: the deadline passed
-    std::atomic<uint64_t> renderMicroseconds{0};   ///< time spent rendering, summed
-    std::atomic<int64_t> streamSessionsOpen{0};  ///< WebSocket stream connections open now
-    std::atomic<uint64_t> streamsStarted{0};     ///< `stream` requests that reached `cloud`
-    std::atomic<uint64_t> streamFrames{0};       ///< chunk frames written
-    std::atomic<uint64_t> streamChunks{0};       ///< chunks in those frames
-    std::atomic<uint64_t> streamSamples{0};      ///< samples in those chunks
-    std::atomic<uint64_t> streamBytes{0};        ///< frame bytes written (headers and payloads)
-    std::atomic<int64_t> streamQueuedBytes{0};   ///< frame bytes sessions hold, not yet written
-    std::atomic<int64_t> streamQueuedBytesPeak{0};     ///< the most streamQueuedBytes has been
+    std::atomic<uint64_t> rendersDone{0};           ///< images rendered
+    std::atomic<uint64_t> renderCacheHits{0};       ///< images served from the image cache
+    std::atomic<uint64_t> renderNotModified{0};     ///< 304s to If-None-Match
+    std::atomic<uint64_t> renderQueueRejected{0};   ///< 503s: the render queue was full
+    std::atomic<uint64_t> renderDeadline{0};        ///< 503s: the deadline passed
+    std::atomic<uint64_t> renderMicroseconds{0};    ///< time spent rendering, summed
+    std::atomic<int64_t> rendersQueued{0};          ///< image requests waiting for an image worker
+    std::atomic<int64_t> rendersRunning{0};         ///< image renders holding a render slot
+    std::atomic<int64_t> streamSessionsOpen{0};     ///< WebSocket stream connections open now
+    std::atomic<uint64_t> streamsStarted{0};        ///< `stream` requests that reached `cloud`
+    std::atomic<uint64_t> streamFrames{0};          ///< chunk frames written
+    std::atomic<uint64_t> streamChunks{0};          ///< chunks in those frames
+    std::atomic<uint64_t> streamSamples{0};         ///< samples in those chunks
+    std::atomic<uint64_t> streamBytes{0};           ///< frame bytes written (headers and payloads)
+    std::atomic<int64_t> streamQueuedBytes{0};      ///< frame bytes sessions hold, not yet written
+    std::atomic<int64_t> streamQueuedBytesPeak{0};  ///< the most streamQueuedBytes has been
     std::atomic<uint64_t> streamUnackedFramesPeak{0};  ///< the most frames one session had unacked
 
     /// One closed connection and why: "client", "timeout", "limit", "error", "shutdown".

@@ -16,7 +16,34 @@ namespace {
 
 using nlohmann::json;
 
-class Render : public RenderFixture {};
+class Render : public RenderFixture {
+  protected:
+    // Slow renders: large float images, each a new view.
+    std::vector<std::future<HttpReply>> slowRenders(int n) {
+        std::vector<std::future<HttpReply>> replies;
+        for (int i = 0; i < n; ++i)
+            replies.push_back(std::async(std::launch::async, [this, i] {
+                return httpGet(port,
+                               "/api/v1/volumes/blob/render?width=2048&height=2048&mode=shaded"
+                               "&format=exr&samples=1M&azimuth=" +
+                                   std::to_string(10 + i));
+            }));
+        return replies;
+    }
+
+    // Polls /metrics until an image render runs while another waits; false if
+    // that never happens within the time limit.
+    bool seenRunningAndQueued() {
+        const auto limit = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+        while (std::chrono::steady_clock::now() < limit) {
+            if (metric("mcvr_renders{state=\"running\"}") == 1 &&
+                metric("mcvr_renders{state=\"queued\"}") >= 1)
+                return true;
+            std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        }
+        return false;
+    }
+};
 
 void expectError(const HttpReply& r, int status, const std::string& code,
                  const std::string& inMessage = "") {
@@ -240,6 +267,52 @@ TEST_F(Render, AFullRenderQueueAnswers503WithRetryAfter) {
     EXPECT_GE(busy, 1);
     EXPECT_EQ(ok + busy, 6);
     EXPECT_EQ(metric("mcvr_renders_total{outcome=\"rejected\"}"), busy);
+}
+
+TEST_F(Render, RendersNeverHoldANetworkThread) {
+    // One network thread, one render at a time: if a render ran on the
+    // network thread, /metrics could not be answered while it ran.
+    ioThreads = 1;
+    renderLimits.concurrency = 1;
+    renderLimits.queueLimit = 8;
+    renderLimits.deadline = std::chrono::minutes(5);  // the fourth waits for three renders
+    startServer();
+    ASSERT_EQ(render("width=8&height=8&mode=shaded&samples=10").status, 200);  // clouds ready
+    auto replies = slowRenders(3);
+    EXPECT_TRUE(seenRunningAndQueued());
+    EXPECT_EQ(get("/healthz").status, 200);
+    for (auto& f : replies) {
+        const HttpReply r = f.get();
+        EXPECT_EQ(r.status, 200) << r.body;
+        EXPECT_FALSE(r.header("x-samples").empty());
+    }
+    EXPECT_EQ(metric("mcvr_renders{state=\"running\"}"), 0);
+    EXPECT_EQ(metric("mcvr_renders{state=\"queued\"}"), 0);
+}
+
+TEST_F(Render, StoppingFinishesTheRunningRenderAndRefusesTheQueuedOnes) {
+    renderLimits.concurrency = 1;
+    renderLimits.queueLimit = 8;
+    renderLimits.deadline = std::chrono::minutes(5);
+    startServer();
+    ASSERT_EQ(render("width=8&height=8&mode=shaded&samples=10").status, 200);
+    auto replies = slowRenders(3);
+    ASSERT_TRUE(seenRunningAndQueued());
+    server->stop();
+    int ok = 0, refused = 0;
+    for (auto& f : replies) {
+        const HttpReply r = f.get();
+        if (r.status == 200) ++ok;
+        if (r.status == 503) {
+            expectError(r, 503, "shutting_down", "shutting down");
+            ++refused;
+        }
+    }
+    // Every request got an answer: the running render's image, the others
+    // a 503 they can retry, none a connection cut without a response.
+    EXPECT_GE(ok, 1);
+    EXPECT_GE(refused, 1);
+    EXPECT_EQ(ok + refused, 3);
 }
 
 TEST_F(Render, APassedDeadlineAnswers503) {
