@@ -65,6 +65,32 @@ TEST(RenderQueue, RefusesWhenTheLineIsFullAndGivesUpAtTheDeadline) {
     EXPECT_EQ(queue.running(), 0);
 }
 
+TEST(RenderQueue, ClosingWakesTheWaitersAndRefusesLaterRequests) {
+    using Clock = RenderQueue::Clock;
+    RenderQueue queue(1, 4);
+    RenderQueue::Refusal why;
+    auto held = queue.acquire(Clock::now() + std::chrono::seconds(1), &why);
+    ASSERT_TRUE(held);
+    RenderQueue::Refusal waiterWhy = RenderQueue::Refusal::None;
+    Clock::time_point woke;
+    std::thread waiter([&] {
+        auto slot = queue.acquire(Clock::now() + std::chrono::minutes(10), &waiterWhy);
+        EXPECT_FALSE(slot);
+        woke = Clock::now();
+    });
+    while (queue.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    const auto closed = Clock::now();
+    queue.close();
+    waiter.join();
+    EXPECT_EQ(waiterWhy, RenderQueue::Refusal::Closed);
+    // Woken by close(), not by its ten-minute deadline.
+    EXPECT_LT(woke - closed, std::chrono::seconds(30));
+    // Even with a free slot, a closed queue admits nobody.
+    { auto released = std::move(held); }
+    EXPECT_FALSE(queue.acquire(Clock::now() + std::chrono::seconds(1), &why));
+    EXPECT_EQ(why, RenderQueue::Refusal::Closed);
+}
+
 TEST(RenderParams, AcceptPicksTheHighestQualityFormat) {
     EXPECT_EQ(formatForAccept("image/png"), ImageFormat::Png);
     EXPECT_EQ(formatForAccept("image/x-exr, image/png"), ImageFormat::Exr);
