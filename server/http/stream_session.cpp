@@ -505,11 +505,25 @@ void StreamSession::send(const ServerMessage& message) {
     out.text = serialize(message);
     queue_.push_back(std::move(out));
     if (queue_.size() > kMaxQueuedMessages + context_.config.limits.streamMaxUnackedFrames) {
-        queue_.clear();  // not written, so nothing is cut in half
+        dropUnwritten();
         return finish("limit", "the client does not read its messages (" +
                                    std::to_string(kMaxQueuedMessages) + " waiting)");
     }
     write();
+}
+
+// Empties the queue of what no write has begun on: the message being
+// written stays, since the write in flight still reads its buffers and its
+// completion pops it.
+void StreamSession::dropUnwritten() {
+    const auto first = queue_.begin() + (writing_ ? 1 : 0);
+    for (auto it = first; it != queue_.end(); ++it) {
+        if (!it->payload) continue;
+        const uint64_t held = kFrameHeaderBytes + it->payload->size();
+        queuedFrameBytes_ -= held;
+        context_.metrics.streamQueued(-int64_t(held));
+    }
+    queue_.erase(first, queue_.end());
 }
 
 void StreamSession::sendError(ErrorCode code, const std::string& message) {
@@ -550,6 +564,7 @@ void StreamSession::onWrite(beast::error_code ec, size_t bytes) {
             return finish("fault", "dropped after " + std::to_string(drop) +
                                        " frames (dropStreamAfterFrames)");
     }
+    if (closed_) return;  // finished while this write was in flight
     if (!queue_.empty()) return write();
     if (closing_) closeHandshake();
 }

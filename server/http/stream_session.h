@@ -83,6 +83,7 @@ class StreamSession : public StoppableSession, public std::enable_shared_from_th
 
     void send(const protocol::ServerMessage& message);
     void sendError(protocol::ErrorCode code, const std::string& message);
+    void dropUnwritten();
     void write();
     void onWrite(boost::beast::error_code ec, size_t bytes);
     void closeHandshake();

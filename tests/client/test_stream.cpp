@@ -290,6 +290,53 @@ TEST_F(StreamTest, MalformedMessagesGetAnErrorAndTheServerCarriesOn) {
     EXPECT_EQ(r.samples, endFor(kChunk));
 }
 
+// A client that never reads while its own messages pile up answers behind
+// a frame the server is still writing: the server must close it for the
+// queue's limit without dropping the message in flight (its write still
+// reads the buffers, and its completion pops it), count every frame byte it
+// held back out of the metrics, and carry on.
+TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
+    startServer();
+    // Plain 64K-sample chunks: each frame is 393 KB, far more than the
+    // stalled peer's socket buffers take, so the first write stays in flight.
+    const nlohmann::json ready =
+        waitForCloud("/api/v1/volumes/blob/cloud?samples=1M&coding=plain&chunks=64K");
+    ASSERT_EQ(ready["state"], "ready");
+    for (int round = 0; round < 3; ++round) {
+        SCOPED_TRACE(round);
+        RawStream s(port, "blob", 4096);
+        s.greet();
+        Stream st;
+        st.cloud.id = CloudId::fromHex(ready["hash"].get<std::string>());
+        s.sendText(serialize(ClientMessage{st}));
+        ASSERT_TRUE(std::holds_alternative<CloudDescription>(afterProgress(s)));
+        // Acks of frames never sent: each answered by a bad_request error
+        // that does not close, queued behind the frames.
+        for (int i = 0; i < 200; ++i) s.sendText(serialize(ClientMessage{Ack{999, 0, 0}}));
+        bool closed = false;
+        for (int i = 0; i < 400 && !closed; ++i) {
+            bool binary = false;
+            try {
+                s.readRaw(&binary);
+            } catch (const boost::system::system_error& e) {
+                closed = e.code() != boost::asio::error::would_block &&
+                         e.code() != boost::asio::error::try_again;
+            }
+        }
+        EXPECT_TRUE(closed) << "the server did not close a client that does not read";
+    }
+    const char* limit = "mcvr_http_connections_closed_total{reason=\"limit\"}";
+    for (int i = 0; i < 100 && (metric(limit) < 3 || metric("mcvr_stream_queued_bytes") != 0); ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(metric(limit), 3);
+    EXPECT_TRUE(logHas("the client does not read its messages"));
+    EXPECT_EQ(metric("mcvr_stream_queued_bytes"), 0) << "frame bytes still counted as queued";
+    // The server still streams to a well-behaved client.
+    ProgressiveView view(settings("after"));
+    const SessionResult r = run(request(SampleCountStop{kChunk}), view);
+    EXPECT_EQ(r.samples, endFor(kChunk));
+}
+
 TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     startServer();
     Stream st;

@@ -23,8 +23,14 @@ namespace mcvr::test {
 
 class RawStream {
   public:
-    RawStream(uint16_t port, const std::string& volume) : ws_(io_) {
+    /// `receiveBufferBytes` > 0 shrinks the socket's receive buffer before
+    /// connecting, so that a peer that does not read stalls the server's
+    /// writes after a few kilobytes instead of megabytes.
+    RawStream(uint16_t port, const std::string& volume, int receiveBufferBytes = 0) : ws_(io_) {
         auto& socket = ws_.next_layer();
+        socket.open(boost::asio::ip::tcp::v4());
+        if (receiveBufferBytes > 0)
+            socket.set_option(boost::asio::socket_base::receive_buffer_size(receiveBufferBytes));
         socket.connect({boost::asio::ip::make_address("127.0.0.1"), port});
         timeval tv{10, 0};
         setsockopt(socket.native_handle(), SOL_SOCKET, SO_RCVTIMEO, &tv, sizeof tv);
