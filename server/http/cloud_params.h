@@ -19,11 +19,15 @@
 namespace mcvr::http {
 
 /// Chunk sizes of the clouds the server builds when a request names none:
-/// 4K samples first, doubling up to 64K. The first frame of a stream is one
-/// chunk, so a small first chunk gives a first image within a frame
-/// interval even at 1 Mbit/s; the large later chunks keep set coding
-/// compact (about 1.6 bytes a sample) and the chunk index short.
-inline constexpr const char* kDefaultChunkSizes = "4K..64K";
+/// 4K samples first, doubling up to 16K. A stream sends whole chunks, so a
+/// chunk is the finest step its frames can take: the first frame is one
+/// chunk (a first image within a frame interval even at 1 Mbit/s), and a
+/// 16K-sample chunk (about 31 KB set-coded) is what 1 Mbit/s carries in the
+/// default 250 ms interval. Larger chunks code more compactly (a 64K cap
+/// makes engine's 16M cloud for 256² 27.6 MB where this one is 32.5 MB,
+/// 1.64 bytes a sample against 1.94) but made every frame on such a link
+/// 0.86 s: finer frames on slow links cost 18 % more bytes on every link.
+inline constexpr const char* kDefaultChunkSizes = "4K..16K";
 /// Smallest chunk a request may ask for: smaller ones would make a chunk
 /// index (8 bytes a chunk) larger than the samples it indexes are worth.
 inline constexpr uint32_t kMinRequestChunkSamples = 256;
@@ -48,17 +52,17 @@ struct CloudParams {
 
     /// "method=mc&kernel=tent&samples=16777216&seed=20030101", then
     /// "&normals=1" for a cloud with normals, then the chunk layout
-    /// ("&chunks=4K..64K&coding=set&precision=0.25", or "&size=512x512&max_zoom=1"
+    /// ("&chunks=4K..16K&coding=set&precision=0.25", or "&size=512x512&max_zoom=1"
     /// in place of the precision).
     std::string canonical() const;
     /// The options of `mcvr-server preprocess` that make this cloud of
-    /// `volume` (for the defaults: `--format v2`, whose schedule and
-    /// precision are the same), so that clouds made ahead match requests.
+    /// `volume` (for the defaults: `--format v2 --chunk-schedule 4K..16K`,
+    /// whose precision is the same), so that clouds made ahead match requests.
     PreprocessOptions preprocessOptions(const VolumeInfo& volume) const;
 };
 
 /// The parameters of a query: samples (default 16M; K, M, G suffixes), method
-/// (mc), kernel (tent), seed, normals (0 or 1), chunks (4K..64K, the forms of
+/// (mc), kernel (tent), seed, normals (0 or 1), chunks (4K..16K, the forms of
 /// `preprocess --chunk-schedule`), coding (set or plain), precision (a power
 /// of two, 1/4 by default) or size (WxH) with max_zoom (1). Throws HttpError
 /// 400 "bad_parameter" naming the parameter for a bad value, a sample count

@@ -22,7 +22,7 @@ using client::StreamRequest;
 using client::ViewSession;
 using client::ViewSettings;
 
-// 1M samples in chunks of 4K doubling to 64K: 20 chunks, enough for
+// 1M samples in chunks of 4K doubling to 16K: 66 chunks, enough for
 // several frames.
 constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 constexpr uint64_t kChunk = 65536;
@@ -99,11 +99,11 @@ TEST_F(StreamTest, FinalImageEqualsOfflineRenderOfTheSamePrefix) {
     startServer();
     const ViewSettings v = settings("a");
     ProgressiveView view(v);
-    // 300000 samples round up to a whole chunk: 4K + 8K + 16K + 32K + 4 * 64K.
+    // 300000 samples round up to a whole chunk: 4K + 8K + 18 * 16K.
     const SessionResult r = run(request(SampleCountStop{300000}), view);
     EXPECT_EQ(r.reason, DoneReason::StopRuleMet);
     EXPECT_EQ(r.samples, endFor(300000));
-    EXPECT_EQ(r.samples, 323584u);
+    EXPECT_EQ(r.samples, 307200u);
     EXPECT_EQ(r.reconnects, 0);
     EXPECT_GE(r.frames, 2u);  // the first frame is one chunk
     ASSERT_EQ(r.cloud.size(), 32u);

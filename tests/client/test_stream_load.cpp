@@ -23,7 +23,7 @@ using namespace std::chrono_literals;
 constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 constexpr int kHealthy = 8;
 // Frame payloads of at most this many bytes: the largest set-coded chunk
-// (64K samples, about 100 KB) fits, and the queue bound below follows from it.
+// (16K samples, about 30 KB) fits, and the queue bound below follows from it.
 constexpr uint32_t kMaxFrameBytes = 256 * 1024;
 
 Stream streamRequest() {

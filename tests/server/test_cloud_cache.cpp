@@ -204,11 +204,12 @@ TEST_F(CloudCacheTest, CorruptEntryFoundByABuildIsRebuilt) {
 }
 
 TEST_F(CloudCacheTest, CloudsMadeAheadAreUsed) {
-    // What `mcvr-server preprocess blob.nhdr --format v2 -o CACHE/anything.mcpc`
-    // writes: set-coded at 1/4 voxel in chunks of 4K doubling to 64K.
+    // What `mcvr-server preprocess blob.nhdr --chunk-schedule 4K..16K -o
+    // CACHE/anything.mcpc` writes: set-coded at 1/4 voxel in chunks of 4K
+    // doubling to 16K, the server's default layout.
     auto volume = openVolume(dataDir / "blob.nhdr");
     PreprocessOptions o;
-    const ChunkSizes sizes = ChunkSizes::parse("4K..64K", "--chunk-schedule");
+    const ChunkSizes sizes = ChunkSizes::parse("4K..16K", "--chunk-schedule");
     o.coding = ChunkCoding::Set;
     o.chunkSchedule = sizes.schedule;
     o.chunkSamples = sizes.chunkSamples;

@@ -124,11 +124,11 @@ TEST(CloudParams, ChunkLayoutIsPartOfTheIdentity) {
     }
     EXPECT_EQ(hashes.size(), layouts.size());
     EXPECT_EQ(canonical.size(), layouts.size());
-    // The defaults are what `preprocess --format v2` writes.
+    // The defaults are what `preprocess --chunk-schedule 4K..16K` writes.
     const PreprocessOptions d = parseCloudParams({}, 1 << 20).preprocessOptions(volume->info());
     EXPECT_EQ(d.coding, ChunkCoding::Set);
     EXPECT_EQ(d.precision, kDefaultPrecision);
-    EXPECT_EQ(ChunkSizes({d.chunkSchedule, d.chunkSamples}).toString(), "4K..64K");
+    EXPECT_EQ(ChunkSizes({d.chunkSchedule, d.chunkSamples}).toString(), "4K..16K");
     // An image target gives the precision its finest pixel needs.
     const CloudParams sized = parseCloudParams({{"size", "64x64"}, {"max_zoom", "2"}}, 1 << 20);
     EXPECT_EQ(sized.preprocessOptions(volume->info()).precision,
