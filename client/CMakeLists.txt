@@ -1,7 +1,10 @@
 # mcvr_client: the native client (stream session over a Beast WebSocket,
 # progressive view, the view command); mcvr-client only dispatches.
 add_library(mcvr_client STATIC
+  orbit_view.cpp
+  orbit_window.cpp
   progressive_view.cpp
+  received_chunks.cpp
   stream_connection.cpp
   stream_url.cpp
   view_command.cpp

@@ -1,5 +1,6 @@
 #pragma once
-// A native window that shows the client's image as it refines. The client
+// A native window that shows the client's image as it refines, and
+// reports the pointer's drags so that the client can turn the view. The client
 // builds without a windowing system: this header is always there, and
 // openImageWindow() throws when the build has no GLFW (MCVR_WINDOW off or
 // GLFW not found), so that only --window needs it.
@@ -14,6 +15,12 @@
 
 namespace mcvr::client {
 
+/// The pointer's motion with the left button held, in window pixels.
+struct PointerDrag {
+    double dx = 0.0, dy = 0.0;  ///< right and down are positive
+    bool held = false;          ///< the button is down now
+};
+
 class ImageWindow {
   public:
     virtual ~ImageWindow() = default;
@@ -26,6 +33,11 @@ class ImageWindow {
     virtual bool closed() = 0;
     /// Handles events until the user closes the window.
     virtual void waitUntilClosed() = 0;
+    /// Handles the window's events, waiting at most `seconds` for one.
+    virtual void waitEvents(double seconds) = 0;
+    /// The drag since the last call (events handled so far), and whether
+    /// the button is still held.
+    virtual PointerDrag takeDrag() = 0;
     /// The window's pixels as drawn, read back from its framebuffer: W*H*3
     /// bytes (R, G, B), row 0 at the top.
     virtual std::vector<uint8_t> screenshot() = 0;

@@ -35,6 +35,12 @@ class GlfwWindow final : public ImageWindow {
         }
         glfwMakeContextCurrent(window_);
         glfwSwapInterval(0);  // the stream, not the display, sets the pace
+        glfwSetWindowUserPointer(window_, this);
+        glfwSetMouseButtonCallback(window_, [](GLFWwindow* w, int button, int action, int) {
+            if (button == GLFW_MOUSE_BUTTON_LEFT) self(w).onButton(action == GLFW_PRESS);
+        });
+        glfwSetCursorPosCallback(window_,
+                                 [](GLFWwindow* w, double x, double y) { self(w).onCursor(x, y); });
     }
 
     ~GlfwWindow() override {
@@ -60,6 +66,15 @@ class GlfwWindow final : public ImageWindow {
         while (!glfwWindowShouldClose(window_)) glfwWaitEvents();
     }
 
+    void waitEvents(double seconds) override { glfwWaitEventsTimeout(seconds); }
+
+    PointerDrag takeDrag() override {
+        PointerDrag d = drag_;
+        d.held = held_;
+        drag_ = {};
+        return d;
+    }
+
     std::vector<uint8_t> screenshot() override {
         std::vector<uint8_t> rgb(size_t(size_.pixels()) * 3);
         // The image sits at the top-left corner; a window system may have
@@ -83,6 +98,30 @@ class GlfwWindow final : public ImageWindow {
     }
 
   private:
+    static GlfwWindow& self(GLFWwindow* w) {
+        return *static_cast<GlfwWindow*>(glfwGetWindowUserPointer(w));
+    }
+
+    // The drag runs from where the cursor events last put the pointer, not
+    // from where the pointer is when the press is handled: a busy client
+    // handles events late, and asking the window system then would skip
+    // the motion queued meanwhile.
+    void onButton(bool pressed) {
+        held_ = pressed;
+        if (pressed && !cursorKnown_) glfwGetCursorPos(window_, &cursorX_, &cursorY_);
+        cursorKnown_ = true;
+    }
+
+    void onCursor(double x, double y) {
+        if (held_) {
+            drag_.dx += x - cursorX_;
+            drag_.dy += y - cursorY_;
+        }
+        cursorX_ = x;
+        cursorY_ = y;
+        cursorKnown_ = true;
+    }
+
     void draw(std::span<const uint8_t> pixels, int channels) {
         // Gray as R = G = B, so that both kinds of image take one path
         // through the pixel pipeline.
@@ -115,6 +154,10 @@ class GlfwWindow final : public ImageWindow {
     std::vector<uint8_t> rgb_;    ///< a gray image expanded to R, G, B
     std::vector<uint8_t> shown_;  ///< what show() drew last
     int shownChannels_ = 1;
+    bool held_ = false;  ///< the left button is down
+    double cursorX_ = 0.0, cursorY_ = 0.0;
+    bool cursorKnown_ = false;
+    PointerDrag drag_;  ///< motion while held, since the last takeDrag()
 };
 
 }  // namespace

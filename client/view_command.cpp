@@ -5,11 +5,14 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <optional>
 
 #include <nlohmann/json.hpp>
 
 #include "cli/command_options.h"
 #include "client/image_window.h"
+#include "client/orbit_window.h"
+#include "client/received_chunks.h"
 #include "client/view_session.h"
 #include "core/render/image_io.h"
 #include "core/render/image_quantization.h"
@@ -50,6 +53,10 @@ void addOptions(ArgParser& args) {
     args.option("window-screenshot", "FILE.png",
                 "with --window: write the window's final pixels, read back from its framebuffer, "
                 "to FILE and close it");
+    args.option("window-frame-ms", "MS",
+                "with --window: the time a frame may take while an X-ray view is dragged (the "
+                "prefix drawn is sized to it)",
+                "30");
 }
 
 // "mcvr-client  blob  1.2M samples  0.87 gray RMS".
@@ -81,15 +88,25 @@ class WindowUpdates {
     std::chrono::steady_clock::time_point last_{};
 };
 
+// With --window-screenshot, writes the window's pixels and returns true.
+bool tookScreenshot(const ArgParser& args, ImageWindow& window, ImageSize size) {
+    const auto file = args.find("window-screenshot");
+    if (file) writeImage8(*file, window.screenshot(), size, 3);
+    return file.has_value();
+}
+
 void finishWindow(const ArgParser& args, ImageWindow& window, const ProgressiveView& image,
                   const std::string& volume) {
     window.show(image.finalPixels(), image.channels(), windowTitle(volume, image));
-    if (const auto file = args.find("window-screenshot")) {
-        writeImage8(*file, window.screenshot(), image.settings().size, 3);
-        return;
-    }
+    if (tookScreenshot(args, window, image.settings().size)) return;
     std::fprintf(stderr, "note: close the window to exit\n");
     window.waitUntilClosed();
+}
+
+void finishOrbit(const ArgParser& args, ImageWindow& window, OrbitWindow& orbit, ImageSize size) {
+    if (tookScreenshot(args, window, size)) return;
+    std::fprintf(stderr, "note: drag to turn the view; close the window to exit\n");
+    orbit.untilClosed();
 }
 
 protocol::StopRule stopRule(const ArgParser& args, const ViewSettings& v) {
@@ -145,26 +162,38 @@ std::string progressNote(const StreamStatus& s) {
 }
 
 void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSettings& v,
-                  const SessionResult& s, double rms) {
-    const nlohmann::ordered_json j = {{"cloud", s.cloud},
-                                      {"samples", s.samples},
-                                      {"bytes", s.bytes},
-                                      {"seconds", s.seconds},
-                                      {"frames", s.frames},
-                                      {"reconnects", s.reconnects},
-                                      {"reason", protocol::reasonName(s.reason)},
-                                      {"estimated_rms_gray", rms},
-                                      {"first_frame_seconds", s.firstFrameSeconds},
-                                      {"budget", protocol::sampleBudget(r.stop)},
-                                      {"url", args.positionalValue(0)},
-                                      {"volume", r.cloud.volume},
-                                      {"method", methodName(r.cloud.method)},
-                                      {"kernel", kernelName(r.cloud.kernel)},
-                                      {"seed", r.cloud.seed},
-                                      {"width", v.size.width},
-                                      {"height", v.size.height},
-                                      {"brightness", v.brightness},
-                                      {"mode", renderModeName(v.mode)}};
+                  const SessionResult& s, double rms, const OrbitWindow* orbit) {
+    nlohmann::ordered_json j = {{"cloud", s.cloud},
+                                {"samples", s.samples},
+                                {"bytes", s.bytes},
+                                {"seconds", s.seconds},
+                                {"frames", s.frames},
+                                {"reconnects", s.reconnects},
+                                {"reason", protocol::reasonName(s.reason)},
+                                {"estimated_rms_gray", rms},
+                                {"first_frame_seconds", s.firstFrameSeconds},
+                                {"budget", protocol::sampleBudget(r.stop)},
+                                {"url", args.positionalValue(0)},
+                                {"volume", r.cloud.volume},
+                                {"method", methodName(r.cloud.method)},
+                                {"kernel", kernelName(r.cloud.kernel)},
+                                {"seed", r.cloud.seed},
+                                {"width", v.size.width},
+                                {"height", v.size.height},
+                                {"brightness", v.brightness},
+                                {"mode", renderModeName(v.mode)}};
+    // The window's view, which drags may have turned away from the one the
+    // files are of, and what the drags drew.
+    if (orbit)
+        j["window"] = {{"azimuth", orbit->view().azimuthDeg},
+                       {"elevation", orbit->view().elevationDeg},
+                       {"samples", orbit->samples()},
+                       {"drag_frames", orbit->drags().frames},
+                       {"drag_fewest_samples", orbit->drags().fewestSamples},
+                       {"drag_held_samples", orbit->drags().heldAtFewest},
+                       {"drag_slowest_ms", 1000.0 * orbit->drags().slowestSeconds},
+                       {"drag_mean_ms", 1000.0 * orbit->drags().totalSeconds /
+                                            double(std::max<uint64_t>(1, orbit->drags().frames))}};
     writeTextFile(v.outDir / "session.json", j.dump(2) + "\n");
     std::string csv = "frame,seconds,samples,bytes\n";
     for (size_t i = 0; i < s.arrivals.size(); ++i)
@@ -205,7 +234,18 @@ int runView(int argc, char** argv) {
     const std::unique_ptr<ImageWindow> window =
         args.has("window") ? openImageWindow(view.size, "mcvr-client  " + request.cloud.volume)
                            : nullptr;
-    WindowUpdates updates(window.get(), image, request.cloud.volume);
+    // An X-ray window turns with drags: the stream then runs on a thread of
+    // its own, keeping its chunks for the window to draw other views from.
+    // Shaded and depth-cued windows show the stream's own image.
+    const bool orbits = window && view.mode == RenderMode::XRay;
+    ReceivedChunks received;
+    std::optional<OrbitWindow> orbit;
+    const double frameMs = parseNumber(args.get("window-frame-ms"), "--window-frame-ms");
+    if (!(frameMs > 0.0 && frameMs <= 1000.0))
+        throw ArgumentError("--window-frame-ms " + args.get("window-frame-ms") +
+                            ": expected milliseconds in (0, 1000]");
+    if (orbits) orbit.emplace(*window, received, view, frameMs / 1000.0, request.cloud.volume);
+    WindowUpdates updates(orbits ? nullptr : window.get(), image, request.cloud.volume);
     ProgressBar bar("stream");
     ViewSession session(
         request, image,
@@ -220,11 +260,13 @@ int runView(int argc, char** argv) {
             bar.finish();
             std::fprintf(stderr, "note: %s\n", note.c_str());
         });
-    const SessionResult result = session.run();
+    if (orbit) session.keepChunks(received);
+    const SessionResult result = orbit ? orbit->stream(session) : session.run();
     bar.finish();
     image.writeFinal();
     const double rms = image.estimatedRmsGray();
-    writeSession(args, request, view, result, rms);
+    if (orbit) orbit->complete();
+    writeSession(args, request, view, result, rms, orbit ? &*orbit : nullptr);
 
     std::printf("cloud        %s\n", result.cloud.c_str());
     std::printf("samples      %llu (%s)\n", (unsigned long long)result.samples,
@@ -241,7 +283,14 @@ int runView(int argc, char** argv) {
                      "warning: the cloud ended at %llu samples, fewer than the %llu the stopping "
                      "rule asks for; ask for a larger cloud with --cloud-samples\n",
                      (unsigned long long)result.samples, (unsigned long long)budget);
-    if (window) finishWindow(args, *window, image, request.cloud.volume);
+    if (orbit) {
+        std::fprintf(stderr, "note: window at azimuth %g, elevation %g, %llu samples\n",
+                     orbit->view().azimuthDeg, orbit->view().elevationDeg,
+                     (unsigned long long)orbit->samples());
+        finishOrbit(args, *window, *orbit, view.size);
+    } else if (window) {
+        finishWindow(args, *window, image, request.cloud.volume);
+    }
     return 0;
 }
 

@@ -131,6 +131,7 @@ bool ViewSession::onText(const std::string& text) {
 
 void ViewSession::onCloud(const CloudDescription& cloud) {
     view_.setCloud(cloud.header);
+    if (received_) received_->setCloud(cloud.header);
     if (!decoder_) decoder_.emplace(cloud.header);
     if (cloud.firstSample != view_.samples())
         throw ProtocolError("the server starts the stream at sample " +
@@ -157,6 +158,7 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     for (size_t i = 0; i < chunks.size(); ++i)
         decoder_->decode(chunks[i].bytes, chunks[i].index, decoded[i]);
     view_.add(decoded, chunks.empty() ? 0 : chunks.front().index);
+    if (received_) received_->add(chunks);
     connectionBytes_ += bytes.size();
     result_.bytes += bytes.size();
     const auto now = Clock::now();

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "client/progressive_view.h"
+#include "client/received_chunks.h"
 #include "client/stream_connection.h"
 #include "client/stream_url.h"
 #include "protocol/protocol.h"
@@ -77,6 +78,10 @@ class ViewSession {
     ViewSession(StreamRequest request, ProgressiveView& view, OnStatus onStatus = {},
                 OnNote onNote = {});
 
+    /// Also keeps every chunk received in `chunks` (for a window that draws
+    /// other views), from the next frame on.
+    void keepChunks(ReceivedChunks& chunks) { received_ = &chunks; }
+
     /// Streams until `done`. Throws Error: ConnectFailed when the server
     /// cannot be reached at first, protocol::ProtocolError for a version
     /// mismatch, a server error or a frame that breaks the contract.
@@ -98,6 +103,7 @@ class ViewSession {
     OnStatus onStatus_;
     OnNote onNote_;
     std::optional<ChunkDecoder> decoder_;
+    ReceivedChunks* received_ = nullptr;
     SessionResult result_;
     Clock::time_point start_ = Clock::now();
     std::optional<Clock::time_point> firstStreamSent_;

@@ -9,7 +9,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libzstd-dev libfftw3-dev
   nginx wrk
-  libglfw3-dev libgl-dev xvfb xauth
+  libglfw3-dev libgl-dev xvfb xauth xdotool
   python3-matplotlib plastimatch
   chromium
 )

@@ -1,19 +1,30 @@
 // mcvr-client --window under Xvfb (Mesa's software OpenGL): the client
 // streams from a real loopback server into a real window, reads the
 // window's pixels back from its framebuffer once the stream is done, and
-// those pixels must be final.png's. Skipped, saying why, where the build
-// has no window support or xvfb-run is not installed.
+// those pixels must be final.png's; and xdotool drags the real pointer
+// across the window while a slow link streams, after which the pixels must
+// be the offline render of the same prefix at the view the drag turned to.
+// Skipped, saying why, where the build has no window support or xvfb-run
+// (or, for the drag, xdotool or the throttling proxy) is missing.
 
 #include <algorithm>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
 #include "client/image_window.h"
+#include "client/orbit_view.h"
+#include "core/cloud/cloud_reader.h"
 #include "core/render/image_io.h"
+#include "core/render/image_quantization.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/child_process.h"
+#ifdef MCVR_HAVE_THROTTLE
+#include "bench/throttle_proxy.h"
+#endif
 
 namespace mcvr::test {
 namespace {
@@ -61,6 +72,85 @@ TEST_F(ClientWindow, ScreenshotOfTheWindowIsTheFinalImage) {
         EXPECT_GT(*std::max_element(final.data.begin(), final.data.end()), 0);
     }
 }
+
+#ifdef MCVR_HAVE_THROTTLE
+TEST_F(ClientWindow, DragTurnsTheViewAndTheStillImageIsTheOfflineRenderThere) {
+    if (!client::windowSupported())
+        GTEST_SKIP() << "mcvr-client was built without GLFW (-DMCVR_WINDOW=OFF or no libglfw3-dev)";
+    if (!onPath("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb)";
+    if (!onPath("xdotool")) GTEST_SKIP() << "xdotool is not installed (Debian package xdotool)";
+    startServer();
+    // The cloud the client asks for, built first so that the stream starts
+    // at once; a 4 Mbit/s link then makes it last a few seconds, while the
+    // drag takes well under one.
+    const nlohmann::json ready =
+        waitForCloud("/api/v1/volumes/blob/cloud?samples=1M&size=72x56&max_zoom=1");
+    ASSERT_EQ(ready["state"], "ready");
+    bench::ThrottleProxy link(port, bench::LinkShape{4e6, std::chrono::microseconds(2000)});
+    const auto dir = out.path() / "drag";
+    const auto shot = out.path() / "drag-window.png";
+    const auto script = out.path() / "drag.sh";
+    // From (10, 10), eight moves of (6, 4) pixels with the button held.
+    std::ofstream(script) << "set -e\n"
+                          << MCVR_CLIENT_EXE << " view http://127.0.0.1:" << link.port()
+                          << "/api/v1/volumes/blob --cloud-samples 1M --samples 1M --size 72x56 "
+                             "--azimuth 40 --elevation 10 --out "
+                          << dir.string() << " --window --window-screenshot " << shot.string()
+                          << " --window-frame-ms 0.2 &\n"
+                          << "client=$!\n"
+                             "window=$(xdotool search --sync --onlyvisible --name mcvr-client)\n"
+                             "xdotool mousemove --window $window 10 10\n"
+                             "sleep 0.2\n"
+                             "xdotool mousedown 1\n"
+                             "for i in 1 2 3 4 5 6 7 8; do xdotool mousemove_relative -- 6 4; "
+                             "sleep 0.05; done\n"
+                             "xdotool mouseup 1\n"
+                             "wait $client\n";
+    const ProgramRun r = runProgram(
+        "LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s '-screen 0 320x240x24' sh", script.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+
+    std::ifstream sessionFile(dir / "session.json");
+    const nlohmann::json session = nlohmann::json::parse(sessionFile);
+    ASSERT_TRUE(session.contains("window")) << session.dump();
+    const nlohmann::json& w = session["window"];
+    std::printf("window after the drag: %s\n", w.dump().c_str());
+    // 48 by 32 pixels of drag at the documented rate.
+    const double perPixel = client::OrbitView::kDegreesPerPixel;
+    EXPECT_EQ(w["azimuth"].get<double>(), 40.0 + 48 * perPixel) << r.output;
+    EXPECT_EQ(w["elevation"].get<double>(), 10.0 + 32 * perPixel) << r.output;
+    // The drag drew prefixes sized to its 0.2 ms frames, fewer samples than
+    // were held; once still, the window drew every sample received.
+    EXPECT_GE(w["drag_frames"].get<uint64_t>(), 1u);
+    EXPECT_LT(w["drag_fewest_samples"].get<uint64_t>(), w["drag_held_samples"].get<uint64_t>());
+    const uint64_t samples = session["samples"];
+    EXPECT_EQ(w["samples"].get<uint64_t>(), samples);
+
+    // The offline render of that prefix at the window's view.
+    const std::string hash = ready["hash"];
+    const PointCloud cloud = readCloud(cacheDir / "clouds" / (hash + ".mcpc"), samples);
+    ViewParams turned;
+    turned.azimuthDeg = w["azimuth"];
+    turned.elevationDeg = w["elevation"];
+    const ImageSize size{72, 56};
+    Accumulator offline(size);
+    offline.add(cloud.header(), cloud.positions(), Camera(cloud.header().volume, turned, size));
+    const std::vector<uint8_t> expected = quantize(offline);
+    const ImageData<uint8_t> window = readImage8(shot.string());
+    ASSERT_EQ(window.width, size.width);
+    ASSERT_EQ(window.height, size.height);
+    ASSERT_EQ(window.channels, 3);
+    size_t differing = 0;
+    for (size_t p = 0; p < expected.size(); ++p)
+        for (int c = 0; c < 3; ++c) differing += window.data[p * 3 + size_t(c)] != expected[p];
+    EXPECT_EQ(differing, 0u);
+    // And the window's view is not the one final.png is of.
+    const ImageData<uint8_t> final = readImage8((dir / "final.png").string());
+    size_t unlike = 0;
+    for (size_t p = 0; p < expected.size(); ++p) unlike += final.data[p] != expected[p];
+    EXPECT_GT(unlike, expected.size() / 10);
+}
+#endif
 
 }  // namespace
 }  // namespace mcvr::test

@@ -1,0 +1,100 @@
+#include "client/orbit_window.h"
+
+#include <atomic>
+#include <cstdio>
+#include <exception>
+#include <thread>
+
+#include "core/render/image_quantization.h"
+#include "core/util/parse.h"
+
+namespace mcvr::client {
+
+OrbitWindow::OrbitWindow(ImageWindow& window, const ReceivedChunks& chunks,
+                         const ViewSettings& settings, double frameBudgetSeconds,
+                         std::string volume)
+    : window_(window),
+      chunks_(chunks),
+      settings_(settings),
+      budget_(frameBudgetSeconds),
+      volume_(std::move(volume)) {}
+
+SessionResult OrbitWindow::stream(ViewSession& session) {
+    std::atomic<bool> done = false;
+    std::exception_ptr failure;
+    SessionResult result;
+    std::thread worker([&] {
+        try {
+            result = session.run();
+        } catch (...) {
+            failure = std::current_exception();
+        }
+        done = true;
+    });
+    // Waits of 10 ms at most between frames: a new chunk or the end of the
+    // stream shows within that, and an idle window costs nothing.
+    while (!done) {
+        if (window_.closed())
+            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+        else
+            step(0.01);
+    }
+    worker.join();
+    if (failure) std::rethrow_exception(failure);
+    return result;
+}
+
+void OrbitWindow::step(double waitSeconds) {
+    window_.waitEvents(waitSeconds);
+    if (!haveCloud()) return;
+    const PointerDrag d = window_.takeDrag();
+    orbit_->drag(d.dx, d.dy);
+    // While the button is held the next drag is due any moment: draw only
+    // what it moved, and refine once it is released.
+    if (d.held && d.dx == 0 && d.dy == 0) return;
+    if (orbit_->update()) show();
+}
+
+void OrbitWindow::show() {
+    char title[200];
+    const Accumulator& image = orbit_->image();
+    std::snprintf(title, sizeof title,
+                  "mcvr-client  %s  %s samples  %.2f gray RMS  azimuth %.1f  elevation %.1f",
+                  volume_.c_str(), formatCount(image.total()).c_str(),
+                  image.total() ? estimatedRmsGray(image, settings_.brightness) : 0.0,
+                  orbit_->view().azimuthDeg, orbit_->view().elevationDeg);
+    window_.show(quantize(image, settings_.brightness), 1, title);
+}
+
+// The view is made once the stream has named its cloud.
+bool OrbitWindow::haveCloud() {
+    if (orbit_) return true;
+    const auto cloud = chunks_.cloud();
+    if (cloud) orbit_.emplace(*cloud, chunks_, settings_.view, settings_.size, budget_);
+    return cloud.has_value();
+}
+
+void OrbitWindow::complete() {
+    if (!haveCloud()) return;
+    while (orbit_->update()) {
+    }
+    show();
+}
+
+void OrbitWindow::untilClosed() {
+    while (!window_.closed()) step(0.05);
+}
+
+ViewParams OrbitWindow::view() const {
+    return orbit_ ? orbit_->view() : settings_.view;
+}
+
+uint64_t OrbitWindow::samples() const {
+    return orbit_ ? orbit_->image().total() : 0;
+}
+
+DragRecord OrbitWindow::drags() const {
+    return orbit_ ? orbit_->drags() : DragRecord{};
+}
+
+}  // namespace mcvr::client
