@@ -302,7 +302,12 @@ TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
     const nlohmann::json ready =
         waitForCloud("/api/v1/volumes/blob/cloud?samples=1M&coding=plain&chunks=64K");
     ASSERT_EQ(ready["state"], "ready");
-    for (int round = 0; round < 3; ++round) {
+    // The overflow lands on a write in flight in some rounds only, and on
+    // one whose completion is already due in fewer still (where clearing
+    // the whole queue freed its buffers and popped an empty deque: a double
+    // free in about one round of ten); twenty rounds nearly always find it.
+    constexpr int kRounds = 20;
+    for (int round = 0; round < kRounds; ++round) {
         SCOPED_TRACE(round);
         RawStream s(port, "blob", 4096);
         s.greet();
@@ -311,9 +316,14 @@ TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
         s.sendText(serialize(ClientMessage{st}));
         ASSERT_TRUE(std::holds_alternative<CloudDescription>(afterProgress(s)));
         // Acks of frames never sent: each answered by a bad_request error
-        // that does not close, queued behind the frames.
-        for (int i = 0; i < 200; ++i) s.sendText(serialize(ClientMessage{Ack{999, 0, 0}}));
+        // that does not close, queued behind the frames. The server may
+        // close before the last of them: sending then fails.
         bool closed = false;
+        try {
+            for (int i = 0; i < 200; ++i) s.sendText(serialize(ClientMessage{Ack{999, 0, 0}}));
+        } catch (const boost::system::system_error&) {
+            closed = true;
+        }
         for (int i = 0; i < 400 && !closed; ++i) {
             bool binary = false;
             try {
@@ -326,9 +336,10 @@ TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
         EXPECT_TRUE(closed) << "the server did not close a client that does not read";
     }
     const char* limit = "mcvr_http_connections_closed_total{reason=\"limit\"}";
-    for (int i = 0; i < 100 && (metric(limit) < 3 || metric("mcvr_stream_queued_bytes") != 0); ++i)
+    for (int i = 0; i < 100 && (metric(limit) < kRounds || metric("mcvr_stream_queued_bytes") != 0);
+         ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    EXPECT_EQ(metric(limit), 3);
+    EXPECT_EQ(metric(limit), kRounds);
     EXPECT_TRUE(logHas("the client does not read its messages"));
     EXPECT_EQ(metric("mcvr_stream_queued_bytes"), 0) << "frame bytes still counted as queued";
     // The server still streams to a well-behaved client.
