@@ -48,10 +48,13 @@ void OrbitWindow::step(double waitSeconds) {
     window_.waitEvents(waitSeconds);
     if (!haveCloud()) return;
     const PointerDrag d = window_.takeDrag();
+    const auto now = std::chrono::steady_clock::now();
+    const bool moved = d.dx != 0 || d.dy != 0;
+    if (moved) lastMotion_ = now;
     orbit_->drag(d.dx, d.dy);
-    // While the button is held the next drag is due any moment: draw only
-    // what it moved, and refine once it is released.
-    if (d.held && d.dx == 0 && d.dy == 0) return;
+    // While the button is held the next drag is due any moment: draw what
+    // it moved, and refine once it is released or the pointer has rested.
+    if (!moved && d.held && now - lastMotion_ < kRest) return;
     if (orbit_->update()) show();
 }
 

@@ -4,6 +4,7 @@
 // window, draws the OrbitView's frames and shows them, so that the view
 // keeps moving however long a frame of the stream takes to arrive.
 
+#include <chrono>
 #include <optional>
 #include <string>
 
@@ -46,6 +47,9 @@ class OrbitWindow {
     double budget_;
     std::string volume_;
     std::optional<OrbitView> orbit_;
+    std::chrono::steady_clock::time_point lastMotion_{};
+    /// A held pointer that has not moved for this long counts as still.
+    static constexpr std::chrono::milliseconds kRest{150};
 };
 
 }  // namespace mcvr::client
