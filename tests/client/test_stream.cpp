@@ -22,7 +22,7 @@ using client::StreamRequest;
 using client::ViewSession;
 using client::ViewSettings;
 
-// 1M samples in chunks of 4K doubling to 64K: 20 chunks, enough for
+// 1M samples in chunks of 4K doubling to 16K: 66 chunks, enough for
 // several frames.
 constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 constexpr uint64_t kChunk = 65536;
@@ -99,11 +99,11 @@ TEST_F(StreamTest, FinalImageEqualsOfflineRenderOfTheSamePrefix) {
     startServer();
     const ViewSettings v = settings("a");
     ProgressiveView view(v);
-    // 300000 samples round up to a whole chunk: 4K + 8K + 16K + 32K + 4 * 64K.
+    // 300000 samples round up to a whole chunk: 4K + 8K + 18 * 16K.
     const SessionResult r = run(request(SampleCountStop{300000}), view);
     EXPECT_EQ(r.reason, DoneReason::StopRuleMet);
     EXPECT_EQ(r.samples, endFor(300000));
-    EXPECT_EQ(r.samples, 323584u);
+    EXPECT_EQ(r.samples, 307200u);
     EXPECT_EQ(r.reconnects, 0);
     EXPECT_GE(r.frames, 2u);  // the first frame is one chunk
     ASSERT_EQ(r.cloud.size(), 32u);
@@ -284,6 +284,64 @@ TEST_F(StreamTest, MalformedMessagesGetAnErrorAndTheServerCarriesOn) {
     }
     EXPECT_GE(metric("mcvr_stream_errors_total{code=\"bad_message\"}"), 3);
     EXPECT_EQ(metric("mcvr_stream_errors_total{code=\"limit_exceeded\"}"), 1);
+    // The server still streams to a well-behaved client.
+    ProgressiveView view(settings("after"));
+    const SessionResult r = run(request(SampleCountStop{kChunk}), view);
+    EXPECT_EQ(r.samples, endFor(kChunk));
+}
+
+// A client that never reads while its own messages pile up answers behind
+// a frame the server is still writing: the server must close it for the
+// queue's limit without dropping the message in flight (its write still
+// reads the buffers, and its completion pops it), count every frame byte it
+// held back out of the metrics, and carry on.
+TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
+    startServer();
+    // Plain 64K-sample chunks: each frame is 393 KB, far more than the
+    // stalled peer's socket buffers take, so the first write stays in flight.
+    const nlohmann::json ready =
+        waitForCloud("/api/v1/volumes/blob/cloud?samples=1M&coding=plain&chunks=64K");
+    ASSERT_EQ(ready["state"], "ready");
+    // The overflow lands on a write in flight in some rounds only, and on
+    // one whose completion is already due in fewer still (where clearing
+    // the whole queue freed its buffers and popped an empty deque: a double
+    // free in about one round of ten); twenty rounds nearly always find it.
+    constexpr int kRounds = 20;
+    for (int round = 0; round < kRounds; ++round) {
+        SCOPED_TRACE(round);
+        RawStream s(port, "blob", 4096);
+        s.greet();
+        Stream st;
+        st.cloud.id = CloudId::fromHex(ready["hash"].get<std::string>());
+        s.sendText(serialize(ClientMessage{st}));
+        ASSERT_TRUE(std::holds_alternative<CloudDescription>(afterProgress(s)));
+        // Acks of frames never sent: each answered by a bad_request error
+        // that does not close, queued behind the frames. The server may
+        // close before the last of them: sending then fails.
+        bool closed = false;
+        try {
+            for (int i = 0; i < 200; ++i) s.sendText(serialize(ClientMessage{Ack{999, 0, 0}}));
+        } catch (const boost::system::system_error&) {
+            closed = true;
+        }
+        for (int i = 0; i < 400 && !closed; ++i) {
+            bool binary = false;
+            try {
+                s.readRaw(&binary);
+            } catch (const boost::system::system_error& e) {
+                closed = e.code() != boost::asio::error::would_block &&
+                         e.code() != boost::asio::error::try_again;
+            }
+        }
+        EXPECT_TRUE(closed) << "the server did not close a client that does not read";
+    }
+    const char* limit = "mcvr_http_connections_closed_total{reason=\"limit\"}";
+    for (int i = 0; i < 100 && (metric(limit) < kRounds || metric("mcvr_stream_queued_bytes") != 0);
+         ++i)
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    EXPECT_EQ(metric(limit), kRounds);
+    EXPECT_TRUE(logHas("the client does not read its messages"));
+    EXPECT_EQ(metric("mcvr_stream_queued_bytes"), 0) << "frame bytes still counted as queued";
     // The server still streams to a well-behaved client.
     ProgressiveView view(settings("after"));
     const SessionResult r = run(request(SampleCountStop{kChunk}), view);
