@@ -191,6 +191,7 @@ void RenderSocketSession::writeNext() {
 
 void RenderSocketSession::onWrite(beast::error_code ec, size_t) {
     writing_ = false;
+    if (closed_) return queue_.clear();  // closed while this write was in flight
     if (ec) return close(ec == beast::error::timeout ? "timeout" : "client");
     const Outgoing& front = queue_.front();
     if (front.image && !imageNext_) {
@@ -213,7 +214,12 @@ void RenderSocketSession::close(const std::string& reason) {
     closed_ = true;
     if (producer_) producer_->cancel();
     producer_.reset();
-    queue_.clear();
+    // A write in flight still reads the front's buffers (a close waits for
+    // it): the front goes when that write completes.
+    if (writing_)
+        queue_.erase(std::next(queue_.begin()), queue_.end());
+    else
+        queue_.clear();
     context_.metrics.connectionClosed(reason);
     if (reason == "shutdown")
         ws_.async_close(websocket::close_code::going_away,

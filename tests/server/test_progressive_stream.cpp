@@ -227,7 +227,12 @@ TEST_F(Progressive, ADroppedClientFreesItsWorkerAndNetworkThreadsStayFree) {
 /// A blocking WebSocket client of /render/ws.
 class RenderSocket {
   public:
-    RenderSocket(uint16_t port, const std::string& volume) : ws_(io_) {
+    /// `receiveBufferBytes` > 0 shrinks the socket's receive buffer, so that
+    /// a client that stops reading stalls the server's write at once.
+    RenderSocket(uint16_t port, const std::string& volume, int receiveBufferBytes = 0) : ws_(io_) {
+        ws_.next_layer().open(net::ip::tcp::v4());
+        if (receiveBufferBytes > 0)
+            ws_.next_layer().set_option(net::socket_base::receive_buffer_size(receiveBufferBytes));
         ws_.next_layer().connect({net::ip::make_address("127.0.0.1"), port});
         ws_.handshake("127.0.0.1", "/api/v1/volumes/" + volume + "/render/ws");
     }
@@ -236,6 +241,7 @@ class RenderSocket {
         ws_.write(net::buffer(view.dump()));
     }
     /// The next frame (its JSON and image) or error (JSON, no image).
+    void readOne(boost::beast::flat_buffer& b) { ws_.read(b); }
     std::pair<nlohmann::json, std::string> next() {
         boost::beast::flat_buffer b;
         ws_.read(b);
@@ -309,6 +315,26 @@ TEST_F(Progressive, WebSocketFramesRefineAndANewViewCancelsTheOld) {
     EXPECT_EQ(lastImage, still.body);
     const double rmse = std::stod(still.header("x-estimated-rmse"));  // six digits
     EXPECT_NEAR(last["estimatedRmse"].get<double>(), rmse, 1e-5 * rmse);
+}
+
+TEST_F(Progressive, StoppingWhileAWebSocketFrameIsBeingWrittenIsClean) {
+    startServer();
+    ASSERT_EQ(render("width=8&height=8&samples=1000").status, 200);
+    RenderSocket ws(port, "blob", 4096);
+    // Float frames of 2048² are megabytes: the server's write of the first
+    // image stalls in the socket, since this client reads only its text.
+    ws.send({{"width", 2048}, {"height", 2048}, {"samples", 1000000}, {"format", "exr"}});
+    boost::beast::flat_buffer text;
+    ws.readOne(text);
+    ASSERT_NE(boost::beast::buffers_to_string(text.data()).find("\"frame\""), std::string::npos);
+    std::this_thread::sleep_for(std::chrono::milliseconds(200));  // the image write is under way
+    // The close must neither free the buffers of the write in flight nor
+    // wait for the client: stop() returns, and the close is counted.
+    server->stop();
+    EXPECT_NE(
+        server->metrics().text().find("mcvr_http_connections_closed_total{reason=\"shutdown\"} 1"),
+        std::string::npos)
+        << server->metrics().text();
 }
 
 }  // namespace
