@@ -4,6 +4,7 @@ target_sources(mcvr_core PRIVATE
   cloud_header.cpp
   cloud_reader.cpp
   cloud_writer.cpp
+  gap_coder.cpp
   image_target.cpp
   point_cloud.cpp
   position_grid.cpp

@@ -23,7 +23,10 @@
 // Keeping the quotients apart from the remainders lets the reader take all
 // the unary codes of a 64-bit word with one count-trailing-zeros each and
 // the remainders with one shift each, so that no long chain of dependent
-// operations runs through every gap.
+// operations runs through every gap. With AVX-512 (VBMI2) a whole block
+// decodes without a loop over its gaps: one byte compress gives the ends of
+// the unary codes of 64 bits, and one byte permute and shift the remainders
+// of 16 gaps (decodeWideBlock).
 //
 // The writer takes for each block the k that makes it shortest, counting the
 // bits of the k code, among the previous block's k and those from 3 below
@@ -39,6 +42,7 @@
 #include <vector>
 
 #include "core/cloud/cloud_format.h"
+#include "core/util/cpu_features.h"
 
 namespace mcvr {
 
@@ -147,13 +151,23 @@ class GapWriter {
     int count_ = 0;
 };
 
+/// Decodes one whole block of kGapBlock gaps whose k is `k`, the unary codes
+/// starting at bit `start` of `data` (bits past `size` read as zero), into
+/// `gaps`, and sets `end` to the bit after its last remainder. Returns false,
+/// with `gaps` and `end` undefined, for a block with an escaped gap, which
+/// the scalar reader then decodes. Needs hasAvx512Vbmi2().
+bool decodeWideBlock(const uint8_t* data, size_t size, uint64_t start, int k, uint64_t* gaps,
+                     uint64_t& end);
+
 /// Reads Rice-coded gaps a block at a time. Reading past the end yields
 /// zero bits and is reported by finish(), so corrupted input costs time
 /// bounded by the number of gaps asked for, never an out-of-bounds read.
 class GapReader {
   public:
-    GapReader(std::span<const uint8_t> in, uint64_t initialMean)
-        : bits_{in.data(), in.size()}, k_(riceParameterFor(initialMean)) {
+    /// `wide` chooses decodeWideBlock for whole blocks without escapes;
+    /// both ways give the same gaps and the same finish().
+    GapReader(std::span<const uint8_t> in, uint64_t initialMean, bool wide = hasAvx512Vbmi2())
+        : bits_{in.data(), in.size()}, k_(riceParameterFor(initialMean)), wide_(wide) {
         bits_.refill();
     }
 
@@ -162,9 +176,15 @@ class GapReader {
         // A local copy stays in registers: stores to `gaps` cannot alias it.
         Bits b = bits_;
         readK(b);
-        const uint32_t escaped = quotients(b, gaps, count);
-        remainders(b, gaps, count);
-        if (escaped != 0) escapes(b, gaps, escaped);
+        uint64_t end = 0;
+        if (wide_ && count == kGapBlock &&
+            decodeWideBlock(b.begin, b.size, b.bitPosition(), k_, gaps, end)) {
+            b.seek(end);
+        } else {
+            const uint32_t escaped = quotients(b, gaps, count);
+            remainders(b, gaps, count);
+            if (escaped != 0) escapes(b, gaps, escaped);
+        }
         bits_ = b;
     }
 
@@ -173,7 +193,7 @@ class GapReader {
     /// for a stream that is truncated, too long or forged.
     bool finish() const {
         if (malformed_) return false;
-        const uint64_t used = 8 * bits_.position - uint64_t(bits_.available);
+        const uint64_t used = bits_.bitPosition();
         if (used > 8 * uint64_t(bits_.size) || (used + 7) / 8 != bits_.size) return false;
         const int tail = int(used % 8);
         return tail == 0 || (bits_.begin[bits_.size - 1] >> tail) == 0;
@@ -190,6 +210,18 @@ class GapReader {
         void consume(int n) {
             buffer >>= n;
             available -= n;
+        }
+
+        // The stream bit the buffer starts at.
+        uint64_t bitPosition() const { return 8 * position - uint64_t(available); }
+
+        // Restarts the buffer at stream bit `bit`.
+        void seek(uint64_t bit) {
+            position = size_t(bit >> 3);
+            buffer = 0;
+            available = 0;
+            refill();
+            consume(int(bit & 7));
         }
 
         // Keeps at least 56 bits buffered: whole bytes from `position` on.
@@ -304,6 +336,7 @@ class GapReader {
 
     Bits bits_;
     int k_;
+    bool wide_;
     bool malformed_ = false;
 };
 

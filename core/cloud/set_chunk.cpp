@@ -230,6 +230,37 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
     state.bad |= bad || outside != 0;
 }
 
+// CounterRng's SplitMix64 constants: the vector jitter repeats its hash.
+constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull, kMix1 = 0xbf58476d1ce4e5b9ull,
+                   kMix2 = 0x94d049bb133111ebull, kRngSeedMix = 0x6a09e667f3bcc909ull;
+
+#define MCVR_AVX512DQ __attribute__((target("avx512f,avx512dq")))
+
+MCVR_AVX512DQ inline __m512i mix(__m512i z) {
+    z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 30));
+    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(kMix1)));
+    z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 27));
+    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(kMix2)));
+    return _mm512_xor_si512(z, _mm512_srli_epi64(z, 31));
+}
+
+// Slots from an even `first` on: the hash of counter k holds slots 2k (low
+// half) and 2k + 1 (high half), so the hashes of eight consecutive
+// counters, stored as they are, are the jitter of 16 consecutive slots.
+MCVR_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t* out) {
+    constexpr uint64_t step = CounterRng::kStreams * kGolden;
+    __m512i counter = _mm512_add_epi64(
+        _mm512_set1_epi64(int64_t(counter0 + (first >> 1) * step)),
+        _mm512_mullo_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0), _mm512_set1_epi64(step)));
+    const __m512i advance = _mm512_set1_epi64(int64_t(8 * step));
+    for (int i = 0; i < n; i += 16) {
+        const int lanes = std::min(16, n - i);
+        _mm512_mask_storeu_epi32(out + i, __mmask16((1u << lanes) - 1), mix(counter));
+        counter = _mm512_add_epi64(counter, advance);
+    }
+}
+
+#undef MCVR_AVX512DQ
 #pragma GCC diagnostic pop
 #undef MCVR_AVX512
 
@@ -243,6 +274,25 @@ void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stor
 }
 
 }  // namespace
+
+CellJitter::CellJitter(uint64_t seed)
+    : rng_(seed ^ kCellJitterKey),
+      counter0_(CounterRng::mix(seed ^ kCellJitterKey ^ kRngSeedMix) + kGolden) {}
+
+void CellJitter::fill(uint64_t first, int n, uint32_t* out) const {
+    // Chunks start at even samples but for odd chunk sizes.
+    if ((first & 1) == 0 && hasAvx512Vbmi2()) return fillAvx512(counter0_, first, n, out);
+    fillScalar(first, n, out);
+}
+
+void CellJitter::fillScalar(uint64_t first, int n, uint32_t* out) const {
+    uint64_t bits = rng_.bits(first >> 1, 0);
+    for (int i = 0; i < n; ++i) {
+        const uint64_t g = first + uint64_t(i);
+        if ((g & 1) == 0) bits = rng_.bits(g >> 1, 0);
+        out[i] = uint32_t(bits >> (32 * (g & 1)));
+    }
+}
 
 void useSetCoding(CloudHeader& header, double precision) {
     header.chunkCoding = ChunkCoding::Set;

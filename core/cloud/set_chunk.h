@@ -30,20 +30,19 @@ void useSetCoding(CloudHeader& header, double precision);
 /// two samples.
 class CellJitter {
   public:
-    explicit CellJitter(uint64_t seed) : rng_(seed ^ kCellJitterKey) {}
+    explicit CellJitter(uint64_t seed);
     uint32_t at(uint64_t g) const { return uint32_t(rng_.bits(g >> 1, 0) >> (32 * (g & 1))); }
-    /// The jitter of slots [first, first + n) into out[0, n).
-    void fill(uint64_t first, int n, uint32_t* out) const {
-        uint64_t bits = rng_.bits(first >> 1, 0);
-        for (int i = 0; i < n; ++i) {
-            const uint64_t g = first + uint64_t(i);
-            if ((g & 1) == 0) bits = rng_.bits(g >> 1, 0);
-            out[i] = uint32_t(bits >> (32 * (g & 1)));
-        }
-    }
+    /// The jitter of slots [first, first + n) into out[0, n): with
+    /// AVX-512, eight hashes at a time, the same bits as at().
+    void fill(uint64_t first, int n, uint32_t* out) const;
+    /// The same without vector instructions.
+    void fillScalar(uint64_t first, int n, uint32_t* out) const;
 
   private:
     CounterRng rng_;
+    // What CounterRng::bits(k, 0) hashes, key + (8 k + 1) golden, at k = 0:
+    // the vector path steps it itself (a test holds it to at()).
+    uint64_t counter0_;
 };
 
 /// Bounds on the payload of a set-coded chunk of `count` samples: the

@@ -9,4 +9,11 @@ bool hasAvx512() {
     return has;
 }
 
+bool hasAvx512Vbmi2() {
+    static const bool has = hasAvx512() && __builtin_cpu_supports("avx512dq") &&
+                            __builtin_cpu_supports("avx512vbmi") &&
+                            __builtin_cpu_supports("avx512vbmi2");
+    return has;
+}
+
 }  // namespace mcvr

@@ -8,4 +8,9 @@ namespace mcvr {
 /// AVX-512 with the byte, word and 128/256-bit forms (F, BW, VL).
 bool hasAvx512();
 
+/// hasAvx512() plus the quadword multiply (DQ) and the byte permutes and
+/// compresses (VBMI, VBMI2): Ice Lake, Zen 4 and later. The bit-stream
+/// decoders need them.
+bool hasAvx512Vbmi2();
+
 }  // namespace mcvr

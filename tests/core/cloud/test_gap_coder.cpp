@@ -8,9 +8,11 @@
 #include <algorithm>
 #include <cmath>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "core/cloud/gap_coder.h"
+#include "core/util/cpu_features.h"
 
 namespace mcvr {
 namespace {
@@ -25,8 +27,8 @@ std::vector<uint8_t> encode(const std::vector<uint64_t>& gaps, uint64_t mean) {
 
 // Decodes `count` gaps; `ended` says whether the stream ended exactly there.
 std::vector<uint64_t> decode(std::span<const uint8_t> bytes, size_t count, uint64_t mean,
-                             bool* ended) {
-    GapReader reader(bytes, mean);
+                             bool* ended, bool wide = hasAvx512Vbmi2()) {
+    GapReader reader(bytes, mean, wide);
     std::vector<uint64_t> gaps(count);
     for (size_t b = 0; b < count; b += kGapBlock)
         reader.block(&gaps[b], int(std::min<size_t>(kGapBlock, count - b)));
@@ -147,6 +149,41 @@ TEST(GapCoder, RejectsEscapesTheWriterWouldNotWrite) {
     const std::vector<uint8_t> bigK = {uint8_t(31 << 2), 0x80, 0, 0, 0, 0};
     (void)decode(bigK, 1, 0, &ended);
     EXPECT_FALSE(ended);
+}
+
+// The vector block decoder against the scalar one: the same gaps and the
+// same verdict on the stream, for streams the writer writes (with escapes,
+// k codes of every kind, ends inside and at a block) and for damaged ones.
+TEST(GapCoder, WideAndScalarReadersAgree) {
+    if (!hasAvx512Vbmi2()) GTEST_SKIP() << "this processor has no AVX-512 VBMI2";
+    std::mt19937_64 rng(21);
+    const auto agree = [](std::span<const uint8_t> bytes, size_t count, uint64_t mean,
+                          const std::string& what) {
+        bool wideEnded = false, scalarEnded = false;
+        const auto wide = decode(bytes, count, mean, &wideEnded, true);
+        const auto scalar = decode(bytes, count, mean, &scalarEnded, false);
+        EXPECT_EQ(wide, scalar) << what;
+        EXPECT_EQ(wideEnded, scalarEnded) << what;
+    };
+    for (int trial = 0; trial < 400; ++trial) {
+        const double mean = std::exp2(double(rng() % 26));
+        std::geometric_distribution<uint64_t> geometric(1.0 / (1.0 + mean));
+        std::vector<uint64_t> gaps(rng() % 300);
+        for (uint64_t& g : gaps) {
+            g = geometric(rng);
+            if (rng() % 64 == 0) g <<= rng() % 30;  // some escapes and k jumps
+        }
+        std::vector<uint8_t> bytes = encode(gaps, uint64_t(mean));
+        const std::string what = "trial " + std::to_string(trial);
+        agree(bytes, gaps.size(), uint64_t(mean), what);
+        if (bytes.empty()) continue;
+        agree(std::span(bytes).first(rng() % bytes.size()), gaps.size(), uint64_t(mean),
+              what + " truncated");
+        bytes[rng() % bytes.size()] ^= uint8_t(1u << (rng() % 8));
+        agree(bytes, gaps.size(), uint64_t(mean), what + " with a flipped bit");
+        for (uint8_t& b : bytes) b = uint8_t(rng());
+        agree(bytes, gaps.size(), uint64_t(mean), what + " random bytes");
+    }
 }
 
 }  // namespace

@@ -103,6 +103,26 @@ TEST(SetChunk, RoundTripIsExactAtThePrecisionForRandomSets) {
             }
 }
 
+// fill() hashes eight counters at a time where the processor can; it must
+// give at()'s bits for every start (odd ones too) and length.
+TEST(SetChunk, JitterFillGivesTheBitsOfAt) {
+    for (const uint64_t seed : {uint64_t(0), uint64_t(12345), ~uint64_t(0)}) {
+        const CellJitter jitter(seed);
+        for (const uint64_t first : {uint64_t(0), uint64_t(1), uint64_t(4096), uint64_t(77777),
+                                     (uint64_t(1) << 40) + 2})
+            for (const int n : {1, 2, 15, 16, 17, 32, 100}) {
+                std::vector<uint32_t> filled(static_cast<size_t>(n)), scalar(filled.size());
+                jitter.fill(first, n, filled.data());
+                jitter.fillScalar(first, n, scalar.data());
+                for (int i = 0; i < n; ++i) {
+                    ASSERT_EQ(filled[size_t(i)], jitter.at(first + uint64_t(i)))
+                        << "seed " << seed << " slot " << first + uint64_t(i);
+                    ASSERT_EQ(scalar[size_t(i)], jitter.at(first + uint64_t(i)));
+                }
+            }
+    }
+}
+
 TEST(SetChunk, EmptyAndOneSampleChunks) {
     const PointCloud cloud = test::makeCloudFor(
         test::makeSetHeader(5, {}, 10, 0.25, PositionEncoding::UNorm16, kAttributes));

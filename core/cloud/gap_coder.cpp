@@ -1,0 +1,136 @@
+#include "core/cloud/gap_coder.h"
+
+#include <bit>
+#include <cstring>
+
+#include <immintrin.h>
+
+namespace mcvr {
+namespace {
+
+#define MCVR_WIDE                                                                \
+    __attribute__((                                                              \
+        target("avx512f,avx512bw,avx512vl,avx512dq,avx512vbmi,avx512vbmi2,bmi2," \
+               "popcnt")))
+
+// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
+// start from (maybe-uninitialized, uninitialized), which the instructions
+// never do.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#pragma GCC diagnostic ignored "-Wuninitialized"
+
+// Without escapes the unary codes of a block take at most 32 bits each.
+constexpr int kMaxUnaryWords = kGapBlock * kRiceEscape / 64;
+
+// The 64 bytes from byte `at` on, zero past `size`: a masked load touches
+// no byte it leaves out, so the end of the stream needs no copy.
+MCVR_WIDE inline __m512i bytesAt(const uint8_t* data, size_t size, uint64_t at) {
+    if (at >= size) return _mm512_setzero_si512();
+    const uint64_t left = size - at;
+    const __mmask64 mask = left >= 64 ? ~__mmask64(0) : (__mmask64(1) << left) - 1;
+    return _mm512_maskz_loadu_epi8(mask, data + at);
+}
+
+// The 64 stream bits from bit `bit` on.
+MCVR_WIDE inline uint64_t bitsAt(const uint8_t* data, size_t size, uint64_t bit) {
+    const uint64_t at = bit >> 3;
+    uint64_t lo = 0, hi = 0;
+    if (at + 16 <= size) [[likely]] {
+        std::memcpy(&lo, data + at, 8);
+        std::memcpy(&hi, data + at + 8, 8);
+    } else {
+        const __m128i v = _mm512_castsi512_si128(bytesAt(data, size, at));
+        lo = uint64_t(_mm_cvtsi128_si64(v));
+        hi = uint64_t(_mm_extract_epi64(v, 1));
+    }
+    const unsigned shift = unsigned(bit & 7);
+    return shift == 0 ? lo : lo >> shift | hi << (64 - shift);
+}
+
+// Where each of the first kGapBlock unary codes from `start` ends (the bit
+// of its one, counted from `start`), as 16-bit lanes; false when they do
+// not end within kMaxUnaryWords words, which only an escape allows.
+MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends) {
+    alignas(64) uint16_t at[2 * kGapBlock];
+    const __m512i byteIndex = _mm512_set_epi8(
+        63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
+        40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
+        17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    int found = 0;
+    for (int word = 0; found < kGapBlock; ++word) {
+        if (word == kMaxUnaryWords) return false;
+        const uint64_t bits = bitsAt(data, size, start + 64 * uint64_t(word));
+        // The indices of the word's one bits, lowest first, in its first
+        // popcount bytes; the first 32 of them widened after those found.
+        const __m512i ones = _mm512_maskz_compress_epi8(bits, byteIndex);
+        const __m512i wide = _mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones));
+        _mm512_storeu_si512(at + found,
+                            _mm512_add_epi16(wide, _mm512_set1_epi16(short(64 * word))));
+        found += std::popcount(bits);
+    }
+    ends = _mm512_load_si512(at);
+    return true;
+}
+
+// The 16 remainders of k bits from stream bit `bit` on, as 32-bit lanes:
+// each lane gathers the four bytes its bits lie in by one byte permute
+// (k <= 24 and a start within a byte keep them within four), then shifts.
+MCVR_WIDE inline __m512i remainders16(const uint8_t* data, size_t size, uint64_t bit, int k) {
+    const __m512i window = bytesAt(data, size, bit >> 3);
+    const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512i offset = _mm512_add_epi32(_mm512_set1_epi32(int(bit & 7)),
+                                            _mm512_mullo_epi32(lane, _mm512_set1_epi32(k)));
+    const __m512i index = _mm512_add_epi32(
+        _mm512_mullo_epi32(_mm512_srli_epi32(offset, 3), _mm512_set1_epi32(0x01010101)),
+        _mm512_set1_epi32(0x03020100));
+    const __m512i bytes = _mm512_permutexvar_epi8(index, window);
+    const __m512i shifted =
+        _mm512_srlv_epi32(bytes, _mm512_and_si512(offset, _mm512_set1_epi32(7)));
+    return _mm512_and_si512(shifted, _mm512_set1_epi32(int((uint32_t(1) << k) - 1)));
+}
+
+// Gaps (q << k) | r of 16 lanes, stored as 64-bit values.
+MCVR_WIDE inline void storeGaps(__m256i quotients, __m512i remainders, int k, uint64_t* gaps) {
+    const __m512i q = _mm512_cvtepu16_epi32(quotients);
+    const __m512i g = _mm512_or_si512(_mm512_sll_epi32(q, _mm_cvtsi32_si128(k)), remainders);
+    _mm512_storeu_si512(gaps, _mm512_cvtepu32_epi64(_mm512_castsi512_si256(g)));
+    _mm512_storeu_si512(gaps + 8, _mm512_cvtepu32_epi64(_mm512_extracti64x4_epi64(g, 1)));
+}
+
+MCVR_WIDE bool wideBlock(const uint8_t* data, size_t size, uint64_t start, int k, uint64_t* gaps,
+                         uint64_t& end) {
+    __m512i ends;
+    if (!unaryEnds(data, size, start, ends)) return false;
+    // q_i = end_i - end_(i-1) - 1, with end_(-1) = -1.
+    const __m512i previousLane =
+        _mm512_set_epi16(30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12,
+                         11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0, 0);
+    const __m512i previous =
+        _mm512_mask_permutexvar_epi16(_mm512_set1_epi16(-1), ~__mmask32(1), previousLane, ends);
+    const __m512i quotients =
+        _mm512_sub_epi16(_mm512_sub_epi16(ends, previous), _mm512_set1_epi16(1));
+    if (_mm512_cmpge_epu16_mask(quotients, _mm512_set1_epi16(kRiceEscape)) != 0) return false;
+    const uint64_t unaryBits =
+        uint64_t(_mm_extract_epi16(_mm512_extracti32x4_epi32(ends, 3), 7)) + 1;
+    const uint64_t first = start + unaryBits;
+    storeGaps(_mm512_castsi512_si256(quotients), remainders16(data, size, first, k), k, gaps);
+    storeGaps(_mm512_extracti64x4_epi64(quotients, 1),
+              remainders16(data, size, first + 16 * uint64_t(k), k), k, gaps + 16);
+    end = first + uint64_t(kGapBlock * k);
+    return true;
+}
+
+#pragma GCC diagnostic pop
+#undef MCVR_WIDE
+
+}  // namespace
+
+// A plain function around the vector one: a declaration with a target
+// attribute would make C++ overloads of function versions.
+bool decodeWideBlock(const uint8_t* data, size_t size, uint64_t start, int k, uint64_t* gaps,
+                     uint64_t& end) {
+    return wideBlock(data, size, start, k, gaps, end);
+}
+
+}  // namespace mcvr
