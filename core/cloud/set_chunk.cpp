@@ -141,7 +141,7 @@ __attribute__((target("bmi2"))) void decodeUnormPext(const PositionGrid& grid,
 }
 
 // The unorm16 loop with AVX-512 (F, BW, VL), eight samples at a time:
-// codes as above, then the cells by the magic-bit compaction of each axis,
+// codes as running sums of eight gaps, then the cells by the magic-bit compaction of each axis,
 // the jitter slices and positions by shifts, and the three coordinates of
 // eight samples interleaved by one word permutation into one masked store.
 // It writes the positions place() writes.
@@ -171,6 +171,14 @@ MCVR_AVX512 inline __m512i compactAxis(__m512i c) {
     return step(x, 16, 0xffffull);
 }
 
+// The running sums of eight lanes, in three shifted adds.
+MCVR_AVX512 inline __m512i prefixSum(__m512i x) {
+    const __m512i zero = _mm512_setzero_si512();
+    x = _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 7));
+    x = _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 6));
+    return _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 4));
+}
+
 MCVR_AVX512 inline __m128i unormAxis(const UnormVectorGrid& g, int a, __m512i codes,
                                      __m512i jitter) {
     const __m512i cell = compactAxis(_mm512_srlv_epi64(codes, _mm512_set1_epi64(a)));
@@ -197,25 +205,24 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
         for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(8 * a + i);
     const __m512i interleave = _mm512_load_si512(order);
 
-    uint64_t gaps[kGapBlock], codes[kGapBlock];
+    uint64_t gaps[kGapBlock];
     uint32_t jitters[kGapBlock];
-    uint64_t code = state.code, outside = 0;
-    const uint64_t outsideBits = grid.outsideBits();
-    bool bad = false;
+    __m512i code = _mm512_set1_epi64(int64_t(state.code)), outside = _mm512_setzero_si512();
+    const __m512i outsideBits = _mm512_set1_epi64(int64_t(grid.outsideBits()));
+    __mmask8 wrapped = 0;
     for (uint32_t b = 0; b < n; b += kGapBlock) {
         const int m = int(std::min<uint32_t>(kGapBlock, n - b));
         state.reader.block(gaps, m);
         state.jitter.fill(state.slot + b, m, jitters);
-        for (int i = 0; i < m; ++i) {
-            code += gaps[i];
-            bad |= code < gaps[i];  // wrapped past 2^64
-            outside |= code & outsideBits;
-            codes[i] = code;
-        }
         for (int i = 0; i < m; i += 8, out += 24) {
             const int lanes = std::min(8, m - i);
             const __mmask8 mask = __mmask8((1u << lanes) - 1);
-            const __m512i c = _mm512_maskz_loadu_epi64(mask, codes + i);
+            // Lanes past m add zero gaps and repeat the last code.
+            const __m512i gap = _mm512_maskz_loadu_epi64(mask, gaps + i);
+            const __m512i c = _mm512_add_epi64(code, prefixSum(gap));
+            wrapped |= _mm512_cmplt_epu64_mask(c, gap);  // wrapped past 2^64
+            outside = _mm512_ternarylogic_epi64(outside, c, outsideBits, 0xF8);  // |= c & bits
+            code = _mm512_permutexvar_epi64(_mm512_set1_epi64(7), c);
             const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i));
             __m512i xyz = _mm512_castsi128_si512(unormAxis(g, 0, c, j));
             xyz = _mm512_inserti32x4(xyz, unormAxis(g, 1, c, j), 1);
@@ -225,9 +232,9 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
         }
         out -= 24 * ((m + 7) / 8) - 3 * m;
     }
-    state.code = code;
+    state.code = uint64_t(_mm_cvtsi128_si64(_mm512_castsi512_si128(code)));
     state.slot += n;
-    state.bad |= bad || outside != 0;
+    state.bad |= wrapped != 0 || _mm512_test_epi64_mask(outside, outside) != 0;
 }
 
 // CounterRng's SplitMix64 constants: the vector jitter repeats its hash.
@@ -261,6 +268,7 @@ MCVR_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t
 }
 
 #undef MCVR_AVX512DQ
+
 #pragma GCC diagnostic pop
 #undef MCVR_AVX512
 
