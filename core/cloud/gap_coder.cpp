@@ -50,9 +50,10 @@ MCVR_WIDE inline uint64_t bitsAt(const uint8_t* data, size_t size, uint64_t bit)
 
 // Where each of the first kGapBlock unary codes from `start` ends (the bit
 // of its one, counted from `start`), as 16-bit lanes; false when they do
-// not end within kMaxUnaryWords words, which only an escape allows.
+// not end within kMaxUnaryWords words, which only an escape allows. The
+// lanes stay in registers: each further word's ends are expanded into the
+// lanes after those found.
 MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends) {
-    alignas(64) uint16_t at[2 * kGapBlock];
     const __m512i byteIndex = _mm512_set_epi8(
         63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
         40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
@@ -62,14 +63,13 @@ MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start
         if (word == kMaxUnaryWords) return false;
         const uint64_t bits = bitsAt(data, size, start + 64 * uint64_t(word));
         // The indices of the word's one bits, lowest first, in its first
-        // popcount bytes; the first 32 of them widened after those found.
+        // popcount bytes; the first 32 of them widened.
         const __m512i ones = _mm512_maskz_compress_epi8(bits, byteIndex);
-        const __m512i wide = _mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones));
-        _mm512_storeu_si512(at + found,
-                            _mm512_add_epi16(wide, _mm512_set1_epi16(short(64 * word))));
+        const __m512i wide = _mm512_add_epi16(_mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones)),
+                                              _mm512_set1_epi16(short(64 * word)));
+        ends = found == 0 ? wide : _mm512_mask_expand_epi16(ends, ~__mmask32(0) << found, wide);
         found += std::popcount(bits);
     }
-    ends = _mm512_load_si512(at);
     return true;
 }
 
