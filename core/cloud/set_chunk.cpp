@@ -141,12 +141,15 @@ __attribute__((target("bmi2"))) void decodeUnormPext(const PositionGrid& grid,
 }
 
 // The unorm16 loop with AVX-512 (F, BW, VL), eight samples at a time:
-// codes as running sums of eight gaps, then the cells by the magic-bit compaction of each axis,
-// the jitter slices and positions by shifts, and the three coordinates of
-// eight samples interleaved by one word permutation into one masked store.
-// It writes the positions place() writes.
+// codes as running sums of eight gaps, then the cells by the magic-bit
+// compaction of each axis into words 0, 1, 2 of each sample's quadword,
+// the jitter bytes spread to the same words, and positions by per-word
+// shifts, so that the three axes take one instruction each step; one word
+// permutation packs the 24 coordinates of eight samples for one masked
+// store. It writes the positions place() writes.
 struct UnormVectorGrid {
-    __m512i shift[3], sliceRight[3], sliceLeft[3], half[3];
+    // Word 4 i + a (a < 3) of each: the shift of axis a (0 for word 4 i + 3).
+    __m512i cellShift, sliceRight, sliceLeft, half;
 };
 
 #define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
@@ -179,31 +182,39 @@ MCVR_AVX512 inline __m512i prefixSum(__m512i x) {
     return _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 4));
 }
 
-MCVR_AVX512 inline __m128i unormAxis(const UnormVectorGrid& g, int a, __m512i codes,
-                                     __m512i jitter) {
-    const __m512i cell = compactAxis(_mm512_srlv_epi64(codes, _mm512_set1_epi64(a)));
-    const __m512i j = _mm512_and_si512(_mm512_srlv_epi64(jitter, _mm512_set1_epi64(8 * a)),
-                                       _mm512_set1_epi64(255));
-    const __m512i slice = _mm512_or_si512(
-        _mm512_sllv_epi64(_mm512_srlv_epi64(j, g.sliceRight[a]), g.sliceLeft[a]), g.half[a]);
-    return _mm512_cvtepi64_epi16(_mm512_or_si512(_mm512_sllv_epi64(cell, g.shift[a]), slice));
+// Per word 4 i + a of a quadword-per-sample vector, axis a's value of `perAxis`.
+MCVR_AVX512 inline __m512i perWord(const std::array<int, 3>& perAxis) {
+    alignas(64) int16_t words[32] = {};
+    for (int w = 0; w < 32; ++w)
+        if (w % 4 < 3) words[w] = int16_t(perAxis[size_t(w % 4)]);
+    return _mm512_load_si512(words);
+}
+
+MCVR_AVX512 UnormVectorGrid unormVectorGrid(const PositionGrid& grid) {
+    std::array<int, 3> shift{}, right{}, left{}, half{};
+    for (size_t a = 0; a < 3; ++a) {
+        const int s = int(grid.unormShifts()[a]);
+        shift[a] = s;
+        right[a] = s < 8 ? 8 - s : 0;
+        left[a] = s > 8 ? s - 8 : 0;
+        half[a] = s > 8 ? 1 << (s - 9) : 0;
+    }
+    return {perWord(shift), perWord(right), perWord(left), perWord(half)};
 }
 
 MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
                                    uint16_t* out) {
-    UnormVectorGrid g;
-    for (int a = 0; a < 3; ++a) {
-        const int s = int(grid.unormShifts()[size_t(a)]);
-        g.shift[a] = _mm512_set1_epi64(s);
-        g.sliceRight[a] = _mm512_set1_epi64(s < 8 ? 8 - s : 0);
-        g.sliceLeft[a] = _mm512_set1_epi64(s > 8 ? s - 8 : 0);
-        g.half[a] = _mm512_set1_epi64(s > 8 ? int64_t(1) << (s - 9) : 0);
-    }
-    // Word 3 i + a of the output is word 8 a + i of (x, y, z).
+    const UnormVectorGrid g = unormVectorGrid(grid);
+    // Word 3 i + a of the output is word 4 i + a of the positions.
     alignas(64) int16_t order[32] = {};
     for (int i = 0; i < 8; ++i)
-        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(8 * a + i);
+        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(4 * i + a);
     const __m512i interleave = _mm512_load_si512(order);
+    // Byte a of each sample's 32 jitter bits to the low byte of word a.
+    alignas(64) int8_t spread[64];
+    for (int b = 0; b < 64; ++b)
+        spread[b] = b % 2 == 0 && b % 8 < 6 ? int8_t(b / 8 * 8 + b % 8 / 2) : -1;
+    const __m512i spreadJitter = _mm512_load_si512(spread);
 
     uint64_t gaps[kGapBlock];
     uint32_t jitters[kGapBlock];
@@ -223,12 +234,18 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
             wrapped |= _mm512_cmplt_epu64_mask(c, gap);  // wrapped past 2^64
             outside = _mm512_ternarylogic_epi64(outside, c, outsideBits, 0xF8);  // |= c & bits
             code = _mm512_permutexvar_epi64(_mm512_set1_epi64(7), c);
-            const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i));
-            __m512i xyz = _mm512_castsi128_si512(unormAxis(g, 0, c, j));
-            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 1, c, j), 1);
-            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 2, c, j), 2);
+            // Cells x, y, z in words 0, 1, 2 (0xFE: a three-way or).
+            const __m512i cells = _mm512_ternarylogic_epi64(
+                compactAxis(c), _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 1)), 16),
+                _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 2)), 32), 0xFE);
+            const __m512i j = _mm512_shuffle_epi8(
+                _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i)), spreadJitter);
+            const __m512i slice =
+                _mm512_sllv_epi16(_mm512_srlv_epi16(j, g.sliceRight), g.sliceLeft);
+            const __m512i q = _mm512_ternarylogic_epi64(_mm512_sllv_epi16(cells, g.cellShift),
+                                                        slice, g.half, 0xFE);
             _mm512_mask_storeu_epi16(out, __mmask32((1u << (3 * lanes)) - 1),
-                                     _mm512_permutexvar_epi16(interleave, xyz));
+                                     _mm512_permutexvar_epi16(interleave, q));
         }
         out -= 24 * ((m + 7) / 8) - 3 * m;
     }
