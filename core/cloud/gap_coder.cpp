@@ -53,7 +53,8 @@ MCVR_WIDE inline uint64_t bitsAt(const uint8_t* data, size_t size, uint64_t bit)
 // not end within kMaxUnaryWords words, which only an escape allows. The
 // lanes stay in registers: each further word's ends are expanded into the
 // lanes after those found.
-MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends) {
+MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends,
+                                uint64_t& unaryBits) {
     const __m512i byteIndex = _mm512_set_epi8(
         63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
         40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
@@ -68,7 +69,15 @@ MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start
         const __m512i wide = _mm512_add_epi16(_mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones)),
                                               _mm512_set1_epi16(short(64 * word)));
         ends = found == 0 ? wide : _mm512_mask_expand_epi16(ends, ~__mmask32(0) << found, wide);
-        found += std::popcount(bits);
+        const int count = std::popcount(bits);
+        // The block's last one, found by deposit on the scalar side: the
+        // next block waits for it, not for the vector lanes.
+        if (found + count >= kGapBlock)
+            unaryBits = 64 * uint64_t(word) +
+                        uint64_t(std::countr_zero(
+                            _pdep_u64(uint64_t(1) << (kGapBlock - 1 - found), bits))) +
+                        1;
+        found += count;
     }
     return true;
 }
@@ -101,7 +110,8 @@ MCVR_WIDE inline void storeGaps(__m256i quotients, __m512i remainders, int k, ui
 MCVR_WIDE bool wideBlock(const uint8_t* data, size_t size, uint64_t start, int k, uint64_t* gaps,
                          uint64_t& end) {
     __m512i ends;
-    if (!unaryEnds(data, size, start, ends)) return false;
+    uint64_t unaryBits = 0;
+    if (!unaryEnds(data, size, start, ends, unaryBits)) return false;
     // q_i = end_i - end_(i-1) - 1, with end_(-1) = -1.
     const __m512i previousLane =
         _mm512_set_epi16(30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18, 17, 16, 15, 14, 13, 12,
@@ -111,14 +121,34 @@ MCVR_WIDE bool wideBlock(const uint8_t* data, size_t size, uint64_t start, int k
     const __m512i quotients =
         _mm512_sub_epi16(_mm512_sub_epi16(ends, previous), _mm512_set1_epi16(1));
     if (_mm512_cmpge_epu16_mask(quotients, _mm512_set1_epi16(kRiceEscape)) != 0) return false;
-    const uint64_t unaryBits =
-        uint64_t(_mm_extract_epi16(_mm512_extracti32x4_epi32(ends, 3), 7)) + 1;
     const uint64_t first = start + unaryBits;
     storeGaps(_mm512_castsi512_si256(quotients), remainders16(data, size, first, k), k, gaps);
     storeGaps(_mm512_extracti64x4_epi64(quotients, 1),
               remainders16(data, size, first + 16 * uint64_t(k), k), k, gaps + 16);
     end = first + uint64_t(kGapBlock * k);
     return true;
+}
+
+// Whole blocks, their k codes included, as GapReader reads them: stops
+// before a block whose k is out of range or which has an escape.
+MCVR_WIDE int wideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, uint64_t* gaps,
+                         int blocks) {
+    for (int b = 0; b < blocks; ++b, gaps += kGapBlock) {
+        const uint64_t code = bitsAt(data, size, bit);
+        int next = k, codeBits = 1;
+        if ((code & 1) == 0) {
+            const bool small = (code & 2) != 0;
+            next = small ? k + ((code & 4) ? 1 : -1) : int((code >> 2) & 31);
+            codeBits = small ? 3 : 7;
+        }
+        uint64_t end = 0;
+        if (next < 0 || next > kMaxRiceK ||
+            !wideBlock(data, size, bit + uint64_t(codeBits), next, gaps, end))
+            return b;
+        bit = end;
+        k = next;
+    }
+    return blocks;
 }
 
 #pragma GCC diagnostic pop
@@ -128,9 +158,9 @@ MCVR_WIDE bool wideBlock(const uint8_t* data, size_t size, uint64_t start, int k
 
 // A plain function around the vector one: a declaration with a target
 // attribute would make C++ overloads of function versions.
-bool decodeWideBlock(const uint8_t* data, size_t size, uint64_t start, int k, uint64_t* gaps,
-                     uint64_t& end) {
-    return wideBlock(data, size, start, k, gaps, end);
+int decodeWideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, uint64_t* gaps,
+                     int blocks) {
+    return wideBlocks(data, size, bit, k, gaps, blocks);
 }
 
 }  // namespace mcvr

@@ -26,7 +26,7 @@
 // operations runs through every gap. With AVX-512 (VBMI2) a whole block
 // decodes without a loop over its gaps: one byte compress gives the ends of
 // the unary codes of 64 bits, and one byte permute and shift the remainders
-// of 16 gaps (decodeWideBlock).
+// of 16 gaps (decodeWideBlocks).
 //
 // The writer takes for each block the k that makes it shortest, counting the
 // bits of the k code, among the previous block's k and those from 3 below
@@ -151,40 +151,56 @@ class GapWriter {
     int count_ = 0;
 };
 
-/// Decodes one whole block of kGapBlock gaps whose k is `k`, the unary codes
-/// starting at bit `start` of `data` (bits past `size` read as zero), into
-/// `gaps`, and sets `end` to the bit after its last remainder. Returns false,
-/// with `gaps` and `end` undefined, for a block with an escaped gap, which
-/// the scalar reader then decodes. Needs hasAvx512Vbmi2().
-bool decodeWideBlock(const uint8_t* data, size_t size, uint64_t start, int k, uint64_t* gaps,
-                     uint64_t& end);
+/// Decodes up to `blocks` whole blocks of kGapBlock gaps, each with its k
+/// code, from bit `bit` of `data` (bits past `size` read as zero; `k` the
+/// previous block's k) into `gaps`, as GapReader does; stops before a block
+/// with an escaped gap or a k past kMaxRiceK, which the scalar reader then
+/// decodes. Returns how many blocks it decoded and leaves `bit` and `k`
+/// after the last. Needs hasAvx512Vbmi2().
+int decodeWideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, uint64_t* gaps,
+                     int blocks);
 
 /// Reads Rice-coded gaps a block at a time. Reading past the end yields
 /// zero bits and is reported by finish(), so corrupted input costs time
 /// bounded by the number of gaps asked for, never an out-of-bounds read.
 class GapReader {
   public:
-    /// `wide` chooses decodeWideBlock for whole blocks without escapes;
-    /// both ways give the same gaps and the same finish().
+    /// `wide` lets blocks() use decodeWideBlocks for whole blocks without
+    /// escapes; both ways give the same gaps and the same finish().
     GapReader(std::span<const uint8_t> in, uint64_t initialMean, bool wide = hasAvx512Vbmi2())
         : bits_{in.data(), in.size()}, k_(riceParameterFor(initialMean)), wide_(wide) {
         bits_.refill();
     }
 
-    /// Decodes the next `count` <= kGapBlock gaps, one block, into `gaps`.
+    /// Decodes the next `count` gaps into `gaps`: whole blocks, but for a
+    /// last partial block when count is not a multiple of kGapBlock.
+    void blocks(uint64_t* gaps, int count) {
+        for (int done = 0; done < count;) {
+            if (wide_ && count - done >= kGapBlock) {
+                uint64_t bit = bits_.bitPosition();
+                const int n = decodeWideBlocks(bits_.begin, bits_.size, bit, k_, gaps + done,
+                                               (count - done) / kGapBlock);
+                if (n > 0) {
+                    bits_.seek(bit);
+                    done += n * kGapBlock;
+                    continue;
+                }
+            }
+            const int m = std::min(kGapBlock, count - done);
+            block(gaps + done, m);
+            done += m;
+        }
+    }
+
+    /// Decodes the next `count` <= kGapBlock gaps, one block, into `gaps`,
+    /// without vector instructions.
     void block(uint64_t* gaps, int count) {
         // A local copy stays in registers: stores to `gaps` cannot alias it.
         Bits b = bits_;
         readK(b);
-        uint64_t end = 0;
-        if (wide_ && count == kGapBlock &&
-            decodeWideBlock(b.begin, b.size, b.bitPosition(), k_, gaps, end)) {
-            b.seek(end);
-        } else {
-            const uint32_t escaped = quotients(b, gaps, count);
-            remainders(b, gaps, count);
-            if (escaped != 0) escapes(b, gaps, escaped);
-        }
+        const uint32_t escaped = quotients(b, gaps, count);
+        remainders(b, gaps, count);
+        if (escaped != 0) escapes(b, gaps, escaped);
         bits_ = b;
     }
 

@@ -103,22 +103,25 @@ bool fastPext() {
     return fast;
 }
 
+// Gaps decoded at a time: whole blocks, a few kilobytes.
+constexpr int kPiece = 16 * kGapBlock;
+
 // The decoding loop over n samples (whole gap blocks but for the chunk's
-// last): a block of gaps, then their codes, cells and positions. Records in
+// last): a piece of gaps, then their codes, cells and positions. Records in
 // `state` a code that falls outside the grid.
 template <typename Stored, typename Cells>
 [[gnu::always_inline]] inline void decodePositions(const PositionGrid& grid, const Cells& cells,
                                                    SetDecodeState& state, uint32_t n, Stored* out) {
-    uint64_t gaps[kGapBlock];
-    uint32_t jitters[kGapBlock];
+    uint64_t gaps[kPiece];
+    uint32_t jitters[kPiece];
     uint64_t code = state.code, outside = 0;
     const uint64_t outsideBits = grid.outsideBits();
     // Float32 grids may end inside a power of two: check their cells.
     const bool checkCells = !std::is_same_v<Stored, uint16_t>;
     bool bad = false;
-    for (uint32_t b = 0; b < n; b += kGapBlock) {
-        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
-        state.reader.block(gaps, m);
+    for (uint32_t b = 0; b < n; b += kPiece) {
+        const int m = int(std::min<uint32_t>(kPiece, n - b));
+        state.reader.blocks(gaps, m);
         state.jitter.fill(state.slot + b, m, jitters);
         for (int i = 0; i < m; ++i, out += 3) {
             code += gaps[i];
@@ -216,14 +219,14 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
         spread[b] = b % 2 == 0 && b % 8 < 6 ? int8_t(b / 8 * 8 + b % 8 / 2) : -1;
     const __m512i spreadJitter = _mm512_load_si512(spread);
 
-    uint64_t gaps[kGapBlock];
-    uint32_t jitters[kGapBlock];
+    uint64_t gaps[kPiece];
+    uint32_t jitters[kPiece];
     __m512i code = _mm512_set1_epi64(int64_t(state.code)), outside = _mm512_setzero_si512();
     const __m512i outsideBits = _mm512_set1_epi64(int64_t(grid.outsideBits()));
     __mmask8 wrapped = 0;
-    for (uint32_t b = 0; b < n; b += kGapBlock) {
-        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
-        state.reader.block(gaps, m);
+    for (uint32_t b = 0; b < n; b += kPiece) {
+        const int m = int(std::min<uint32_t>(kPiece, n - b));
+        state.reader.blocks(gaps, m);
         state.jitter.fill(state.slot + b, m, jitters);
         for (int i = 0; i < m; i += 8, out += 24) {
             const int lanes = std::min(8, m - i);

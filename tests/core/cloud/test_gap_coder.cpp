@@ -30,8 +30,10 @@ std::vector<uint64_t> decode(std::span<const uint8_t> bytes, size_t count, uint6
                              bool* ended, bool wide = hasAvx512Vbmi2()) {
     GapReader reader(bytes, mean, wide);
     std::vector<uint64_t> gaps(count);
-    for (size_t b = 0; b < count; b += kGapBlock)
-        reader.block(&gaps[b], int(std::min<size_t>(kGapBlock, count - b)));
+    // Pieces of several blocks, and a last piece of any length.
+    constexpr size_t kPiece = 5 * kGapBlock;
+    for (size_t b = 0; b < count; b += kPiece)
+        reader.blocks(&gaps[b], int(std::min<size_t>(kPiece, count - b)));
     *ended = reader.finish();
     return gaps;
 }
