@@ -165,8 +165,9 @@ int decodeWideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, ui
 /// bounded by the number of gaps asked for, never an out-of-bounds read.
 class GapReader {
   public:
-    /// `wide` lets blocks() use decodeWideBlocks for whole blocks without
-    /// escapes; both ways give the same gaps and the same finish().
+    /// `wide` (only where hasAvx512Vbmi2()) lets blocks() use
+    /// decodeWideBlocks for whole blocks without escapes; both ways give the
+    /// same gaps and the same finish().
     GapReader(std::span<const uint8_t> in, uint64_t initialMean, bool wide = hasAvx512Vbmi2())
         : bits_{in.data(), in.size()}, k_(riceParameterFor(initialMean)), wide_(wide) {
         bits_.refill();

@@ -108,8 +108,8 @@ TEST(SetChunk, RoundTripIsExactAtThePrecisionForRandomSets) {
 TEST(SetChunk, JitterFillGivesTheBitsOfAt) {
     for (const uint64_t seed : {uint64_t(0), uint64_t(12345), ~uint64_t(0)}) {
         const CellJitter jitter(seed);
-        for (const uint64_t first : {uint64_t(0), uint64_t(1), uint64_t(4096), uint64_t(77777),
-                                     (uint64_t(1) << 40) + 2})
+        for (const uint64_t first :
+             {uint64_t(0), uint64_t(1), uint64_t(4096), uint64_t(77777), (uint64_t(1) << 40) + 2})
             for (const int n : {1, 2, 15, 16, 17, 32, 100}) {
                 std::vector<uint32_t> filled(static_cast<size_t>(n)), scalar(filled.size());
                 jitter.fill(first, n, filled.data());
