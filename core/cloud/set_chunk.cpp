@@ -103,22 +103,25 @@ bool fastPext() {
     return fast;
 }
 
+// Gaps decoded at a time: whole blocks, a few kilobytes.
+constexpr int kPiece = 16 * kGapBlock;
+
 // The decoding loop over n samples (whole gap blocks but for the chunk's
-// last): a block of gaps, then their codes, cells and positions. Records in
+// last): a piece of gaps, then their codes, cells and positions. Records in
 // `state` a code that falls outside the grid.
 template <typename Stored, typename Cells>
 [[gnu::always_inline]] inline void decodePositions(const PositionGrid& grid, const Cells& cells,
                                                    SetDecodeState& state, uint32_t n, Stored* out) {
-    uint64_t gaps[kGapBlock];
-    uint32_t jitters[kGapBlock];
+    uint64_t gaps[kPiece];
+    uint32_t jitters[kPiece];
     uint64_t code = state.code, outside = 0;
     const uint64_t outsideBits = grid.outsideBits();
     // Float32 grids may end inside a power of two: check their cells.
     const bool checkCells = !std::is_same_v<Stored, uint16_t>;
     bool bad = false;
-    for (uint32_t b = 0; b < n; b += kGapBlock) {
-        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
-        state.reader.block(gaps, m);
+    for (uint32_t b = 0; b < n; b += kPiece) {
+        const int m = int(std::min<uint32_t>(kPiece, n - b));
+        state.reader.blocks(gaps, m);
         state.jitter.fill(state.slot + b, m, jitters);
         for (int i = 0; i < m; ++i, out += 3) {
             code += gaps[i];
@@ -141,12 +144,15 @@ __attribute__((target("bmi2"))) void decodeUnormPext(const PositionGrid& grid,
 }
 
 // The unorm16 loop with AVX-512 (F, BW, VL), eight samples at a time:
-// codes as above, then the cells by the magic-bit compaction of each axis,
-// the jitter slices and positions by shifts, and the three coordinates of
-// eight samples interleaved by one word permutation into one masked store.
-// It writes the positions place() writes.
+// codes as running sums of eight gaps, then the cells by the magic-bit
+// compaction of each axis into words 0, 1, 2 of each sample's quadword,
+// the jitter bytes spread to the same words, and positions by per-word
+// shifts, so that the three axes take one instruction each step; one word
+// permutation packs the 24 coordinates of eight samples for one masked
+// store. It writes the positions place() writes.
 struct UnormVectorGrid {
-    __m512i shift[3], sliceRight[3], sliceLeft[3], half[3];
+    // Word 4 i + a (a < 3) of each: the shift of axis a (0 for word 4 i + 3).
+    __m512i cellShift, sliceRight, sliceLeft, half;
 };
 
 #define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512vl")))
@@ -171,64 +177,117 @@ MCVR_AVX512 inline __m512i compactAxis(__m512i c) {
     return step(x, 16, 0xffffull);
 }
 
-MCVR_AVX512 inline __m128i unormAxis(const UnormVectorGrid& g, int a, __m512i codes,
-                                     __m512i jitter) {
-    const __m512i cell = compactAxis(_mm512_srlv_epi64(codes, _mm512_set1_epi64(a)));
-    const __m512i j = _mm512_and_si512(_mm512_srlv_epi64(jitter, _mm512_set1_epi64(8 * a)),
-                                       _mm512_set1_epi64(255));
-    const __m512i slice = _mm512_or_si512(
-        _mm512_sllv_epi64(_mm512_srlv_epi64(j, g.sliceRight[a]), g.sliceLeft[a]), g.half[a]);
-    return _mm512_cvtepi64_epi16(_mm512_or_si512(_mm512_sllv_epi64(cell, g.shift[a]), slice));
+// The running sums of eight lanes, in three shifted adds.
+MCVR_AVX512 inline __m512i prefixSum(__m512i x) {
+    const __m512i zero = _mm512_setzero_si512();
+    x = _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 7));
+    x = _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 6));
+    return _mm512_add_epi64(x, _mm512_alignr_epi64(x, zero, 4));
+}
+
+// Per word 4 i + a of a quadword-per-sample vector, axis a's value of `perAxis`.
+MCVR_AVX512 inline __m512i perWord(const std::array<int, 3>& perAxis) {
+    alignas(64) int16_t words[32] = {};
+    for (int w = 0; w < 32; ++w)
+        if (w % 4 < 3) words[w] = int16_t(perAxis[size_t(w % 4)]);
+    return _mm512_load_si512(words);
+}
+
+MCVR_AVX512 UnormVectorGrid unormVectorGrid(const PositionGrid& grid) {
+    std::array<int, 3> shift{}, right{}, left{}, half{};
+    for (size_t a = 0; a < 3; ++a) {
+        const int s = int(grid.unormShifts()[a]);
+        shift[a] = s;
+        right[a] = s < 8 ? 8 - s : 0;
+        left[a] = s > 8 ? s - 8 : 0;
+        half[a] = s > 8 ? 1 << (s - 9) : 0;
+    }
+    return {perWord(shift), perWord(right), perWord(left), perWord(half)};
 }
 
 MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
                                    uint16_t* out) {
-    UnormVectorGrid g;
-    for (int a = 0; a < 3; ++a) {
-        const int s = int(grid.unormShifts()[size_t(a)]);
-        g.shift[a] = _mm512_set1_epi64(s);
-        g.sliceRight[a] = _mm512_set1_epi64(s < 8 ? 8 - s : 0);
-        g.sliceLeft[a] = _mm512_set1_epi64(s > 8 ? s - 8 : 0);
-        g.half[a] = _mm512_set1_epi64(s > 8 ? int64_t(1) << (s - 9) : 0);
-    }
-    // Word 3 i + a of the output is word 8 a + i of (x, y, z).
+    const UnormVectorGrid g = unormVectorGrid(grid);
+    // Word 3 i + a of the output is word 4 i + a of the positions.
     alignas(64) int16_t order[32] = {};
     for (int i = 0; i < 8; ++i)
-        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(8 * a + i);
+        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(4 * i + a);
     const __m512i interleave = _mm512_load_si512(order);
+    // Byte a of each sample's 32 jitter bits to the low byte of word a.
+    alignas(64) int8_t spread[64];
+    for (int b = 0; b < 64; ++b)
+        spread[b] = b % 2 == 0 && b % 8 < 6 ? int8_t(b / 8 * 8 + b % 8 / 2) : -1;
+    const __m512i spreadJitter = _mm512_load_si512(spread);
 
-    uint64_t gaps[kGapBlock], codes[kGapBlock];
-    uint32_t jitters[kGapBlock];
-    uint64_t code = state.code, outside = 0;
-    const uint64_t outsideBits = grid.outsideBits();
-    bool bad = false;
-    for (uint32_t b = 0; b < n; b += kGapBlock) {
-        const int m = int(std::min<uint32_t>(kGapBlock, n - b));
-        state.reader.block(gaps, m);
+    uint64_t gaps[kPiece];
+    uint32_t jitters[kPiece];
+    __m512i code = _mm512_set1_epi64(int64_t(state.code)), outside = _mm512_setzero_si512();
+    const __m512i outsideBits = _mm512_set1_epi64(int64_t(grid.outsideBits()));
+    __mmask8 wrapped = 0;
+    for (uint32_t b = 0; b < n; b += kPiece) {
+        const int m = int(std::min<uint32_t>(kPiece, n - b));
+        state.reader.blocks(gaps, m);
         state.jitter.fill(state.slot + b, m, jitters);
-        for (int i = 0; i < m; ++i) {
-            code += gaps[i];
-            bad |= code < gaps[i];  // wrapped past 2^64
-            outside |= code & outsideBits;
-            codes[i] = code;
-        }
         for (int i = 0; i < m; i += 8, out += 24) {
             const int lanes = std::min(8, m - i);
             const __mmask8 mask = __mmask8((1u << lanes) - 1);
-            const __m512i c = _mm512_maskz_loadu_epi64(mask, codes + i);
-            const __m512i j = _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i));
-            __m512i xyz = _mm512_castsi128_si512(unormAxis(g, 0, c, j));
-            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 1, c, j), 1);
-            xyz = _mm512_inserti32x4(xyz, unormAxis(g, 2, c, j), 2);
+            // Lanes past m add zero gaps and repeat the last code.
+            const __m512i gap = _mm512_maskz_loadu_epi64(mask, gaps + i);
+            const __m512i c = _mm512_add_epi64(code, prefixSum(gap));
+            wrapped |= _mm512_cmplt_epu64_mask(c, gap);  // wrapped past 2^64
+            outside = _mm512_ternarylogic_epi64(outside, c, outsideBits, 0xF8);  // |= c & bits
+            code = _mm512_permutexvar_epi64(_mm512_set1_epi64(7), c);
+            // Cells x, y, z in words 0, 1, 2 (0xFE: a three-way or).
+            const __m512i cells = _mm512_ternarylogic_epi64(
+                compactAxis(c), _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 1)), 16),
+                _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 2)), 32), 0xFE);
+            const __m512i j = _mm512_shuffle_epi8(
+                _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i)), spreadJitter);
+            const __m512i slice =
+                _mm512_sllv_epi16(_mm512_srlv_epi16(j, g.sliceRight), g.sliceLeft);
+            const __m512i q = _mm512_ternarylogic_epi64(_mm512_sllv_epi16(cells, g.cellShift),
+                                                        slice, g.half, 0xFE);
             _mm512_mask_storeu_epi16(out, __mmask32((1u << (3 * lanes)) - 1),
-                                     _mm512_permutexvar_epi16(interleave, xyz));
+                                     _mm512_permutexvar_epi16(interleave, q));
         }
         out -= 24 * ((m + 7) / 8) - 3 * m;
     }
-    state.code = code;
+    state.code = uint64_t(_mm_cvtsi128_si64(_mm512_castsi512_si128(code)));
     state.slot += n;
-    state.bad |= bad || outside != 0;
+    state.bad |= wrapped != 0 || _mm512_test_epi64_mask(outside, outside) != 0;
 }
+
+// CounterRng's SplitMix64 constants: the vector jitter repeats its hash.
+constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull, kMix1 = 0xbf58476d1ce4e5b9ull,
+                   kMix2 = 0x94d049bb133111ebull, kRngSeedMix = 0x6a09e667f3bcc909ull;
+
+#define MCVR_AVX512DQ __attribute__((target("avx512f,avx512dq")))
+
+MCVR_AVX512DQ inline __m512i mix(__m512i z) {
+    z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 30));
+    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(kMix1)));
+    z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 27));
+    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(kMix2)));
+    return _mm512_xor_si512(z, _mm512_srli_epi64(z, 31));
+}
+
+// Slots from an even `first` on: the hash of counter k holds slots 2k (low
+// half) and 2k + 1 (high half), so the hashes of eight consecutive
+// counters, stored as they are, are the jitter of 16 consecutive slots.
+MCVR_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t* out) {
+    constexpr uint64_t step = CounterRng::kStreams * kGolden;
+    __m512i counter = _mm512_add_epi64(
+        _mm512_set1_epi64(int64_t(counter0 + (first >> 1) * step)),
+        _mm512_mullo_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0), _mm512_set1_epi64(step)));
+    const __m512i advance = _mm512_set1_epi64(int64_t(8 * step));
+    for (int i = 0; i < n; i += 16) {
+        const int lanes = std::min(16, n - i);
+        _mm512_mask_storeu_epi32(out + i, __mmask16((1u << lanes) - 1), mix(counter));
+        counter = _mm512_add_epi64(counter, advance);
+    }
+}
+
+#undef MCVR_AVX512DQ
 
 #pragma GCC diagnostic pop
 #undef MCVR_AVX512
@@ -243,6 +302,25 @@ void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stor
 }
 
 }  // namespace
+
+CellJitter::CellJitter(uint64_t seed)
+    : rng_(seed ^ kCellJitterKey),
+      counter0_(CounterRng::mix(seed ^ kCellJitterKey ^ kRngSeedMix) + kGolden) {}
+
+void CellJitter::fill(uint64_t first, int n, uint32_t* out) const {
+    // Chunks start at even samples but for odd chunk sizes.
+    if ((first & 1) == 0 && hasAvx512Vbmi2()) return fillAvx512(counter0_, first, n, out);
+    fillScalar(first, n, out);
+}
+
+void CellJitter::fillScalar(uint64_t first, int n, uint32_t* out) const {
+    uint64_t bits = rng_.bits(first >> 1, 0);
+    for (int i = 0; i < n; ++i) {
+        const uint64_t g = first + uint64_t(i);
+        if ((g & 1) == 0) bits = rng_.bits(g >> 1, 0);
+        out[i] = uint32_t(bits >> (32 * (g & 1)));
+    }
+}
 
 void useSetCoding(CloudHeader& header, double precision) {
     header.chunkCoding = ChunkCoding::Set;
