@@ -257,17 +257,13 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
     state.bad |= wrapped != 0 || _mm512_test_epi64_mask(outside, outside) != 0;
 }
 
-// CounterRng's SplitMix64 constants: the vector jitter repeats its hash.
-constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull, kMix1 = 0xbf58476d1ce4e5b9ull,
-                   kMix2 = 0x94d049bb133111ebull, kRngSeedMix = 0x6a09e667f3bcc909ull;
-
 #define MCVR_AVX512DQ __attribute__((target("avx512f,avx512dq")))
 
 MCVR_AVX512DQ inline __m512i mix(__m512i z) {
     z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 30));
-    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(kMix1)));
+    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(CounterRng::kMix1)));
     z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 27));
-    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(kMix2)));
+    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(CounterRng::kMix2)));
     return _mm512_xor_si512(z, _mm512_srli_epi64(z, 31));
 }
 
@@ -275,7 +271,7 @@ MCVR_AVX512DQ inline __m512i mix(__m512i z) {
 // half) and 2k + 1 (high half), so the hashes of eight consecutive
 // counters, stored as they are, are the jitter of 16 consecutive slots.
 MCVR_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t* out) {
-    constexpr uint64_t step = CounterRng::kStreams * kGolden;
+    constexpr uint64_t step = CounterRng::kStreams * CounterRng::kGolden;
     __m512i counter = _mm512_add_epi64(
         _mm512_set1_epi64(int64_t(counter0 + (first >> 1) * step)),
         _mm512_mullo_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0), _mm512_set1_epi64(step)));
@@ -304,8 +300,7 @@ void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stor
 }  // namespace
 
 CellJitter::CellJitter(uint64_t seed)
-    : rng_(seed ^ kCellJitterKey),
-      counter0_(CounterRng::mix(seed ^ kCellJitterKey ^ kRngSeedMix) + kGolden) {}
+    : rng_(seed ^ kCellJitterKey), counter0_(rng_.counter(0, 0)) {}
 
 void CellJitter::fill(uint64_t first, int n, uint32_t* out) const {
     // Chunks start at even samples but for odd chunk sizes.

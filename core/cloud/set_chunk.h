@@ -40,8 +40,8 @@ class CellJitter {
 
   private:
     CounterRng rng_;
-    // What CounterRng::bits(k, 0) hashes, key + (8 k + 1) golden, at k = 0:
-    // the vector path steps it itself (a test holds it to at()).
+    // rng_.counter(0, 0): the vector path steps the counters itself (a test
+    // holds it to at()).
     uint64_t counter0_;
 };
 

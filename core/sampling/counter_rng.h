@@ -12,16 +12,25 @@
 namespace mcvr {
 
 class CounterRng {
-public:
+  public:
     /// Streams per sample: one for the voxel choice, the rest for offsets.
     static constexpr uint64_t kStreams = 8;
 
+    /// SplitMix64's constants: the counter's step and the two multipliers of
+    /// mix(), for vector code that hashes several counters at once.
+    static constexpr uint64_t kGolden = 0x9e3779b97f4a7c15ull;
+    static constexpr uint64_t kMix1 = 0xbf58476d1ce4e5b9ull, kMix2 = 0x94d049bb133111ebull;
+
     explicit CounterRng(uint64_t seed) : key_(mix(seed ^ 0x6a09e667f3bcc909ull)) {}
 
-    /// 64 random bits for stream s of sample k.
-    uint64_t bits(uint64_t k, uint64_t s) const {
-        return mix(key_ + (k * kStreams + s + 1) * 0x9e3779b97f4a7c15ull);
+    /// What bits(k, s) hashes: counters of consecutive k are kStreams *
+    /// kGolden apart.
+    uint64_t counter(uint64_t k, uint64_t s) const {
+        return key_ + (k * kStreams + s + 1) * kGolden;
     }
+
+    /// 64 random bits for stream s of sample k.
+    uint64_t bits(uint64_t k, uint64_t s) const { return mix(counter(k, s)); }
 
     /// Uniform double in [0, 1) with 53 random bits.
     double uniform(uint64_t k, uint64_t s) const { return toUnit53(bits(k, s)); }
@@ -39,12 +48,12 @@ public:
     }
 
     static uint64_t mix(uint64_t z) {
-        z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ull;
-        z = (z ^ (z >> 27)) * 0x94d049bb133111ebull;
+        z = (z ^ (z >> 30)) * kMix1;
+        z = (z ^ (z >> 27)) * kMix2;
         return z ^ (z >> 31);
     }
 
-private:
+  private:
     uint64_t key_;
 };
 
