@@ -355,10 +355,19 @@ int main(int argc, char** argv) {
         mcvr::printTable(volumes, uint64_t(4) << 20);
         return 0;
     }
+    // The ratio table goes with the console format; --benchmark_format=json
+    // or csv gets the library's own reporter, as in the other benchmarks.
+    bool console = true;
+    for (int i = 1; i < argc; ++i)
+        if (std::strncmp(argv[i], "--benchmark_format=", 19) == 0)
+            console = std::strcmp(argv[i] + 19, "console") == 0;
     benchmark::Initialize(&argc, argv);
     if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
     mcvr::RatioReporter reporter;
-    benchmark::RunSpecifiedBenchmarks(&reporter);
+    if (console)
+        benchmark::RunSpecifiedBenchmarks(&reporter);
+    else
+        benchmark::RunSpecifiedBenchmarks();
     benchmark::Shutdown();
     return 0;
 }
