@@ -65,6 +65,8 @@ void RenderSocketSession::start(Request request) {
     ws_.read_message_max(kMaxViewBytes);
     ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) {
         if (ec) return self->close("bad_request");
+        self->accepted_ = true;
+        if (self->stopAfterAccept_) return self->close("shutdown");
         self->read();
     });
 }
@@ -72,6 +74,12 @@ void RenderSocketSession::start(Request request) {
 void RenderSocketSession::stop() {
     net::dispatch(ws_.get_executor(), [self = shared_from_this()] {
         if (self->closed_) return;
+        // The handshake's response is still being written: a close frame
+        // now would be a second write at once.
+        if (!self->accepted_) {
+            self->stopAfterAccept_ = true;
+            return;
+        }
         self->close("shutdown");
     });
 }

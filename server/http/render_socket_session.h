@@ -81,6 +81,7 @@ class RenderSocketSession : public StoppableSession,
     RateControl rate_;
     uint64_t sent_ = 0;  ///< frames written, for the rate control
     bool closed_ = false;
+    bool accepted_ = false, stopAfterAccept_ = false;  ///< a stop waits for the handshake
 };
 
 }  // namespace mcvr::http

@@ -137,18 +137,26 @@ void StreamSession::start(http::Request request) {
 void StreamSession::stop() {
     net::dispatch(ws_.get_executor(), [self = shared_from_this()] {
         if (self->closed_ || self->closing_) return;
-        self->sendError(
-            ErrorCode::ShuttingDown,
-            "the server is shutting down: reconnect later from sample " +
-                std::to_string(
-                    self->file_ ? firstSampleOfChunk(self->file_->header(), self->nextChunk_) : 0));
+        if (!self->accepted_) {
+            self->stopAfterAccept_ = true;
+            return;
+        }
+        self->sayShuttingDown();
     });
+}
+
+void StreamSession::sayShuttingDown() {
+    sendError(ErrorCode::ShuttingDown,
+              "the server is shutting down: reconnect later from sample " +
+                  std::to_string(file_ ? firstSampleOfChunk(file_->header(), nextChunk_) : 0));
 }
 
 void StreamSession::onAccept(beast::error_code ec) {
     if (ec) return fail(ec, "upgrade");
+    accepted_ = true;
     tick();
     read();
+    if (stopAfterAccept_) sayShuttingDown();
 }
 
 // ---- reading --------------------------------------------------------------

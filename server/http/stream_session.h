@@ -59,6 +59,8 @@ class StreamSession : public StoppableSession, public std::enable_shared_from_th
     struct ActiveStream;
 
     void onAccept(boost::beast::error_code ec);
+    /// Tells the client the server is stopping; the connection then closes.
+    void sayShuttingDown();
     void read();
     void onRead(boost::beast::error_code ec, size_t bytes);
     void handle(const std::string& text);
@@ -119,6 +121,9 @@ class StreamSession : public StoppableSession, public std::enable_shared_from_th
     uint64_t queuedFrameBytes_ =
         0;  ///< frame bytes in queue_, counted in the metrics until written
     bool closing_ = false, closed_ = false;
+    /// The handshake's response is written by async_accept: until it is,
+    /// nothing else may write, so a stop waits for it (stopAfterAccept_).
+    bool accepted_ = false, stopAfterAccept_ = false;
     std::string closeReason_, closeDetail_;
 };
 
