@@ -245,14 +245,7 @@ TEST_F(Render, AFullRenderQueueAnswers503WithRetryAfter) {
     ASSERT_EQ(render("width=8&height=8&mode=shaded&samples=10").status, 200);  // clouds ready
     // Slow renders (large float images) sent at once: one runs, the others
     // find the line full.
-    std::vector<std::future<HttpReply>> replies;
-    for (int i = 0; i < 6; ++i)
-        replies.push_back(std::async(std::launch::async, [this, i] {
-            return get(
-                "/api/v1/volumes/blob/render?width=2048&height=2048&mode=shaded&format=exr"
-                "&samples=1M&azimuth=" +
-                std::to_string(i));
-        }));
+    auto replies = slowRenders(6);
     int ok = 0, busy = 0;
     for (auto& f : replies) {
         const HttpReply r = f.get();
