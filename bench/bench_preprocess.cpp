@@ -2,6 +2,7 @@
 // sampling of the engine CT (data/engine.nhdr in the source tree; a
 // synthetic volume of the same size when it is absent), 1M and 16M samples,
 // tent kernel, the volume in one slab as `mcvr-server bench` holds it.
+// mc_scalar is mc without the AVX-512 loops, which give the same cloud.
 // Real time is the figure to compare with the targets; the process CPU time
 // beside it is the steadier one on a shared machine. items/s = samples/s.
 //
@@ -58,12 +59,13 @@ SlabSource& volume() {
     return *v;
 }
 
-void BM_Preprocess(benchmark::State& state, SamplingMethod method) {
+void BM_Preprocess(benchmark::State& state, SamplingMethod method, bool vectorLoops = true) {
     SlabSource& source = volume();
     PreprocessOptions options;
     options.method = method;
     options.samples = roundedSampleCount(method, uint64_t(state.range(0)));
     options.slabBytes = size_t(source.info().voxelCount()) * 16 + (size_t(1) << 20);
+    options.vectorLoops = vectorLoops;
     std::optional<PointCloud> cloud;
     for (auto _ : state) {
         cloud.reset();
@@ -109,6 +111,8 @@ void sizes(benchmark::internal::Benchmark* b) {
 }
 
 BENCHMARK_CAPTURE(BM_Preprocess, mc, SamplingMethod::MonteCarlo)->Apply(sizes);
+// The same without the AVX-512 loops (the same cloud), for their gain.
+BENCHMARK_CAPTURE(BM_Preprocess, mc_scalar, SamplingMethod::MonteCarlo, false)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Preprocess, hybrid, SamplingMethod::Hybrid)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Preprocess, qmc, SamplingMethod::QuasiMonteCarlo)->Apply(sizes);
 

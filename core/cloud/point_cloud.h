@@ -66,6 +66,9 @@ class PointCloud {
         }
     }
 
+    /// 1 / the extent of the frame, by which set() scales UNorm16 positions.
+    const glm::dvec3& inverseExtent() const { return invExtent_; }
+
     PositionBlock positions() const;
     /// Bytes of stored positions per sample (6 or 12).
     int bytesPerSample() const;

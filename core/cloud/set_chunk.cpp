@@ -15,7 +15,7 @@
 #include "core/cloud/cloud_format.h"
 #include "core/cloud/gap_coder.h"
 #include "core/cloud/sample_attribute.h"
-#include "core/sampling/counter_rng.h"
+#include "core/sampling/counter_rng_x8.h"
 #include "core/util/cpu_features.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
@@ -257,20 +257,10 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
     state.bad |= wrapped != 0 || _mm512_test_epi64_mask(outside, outside) != 0;
 }
 
-#define MCVR_AVX512DQ __attribute__((target("avx512f,avx512dq")))
-
-MCVR_AVX512DQ inline __m512i mix(__m512i z) {
-    z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 30));
-    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(CounterRng::kMix1)));
-    z = _mm512_xor_si512(z, _mm512_srli_epi64(z, 27));
-    z = _mm512_mullo_epi64(z, _mm512_set1_epi64(int64_t(CounterRng::kMix2)));
-    return _mm512_xor_si512(z, _mm512_srli_epi64(z, 31));
-}
-
 // Slots from an even `first` on: the hash of counter k holds slots 2k (low
 // half) and 2k + 1 (high half), so the hashes of eight consecutive
 // counters, stored as they are, are the jitter of 16 consecutive slots.
-MCVR_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t* out) {
+MCVR_TARGET_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t* out) {
     constexpr uint64_t step = CounterRng::kStreams * CounterRng::kGolden;
     __m512i counter = _mm512_add_epi64(
         _mm512_set1_epi64(int64_t(counter0 + (first >> 1) * step)),
@@ -278,12 +268,10 @@ MCVR_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, uint32_t
     const __m512i advance = _mm512_set1_epi64(int64_t(8 * step));
     for (int i = 0; i < n; i += 16) {
         const int lanes = std::min(16, n - i);
-        _mm512_mask_storeu_epi32(out + i, __mmask16((1u << lanes) - 1), mix(counter));
+        _mm512_mask_storeu_epi32(out + i, __mmask16((1u << lanes) - 1), mixX8(counter));
         counter = _mm512_add_epi64(counter, advance);
     }
 }
-
-#undef MCVR_AVX512DQ
 
 #pragma GCC diagnostic pop
 #undef MCVR_AVX512

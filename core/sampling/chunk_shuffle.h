@@ -12,7 +12,8 @@
 namespace mcvr {
 
 /// Uniformly shuffles the samples (positions and attributes together)
-/// inside each chunk of header().chunkSamples, deterministically for `seed`.
-void shuffleWithinChunks(PointCloud& cloud, uint64_t seed);
+/// inside each chunk of header().chunkSamples, deterministically for `seed`;
+/// `vectorLoops` as in PreprocessOptions (the same order either way).
+void shuffleWithinChunks(PointCloud& cloud, uint64_t seed, bool vectorLoops = true);
 
 }  // namespace mcvr

@@ -8,7 +8,9 @@
 // is walked front to back, slab by slab, as the paper's sorted r_k walk it.
 // Inside a bucket the voxel is found by indexed search (Chen & Asau 1974):
 // a guide table gives the first candidate, and about one step more the
-// voxel, from a stretch of the table that is already in cache.
+// voxel, from a stretch of the table that is already in cache. On
+// processors with AVX-512 the bucket and placement loops take eight samples
+// to a vector (monte_carlo_x8.h) and give the same bits.
 //
 // Hybrid (Sec. 7): r_k = H2(k). With M = 2^m - 1 the values H2(1..M) are
 // j / 2^m for j = 1..M, so walking j upwards walks the CDF in sorted order
@@ -22,11 +24,13 @@
 #include <cstring>
 #include <limits>
 #include <span>
+#include <type_traits>
 
 #include "core/sampling/bit_reversal.h"
 #include "core/sampling/chunk_shuffle.h"
 #include "core/sampling/counter_rng.h"
 #include "core/sampling/kernel_offset.h"
+#include "core/sampling/monte_carlo_x8.h"
 #include "core/sampling/radical_inverse.h"
 #include "core/sampling/sampler_passes.h"
 #include "core/util/error.h"
@@ -43,8 +47,26 @@ class SlabCdf {
     // Builds the table from a slab's samples; `base` is the mass of all
     // slabs before it, so that entries hold absolute cumulative masses.
     void build(const float* samples, int64_t count, double base) {
-        const size_t n =
-            size_t(std::count_if(samples, samples + count, [](float f) { return f > 0.0f; }));
+        // Blocks of a fixed size, so that the table is the same on any
+        // number of threads: each block's entries and mass, then each
+        // block's entries from its starting mass.
+        const int64_t blocks = (count + kBlock - 1) / kBlock;
+        std::vector<size_t> first(size_t(blocks) + 1, 0);
+        std::vector<double> start(size_t(blocks) + 1, base);
+        parallelFor(0, blocks, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t block = b; block < e; ++block) {
+                size_t n = 0;
+                double mass = 0.0;
+                for (int64_t v = block * kBlock; v < std::min(count, (block + 1) * kBlock); ++v)
+                    if (samples[v] > 0.0f) mass += samples[v], ++n;
+                first[size_t(block) + 1] = n;
+                start[size_t(block) + 1] = mass;
+            }
+        });
+        for (size_t b = 1; b <= size_t(blocks); ++b) {
+            first[b] += first[b - 1];
+            start[b] += start[b - 1];
+        }
         // Room for a whole slab once (the slab budget allows for it), so
         // that slabs of different fill do not reallocate the tables.
         if (cum_.capacity() < size_t(count)) {
@@ -52,19 +74,22 @@ class SlabCdf {
             voxel_.reserve(size_t(count));
             guide_.reserve(size_t(count));
         }
-        cum_.resize(n);
-        voxel_.resize(n);
-        double run = base;
-        size_t e = 0;
-        for (int64_t v = 0; v < count; ++v) {
-            if (samples[v] > 0.0f) {
-                run += samples[v];
-                cum_[e] = run;
-                voxel_[e++] = static_cast<uint32_t>(v);
+        cum_.resize(first.back());
+        voxel_.resize(first.back());
+        parallelFor(0, blocks, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t block = b; block < e; ++block) {
+                double run = start[size_t(block)];
+                size_t entry = first[size_t(block)];
+                for (int64_t v = block * kBlock; v < std::min(count, (block + 1) * kBlock); ++v)
+                    if (samples[v] > 0.0f) {
+                        run += samples[v];
+                        cum_[entry] = run;
+                        voxel_[entry++] = static_cast<uint32_t>(v);
+                    }
             }
-        }
+        });
         lo_ = base;
-        hi_ = run;
+        hi_ = cum_.empty() ? base : cum_.back();
         buildGuide();
     }
 
@@ -100,7 +125,14 @@ class SlabCdf {
 
     uint32_t voxel(size_t i) const { return voxel_[i]; }
 
+    CdfView view() const {
+        return CdfView{cum_.data(),   voxel_.data(), guide_.data(), cum_.size(),
+                       guide_.size(), lo_,           guideScale_};
+    }
+
   private:
+    static constexpr int64_t kBlock = 1 << 16;
+
     size_t guess(double t) const {
         const double g = (t - lo_) * guideScale_;
         return guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
@@ -214,11 +246,11 @@ template <class Index>
 class BucketOrder {
   public:
     BucketOrder(const SlabPlan& plan, const CounterRng& rng, uint64_t M,
-                std::span<std::byte> scratch)
+                std::span<std::byte> scratch, bool vector)
         : plan_(plan), rng_(rng), total_(plan.before.back()) {
         assert(scratch.size() >= 2 * M);
         planBuckets(M);
-        sort(M, scratch.data());
+        sort(M, scratch.data(), vector && plan.count() <= kBucketX8Slabs);
     }
 
     // Generation indices of the samples in buckets [first, last).
@@ -227,6 +259,8 @@ class BucketOrder {
     }
     size_t firstBucket(int64_t slab) const { return slabBucket_[size_t(slab)]; }
     double target(uint64_t k) const { return rng_.uniform(k, 0) * total_; }
+    const CounterRng& rng() const { return rng_; }
+    double total() const { return total_; }
 
   private:
     void planBuckets(uint64_t M) {
@@ -256,7 +290,23 @@ class BucketOrder {
         return slabBucket_[s] + std::min(b, n - 1);
     }
 
-    void sort(uint64_t M, std::byte* scratch) {
+    // The counting pass of sort() over samples [b, e) with the vector loop,
+    // a block at a time so that the block's buckets are still in cache
+    // when they are counted.
+    void countX8(uint64_t b, uint64_t e, std::vector<uint64_t>& count, std::byte* scratch) const {
+        const BucketPlan buckets{plan_.before.data(), scale_.data(), slabBucket_.data(),
+                                 int(plan_.count())};
+        constexpr uint64_t kBlock = 4096;
+        uint16_t block[kBlock];
+        for (uint64_t k = b; k < e; k += kBlock) {
+            const int n = int(std::min(kBlock, e - k));
+            bucketsX8(rng_, total_, buckets, k, n, block);
+            for (int i = 0; i < n; ++i) ++count[block[i]];
+            std::memcpy(scratch + 2 * k, block, 2 * size_t(n));
+        }
+    }
+
+    void sort(uint64_t M, std::byte* scratch, bool vector) {
         const size_t buckets = slabBucket_.back();
         const int workers = workerCount();
         std::vector<std::vector<uint64_t>> cursor(size_t(workers),
@@ -269,6 +319,10 @@ class BucketOrder {
             for (int64_t w = wb; w < we; ++w) {
                 auto [b, e] = range(int(w));
                 auto& count = cursor[size_t(w)];
+                if (vector) {
+                    countX8(b, e, count, scratch);
+                    continue;
+                }
                 for (uint64_t k = b; k < e; ++k) {
                     const uint16_t bucket = uint16_t(bucketOf(k));
                     ++count[bucket];
@@ -306,9 +360,9 @@ class BucketOrder {
     const SlabPlan& plan_;
     const CounterRng& rng_;
     double total_;
-    std::vector<size_t> slabBucket_;  // first bucket of each slab; back() = bucket count
-    std::vector<double> scale_;       // buckets per unit mass in each slab
-    std::vector<uint64_t> start_;     // first entry of each bucket in order_
+    std::vector<uint64_t> slabBucket_;  // first bucket of each slab; back() = bucket count
+    std::vector<double> scale_;         // buckets per unit mass in each slab
+    std::vector<uint64_t> start_;       // first entry of each bucket in order_
     UninitializedVector<Index> order_;
 };
 
@@ -388,35 +442,59 @@ void placeRun(std::span<const Index> samples, const BucketOrder<Index>& order, c
     }
 }
 
+// placeRun with the vector loop: the same positions, kVectorRun samples a call.
+template <KernelType K>
+void placeRunX8(std::span<const uint32_t> samples, const BucketOrder<uint32_t>& order,
+                const CdfView& cdf, const SlabFrame& frame, const ChunkCursors& cursors,
+                std::vector<uint64_t>& slot, uint16_t* positions) {
+    uint16_t q[3 * kVectorRun];
+    placeX8<K>(order.rng(), order.total(), cdf, frame, samples.data(), int(samples.size()), q);
+    for (size_t l = 0; l < samples.size(); ++l)
+        std::memcpy(positions + 3 * slot[cursors.chunkOf(samples[l])]++, q + 3 * l, 6);
+}
+
 template <KernelType K, class Index>
 void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
                           const PreprocessOptions& options, PointCloud& cloud) {
     const VolumeInfo& info = source.info();
     const CounterRng rng(options.seed);
-    const BucketOrder<Index> order(plan, rng, cloud.size(), scratchBytes(cloud));
+    const bool vector = options.vectorLoops && hasMonteCarloX8();
+    const BucketOrder<Index> order(plan, rng, cloud.size(), scratchBytes(cloud), vector);
     ChunkCursors cursors(cloud.size(), cloud.header().chunkSamples);
     UninitializedVector<float> slab(size_t(plan.depth * info.sliceVoxels()));
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     const int parts = workerCount();
+    const bool vectorPlace = vector && cloud.header().positions == PositionEncoding::UNorm16;
     for (int64_t s = 0; s < plan.count(); ++s) {
         readSlab(source, plan, s, slab, cdf);
         const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
         if (!cdf.empty() && !samples.empty()) {
             auto start = cursors.assign(samples, parts);
             const int64_t z0 = s * plan.depth;
+            const SlabFrame frame{uint32_t(info.dims[0]), uint32_t(info.dims[1]), z0,
+                                  cloud.header().frame.lo, cloud.inverseExtent()};
             parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
                 for (int64_t p = pb; p < pe; ++p) {
                     const auto [b, e] = ChunkCursors::part(samples.size(), parts, int(p));
-                    for (size_t n = b; n < e; n += kRun)
-                        placeRun(samples.subspan(n, std::min(kRun, e - n)), order, cdf, cursors,
-                                 start[size_t(p)], placer, z0);
+                    const size_t stride = vectorPlace ? size_t(kVectorRun) : kRun;
+                    for (size_t n = b; n < e; n += stride) {
+                        const auto run = samples.subspan(n, std::min(stride, e - n));
+                        if constexpr (std::is_same_v<Index, uint32_t>) {
+                            if (vectorPlace) {
+                                placeRunX8<K>(run, order, cdf.view(), frame, cursors,
+                                              start[size_t(p)], cloud.unorm16().data());
+                                continue;
+                            }
+                        }
+                        placeRun(run, order, cdf, cursors, start[size_t(p)], placer, z0);
+                    }
                 }
             });
         }
         if (options.progress) options.progress("sample", double(s + 1) / double(plan.count()));
     }
-    shuffleWithinChunks(cloud, options.seed);
+    shuffleWithinChunks(cloud, options.seed, vector);
 }
 
 template <KernelType K>

@@ -35,6 +35,9 @@ struct PreprocessOptions {
     /// Upper bound on the bytes of volume data held at once (one slab as
     /// float plus the sampler's tables); at least one slice is always held.
     size_t slabBytes = size_t(64) << 20;
+    /// Use the processor's vector forms of the sampling loops where it has
+    /// them; they give the same bits, and tests turn them off to compare.
+    bool vectorLoops = true;
     /// Called with a phase name ("scan", "sample") and the fraction done.
     std::function<void(const std::string& phase, double fraction)> progress;
 };

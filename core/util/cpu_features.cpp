@@ -9,9 +9,13 @@ bool hasAvx512() {
     return has;
 }
 
+bool hasAvx512Dq() {
+    static const bool has = hasAvx512() && __builtin_cpu_supports("avx512dq");
+    return has;
+}
+
 bool hasAvx512Vbmi2() {
-    static const bool has = hasAvx512() && __builtin_cpu_supports("avx512dq") &&
-                            __builtin_cpu_supports("avx512vbmi") &&
+    static const bool has = hasAvx512Dq() && __builtin_cpu_supports("avx512vbmi") &&
                             __builtin_cpu_supports("avx512vbmi2");
     return has;
 }

@@ -8,6 +8,10 @@ namespace mcvr {
 /// AVX-512 with the byte, word and 128/256-bit forms (F, BW, VL).
 bool hasAvx512();
 
+/// hasAvx512() plus the quadword multiply and conversions (DQ): Skylake-SP,
+/// Zen 4 and later. The counter-based random numbers need them.
+bool hasAvx512Dq();
+
 /// hasAvx512() plus the quadword multiply (DQ) and the byte permutes and
 /// compresses (VBMI, VBMI2): Ice Lake, Zen 4 and later. The bit-stream
 /// decoders need them.

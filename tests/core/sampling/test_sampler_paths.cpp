@@ -4,7 +4,8 @@
 // sample at a time; hybrid (stored in sorted order, then bit-reversed)
 // against a store at the generation index; and Monte Carlo, chunk by
 // chunk, against each sample's voxel found by bisection of the whole
-// volume's CDF at r_k, plus its kernel offset.
+// volume's CDF at r_k, plus its kernel offset. Monte Carlo's vector loops
+// (AVX-512) against its scalar ones.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,7 @@
 
 #include "core/sampling/counter_rng.h"
 #include "core/sampling/kernel_offset.h"
+#include "core/sampling/monte_carlo_x8.h"
 #include "core/sampling/preprocess.h"
 #include "core/sampling/sampler_passes.h"
 #include "tests/support/test_volumes.h"
@@ -145,6 +147,42 @@ TEST(SamplerPaths, MonteCarloChunksHoldExactlyTheirSamples) {
     expectMonteCarloChunksHoldTheirSamples<KernelType::Box>(*lumpy);
     expectMonteCarloChunksHoldTheirSamples<KernelType::Tent>(*lumpy);
     expectMonteCarloChunksHoldTheirSamples<KernelType::BSpline>(*lumpy);
+}
+
+// Where the vector search has most to do: long runs of faint voxels, which
+// the guide table leaves many entries apart, between bright ones; and
+// masses that are not integers, whose sums round.
+std::unique_ptr<InMemoryVolume> faintAndBrightVolume() {
+    return test::makeVolume(37, 29, 21, [](int64_t i, int64_t j, int64_t k) {
+        const int64_t h = (i * 7 + j * 13 + k * 29) % 97;
+        if (h < 30) return 0.0f;
+        return h % 11 == 0 ? 250.5f : 0.03125f * float(1 + h % 5);
+    });
+}
+
+TEST(SamplerPaths, MonteCarloVectorLoopsGiveTheScalarBits) {
+    if (!hasMonteCarloX8()) GTEST_SKIP() << "this processor has no AVX-512 DQ: no vector loops";
+    auto vols = volumes();
+    vols.push_back(test::makeLumpyVolume(23, 17, 9, 8));
+    vols.push_back(faintAndBrightVolume());
+    // One slab; three (the vector bucket loop compares with every slab
+    // boundary); one slice each, more slabs than it takes (the scalar one).
+    for (auto& vol : vols)
+        for (size_t slabBytes :
+             {size_t(64) << 20,
+              size_t(vol->info().sliceVoxels() * 16 * ((vol->info().dims[2] + 2) / 3)), size_t(1)})
+            for (KernelType k : kKernels)
+                for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32}) {
+                    PreprocessOptions o =
+                        options(SamplingMethod::MonteCarlo, k, 30001, e, slabBytes);
+                    const PointCloud vector = preprocess(*vol, o);
+                    o.vectorLoops = false;
+                    const PointCloud scalar = preprocess(*vol, o);
+                    EXPECT_TRUE(samePositions(vector, scalar))
+                        << kernelName(k) << " " << encodingName(e) << " slab " << slabBytes
+                        << " on " << vol->info().dims[0] << "x" << vol->info().dims[1] << "x"
+                        << vol->info().dims[2];
+                }
 }
 
 }  // namespace
