@@ -43,22 +43,35 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
             throw VolumeError(info.path + ": the data ended after " +
                               std::to_string(masses.slice.size()) + " of " +
                               std::to_string(info.dims[2]) + " slices");
-        // The hash is one sequential chain (job 0); each slice's sum is
-        // another (jobs 1..got), added in the same order as one loop would.
+        // The hash is one sequential chain, about as long as all the slice
+        // sums together: worker 0 hashes, the others share the sums, each
+        // added in the same order as one loop would.
         sums.resize(size_t(got));
-        parallelFor(0, got + 1, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t job = b; job < e; ++job) {
-                if (job == 0) {
-                    hasher.update(
-                        std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
-                    continue;
-                }
-                const float* p = slab.data() + (job - 1) * info.sliceVoxels();
+        const auto sumSlices = [&](int64_t zb, int64_t ze) {
+            for (int64_t z = zb; z < ze; ++z) {
+                const float* p = slab.data() + z * info.sliceVoxels();
                 double sum = 0.0;
                 for (int64_t v = 0; v < info.sliceVoxels(); ++v) sum += p[v];
-                sums[size_t(job - 1)] = sum;
+                sums[size_t(z)] = sum;
             }
-        });
+        };
+        const auto hash = [&] {
+            hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
+        };
+        const int workers = workerCount();
+        if (workers < 2) {
+            hash();
+            sumSlices(0, got);
+        } else {
+            parallelFor(0, workers, 1, [&](int, int64_t b, int64_t e) {
+                for (int64_t job = b; job < e; ++job) {
+                    if (job == 0)
+                        hash();
+                    else
+                        sumSlices(got * (job - 1) / (workers - 1), got * job / (workers - 1));
+                }
+            });
+        }
         for (const double sum : sums) {
             masses.slice.push_back(sum);
             masses.total += sum;
