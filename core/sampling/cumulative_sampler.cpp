@@ -399,6 +399,8 @@ class ChunkCursors {
         return start;
     }
 
+    uint64_t chunkStart(size_t c) const { return uint64_t(c) * chunk_; }
+
     size_t chunkOf(uint64_t k) const {
         return k <= std::numeric_limits<uint32_t>::max() ? divisor_.quotient(uint32_t(k))
                                                          : size_t(k / chunk_);
@@ -449,8 +451,17 @@ void placeRunX8(std::span<const uint32_t> samples, const BucketOrder<uint32_t>& 
                 std::vector<uint64_t>& slot, uint16_t* positions) {
     uint16_t q[3 * kVectorRun];
     placeX8<K>(order.rng(), order.total(), cdf, frame, samples.data(), int(samples.size()), q);
-    for (size_t l = 0; l < samples.size(); ++l)
-        std::memcpy(positions + 3 * slot[cursors.chunkOf(samples[l])]++, q + 3 * l, 6);
+    // A bucket's samples come in order of k, so neighbours often share a
+    // chunk: a group's slots are taken at once, not one increment waiting
+    // for the last.
+    for (size_t l = 0; l < samples.size();) {
+        const size_t c = cursors.chunkOf(samples[l]);
+        const uint64_t first = cursors.chunkStart(c), end = cursors.chunkStart(c + 1);
+        uint64_t s = slot[c];
+        do std::memcpy(positions + 3 * s++, q + 3 * l++, 6);
+        while (l < samples.size() && samples[l] >= first && samples[l] < end);
+        slot[c] = s;
+    }
 }
 
 template <KernelType K, class Index>
