@@ -44,28 +44,26 @@ namespace {
 // search walks across empty space (an angiogram is 99 % empty).
 class SlabCdf {
   public:
-    // Builds the table from a slab's samples; `base` is the mass of all
+    // Builds the table from a slab's samples, slice by slice: `mass` holds
+    // each slice's sum (from the first pass) and `base` the mass of all
     // slabs before it, so that entries hold absolute cumulative masses.
-    void build(const float* samples, int64_t count, double base) {
-        // Blocks of a fixed size, so that the table is the same on any
-        // number of threads: each block's entries and mass, then each
-        // block's entries from its starting mass.
-        const int64_t blocks = (count + kBlock - 1) / kBlock;
-        std::vector<size_t> first(size_t(blocks) + 1, 0);
-        std::vector<double> start(size_t(blocks) + 1, base);
-        parallelFor(0, blocks, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t block = b; block < e; ++block) {
-                size_t n = 0;
-                double mass = 0.0;
-                for (int64_t v = block * kBlock; v < std::min(count, (block + 1) * kBlock); ++v)
-                    if (samples[v] > 0.0f) mass += samples[v], ++n;
-                first[size_t(block) + 1] = n;
-                start[size_t(block) + 1] = mass;
+    // Slices are built apart, each from its starting mass, so that the
+    // table is the same on any number of threads.
+    void build(const float* samples, int64_t sliceVoxels, std::span<const double> mass,
+               double base) {
+        const int64_t slices = int64_t(mass.size()), count = slices * sliceVoxels;
+        std::vector<size_t> first(size_t(slices) + 1, 0);
+        std::vector<double> start(size_t(slices) + 1, base);
+        parallelFor(0, slices, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t z = b; z < e; ++z) {
+                const float* p = samples + z * sliceVoxels;
+                first[size_t(z) + 1] =
+                    size_t(std::count_if(p, p + sliceVoxels, [](float f) { return f > 0.0f; }));
             }
         });
-        for (size_t b = 1; b <= size_t(blocks); ++b) {
-            first[b] += first[b - 1];
-            start[b] += start[b - 1];
+        for (size_t z = 1; z <= size_t(slices); ++z) {
+            first[z] += first[z - 1];
+            start[z] = start[z - 1] + mass[z - 1];
         }
         // Room for a whole slab once (the slab budget allows for it), so
         // that slabs of different fill do not reallocate the tables.
@@ -76,11 +74,11 @@ class SlabCdf {
         }
         cum_.resize(first.back());
         voxel_.resize(first.back());
-        parallelFor(0, blocks, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t block = b; block < e; ++block) {
-                double run = start[size_t(block)];
-                size_t entry = first[size_t(block)];
-                for (int64_t v = block * kBlock; v < std::min(count, (block + 1) * kBlock); ++v)
+        parallelFor(0, slices, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t z = b; z < e; ++z) {
+                double run = start[size_t(z)];
+                size_t entry = first[size_t(z)];
+                for (int64_t v = z * sliceVoxels; v < (z + 1) * sliceVoxels; ++v)
                     if (samples[v] > 0.0f) {
                         run += samples[v];
                         cum_[entry] = run;
@@ -131,8 +129,6 @@ class SlabCdf {
     }
 
   private:
-    static constexpr int64_t kBlock = 1 << 16;
-
     size_t guess(double t) const {
         const double g = (t - lo_) * guideScale_;
         return guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
@@ -166,8 +162,9 @@ class SlabCdf {
 
 // Slabs of whole slices and their absolute cumulative masses from pass one.
 struct SlabPlan {
-    int64_t depth = 1;           // slices per slab
-    std::vector<double> before;  // mass of all slabs before slab s; before.back() = total
+    int64_t depth = 1;              // slices per slab
+    std::vector<double> before;     // mass of all slabs before slab s; before.back() = total
+    std::span<const double> slice;  // mass of each slice
     int64_t count() const { return static_cast<int64_t>(before.size()) - 1; }
 };
 
@@ -175,6 +172,7 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
     SlabPlan plan;
     // One byte per sample names its slab, so there are at most 255 slabs.
     plan.depth = std::max(slicesPerSlab(info, slabBytes), (info.dims[2] + 254) / 255);
+    plan.slice = masses.slice;
     plan.before.push_back(0.0);
     for (int64_t z = 0; z < info.dims[2]; z += plan.depth) {
         double mass = 0.0;
@@ -194,7 +192,9 @@ int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s, std::span<
     if (got != want)
         throw VolumeError(info.path + ": the data ended inside slab " + std::to_string(s) +
                           " on the second pass (the file changed while it was read?)");
-    cdf.build(slab.data(), got * info.sliceVoxels(), plan.before[static_cast<size_t>(s)]);
+    cdf.build(slab.data(), info.sliceVoxels(),
+              plan.slice.subspan(size_t(s * plan.depth), size_t(got)),
+              plan.before[static_cast<size_t>(s)]);
     return got;
 }
 
