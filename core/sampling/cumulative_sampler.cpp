@@ -387,7 +387,7 @@ class ChunkCursors {
         parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
             for (int64_t p = pb; p < pe; ++p) {
                 const auto [b, e] = part(samples.size(), parts, int(p));
-                for (size_t n = b; n < e; ++n) ++start[size_t(p)][chunkOf(samples[n])];
+                count(samples.subspan(b, e - b), start[size_t(p)]);
             }
         });
         for (size_t c = 0; c < fill_.size(); ++c)
@@ -400,6 +400,21 @@ class ChunkCursors {
     }
 
     uint64_t chunkStart(size_t c) const { return uint64_t(c) * chunk_; }
+
+    // Adds to count[c] the samples in chunk c. A bucket's samples come in
+    // order of k, so they are counted a run of one chunk at a time rather
+    // than by increments that each wait for the last.
+    template <class Index>
+    void count(std::span<const Index> samples, std::vector<uint64_t>& count) const {
+        for (size_t n = 0; n < samples.size();) {
+            const size_t c = chunkOf(samples[n]);
+            const uint64_t first = chunkStart(c), end = chunkStart(c + 1);
+            const size_t from = n;
+            while (++n < samples.size() && samples[n] >= first && samples[n] < end) {
+            }
+            count[c] += n - from;
+        }
+    }
 
     size_t chunkOf(uint64_t k) const {
         return k <= std::numeric_limits<uint32_t>::max() ? divisor_.quotient(uint32_t(k))
