@@ -29,6 +29,16 @@
 namespace mcvr::test {
 namespace {
 
+// Mesa's software OpenGL, under a virtual X server. In the sanitizer
+// build, without leak checks in the windowed client: the GL driver Mesa
+// loads leaves 112 bytes when it is unloaded at exit, which LeakSanitizer
+// reports from code no longer mapped and no suppression can name.
+const std::string kWindowEnvironment =
+#if defined(__SANITIZE_ADDRESS__)
+    "ASAN_OPTIONS=\"$ASAN_OPTIONS:detect_leaks=0\" "
+#endif
+    "LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s '-screen 0 320x240x24' ";
+
 bool onPath(const std::string& program) {
     return std::system(("command -v " + program + " >/dev/null 2>&1").c_str()) == 0;
 }
@@ -48,8 +58,7 @@ TEST_F(ClientWindow, ScreenshotOfTheWindowIsTheFinalImage) {
         const auto dir = out.path() / mode;
         const auto shot = out.path() / (std::string(mode) + "-window.png");
         const ProgramRun r = runProgram(
-            "LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s '-screen 0 320x240x24' " +
-                std::string(MCVR_CLIENT_EXE),
+            kWindowEnvironment + std::string(MCVR_CLIENT_EXE),
             "view http://127.0.0.1:" + std::to_string(port) +
                 "/api/v1/volumes/blob --cloud-samples 256K --samples 60000 --size 72x56 "
                 "--azimuth 40 --mode " +
@@ -106,8 +115,7 @@ TEST_F(ClientWindow, DragTurnsTheViewAndTheStillImageIsTheOfflineRenderThere) {
                              "sleep 0.05; done\n"
                              "xdotool mouseup 1\n"
                              "wait $client\n";
-    const ProgramRun r = runProgram(
-        "LIBGL_ALWAYS_SOFTWARE=1 xvfb-run -a -s '-screen 0 320x240x24' sh", script.string());
+    const ProgramRun r = runProgram(kWindowEnvironment + "sh", script.string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
 
     std::ifstream sessionFile(dir / "session.json");
