@@ -15,6 +15,7 @@
 #include "core/sampling/kernel_inversion.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
+#include "core/util/uninitialized.h"
 #include "core/volume/slab_source.h"
 
 namespace mcvr {
@@ -39,11 +40,14 @@ class SliceTable {
         z_ = slice;
         nx_ = nx;
         const int64_t stride = nx + 2 * kPrefixPad;
-        rows_.assign(size_t(ny * stride), 0.0);
+        // Every entry is written below: the pads before each prefix with
+        // zeros, the rest with the prefix, so nothing is zeroed first.
+        rows_.resize(size_t(ny * stride));
         sums_.assign(size_t(ny + 2 * kPrefixPad), 0.0);
         double sumRun = 0.0;
         for (int64_t j = 0; j < ny; ++j) {
             double* p = rows_.data() + j * stride + kPrefixPad;
+            std::fill(p - kPrefixPad, p, 0.0);
             double run = 0.0;
             for (int64_t i = 0; i < nx; ++i) p[i] = run += f[j * nx + i];
             for (int64_t i = nx; i < nx + kPrefixPad; ++i) p[i] = run;
@@ -85,8 +89,8 @@ class SliceTable {
     }
 
     int64_t z_ = 0, nx_ = 0;
-    std::vector<double> rows_;  // ny rows of (nx + 2 pad) padded prefixes
-    std::vector<double> sums_;  // ny + 2 pad padded prefix of row sums
+    UninitializedVector<double> rows_;  // ny rows of (nx + 2 pad) padded prefixes
+    std::vector<double> sums_;          // ny + 2 pad padded prefix of row sums
     std::vector<int32_t> rowGuides_, sumGuide_;
 };
 
