@@ -387,7 +387,9 @@ class ChunkCursors {
         parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
             for (int64_t p = pb; p < pe; ++p) {
                 const auto [b, e] = part(samples.size(), parts, int(p));
-                count(samples.subspan(b, e - b), start[size_t(p)]);
+                forEachChunkRun(samples.subspan(b, e - b), [&](size_t c, size_t from, size_t to) {
+                    start[size_t(p)][c] += to - from;
+                });
             }
         });
         for (size_t c = 0; c < fill_.size(); ++c)
@@ -401,18 +403,19 @@ class ChunkCursors {
 
     uint64_t chunkStart(size_t c) const { return uint64_t(c) * chunk_; }
 
-    // Adds to count[c] the samples in chunk c. A bucket's samples come in
-    // order of k, so they are counted a run of one chunk at a time rather
-    // than by increments that each wait for the last.
-    template <class Index>
-    void count(std::span<const Index> samples, std::vector<uint64_t>& count) const {
+    // Calls f(c, from, to) for each run samples[from, to) of one chunk c. A
+    // bucket's samples come in order of k, so neighbours often share a
+    // chunk, and a run is taken at once rather than by updates of its
+    // chunk's counter that each wait for the last.
+    template <class Index, class F>
+    void forEachChunkRun(std::span<const Index> samples, F&& f) const {
         for (size_t n = 0; n < samples.size();) {
             const size_t c = chunkOf(samples[n]);
             const uint64_t first = chunkStart(c), end = chunkStart(c + 1);
             const size_t from = n;
             while (++n < samples.size() && samples[n] >= first && samples[n] < end) {
             }
-            count[c] += n - from;
+            f(c, from, n);
         }
     }
 
@@ -459,24 +462,38 @@ void placeRun(std::span<const Index> samples, const BucketOrder<Index>& order, c
     }
 }
 
-// placeRun with the vector loop: the same positions, kVectorRun samples a call.
+// placeRun with the vector loop: the same positions, kVectorRun samples a
+// call; a run of one chunk's slots is written at once.
 template <KernelType K>
 void placeRunX8(std::span<const uint32_t> samples, const BucketOrder<uint32_t>& order,
                 const CdfView& cdf, const SlabFrame& frame, const ChunkCursors& cursors,
                 std::vector<uint64_t>& slot, uint16_t* positions) {
     uint16_t q[3 * kVectorRun];
     placeX8<K>(order.rng(), order.total(), cdf, frame, samples.data(), int(samples.size()), q);
-    // A bucket's samples come in order of k, so neighbours often share a
-    // chunk: a group's slots are taken at once, not one increment waiting
-    // for the last.
-    for (size_t l = 0; l < samples.size();) {
-        const size_t c = cursors.chunkOf(samples[l]);
-        const uint64_t first = cursors.chunkStart(c), end = cursors.chunkStart(c + 1);
-        uint64_t s = slot[c];
-        do std::memcpy(positions + 3 * s++, q + 3 * l++, 6);
-        while (l < samples.size() && samples[l] >= first && samples[l] < end);
-        slot[c] = s;
+    cursors.forEachChunkRun(samples, [&](size_t c, size_t from, size_t to) {
+        std::memcpy(positions + 3 * slot[c], q + 3 * from, 6 * (to - from));
+        slot[c] += to - from;
+    });
+}
+
+// Places one worker's part of a slab's samples through its slot cursors,
+// with the vector loop when `positions` is given (16-bit positions, 32-bit
+// indices), else with the scalar one.
+template <KernelType K, class Index>
+void placePart(std::span<const Index> samples, const BucketOrder<Index>& order, const SlabCdf& cdf,
+               const ChunkCursors& cursors, std::vector<uint64_t>& slot, const Placer<K>& placer,
+               const SlabFrame& frame, uint16_t* positions) {
+    if constexpr (std::is_same_v<Index, uint32_t>) {
+        if (positions) {
+            for (size_t n = 0; n < samples.size(); n += kVectorRun)
+                placeRunX8<K>(samples.subspan(n, std::min<size_t>(kVectorRun, samples.size() - n)),
+                              order, cdf.view(), frame, cursors, slot, positions);
+            return;
+        }
     }
+    for (size_t n = 0; n < samples.size(); n += kRun)
+        placeRun(samples.subspan(n, std::min(kRun, samples.size() - n)), order, cdf, cursors, slot,
+                 placer, frame.z0);
 }
 
 template <KernelType K, class Index>
@@ -491,7 +508,9 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     const int parts = workerCount();
-    const bool vectorPlace = vector && cloud.header().positions == PositionEncoding::UNorm16;
+    uint16_t* const vectorOut = vector && cloud.header().positions == PositionEncoding::UNorm16
+                                    ? cloud.unorm16().data()
+                                    : nullptr;
     for (int64_t s = 0; s < plan.count(); ++s) {
         readSlab(source, plan, s, slab, cdf);
         const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
@@ -503,18 +522,8 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
             parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
                 for (int64_t p = pb; p < pe; ++p) {
                     const auto [b, e] = ChunkCursors::part(samples.size(), parts, int(p));
-                    const size_t stride = vectorPlace ? size_t(kVectorRun) : kRun;
-                    for (size_t n = b; n < e; n += stride) {
-                        const auto run = samples.subspan(n, std::min(stride, e - n));
-                        if constexpr (std::is_same_v<Index, uint32_t>) {
-                            if (vectorPlace) {
-                                placeRunX8<K>(run, order, cdf.view(), frame, cursors,
-                                              start[size_t(p)], cloud.unorm16().data());
-                                continue;
-                            }
-                        }
-                        placeRun(run, order, cdf, cursors, start[size_t(p)], placer, z0);
-                    }
+                    placePart(samples.subspan(b, e - b), order, cdf, cursors, start[size_t(p)],
+                              placer, frame, vectorOut);
                 }
             });
         }
