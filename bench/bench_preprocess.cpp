@@ -2,7 +2,8 @@
 // sampling of the engine CT (data/engine.nhdr in the source tree; a
 // synthetic volume of the same size when it is absent), 1M and 16M samples,
 // tent kernel, the volume in one slab as `mcvr-server bench` holds it.
-// mc_scalar is mc without the AVX-512 loops, which give the same cloud.
+// mc_scalar and qmc_scalar are mc and qmc without the AVX-512 loops, which
+// give the same cloud.
 // Real time is the figure to compare with the targets; the process CPU time
 // beside it is the steadier one on a shared machine. items/s = samples/s.
 //
@@ -115,6 +116,7 @@ BENCHMARK_CAPTURE(BM_Preprocess, mc, SamplingMethod::MonteCarlo)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Preprocess, mc_scalar, SamplingMethod::MonteCarlo, false)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Preprocess, hybrid, SamplingMethod::Hybrid)->Apply(sizes);
 BENCHMARK_CAPTURE(BM_Preprocess, qmc, SamplingMethod::QuasiMonteCarlo)->Apply(sizes);
+BENCHMARK_CAPTURE(BM_Preprocess, qmc_scalar, SamplingMethod::QuasiMonteCarlo, false)->Apply(sizes);
 
 }  // namespace
 }  // namespace mcvr

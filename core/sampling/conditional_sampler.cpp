@@ -15,8 +15,10 @@
 #include <algorithm>
 #include <bit>
 #include <cassert>
+#include <optional>
 
 #include "core/sampling/bit_reversal.h"
+#include "core/sampling/conditional_x8.h"
 #include "core/sampling/kernel_inversion.h"
 #include "core/sampling/radical_inverse.h"
 #include "core/sampling/sampler_passes.h"
@@ -68,6 +70,9 @@ class ConditionalSampler {
     int64_t ny() const { return ny_; }
     int64_t endJ() const { return int64_t(samples_) + 1; }
     uint64_t generationIndex(int64_t j) const { return reverseBits(uint64_t(j), m_); }
+    /// The bits of the sorted indices: generationIndex(j) is their reversal.
+    int indexBits() const { return m_; }
+    ZMarginal zMarginal() const { return {zSeries().p, zTotal_, uScale_, m_}; }
 
     PiecePosition zOf(int64_t j) const {
         return invertSeries<K>(zSeries(), nz_, double(j) * uScale_);
@@ -177,12 +182,13 @@ class ConditionalSampler {
 // a batch of them and sorts them by their y piece (a stable counting sort);
 // the second inverts x in that order, so that the few rows the x conditional
 // mixes stay in the L1 cache instead of being fetched afresh for every
-// sample, as they are when y jumps at random with H3. Within a sweep, kLanes
-// searches start from the quantile guides of the rows they mix and run in
-// lockstep (findMixedPieces); each piece found is checked against its own
-// CDF values, which the solve inside the piece reads anyway, and searched
-// again over all pieces in the rare case that rounding put it outside the
-// guides' bounds. Every series is the kernel-weighted mixture that
+// sample, as they are when y jumps at random with H3. Within a sweep, the
+// lanes' searches start from the quantile guides of the rows they mix and
+// run in lockstep (findMixedPieces, or its AVX-512 form in conditional_x8);
+// each piece found is checked against its own CDF values, which the solve
+// inside the piece reads anyway, and a lane whose piece fails the check,
+// rare and due to rounding outside the guides' bounds, is placed by the
+// sampler's definition. Every series is the kernel-weighted mixture that
 // ConditionalSampler builds, with the rows it skips (zero weight, outside
 // the volume) present as rows of zeros: each adds +0 to a non-negative sum
 // and leaves it unchanged, so sums, pieces and positions are the same bits
@@ -192,10 +198,12 @@ template <KernelType K>
 class PieceBatch {
   public:
     PieceBatch(const ConditionalSampler<K>& sampler, const SliceWindow<K>& window,
-               PointCloud& cloud)
+               PointCloud& cloud, bool vectorLoops)
         : sampler_(sampler),
           window_(window),
           cloud_(cloud),
+          vector_(vectorLoops && hasConditionalX8() && sampler.indexBits() <= 32),
+          lanes_(vector_ ? kSweepX8Lanes : kLanes),
           zeros_(size_t(std::max(sampler.nx(), sampler.ny()) + 2 * kPrefixPad), 0.0),
           start_(size_t(sampler.yPieces()) + 1) {
         pending_.resize(kBatch);
@@ -209,7 +217,7 @@ class PieceBatch {
     }
 
   private:
-    static constexpr int kTaps = K == KernelType::Box ? 1 : (K == KernelType::Tent ? 2 : 4);
+    static constexpr int kTaps = kTapCount<K>;
     static constexpr int kLanes = 16;
     static constexpr int64_t kBatch = 1 << 13;
     using Pieces = KernelPieces<K>;
@@ -220,47 +228,39 @@ class PieceBatch {
         double zTau, yTau;
     };
 
-    // The inversions of one sweep: the T rows that its series mix, the
-    // guides of those with mass, and each lane's weights, target and range.
+    // The scalar inversions of one sweep: each lane's weights, target and range.
     template <int T>
     struct Lanes {
-        const double* rows[T];
-        const int32_t* guides[T];
-        int guided = 0;
+        SweepRows<T> rows;
         double w[kLanes][T];
         double t[kLanes];
         int64_t piece[kLanes], len[kLanes];
         int slot[kLanes];  // the lane's sample within the sweep
         int active = 0;
 
-        WeightedPrefixes<T> series(int l) const { return WeightedPrefixes<T>{rows, w[l]}; }
+        WeightedPrefixes<T> series(int l) const { return WeightedPrefixes<T>{rows.rows, w[l]}; }
 
         // Starts lane l's search in the pieces the guides allow for the fraction u.
-        void bracket(int l, double u, int cells, int64_t end) {
-            const int c = std::min(int(u * cells), cells - 1);
-            int64_t lo = end, hi = Pieces::kFirst - 1;
-            for (int g = 0; g < guided; ++g) {
-                lo = std::min<int64_t>(lo, guides[g][c]);
-                hi = std::max<int64_t>(hi, guides[g][c + 1]);
+        void bracket(int l, double u) {
+            const int c = std::min(int(u * rows.cells), rows.cells - 1);
+            int64_t lo = rows.end, hi = Pieces::kFirst - 1;
+            for (int g = 0; g < rows.guided; ++g) {
+                lo = std::min<int64_t>(lo, rows.guides[g][c]);
+                hi = std::max<int64_t>(hi, rows.guides[g][c + 1]);
             }
-            if (lo > hi) lo = Pieces::kFirst, hi = end - 1;
+            if (lo > hi) lo = Pieces::kFirst, hi = rows.end - 1;
             piece[l] = lo;
             len[l] = hi - lo + 1;
         }
 
-        void search() { findMixedPieces<K, T>(rows, &w[0][0], t, active, piece, len); }
+        void search() { findMixedPieces<K, T>(rows.rows, &w[0][0], t, active, piece, len); }
 
-        // Lane l's position in the piece found, which is checked first.
-        PiecePosition finish(int l, int64_t end) const {
-            const WeightedPrefixes<T> s = series(l);
-            int64_t m = piece[l];
+        // Lane l's position in the piece found, or nothing when the check fails.
+        std::optional<PiecePosition> finish(int l) const {
             double v[kSolveWidth<K>];
-            solveWindow<K>(s, m, v);
-            if (!windowHolds<K>(v, t[l])) {
-                m = findPiece<K>(s, Pieces::kFirst, end, t[l]);
-                solveWindow<K>(s, m, v);
-            }
-            return solveInWindow<K>(v, m, t[l]);
+            solveWindow<K>(series(l), piece[l], v);
+            if (!windowHolds<K>(v, t[l])) return std::nullopt;
+            return solveInWindow<K>(v, piece[l], t[l]);
         }
     };
 
@@ -268,7 +268,7 @@ class PieceBatch {
 
     void placeBatch(int64_t p, int64_t jb, int64_t n) {
         std::fill(start_.begin(), start_.end(), 0u);
-        for (int64_t i = 0; i < n; i += kLanes) sweepY(p, jb, i, std::min<int64_t>(n - i, kLanes));
+        for (int64_t i = 0; i < n; i += lanes_) sweepY(p, jb, i, std::min<int64_t>(n - i, lanes_));
         for (size_t y = 1; y < start_.size(); ++y) start_[y] += start_[y - 1];
         for (int64_t i = 0; i < n; ++i) {
             const Pending& s = pending_[size_t(i)];
@@ -277,38 +277,72 @@ class PieceBatch {
         for (int64_t i = 0; i < n;) {
             const int32_t q = sorted_[size_t(i)].yPiece;
             int64_t e = i;
-            while (e < n && e - i < kLanes && sorted_[size_t(e)].yPiece == q) ++e;
+            while (e < n && e - i < lanes_ && sorted_[size_t(e)].yPiece == q) ++e;
             sweepX(p, q, jb, i, e);
             i = e;
         }
     }
 
-    // y given z for samples jb + i0 .. jb + i0 + n - 1, into pending_.
-    void sweepY(int64_t p, int64_t jb, int64_t i0, int64_t n) {
-        Lanes<kTaps> lanes;
+    // The row sums of the slices that z piece p mixes, and their guides.
+    SweepRows<kTaps> yRows(int64_t p) const {
+        SweepRows<kTaps> r;
         const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
         for (int a = 0; a < kTaps; ++a) {
             const SliceTable<K>* t = window_.find(z0 + a);
-            lanes.rows[a] = t ? t->rowSums() : zeros();
-            if (t && t->sumGuide()) lanes.guides[lanes.guided++] = t->sumGuide();
+            r.rows[a] = t ? t->rowSums() : zeros();
+            if (t && t->sumGuide()) r.guides[r.guided++] = t->sumGuide();
         }
-        const int64_t end = sampler_.ny() + Pieces::kLastOffset;
+        r.cells = kSumGuideCells;
+        r.end = sampler_.ny() + Pieces::kLastOffset;
+        return r;
+    }
+
+    // The rows that z piece p and y piece q mix, and their guides.
+    SweepRows<kTaps * kTaps> xRows(int64_t p, int64_t q) const {
+        SweepRows<kTaps * kTaps> r;
+        const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
+        const int64_t y0 = kernelTaps<K>(PiecePosition{q, 0.0}).first;
+        for (int a = 0; a < kTaps; ++a) {
+            const SliceTable<K>* t = window_.find(z0 + a);
+            for (int b = 0; b < kTaps; ++b) {
+                const int64_t y = y0 + b;
+                const bool inside = t && y >= 0 && y < sampler_.ny();
+                r.rows[a * kTaps + b] = inside ? t->row(y) : zeros();
+                if (inside && t->rowGuide(y)) r.guides[r.guided++] = t->rowGuide(y);
+            }
+        }
+        r.cells = kRowGuideCells;
+        r.end = sampler_.nx() + Pieces::kLastOffset;
+        return r;
+    }
+
+    // Sample j by the sampler's definition: its z in piece p, then y given z.
+    void placeY(int64_t i, int64_t j, int64_t p) {
+        PiecePosition pz = sampler_.zInPiece(j, p);
+        const PiecePosition py = sampler_.invertY(pz, sampler_.generationIndex(j), window_);
+        record(i, py, pz.tau);
+    }
+
+    // y given z for samples jb + i0 .. jb + i0 + n - 1, into pending_.
+    void sweepY(int64_t p, int64_t jb, int64_t i0, int64_t n) {
+        if (vector_) return sweepYVector(p, jb, i0, n);
+        Lanes<kTaps> lanes;
+        lanes.rows = yRows(p);
         for (int l = 0; l < int(n); ++l) {
             const int64_t i = i0 + l, j = jb + i;
-            PiecePosition pz = sampler_.zInPiece(j, p);
-            const uint64_t k = sampler_.generationIndex(j);
+            const PiecePosition pz = sampler_.zInPiece(j, p);
             const KernelTaps tz = kernelTaps<K>(pz);
             const int a = lanes.active;
             for (int b = 0; b < kTaps; ++b) lanes.w[a][b] = tz.w[b];
-            const double total = cdfAtPiece<K>(lanes.series(a), end);
+            const double total = cdfAtPiece<K>(lanes.series(a), lanes.rows.end);
             if (!(total > 0.0)) {  // rare: the sampler moves z off the boundary first
-                const PiecePosition py = sampler_.invertY(pz, k, window_);
-                record(i, py, pz.tau);
+                placeY(i, j, p);
                 continue;
             }
-            const double u = ConditionalSampler<K>::unit(radicalInverse3(k));
+            const double u =
+                ConditionalSampler<K>::unit(radicalInverse3(sampler_.generationIndex(j)));
             lanes.t[a] = massTarget(u, total);
-            lanes.bracket(a, u, kSumGuideCells, end);
+            lanes.bracket(a, u);
             lanes.slot[a] = l;
             pending_[size_t(i)].zTau = pz.tau;
             ++lanes.active;
@@ -316,7 +350,24 @@ class PieceBatch {
         lanes.search();
         for (int a = 0; a < lanes.active; ++a) {
             const int64_t i = i0 + lanes.slot[a];
-            record(i, lanes.finish(a, end), pending_[size_t(i)].zTau);
+            if (const auto py = lanes.finish(a))
+                record(i, *py, pending_[size_t(i)].zTau);
+            else
+                placeY(i, jb + i, p);
+        }
+    }
+
+    void sweepYVector(int64_t p, int64_t jb, int64_t i0, int64_t n) {
+        double zTau[kSweepX8Lanes], yTau[kSweepX8Lanes];
+        int32_t yPiece[kSweepX8Lanes];
+        const uint32_t redo =
+            sweepYX8<K>(sampler_.zMarginal(), p, yRows(p), jb + i0, int(n), zTau, yPiece, yTau);
+        for (int l = 0; l < int(n); ++l) {
+            const int64_t i = i0 + l;
+            if (redo >> l & 1)
+                placeY(i, jb + i, p);
+            else
+                record(i, {yPiece[l], yTau[l]}, zTau[l]);
         }
     }
 
@@ -325,55 +376,74 @@ class PieceBatch {
         ++start_[size_t(py.piece - Pieces::kFirst) + 1];
     }
 
+    // Sample j by the sampler's definition, x given its y and z.
+    void placeX(int64_t j, const PiecePosition& pz, PiecePosition py) {
+        const PiecePosition px = sampler_.invertX(pz, py, sampler_.generationIndex(j), window_);
+        cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(px, py, pz));
+    }
+
     // x given y and z for sorted_[i0, i1), which share z piece p and y piece q.
     void sweepX(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
+        if (vector_) return sweepXVector(p, q, jb, i0, i1);
         Lanes<kTaps * kTaps> lanes;
-        const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
-        const int64_t y0 = kernelTaps<K>(PiecePosition{q, 0.0}).first;
-        for (int a = 0; a < kTaps; ++a) {
-            const SliceTable<K>* t = window_.find(z0 + a);
-            for (int b = 0; b < kTaps; ++b) {
-                const int64_t y = y0 + b;
-                const bool inside = t && y >= 0 && y < sampler_.ny();
-                lanes.rows[a * kTaps + b] = inside ? t->row(y) : zeros();
-                if (inside && t->rowGuide(y)) lanes.guides[lanes.guided++] = t->rowGuide(y);
-            }
-        }
-        const int64_t end = sampler_.nx() + Pieces::kLastOffset;
+        lanes.rows = xRows(p, q);
         for (int64_t i = i0; i < i1; ++i) {
             const Pending& s = sorted_[size_t(i)];
             const int64_t j = jb + s.offset;
-            const uint64_t k = sampler_.generationIndex(j);
-            const PiecePosition pz{p, s.zTau};
-            PiecePosition py{q, s.yTau};
+            const PiecePosition pz{p, s.zTau}, py{q, s.yTau};
             const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
             const int l = lanes.active;
             for (int a = 0; a < kTaps; ++a)
                 for (int b = 0; b < kTaps; ++b) lanes.w[l][a * kTaps + b] = tz.w[a] * ty.w[b];
-            const double total = cdfAtPiece<K>(lanes.series(l), end);
+            const double total = cdfAtPiece<K>(lanes.series(l), lanes.rows.end);
             if (!(total > 0.0)) {  // rare: the sampler moves y off the boundary first
-                const PiecePosition px = sampler_.invertX(pz, py, k, window_);
-                cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(px, py, pz));
+                placeX(j, pz, py);
                 continue;
             }
-            const double u = ConditionalSampler<K>::unit(radicalInverse5(k));
+            const double u =
+                ConditionalSampler<K>::unit(radicalInverse5(sampler_.generationIndex(j)));
             lanes.t[l] = massTarget(u, total);
-            lanes.bracket(l, u, kRowGuideCells, end);
+            lanes.bracket(l, u);
             lanes.slot[l] = int(i - i0);
             ++lanes.active;
         }
         lanes.search();
         for (int l = 0; l < lanes.active; ++l) {
             const Pending& s = sorted_[size_t(i0 + lanes.slot[l])];
-            const PiecePosition px = lanes.finish(l, end);
-            cloud_.set(uint64_t(jb + s.offset - 1),
-                       ConditionalSampler<K>::position(px, {q, s.yTau}, {p, s.zTau}));
+            const int64_t j = jb + s.offset;
+            const PiecePosition pz{p, s.zTau}, py{q, s.yTau};
+            if (const auto px = lanes.finish(l))
+                cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(*px, py, pz));
+            else
+                placeX(j, pz, py);
+        }
+    }
+
+    void sweepXVector(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
+        const int n = int(i1 - i0);
+        int64_t j[kSweepX8Lanes] = {};
+        double zTau[kSweepX8Lanes] = {}, yTau[kSweepX8Lanes] = {}, x[kSweepX8Lanes];
+        for (int l = 0; l < n; ++l) {
+            const Pending& s = sorted_[size_t(i0 + l)];
+            j[l] = jb + s.offset;
+            zTau[l] = s.zTau;
+            yTau[l] = s.yTau;
+        }
+        const uint32_t redo = sweepXX8<K>(xRows(p, q), sampler_.indexBits(), j, zTau, yTau, n, x);
+        const double y = pieceStart<K>(q), z = pieceStart<K>(p);
+        for (int l = 0; l < n; ++l) {
+            if (redo >> l & 1)
+                placeX(j[l], {p, zTau[l]}, {q, yTau[l]});
+            else
+                cloud_.set(uint64_t(j[l] - 1), glm::dvec3(x[l], y + yTau[l], z + zTau[l]));
         }
     }
 
     const ConditionalSampler<K>& sampler_;
     const SliceWindow<K>& window_;
     PointCloud& cloud_;
+    bool vector_;  // the sweeps run in conditional_x8
+    int64_t lanes_;
     std::vector<double> zeros_;    // a padded prefix of zeros, for rows that do not exist
     std::vector<uint32_t> start_;  // first sorted slot of each y piece
     std::vector<Pending> pending_, sorted_;
@@ -428,7 +498,7 @@ void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
             for (int64_t p = pa + 1; p < pb; ++p) pieceJ.push_back(sampler.firstJ(p));
             pieceJ.push_back(je);
             parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
-                PieceBatch<K> batch(sampler, window, cloud);
+                PieceBatch<K> batch(sampler, window, cloud, options.vectorLoops);
                 for (int64_t p = pa; p < pb; ++p) {
                     const int64_t lo = std::max(b, pieceJ[size_t(p - pa)]);
                     const int64_t hi = std::min(e, pieceJ[size_t(p - pa) + 1]);

@@ -3,13 +3,10 @@
 // form (F, BW, DQ, VL: hasAvx512Dq()). The numbers are the bits of the scalar
 // CounterRng; only callers compiled for these instructions may use them.
 
-#include <immintrin.h>
-
 #include <cstdint>
 
 #include "core/sampling/counter_rng.h"
-
-#define MCVR_TARGET_AVX512DQ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl")))
+#include "core/sampling/vector_x8.h"
 
 namespace mcvr {
 

@@ -288,6 +288,10 @@ struct KernelTaps {
     double w[4] = {0, 0, 0, 0};
 };
 
+/// KernelTaps::count of kernel K.
+template <KernelType K>
+inline constexpr int kTapCount = K == KernelType::Box ? 1 : (K == KernelType::Tent ? 2 : 4);
+
 template <KernelType K>
 inline KernelTaps kernelTaps(const PiecePosition& p) {
     KernelTaps taps;

@@ -19,25 +19,12 @@ namespace {
 
 #define MCVR_V MCVR_TARGET_AVX512DQ
 
-// Each product and sum rounded once, as in the scalar loop: the compiler
-// may fuse a plain multiply and add into one FMA, which the baseline build
-// of the scalar loop does not have, and the bits would differ.
-constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
-MCVR_V inline __m512d mul(__m512d a, __m512d b) {
-    return _mm512_mul_round_pd(a, b, kNearest);
-}
-MCVR_V inline __m512d add(__m512d a, __m512d b) {
-    return _mm512_add_round_pd(a, b, kNearest);
-}
-MCVR_V inline __m512d sub(__m512d a, __m512d b) {
-    return _mm512_sub_round_pd(a, b, kNearest);
-}
-MCVR_V inline __m512d splat(double d) {
-    return _mm512_set1_pd(d);
-}
-MCVR_V inline __m512i splat64(uint64_t v) {
-    return _mm512_set1_epi64(int64_t(v));
-}
+using x8::add;
+using x8::mul;
+using x8::quotient;
+using x8::splat;
+using x8::splat64;
+using x8::sub;
 
 // One step of SlabCdf's search in the lanes of `live`: on to the next
 // entry where the target lies past the current one's cumulative mass.
@@ -69,15 +56,6 @@ MCVR_V inline __m512i guess(const CdfView& cdf, __m512d t) {
     const __m512d c =
         _mm512_min_pd(_mm512_max_pd(g, _mm512_setzero_pd()), splat(double(cdf.guideSize - 1)));
     return _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(_mm512_cvttpd_epu64(c), cdf.guide, 4));
-}
-
-// v / d for v, d < 2^32: the quotient in double is off by at most one, and
-// the remainder says which way.
-MCVR_V __m512i quotient(__m512i v, uint32_t d) {
-    __m512i q = _mm512_cvttpd_epu64(_mm512_mul_pd(_mm512_cvtepu64_pd(v), splat(1.0 / d)));
-    const __m512i r = _mm512_sub_epi64(v, _mm512_mullo_epi64(q, splat64(d))), one = splat64(1);
-    q = _mm512_mask_sub_epi64(q, _mm512_cmplt_epi64_mask(r, _mm512_setzero_si512()), q, one);
-    return _mm512_mask_add_epi64(q, _mm512_cmpge_epi64_mask(r, splat64(d)), q, one);
 }
 
 // CounterRng::toUnit21x3: field a of the 64 bits as a uniform in (0, 1).

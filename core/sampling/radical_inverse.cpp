@@ -49,7 +49,17 @@ const DigitTable<5, 5> kBase5;  // 3125 entries
 
 }  // namespace
 
-double radicalInverse3(uint64_t k) { return kBase3(k); }
-double radicalInverse5(uint64_t k) { return kBase5(k); }
+double radicalInverse3(uint64_t k) {
+    return kBase3(k);
+}
+double radicalInverse5(uint64_t k) {
+    return kBase5(k);
+}
+DigitTableView radicalInverse3Table() {
+    return {kBase3.values.data(), kBase3.kSize};
+}
+DigitTableView radicalInverse5Table() {
+    return {kBase5.values.data(), kBase5.kSize};
+}
 
 }  // namespace mcvr

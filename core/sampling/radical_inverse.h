@@ -21,12 +21,25 @@ inline uint64_t reverseBits(uint64_t k, int m) {
 }
 
 /// Radical inverse of k in base 2, as a double in [0, 1).
-inline double radicalInverse2(uint64_t k) { return double(reverseBits(k, 64) >> 11) * 0x1.0p-53; }
+inline double radicalInverse2(uint64_t k) {
+    return double(reverseBits(k, 64) >> 11) * 0x1.0p-53;
+}
 
 /// Radical inverse of k in base 3.
 double radicalInverse3(uint64_t k);
 /// Radical inverse of k in base 5.
 double radicalInverse5(uint64_t k);
+/// The digit table behind radicalInverse3 or radicalInverse5, for their
+/// vector forms: values[i] is the radical inverse of i for i < size, and
+/// each further block of digits (k / size, k / size^2, ...) adds its entry
+/// scaled by 1 / size once more, summed from the lowest block up.
+struct DigitTableView {
+    const double* values = nullptr;
+    uint64_t size = 0;
+};
+DigitTableView radicalInverse3Table();
+DigitTableView radicalInverse5Table();
+
 /// Reference implementation, one digit at a time, for any base >= 2.
 double radicalInverse(uint64_t k, uint64_t base);
 

@@ -4,14 +4,15 @@
 // sample at a time; hybrid (stored in sorted order, then bit-reversed)
 // against a store at the generation index; and Monte Carlo, chunk by
 // chunk, against each sample's voxel found by bisection of the whole
-// volume's CDF at r_k, plus its kernel offset. Monte Carlo's vector loops
-// (AVX-512) against its scalar ones.
+// volume's CDF at r_k, plus its kernel offset. The vector loops (AVX-512)
+// of both against their scalar ones.
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <tuple>
 
+#include "core/sampling/conditional_x8.h"
 #include "core/sampling/counter_rng.h"
 #include "core/sampling/kernel_offset.h"
 #include "core/sampling/monte_carlo_x8.h"
@@ -59,12 +60,14 @@ std::vector<std::unique_ptr<InMemoryVolume>> volumes() {
 }
 
 template <class Reference>
-void expectSameAsReference(SamplingMethod method, uint64_t samples, Reference&& reference) {
+void expectSameAsReference(SamplingMethod method, uint64_t samples, Reference&& reference,
+                           bool vectorLoops = true) {
     for (auto& vol : volumes())
         for (KernelType k : kKernels)
             for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32})
                 for (size_t slabBytes : {size_t(64) << 20, size_t(1)}) {
-                    const PreprocessOptions o = options(method, k, samples, e, slabBytes);
+                    PreprocessOptions o = options(method, k, samples, e, slabBytes);
+                    o.vectorLoops = vectorLoops;
                     const PointCloud fast = preprocess(*vol, o);
                     PointCloud ref(fast.header());
                     const SliceMasses masses = scanSliceMasses(*vol, o);
@@ -79,6 +82,10 @@ void expectSameAsReference(SamplingMethod method, uint64_t samples, Reference&& 
 
 TEST(SamplerPaths, QuasiMonteCarloEqualsSampleBySample) {
     expectSameAsReference(SamplingMethod::QuasiMonteCarlo, 1 << 15, sampleConditionalDirect);
+}
+
+TEST(SamplerPaths, QuasiMonteCarloScalarSweepsEqualSampleBySample) {
+    expectSameAsReference(SamplingMethod::QuasiMonteCarlo, 1 << 15, sampleConditionalDirect, false);
 }
 
 TEST(SamplerPaths, HybridEqualsDirectStores) {
@@ -175,6 +182,37 @@ TEST(SamplerPaths, MonteCarloVectorLoopsGiveTheScalarBits) {
                 for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32}) {
                     PreprocessOptions o =
                         options(SamplingMethod::MonteCarlo, k, 30001, e, slabBytes);
+                    const PointCloud vector = preprocess(*vol, o);
+                    o.vectorLoops = false;
+                    const PointCloud scalar = preprocess(*vol, o);
+                    EXPECT_TRUE(samePositions(vector, scalar))
+                        << kernelName(k) << " " << encodingName(e) << " slab " << slabBytes
+                        << " on " << vol->info().dims[0] << "x" << vol->info().dims[1] << "x"
+                        << vol->info().dims[2];
+                }
+}
+
+// Rows long enough that the vector sweeps' scans take several steps: a
+// faint stretch between bright voxels in every row.
+std::unique_ptr<InMemoryVolume> longRowsVolume() {
+    return test::makeVolume(211, 6, 5, [](int64_t i, int64_t j, int64_t k) {
+        if ((i + j + k) % 53 == 0) return 40.0f + float(j);
+        return i % 7 == 3 ? 0.0f : 0.01f * float(1 + (i * 3 + k) % 4);
+    });
+}
+
+TEST(SamplerPaths, QuasiMonteCarloVectorSweepsGiveTheScalarBits) {
+    if (!hasConditionalX8()) GTEST_SKIP() << "this processor has no AVX-512 DQ: no vector sweeps";
+    auto vols = volumes();
+    vols.push_back(test::makeLumpyVolume(23, 17, 9, 8));
+    vols.push_back(faintAndBrightVolume());
+    vols.push_back(longRowsVolume());
+    for (auto& vol : vols)
+        for (size_t slabBytes : {size_t(64) << 20, size_t(1)})
+            for (KernelType k : kKernels)
+                for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32}) {
+                    PreprocessOptions o =
+                        options(SamplingMethod::QuasiMonteCarlo, k, (1 << 15) - 1, e, slabBytes);
                     const PointCloud vector = preprocess(*vol, o);
                     o.vectorLoops = false;
                     const PointCloud scalar = preprocess(*vol, o);

@@ -1,0 +1,62 @@
+#pragma once
+// The AVX-512 form of the quasi-Monte Carlo sampler's two sweeps
+// (conditional_sampler.cpp, PieceBatch): y given z, and x given y and z,
+// for up to kSweepX8Lanes samples at a time. Each inversion is a search of
+// a kernel-weighted mixture of padded prefix rows, started from the rows'
+// quantile guides, and a solve inside the piece found; eight of them run
+// in each vector, and the vectors' stages interleave so that their loads
+// overlap. They give the bits of the scalar sweeps, which other processors
+// run.
+
+#include <cstdint>
+
+#include "core/sampling/kernel.h"
+#include "core/sampling/kernel_inversion.h"
+
+namespace mcvr {
+
+/// Whether the sweeps below run on this processor (hasAvx512Dq()).
+bool hasConditionalX8();
+
+/// Samples a sweep takes at a time.
+inline constexpr int kSweepX8Lanes = 32;
+
+/// The T rows that every series of one sweep mixes, as PieceBatch holds
+/// them (padded prefixes offset so that rows[a][0] = P(0); a row of zeros
+/// for one that does not exist), and the quantile guides of those with mass.
+template <int T>
+struct SweepRows {
+    const double* rows[T] = {};
+    const int32_t* guides[T] = {};
+    int guided = 0;
+    int cells = 0;    ///< cells of each guide
+    int64_t end = 0;  ///< the series' last piece + 1: G(end) is the total
+};
+
+/// The marginal of z and how sorted indices map to its fractions: sample j
+/// inverts it at j * uScale, and its Halton index is the m-bit reversal of j.
+struct ZMarginal {
+    const double* prefix = nullptr;  ///< padded prefix of the slice sums
+    double total = 0.0, uScale = 0.0;
+    int m = 0;  ///< at most 32
+};
+
+/// y given z for the samples j = first .. first + n - 1 (n <= kSweepX8Lanes),
+/// whose z lies in piece `piece`, against the row sums of its slices: each
+/// one's offset zTau across the z piece, its y piece and its offset yTau.
+/// Returns a mask of the lanes that the scalar path must place instead
+/// (no mass at their z, or a piece outside the guides' bounds), whose
+/// outputs are left unset.
+template <KernelType K>
+uint32_t sweepYX8(const ZMarginal& z, int64_t piece, const SweepRows<kTapCount<K>>& rows,
+                  int64_t first, int n, double* zTau, int32_t* yPiece, double* yTau);
+
+/// x given y and z for n <= kSweepX8Lanes samples with sorted indices j[l]
+/// and offsets zTau[l], yTau[l] across one z piece and one y piece, whose
+/// rows those pieces mix: each one's x coordinate. Returns the lanes for the
+/// scalar path, as sweepYX8 does.
+template <KernelType K>
+uint32_t sweepXX8(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m, const int64_t* j,
+                  const double* zTau, const double* yTau, int n, double* x);
+
+}  // namespace mcvr
