@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <bit>
 #include <cassert>
+#include <limits>
 #include <optional>
 
 #include "core/sampling/bit_reversal.h"
@@ -205,13 +206,18 @@ class PieceBatch {
           vector_(vectorLoops && hasConditionalX8() && sampler.indexBits() <= 32),
           lanes_(vector_ ? kSweepX8Lanes : kLanes),
           zeros_(size_t(std::max(sampler.nx(), sampler.ny()) + 2 * kPrefixPad), 0.0),
-          start_(size_t(sampler.yPieces()) + 1) {
+          start_(size_t(sampler.yPieces()) + 1),
+          yRanges_(kSumGuideCells),
+          xRows_(size_t(sampler.yPieces())),
+          xRanges_(size_t(sampler.yPieces() * kRowGuideCells)),
+          xReady_(size_t(sampler.yPieces())) {
         pending_.resize(kBatch);
         sorted_.resize(kBatch);
     }
 
     // Places samples [jb, je), whose z lies in piece p.
     void place(int64_t p, int64_t jb, int64_t je) {
+        prepare(p);
         for (int64_t b = jb; b < je; b += kBatch)
             placeBatch(p, b, std::min<int64_t>(je - b, kBatch));
     }
@@ -242,15 +248,9 @@ class PieceBatch {
 
         // Starts lane l's search in the pieces the guides allow for the fraction u.
         void bracket(int l, double u) {
-            const int c = std::min(int(u * rows.cells), rows.cells - 1);
-            int64_t lo = rows.end, hi = Pieces::kFirst - 1;
-            for (int g = 0; g < rows.guided; ++g) {
-                lo = std::min<int64_t>(lo, rows.guides[g][c]);
-                hi = std::max<int64_t>(hi, rows.guides[g][c + 1]);
-            }
-            if (lo > hi) lo = Pieces::kFirst, hi = rows.end - 1;
-            piece[l] = lo;
-            len[l] = hi - lo + 1;
+            const PieceRange r = rows.ranges[std::min(int(u * rows.cells), rows.cells - 1)];
+            piece[l] = r.first;
+            len[l] = r.count;
         }
 
         void search() { findMixedPieces<K, T>(rows.rows, &w[0][0], t, active, piece, len); }
@@ -283,36 +283,65 @@ class PieceBatch {
         }
     }
 
-    // The row sums of the slices that z piece p mixes, and their guides.
-    SweepRows<kTaps> yRows(int64_t p) const {
-        SweepRows<kTaps> r;
-        const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
-        for (int a = 0; a < kTaps; ++a) {
-            const SliceTable<K>* t = window_.find(z0 + a);
-            r.rows[a] = t ? t->rowSums() : zeros();
-            if (t && t->sumGuide()) r.guides[r.guided++] = t->sumGuide();
+    // The range that the quantile guides g[0 .. n) allow for each fraction
+    // cell: from the least to the greatest piece of the series with mass
+    // (see quantileGuide), or all pieces when none has mass.
+    static void mergeGuides(const int32_t* const* g, int n, int cells, int64_t end,
+                            PieceRange* out) {
+        for (int c = 0; c < cells; ++c) {
+            int64_t lo = end, hi = Pieces::kFirst - 1;
+            for (int i = 0; i < n; ++i) {
+                lo = std::min<int64_t>(lo, g[i][c]);
+                hi = std::max<int64_t>(hi, g[i][c + 1]);
+            }
+            if (lo > hi) lo = Pieces::kFirst, hi = end - 1;
+            out[c] = {int32_t(lo), int32_t(hi - lo + 1)};
         }
-        r.cells = kSumGuideCells;
-        r.end = sampler_.ny() + Pieces::kLastOffset;
-        return r;
     }
 
-    // The rows that z piece p and y piece q mix, and their guides.
-    SweepRows<kTaps * kTaps> xRows(int64_t p, int64_t q) const {
-        SweepRows<kTaps * kTaps> r;
+    // Makes z piece p's rows current: the row sums of the slices it mixes
+    // now, the rows of each y piece when a sweep first needs them.
+    void prepare(int64_t p) {
+        if (p == piece_) return;
+        piece_ = p;
         const int64_t z0 = kernelTaps<K>(PiecePosition{p, 0.0}).first;
+        const int32_t* guides[kTaps];
+        int guided = 0;
+        for (int a = 0; a < kTaps; ++a) {
+            const SliceTable<K>* t = window_.find(z0 + a);
+            yRows_.rows[a] = t ? t->rowSums() : zeros();
+            if (t && t->sumGuide()) guides[guided++] = t->sumGuide();
+        }
+        yRows_.cells = kSumGuideCells;
+        yRows_.end = sampler_.ny() + Pieces::kLastOffset;
+        yRows_.ranges = yRanges_.data();
+        mergeGuides(guides, guided, yRows_.cells, yRows_.end, yRanges_.data());
+        std::fill(xReady_.begin(), xReady_.end(), false);
+    }
+
+    // The rows that the current z piece and y piece q mix.
+    const SweepRows<kTaps * kTaps>& xRows(int64_t q) {
+        const size_t i = size_t(q - Pieces::kFirst);
+        SweepRows<kTaps* kTaps>& r = xRows_[i];
+        if (xReady_[i]) return r;
+        const int64_t z0 = kernelTaps<K>(PiecePosition{piece_, 0.0}).first;
         const int64_t y0 = kernelTaps<K>(PiecePosition{q, 0.0}).first;
+        const int32_t* guides[kTaps * kTaps];
+        int guided = 0;
         for (int a = 0; a < kTaps; ++a) {
             const SliceTable<K>* t = window_.find(z0 + a);
             for (int b = 0; b < kTaps; ++b) {
                 const int64_t y = y0 + b;
                 const bool inside = t && y >= 0 && y < sampler_.ny();
                 r.rows[a * kTaps + b] = inside ? t->row(y) : zeros();
-                if (inside && t->rowGuide(y)) r.guides[r.guided++] = t->rowGuide(y);
+                if (inside && t->rowGuide(y)) guides[guided++] = t->rowGuide(y);
             }
         }
         r.cells = kRowGuideCells;
         r.end = sampler_.nx() + Pieces::kLastOffset;
+        r.ranges = &xRanges_[i * kRowGuideCells];
+        mergeGuides(guides, guided, r.cells, r.end, &xRanges_[i * kRowGuideCells]);
+        xReady_[i] = true;
         return r;
     }
 
@@ -327,7 +356,7 @@ class PieceBatch {
     void sweepY(int64_t p, int64_t jb, int64_t i0, int64_t n) {
         if (vector_) return sweepYVector(p, jb, i0, n);
         Lanes<kTaps> lanes;
-        lanes.rows = yRows(p);
+        lanes.rows = yRows_;
         for (int l = 0; l < int(n); ++l) {
             const int64_t i = i0 + l, j = jb + i;
             const PiecePosition pz = sampler_.zInPiece(j, p);
@@ -361,7 +390,7 @@ class PieceBatch {
         double zTau[kSweepX8Lanes], yTau[kSweepX8Lanes];
         int32_t yPiece[kSweepX8Lanes];
         const uint32_t redo =
-            sweepYX8<K>(sampler_.zMarginal(), p, yRows(p), jb + i0, int(n), zTau, yPiece, yTau);
+            sweepYX8<K>(sampler_.zMarginal(), p, yRows_, jb + i0, int(n), zTau, yPiece, yTau);
         for (int l = 0; l < int(n); ++l) {
             const int64_t i = i0 + l;
             if (redo >> l & 1)
@@ -386,7 +415,7 @@ class PieceBatch {
     void sweepX(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
         if (vector_) return sweepXVector(p, q, jb, i0, i1);
         Lanes<kTaps * kTaps> lanes;
-        lanes.rows = xRows(p, q);
+        lanes.rows = xRows(q);
         for (int64_t i = i0; i < i1; ++i) {
             const Pending& s = sorted_[size_t(i)];
             const int64_t j = jb + s.offset;
@@ -429,7 +458,7 @@ class PieceBatch {
             zTau[l] = s.zTau;
             yTau[l] = s.yTau;
         }
-        const uint32_t redo = sweepXX8<K>(xRows(p, q), sampler_.indexBits(), j, zTau, yTau, n, x);
+        const uint32_t redo = sweepXX8<K>(xRows(q), sampler_.indexBits(), j, zTau, yTau, n, x);
         const double y = pieceStart<K>(q), z = pieceStart<K>(p);
         for (int l = 0; l < n; ++l) {
             if (redo >> l & 1)
@@ -447,6 +476,12 @@ class PieceBatch {
     std::vector<double> zeros_;    // a padded prefix of zeros, for rows that do not exist
     std::vector<uint32_t> start_;  // first sorted slot of each y piece
     std::vector<Pending> pending_, sorted_;
+    int64_t piece_ = std::numeric_limits<int64_t>::min();  // the z piece prepared
+    SweepRows<kTaps> yRows_;
+    std::vector<PieceRange> yRanges_;
+    std::vector<SweepRows<kTaps * kTaps>> xRows_;  // by y piece, once xReady_
+    std::vector<PieceRange> xRanges_;              // kRowGuideCells a y piece
+    std::vector<bool> xReady_;
 };
 
 // Blocks of z pieces whose slice tables fit the memory budget, in order.

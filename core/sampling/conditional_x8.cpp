@@ -175,22 +175,21 @@ MCVR_V __m512d solveTau(const __m512d* v, __m512d t, __mmask8 live) {
 }
 
 // Eight inversions of series that mix the same T rows with their own
-// weights: each one's target mass and the range [piece, piece + len) in
-// which its piece lies. Lanes outside `live` rest on the first piece.
+// weights: each one's target mass, the guide cell of its fraction, and
+// the piece found.
 template <int T>
 struct Inversions {
     __m512d w[T];
     __m512d t;
-    __m512i piece, len;
+    __m512i cell, piece;
     __mmask8 live;
 };
 
 // The lanes' targets (a lane whose series has no mass leaves `live`) and
-// the ranges their guides allow for the fractions u, as Lanes::bracket.
+// the guide cells of their fractions u, as Lanes::bracket.
 template <KernelType K, int T>
 MCVR_V void start(const SweepRows<T>& rows, __m512d u, Inversions<T>& s) {
     using Window = CdfWindow<K>;
-    constexpr int64_t first = KernelPieces<K>::kFirst;
     __m512d v[Window::kWidth];
     for (int e = 0; e < Window::kWidth; ++e) v[e] = _mm512_setzero_pd();
     for (int a = 0; a < T; ++a)
@@ -199,23 +198,8 @@ MCVR_V void start(const SweepRows<T>& rows, __m512d u, Inversions<T>& s) {
     const __m512d total = cdfOf<K>(v);
     s.live &= _mm512_cmp_pd_mask(total, _mm512_setzero_pd(), _CMP_GT_OQ);
     s.t = massTargetX8(u, total);
-    const __m512i c = _mm512_min_epi64(_mm512_cvttpd_epi64(mul(u, splat(double(rows.cells)))),
-                                       splat64(uint64_t(rows.cells - 1)));
-    __m512i lo = splat64(uint64_t(rows.end)), hi = splat64(uint64_t(first - 1));
-    for (int g = 0; g < rows.guided; ++g) {
-        const __m256i gl =
-            _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), s.live, c, rows.guides[g], 4);
-        const __m256i gh =
-            _mm512_mask_i64gather_epi32(_mm256_setzero_si256(), s.live, c, rows.guides[g] + 1, 4);
-        lo = _mm512_min_epi64(lo, _mm512_cvtepi32_epi64(gl));
-        hi = _mm512_max_epi64(hi, _mm512_cvtepi32_epi64(gh));
-    }
-    const __mmask8 unbounded = _mm512_cmpgt_epi64_mask(lo, hi);
-    lo = _mm512_mask_mov_epi64(lo, unbounded, splat64(uint64_t(first)));
-    hi = _mm512_mask_mov_epi64(hi, unbounded, splat64(uint64_t(rows.end - 1)));
-    s.piece = _mm512_mask_mov_epi64(splat64(uint64_t(first)), s.live, lo);
-    s.len = _mm512_mask_mov_epi64(splat64(1), s.live,
-                                  _mm512_add_epi64(_mm512_sub_epi64(hi, lo), splat64(1)));
+    s.cell = _mm512_min_epi64(_mm512_cvttpd_epi64(mul(u, splat(double(rows.cells)))),
+                              splat64(uint64_t(rows.cells - 1)));
 }
 
 // The pieces that one scan step covers.
@@ -308,34 +292,35 @@ MCVR_V uint32_t invert(const SweepRows<T>& rows, Inversions<T>* s, const __m512d
                        __m512d* tau) {
     const int count = vectorsFor(n);
     alignas(64) double w[T][kSweepX8Lanes], t[kSweepX8Lanes], windows[kSweepX8Lanes][8];
-    alignas(64) int64_t lo[kSweepX8Lanes], len[kSweepX8Lanes], piece[kSweepX8Lanes];
+    alignas(64) int64_t cell[kSweepX8Lanes], piece[kSweepX8Lanes];
     uint32_t live = 0;
     for (int v = 0; v < count; ++v) {
         start<K, T>(rows, u[v], s[v]);
         for (int a = 0; a < T; ++a) _mm512_store_pd(w[a] + 8 * v, s[v].w[a]);
         _mm512_store_pd(t + 8 * v, s[v].t);
-        _mm512_store_si512(lo + 8 * v, s[v].piece);
-        _mm512_store_si512(len + 8 * v, s[v].len);
+        _mm512_store_si512(cell + 8 * v, s[v].cell);
         live |= uint32_t(s[v].live) << (8 * v);
     }
     uint32_t longer = 0;  // lanes whose scans go on past their first step
     for (int l = 0; l < 8 * count; ++l) {
         piece[l] = KernelPieces<K>::kFirst;
         if (!(live >> l & 1)) continue;
+        const PieceRange r = rows.ranges[cell[l]];
         __m512d weight[T], prefixes[2];
         for (int a = 0; a < T; ++a) weight[a] = splat(w[a][l]);
-        const int range = int(std::min<int64_t>(kScanWidth, len[l]));
+        const int range = std::min(kScanWidth, int(r.count));
         const int found =
-            __builtin_popcount(scanStep<K, T>(rows, weight, splat(t[l]), lo[l], range, prefixes));
-        piece[l] = settle<K>(lo[l], found, prefixes, windows[l]);
-        longer |= uint32_t(found == kScanWidth && len[l] > kScanWidth) << l;
+            __builtin_popcount(scanStep<K, T>(rows, weight, splat(t[l]), r.first, range, prefixes));
+        piece[l] = settle<K>(r.first, found, prefixes, windows[l]);
+        longer |= uint32_t(found == kScanWidth && r.count > kScanWidth) << l;
     }
     for (; longer; longer &= longer - 1) {
         const int l = __builtin_ctz(longer);
+        const PieceRange r = rows.ranges[cell[l]];
         __m512d weight[T];
         for (int a = 0; a < T; ++a) weight[a] = splat(w[a][l]);
-        piece[l] = scanOn<K, T>(rows, weight, splat(t[l]), lo[l] + kScanWidth - 1, lo[l] + len[l],
-                                windows[l]);
+        piece[l] = scanOn<K, T>(rows, weight, splat(t[l]), r.first + kScanWidth - 1,
+                                r.first + r.count, windows[l]);
     }
     uint32_t redo = 0;
     for (int v = 0; v < count; ++v) {

@@ -21,15 +21,21 @@ bool hasConditionalX8();
 /// Samples a sweep takes at a time.
 inline constexpr int kSweepX8Lanes = 32;
 
+/// The pieces [first, first + count) that a search starts from.
+struct PieceRange {
+    int32_t first = 0, count = 0;
+};
+
 /// The T rows that every series of one sweep mixes, as PieceBatch holds
 /// them (padded prefixes offset so that rows[a][0] = P(0); a row of zeros
-/// for one that does not exist), and the quantile guides of those with mass.
+/// for one that does not exist), and for each of `cells` cells of the
+/// fraction u (cell c: u in [c / cells, (c + 1) / cells)) the range of
+/// pieces that the quantile guides of those with mass allow.
 template <int T>
 struct SweepRows {
     const double* rows[T] = {};
-    const int32_t* guides[T] = {};
-    int guided = 0;
-    int cells = 0;    ///< cells of each guide
+    const PieceRange* ranges = nullptr;
+    int cells = 0;
     int64_t end = 0;  ///< the series' last piece + 1: G(end) is the total
 };
 
