@@ -210,10 +210,12 @@ class PieceBatch {
           yRanges_(kSumGuideCells),
           xRows_(size_t(sampler.yPieces())),
           xRanges_(size_t(sampler.yPieces() * kRowGuideCells)),
-          xReady_(size_t(sampler.yPieces())) {
-        pending_.resize(kBatch);
-        sorted_.resize(kBatch);
-    }
+          xReady_(size_t(sampler.yPieces())),
+          store_(positionStore(cloud)),
+          yPiece_(kBatch),
+          zTau_(kBatch),
+          yTau_(kBatch),
+          order_(kBatch) {}
 
     // Places samples [jb, je), whose z lies in piece p.
     void place(int64_t p, int64_t jb, int64_t je) {
@@ -225,14 +227,21 @@ class PieceBatch {
   private:
     static constexpr int kTaps = kTapCount<K>;
     static constexpr int kLanes = 16;
-    static constexpr int64_t kBatch = 1 << 13;
+    static constexpr int64_t kBatch = 1 << 13;  // a sample's offset in its batch fits 16 bits
     using Pieces = KernelPieces<K>;
 
-    struct Pending {
-        uint32_t offset;  // j - first j of the batch
-        int32_t yPiece;
-        double zTau, yTau;
-    };
+    static PositionStore positionStore(PointCloud& cloud) {
+        PositionStore s;
+        if (cloud.header().positions == PositionEncoding::UNorm16)
+            s.unorm16 = cloud.unorm16().data();
+        else
+            s.float32 = cloud.float32().data();
+        for (int a = 0; a < 3; ++a) {
+            s.lo[a] = cloud.header().frame.lo[a];
+            s.inverseExtent[a] = cloud.inverseExtent()[a];
+        }
+        return s;
+    }
 
     // The scalar inversions of one sweep: each lane's weights, target and range.
     template <int T>
@@ -267,17 +276,16 @@ class PieceBatch {
     const double* zeros() const { return zeros_.data() + kPrefixPad; }
 
     void placeBatch(int64_t p, int64_t jb, int64_t n) {
-        std::fill(start_.begin(), start_.end(), 0u);
         for (int64_t i = 0; i < n; i += lanes_) sweepY(p, jb, i, std::min<int64_t>(n - i, lanes_));
+        std::fill(start_.begin(), start_.end(), 0u);
+        for (int64_t i = 0; i < n; ++i) ++start_[size_t(yPiece_[size_t(i)] - Pieces::kFirst) + 1];
         for (size_t y = 1; y < start_.size(); ++y) start_[y] += start_[y - 1];
-        for (int64_t i = 0; i < n; ++i) {
-            const Pending& s = pending_[size_t(i)];
-            sorted_[start_[size_t(s.yPiece - Pieces::kFirst)]++] = s;
-        }
+        for (int64_t i = 0; i < n; ++i)
+            order_[start_[size_t(yPiece_[size_t(i)] - Pieces::kFirst)]++] = uint16_t(i);
         for (int64_t i = 0; i < n;) {
-            const int32_t q = sorted_[size_t(i)].yPiece;
+            const int32_t q = yPiece_[order_[size_t(i)]];
             int64_t e = i;
-            while (e < n && e - i < lanes_ && sorted_[size_t(e)].yPiece == q) ++e;
+            while (e < n && e - i < lanes_ && yPiece_[order_[size_t(e)]] == q) ++e;
             sweepX(p, q, jb, i, e);
             i = e;
         }
@@ -352,7 +360,7 @@ class PieceBatch {
         record(i, py, pz.tau);
     }
 
-    // y given z for samples jb + i0 .. jb + i0 + n - 1, into pending_.
+    // y given z for samples jb + i0 .. jb + i0 + n - 1, into the batch's arrays.
     void sweepY(int64_t p, int64_t jb, int64_t i0, int64_t n) {
         if (vector_) return sweepYVector(p, jb, i0, n);
         Lanes<kTaps> lanes;
@@ -373,36 +381,31 @@ class PieceBatch {
             lanes.t[a] = massTarget(u, total);
             lanes.bracket(a, u);
             lanes.slot[a] = l;
-            pending_[size_t(i)].zTau = pz.tau;
+            zTau_[size_t(i)] = pz.tau;
             ++lanes.active;
         }
         lanes.search();
         for (int a = 0; a < lanes.active; ++a) {
             const int64_t i = i0 + lanes.slot[a];
             if (const auto py = lanes.finish(a))
-                record(i, *py, pending_[size_t(i)].zTau);
+                record(i, *py, zTau_[size_t(i)]);
             else
                 placeY(i, jb + i, p);
         }
     }
 
     void sweepYVector(int64_t p, int64_t jb, int64_t i0, int64_t n) {
-        double zTau[kSweepX8Lanes], yTau[kSweepX8Lanes];
-        int32_t yPiece[kSweepX8Lanes];
-        const uint32_t redo =
-            sweepYX8<K>(sampler_.zMarginal(), p, yRows_, jb + i0, int(n), zTau, yPiece, yTau);
-        for (int l = 0; l < int(n); ++l) {
-            const int64_t i = i0 + l;
-            if (redo >> l & 1)
-                placeY(i, jb + i, p);
-            else
-                record(i, {yPiece[l], yTau[l]}, zTau[l]);
-        }
+        const size_t i = size_t(i0);
+        uint32_t redo = sweepYX8<K>(sampler_.zMarginal(), p, yRows_, jb + i0, int(n), &zTau_[i],
+                                    &yPiece_[i], &yTau_[i]);
+        for (; redo; redo &= redo - 1)
+            placeY(i0 + __builtin_ctz(redo), jb + i0 + __builtin_ctz(redo), p);
     }
 
     void record(int64_t i, const PiecePosition& py, double zTau) {
-        pending_[size_t(i)] = {uint32_t(i), int32_t(py.piece), zTau, py.tau};
-        ++start_[size_t(py.piece - Pieces::kFirst) + 1];
+        yPiece_[size_t(i)] = int32_t(py.piece);
+        zTau_[size_t(i)] = zTau;
+        yTau_[size_t(i)] = py.tau;
     }
 
     // Sample j by the sampler's definition, x given its y and z.
@@ -411,15 +414,15 @@ class PieceBatch {
         cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(px, py, pz));
     }
 
-    // x given y and z for sorted_[i0, i1), which share z piece p and y piece q.
+    // x given y and z for the samples order_[i0, i1), which share z piece p and y piece q.
     void sweepX(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
         if (vector_) return sweepXVector(p, q, jb, i0, i1);
         Lanes<kTaps * kTaps> lanes;
         lanes.rows = xRows(q);
         for (int64_t i = i0; i < i1; ++i) {
-            const Pending& s = sorted_[size_t(i)];
-            const int64_t j = jb + s.offset;
-            const PiecePosition pz{p, s.zTau}, py{q, s.yTau};
+            const size_t o = order_[size_t(i)];
+            const int64_t j = jb + int64_t(o);
+            const PiecePosition pz{p, zTau_[o]}, py{q, yTau_[o]};
             const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
             const int l = lanes.active;
             for (int a = 0; a < kTaps; ++a)
@@ -438,9 +441,9 @@ class PieceBatch {
         }
         lanes.search();
         for (int l = 0; l < lanes.active; ++l) {
-            const Pending& s = sorted_[size_t(i0 + lanes.slot[l])];
-            const int64_t j = jb + s.offset;
-            const PiecePosition pz{p, s.zTau}, py{q, s.yTau};
+            const size_t o = order_[size_t(i0 + lanes.slot[l])];
+            const int64_t j = jb + int64_t(o);
+            const PiecePosition pz{p, zTau_[o]}, py{q, yTau_[o]};
             if (const auto px = lanes.finish(l))
                 cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(*px, py, pz));
             else
@@ -449,22 +452,11 @@ class PieceBatch {
     }
 
     void sweepXVector(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
-        const int n = int(i1 - i0);
-        int64_t j[kSweepX8Lanes] = {};
-        double zTau[kSweepX8Lanes] = {}, yTau[kSweepX8Lanes] = {}, x[kSweepX8Lanes];
-        for (int l = 0; l < n; ++l) {
-            const Pending& s = sorted_[size_t(i0 + l)];
-            j[l] = jb + s.offset;
-            zTau[l] = s.zTau;
-            yTau[l] = s.yTau;
-        }
-        const uint32_t redo = sweepXX8<K>(xRows(q), sampler_.indexBits(), j, zTau, yTau, n, x);
-        const double y = pieceStart<K>(q), z = pieceStart<K>(p);
-        for (int l = 0; l < n; ++l) {
-            if (redo >> l & 1)
-                placeX(j[l], {p, zTau[l]}, {q, yTau[l]});
-            else
-                cloud_.set(uint64_t(j[l] - 1), glm::dvec3(x[l], y + yTau[l], z + zTau[l]));
+        const XSweepSamples samples{&order_[size_t(i0)], zTau_.data(), yTau_.data(), jb, p, q};
+        uint32_t redo = sweepXX8<K>(xRows(q), sampler_.indexBits(), samples, int(i1 - i0), store_);
+        for (; redo; redo &= redo - 1) {
+            const size_t o = order_[size_t(i0 + __builtin_ctz(redo))];
+            placeX(jb + int64_t(o), {p, zTau_[o]}, {q, yTau_[o]});
         }
     }
 
@@ -475,13 +467,19 @@ class PieceBatch {
     int64_t lanes_;
     std::vector<double> zeros_;    // a padded prefix of zeros, for rows that do not exist
     std::vector<uint32_t> start_;  // first sorted slot of each y piece
-    std::vector<Pending> pending_, sorted_;
     int64_t piece_ = std::numeric_limits<int64_t>::min();  // the z piece prepared
     SweepRows<kTaps> yRows_;
     std::vector<PieceRange> yRanges_;
     std::vector<SweepRows<kTaps * kTaps>> xRows_;  // by y piece, once xReady_
     std::vector<PieceRange> xRanges_;              // kRowGuideCells a y piece
     std::vector<bool> xReady_;
+    PositionStore store_;
+    // The batch's samples by their offset from its first sorted index: y
+    // piece and offsets across the z and y pieces; and the offsets sorted by
+    // y piece.
+    std::vector<int32_t> yPiece_;
+    std::vector<double> zTau_, yTau_;
+    std::vector<uint16_t> order_;
 };
 
 // Blocks of z pieces whose slice tables fit the memory budget, in order.

@@ -364,29 +364,60 @@ MCVR_V uint32_t sweepY(const ZMarginal& z, int64_t piece, const SweepRows<kTapCo
     return redo;
 }
 
+// Samples j's positions u (x, y, z) into the store, in the lanes of `lanes`.
+MCVR_V void storePositions(const PositionStore& store, __m512i j, const __m512d* u,
+                           __mmask8 lanes) {
+    alignas(64) int64_t at[8];
+    _mm512_store_si512(at, _mm512_sub_epi64(j, splat64(1)));
+    if (store.unorm16) {
+        alignas(16) uint16_t q[3][8];
+        for (int a = 0; a < 3; ++a)
+            _mm_store_si128(reinterpret_cast<__m128i*>(q[a]),
+                            x8::quantize(u[a], store.lo[a], store.inverseExtent[a]));
+        for (; lanes; lanes &= __mmask8(lanes - 1)) {
+            const int l = __builtin_ctz(lanes);
+            for (int a = 0; a < 3; ++a) store.unorm16[3 * at[l] + a] = q[a][l];
+        }
+    } else {
+        alignas(32) float f[3][8];
+        for (int a = 0; a < 3; ++a) _mm256_store_ps(f[a], _mm512_cvtpd_ps(u[a]));
+        for (; lanes; lanes &= __mmask8(lanes - 1)) {
+            const int l = __builtin_ctz(lanes);
+            for (int a = 0; a < 3; ++a) store.float32[3 * at[l] + a] = f[a][l];
+        }
+    }
+}
+
 template <KernelType K>
-MCVR_V uint32_t sweepX(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m, const int64_t* j,
-                       const double* zTau, const double* yTau, int n, double* x) {
+MCVR_V uint32_t sweepX(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m,
+                       const XSweepSamples& in, int n, const PositionStore& store) {
     constexpr int taps = kTapCount<K>, T = taps * taps;
     const DigitTableView table = radicalInverse5Table();
     Inversions<T> s[kVectors];
-    __m512d u[kVectors], tau[kVectors];
+    __m512d u[kVectors], tau[kVectors], zt[kVectors], yt[kVectors];
+    __m512i j[kVectors];
     const int count = vectorsFor(n);
     for (int v = 0; v < count; ++v) {
         const __mmask8 live = laneMask(n, v);
         s[v].live = live;
+        const __m512i offset =
+            _mm512_cvtepu16_epi64(_mm_maskz_loadu_epi16(live, in.offset + 8 * v));
+        zt[v] = _mm512_mask_i64gather_pd(_mm512_setzero_pd(), live, offset, in.zTau, 8);
+        yt[v] = _mm512_mask_i64gather_pd(_mm512_setzero_pd(), live, offset, in.yTau, 8);
+        j[v] = _mm512_add_epi64(offset, splat64(uint64_t(in.jb)));
         __m512d wz[taps], wy[taps];
-        tapWeights<K>(_mm512_maskz_loadu_pd(live, zTau + 8 * v), wz);
-        tapWeights<K>(_mm512_maskz_loadu_pd(live, yTau + 8 * v), wy);
+        tapWeights<K>(zt[v], wz);
+        tapWeights<K>(yt[v], wy);
         for (int a = 0; a < taps; ++a)
             for (int b = 0; b < taps; ++b) s[v].w[a * taps + b] = mul(wz[a], wy[b]);
-        const __m512i k = reverseBitsX8(_mm512_maskz_loadu_epi64(live, j + 8 * v), m);
-        u[v] = unit(radicalInverseX8(table, k));
+        u[v] = unit(radicalInverseX8(table, reverseBitsX8(j[v], m)));
     }
     const uint32_t redo = invert<K, T>(rows, s, u, n, tau);
+    const __m512d y0 = splat(pieceStart<K>(in.yPiece)), z0 = splat(pieceStart<K>(in.zPiece));
     for (int v = 0; v < count; ++v) {
-        const __m512d start = add(_mm512_cvtepi64_pd(s[v].piece), splat(KernelPieces<K>::kOrigin));
-        _mm512_mask_storeu_pd(x + 8 * v, laneMask(n, v), add(start, tau[v]));
+        const __m512d x0 = add(_mm512_cvtepi64_pd(s[v].piece), splat(KernelPieces<K>::kOrigin));
+        const __m512d position[3] = {add(x0, tau[v]), add(y0, yt[v]), add(z0, zt[v])};
+        storePositions(store, j[v], position, __mmask8(laneMask(n, v) & ~(redo >> (8 * v))));
     }
     return redo;
 }
@@ -406,16 +437,16 @@ uint32_t sweepYX8(const ZMarginal& z, int64_t piece, const SweepRows<kTapCount<K
 }
 
 template <KernelType K>
-uint32_t sweepXX8(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m, const int64_t* j,
-                  const double* zTau, const double* yTau, int n, double* x) {
-    return sweepX<K>(rows, m, j, zTau, yTau, n, x);
+uint32_t sweepXX8(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m,
+                  const XSweepSamples& samples, int n, const PositionStore& store) {
+    return sweepX<K>(rows, m, samples, n, store);
 }
 
 #define MCVR_INSTANTIATE(K)                                                                  \
     template uint32_t sweepYX8<K>(const ZMarginal&, int64_t, const SweepRows<kTapCount<K>>&, \
                                   int64_t, int, double*, int32_t*, double*);                 \
     template uint32_t sweepXX8<K>(const SweepRows<kTapCount<K> * kTapCount<K>>&, int,        \
-                                  const int64_t*, const double*, const double*, int, double*);
+                                  const XSweepSamples&, int, const PositionStore&);
 MCVR_INSTANTIATE(KernelType::Box)
 MCVR_INSTANTIATE(KernelType::Tent)
 MCVR_INSTANTIATE(KernelType::BSpline)

@@ -57,12 +57,28 @@ template <KernelType K>
 uint32_t sweepYX8(const ZMarginal& z, int64_t piece, const SweepRows<kTapCount<K>>& rows,
                   int64_t first, int n, double* zTau, int32_t* yPiece, double* yTau);
 
-/// x given y and z for n <= kSweepX8Lanes samples with sorted indices j[l]
-/// and offsets zTau[l], yTau[l] across one z piece and one y piece, whose
-/// rows those pieces mix: each one's x coordinate. Returns the lanes for the
-/// scalar path, as sweepYX8 does.
+/// The samples of one x sweep, all in z piece zPiece and y piece yPiece:
+/// sample l has sorted index jb + offset[l], and offsets zTau[offset[l]]
+/// and yTau[offset[l]] across those pieces.
+struct XSweepSamples {
+    const uint16_t* offset = nullptr;
+    const double *zTau = nullptr, *yTau = nullptr;
+    int64_t jb = 0, zPiece = 0, yPiece = 0;
+};
+
+/// A cloud's positions as samplers write them: sample j (sorted index) at
+/// j - 1, in UNorm16 quantized as PointCloud::set does, or in Float32.
+struct PositionStore {
+    uint16_t* unorm16 = nullptr;  ///< or null, and then
+    float* float32 = nullptr;
+    double lo[3] = {}, inverseExtent[3] = {};
+};
+
+/// x given y and z for n <= kSweepX8Lanes samples, whose rows their z and y
+/// pieces mix: each one's position, written to `store`. Returns the lanes for
+/// the scalar path, as sweepYX8 does; nothing is written for them.
 template <KernelType K>
-uint32_t sweepXX8(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m, const int64_t* j,
-                  const double* zTau, const double* yTau, int n, double* x);
+uint32_t sweepXX8(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m,
+                  const XSweepSamples& samples, int n, const PositionStore& store);
 
 }  // namespace mcvr

@@ -21,6 +21,7 @@ namespace {
 
 using x8::add;
 using x8::mul;
+using x8::quantize;
 using x8::quotient;
 using x8::splat;
 using x8::splat64;
@@ -63,16 +64,6 @@ MCVR_V inline __m512d unit21(__m512i bits, int a) {
     const __m512i f =
         _mm512_and_si512(_mm512_srli_epi64(bits, unsigned(21 * a)), splat64(0x1fffff));
     return mul(add(_mm512_cvtepu64_pd(f), splat(0.5)), splat(0x1.0p-21));
-}
-
-// PointCloud::set's quantization of a position in voxel indices.
-MCVR_V __m128i quantize(__m512d u, double lo, double inverseExtent) {
-    const __m512d q =
-        add(mul(mul(sub(u, splat(lo)), splat(inverseExtent)), splat(65535.0)), splat(0.5));
-    const __mmask8 inside = _mm512_cmp_pd_mask(q, splat(1.0), _CMP_GE_OQ);
-    const __mmask8 below = _mm512_cmp_pd_mask(q, splat(65535.0), _CMP_LT_OQ);
-    const __m512d r = _mm512_maskz_mov_pd(inside, _mm512_mask_blend_pd(below, splat(65535.0), q));
-    return _mm512_cvtepi64_epi16(_mm512_cvttpd_epu64(r));
 }
 
 // The vectors of one call, each stage for all of them before the next as

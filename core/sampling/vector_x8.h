@@ -45,4 +45,15 @@ MCVR_TARGET_AVX512DQ inline __m512i quotient(__m512i v, uint32_t d) {
     return _mm512_mask_add_epi64(q, _mm512_cmpge_epi64_mask(r, splat64(d)), q, one);
 }
 
+/// PointCloud::set's quantization to 16 bits of a coordinate u (voxel
+/// indices) on an axis whose frame starts at lo.
+MCVR_TARGET_AVX512DQ inline __m128i quantize(__m512d u, double lo, double inverseExtent) {
+    const __m512d q =
+        add(mul(mul(sub(u, splat(lo)), splat(inverseExtent)), splat(65535.0)), splat(0.5));
+    const __mmask8 inside = _mm512_cmp_pd_mask(q, splat(1.0), _CMP_GE_OQ);
+    const __mmask8 below = _mm512_cmp_pd_mask(q, splat(65535.0), _CMP_LT_OQ);
+    const __m512d r = _mm512_maskz_mov_pd(inside, _mm512_mask_blend_pd(below, splat(65535.0), q));
+    return _mm512_cvtepi64_epi16(_mm512_cvttpd_epu64(r));
+}
+
 }  // namespace mcvr::x8
