@@ -307,6 +307,15 @@ class PieceBatch {
         }
     }
 
+    // Copies the prefixes that the rows' totals combine next to the row
+    // pointers, which every sweep reads first.
+    template <int T>
+    static void keepEnds(SweepRows<T>& r) {
+        for (int a = 0; a < T; ++a)
+            for (int e = 0; e < CdfWindow<K>::kWidth; ++e)
+                r.ends[a][e] = r.rows[a][r.end - CdfWindow<K>::kBack + e];
+    }
+
     // Makes z piece p's rows current: the row sums of the slices it mixes
     // now, the rows of each y piece when a sweep first needs them.
     void prepare(int64_t p) {
@@ -324,6 +333,7 @@ class PieceBatch {
         yRows_.end = sampler_.ny() + Pieces::kLastOffset;
         yRows_.ranges = yRanges_.data();
         mergeGuides(guides, guided, yRows_.cells, yRows_.end, yRanges_.data());
+        keepEnds(yRows_);
         std::fill(xReady_.begin(), xReady_.end(), false);
     }
 
@@ -349,6 +359,7 @@ class PieceBatch {
         r.end = sampler_.nx() + Pieces::kLastOffset;
         r.ranges = &xRanges_[i * kRowGuideCells];
         mergeGuides(guides, guided, r.cells, r.end, &xRanges_[i * kRowGuideCells]);
+        keepEnds(r);
         xReady_[i] = true;
         return r;
     }

@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <array>
-#include <cmath>
+#include <bit>
 
 #include "core/sampling/radical_inverse.h"
 #include "core/sampling/vector_x8.h"
@@ -75,7 +75,8 @@ MCVR_V __m512i reverseBitsX8(__m512i k, int m) {
 MCVR_V __m512d radicalInverseX8(const DigitTableView& table, __m512i k) {
     constexpr int kUp = _MM_FROUND_TO_POS_INF | _MM_FROUND_NO_EXC;
     const double size = double(table.size), blockScale = 1.0 / size;
-    const __m512d reciprocal = splat(std::nextafter(1.0 / size, 1.0));
+    const __m512d reciprocal =
+        splat(std::bit_cast<double>(std::bit_cast<uint64_t>(1.0 / size) + 1));
     __m512d rest = _mm512_cvtepu64_pd(k), value = _mm512_setzero_pd();
     double scale = 1.0;
     for (__mmask8 more = _mm512_cmp_pd_mask(rest, _mm512_setzero_pd(), _CMP_GT_OQ); more;
@@ -194,7 +195,7 @@ MCVR_V void start(const SweepRows<T>& rows, __m512d u, Inversions<T>& s) {
     for (int e = 0; e < Window::kWidth; ++e) v[e] = _mm512_setzero_pd();
     for (int a = 0; a < T; ++a)
         for (int e = 0; e < Window::kWidth; ++e)
-            v[e] = add(v[e], mul(s.w[a], splat(rows.rows[a][rows.end - Window::kBack + e])));
+            v[e] = add(v[e], mul(s.w[a], splat(rows.ends[a][e])));
     const __m512d total = cdfOf<K>(v);
     s.live &= _mm512_cmp_pd_mask(total, _mm512_setzero_pd(), _CMP_GT_OQ);
     s.t = massTargetX8(u, total);

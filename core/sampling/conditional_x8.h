@@ -34,6 +34,7 @@ struct PieceRange {
 template <int T>
 struct SweepRows {
     const double* rows[T] = {};
+    double ends[T][4] = {};  ///< rows[a][end - kBack + e]: the prefixes of their totals
     const PieceRange* ranges = nullptr;
     int cells = 0;
     int64_t end = 0;  ///< the series' last piece + 1: G(end) is the total
