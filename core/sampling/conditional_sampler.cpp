@@ -215,7 +215,9 @@ class PieceBatch {
           yPiece_(kBatch),
           zTau_(kBatch),
           yTau_(kBatch),
-          order_(kBatch) {}
+          order_(kBatch),
+          sortedZTau_(kBatch),
+          sortedYTau_(kBatch) {}
 
     // Places samples [jb, je), whose z lies in piece p.
     void place(int64_t p, int64_t jb, int64_t je) {
@@ -280,8 +282,12 @@ class PieceBatch {
         std::fill(start_.begin(), start_.end(), 0u);
         for (int64_t i = 0; i < n; ++i) ++start_[size_t(yPiece_[size_t(i)] - Pieces::kFirst) + 1];
         for (size_t y = 1; y < start_.size(); ++y) start_[y] += start_[y - 1];
-        for (int64_t i = 0; i < n; ++i)
-            order_[start_[size_t(yPiece_[size_t(i)] - Pieces::kFirst)]++] = uint16_t(i);
+        for (int64_t i = 0; i < n; ++i) {
+            const uint32_t at = start_[size_t(yPiece_[size_t(i)] - Pieces::kFirst)]++;
+            order_[at] = uint16_t(i);
+            sortedZTau_[at] = zTau_[size_t(i)];
+            sortedYTau_[at] = yTau_[size_t(i)];
+        }
         for (int64_t i = 0; i < n;) {
             const int32_t q = yPiece_[order_[size_t(i)]];
             int64_t e = i;
@@ -431,9 +437,8 @@ class PieceBatch {
         Lanes<kTaps * kTaps> lanes;
         lanes.rows = xRows(q);
         for (int64_t i = i0; i < i1; ++i) {
-            const size_t o = order_[size_t(i)];
-            const int64_t j = jb + int64_t(o);
-            const PiecePosition pz{p, zTau_[o]}, py{q, yTau_[o]};
+            const int64_t j = jb + order_[size_t(i)];
+            const PiecePosition pz{p, sortedZTau_[size_t(i)]}, py{q, sortedYTau_[size_t(i)]};
             const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
             const int l = lanes.active;
             for (int a = 0; a < kTaps; ++a)
@@ -452,9 +457,9 @@ class PieceBatch {
         }
         lanes.search();
         for (int l = 0; l < lanes.active; ++l) {
-            const size_t o = order_[size_t(i0 + lanes.slot[l])];
-            const int64_t j = jb + int64_t(o);
-            const PiecePosition pz{p, zTau_[o]}, py{q, yTau_[o]};
+            const size_t i = size_t(i0 + lanes.slot[l]);
+            const int64_t j = jb + order_[i];
+            const PiecePosition pz{p, sortedZTau_[i]}, py{q, sortedYTau_[i]};
             if (const auto px = lanes.finish(l))
                 cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(*px, py, pz));
             else
@@ -463,11 +468,12 @@ class PieceBatch {
     }
 
     void sweepXVector(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
-        const XSweepSamples samples{&order_[size_t(i0)], zTau_.data(), yTau_.data(), jb, p, q};
+        const size_t i = size_t(i0);
+        const XSweepSamples samples{&order_[i], &sortedZTau_[i], &sortedYTau_[i], jb, p, q};
         uint32_t redo = sweepXX8<K>(xRows(q), sampler_.indexBits(), samples, int(i1 - i0), store_);
         for (; redo; redo &= redo - 1) {
-            const size_t o = order_[size_t(i0 + __builtin_ctz(redo))];
-            placeX(jb + int64_t(o), {p, zTau_[o]}, {q, yTau_[o]});
+            const size_t l = i + size_t(__builtin_ctz(redo));
+            placeX(jb + order_[l], {p, sortedZTau_[l]}, {q, sortedYTau_[l]});
         }
     }
 
@@ -487,10 +493,11 @@ class PieceBatch {
     PositionStore store_;
     // The batch's samples by their offset from its first sorted index: y
     // piece and offsets across the z and y pieces; and the offsets sorted by
-    // y piece.
+    // y piece, with their offsets across the pieces.
     std::vector<int32_t> yPiece_;
     std::vector<double> zTau_, yTau_;
     std::vector<uint16_t> order_;
+    std::vector<double> sortedZTau_, sortedYTau_;  // zTau_, yTau_ in the order of order_
 };
 
 // Blocks of z pieces whose slice tables fit the memory budget, in order.

@@ -403,8 +403,8 @@ MCVR_V uint32_t sweepX(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m
         s[v].live = live;
         const __m512i offset =
             _mm512_cvtepu16_epi64(_mm_maskz_loadu_epi16(live, in.offset + 8 * v));
-        zt[v] = _mm512_mask_i64gather_pd(_mm512_setzero_pd(), live, offset, in.zTau, 8);
-        yt[v] = _mm512_mask_i64gather_pd(_mm512_setzero_pd(), live, offset, in.yTau, 8);
+        zt[v] = _mm512_maskz_loadu_pd(live, in.zTau + 8 * v);
+        yt[v] = _mm512_maskz_loadu_pd(live, in.yTau + 8 * v);
         j[v] = _mm512_add_epi64(offset, splat64(uint64_t(in.jb)));
         __m512d wz[taps], wy[taps];
         tapWeights<K>(zt[v], wz);

@@ -59,8 +59,8 @@ uint32_t sweepYX8(const ZMarginal& z, int64_t piece, const SweepRows<kTapCount<K
                   int64_t first, int n, double* zTau, int32_t* yPiece, double* yTau);
 
 /// The samples of one x sweep, all in z piece zPiece and y piece yPiece:
-/// sample l has sorted index jb + offset[l], and offsets zTau[offset[l]]
-/// and yTau[offset[l]] across those pieces.
+/// sample l has sorted index jb + offset[l], and offsets zTau[l] and yTau[l]
+/// across those pieces.
 struct XSweepSamples {
     const uint16_t* offset = nullptr;
     const double *zTau = nullptr, *yTau = nullptr;
