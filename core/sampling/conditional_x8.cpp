@@ -109,7 +109,7 @@ MCVR_V inline __m512d massTargetX8(__m512d u, __m512d total) {
 // kernelTaps(...).w for offsets t across a piece.
 template <KernelType K>
 MCVR_V void tapWeights(__m512d t, __m512d* w) {
-    const __m512d one = splat(1.0), sixth = splat(6.0);
+    const __m512d one = splat(1.0), six = splat(6.0);
     if constexpr (K == KernelType::Box) {
         w[0] = one;
     } else if constexpr (K == KernelType::Tent) {
@@ -118,10 +118,10 @@ MCVR_V void tapWeights(__m512d t, __m512d* w) {
     } else {
         const __m512d s = sub(one, t), t2 = mul(t, t), t3 = mul(t2, t);
         const __m512d three = splat(3.0);
-        w[0] = div(mul(mul(s, s), s), sixth);
-        w[1] = div(add(sub(mul(three, t3), mul(splat(6.0), t2)), splat(4.0)), sixth);
-        w[2] = div(add(add(add(mul(splat(-3.0), t3), mul(three, t2)), mul(three, t)), one), sixth);
-        w[3] = div(t3, sixth);
+        w[0] = div(mul(mul(s, s), s), six);
+        w[1] = div(add(sub(mul(three, t3), mul(six, t2)), splat(4.0)), six);
+        w[2] = div(add(add(add(mul(splat(-3.0), t3), mul(three, t2)), mul(three, t)), one), six);
+        w[3] = div(t3, six);
     }
 }
 
