@@ -184,9 +184,10 @@ class ConditionalSampler {
 // the second inverts x in that order, so that the few rows the x conditional
 // mixes stay in the L1 cache instead of being fetched afresh for every
 // sample, as they are when y jumps at random with H3. Within a sweep, the
-// lanes' searches start from the quantile guides of the rows they mix and
-// run in lockstep (findMixedPieces, or its AVX-512 form in conditional_x8);
-// each piece found is checked against its own CDF values, which the solve
+// lanes' searches start in the range that the quantile guides of the rows
+// they mix allow (merged once a z piece) and run in lockstep
+// (findMixedPieces), or, in the AVX-512 sweeps of conditional_x8, as scans
+// of eight pieces a step; each piece found is checked against its own CDF values, which the solve
 // inside the piece reads anyway, and a lane whose piece fails the check,
 // rare and due to rounding outside the guides' bounds, is placed by the
 // sampler's definition. Every series is the kernel-weighted mixture that
