@@ -124,6 +124,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
     }
     return Deferred(
         [this, hash, params, samples, etag, deadline, version = request.version()](Responder done) {
+            if (stopping_) return done(errorResponse(shuttingDown()));
             if (!admitImage()) return done(errorResponse(busy()));
             auto job = [this, hash, params, samples, etag, deadline, version, done] {
                 --metrics_.rendersQueued;
@@ -142,7 +143,8 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
             if (imageWorkers_.trySubmit(job)) return;
             --metrics_.rendersQueued;
             --admittedImages_;
-            done(errorResponse(busy()));
+            // The workers refuse jobs once stop() has begun, which sets stopping_ first.
+            done(errorResponse(stopping_ ? shuttingDown() : busy()));
         });
 }
 
@@ -172,6 +174,13 @@ HttpError RenderService::busy() {
     return e;
 }
 
+HttpError RenderService::shuttingDown() {
+    HttpError closing(status::service_unavailable, "shutting_down",
+                      "the server is shutting down: try again once it is back");
+    closing.retryAfter = 5;
+    return closing;
+}
+
 RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
     RenderQueue::Refusal why;
     RenderQueue::Slot slot = queue_.acquire(deadline, &why);
@@ -179,12 +188,7 @@ RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
         ++metrics_.renderDeadline;
         deadlinePassed(limits_);
     }
-    if (why == RenderQueue::Refusal::Closed) {
-        HttpError closing(status::service_unavailable, "shutting_down",
-                          "the server is shutting down: try again once it is back");
-        closing.retryAfter = 5;
-        throw closing;
-    }
+    if (why == RenderQueue::Refusal::Closed) throw shuttingDown();
     if (!slot) throw busy();
     return slot;
 }
@@ -246,7 +250,9 @@ bool RenderService::submitProgressive(std::function<void()> job) {
 }
 
 void RenderService::stop() {
-    // Renders waiting for a slot give up at once; running ones finish.
+    // Renders waiting for a slot give up at once; running ones finish; image
+    // requests that come from now on are refused as the queued ones are.
+    stopping_ = true;
     queue_.close();
     imageWorkers_.stop(JobQueue::Waiting::Run);
     streamWorkers_.stop();

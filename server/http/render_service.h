@@ -23,8 +23,8 @@
 #include "server/http/cloud_cache.h"
 #include "server/http/http_message.h"
 #include "server/http/image_cache.h"
-#include "server/http/json_error.h"
 #include "server/http/job_queue.h"
+#include "server/http/json_error.h"
 #include "server/http/loaded_clouds.h"
 #include "server/http/render_limits.h"
 #include "server/http/render_params.h"
@@ -89,6 +89,8 @@ class RenderService {
     bool admitImage();
     /// The 503 for a full queue, counted.
     HttpError busy();
+    /// The 503 for a render refused because the server is stopping.
+    static HttpError shuttingDown();
     std::string readyCloud(const CatalogueVolume& volume, const CloudParams& cloud);
     std::shared_ptr<const RenderedImage> render(const std::string& hash, const RenderParams& params,
                                                 uint64_t samples, Clock::time_point deadline);
@@ -102,6 +104,7 @@ class RenderService {
     LoadedClouds loaded_;
     std::atomic<int> admittedImages_{0};  ///< image jobs queued or running
     JobQueue imageWorkers_;
+    std::atomic<bool> stopping_{false};  // stop() has begun
     JobQueue streamWorkers_;
 };
 

@@ -578,10 +578,11 @@ void StreamSession::onWrite(beast::error_code ec, size_t bytes) {
 }
 
 void StreamSession::closeHandshake() {
-    ws_.async_close(websocket::close_code::normal,
-                    [self = shared_from_this()](beast::error_code e) {
-                        self->finish(e ? "error" : self->closeReason_, self->closeDetail_);
-                    });
+    // The connection closes for its reason even when the peer does not
+    // answer the close cleanly (it may drop the connection first).
+    ws_.async_close(websocket::close_code::normal, [self = shared_from_this()](beast::error_code) {
+        self->finish(self->closeReason_, self->closeDetail_);
+    });
 }
 
 void StreamSession::closeAfterWrites(const std::string& reason, const std::string& detail) {
@@ -595,7 +596,9 @@ void StreamSession::closeAfterWrites(const std::string& reason, const std::strin
 void StreamSession::fail(beast::error_code ec, const char* what) {
     if (closed_) return;
     if (ec == websocket::error::closed) return finish(closing_ ? closeReason_ : "done", "");
-    if (ec == net::error::operation_aborted && closing_) return finish(closeReason_, closeDetail_);
+    // A close under way keeps its reason however its handshake ends: a slow
+    // or vanished peer may abort it, reset it or let it time out.
+    if (closing_) return finish(closeReason_, closeDetail_);
     if (ec == beast::error::timeout)
         return finish("timeout",
                       std::string("the client was silent past the idle timeout (") + what + ")");

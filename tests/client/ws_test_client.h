@@ -76,13 +76,21 @@ class RawStream {
         ws_.read(buffer);
         return protocol::parseServerMessage(boost::beast::buffers_to_string(buffer.data()));
     }
-    /// Whether the server closes the connection (rather than sending more).
-    bool closedByServer() {
+    /// Whether the server closes the connection (rather than sending more);
+    /// a failure says what the read got instead.
+    ::testing::AssertionResult closedByServer() {
         boost::beast::flat_buffer buffer;
         boost::beast::error_code ec;
         ws_.read(buffer, ec);
-        return ec == boost::beast::websocket::error::closed || ec == boost::asio::error::eof ||
-               ec == boost::asio::error::connection_reset;
+        // A socket the close handshake has already torn down reads as not connected.
+        if (ec == boost::beast::websocket::error::closed || ec == boost::asio::error::eof ||
+            ec == boost::asio::error::connection_reset || ec == boost::asio::error::not_connected)
+            return ::testing::AssertionSuccess();
+        if (!ec)
+            return ::testing::AssertionFailure()
+                   << "the server sent " << buffer.size() << " more bytes: "
+                   << boost::beast::buffers_to_string(buffer.data()).substr(0, 200);
+        return ::testing::AssertionFailure() << "the read ended with " << ec.message();
     }
 
   private:

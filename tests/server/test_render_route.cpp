@@ -31,13 +31,13 @@ class Render : public RenderFixture {
         return replies;
     }
 
-    // Polls /metrics until an image render runs while another waits; false if
-    // that never happens within the time limit.
-    bool seenRunningAndQueued() {
+    // Polls /metrics until an image render runs while `queued` others wait;
+    // false if that never happens within the time limit.
+    bool seenRunningAndQueued(int queued = 1) {
         const auto limit = std::chrono::steady_clock::now() + std::chrono::seconds(60);
         while (std::chrono::steady_clock::now() < limit) {
             if (metric("mcvr_renders{state=\"running\"}") == 1 &&
-                metric("mcvr_renders{state=\"queued\"}") >= 1)
+                metric("mcvr_renders{state=\"queued\"}") >= queued)
                 return true;
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
@@ -290,7 +290,8 @@ TEST_F(Render, StoppingFinishesTheRunningRenderAndRefusesTheQueuedOnes) {
     startServer();
     ASSERT_EQ(render("width=8&height=8&mode=shaded&samples=10").status, 200);
     auto replies = slowRenders(3);
-    ASSERT_TRUE(seenRunningAndQueued());
+    // All three in before the stop: one running, two waiting.
+    ASSERT_TRUE(seenRunningAndQueued(2));
     server->stop();
     int ok = 0, refused = 0;
     for (auto& f : replies) {
