@@ -187,10 +187,10 @@ class ConditionalSampler {
 // lanes' searches start in the range that the quantile guides of the rows
 // they mix allow (merged once a z piece) and run in lockstep
 // (findMixedPieces), or, in the AVX-512 sweeps of conditional_x8, as scans
-// of eight pieces a step; each piece found is checked against its own CDF values, which the solve
-// inside the piece reads anyway, and a lane whose piece fails the check,
-// rare and due to rounding outside the guides' bounds, is placed by the
-// sampler's definition. Every series is the kernel-weighted mixture that
+// of eight pieces a step; each piece found is checked against its own CDF
+// values, which the solve inside the piece reads anyway, and a lane whose
+// piece fails the check, rare and due to rounding outside the guides'
+// bounds, is placed by the sampler's definition. Every series is the kernel-weighted mixture that
 // ConditionalSampler builds, with the rows it skips (zero weight, outside
 // the volume) present as rows of zeros: each adds +0 to a non-negative sum
 // and leaves it unchanged, so sums, pieces and positions are the same bits
@@ -249,7 +249,8 @@ class PieceBatch {
     // The scalar inversions of one sweep: each lane's weights, target and range.
     template <int T>
     struct Lanes {
-        SweepRows<T> rows;
+        explicit Lanes(const SweepRows<T>& r) : rows(r) {}
+        const SweepRows<T>& rows;
         double w[kLanes][T];
         double t[kLanes];
         int64_t piece[kLanes], len[kLanes];
@@ -381,8 +382,7 @@ class PieceBatch {
     // y given z for samples jb + i0 .. jb + i0 + n - 1, into the batch's arrays.
     void sweepY(int64_t p, int64_t jb, int64_t i0, int64_t n) {
         if (vector_) return sweepYVector(p, jb, i0, n);
-        Lanes<kTaps> lanes;
-        lanes.rows = yRows_;
+        Lanes<kTaps> lanes(yRows_);
         for (int l = 0; l < int(n); ++l) {
             const int64_t i = i0 + l, j = jb + i;
             const PiecePosition pz = sampler_.zInPiece(j, p);
@@ -416,8 +416,10 @@ class PieceBatch {
         const size_t i = size_t(i0);
         uint32_t redo = sweepYX8<K>(sampler_.zMarginal(), p, yRows_, jb + i0, int(n), &zTau_[i],
                                     &yPiece_[i], &yTau_[i]);
-        for (; redo; redo &= redo - 1)
-            placeY(i0 + __builtin_ctz(redo), jb + i0 + __builtin_ctz(redo), p);
+        for (; redo; redo &= redo - 1) {
+            const int64_t l = i0 + __builtin_ctz(redo);
+            placeY(l, jb + l, p);
+        }
     }
 
     void record(int64_t i, const PiecePosition& py, double zTau) {
@@ -435,8 +437,7 @@ class PieceBatch {
     // x given y and z for the samples order_[i0, i1), which share z piece p and y piece q.
     void sweepX(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
         if (vector_) return sweepXVector(p, q, jb, i0, i1);
-        Lanes<kTaps * kTaps> lanes;
-        lanes.rows = xRows(q);
+        Lanes<kTaps * kTaps> lanes(xRows(q));
         for (int64_t i = i0; i < i1; ++i) {
             const int64_t j = jb + order_[size_t(i)];
             const PiecePosition pz{p, sortedZTau_[size_t(i)]}, py{q, sortedYTau_[size_t(i)]};

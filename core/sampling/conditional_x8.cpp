@@ -8,23 +8,14 @@
 #include "core/sampling/vector_x8.h"
 #include "core/util/cpu_features.h"
 
-// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
-// start from, which the instructions never do.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
+MCVR_X8_WARNINGS_OFF
 
 namespace mcvr {
 namespace {
 
 #define MCVR_V MCVR_TARGET_AVX512DQ
 
-using x8::add;
-using x8::div;
-using x8::mul;
-using x8::splat;
-using x8::splat64;
-using x8::sub;
+using namespace x8;
 
 constexpr int kVectors = kSweepX8Lanes / 8;
 
@@ -156,7 +147,7 @@ MCVR_V __m512d solveTau(const __m512d* v, __m512d t, __mmask8 live) {
         const __m512d a = sub(v[1], v[0]), b = sub(v[2], v[1]);
         const __m512d disc =
             _mm512_max_pd(add(mul(a, a), mul(mul(splat(2.0), sub(b, a)), delta)), zero);
-        tau = div(mul(splat(2.0), delta), add(a, _mm512_sqrt_round_pd(disc, x8::kNearest)));
+        tau = div(mul(splat(2.0), delta), add(a, _mm512_sqrt_round_pd(disc, kNearest)));
     } else {
         // The quartic's safeguarded Newton iteration, lane by lane.
         double vs[kSolveWidth<K>][8], ts[8], out[8] = {};
@@ -374,7 +365,7 @@ MCVR_V void storePositions(const PositionStore& store, __m512i j, const __m512d*
         alignas(16) uint16_t q[3][8];
         for (int a = 0; a < 3; ++a)
             _mm_store_si128(reinterpret_cast<__m128i*>(q[a]),
-                            x8::quantize(u[a], store.lo[a], store.inverseExtent[a]));
+                            quantize(u[a], store.lo[a], store.inverseExtent[a]));
         for (; lanes; lanes &= __mmask8(lanes - 1)) {
             const int l = __builtin_ctz(lanes);
             for (int a = 0; a < 3; ++a) store.unorm16[3 * at[l] + a] = q[a][l];
@@ -455,4 +446,4 @@ MCVR_INSTANTIATE(KernelType::BSpline)
 
 }  // namespace mcvr
 
-#pragma GCC diagnostic pop
+MCVR_X8_WARNINGS_ON

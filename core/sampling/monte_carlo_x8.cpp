@@ -6,26 +6,17 @@
 #include <cassert>
 
 #include "core/sampling/counter_rng_x8.h"
+#include "core/sampling/vector_x8.h"
 #include "core/util/cpu_features.h"
 
-// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
-// start from, which the instructions never do.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#pragma GCC diagnostic ignored "-Wuninitialized"
+MCVR_X8_WARNINGS_OFF
 
 namespace mcvr {
 namespace {
 
 #define MCVR_V MCVR_TARGET_AVX512DQ
 
-using x8::add;
-using x8::mul;
-using x8::quantize;
-using x8::quotient;
-using x8::splat;
-using x8::splat64;
-using x8::sub;
+using namespace x8;
 
 // One step of SlabCdf's search in the lanes of `live`: on to the next
 // entry where the target lies past the current one's cumulative mass.
@@ -192,4 +183,4 @@ template void placeX8<KernelType::BSpline>(const CounterRng&, double, const CdfV
 
 }  // namespace mcvr
 
-#pragma GCC diagnostic pop
+MCVR_X8_WARNINGS_ON

@@ -9,6 +9,14 @@
 
 #define MCVR_TARGET_AVX512DQ __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl")))
 
+// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
+// start from, which the instructions never do: files of vector loops put
+// their code between these two.
+#define MCVR_X8_WARNINGS_OFF                                                                   \
+    _Pragma("GCC diagnostic push") _Pragma("GCC diagnostic ignored \"-Wmaybe-uninitialized\"") \
+        _Pragma("GCC diagnostic ignored \"-Wuninitialized\"")
+#define MCVR_X8_WARNINGS_ON _Pragma("GCC diagnostic pop")
+
 namespace mcvr::x8 {
 
 // Each product, quotient and sum rounded once, as in the scalar loops: the

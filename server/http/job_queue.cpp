@@ -20,6 +20,11 @@ bool JobQueue::trySubmit(std::function<void()> job) {
     return true;
 }
 
+bool JobQueue::stopped() const {
+    std::lock_guard lock(mutex_);
+    return stopping_;
+}
+
 size_t JobQueue::waiting() const {
     std::lock_guard lock(mutex_);
     return jobs_.size();

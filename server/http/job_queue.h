@@ -26,6 +26,8 @@ class JobQueue {
     bool trySubmit(std::function<void()> job);
     /// Jobs waiting for a worker.
     size_t waiting() const;
+    /// Whether stop() has begun: trySubmit fails for that, not for a full queue.
+    bool stopped() const;
     /// What stop() does with the jobs still waiting for a worker.
     enum class Waiting { Discard, Run };
     /// Discards (or runs) the waiting jobs, lets the running ones finish and

@@ -124,7 +124,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
     }
     return Deferred(
         [this, hash, params, samples, etag, deadline, version = request.version()](Responder done) {
-            if (stopping_) return done(errorResponse(shuttingDown()));
+            if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
             if (!admitImage()) return done(errorResponse(busy()));
             auto job = [this, hash, params, samples, etag, deadline, version, done] {
                 --metrics_.rendersQueued;
@@ -143,8 +143,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
             if (imageWorkers_.trySubmit(job)) return;
             --metrics_.rendersQueued;
             --admittedImages_;
-            // The workers refuse jobs once stop() has begun, which sets stopping_ first.
-            done(errorResponse(stopping_ ? shuttingDown() : busy()));
+            done(errorResponse(imageWorkers_.stopped() ? shuttingDown() : busy()));
         });
 }
 
@@ -252,7 +251,6 @@ bool RenderService::submitProgressive(std::function<void()> job) {
 void RenderService::stop() {
     // Renders waiting for a slot give up at once; running ones finish; image
     // requests that come from now on are refused as the queued ones are.
-    stopping_ = true;
     queue_.close();
     imageWorkers_.stop(JobQueue::Waiting::Run);
     streamWorkers_.stop();

@@ -104,7 +104,6 @@ class RenderService {
     LoadedClouds loaded_;
     std::atomic<int> admittedImages_{0};  ///< image jobs queued or running
     JobQueue imageWorkers_;
-    std::atomic<bool> stopping_{false};  // stop() has begun
     JobQueue streamWorkers_;
 };
 

@@ -167,6 +167,17 @@ std::unique_ptr<InMemoryVolume> faintAndBrightVolume() {
     });
 }
 
+// The cloud of `o` with the vector loops on and off, bit for bit.
+void expectVectorGivesScalarBits(InMemoryVolume& vol, PreprocessOptions o) {
+    const PointCloud vector = preprocess(vol, o);
+    o.vectorLoops = false;
+    const PointCloud scalar = preprocess(vol, o);
+    EXPECT_TRUE(samePositions(vector, scalar))
+        << methodName(o.method) << " " << kernelName(o.kernel) << " " << encodingName(o.positions)
+        << " slab " << o.slabBytes << " on " << vol.info().dims[0] << "x" << vol.info().dims[1]
+        << "x" << vol.info().dims[2];
+}
+
 TEST(SamplerPaths, MonteCarloVectorLoopsGiveTheScalarBits) {
     if (!hasMonteCarloX8()) GTEST_SKIP() << "this processor has no AVX-512 DQ: no vector loops";
     auto vols = volumes();
@@ -180,15 +191,8 @@ TEST(SamplerPaths, MonteCarloVectorLoopsGiveTheScalarBits) {
               size_t(vol->info().sliceVoxels() * 16 * ((vol->info().dims[2] + 2) / 3)), size_t(1)})
             for (KernelType k : kKernels)
                 for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32}) {
-                    PreprocessOptions o =
-                        options(SamplingMethod::MonteCarlo, k, 30001, e, slabBytes);
-                    const PointCloud vector = preprocess(*vol, o);
-                    o.vectorLoops = false;
-                    const PointCloud scalar = preprocess(*vol, o);
-                    EXPECT_TRUE(samePositions(vector, scalar))
-                        << kernelName(k) << " " << encodingName(e) << " slab " << slabBytes
-                        << " on " << vol->info().dims[0] << "x" << vol->info().dims[1] << "x"
-                        << vol->info().dims[2];
+                    expectVectorGivesScalarBits(
+                        *vol, options(SamplingMethod::MonteCarlo, k, 30001, e, slabBytes));
                 }
 }
 
@@ -211,15 +215,8 @@ TEST(SamplerPaths, QuasiMonteCarloVectorSweepsGiveTheScalarBits) {
         for (size_t slabBytes : {size_t(64) << 20, size_t(1)})
             for (KernelType k : kKernels)
                 for (PositionEncoding e : {PositionEncoding::UNorm16, PositionEncoding::Float32}) {
-                    PreprocessOptions o =
-                        options(SamplingMethod::QuasiMonteCarlo, k, (1 << 15) - 1, e, slabBytes);
-                    const PointCloud vector = preprocess(*vol, o);
-                    o.vectorLoops = false;
-                    const PointCloud scalar = preprocess(*vol, o);
-                    EXPECT_TRUE(samePositions(vector, scalar))
-                        << kernelName(k) << " " << encodingName(e) << " slab " << slabBytes
-                        << " on " << vol->info().dims[0] << "x" << vol->info().dims[1] << "x"
-                        << vol->info().dims[2];
+                    expectVectorGivesScalarBits(*vol, options(SamplingMethod::QuasiMonteCarlo, k,
+                                                              (1 << 15) - 1, e, slabBytes));
                 }
 }
 
