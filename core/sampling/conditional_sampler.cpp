@@ -515,6 +515,9 @@ class BlockWalk {
             1, int64_t(options.slabBytes) / std::max<int64_t>(tableBytes, 1) - span);
     }
 
+    /// The most slice tables a block needs at once.
+    int64_t tablesHeld() const { return pieces_ + kTapHi<K> - kTapLo<K>; }
+
     // Calls f(pa, pb, jb, je) for each block of pieces [pa, pb) holding the
     // sorted indices [jb, je), with its slice tables in the window.
     template <class F>
@@ -543,22 +546,22 @@ template <KernelType K>
 void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
                            const PreprocessOptions& options, PointCloud& cloud) {
     const ConditionalSampler<K> sampler(source.info(), masses, cloud);
-    SliceWindow<K> window(source);
-    BlockWalk<K>(source.info(), options, sampler)
-        .forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
-            // Sorted indices of each piece of the block: pieceJ[p - pa] .. pieceJ[p - pa + 1].
-            std::vector<int64_t> pieceJ{jb};
-            for (int64_t p = pa + 1; p < pb; ++p) pieceJ.push_back(sampler.firstJ(p));
-            pieceJ.push_back(je);
-            parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
-                PieceBatch<K> batch(sampler, window, cloud, options.vectorLoops);
-                for (int64_t p = pa; p < pb; ++p) {
-                    const int64_t lo = std::max(b, pieceJ[size_t(p - pa)]);
-                    const int64_t hi = std::min(e, pieceJ[size_t(p - pa) + 1]);
-                    if (lo < hi) batch.place(p, lo, hi);
-                }
-            });
+    const BlockWalk<K> blocks(source.info(), options, sampler);
+    SliceWindow<K> window(source, blocks.tablesHeld());
+    blocks.forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
+        // Sorted indices of each piece of the block: pieceJ[p - pa] .. pieceJ[p - pa + 1].
+        std::vector<int64_t> pieceJ{jb};
+        for (int64_t p = pa + 1; p < pb; ++p) pieceJ.push_back(sampler.firstJ(p));
+        pieceJ.push_back(je);
+        parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
+            PieceBatch<K> batch(sampler, window, cloud, options.vectorLoops);
+            for (int64_t p = pa; p < pb; ++p) {
+                const int64_t lo = std::max(b, pieceJ[size_t(p - pa)]);
+                const int64_t hi = std::min(e, pieceJ[size_t(p - pa) + 1]);
+                if (lo < hi) batch.place(p, lo, hi);
+            }
         });
+    });
     sortedToGenerationOrder(cloud);
 }
 
@@ -566,14 +569,14 @@ template <KernelType K>
 void sampleConditionalDirectWith(SlabSource& source, const SliceMasses& masses,
                                  const PreprocessOptions& options, PointCloud& cloud) {
     const ConditionalSampler<K> sampler(source.info(), masses, cloud);
-    SliceWindow<K> window(source);
-    BlockWalk<K>(source.info(), options, sampler)
-        .forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
-            parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
-                for (int64_t j = b; j < e; ++j)
-                    cloud.set(sampler.generationIndex(j) - 1, sampler.position(j, pa, pb, window));
-            });
+    const BlockWalk<K> blocks(source.info(), options, sampler);
+    SliceWindow<K> window(source, blocks.tablesHeld());
+    blocks.forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
+        parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
+            for (int64_t j = b; j < e; ++j)
+                cloud.set(sampler.generationIndex(j) - 1, sampler.position(j, pa, pb, window));
         });
+    });
 }
 
 }  // namespace
