@@ -11,16 +11,22 @@
 
 #include <malloc.h>
 
+#include <algorithm>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <vector>
 
 #include <benchmark/benchmark.h>
 
+#include "core/sampling/conditional_x8.h"
+#include "core/sampling/kernel_inversion.h"
 #include "core/sampling/preprocess.h"
+#include "core/sampling/slice_window.h"
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
 #include "core/util/uninitialized.h"
@@ -105,6 +111,80 @@ BENCHMARK_TEMPLATE(BM_FirstTouch96MiB, false)
     ->Name("BM_FirstTouch96MiB/small_pages")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+
+// The vector x sweep of quasi-Monte Carlo sampling (conditional_x8.h) by
+// itself, tent kernel: 32 samples a call mixing four rows of 256 voxels
+// that stay in the L1 cache, with the row guides' ranges, and positions
+// stored within 74 KiB, as a batch stores them. Its time per sample is the
+// sweep's own cost, free of the cache misses and the machine's other work
+// that the whole preprocessing adds; the whole of it is the x sweep's share
+// in BM_Preprocess/qmc. items/s = samples/s.
+void BM_SweepX8(benchmark::State& state) {
+    if (!hasConditionalX8()) return state.SkipWithError("no AVX-512 on this processor");
+    constexpr KernelType K = KernelType::Tent;
+    constexpr int64_t nx = 256;
+    // Four rows of a smooth density, slightly apart.
+    std::vector<std::vector<double>> rows(4, std::vector<double>(nx + 2 * kPrefixPad, 0.0));
+    SweepRows<4> sweep;
+    for (int a = 0; a < 4; ++a) {
+        double* p = rows[size_t(a)].data() + kPrefixPad;
+        double run = 0.0;
+        for (int64_t i = 0; i < nx; ++i)
+            p[i] = run += 1.0 + 0.5 * std::sin(0.05 * double(i) + 0.1 * a);
+        for (int64_t i = nx; i < nx + kPrefixPad; ++i) p[i] = run;
+        sweep.rows[a] = p;
+    }
+    sweep.end = nx + KernelPieces<K>::kLastOffset;
+    for (int a = 0; a < 4; ++a)
+        for (int e = 0; e < CdfWindow<K>::kWidth; ++e)
+            sweep.ends[a][e] = sweep.rows[a][sweep.end - CdfWindow<K>::kBack + e];
+    // Each cell's range runs from the least to the greatest piece that the
+    // rows' own guides give it, as the sampler merges them.
+    std::vector<int32_t> lo(kRowGuideCells, int32_t(sweep.end)), hi(kRowGuideCells, -2);
+    std::vector<int32_t> guide(kRowGuideCells + 1);
+    for (int a = 0; a < 4; ++a) {
+        quantileGuide<K>(PrefixSeries{sweep.rows[a]}, nx, kRowGuideCells, guide.data());
+        for (size_t c = 0; c < size_t(kRowGuideCells); ++c) {
+            lo[c] = std::min(lo[c], guide[c]);
+            hi[c] = std::max(hi[c], guide[c + 1]);
+        }
+    }
+    std::vector<PieceRange> ranges(kRowGuideCells);
+    for (size_t c = 0; c < size_t(kRowGuideCells); ++c) ranges[c] = {lo[c], hi[c] - lo[c] + 1};
+    sweep.ranges = ranges.data();
+    sweep.cells = kRowGuideCells;
+    // 32 samples at offsets 0, 37, 74, ... (mod 4096) from the call's first
+    // sorted index, with offsets across their z and y pieces spread over [0, 1).
+    constexpr int64_t batch = 4096;
+    std::vector<uint16_t> offset(kSweepX8Lanes);
+    std::vector<double> zTau(kSweepX8Lanes), yTau(kSweepX8Lanes);
+    for (int l = 0; l < kSweepX8Lanes; ++l) {
+        offset[size_t(l)] = uint16_t(l * 37 % batch);
+        zTau[size_t(l)] = std::fmod(0.618034 * l, 1.0);
+        yTau[size_t(l)] = std::fmod(0.414214 * l, 1.0);
+    }
+    constexpr int64_t stretches = 256;
+    std::vector<uint16_t> positions(size_t(3 * (stretches * kSweepX8Lanes + batch)));
+    PositionStore store;
+    store.unorm16 = positions.data();
+    for (int a = 0; a < 3; ++a) {
+        store.lo[a] = -1.0;
+        store.inverseExtent[a] = 1.0 / 258.0;
+    }
+    int64_t call = 0, redone = 0;
+    for (auto _ : state) {
+        // Calls over 256 stretches of the batch in turn, so that the
+        // fractions vary and the stores stay within 74 KiB.
+        const int64_t jb = 1 + (call % stretches) * kSweepX8Lanes;
+        const XSweepSamples samples{offset.data(), zTau.data(), yTau.data(), jb, 10, 10};
+        redone += std::popcount(sweepXX8<K>(sweep, 24, samples, kSweepX8Lanes, store));
+        ++call;
+    }
+    benchmark::DoNotOptimize(positions.data());
+    state.SetItemsProcessed(int64_t(state.iterations()) * kSweepX8Lanes);
+    state.counters["redone"] = double(redone) / double(std::max<int64_t>(call * kSweepX8Lanes, 1));
+}
+BENCHMARK(BM_SweepX8);
 
 void sizes(benchmark::internal::Benchmark* b) {
     b->Arg(int64_t(1) << 20)->Arg(int64_t(1) << 24);
