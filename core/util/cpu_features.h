@@ -17,4 +17,15 @@ bool hasAvx512Dq();
 /// decoders need them.
 bool hasAvx512Vbmi2();
 
+/// Whether the processor can tell if the upper halves of the vector
+/// registers are in use (XGETBV with ECX = 1).
+bool canTellUpperVectorState();
+
+/// Whether the upper halves of YMM / ZMM 0-15 hold state, as the processor
+/// reports it (false when it cannot tell). Code without AVX that runs while
+/// they do must carry them along: every vector loop has to leave them
+/// clean (vzeroupper), or the scalar loops after it, and the threads
+/// started later, which inherit the state, run slower.
+bool upperVectorStateInUse();
+
 }  // namespace mcvr
