@@ -138,19 +138,15 @@ void BM_SweepX8(benchmark::State& state) {
     for (int a = 0; a < 4; ++a)
         for (int e = 0; e < CdfWindow<K>::kWidth; ++e)
             sweep.ends[a][e] = sweep.rows[a][sweep.end - CdfWindow<K>::kBack + e];
-    // Each cell's range runs from the least to the greatest piece that the
-    // rows' own guides give it, as the sampler merges them.
-    std::vector<int32_t> lo(kRowGuideCells, int32_t(sweep.end)), hi(kRowGuideCells, -2);
-    std::vector<int32_t> guide(kRowGuideCells + 1);
+    // Each cell's range as the sampler merges the rows' own guides.
+    std::vector<std::vector<int32_t>> guides(4, std::vector<int32_t>(kRowGuideCells + 1));
+    const int32_t* guide[4];
     for (int a = 0; a < 4; ++a) {
-        quantileGuide<K>(PrefixSeries{sweep.rows[a]}, nx, kRowGuideCells, guide.data());
-        for (size_t c = 0; c < size_t(kRowGuideCells); ++c) {
-            lo[c] = std::min(lo[c], guide[c]);
-            hi[c] = std::max(hi[c], guide[c + 1]);
-        }
+        quantileGuide<K>(PrefixSeries{sweep.rows[a]}, nx, kRowGuideCells, guides[size_t(a)].data());
+        guide[a] = guides[size_t(a)].data();
     }
     std::vector<PieceRange> ranges(kRowGuideCells);
-    for (size_t c = 0; c < size_t(kRowGuideCells); ++c) ranges[c] = {lo[c], hi[c] - lo[c] + 1};
+    mergeGuides<K>(guide, 4, kRowGuideCells, sweep.end, ranges.data());
     sweep.ranges = ranges.data();
     sweep.cells = kRowGuideCells;
     // 32 samples at offsets 0, 37, 74, ... (mod 4096) from the call's first

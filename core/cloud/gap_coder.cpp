@@ -5,6 +5,8 @@
 
 #include <immintrin.h>
 
+#include "core/util/cpu_features.h"
+
 namespace mcvr {
 namespace {
 
@@ -160,7 +162,9 @@ MCVR_WIDE int wideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k
 // attribute would make C++ overloads of function versions.
 int decodeWideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, uint64_t* gaps,
                      int blocks) {
-    return wideBlocks(data, size, bit, k, gaps, blocks);
+    const int decoded = wideBlocks(data, size, bit, k, gaps, blocks);
+    clearUpperVectorState();
+    return decoded;
 }
 
 }  // namespace mcvr

@@ -279,7 +279,10 @@ MCVR_TARGET_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, u
 template <typename Stored>
 void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out) {
     if constexpr (std::is_same_v<Stored, uint16_t>) {
-        if (hasAvx512()) return decodeUnormAvx512(grid, state, n, out);
+        if (hasAvx512()) {
+            decodeUnormAvx512(grid, state, n, out);
+            return clearUpperVectorState();
+        }
         if (fastPext()) return decodeUnormPext(grid, state, n, out);
     }
     decodePositions(grid, TableCells{grid}, state, n, out);
@@ -292,7 +295,10 @@ CellJitter::CellJitter(uint64_t seed)
 
 void CellJitter::fill(uint64_t first, int n, uint32_t* out) const {
     // Chunks start at even samples but for odd chunk sizes.
-    if ((first & 1) == 0 && hasAvx512Vbmi2()) return fillAvx512(counter0_, first, n, out);
+    if ((first & 1) == 0 && hasAvx512Vbmi2()) {
+        fillAvx512(counter0_, first, n, out);
+        return clearUpperVectorState();
+    }
     fillScalar(first, n, out);
 }
 

@@ -163,7 +163,10 @@ MCVR_AVX512 void orthoIndicesAvx512(const uint16_t* q, int n, const PixelMap& ma
 template <typename Stored, bool Perspective>
 void projectBatch(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t* index) {
     if constexpr (std::is_same_v<Stored, uint16_t> && !Perspective)
-        if (hasAvx512()) return orthoIndicesAvx512(q, n, map, size, index);
+        if (hasAvx512()) {
+            orthoIndicesAvx512(q, n, map, size, index);
+            return clearUpperVectorState();
+        }
     pixelIndices<Stored, Perspective>(q, n, map, size, index);
 }
 

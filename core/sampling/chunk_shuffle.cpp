@@ -56,6 +56,7 @@ void shuffleRangeX8(const CounterRng& rng, uint64_t first, uint64_t n, Swap&& sw
         const int count = int(std::min<uint64_t>(kBlock, top));
         for (int b = 0; b < count; b += 8)
             swapPartnersX8(rng, first, top - uint64_t(b), partner + b);
+        clearUpperVectorState();
         for (int b = 0; b < count; ++b) {
             if (b + kAhead < count)
                 __builtin_prefetch(data + elementBytes * (first + partner[b + kAhead]), 1);

@@ -299,22 +299,6 @@ class PieceBatch {
         }
     }
 
-    // The range that the quantile guides g[0 .. n) allow for each fraction
-    // cell: from the least to the greatest piece of the series with mass
-    // (see quantileGuide), or all pieces when none has mass.
-    static void mergeGuides(const int32_t* const* g, int n, int cells, int64_t end,
-                            PieceRange* out) {
-        for (int c = 0; c < cells; ++c) {
-            int64_t lo = end, hi = Pieces::kFirst - 1;
-            for (int i = 0; i < n; ++i) {
-                lo = std::min<int64_t>(lo, g[i][c]);
-                hi = std::max<int64_t>(hi, g[i][c + 1]);
-            }
-            if (lo > hi) lo = Pieces::kFirst, hi = end - 1;
-            out[c] = {int32_t(lo), int32_t(hi - lo + 1)};
-        }
-    }
-
     // Copies the prefixes that the rows' totals combine next to the row
     // pointers, which every sweep reads first.
     template <int T>
@@ -340,7 +324,7 @@ class PieceBatch {
         yRows_.cells = kSumGuideCells;
         yRows_.end = sampler_.ny() + Pieces::kLastOffset;
         yRows_.ranges = yRanges_.data();
-        mergeGuides(guides, guided, yRows_.cells, yRows_.end, yRanges_.data());
+        mergeGuides<K>(guides, guided, yRows_.cells, yRows_.end, yRanges_.data());
         keepEnds(yRows_);
         std::fill(xReady_.begin(), xReady_.end(), false);
     }
@@ -366,7 +350,7 @@ class PieceBatch {
         r.cells = kRowGuideCells;
         r.end = sampler_.nx() + Pieces::kLastOffset;
         r.ranges = &xRanges_[i * kRowGuideCells];
-        mergeGuides(guides, guided, r.cells, r.end, &xRanges_[i * kRowGuideCells]);
+        mergeGuides<K>(guides, guided, r.cells, r.end, &xRanges_[i * kRowGuideCells]);
         keepEnds(r);
         xReady_[i] = true;
         return r;

@@ -422,15 +422,11 @@ bool hasConditionalX8() {
     return hasAvx512Dq();
 }
 
-// The entry points leave the upper halves of the vector registers clean for
-// the baseline code they return to (upperVectorStateInUse). The compiler's
-// own vzeroupper is not enough: a sweep that ends in a call to a function
-// taking vectors jumps to it, and that one returns without.
 template <KernelType K>
 uint32_t sweepYX8(const ZMarginal& z, int64_t piece, const SweepRows<kTapCount<K>>& rows,
                   int64_t first, int n, double* zTau, int32_t* yPiece, double* yTau) {
     const uint32_t redo = sweepY<K>(z, piece, rows, first, n, zTau, yPiece, yTau);
-    x8::clearUpperHalves();
+    clearUpperVectorState();
     return redo;
 }
 
@@ -438,7 +434,7 @@ template <KernelType K>
 uint32_t sweepXX8(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m,
                   const XSweepSamples& samples, int n, const PositionStore& store) {
     const uint32_t redo = sweepX<K>(rows, m, samples, n, store);
-    x8::clearUpperHalves();
+    clearUpperVectorState();
     return redo;
 }
 

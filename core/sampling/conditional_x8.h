@@ -8,6 +8,7 @@
 // overlap. They give the bits of the scalar sweeps, which other processors
 // run.
 
+#include <algorithm>
 #include <cstdint>
 
 #include "core/sampling/kernel.h"
@@ -25,6 +26,23 @@ inline constexpr int kSweepX8Lanes = 32;
 struct PieceRange {
     int32_t first = 0, count = 0;
 };
+
+/// The range that the quantile guides g[0 .. n) allow for each of `cells`
+/// fraction cells: from the least to the greatest piece of the series with
+/// mass (see quantileGuide), or all pieces when none has mass.
+template <KernelType K>
+inline void mergeGuides(const int32_t* const* g, int n, int cells, int64_t end, PieceRange* out) {
+    using Pieces = KernelPieces<K>;
+    for (int c = 0; c < cells; ++c) {
+        int64_t lo = end, hi = Pieces::kFirst - 1;
+        for (int i = 0; i < n; ++i) {
+            lo = std::min<int64_t>(lo, g[i][c]);
+            hi = std::max<int64_t>(hi, g[i][c + 1]);
+        }
+        if (lo > hi) lo = Pieces::kFirst, hi = end - 1;
+        out[c] = {int32_t(lo), int32_t(hi - lo + 1)};
+    }
+}
 
 /// The T rows that every series of one sweep mixes, as PieceBatch holds
 /// them (padded prefixes offset so that rows[a][0] = P(0); a row of zeros

@@ -166,12 +166,14 @@ void bucketsX8(const CounterRng& rng, double total, const BucketPlan& plan, uint
                uint16_t* bucket) {
     assert(plan.slabs >= 1 && plan.slabs <= kBucketX8Slabs);
     bucketLanes(rng, total, plan, first, n, bucket);
+    clearUpperVectorState();
 }
 
 template <KernelType K>
 void placeX8(const CounterRng& rng, double total, const CdfView& cdf, const SlabFrame& frame,
              const uint32_t* k, int n, uint16_t* q) {
     placeLanes<K>(rng, total, cdf, frame, k, n, q);
+    clearUpperVectorState();
 }
 
 template void placeX8<KernelType::Box>(const CounterRng&, double, const CdfView&, const SlabFrame&,

@@ -106,7 +106,7 @@ class SliceTable {
 
 /// The slice tables that the pieces being sampled need, read in order. The
 /// window holds at most `held` tables at a time, whose bulk lives in as many
-/// slots of one mapping in huge pages, reused as the window moves on: fresh
+/// slots of one mapping (in huge pages when it is large), reused as the window moves on: fresh
 /// memory for every table would cost a page fault every 4 KiB, which is dear
 /// on virtual machines (README, "Measured figures").
 template <KernelType K>

@@ -64,11 +64,4 @@ MCVR_TARGET_AVX512DQ inline __m128i quantize(__m512d u, double lo, double invers
     return _mm512_cvtepi64_epi16(_mm512_cvttpd_epu64(r));
 }
 
-/// vzeroupper, for the entry points of vector loops to run before they
-/// return to baseline code (upperVectorStateInUse): callable from it, and it
-/// keeps the low 128 bits that such code uses.
-inline void clearUpperHalves() {
-    __asm__ volatile("vzeroupper");
-}
-
 }  // namespace mcvr::x8

@@ -28,4 +28,13 @@ bool canTellUpperVectorState();
 /// started later, which inherit the state, run slower.
 bool upperVectorStateInUse();
 
+/// vzeroupper: what every vector loop's entry point runs before it returns to
+/// baseline code, whatever the compiler left out (a vector function that
+/// ends by jumping to another that takes vectors returns without it).
+/// Callable from baseline code, on processors with AVX; it keeps the low
+/// 128 bits such code uses.
+inline void clearUpperVectorState() {
+    __asm__ volatile("vzeroupper");
+}
+
 }  // namespace mcvr

@@ -24,12 +24,6 @@ namespace {
 class VectorState : public ::testing::Test {
   protected:
     void SetUp() override {
-#if defined(__SANITIZE_ADDRESS__)
-        // Instrumented, GCC leaves vzeroupper out of many vector functions
-        // that the optimized build ends with it; the state matters for speed,
-        // which such a build does not measure.
-        GTEST_SKIP() << "an AddressSanitizer build: its vector code is not the optimized build's";
-#endif
         if (!canTellUpperVectorState())
             GTEST_SKIP() << "this processor does not report the vector registers' state";
         ASSERT_FALSE(upperVectorStateInUse()) << "the state is in use before the test";
