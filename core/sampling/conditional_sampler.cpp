@@ -290,13 +290,25 @@ class PieceBatch {
             sortedZTau_[at] = zTau_[size_t(i)];
             sortedYTau_[at] = yTau_[size_t(i)];
         }
-        for (int64_t i = 0; i < n;) {
-            const int32_t q = yPiece_[order_[size_t(i)]];
-            int64_t e = i;
-            while (e < n && e - i < lanes_ && yPiece_[order_[size_t(e)]] == q) ++e;
-            sweepX(p, q, jb, i, e);
-            i = e;
-        }
+        prefetchStretch(jb, n);
+        // Each start_[y] has moved on to the end of y piece y's samples.
+        int64_t i = 0;
+        for (size_t y = 0; y + 1 < start_.size(); ++y)
+            for (int64_t e; i < start_[y]; i = e) {
+                e = std::min<int64_t>(start_[y], i + lanes_);
+                sweepX(p, int64_t(y) + Pieces::kFirst, jb, i, e);
+            }
+    }
+
+    // The x sweeps store the batch's samples in the order of their y pieces,
+    // at random in its stretch of the cloud: fetching the stretch first, in
+    // order, saves a miss every few stores.
+    void prefetchStretch(int64_t jb, int64_t n) const {
+        const char* b = store_.unorm16
+                            ? reinterpret_cast<const char*>(store_.unorm16 + 3 * (jb - 1))
+                            : reinterpret_cast<const char*>(store_.float32 + 3 * (jb - 1));
+        const int64_t bytes = n * 3 * (store_.unorm16 ? 2 : 4);
+        for (int64_t o = 0; o < bytes; o += 64) __builtin_prefetch(b + o, 1, 2);
     }
 
     // Copies the prefixes that the rows' totals combine next to the row
@@ -327,6 +339,16 @@ class PieceBatch {
         mergeGuides<K>(guides, guided, yRows_.cells, yRows_.end, yRanges_.data());
         keepEnds(yRows_);
         std::fill(xReady_.begin(), xReady_.end(), false);
+        if (const SliceTable<K>* t = window_.find(z0 + kTaps - 1)) prefetchTable(*t);
+    }
+
+    // A z piece mixes one slice that the piece before did not, and its
+    // first batch reads that slice's rows at random, a miss at a time;
+    // fetched in order first, they come at the memory's streaming rate.
+    void prefetchTable(const SliceTable<K>& t) const {
+        const char* b = reinterpret_cast<const char*>(t.row(0) - kPrefixPad);
+        const int64_t bytes = sampler_.ny() * (sampler_.nx() + 2 * kPrefixPad) * 8;
+        for (int64_t o = 0; o < bytes; o += 64) __builtin_prefetch(b + o, 0, 3);
     }
 
     // The rows that the current z piece and y piece q mix.
