@@ -230,7 +230,7 @@ class PieceBatch {
   private:
     static constexpr int kTaps = kTapCount<K>;
     static constexpr int kLanes = 16;
-    static constexpr int64_t kBatch = 1 << 13;  // a sample's offset in its batch fits 16 bits
+    static constexpr int64_t kBatch = 1 << 14;  // a sample's offset in its batch fits 16 bits
     using Pieces = KernelPieces<K>;
 
     static PositionStore positionStore(PointCloud& cloud) {
