@@ -1,7 +1,7 @@
 // The vector loops leave the upper halves of the vector registers clean, so
 // that the baseline code after them (the renderer's scalar loop, say) runs at
 // its speed: one that did not, once, made every render after a quasi-Monte
-// Carlo preprocessing a third slower, in the threads started later too.
+// Carlo preprocessing run at about half speed, in the threads started later too.
 
 #include <gtest/gtest.h>
 
