@@ -260,16 +260,49 @@ MCVR_V int64_t scanOn(const SweepRows<T>& rows, const __m512d* weight, __m512d t
     }
 }
 
+// Columns 0 .. N - 1 of the 8 x 8 matrix of the lanes' solve windows (row l:
+// lane l's window; zero for a lane not in `live`). The windows were just
+// stored a vector at a time, and full loads of them come from the store
+// queue at once, where gathers of them would wait for the stores to reach
+// the cache; the shuffles that transpose them cost less than the wait.
+// From four rows' pairs interleaved by unpacking (columns c and c + 2 of
+// rows 2k and 2k + 1 in pairs[k], the pieces `pick` selects), columns c and,
+// when `second`, c + 2 whole.
+MCVR_V inline void pairColumns(const __m512d* pairs, __m512i pick, __m512d* c, __m512d* c2,
+                               bool second) {
+    const __m512d a = _mm512_permutex2var_pd(pairs[0], pick, pairs[1]);
+    const __m512d b = _mm512_permutex2var_pd(pairs[2], pick, pairs[3]);
+    *c = _mm512_shuffle_f64x2(a, b, _MM_SHUFFLE(1, 0, 1, 0));
+    if (second) *c2 = _mm512_shuffle_f64x2(a, b, _MM_SHUFFLE(3, 2, 3, 2));
+}
+
+template <int N>
+MCVR_V void firstColumns(__mmask8 live, const double* windows, __m512d* v) {
+    static_assert(N <= 6);
+    __m512d w[8];
+    for (int l = 0; l < 8; ++l)
+        w[l] = _mm512_maskz_loadu_pd(__mmask8(-(live >> l & 1)), windows + 8 * l);
+    __m512d even[4], odd[4];  // pairs of rows interleaved: columns 2c, and 2c + 1
+    for (int k = 0; k < 4; ++k) {
+        even[k] = _mm512_unpacklo_pd(w[2 * k], w[2 * k + 1]);
+        odd[k] = _mm512_unpackhi_pd(w[2 * k], w[2 * k + 1]);
+    }
+    const __m512i low = _mm512_set_epi64(11, 10, 3, 2, 9, 8, 1, 0);
+    const __m512i high = _mm512_set_epi64(15, 14, 7, 6, 13, 12, 5, 4);
+    pairColumns(even, low, v, v + 2, N > 2);
+    if constexpr (N > 1) pairColumns(odd, low, v + 1, v + 3, N > 3);
+    if constexpr (N > 4) pairColumns(even, high, v + 4, v + 6, N > 6);
+    if constexpr (N > 5) pairColumns(odd, high, v + 5, v + 7, N > 7);
+}
+
 // Lanes::finish for the lanes of `live`, whose pieces and solve windows
 // (eight doubles a lane) the scans found: the offset across each piece,
 // once the piece is checked to hold the target. Returns the lanes where it
 // does not.
 template <KernelType K>
 MCVR_V __mmask8 finish(__mmask8 live, const double* windows, __m512d t, __m512d* tau) {
-    const __m512i rows = _mm512_mullo_epi64(_mm512_set_epi64(7, 6, 5, 4, 3, 2, 1, 0), splat64(8));
     __m512d v[kSolveWidth<K>];
-    for (int i = 0; i < kSolveWidth<K>; ++i)
-        v[i] = _mm512_mask_i64gather_pd(_mm512_setzero_pd(), live, rows, windows + i, 8);
+    firstColumns<kSolveWidth<K>>(live, windows, v);
     const __mmask8 holds = _mm512_mask_cmp_pd_mask(live, cdfOf<K>(v), t, _CMP_LE_OQ) &
                            _mm512_cmp_pd_mask(t, cdfOf<K>(v + 1), _CMP_LT_OQ);
     *tau = solveTau<K>(v, t, holds);
