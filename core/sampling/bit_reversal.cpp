@@ -91,10 +91,12 @@ void permute(std::byte* data, int m) {
     if (m < 2 * kTileBits + 2) return permuteSmall<E>(data, m);
     const TiledReversal<E> reversal(data, m);
     const int64_t tiles = int64_t(1) << reversal.middleBits();
-    parallelFor(0, tiles, 64, [&](int, int64_t b, int64_t e) {
-        std::vector<std::byte> scratch(2 * kTileSide * kTileSide * E);
-        std::byte* second = scratch.data() + kTileSide * kTileSide * E;
-        for (int64_t t = b; t < e; ++t) reversal.swapPair(uint64_t(t), scratch.data(), second);
+    std::vector<std::vector<std::byte>> scratch{size_t(workerCount())};
+    parallelForBalanced(0, tiles, 64, [&](int w, int64_t b, int64_t e) {
+        std::vector<std::byte>& first = scratch[size_t(w)];
+        first.resize(2 * kTileSide * kTileSide * E);
+        std::byte* second = first.data() + kTileSide * kTileSide * E;
+        for (int64_t t = b; t < e; ++t) reversal.swapPair(uint64_t(t), first.data(), second);
     });
 }
 

@@ -227,10 +227,12 @@ class PieceBatch {
             placeBatch(p, b, std::min<int64_t>(je - b, kBatch));
     }
 
+    /// Samples a batch places at a time: an offset in it fits 16 bits.
+    static constexpr int64_t kBatch = 1 << 14;
+
   private:
     static constexpr int kTaps = kTapCount<K>;
     static constexpr int kLanes = 16;
-    static constexpr int64_t kBatch = 1 << 14;  // a sample's offset in its batch fits 16 bits
     using Pieces = KernelPieces<K>;
 
     static PositionStore positionStore(PointCloud& cloud) {
@@ -548,6 +550,15 @@ class BlockWalk {
     int64_t end_, pieces_ = 1;
 };
 
+// The sorted indices [jb, je) of one batch, all in z piece `piece`.
+struct BatchSpan {
+    int64_t piece, jb, je;
+};
+
+// Batches a worker takes at a time; one who is done early takes over half
+// of another's part (parallelForBalanced).
+constexpr int64_t kPartBatches = 4;
+
 template <KernelType K>
 void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
                            const PreprocessOptions& options, PointCloud& cloud) {
@@ -559,14 +570,22 @@ void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
         std::vector<int64_t> pieceJ{jb};
         for (int64_t p = pa + 1; p < pb; ++p) pieceJ.push_back(sampler.firstJ(p));
         pieceJ.push_back(je);
-        parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
-            PieceBatch<K> batch(sampler, window, cloud, options.vectorLoops);
-            for (int64_t p = pa; p < pb; ++p) {
-                const int64_t lo = std::max(b, pieceJ[size_t(p - pa)]);
-                const int64_t hi = std::min(e, pieceJ[size_t(p - pa) + 1]);
-                if (lo < hi) batch.place(p, lo, hi);
-            }
-        });
+        // The batches of each piece, handed to the workers a few at a time;
+        // a worker keeps its PieceBatch, and the z piece it prepared, from
+        // one to the next.
+        std::vector<BatchSpan> spans;
+        for (int64_t p = pa; p < pb; ++p)
+            for (int64_t b = pieceJ[size_t(p - pa)], e = pieceJ[size_t(p - pa) + 1]; b < e;
+                 b += PieceBatch<K>::kBatch)
+                spans.push_back({p, b, std::min(e, b + PieceBatch<K>::kBatch)});
+        std::vector<std::optional<PieceBatch<K>>> batches{size_t(workerCount())};
+        auto placeSpans = [&](int w, int64_t b, int64_t e) {
+            std::optional<PieceBatch<K>>& batch = batches[size_t(w)];
+            if (!batch) batch.emplace(sampler, window, cloud, options.vectorLoops);
+            for (int64_t i = b; i < e; ++i)
+                batch->place(spans[size_t(i)].piece, spans[size_t(i)].jb, spans[size_t(i)].je);
+        };
+        parallelForBalanced(0, int64_t(spans.size()), kPartBatches, placeSpans);
     });
     sortedToGenerationOrder(cloud);
 }
