@@ -31,6 +31,7 @@
 #include "core/util/huge_pages.h"
 #include "core/util/uninitialized.h"
 #include "core/volume/open_volume.h"
+#include "core/volume/volume_hash.h"
 
 namespace mcvr {
 namespace {
@@ -82,6 +83,24 @@ void BM_Preprocess(benchmark::State& state, SamplingMethod method, bool vectorLo
     state.SetItemsProcessed(int64_t(state.iterations()) * int64_t(options.samples));
     state.SetLabel(source.info().name);
 }
+
+// The content hash of the whole volume (the first pass's one sequential
+// chain, which the slice sums wait for). bytes/s = the volume's floats.
+void BM_VolumeHash(benchmark::State& state) {
+    SlabSource& source = volume();
+    std::vector<float> samples(size_t(source.info().voxelCount()));
+    source.rewind();
+    if (source.read(source.info().dims[2], samples) != source.info().dims[2])
+        return state.SkipWithError("the volume ended early");
+    for (auto _ : state) {
+        VolumeHasher h = VolumeHasher::forVolume(source.info());
+        h.update(samples);
+        benchmark::DoNotOptimize(h.hex());
+    }
+    state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(samples.size() * sizeof(float)));
+    state.SetLabel(source.info().name);
+}
+BENCHMARK(BM_VolumeHash)->Unit(benchmark::kMillisecond);
 
 // The first touch of a fresh 96 MiB buffer (a 16M-sample cloud): in the
 // huge pages UninitializedVector maps, against 4 KiB pages from malloc.

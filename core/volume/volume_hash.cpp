@@ -1,7 +1,9 @@
 #include "core/volume/volume_hash.h"
 
+#include <algorithm>
 #include <bit>
 #include <cstring>
+#include <iterator>
 
 #include "core/volume/slab_walk.h"
 
@@ -37,28 +39,26 @@ void VolumeHasher::update(std::span<const float> samples) {
     if (samples.empty()) return;
     samples_ += samples.size();
     const float* p = samples.data();
-    size_t n = samples.size();
-    if (hasPending_) {
-        mix(pair(pending_, std::bit_cast<uint32_t>(p[0])));
-        hasPending_ = false;
-        ++p;
-        --n;
-    }
-    // Locals let the compiler keep both lanes in registers; the two chains
-    // are independent, so they run side by side.
-    uint64_t a = a_, b = b_;
-    for (size_t i = 0; i + 1 < n; i += 2) {
+    const float* const end = p + samples.size();
+    const auto word = [](const float* q) {
         uint64_t w;
-        std::memcpy(&w, p + i, sizeof w);
-        a = (a ^ w) * 0x9E3779B97F4A7C15ull;
-        a ^= a >> 32;
-        b = (b + w) * 0xC2B2AE3D27D4EB4Full;
-        b ^= b >> 29;
+        std::memcpy(&w, q, sizeof w);
+        return w;
+    };
+    if (hasPending_) {
+        mix(pair(pending_, std::bit_cast<uint32_t>(*p++)));
+        hasPending_ = false;
     }
-    a_ = a;
-    b_ = b;
-    if (n % 2 == 1) {
-        pending_ = std::bit_cast<uint32_t>(p[n - 1]);
+    for (; words_ % kLanes != 0 && end - p >= 2; p += 2) mix(word(p));
+    // A copy of the lanes lets the compiler keep all the chains in registers.
+    Lane lanes[kLanes];
+    std::copy(std::begin(lanes_), std::end(lanes_), lanes);
+    for (; end - p >= 2 * kLanes; p += 2 * kLanes, words_ += kLanes)
+        for (int l = 0; l < kLanes; ++l) lanes[l].mix(word(p + 2 * l));
+    std::copy(std::begin(lanes), std::end(lanes), lanes_);
+    for (; end - p >= 2; p += 2) mix(word(p));
+    if (p < end) {
+        pending_ = std::bit_cast<uint32_t>(*p);
         hasPending_ = true;
     }
 }
@@ -67,8 +67,13 @@ std::string VolumeHasher::hex() const {
     VolumeHasher h = *this;
     if (h.hasPending_) h.mix(pair(h.pending_, 1));  // the 1 marks the odd sample
     h.mix(h.samples_);
-    const uint64_t hi = avalanche(h.a_ ^ (h.b_ << 1 | h.b_ >> 63));
-    const uint64_t lo = avalanche(h.b_ + hi);
+    Lane folded = h.lanes_[0];
+    for (int l = 1; l < kLanes; ++l) {
+        folded.mix(h.lanes_[l].a);
+        folded.mix(h.lanes_[l].b);
+    }
+    const uint64_t hi = avalanche(folded.a ^ (folded.b << 1 | folded.b >> 63));
+    const uint64_t lo = avalanche(folded.b + hi);
     std::string out;
     out.reserve(32);
     appendHex(out, hi);

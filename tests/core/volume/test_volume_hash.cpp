@@ -2,6 +2,7 @@
 // the file format, sensitive to every sample bit, the length, dimensions and
 // spacing, and fast enough to key the server's cache.
 
+#include <algorithm>
 #include <chrono>
 #include <random>
 
@@ -38,7 +39,7 @@ TEST(VolumeHasher, DigestIs32LowerCaseHexDigits) {
 TEST(VolumeHasher, SplittingTheSamplesDoesNotChangeTheDigest) {
     const auto v = randomSamples(1001, 2);
     const std::string whole = hashOf(v);
-    for (size_t piece : {1, 2, 3, 7, 500}) {
+    for (size_t piece : {1, 2, 3, 5, 7, 8, 9, 15, 17, 500}) {
         VolumeHasher h;
         for (size_t i = 0; i < v.size(); i += piece)
             h.update(std::span<const float>(v).subspan(i, std::min(piece, v.size() - i)));
@@ -60,6 +61,12 @@ TEST(VolumeHasher, EveryChangeChangesTheDigest) {
     auto swapped = v;
     std::swap(swapped[10], swapped[11]);
     EXPECT_NE(hashOf(swapped), base);
+    // Whole words swapped, between lanes and within one lane.
+    for (size_t far : {size_t(2), size_t(8)}) {
+        auto words = v;
+        std::swap_ranges(words.begin() + 40, words.begin() + 42, words.begin() + 40 + long(far));
+        EXPECT_NE(hashOf(words), base) << far;
+    }
     auto longer = v;
     longer.push_back(0.0f);
     EXPECT_NE(hashOf(longer), base);
