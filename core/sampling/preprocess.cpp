@@ -28,6 +28,26 @@ int64_t slicesPerSlab(const VolumeInfo& info, size_t slabBytes) {
                                info.dims[2]);
 }
 
+namespace {
+
+// The sum of a slice's n samples in eight running sums, side by side,
+// rather than one chain of additions each waiting on the one before.
+// Integer samples (CT's are) sum exactly in any order, so for them this is
+// the sum one loop would give.
+double sliceSum(const float* p, int64_t n) {
+    constexpr int kSums = 8;
+    double part[kSums] = {};
+    int64_t v = 0;
+    for (; v + kSums <= n; v += kSums)
+        for (int l = 0; l < kSums; ++l) part[l] += p[v + l];
+    for (int l = 0; v < n; ++v, ++l) part[l] += p[v];
+    for (int width = kSums / 2; width > 0; width /= 2)
+        for (int l = 0; l < width; ++l) part[l] += part[l + width];
+    return part[0];
+}
+
+}  // namespace
+
 SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options) {
     const VolumeInfo& info = source.info();
     const int64_t depth = slicesPerSlab(info, options.slabBytes);
@@ -43,35 +63,20 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
             throw VolumeError(info.path + ": the data ended after " +
                               std::to_string(masses.slice.size()) + " of " +
                               std::to_string(info.dims[2]) + " slices");
-        // The hash is one sequential chain, about as long as all the slice
-        // sums together: worker 0 hashes, the others share the sums, each
-        // added in the same order as one loop would.
+        // The hash is one sequential chain: worker 0 takes it on before its
+        // first slices, and the balanced loop moves the slices it then has
+        // no time for to the other workers.
         sums.resize(size_t(got));
-        const auto sumSlices = [&](int64_t zb, int64_t ze) {
-            for (int64_t z = zb; z < ze; ++z) {
-                const float* p = slab.data() + z * info.sliceVoxels();
-                double sum = 0.0;
-                for (int64_t v = 0; v < info.sliceVoxels(); ++v) sum += p[v];
-                sums[size_t(z)] = sum;
+        bool hashed = false;
+        parallelForBalanced(0, got, 1, [&](int worker, int64_t zb, int64_t ze) {
+            if (worker == 0 && !hashed) {
+                hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
+                hashed = true;
             }
-        };
-        const auto hash = [&] {
-            hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
-        };
-        const int workers = workerCount();
-        if (workers < 2) {
-            hash();
-            sumSlices(0, got);
-        } else {
-            parallelFor(0, workers, 1, [&](int, int64_t b, int64_t e) {
-                for (int64_t job = b; job < e; ++job) {
-                    if (job == 0)
-                        hash();
-                    else
-                        sumSlices(got * (job - 1) / (workers - 1), got * job / (workers - 1));
-                }
-            });
-        }
+            for (int64_t z = zb; z < ze; ++z)
+                sums[size_t(z)] =
+                    sliceSum(slab.data() + z * info.sliceVoxels(), info.sliceVoxels());
+        });
         for (const double sum : sums) {
             masses.slice.push_back(sum);
             masses.total += sum;
