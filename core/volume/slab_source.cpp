@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace mcvr {
 
@@ -21,8 +22,13 @@ int64_t InMemoryVolume::read(int64_t slices, std::span<float> out) {
     if (n <= 0) return 0;
     const size_t count = static_cast<size_t>(n * info_.sliceVoxels());
     assert(out.size() >= count);
-    const auto first = samples_.begin() + static_cast<std::ptrdiff_t>(nextSlice_ * info_.sliceVoxels());
-    std::copy(first, first + static_cast<std::ptrdiff_t>(count), out.begin());
+    const float* first = samples_.data() + nextSlice_ * info_.sliceVoxels();
+    // A large read is split over the cores: one core copies at well under
+    // the memory's rate, and preprocessing waits for the copy.
+    constexpr int64_t kSplitCopy = int64_t(1) << 20;  // floats
+    parallelFor(0, int64_t(count), kSplitCopy, [&](int, int64_t b, int64_t e) {
+        std::copy(first + b, first + e, out.data() + b);
+    });
     nextSlice_ += n;
     return n;
 }
