@@ -54,7 +54,7 @@ class SlabCdf {
         const int64_t slices = int64_t(mass.size()), count = slices * sliceVoxels;
         std::vector<size_t> first(size_t(slices) + 1, 0);
         std::vector<double> start(size_t(slices) + 1, base);
-        parallelFor(0, slices, 1, [&](int, int64_t b, int64_t e) {
+        parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
             for (int64_t z = b; z < e; ++z) {
                 const float* p = samples + z * sliceVoxels;
                 first[size_t(z) + 1] =
@@ -74,7 +74,7 @@ class SlabCdf {
         }
         cum_.resize(first.back());
         voxel_.resize(first.back());
-        parallelFor(0, slices, 1, [&](int, int64_t b, int64_t e) {
+        parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
             for (int64_t z = b; z < e; ++z) {
                 double run = start[size_t(z)];
                 size_t entry = first[size_t(z)];
