@@ -384,7 +384,7 @@ class ChunkCursors {
     std::vector<std::vector<uint64_t>> assign(std::span<const Index> samples, int parts) {
         std::vector<std::vector<uint64_t>> start(size_t(parts),
                                                  std::vector<uint64_t>(fill_.size(), 0));
-        parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
+        parallelForBalanced(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
             for (int64_t p = pb; p < pe; ++p) {
                 const auto [b, e] = part(samples.size(), parts, int(p));
                 forEachChunkRun(samples.subspan(b, e - b), [&](size_t c, size_t from, size_t to) {
@@ -496,6 +496,9 @@ void placePart(std::span<const Index> samples, const BucketOrder<Index>& order, 
                  placer, frame.z0);
 }
 
+// Parts of a slab's samples per worker in Monte Carlo placement.
+constexpr int kPartsPerWorker = 4;
+
 template <KernelType K, class Index>
 void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
                           const PreprocessOptions& options, PointCloud& cloud) {
@@ -507,7 +510,9 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
     UninitializedVector<float> slab(size_t(plan.depth * info.sliceVoxels()));
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
-    const int parts = workerCount();
+    // More parts than workers, so that the balanced loop can move some
+    // away from a slow one; the cloud does not depend on how many.
+    const int parts = kPartsPerWorker * workerCount();
     uint16_t* const vectorOut = vector && cloud.header().positions == PositionEncoding::UNorm16
                                     ? cloud.unorm16().data()
                                     : nullptr;
@@ -519,7 +524,7 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
             const int64_t z0 = s * plan.depth;
             const SlabFrame frame{uint32_t(info.dims[0]), uint32_t(info.dims[1]), z0,
                                   cloud.header().frame.lo, cloud.inverseExtent()};
-            parallelFor(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
+            parallelForBalanced(0, parts, 1, [&](int, int64_t pb, int64_t pe) {
                 for (int64_t p = pb; p < pe; ++p) {
                     const auto [b, e] = ChunkCursors::part(samples.size(), parts, int(p));
                     placePart(samples.subspan(b, e - b), order, cdf, cursors, start[size_t(p)],
@@ -574,7 +579,7 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
             s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);
         if (!cdf.empty() && jb < je) {
             const int64_t z0 = s * plan.depth;
-            parallelFor(jb, je, 1 << 14, [&](int, int64_t b, int64_t e) {
+            parallelForBalanced(jb, je, 1 << 16, [&](int, int64_t b, int64_t e) {
                 size_t i = cdf.lowerBound(double(b) * step);
                 for (int64_t j = b; j < e; ++j) {
                     i = cdf.walk(i, double(j) * step);

@@ -7,6 +7,7 @@ mcvr_add_test(test_server
     test_cloud_cache.cpp
     test_http_robustness.cpp
     test_web_assets.cpp
+    test_worker_count.cpp
   LABELS server
   LIBS mcvr_http)
 add_dependencies(test_server mcvr-server)
