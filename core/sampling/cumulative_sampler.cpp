@@ -367,10 +367,11 @@ class BucketOrder {
 };
 
 // Where each sample of a slab goes: chunk by chunk in generation order, and
-// inside a chunk in the order the slab's samples are visited. Each worker
-// takes a fixed part of the slab's samples and gets, for every chunk, its
-// own run of slots after those of the workers and slabs before it, so the
-// result does not depend on timing. Writing through one cursor per chunk
+// inside a chunk in the order the slab's samples are visited. Each part (a
+// fixed run of the slab's samples, placed by whichever worker takes it) gets,
+// for every chunk, its own run of slots after those of the parts and slabs
+// before it, so the result depends neither on timing nor on the number of
+// parts. Writing through one cursor per chunk
 // keeps the stores in a few hundred streams instead of scattered over the
 // whole cloud, which costs a TLB and cache miss per sample.
 class ChunkCursors {

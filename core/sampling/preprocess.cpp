@@ -68,15 +68,19 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
         // no time for to the other workers.
         sums.resize(size_t(got));
         bool hashed = false;
+        const auto hash = [&] {
+            hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
+            hashed = true;
+        };
         parallelForBalanced(0, got, 1, [&](int worker, int64_t zb, int64_t ze) {
-            if (worker == 0 && !hashed) {
-                hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
-                hashed = true;
-            }
+            if (worker == 0 && !hashed) hash();
             for (int64_t z = zb; z < ze; ++z)
                 sums[size_t(z)] =
                     sliceSum(slab.data() + z * info.sliceVoxels(), info.sliceVoxels());
         });
+        // Worker 0 always keeps the front of its part; should it not, the
+        // hash must still see every slab, in order.
+        if (!hashed) hash();
         for (const double sum : sums) {
             masses.slice.push_back(sum);
             masses.total += sum;
