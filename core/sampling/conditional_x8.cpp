@@ -260,11 +260,6 @@ MCVR_V int64_t scanOn(const SweepRows<T>& rows, const __m512d* weight, __m512d t
     }
 }
 
-// Columns 0 .. N - 1 of the 8 x 8 matrix of the lanes' solve windows (row l:
-// lane l's window; zero for a lane not in `live`). The windows were just
-// stored a vector at a time, and full loads of them come from the store
-// queue at once, where gathers of them would wait for the stores to reach
-// the cache; the shuffles that transpose them cost less than the wait.
 // From four rows' pairs interleaved by unpacking (columns c and c + 2 of
 // rows 2k and 2k + 1 in pairs[k], the pieces `pick` selects), columns c and,
 // when `second`, c + 2 whole.
@@ -276,6 +271,10 @@ MCVR_V inline void pairColumns(const __m512d* pairs, __m512i pick, __m512d* c, _
     if (second) *c2 = _mm512_shuffle_f64x2(a, b, _MM_SHUFFLE(3, 2, 3, 2));
 }
 
+// Columns 0 .. N - 1 of the 8 x 8 matrix of the lanes' solve windows (row l:
+// lane l's window; zero for a lane not in `live`). The windows were just
+// stored a vector at a time; whole loads of them can be taken from those
+// stores, where gathers would wait for the stores to reach the cache.
 template <int N>
 MCVR_V void firstColumns(__mmask8 live, const double* windows, __m512d* v) {
     static_assert(N <= 6);
