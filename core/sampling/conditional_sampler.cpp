@@ -228,7 +228,7 @@ class PieceBatch {
     }
 
     /// Samples a batch places at a time: an offset in it fits 16 bits.
-    static constexpr int64_t kBatch = 1 << 14;
+    static constexpr int64_t kBatch = 1 << 16;
 
   private:
     static constexpr int kTaps = kTapCount<K>;
@@ -295,11 +295,26 @@ class PieceBatch {
         prefetchStretch(jb, n);
         // Each start_[y] has moved on to the end of y piece y's samples.
         int64_t i = 0;
-        for (size_t y = 0; y + 1 < start_.size(); ++y)
+        for (size_t y = 0; y + 1 < start_.size(); ++y) {
+            if (i < start_[y] && y + 2 < start_.size())
+                prefetchRows(xRows(int64_t(y) + 1 + Pieces::kFirst));
             for (int64_t e; i < start_[y]; i = e) {
                 e = std::min<int64_t>(start_[y], i + lanes_);
                 sweepX(p, int64_t(y) + Pieces::kFirst, jb, i, e);
             }
+        }
+    }
+
+    // Consecutive y pieces' sweeps read different rows, each at random in
+    // the row; those of the next piece, fetched in order while this piece's
+    // sweeps run, are in the cache when its sweeps start.
+    template <int T>
+    static void prefetchRows(const SweepRows<T>& r) {
+        for (int a = 0; a < T; ++a) {
+            const char* b = reinterpret_cast<const char*>(r.rows[a] - kPrefixPad);
+            const int64_t bytes = (r.end - Pieces::kLastOffset + 2 * kPrefixPad) * 8;
+            for (int64_t o = 0; o < bytes; o += 64) __builtin_prefetch(b + o, 0, 3);
+        }
     }
 
     // The x sweeps store the batch's samples in the order of their y pieces,
