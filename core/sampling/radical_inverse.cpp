@@ -44,8 +44,8 @@ struct DigitTable {
     }
 };
 
-const DigitTable<3, 7> kBase3;  // 2187 entries
-const DigitTable<5, 5> kBase5;  // 3125 entries
+const DigitTable<3, 8> kBase3;  // 6561 entries
+const DigitTable<5, 6> kBase5;  // 15625 entries
 
 }  // namespace
 
