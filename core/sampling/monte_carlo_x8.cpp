@@ -18,26 +18,18 @@ namespace {
 
 using namespace x8;
 
-// One step of SlabCdf's search in the lanes of `live`: on to the next
-// entry where the target lies past the current one's cumulative mass.
-MCVR_V inline __m512i step(const CdfView& cdf, __m512i i, __m512d t, __mmask8 live,
-                           __mmask8* moved) {
-    const __m512d cum = _mm512_mask_i64gather_pd(t, live, i, cdf.cum, 8);
-    *moved = _mm512_mask_cmplt_epu64_mask(live, i, splat64(cdf.entries - 1)) &
-             _mm512_cmp_pd_mask(cum, t, _CMP_LE_OQ);
-    return _mm512_mask_add_epi64(i, *moved, i, splat64(1));
-}
-
-// Two steps, whose entries are read at once: the cumulative masses do not
-// decrease, so the second is taken only where the first is. `more` marks
-// the lanes that took both and may have further to go.
-MCVR_V inline __m512i twoSteps(const CdfView& cdf, __m512i i, __m512d t, __mmask8* more) {
+// Two steps of SlabCdf's search in the lanes of `live`, whose entries are
+// read at once: the cumulative masses do not decrease, so the second is
+// taken only where the first is. `more` marks the lanes that took both and
+// may have further to go.
+MCVR_V inline __m512i twoSteps(const CdfView& cdf, __m512i i, __m512d t, __mmask8 live,
+                               __mmask8* more) {
     const __m512i last = splat64(cdf.entries - 1), one = splat64(1);
     const __m512i next = _mm512_min_epu64(_mm512_add_epi64(i, one), last);
     const __m512d cum0 = _mm512_i64gather_pd(i, cdf.cum, 8);
     const __m512d cum1 = _mm512_i64gather_pd(next, cdf.cum, 8);
     const __mmask8 first =
-        _mm512_cmplt_epu64_mask(i, last) & _mm512_cmp_pd_mask(cum0, t, _CMP_LE_OQ);
+        live & _mm512_cmplt_epu64_mask(i, last) & _mm512_cmp_pd_mask(cum0, t, _CMP_LE_OQ);
     *more = first & _mm512_cmplt_epu64_mask(next, last) & _mm512_cmp_pd_mask(cum1, t, _CMP_LE_OQ);
     return _mm512_mask_add_epi64(_mm512_mask_add_epi64(i, first, i, one), *more, next, one);
 }
@@ -97,12 +89,19 @@ MCVR_V void placeLanes(const CounterRng& rng, double total, const CdfView& cdf,
     }
     for (int v = 0; v < kVectors; ++v) i[v] = guess(cdf, t[v]);
     // The two entries after the guide's candidate, which it leaves in all
-    // but sparse stretches, checked at once; then the rest, for the lanes
-    // that took both steps.
+    // but sparse stretches, checked at once; then two more at a time for the
+    // lanes that took both, in all vectors together, so that the waits of
+    // the vectors' gathers overlap.
     __mmask8 more[kVectors];
-    for (int v = 0; v < kVectors; ++v) i[v] = twoSteps(cdf, i[v], t[v], &more[v]);
-    for (int v = 0; v < kVectors; ++v)
-        while (more[v]) i[v] = step(cdf, i[v], t[v], more[v], &more[v]);
+    for (int v = 0; v < kVectors; ++v) i[v] = twoSteps(cdf, i[v], t[v], 0xff, &more[v]);
+    for (bool any = true; any;) {
+        any = false;
+        for (int v = 0; v < kVectors; ++v)
+            if (more[v]) {
+                i[v] = twoSteps(cdf, i[v], t[v], more[v], &more[v]);
+                any = true;
+            }
+    }
     for (int v = 0; v < kVectors && 8 * v < n; ++v) {
         const __m512i voxel = _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(i[v], cdf.voxel, 4));
         uint16_t axis[3][8];
