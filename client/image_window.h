@@ -31,8 +31,6 @@ class ImageWindow {
     virtual void show(std::span<const uint8_t> pixels, int channels, const std::string& title) = 0;
     /// Whether the user has closed the window.
     virtual bool closed() = 0;
-    /// Handles events until the user closes the window.
-    virtual void waitUntilClosed() = 0;
     /// Handles the window's events, waiting at most `seconds` for one.
     virtual void waitEvents(double seconds) = 0;
     /// The drag since the last call (events handled so far), and whether

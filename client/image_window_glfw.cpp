@@ -62,10 +62,6 @@ class GlfwWindow final : public ImageWindow {
         return glfwWindowShouldClose(window_);
     }
 
-    void waitUntilClosed() override {
-        while (!glfwWindowShouldClose(window_)) glfwWaitEvents();
-    }
-
     void waitEvents(double seconds) override { glfwWaitEventsTimeout(seconds); }
 
     PointerDrag takeDrag() override {

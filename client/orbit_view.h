@@ -5,15 +5,26 @@
 // the frame budget, so the frame rate stays interactive; once the view is
 // still, the rest of the samples held, and those still arriving, are added
 // in budget-sized slices, so the window answers between slices. Every image
-// is of a whole-chunk prefix, unbiased, and equal count for count to
-// `render --prefix` of it at the same view (Accumulator::addChunks).
+// is of a whole-chunk prefix and unbiased. X-ray counts equal `render
+// --prefix` of it at the same view, count for count
+// (Accumulator::addChunks). Shaded and depth-cued images sum float weights
+// chunk by chunk, whose last bits depend on how the samples were split, so
+// once the stream has ended and the still image holds every sample, it is
+// replaced by the one-pass image (weighted_image.h), which equals `render
+// --mode M --prefix N` bit for bit.
 
 #include <cstdint>
+#include <functional>
+#include <memory>
 #include <optional>
+#include <vector>
 
+#include "client/progressive_view.h"
 #include "client/received_chunks.h"
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
+#include "core/render/weighted_accumulator.h"
+#include "core/shading/shading_table.h"
 
 namespace mcvr::client {
 
@@ -26,38 +37,67 @@ struct DragRecord {
     double totalSeconds = 0.0;    ///< all of them together
 };
 
+/// The one-pass weighted image of every sample held, at a view.
+using OnePassImage = std::function<WeightedAccumulator(const ViewParams&)>;
+
 class OrbitView {
   public:
     /// Azimuth and elevation change by this many degrees per pixel of drag
     /// (right: azimuth up; down: elevation up), as in the web viewer.
     static constexpr double kDegreesPerPixel = 0.5;
 
-    OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks, ViewParams view,
-              ImageSize size, double frameBudgetSeconds);
+    /// A view of `settings` (size, starting view, brightness, mode, scene).
+    /// Throws ArgumentError for a shaded view of a cloud without normals.
+    OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks, const ViewSettings& settings,
+              double frameBudgetSeconds);
+    ~OrbitView();
 
     /// Turns the view by a drag of (dx, dy) pixels; elevation stays in [-90, 90].
     void drag(double dx, double dy);
     /// Draws the next frame: a budget-sized prefix after a drag, else the
-    /// next slice of the samples held. Returns false when there was nothing
-    /// to draw (the image holds every chunk received at this view).
+    /// next slice of the samples held, else (shaded and depth-cued views,
+    /// once setOnePass was called) the one-pass image. Returns false when
+    /// there was nothing to draw.
     bool update();
+    /// For shaded and depth-cued views, once no more chunks will arrive:
+    /// where the still image that holds every chunk comes from.
+    void setOnePass(OnePassImage onePass);
 
-    const Accumulator& image() const { return image_; }
-    const ViewParams& view() const { return view_; }
+    /// Samples in the image (M), including those outside it.
+    uint64_t samples() const;
+    /// Eq. 15 of the image at the settings' brightness, W*H*channels() bytes.
+    std::vector<uint8_t> pixels() const;
+    int channels() const { return renderModeChannels(settings_.mode); }
+    /// The image's own estimate of its RMS error in gray levels.
+    double estimatedRmsGray() const;
+    /// The X-ray counts (empty in the other modes).
+    const Accumulator& image() const { return counts_; }
+    /// The weighted sums of shaded and depth-cued views (null for X-ray).
+    const WeightedAccumulator* weightedImage() const { return weighted_ ? &*weighted_ : nullptr; }
+    const ViewParams& view() const { return settings_.view; }
     const DragRecord& drags() const { return drags_; }
 
   private:
     size_t chunksForBudget() const;
+    void reset();
     void draw(size_t end);
+    void addWeighted(const std::vector<ChunkBytes>& chunks, const Camera& camera);
 
     CloudHeader cloud_;
     const ReceivedChunks& chunks_;
     ChunkDecoder decoder_;
-    ViewParams view_;
-    ImageSize size_;
+    ViewSettings settings_;
     double budget_;
-    Accumulator image_;
-    size_t drawn_ = 0;  ///< chunks in image_
+    Accumulator counts_;
+    // Shaded and depth-cued views only.
+    std::optional<WeightedAccumulator> weighted_;
+    std::unique_ptr<ShadingTable> table_;
+    std::optional<size_t> normalIndex_;
+    DecodedChunk decoded_;
+    OnePassImage onePass_;
+    bool onePassShown_ = false;
+
+    size_t drawn_ = 0;  ///< chunks in the image
     bool moved_ = false;
     std::optional<double> rate_;  ///< samples drawn a second, a running average
     DragRecord drags_;

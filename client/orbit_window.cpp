@@ -5,7 +5,6 @@
 #include <exception>
 #include <thread>
 
-#include "core/render/image_quantization.h"
 #include "core/util/parse.h"
 
 namespace mcvr::client {
@@ -60,25 +59,25 @@ void OrbitWindow::step(double waitSeconds) {
 
 void OrbitWindow::show() {
     char title[200];
-    const Accumulator& image = orbit_->image();
     std::snprintf(title, sizeof title,
                   "mcvr-client  %s  %s samples  %.2f gray RMS  azimuth %.1f  elevation %.1f",
-                  volume_.c_str(), formatCount(image.total()).c_str(),
-                  image.total() ? estimatedRmsGray(image, settings_.brightness) : 0.0,
-                  orbit_->view().azimuthDeg, orbit_->view().elevationDeg);
-    window_.show(quantize(image, settings_.brightness), 1, title);
+                  volume_.c_str(), formatCount(orbit_->samples()).c_str(),
+                  orbit_->estimatedRmsGray(), orbit_->view().azimuthDeg,
+                  orbit_->view().elevationDeg);
+    window_.show(orbit_->pixels(), orbit_->channels(), title);
 }
 
 // The view is made once the stream has named its cloud.
 bool OrbitWindow::haveCloud() {
     if (orbit_) return true;
     const auto cloud = chunks_.cloud();
-    if (cloud) orbit_.emplace(*cloud, chunks_, settings_.view, settings_.size, budget_);
+    if (cloud) orbit_.emplace(*cloud, chunks_, settings_, budget_);
     return cloud.has_value();
 }
 
-void OrbitWindow::complete() {
+void OrbitWindow::complete(OnePassImage onePass) {
     if (!haveCloud()) return;
+    orbit_->setOnePass(std::move(onePass));
     while (orbit_->update()) {
     }
     show();
@@ -93,7 +92,7 @@ ViewParams OrbitWindow::view() const {
 }
 
 uint64_t OrbitWindow::samples() const {
-    return orbit_ ? orbit_->image().total() : 0;
+    return orbit_ ? orbit_->samples() : 0;
 }
 
 DragRecord OrbitWindow::drags() const {

@@ -1,5 +1,5 @@
 #pragma once
-// The --window display of an X-ray view that the user turns by dragging:
+// The --window display of a view that the user turns by dragging:
 // the stream runs on a thread of its own while this thread answers the
 // window, draws the OrbitView's frames and shows them, so that the view
 // keeps moving however long a frame of the stream takes to arrive.
@@ -25,8 +25,10 @@ class OrbitWindow {
     /// Runs the session on another thread until it ends, answering the
     /// window meanwhile; returns its result or rethrows what it threw.
     SessionResult stream(ViewSession& session);
-    /// Draws every chunk held at the current view and shows it.
-    void complete();
+    /// Once the stream has ended: draws every chunk held at the current
+    /// view and shows it; shaded and depth-cued views then show `onePass`'s
+    /// image whenever the view comes to rest (OrbitView::setOnePass).
+    void complete(OnePassImage onePass);
     /// Answers drags (and refines) until the user closes the window.
     void untilClosed();
 

@@ -65,8 +65,13 @@ void ProgressiveView::add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk
 }
 
 WeightedAccumulator ProgressiveView::weightedImage() const {
+    return weightedImage(settings_.view);
+}
+
+WeightedAccumulator ProgressiveView::weightedImage(const ViewParams& view) const {
     if (!held_) throw ArgumentError("an X-ray view has no weighted image");
-    return mcvr::weightedImage(*held_, held_->size(), *camera_, settings_.mode, settings_.scene);
+    const Camera camera(cloud_->volume, view, settings_.size);
+    return mcvr::weightedImage(*held_, held_->size(), camera, settings_.mode, settings_.scene);
 }
 
 uint64_t ProgressiveView::samples() const {
@@ -78,19 +83,8 @@ double ProgressiveView::estimatedRmsGray() const {
     return mcvr::estimatedRmsGray(acc_, settings_.brightness);
 }
 
-std::vector<uint8_t> ProgressiveView::displayPixels() const {
-    if (running_) return quantize(*running_, settings_.brightness);
-    if (weighted()) return std::vector<uint8_t>(size_t(settings_.size.pixels()) * channels(), 0);
-    return quantize(acc_, settings_.brightness);
-}
-
 WeightedAccumulator ProgressiveView::finalWeighted() const {
     return held_ ? weightedImage() : WeightedAccumulator(settings_.size, channels());
-}
-
-std::vector<uint8_t> ProgressiveView::finalPixels() const {
-    if (!weighted()) return quantize(acc_, settings_.brightness);
-    return quantize(finalWeighted(), settings_.brightness);
 }
 
 void ProgressiveView::writeFinal() const {

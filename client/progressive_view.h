@@ -9,7 +9,7 @@
 // weights, whose last bits depend on how the samples are split; the view
 // therefore keeps the prefix it received (as readCloud would load it) and
 // renders every written image in one pass over it, as `render` does, while
-// a running WeightedAccumulator serves the error estimate and the display.
+// a running WeightedAccumulator serves the error estimate.
 
 #include <filesystem>
 #include <memory>
@@ -61,13 +61,10 @@ class ProgressiveView {
     /// Shaded and depth-cued views: the image of every sample held, in one
     /// pass, equal to `render --mode ... --prefix samples()`.
     WeightedAccumulator weightedImage() const;
+    /// The same at another view (a window's turned one).
+    WeightedAccumulator weightedImage(const ViewParams& view) const;
     uint64_t samples() const;
     double estimatedRmsGray() const;
-    /// Eq. 15 of the image as it stands, W*H*channels() bytes, row 0 on top.
-    std::vector<uint8_t> displayPixels() const;
-    /// Eq. 15 of the image final.png holds (for shaded and depth-cued views
-    /// the one-pass image, which may differ from displayPixels() in a gray level).
-    std::vector<uint8_t> finalPixels() const;
     int channels() const { return renderModeChannels(settings_.mode); }
 
     /// DIR/final.png (Eq. 15) and DIR/final.exr (I, one float channel; three

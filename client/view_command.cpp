@@ -1,7 +1,6 @@
 #include "client/view_command.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -54,53 +53,16 @@ void addOptions(ArgParser& args) {
                 "with --window: write the window's final pixels, read back from its framebuffer, "
                 "to FILE and close it");
     args.option("window-frame-ms", "MS",
-                "with --window: the time a frame may take while an X-ray view is dragged (the "
+                "with --window: the time a frame may take while the view is dragged (the "
                 "prefix drawn is sized to it)",
                 "30");
 }
-
-// "mcvr-client  blob  1.2M samples  0.87 gray RMS".
-std::string windowTitle(const std::string& volume, const ProgressiveView& image) {
-    char text[160];
-    std::snprintf(text, sizeof text, "mcvr-client  %s  %s samples  %.2f gray RMS", volume.c_str(),
-                  formatCount(image.samples()).c_str(),
-                  image.samples() ? image.estimatedRmsGray() : 0.0);
-    return text;
-}
-
-/// Shows the image in the window at most every 50 ms, as frames arrive.
-class WindowUpdates {
-  public:
-    WindowUpdates(ImageWindow* window, const ProgressiveView& image, std::string volume)
-        : window_(window), image_(image), volume_(std::move(volume)) {}
-
-    void offer() {
-        const auto now = std::chrono::steady_clock::now();
-        if (!window_ || now - last_ < std::chrono::milliseconds(50)) return;
-        last_ = now;
-        window_->show(image_.displayPixels(), image_.channels(), windowTitle(volume_, image_));
-    }
-
-  private:
-    ImageWindow* window_;
-    const ProgressiveView& image_;
-    std::string volume_;
-    std::chrono::steady_clock::time_point last_{};
-};
 
 // With --window-screenshot, writes the window's pixels and returns true.
 bool tookScreenshot(const ArgParser& args, ImageWindow& window, ImageSize size) {
     const auto file = args.find("window-screenshot");
     if (file) writeImage8(*file, window.screenshot(), size, 3);
     return file.has_value();
-}
-
-void finishWindow(const ArgParser& args, ImageWindow& window, const ProgressiveView& image,
-                  const std::string& volume) {
-    window.show(image.finalPixels(), image.channels(), windowTitle(volume, image));
-    if (tookScreenshot(args, window, image.settings().size)) return;
-    std::fprintf(stderr, "note: close the window to exit\n");
-    window.waitUntilClosed();
 }
 
 void finishOrbit(const ArgParser& args, ImageWindow& window, OrbitWindow& orbit, ImageSize size) {
@@ -234,18 +196,15 @@ int runView(int argc, char** argv) {
     const std::unique_ptr<ImageWindow> window =
         args.has("window") ? openImageWindow(view.size, "mcvr-client  " + request.cloud.volume)
                            : nullptr;
-    // An X-ray window turns with drags: the stream then runs on a thread of
-    // its own, keeping its chunks for the window to draw other views from.
-    // Shaded and depth-cued windows show the stream's own image.
-    const bool orbits = window && view.mode == RenderMode::XRay;
+    // A window turns with drags: the stream then runs on a thread of its
+    // own, keeping its chunks for the window to draw other views from.
     ReceivedChunks received;
     std::optional<OrbitWindow> orbit;
     const double frameMs = parseNumber(args.get("window-frame-ms"), "--window-frame-ms");
     if (!(frameMs > 0.0 && frameMs <= 1000.0))
         throw ArgumentError("--window-frame-ms " + args.get("window-frame-ms") +
                             ": expected milliseconds in (0, 1000]");
-    if (orbits) orbit.emplace(*window, received, view, frameMs / 1000.0, request.cloud.volume);
-    WindowUpdates updates(orbits ? nullptr : window.get(), image, request.cloud.volume);
+    if (window) orbit.emplace(*window, received, view, frameMs / 1000.0, request.cloud.volume);
     ProgressBar bar("stream");
     ViewSession session(
         request, image,
@@ -254,7 +213,6 @@ int runView(int argc, char** argv) {
                                  ? double(s.samples) / double(s.endSample)
                                  : s.phaseFraction;
             bar.update(f, progressNote(s));
-            updates.offer();
         },
         [&](const std::string& note) {
             bar.finish();
@@ -265,7 +223,14 @@ int runView(int argc, char** argv) {
     bar.finish();
     image.writeFinal();
     const double rms = image.estimatedRmsGray();
-    if (orbit) orbit->complete();
+    if (orbit) {
+        // At rest, a shaded or depth-cued window shows the one-pass image
+        // that final.png is, at its own view; `image` no longer changes.
+        OnePassImage onePass;
+        if (view.mode != RenderMode::XRay)
+            onePass = [&image](const ViewParams& at) { return image.weightedImage(at); };
+        orbit->complete(std::move(onePass));
+    }
     writeSession(args, request, view, result, rms, orbit ? &*orbit : nullptr);
 
     std::printf("cloud        %s\n", result.cloud.c_str());
@@ -288,8 +253,6 @@ int runView(int argc, char** argv) {
                      orbit->view().azimuthDeg, orbit->view().elevationDeg,
                      (unsigned long long)orbit->samples());
         finishOrbit(args, *window, *orbit, view.size);
-    } else if (window) {
-        finishWindow(args, *window, image, request.cloud.volume);
     }
     return 0;
 }
