@@ -297,10 +297,9 @@ void readChunkLayout(const json& j, CloudHeader& h) {
 }
 
 constexpr std::string_view kKnownFields[] = {
-    "formatVersion", "volume",       "volumeHash", "method",    "kernel",
-    "seed",          "sampleCount",  "totalMass",  "positions", "frame",
-    "attributes",    "chunkSamples", "contentHash", "chunkSchedule", "chunkCoding",
-    "precision"};
+    "formatVersion", "volume",        "volumeHash",  "method",    "kernel",         "seed",
+    "sampleCount",   "totalMass",     "positions",   "frame",     "attributes",     "chunkSamples",
+    "contentHash",   "chunkSchedule", "chunkCoding", "precision", "samplerRevision"};
 
 bool isKnownField(std::string_view key) {
     for (std::string_view known : kKnownFields)
@@ -329,6 +328,8 @@ std::string CloudHeader::contentHash() const {
         {"attributes", attributes},
         {"chunkSamples", chunkSamples},
     };
+    // Clouds from before revisions were recorded keep their ids.
+    if (samplerRevision > 0) identity["samplerRevision"] = samplerRevision;
     // Version-1 identities stay as they were, so version-1 ids do not change.
     if (formatVersion >= 2) {
         identity["chunkSchedule"] = chunkSchedule;
@@ -342,12 +343,11 @@ std::string CloudHeader::contentHash() const {
 
 void to_json(json& j, const CloudHeader& h) {
     if (h.formatVersion < requiredFormatVersion(h))
-        throw CloudError("cloud header: format version " + std::to_string(h.formatVersion) +
-                         " cannot hold " +
-                         (h.chunkCoding == ChunkCoding::Set ? "set-coded chunks"
-                                                            : "a chunk schedule") +
-                         "; set formatVersion to requiredFormatVersion(header) = " +
-                         std::to_string(requiredFormatVersion(h)));
+        throw CloudError(
+            "cloud header: format version " + std::to_string(h.formatVersion) + " cannot hold " +
+            (h.chunkCoding == ChunkCoding::Set ? "set-coded chunks" : "a chunk schedule") +
+            "; set formatVersion to requiredFormatVersion(header) = " +
+            std::to_string(requiredFormatVersion(h)));
     j = json::object();
     for (const auto& [key, text] : h.extra) {
         if (isKnownField(key)) continue;  // the typed fields below are the truth
@@ -367,6 +367,7 @@ void to_json(json& j, const CloudHeader& h) {
     j["method"] = methodName(h.method);
     j["kernel"] = kernelName(h.kernel);
     j["seed"] = h.seed;
+    if (h.samplerRevision > 0) j["samplerRevision"] = h.samplerRevision;
     j["sampleCount"] = h.sampleCount;
     j["totalMass"] = h.totalMass;
     j["positions"] = encodingName(h.positions);
@@ -395,6 +396,9 @@ void from_json(const json& j, CloudHeader& h) {
     r.kernel = readName(j, "kernel", parseKernel, "\"box\", \"tent\" or \"bspline\"");
     r.seed =
         readUnsigned(require(j, "seed", "seed"), "seed", 0, UINT64_MAX, "a non-negative integer");
+    if (j.contains("samplerRevision"))
+        r.samplerRevision = static_cast<uint32_t>(readUnsigned(
+            j["samplerRevision"], "samplerRevision", 1, UINT32_MAX, "a positive integer"));
     // 2^48 samples (1.7 PB of unorm16 positions) keeps every byte count in range.
     r.sampleCount = readUnsigned(require(j, "sampleCount", "sampleCount"), "sampleCount", 0,
                                  uint64_t(1) << 48, "an integer in [0, 2^48]");

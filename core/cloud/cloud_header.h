@@ -68,6 +68,11 @@ struct CloudHeader {
     SamplingMethod method = SamplingMethod::MonteCarlo;
     KernelType kernel = KernelType::Tent;
     uint64_t seed = 0;
+    /// Which definition of the method drew the samples (kSamplerRevision in
+    /// core/sampling/preprocess.h when preprocess made the cloud); 0 for
+    /// clouds from builds that did not record it. Part of the identity, so
+    /// that a cache never serves a cloud the samplers no longer draw.
+    uint32_t samplerRevision = 0;
     uint64_t sampleCount = 0;  ///< samples in the whole cloud
     double totalMass = 0.0;    ///< sum of voxel densities times voxel volume
     PositionEncoding positions = PositionEncoding::UNorm16;

@@ -103,6 +103,7 @@ CloudHeader cloudHeaderFor(const VolumeInfo& info, const PreprocessOptions& opti
     header.method = options.method;
     header.kernel = options.kernel;
     header.seed = options.seed;
+    header.samplerRevision = kSamplerRevision;
     header.sampleCount = roundedSampleCount(options.method, options.samples);
     header.positions = options.positions;
     header.frame = PositionFrame::forSupport(info, options.kernel);

@@ -18,6 +18,14 @@ namespace mcvr {
 /// The seed used when none is given, so that default clouds are reproducible.
 inline constexpr uint64_t kDefaultSeed = 20030101;
 
+/// The revision of the samplers' definitions, recorded in every cloud
+/// (CloudHeader::samplerRevision) and part of its id. Raise it with any
+/// change that moves a sample drawn for the same options, even by a
+/// rounding: a server's cache then draws its clouds afresh instead of
+/// serving ones that a fresh preprocess no longer reproduces.
+///   1: radical inverses of bases 3 and 5 from tables of 3^8 and 5^6 digits.
+inline constexpr uint32_t kSamplerRevision = 1;
+
 struct PreprocessOptions {
     SamplingMethod method = SamplingMethod::MonteCarlo;
     KernelType kernel = KernelType::Tent;

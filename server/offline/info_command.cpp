@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cli/command_options.h"
 #include "core/cloud/cloud_reader.h"
 #include "core/render/image_quantization.h"
 #include "core/util/parse.h"
@@ -16,7 +17,6 @@
 #include "core/volume/volume_stats.h"
 #include "server/offline/cloud_layout_options.h"
 #include "server/offline/commands.h"
-#include "cli/command_options.h"
 
 namespace mcvr {
 namespace {
@@ -24,9 +24,10 @@ namespace {
 void printChunkLayout(const CloudHeader& h) {
     if (h.chunkCoding == ChunkCoding::Set) {
         const glm::dvec3 cell = h.precision * h.volume.spacing;
-        std::printf("coding       set: cells of %s voxel (%g x %g x %g mm), sorted along a Morton "
-                    "curve, Rice-coded gaps\n",
-                    precisionText(h.precision).c_str(), cell.x, cell.y, cell.z);
+        std::printf(
+            "coding       set: cells of %s voxel (%g x %g x %g mm), sorted along a Morton "
+            "curve, Rice-coded gaps\n",
+            precisionText(h.precision).c_str(), cell.x, cell.y, cell.z);
     } else {
         std::printf("coding       plain: positions in generation order\n");
     }
@@ -70,8 +71,10 @@ int cloudInfo(const std::string& path) {
     std::printf("volume       %s, %lldx%lldx%lld, spacing %g %g %g, hash %s\n", v.name.c_str(),
                 (long long)v.dims[0], (long long)v.dims[1], (long long)v.dims[2], v.spacing.x,
                 v.spacing.y, v.spacing.z, h.volumeHash.c_str());
-    std::printf("sampling     %s, %s kernel, seed %llu\n", methodName(h.method).c_str(),
-                kernelName(h.kernel).c_str(), (unsigned long long)h.seed);
+    std::printf("sampling     %s, %s kernel, seed %llu, sampler revision %u%s\n",
+                methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
+                (unsigned long long)h.seed, h.samplerRevision,
+                h.samplerRevision == 0 ? " (not recorded)" : "");
     std::printf("positions    %s over [%g, %g] x [%g, %g] x [%g, %g] voxels\n",
                 encodingName(h.positions).c_str(), h.frame.lo.x, h.frame.hi.x, h.frame.lo.y,
                 h.frame.hi.y, h.frame.lo.z, h.frame.hi.z);

@@ -231,6 +231,25 @@ TEST_F(CloudCacheTest, CloudsMadeAheadAreUsed) {
     EXPECT_EQ(metric("mcvr_clouds_built_total"), 0);
 }
 
+TEST_F(CloudCacheTest, ACloudFromAnOlderSamplerIsDrawnAgain) {
+    // A cloud made by a build that did not record its sampler's revision:
+    // the samplers may have changed since, so its id is not the one asked for.
+    auto volume = openVolume(dataDir / "blob.nhdr");
+    PreprocessOptions o;
+    o.samples = 20000;
+    o.seed = 13;
+    PointCloud older = preprocess(*volume, o);
+    older.header().samplerRevision = 0;
+    saveCloud(cacheDir / "older.mcpc", older);
+    startServer();
+    const json ready = waitForCloud("/api/v1/volumes/blob/cloud?samples=20000&seed=13");
+    ASSERT_EQ(ready["state"], "ready");
+    EXPECT_NE(ready["hash"], older.header().contentHash());
+    std::istringstream in(get(ready["url"]).body);
+    EXPECT_EQ(CloudReader(in).header().samplerRevision, kSamplerRevision);
+    EXPECT_EQ(metric("mcvr_clouds_built_total"), 1);
+}
+
 TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud) {
     const std::map<std::string, std::string> q = {{"samples", "20000"}, {"seed", "9"}};
     const std::string hash = expectedHash(dataDir / "blob.nhdr", q);

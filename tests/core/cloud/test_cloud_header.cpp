@@ -132,6 +132,28 @@ TEST(CloudHeader, ContentHashFollowsTheIdentityFields) {
     EXPECT_EQ(h.contentHash(), id);
 }
 
+TEST(CloudHeader, SamplerRevisionIsPartOfTheIdentity) {
+    const CloudHeader unrecorded = test::makeHeader(1000);
+    ASSERT_EQ(unrecorded.samplerRevision, 0u);
+    EXPECT_FALSE(json(unrecorded).contains("samplerRevision"));
+    CloudHeader h = unrecorded;
+    h.samplerRevision = 1;
+    EXPECT_NE(h.contentHash(), unrecorded.contentHash());
+    CloudHeader next = h;
+    next.samplerRevision = 2;
+    EXPECT_NE(next.contentHash(), h.contentHash());
+
+    const json j = h;
+    EXPECT_EQ(j["samplerRevision"], 1);
+    const CloudHeader r = json::parse(j.dump()).get<CloudHeader>();
+    EXPECT_EQ(r.samplerRevision, 1u);
+    EXPECT_EQ(r.contentHash(), h.contentHash());
+    // A header from a build that did not record it reads as revision 0, id unchanged.
+    const CloudHeader old = json(unrecorded).get<CloudHeader>();
+    EXPECT_EQ(old.samplerRevision, 0u);
+    EXPECT_EQ(old.contentHash(), "5e884c268e8637f9f513d390d1f96768");
+}
+
 TEST(CloudHeader, AcceptsTheChunkSizeBounds) {
     for (uint32_t chunk : {1u, 1u << 24}) {
         const json j = test::makeHeader(5, chunk);
@@ -234,6 +256,12 @@ std::vector<BadHeader> badHeaders() {
         {"bad kernel", [](json& j) { j["kernel"] = "gauss"; }, {"\"kernel\"", "gauss"}},
         {"text seed", [](json& j) { j["seed"] = "42"; }, {"\"seed\"", "\"42\""}},
         {"negative seed", [](json& j) { j["seed"] = -1; }, {"\"seed\"", "-1"}},
+        {"zero samplerRevision",
+         [](json& j) { j["samplerRevision"] = 0; },
+         {"\"samplerRevision\"", "positive"}},
+        {"text samplerRevision",
+         [](json& j) { j["samplerRevision"] = "1"; },
+         {"\"samplerRevision\"", "\"1\""}},
         {"negative count", [](json& j) { j["sampleCount"] = -5; }, {"\"sampleCount\"", "-5"}},
         {"fractional count", [](json& j) { j["sampleCount"] = 1.5; }, {"\"sampleCount\"", "1.5"}},
         {"huge count",
@@ -367,9 +395,13 @@ TEST(CloudHeader, ContentHashFollowsTheChunkLayout) {
 
 TEST(CloudHeader, EveryVersionTwoValidationErrorNamesTheField) {
     const std::vector<BadHeader> bad = {
-        {"no chunkSchedule", [](json& j) { j.erase("chunkSchedule"); }, {"\"chunkSchedule\"", "missing"}},
+        {"no chunkSchedule",
+         [](json& j) { j.erase("chunkSchedule"); },
+         {"\"chunkSchedule\"", "missing"}},
         {"schedule not array", [](json& j) { j["chunkSchedule"] = 5; }, {"\"chunkSchedule\"", "5"}},
-        {"zero scheduled chunk", [](json& j) { j["chunkSchedule"] = {0}; }, {"\"chunkSchedule\"", "0"}},
+        {"zero scheduled chunk",
+         [](json& j) { j["chunkSchedule"] = {0}; },
+         {"\"chunkSchedule\"", "0"}},
         {"scheduled chunk past the cap",
          [](json& j) { j["chunkSchedule"] = {11}; },
          {"\"chunkSchedule\"", "11", "chunkSamples (10)"}},
@@ -379,13 +411,17 @@ TEST(CloudHeader, EveryVersionTwoValidationErrorNamesTheField) {
         {"no chunkCoding", [](json& j) { j.erase("chunkCoding"); }, {"\"chunkCoding\"", "missing"}},
         {"bad chunkCoding", [](json& j) { j["chunkCoding"] = "zip"; }, {"\"chunkCoding\"", "zip"}},
         {"no precision", [](json& j) { j.erase("precision"); }, {"\"precision\"", "missing"}},
-        {"bad precision", [](json& j) { j["precision"] = 0.3; }, {"\"precision\"", "0.3", "power of two"}},
+        {"bad precision",
+         [](json& j) { j["precision"] = 0.3; },
+         {"\"precision\"", "0.3", "power of two"}},
         {"text precision", [](json& j) { j["precision"] = "1/4"; }, {"\"precision\"", "\"1/4\""}},
         {"precision for plain chunks",
          [](json& j) { j["chunkCoding"] = "plain"; },
          {"\"precision\"", "no precision for plain chunks"}},
         {"support frame for unorm16 cells",
-         [](json& j) { j["frame"]["hi"] = {7.0, 5.0, 3.0}; },
+         [](json& j) {
+             j["frame"]["hi"] = {7.0, 5.0, 3.0};
+         },
          {"\"precision\"", "cellFrame"}},
         {"layout in version 1",
          [](json& j) { j["formatVersion"] = 1; },
