@@ -183,12 +183,14 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
     return plan;
 }
 
-// Reads the next slab of the plan into `slab` and builds its CDF.
-int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s, std::span<float> slab,
-                 SlabCdf& cdf) {
+// Reads the next slab of the plan (into `buffer` unless the source holds
+// it) and builds its CDF.
+int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s,
+                 UninitializedVector<float>& buffer, SlabCdf& cdf) {
     const VolumeInfo& info = source.info();
     const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
-    const int64_t got = source.read(want, slab);
+    const std::span<const float> slab = readSlices(source, want, buffer);
+    const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
     if (got != want)
         throw VolumeError(info.path + ": the data ended inside slab " + std::to_string(s) +
                           " on the second pass (the file changed while it was read?)");
@@ -508,7 +510,7 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
     const bool vector = options.vectorLoops && hasMonteCarloX8();
     const BucketOrder<Index> order(plan, rng, cloud.size(), scratchBytes(cloud), vector);
     ChunkCursors cursors(cloud.size(), cloud.header().chunkSamples);
-    UninitializedVector<float> slab(size_t(plan.depth * info.sliceVoxels()));
+    UninitializedVector<float> slab;
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     // More parts than workers, so that the balanced loop can move some
@@ -570,7 +572,7 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
         while (j <= int64_t(M) && double(j) * step < mass) ++j;
         return j;
     };
-    UninitializedVector<float> slab(size_t(plan.depth * info.sliceVoxels()));
+    UninitializedVector<float> slab;
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     for (int64_t s = 0; s < plan.count(); ++s) {

@@ -51,14 +51,15 @@ double sliceSum(const float* p, int64_t n) {
 SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options) {
     const VolumeInfo& info = source.info();
     const int64_t depth = slicesPerSlab(info, options.slabBytes);
-    UninitializedVector<float> slab(static_cast<size_t>(depth * info.sliceVoxels()));
+    UninitializedVector<float> buffer;
     SliceMasses masses;
     masses.slice.reserve(static_cast<size_t>(info.dims[2]));
     VolumeHasher hasher = VolumeHasher::forVolume(info);
     source.rewind();
     std::vector<double> sums;
     while (static_cast<int64_t>(masses.slice.size()) < info.dims[2]) {
-        const int64_t got = source.read(depth, slab);
+        const std::span<const float> slab = readSlices(source, depth, buffer);
+        const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
         if (got == 0)
             throw VolumeError(info.path + ": the data ended after " +
                               std::to_string(masses.slice.size()) + " of " +
@@ -69,7 +70,7 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
         sums.resize(size_t(got));
         bool hashed = false;
         const auto hash = [&] {
-            hasher.update(std::span<const float>(slab).first(size_t(got * info.sliceVoxels())));
+            hasher.update(slab);
             hashed = true;
         };
         parallelForBalanced(0, got, 1, [&](int worker, int64_t zb, int64_t ze) {

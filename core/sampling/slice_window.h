@@ -128,8 +128,8 @@ class SliceWindow {
         assert(hi - std::max(lo, int64_t(0)) < held_);
         while (next_ <= hi) {
             const int64_t count = std::min(hi - next_ + 1, kReadAhead);
-            buffer_.resize(size_t(count * info_.sliceVoxels()));
-            if (source_.read(count, buffer_) != count)
+            const std::span<const float> slices = readSlices(source_, count, buffer_);
+            if (int64_t(slices.size()) != count * info_.sliceVoxels())
                 throw VolumeError(info_.path + ": the data ended before slice " +
                                   std::to_string(next_ + count) + " on the second pass");
             const int64_t first = std::max(lo, next_);
@@ -138,7 +138,7 @@ class SliceWindow {
             parallelFor(first, next_ + count, 1, [&](int, int64_t b, int64_t e) {
                 for (int64_t z = b; z < e; ++z)
                     tables_[built + size_t(z - first)].build(
-                        z, buffer_.data() + (z - next_) * info_.sliceVoxels(), info_.dims[0],
+                        z, slices.data() + (z - next_) * info_.sliceVoxels(), info_.dims[0],
                         info_.dims[1], slot(z));
             });
             next_ += count;
@@ -166,7 +166,7 @@ class SliceWindow {
     int64_t held_;
     UninitializedVector<double> rowStore_;
     UninitializedVector<int32_t> guideStore_;
-    std::vector<float> buffer_;
+    UninitializedVector<float> buffer_;  // slices read, unless the source holds them
     std::deque<SliceTable<K>> tables_;
     int64_t next_ = 0;
 };

@@ -33,6 +33,23 @@ int64_t InMemoryVolume::read(int64_t slices, std::span<float> out) {
     return n;
 }
 
+std::span<const float> InMemoryVolume::readInPlace(int64_t slices) {
+    const int64_t n = std::clamp<int64_t>(slices, 0, info_.dims[2] - nextSlice_);
+    const std::span<const float> out = std::span<const float>(samples_).subspan(
+        size_t(nextSlice_ * info_.sliceVoxels()), size_t(n * info_.sliceVoxels()));
+    nextSlice_ += n;
+    return out;
+}
+
+std::span<const float> readSlices(SlabSource& source, int64_t slices,
+                                  UninitializedVector<float>& buffer) {
+    if (const std::span<const float> held = source.readInPlace(slices); !held.empty()) return held;
+    const int64_t sliceVoxels = source.info().sliceVoxels();
+    if (buffer.size() < size_t(slices * sliceVoxels)) buffer.resize(size_t(slices * sliceVoxels));
+    const int64_t got = source.read(slices, buffer);
+    return std::span<const float>(buffer).first(size_t(got * sliceVoxels));
+}
+
 std::unique_ptr<InMemoryVolume> readAll(SlabSource& source) {
     const VolumeInfo& info = source.info();
     std::vector<float> samples(static_cast<size_t>(info.voxelCount()));

@@ -8,13 +8,14 @@
 #include <span>
 #include <vector>
 
+#include "core/util/uninitialized.h"
 #include "core/volume/volume_info.h"
 
 namespace mcvr {
 
 /// Sequential reader of a volume's z-slices as non-negative float densities.
 class SlabSource {
-public:
+  public:
     virtual ~SlabSource() = default;
 
     virtual const VolumeInfo& info() const = 0;
@@ -27,6 +28,15 @@ public:
     /// was opened to clamp them.
     virtual int64_t read(int64_t slices, std::span<float> out) = 0;
 
+    /// The next `slices` z-slices (fewer at the end) where the source holds
+    /// them as floats already, as read() would give them but without the
+    /// copy; valid until the source is destroyed. Empty when the source has
+    /// to decode them (call read() then) or is exhausted. Advances as read().
+    virtual std::span<const float> readInPlace(int64_t slices) {
+        (void)slices;
+        return {};
+    }
+
     /// Starts again at slice 0, for another pass.
     virtual void rewind() = 0;
 };
@@ -34,11 +44,12 @@ public:
 /// A volume held in memory: phantoms, tests, and the bench command, which
 /// reads a file once and preprocesses it many times.
 class InMemoryVolume final : public SlabSource {
-public:
+  public:
     InMemoryVolume(VolumeInfo info, std::vector<float> samples);
 
     const VolumeInfo& info() const override { return info_; }
     int64_t read(int64_t slices, std::span<float> out) override;
+    std::span<const float> readInPlace(int64_t slices) override;
     void rewind() override { nextSlice_ = 0; }
 
     std::span<const float> samples() const { return samples_; }
@@ -46,11 +57,18 @@ public:
         return samples_[static_cast<size_t>((k * info_.dims[1] + j) * info_.dims[0] + i)];
     }
 
-private:
+  private:
     VolumeInfo info_;
     std::vector<float> samples_;
     int64_t nextSlice_ = 0;
 };
+
+/// The next `slices` z-slices of `source` (fewer at the end, none once it
+/// is exhausted): in place where the source holds them, else read into
+/// `buffer`, which grows to hold them. A pass over an in-memory volume then
+/// costs no copy of it.
+std::span<const float> readSlices(SlabSource& source, int64_t slices,
+                                  UninitializedVector<float>& buffer);
 
 /// Reads every slice of `source` into memory (from its current position to
 /// the end, after a rewind).

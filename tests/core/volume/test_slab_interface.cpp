@@ -1,8 +1,11 @@
 // The SlabSource contract as the file readers keep it: any slab size gives
-// the same samples, rewind starts again, reads past the end return 0, and a
+// the same samples, rewind starts again, reads past the end return 0,
+// readSlices lends an in-memory volume's samples instead of copying them, and a
 // large volume is read through a small buffer without being held in memory.
 
 #include <sys/resource.h>
+
+#include <algorithm>
 
 #include <gtest/gtest.h>
 
@@ -60,6 +63,35 @@ TEST_P(SlabInterface, RewindAndReadsPastTheEnd) {
     // A partial pass then a rewind: the next full pass is complete.
     source->rewind();
     EXPECT_EQ(test::readSamples(*source, 3), test::asFloats(values_));
+}
+
+TEST_P(SlabInterface, ReadSlicesGivesWhatReadGives) {
+    // A file is decoded into the buffer: it holds no floats to lend.
+    auto source = open();
+    EXPECT_TRUE(source->readInPlace(4).empty());
+    source->rewind();
+    auto memory = readAll(*source);
+    source->rewind();
+    const int64_t slice = 7 * 5;
+    UninitializedVector<float> buffer, unused;
+    for (int64_t got : {4, 4, 2, 0}) {
+        const std::span<const float> read = readSlices(*source, 4, buffer);
+        const std::span<const float> held = readSlices(*memory, 4, unused);
+        ASSERT_EQ(read.size(), size_t(got * slice));
+        ASSERT_EQ(held.size(), read.size());
+        EXPECT_TRUE(std::equal(read.begin(), read.end(), held.begin()));
+        if (got > 0) {
+            EXPECT_EQ(read.data(), buffer.data());
+            // The in-memory volume lends its own samples: no copy.
+            EXPECT_GE(held.data(), memory->samples().data());
+            EXPECT_LE(held.data() + held.size(), memory->samples().data() + 10 * slice);
+            EXPECT_TRUE(unused.empty());
+        }
+    }
+    memory->rewind();
+    EXPECT_EQ(memory->readInPlace(3).data(), memory->samples().data());
+    EXPECT_EQ(memory->readInPlace(20).size(), size_t(7 * slice));
+    EXPECT_TRUE(memory->readInPlace(1).empty());
 }
 
 INSTANTIATE_TEST_SUITE_P(Formats, SlabInterface, ::testing::Values("v.nrrd", "v.nhdr", "v.mha"),
