@@ -172,11 +172,10 @@ void BM_SweepX8(benchmark::State& state) {
     // sorted index, with offsets across their z and y pieces spread over [0, 1).
     constexpr int64_t batch = 4096;
     std::vector<uint16_t> offset(kSweepX8Lanes);
-    std::vector<double> zTau(kSweepX8Lanes), yTau(kSweepX8Lanes);
+    std::vector<PieceOffsets> tau(kSweepX8Lanes);
     for (int l = 0; l < kSweepX8Lanes; ++l) {
         offset[size_t(l)] = uint16_t(l * 37 % batch);
-        zTau[size_t(l)] = std::fmod(0.618034 * l, 1.0);
-        yTau[size_t(l)] = std::fmod(0.414214 * l, 1.0);
+        tau[size_t(l)] = {std::fmod(0.618034 * l, 1.0), std::fmod(0.414214 * l, 1.0)};
     }
     constexpr int64_t stretches = 256;
     std::vector<uint16_t> positions(size_t(3 * (stretches * kSweepX8Lanes + batch)));
@@ -191,7 +190,7 @@ void BM_SweepX8(benchmark::State& state) {
         // Calls over 256 stretches of the batch in turn, so that the
         // fractions vary and the stores stay within 74 KiB.
         const int64_t jb = 1 + (call % stretches) * kSweepX8Lanes;
-        const XSweepSamples samples{offset.data(), zTau.data(), yTau.data(), jb, 10, 10};
+        const XSweepSamples samples{offset.data(), tau.data(), jb, 10, 10};
         redone += std::popcount(sweepXX8<K>(sweep, 24, samples, kSweepX8Lanes, store));
         ++call;
     }

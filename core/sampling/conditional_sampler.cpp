@@ -217,8 +217,7 @@ class PieceBatch {
           zTau_(kBatch),
           yTau_(kBatch),
           order_(kBatch),
-          sortedZTau_(kBatch),
-          sortedYTau_(kBatch) {}
+          sortedTau_(kBatch) {}
 
     // Places samples [jb, je), whose z lies in piece p.
     void place(int64_t p, int64_t jb, int64_t je) {
@@ -289,8 +288,7 @@ class PieceBatch {
         for (int64_t i = 0; i < n; ++i) {
             const uint32_t at = start_[size_t(yPiece_[size_t(i)] - Pieces::kFirst)]++;
             order_[at] = uint16_t(i);
-            sortedZTau_[at] = zTau_[size_t(i)];
-            sortedYTau_[at] = yTau_[size_t(i)];
+            sortedTau_[at] = {zTau_[size_t(i)], yTau_[size_t(i)]};
         }
         prefetchStretch(jb, n);
         // Each start_[y] has moved on to the end of y piece y's samples.
@@ -463,7 +461,7 @@ class PieceBatch {
         Lanes<kTaps * kTaps> lanes(xRows(q));
         for (int64_t i = i0; i < i1; ++i) {
             const int64_t j = jb + order_[size_t(i)];
-            const PiecePosition pz{p, sortedZTau_[size_t(i)]}, py{q, sortedYTau_[size_t(i)]};
+            const PiecePosition pz{p, sortedTau_[size_t(i)].z}, py{q, sortedTau_[size_t(i)].y};
             const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
             const int l = lanes.active;
             for (int a = 0; a < kTaps; ++a)
@@ -484,7 +482,7 @@ class PieceBatch {
         for (int l = 0; l < lanes.active; ++l) {
             const size_t i = size_t(i0 + lanes.slot[l]);
             const int64_t j = jb + order_[i];
-            const PiecePosition pz{p, sortedZTau_[i]}, py{q, sortedYTau_[i]};
+            const PiecePosition pz{p, sortedTau_[i].z}, py{q, sortedTau_[i].y};
             if (const auto px = lanes.finish(l))
                 cloud_.set(uint64_t(j - 1), ConditionalSampler<K>::position(*px, py, pz));
             else
@@ -494,11 +492,11 @@ class PieceBatch {
 
     void sweepXVector(int64_t p, int64_t q, int64_t jb, int64_t i0, int64_t i1) {
         const size_t i = size_t(i0);
-        const XSweepSamples samples{&order_[i], &sortedZTau_[i], &sortedYTau_[i], jb, p, q};
+        const XSweepSamples samples{&order_[i], &sortedTau_[i], jb, p, q};
         uint32_t redo = sweepXX8<K>(xRows(q), sampler_.indexBits(), samples, int(i1 - i0), store_);
         for (; redo; redo &= redo - 1) {
             const size_t l = i + size_t(__builtin_ctz(redo));
-            placeX(jb + order_[l], {p, sortedZTau_[l]}, {q, sortedYTau_[l]});
+            placeX(jb + order_[l], {p, sortedTau_[l].z}, {q, sortedTau_[l].y});
         }
     }
 
@@ -518,11 +516,12 @@ class PieceBatch {
     PositionStore store_;
     // The batch's samples by their offset from its first sorted index: y
     // piece and offsets across the z and y pieces; and the offsets sorted by
-    // y piece, with their offsets across the pieces.
+    // y piece, with their offsets across the pieces side by side, so that
+    // the sort writes two streams per y piece rather than three.
     std::vector<int32_t> yPiece_;
     std::vector<double> zTau_, yTau_;
     std::vector<uint16_t> order_;
-    std::vector<double> sortedZTau_, sortedYTau_;  // zTau_, yTau_ in the order of order_
+    std::vector<PieceOffsets> sortedTau_;  // zTau_, yTau_ in the order of order_
 };
 
 // Blocks of z pieces whose slice tables fit the memory budget, in order.

@@ -414,6 +414,15 @@ MCVR_V void storePositions(const PositionStore& store, __m512i j, const __m512d*
     }
 }
 
+// The offsets across the z and y pieces of n <= 8 samples, zero past n.
+MCVR_V inline void loadOffsets(const PieceOffsets* tau, int n, __m512d* z, __m512d* y) {
+    const double* p = &tau->z;
+    const __m512d lo = _mm512_maskz_loadu_pd(__mmask8((1u << std::min(2 * n, 8)) - 1), p);
+    const __m512d hi = _mm512_maskz_loadu_pd(__mmask8((1u << std::max(2 * n - 8, 0)) - 1), p + 8);
+    *z = _mm512_permutex2var_pd(lo, _mm512_set_epi64(14, 12, 10, 8, 6, 4, 2, 0), hi);
+    *y = _mm512_permutex2var_pd(lo, _mm512_set_epi64(15, 13, 11, 9, 7, 5, 3, 1), hi);
+}
+
 template <KernelType K>
 MCVR_V uint32_t sweepX(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m,
                        const XSweepSamples& in, int n, const PositionStore& store) {
@@ -428,8 +437,7 @@ MCVR_V uint32_t sweepX(const SweepRows<kTapCount<K> * kTapCount<K>>& rows, int m
         s[v].live = live;
         const __m512i offset =
             _mm512_cvtepu16_epi64(_mm_maskz_loadu_epi16(live, in.offset + 8 * v));
-        zt[v] = _mm512_maskz_loadu_pd(live, in.zTau + 8 * v);
-        yt[v] = _mm512_maskz_loadu_pd(live, in.yTau + 8 * v);
+        loadOffsets(in.tau + 8 * v, std::clamp(n - 8 * v, 0, 8), &zt[v], &yt[v]);
         j[v] = _mm512_add_epi64(offset, splat64(uint64_t(in.jb)));
         __m512d wz[taps], wy[taps];
         tapWeights<K>(zt[v], wz);

@@ -76,12 +76,18 @@ template <KernelType K>
 uint32_t sweepYX8(const ZMarginal& z, int64_t piece, const SweepRows<kTapCount<K>>& rows,
                   int64_t first, int n, double* zTau, int32_t* yPiece, double* yTau);
 
+/// A sample's offsets across its z piece and its y piece.
+struct PieceOffsets {
+    double z, y;
+};
+static_assert(sizeof(PieceOffsets) == 2 * sizeof(double), "the x sweeps load them as doubles");
+
 /// The samples of one x sweep, all in z piece zPiece and y piece yPiece:
-/// sample l has sorted index jb + offset[l], and offsets zTau[l] and yTau[l]
-/// across those pieces.
+/// sample l has sorted index jb + offset[l], and offsets tau[l] across
+/// those pieces.
 struct XSweepSamples {
     const uint16_t* offset = nullptr;
-    const double *zTau = nullptr, *yTau = nullptr;
+    const PieceOffsets* tau = nullptr;
     int64_t jb = 0, zPiece = 0, yPiece = 0;
 };
 
