@@ -120,15 +120,19 @@ class SliceWindow {
           guideStore_(size_t(held_ * TableSlot::guideEntries(info_.dims[1]))) {}
 
     /// Makes slices [lo, hi] (clamped to the volume) available: at most
-    /// `held` of them. Slices are read a few at a time and their tables
-    /// built side by side.
+    /// `held` of them. Slices are read a few at a time (all at once from a
+    /// source that holds them) and their tables built side by side.
     void require(int64_t lo, int64_t hi) {
         while (!tables_.empty() && tables_.front().z() < lo) tables_.pop_front();
         hi = std::min(hi, info_.dims[2] - 1);
         assert(hi - std::max(lo, int64_t(0)) < held_);
         while (next_ <= hi) {
-            const int64_t count = std::min(hi - next_ + 1, kReadAhead);
-            const std::span<const float> slices = readSlices(source_, count, buffer_);
+            int64_t count = hi - next_ + 1;
+            std::span<const float> slices = source_.readInPlace(count);
+            if (slices.empty()) {
+                count = std::min(count, kReadAhead);
+                slices = readSlices(source_, count, buffer_);
+            }
             if (int64_t(slices.size()) != count * info_.sliceVoxels())
                 throw VolumeError(info_.path + ": the data ended before slice " +
                                   std::to_string(next_ + count) + " on the second pass");
