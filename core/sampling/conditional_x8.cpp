@@ -218,11 +218,9 @@ MCVR_V __mmask8 scanStep(const SweepRows<T>& rows, const __m512d* weight, __m512
         int(std::clamp<int64_t>(rows.end - Window::kBack + Window::kWidth - base, 0, 16));
     const __mmask8 lower = __mmask8((1u << std::min(valid, 8)) - 1);
     const __mmask8 upper = __mmask8((1u << std::max(valid - 8, 0)) - 1);
-    // The scalar sums start from +0, and +0 + x is x for the non-negative
-    // products here: the first product is the first sum.
-    s[0] = mul(weight[0], _mm512_maskz_loadu_pd(lower, rows.rows[0] + base));
-    s[1] = mul(weight[0], _mm512_maskz_loadu_pd(upper, rows.rows[0] + base + 8));
-    for (int a = 1; a < T; ++a) {
+    s[0] = _mm512_setzero_pd();
+    s[1] = _mm512_setzero_pd();
+    for (int a = 0; a < T; ++a) {
         s[0] = add(s[0], mul(weight[a], _mm512_maskz_loadu_pd(lower, rows.rows[a] + base)));
         s[1] = add(s[1], mul(weight[a], _mm512_maskz_loadu_pd(upper, rows.rows[a] + base + 8)));
     }
