@@ -20,6 +20,8 @@ namespace {
 // tiles fits in the L1 cache.
 constexpr int kTileBits = 5;
 constexpr size_t kTileSide = size_t(1) << kTileBits;
+// Bytes past a loaded tile that an 8-byte move of its last element may read.
+constexpr size_t kTileSlack = 8;
 
 template <size_t E>
 class TiledReversal {
@@ -63,8 +65,18 @@ class TiledReversal {
         for (uint64_t a = 0; a < kTileSide; ++a) {
             const uint64_t j = rowStart(a, b);
             const std::byte* column = tile + rev_[a] * E;
-            for (uint64_t c = j == 0 ? 1 : 0; c < kTileSide; ++c)
-                std::memcpy(at(j + c), column + rev_[c] * kTileSide * E, E);
+            uint64_t c = j == 0 ? 1 : 0;
+            if constexpr (E < 8) {
+                // Each element moved as one 8-byte word: the bytes past it
+                // are the next element's, which the next move writes, and
+                // the tile's buffer has room for the last word's excess.
+                for (; c + 1 < kTileSide; ++c) {
+                    uint64_t word;
+                    std::memcpy(&word, column + rev_[c] * kTileSide * E, sizeof word);
+                    std::memcpy(at(j + c), &word, sizeof word);
+                }
+            }
+            for (; c < kTileSide; ++c) std::memcpy(at(j + c), column + rev_[c] * kTileSide * E, E);
         }
     }
 
@@ -94,7 +106,7 @@ void permute(std::byte* data, int m) {
     std::vector<std::vector<std::byte>> scratch{size_t(workerCount())};
     parallelForBalanced(0, tiles, 64, [&](int w, int64_t b, int64_t e) {
         std::vector<std::byte>& first = scratch[size_t(w)];
-        first.resize(2 * kTileSide * kTileSide * E);
+        first.resize(2 * kTileSide * kTileSide * E + kTileSlack);
         std::byte* second = first.data() + kTileSide * kTileSide * E;
         for (int64_t t = b; t < e; ++t) reversal.swapPair(uint64_t(t), first.data(), second);
     });
