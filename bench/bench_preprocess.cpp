@@ -3,7 +3,8 @@
 // synthetic volume of the same size when it is absent), 1M and 16M samples,
 // tent kernel, the volume in one slab as `mcvr-server bench` holds it.
 // mc_scalar and qmc_scalar are mc and qmc without the AVX-512 loops, which
-// give the same cloud.
+// give the same cloud. BM_FirstPass, BM_SliceTables and BM_BitReversal time
+// three parts of preprocessing alone.
 // Real time is the figure to compare with the targets; the process CPU time
 // beside it is the steadier one on a shared machine. items/s = samples/s.
 //
@@ -23,6 +24,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/sampling/bit_reversal.h"
 #include "core/sampling/conditional_x8.h"
 #include "core/sampling/kernel_inversion.h"
 #include "core/sampling/preprocess.h"
@@ -101,6 +103,47 @@ void BM_VolumeHash(benchmark::State& state) {
     state.SetLabel(source.info().name);
 }
 BENCHMARK(BM_VolumeHash)->Unit(benchmark::kMillisecond);
+
+// The first pass of every sampler over the volume held in memory: its
+// content hash and slice sums (scanSliceMasses).
+void BM_FirstPass(benchmark::State& state) {
+    SlabSource& source = volume();
+    PreprocessOptions options;
+    options.slabBytes = size_t(source.info().voxelCount()) * 16 + (size_t(1) << 20);
+    for (auto _ : state) benchmark::DoNotOptimize(scanSliceMasses(source, options).total);
+    state.SetLabel(source.info().name);
+}
+BENCHMARK(BM_FirstPass)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The quasi-Monte Carlo slice tables (prefix sums and quantile guides of
+// every row) of all the volume's slices, tent kernel, as one block.
+void BM_SliceTables(benchmark::State& state) {
+    SlabSource& source = volume();
+    const int64_t slices = source.info().dims[2];
+    for (auto _ : state) {
+        source.rewind();
+        SliceWindow<KernelType::Tent> window(source, slices);
+        window.require(0, slices - 1);
+        benchmark::DoNotOptimize(window.find(slices - 1));
+    }
+    state.SetLabel(source.info().name);
+}
+BENCHMARK(BM_SliceTables)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// The bit-reversal pass of quasi-Monte Carlo and hybrid preprocessing on
+// 2^24 - 1 positions of 6 bytes (it is an involution, so the array is
+// simply permuted again each time). bytes/s = the positions'.
+void BM_BitReversal(benchmark::State& state) {
+    constexpr int m = 24;
+    UninitializedVector<std::byte> positions(((size_t(1) << m) - 1) * 6);
+    std::fill(positions.begin(), positions.end(), std::byte(1));
+    for (auto _ : state) {
+        permuteBitReversed(positions, 6, m);
+        benchmark::DoNotOptimize(positions.data());
+    }
+    state.SetBytesProcessed(int64_t(state.iterations()) * int64_t(positions.size()));
+}
+BENCHMARK(BM_BitReversal)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 // The first touch of a fresh 96 MiB buffer (a 16M-sample cloud): in the
 // huge pages UninitializedVector maps, against 4 KiB pages from malloc.

@@ -574,7 +574,7 @@ struct BatchSpan {
 // from one batch to the next whatever this is, and a part of one batch
 // leaves the least for the last worker to finish alone: with four, the
 // other waited 1.7-6.7 ms at the end on the engine (median 4.4), with one
-// 0.9-3.0 ms (median 1.6).
+// 0.9-3.0 ms (median 1.6), timed by a probe that is not kept.
 constexpr int64_t kPartBatches = 1;
 
 template <KernelType K>

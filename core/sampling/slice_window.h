@@ -139,8 +139,8 @@ class SliceWindow {
             const int64_t first = std::max(lo, next_);
             const size_t built = tables_.size();
             tables_.resize(built + size_t(next_ + count - first));
-            // Balanced: slices without mass build faster, so a static split
-            // left one worker waiting (13.4 ms against 11.5 on the engine).
+            // Balanced: slices without mass build faster, and a static split
+            // left one worker waiting (BM_SliceTables in bench_preprocess).
             parallelForBalanced(first, next_ + count, 1, [&](int, int64_t b, int64_t e) {
                 for (int64_t z = b; z < e; ++z)
                     tables_[built + size_t(z - first)].build(
