@@ -22,6 +22,7 @@ include(cmake/Dependencies.cmake)
 add_subdirectory(core)
 add_subdirectory(protocol)
 add_subdirectory(cli)
+add_subdirectory(eval)
 add_subdirectory(server)
 add_subdirectory(client)
 

@@ -1,29 +1,19 @@
-# mcvr-server: the offline commands (preprocess, render, info, bench) and,
-# later, the streaming server. The library holds the commands; main dispatches.
-add_library(mcvr_server_lib STATIC
-  offline/preprocess_command.cpp
-  offline/render_command.cpp
-  offline/info_command.cpp
-  offline/bench_command.cpp
-  offline/eval_command.cpp
-  offline/bytes_eval_command.cpp
-  offline/chart_script.cpp
-  offline/plastimatch_peer.cpp)
-target_link_libraries(mcvr_server_lib PUBLIC mcvr_core mcvr_cli mcvr_image_io PRIVATE mcvr_warnings ZLIB::ZLIB)
+# mcvr-server: the offline commands (server/commands) and `serve`, the
+# HTTP server assembled from the rooms below.
+
+# The rooms, each a library that depends only on those listed before it
+# (server/README.md draws them).
+add_subdirectory(net)
+add_subdirectory(catalogue)
+add_subdirectory(cache)
+add_subdirectory(stream)
+add_subdirectory(render)
+add_subdirectory(app)
+add_subdirectory(commands)
 
 add_executable(mcvr-server main.cpp)
-target_link_libraries(mcvr-server PRIVATE mcvr_server_lib mcvr_warnings)
+target_link_libraries(mcvr-server PRIVATE mcvr_commands mcvr_warnings)
 
-# `serve`: the HTTP server in server/http.
-add_subdirectory(http)
-target_sources(mcvr_server_lib PRIVATE offline/serve_command.cpp offline/render_serve_options.cpp)
-target_link_libraries(mcvr_server_lib PRIVATE mcvr_http)
-
-# Shaded, depth-cued and surface-enhanced rendering options (render, preprocess).
-target_sources(mcvr_server_lib PRIVATE offline/shading_options.cpp offline/weighted_render.cpp)
-
-# Cloud format and chunk layout options of preprocess (set-coded chunks).
-target_sources(mcvr_server_lib PRIVATE offline/cloud_layout_options.cpp)
 
 # The web viewer (server/web), plain files: copied next to the executable so
 # that `serve` finds them in the build tree, installed to share/mcvr/web.

@@ -1,5 +1,5 @@
 // mcvr-server: preprocesses volumes into ordered point clouds and renders
-// them. Each subcommand lives in server/offline; main only dispatches.
+// them. Each subcommand lives in server/commands (eval's in eval/); main only dispatches.
 
 #include <malloc.h>
 
@@ -9,7 +9,8 @@
 
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
-#include "server/offline/commands.h"
+#include "eval/eval_commands.h"
+#include "server/commands/commands.h"
 
 namespace {
 
@@ -30,7 +31,8 @@ constexpr Command kCommands[] = {
 };
 
 void usage(FILE* out) {
-    std::fprintf(out, "usage: mcvr-server COMMAND [options]   (COMMAND --help for its options)\n\n");
+    std::fprintf(out,
+                 "usage: mcvr-server COMMAND [options]   (COMMAND --help for its options)\n\n");
     for (const auto& c : kCommands) std::fprintf(out, "  %-11s %s\n", c.name, c.summary);
 }
 

@@ -37,3 +37,8 @@ add_subdirectory(server)
 add_subdirectory(stability)
 add_subdirectory(client)
 add_subdirectory(web)
+
+# The folders' layering: no part includes a part above it (cmake/CheckLayers.cmake).
+add_test(NAME layering
+  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -P ${PROJECT_SOURCE_DIR}/cmake/CheckLayers.cmake)
+set_tests_properties(layering PROPERTIES LABELS layout)

@@ -7,13 +7,13 @@ mcvr_add_test(test_client
     test_client_units.cpp
     test_orbit_view.cpp
   LABELS client:server
-  LIBS mcvr_client mcvr_http)
+  LIBS mcvr_client mcvr_app)
 
 # The executable: help, exit codes, files written.
 mcvr_add_test(test_client_command
   SOURCES test_client_command.cpp
   LABELS client:server
-  LIBS mcvr_http mcvr_image_io)
+  LIBS mcvr_app mcvr_image_io)
 add_dependencies(test_client_command mcvr-client mcvr-server)
 target_compile_definitions(test_client_command PRIVATE
   MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>" MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
@@ -23,7 +23,7 @@ target_compile_definitions(test_client_command PRIVATE
 mcvr_add_test(test_client_window
   SOURCES test_client_window.cpp
   LABELS client:server
-  LIBS mcvr_client mcvr_http mcvr_image_io)
+  LIBS mcvr_client mcvr_app mcvr_image_io)
 add_dependencies(test_client_window mcvr-client)
 target_compile_definitions(test_client_window PRIVATE MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>")
 # The drag needs a slow link, so that it happens while the stream runs.

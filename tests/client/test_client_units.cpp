@@ -5,7 +5,7 @@
 
 #include "client/stream_url.h"
 #include "core/util/error.h"
-#include "server/http/rate_control.h"
+#include "server/stream/rate_control.h"
 
 namespace mcvr::test {
 namespace {

@@ -1,4 +1,4 @@
-# tests for server/http: a real server on loopback driven by a real HTTP
+# tests for the server rooms: a real server on loopback driven by a real HTTP
 # client; the executable's own test starts `mcvr-server serve` and signals it.
 mcvr_add_test(test_server
   SOURCES
@@ -9,7 +9,7 @@ mcvr_add_test(test_server
     test_web_assets.cpp
     test_worker_count.cpp
   LABELS server
-  LIBS mcvr_http)
+  LIBS mcvr_app)
 add_dependencies(test_server mcvr-server)
 target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
 
@@ -17,21 +17,21 @@ target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mc
 mcvr_add_test(test_nginx_cache
   SOURCES test_nginx_cache.cpp
   LABELS server nginx
-  LIBS mcvr_http)
+  LIBS mcvr_app)
 
 # The benchmarks' slow link, against the real server.
 if(TARGET mcvr_throttle)
   mcvr_add_test(test_throttle_proxy
     SOURCES test_throttle_proxy.cpp
     LABELS server bench
-    LIBS mcvr_http mcvr_throttle)
+    LIBS mcvr_app mcvr_throttle)
 endif()
 
 # 200 abusive connections beside a normal client (measures throughput: alone).
 mcvr_add_test(test_load_faults
   SOURCES test_load_faults.cpp
   LABELS server load
-  LIBS mcvr_http
+  LIBS mcvr_app
   SERIAL)
 
 # Server-side rendering (the render route) against the offline renderer.
@@ -39,6 +39,6 @@ mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
     test_progressive_stream.cpp
   LABELS server
-  LIBS mcvr_http mcvr_image_io)
+  LIBS mcvr_app mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)
 target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")

@@ -15,8 +15,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/cloud/chunk_schedule.h"
-#include "server/http/cloud_params.h"
-#include "server/http/http_server.h"
+#include "server/app/http_server.h"
+#include "server/cache/cloud_params.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/server/http_test_client.h"
 

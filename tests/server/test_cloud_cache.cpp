@@ -11,8 +11,8 @@
 #include "core/cloud/cloud_writer.h"
 #include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
-#include "server/http/cloud_params.h"
-#include "server/http/file_lock.h"
+#include "server/cache/cloud_params.h"
+#include "server/cache/file_lock.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {

@@ -8,14 +8,14 @@
 
 #include "core/sampling/preprocess.h"
 #include "core/volume/volume_hash.h"
-#include "server/http/byte_range.h"
-#include "server/http/cloud_download.h"
-#include "server/http/cloud_params.h"
-#include "server/http/file_lock.h"
-#include "server/http/json_error.h"
-#include "server/http/request_target.h"
-#include "server/http/server_metrics.h"
-#include "server/http/volume_catalogue.h"
+#include "server/app/server_metrics.h"
+#include "server/cache/cloud_download.h"
+#include "server/cache/cloud_params.h"
+#include "server/cache/file_lock.h"
+#include "server/catalogue/volume_catalogue.h"
+#include "server/net/byte_range.h"
+#include "server/net/json_error.h"
+#include "server/net/request_target.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/test_volumes.h"
 
@@ -188,10 +188,10 @@ TEST(VolumeCatalogue, SafeNames) {
 
 TEST(ServerMetrics, PrometheusTextWithCumulativeHistogram) {
     ServerMetrics m;
-    m.request("/healthz", 200, 0.0002);
-    m.request("/healthz", 200, 0.03);
-    m.request("/x", 404, 10.0);
-    m.connectionClosed("timeout");
+    m.http.request("/healthz", 200, 0.0002);
+    m.http.request("/healthz", 200, 0.03);
+    m.http.request("/x", 404, 10.0);
+    m.http.connectionClosed("timeout");
     const std::string t = m.text();
     EXPECT_NE(t.find("# TYPE mcvr_http_requests_total counter"), std::string::npos);
     EXPECT_NE(t.find("mcvr_http_requests_total{route=\"/healthz\",status=\"200\"} 2\n"),

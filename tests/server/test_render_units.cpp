@@ -5,9 +5,9 @@
 
 #include <thread>
 
-#include "server/http/image_cache.h"
-#include "server/http/render_params.h"
-#include "server/http/render_queue.h"
+#include "server/render/image_cache.h"
+#include "server/render/render_params.h"
+#include "server/render/render_queue.h"
 
 namespace mcvr::http {
 namespace {

@@ -19,4 +19,4 @@ mcvr_add_test(test_stability_commands
     stability_support.cpp
     stability_commands_test.cpp
   LABELS stability
-  LIBS mcvr_server_lib mcvr_image_io ZLIB::ZLIB)
+  LIBS mcvr_commands mcvr_image_io ZLIB::ZLIB)

@@ -19,7 +19,7 @@
 #include "core/render/view_budget.h"
 #include "core/util/error.h"
 #include "core/volume/open_volume.h"
-#include "server/offline/commands.h"
+#include "server/commands/commands.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/stability/stability_support.h"
 #include "tests/support/test_volumes.h"

@@ -6,6 +6,6 @@ mcvr_add_test(test_reference
     numerical_image_test.cpp
     baselines_test.cpp
   LABELS core reference)
-# The eval command end to end (it lives in the server library).
-mcvr_add_test(test_eval SOURCES eval_command_test.cpp LABELS reference LIBS mcvr_server_lib)
-mcvr_add_test(test_bytes_eval SOURCES bytes_eval_test.cpp LABELS reference LIBS mcvr_server_lib)
+# The eval commands end to end (eval/).
+mcvr_add_test(test_eval SOURCES eval_command_test.cpp LABELS reference LIBS mcvr_eval)
+mcvr_add_test(test_bytes_eval SOURCES bytes_eval_test.cpp LABELS reference LIBS mcvr_eval)

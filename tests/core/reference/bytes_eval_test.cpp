@@ -16,7 +16,7 @@
 #include <gtest/gtest.h>
 
 #include "core/cloud/cloud_format.h"
-#include "server/offline/commands.h"
+#include "eval/eval_commands.h"
 #include "tests/core/reference/eval_test_files.h"
 
 namespace mcvr {

@@ -16,8 +16,8 @@
 #include <gtest/gtest.h>
 
 #include "core/util/error.h"
-#include "server/offline/commands.h"
-#include "server/offline/plastimatch_peer.h"
+#include "eval/eval_commands.h"
+#include "eval/plastimatch_peer.h"
 #include "tests/core/reference/eval_test_files.h"
 
 namespace mcvr {

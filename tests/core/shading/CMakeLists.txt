@@ -14,4 +14,4 @@ mcvr_add_test(test_shading
 mcvr_add_test(test_shading_commands
   SOURCES shading_commands_test.cpp
   LABELS core shading
-  LIBS mcvr_server_lib mcvr_image_io ZLIB::ZLIB)
+  LIBS mcvr_commands mcvr_image_io ZLIB::ZLIB)

@@ -16,7 +16,7 @@
 #include "core/shading/shading_table.h"
 #include "core/shading/surface_enhancement.h"
 #include "core/util/error.h"
-#include "server/offline/commands.h"
+#include "server/commands/commands.h"
 #include "tests/core/volume/volume_test_files.h"
 
 namespace mcvr {

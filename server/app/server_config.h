@@ -1,0 +1,36 @@
+#pragma once
+// Everything `mcvr-server serve` can be told: where volumes and clouds live,
+// where to listen, and the limits that keep one client from starving the
+// others, gathered from the rooms that enforce them.
+
+#include <cstdint>
+#include <filesystem>
+#include <string>
+
+#include "server/net/http_limits.h"
+#include "server/render/render_limits.h"
+#include "server/stream/stream_limits.h"
+
+namespace mcvr::http {
+
+/// The transport's and the streams' limits, and what a request may ask the
+/// cloud cache to build.
+struct ServerLimits : HttpLimits, StreamLimits {
+    size_t jobQueueLimit = 16;                 ///< cloud jobs waiting for a worker; more get 503
+    uint64_t maxSamples = uint64_t(64) << 20;  ///< largest cloud a request may ask for
+};
+
+/// Where the server finds its volumes and keeps its clouds, and where it listens.
+struct ServerConfig {
+    std::filesystem::path dataDir;   ///< volumes, and clouds made ahead next to them
+    std::filesystem::path cacheDir;  ///< clouds/, locks/, volume-hashes.json
+    std::filesystem::path webDir;    ///< the web viewer's files; empty serves no viewer
+    std::string bind = "127.0.0.1";
+    uint16_t port = 8080;  ///< 0 picks a free port (tests)
+    int ioThreads = 2;     ///< threads running the network side
+    int buildThreads = 1;  ///< cloud jobs run at once (each uses every core)
+    ServerLimits limits;
+    RenderLimits render;  ///< the image endpoints
+};
+
+}  // namespace mcvr::http

@@ -1,0 +1,14 @@
+#include "server/app/server_metrics.h"
+
+namespace mcvr::http {
+
+std::string ServerMetrics::text() const {
+    std::string out;
+    http.text(out);
+    cache.text(out);
+    render.text(out);
+    stream.text(out);
+    return out;
+}
+
+}  // namespace mcvr::http

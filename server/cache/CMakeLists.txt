@@ -1,0 +1,12 @@
+# mcvr_cache: the cloud cache (content-named clouds, single-flight build
+# jobs, lock files shared between replicas) and its routes.
+add_library(mcvr_cache STATIC
+  cache_metrics.cpp
+  chunk_file.cpp
+  cloud_cache.cpp
+  cloud_download.cpp
+  cloud_params.cpp
+  cloud_routes.cpp
+  file_lock.cpp
+  job_queue.cpp)
+target_link_libraries(mcvr_cache PUBLIC mcvr_catalogue mcvr_net mcvr_core PRIVATE mcvr_warnings)

@@ -1,0 +1,398 @@
+#include "server/cache/cloud_cache.h"
+
+#include "core/cloud/cloud_reader.h"
+#include "core/cloud/cloud_writer.h"
+#include "core/shading/normal_pass.h"
+#include "core/util/error.h"
+#include "core/volume/open_volume.h"
+#include "server/cache/file_lock.h"
+#include "server/net/json_error.h"
+
+namespace mcvr::http {
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+using State = CloudStatus::State;
+
+namespace {
+
+// A failed job is reported to the clients that ask within this time, then
+// forgotten, so that the next request tries again.
+constexpr auto kFailureMemory = std::chrono::seconds(10);
+// Clouds made ahead are looked for at most this often.
+constexpr auto kIndexInterval = std::chrono::seconds(1);
+
+}  // namespace
+
+/// One background job: a build (hash the volume if needed, use a file
+/// found for the hash or draw the cloud), or a check of a file found for a
+/// hash. Every field but the constant ones is guarded by the cache's mutex.
+struct CloudCache::Job {
+    std::string key;
+    bool checkOnly = false;
+    std::optional<CatalogueVolume> volume;
+    CloudParams params;
+    std::string volumeHash;
+    std::string hash;
+    State state = State::Building;
+    std::string phase = "queued";
+    double progress = 0.0;
+    std::string error;
+    bool queued = true;
+    Clock::time_point started = Clock::now();
+    Clock::time_point finished{};
+};
+
+std::string stateName(State state) {
+    switch (state) {
+        case State::Missing:
+            return "missing";
+        case State::Building:
+            return "building";
+        case State::Ready:
+            return "ready";
+        case State::Failed:
+            return "failed";
+    }
+    return "unknown";
+}
+
+CloudCache::CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& metrics,
+                       ServerLog& log)
+    : options_(std::move(options)),
+      hashes_(hashes),
+      metrics_(metrics),
+      log_(log),
+      queue_(options_.workers, options_.queueLimit) {
+    std::error_code ec;
+    for (const char* sub : {"clouds", "locks"}) {
+        fs::create_directories(options_.cacheDir / sub, ec);
+        if (ec)
+            throw Error("--cache " + options_.cacheDir.string() + ": cannot create " + sub +
+                        "/: " + ec.message() + " (give a writable folder)");
+    }
+}
+
+CloudCache::~CloudCache() {
+    stop();
+}
+
+bool CloudCache::isHash(std::string_view text) {
+    if (text.size() != 32) return false;
+    for (char c : text)
+        if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+    return true;
+}
+
+fs::path CloudCache::cloudPath(const std::string& hash) const {
+    return options_.cacheDir / "clouds" / (hash + ".mcpc");
+}
+
+CloudStatus CloudCache::statusOf(const Job& job) const {
+    CloudStatus s;
+    s.state = job.state;
+    s.phase = job.state == State::Building ? job.phase : "";
+    s.progress = job.progress;
+    s.hash = job.hash;
+    s.error = job.error;
+    return s;
+}
+
+std::optional<CloudFile> CloudCache::verifiedLocked(const std::string& hash) {
+    auto it = verified_.find(hash);
+    if (it == verified_.end()) return std::nullopt;
+    const auto now = stampOf(it->second.path);
+    if (!now || *now != it->second.stamp) {  // rewritten or removed: check it again
+        verified_.erase(it);
+        return std::nullopt;
+    }
+    return it->second;
+}
+
+std::shared_ptr<CloudCache::Job> CloudCache::submitLocked(std::shared_ptr<Job> job) {
+    if (stopping_ || !queue_.trySubmit([this, job] { run(job); })) {
+        ++metrics_.jobsRejected;
+        HttpError busy(beast_http::status::service_unavailable, "busy",
+                       "the preprocessing queue is full (" + std::to_string(options_.queueLimit) +
+                           " jobs waiting): try again shortly");
+        busy.retryAfter = 5;
+        throw busy;
+    }
+    ++metrics_.jobsStarted;
+    ++metrics_.jobsQueued;
+    jobs_[job->key] = job;
+    if (!job->hash.empty()) jobsByHash_[job->hash] = job;
+    return job;
+}
+
+CloudStatus CloudCache::request(const CatalogueVolume& volume, const CloudParams& params,
+                                bool build) {
+    const std::optional<std::string> volumeHash = hashes_.find(volume);
+    const PreprocessOptions options = params.preprocessOptions(volume.info);
+    const std::string hash =
+        volumeHash
+            ? cloudIdentity(volume.info, *volumeHash, options, params.attributes()).contentHash()
+            : "";
+    const std::string key =
+        volume.files.front().string() + "|" + volume.stamp + "|" + params.canonical();
+
+    std::lock_guard lock(mutex_);
+    if (!hash.empty()) {
+        if (auto file = verifiedLocked(hash)) {
+            CloudStatus ready{State::Ready, "", 1.0, hash, "", file->stamp.size};
+            return ready;
+        }
+        auto running = jobsByHash_.find(hash);
+        if (running != jobsByHash_.end()) return statusOf(*running->second);
+    }
+    if (auto it = jobs_.find(key); it != jobs_.end()) {
+        const Job& job = *it->second;
+        if (job.state == State::Building || Clock::now() - job.finished < kFailureMemory)
+            return statusOf(job);
+        jobs_.erase(it);
+    }
+    if (!build) return CloudStatus{State::Missing, "", 0.0, hash, "", 0};
+    auto job = std::make_shared<Job>();
+    job->key = key;
+    job->volume = volume;
+    job->params = params;
+    job->volumeHash = volumeHash.value_or("");
+    job->hash = hash;
+    return statusOf(*submitLocked(job));
+}
+
+std::optional<CloudFile> CloudCache::find(const std::string& hash, bool* checking) {
+    if (checking) *checking = false;
+    std::lock_guard lock(mutex_);
+    if (auto file = verifiedLocked(hash)) return file;
+    if (jobsByHash_.count(hash)) {
+        if (checking) *checking = true;
+        return std::nullopt;
+    }
+    indexPremade();
+    bool present = fs::exists(cloudPath(hash));
+    for (const auto& [path, m] : premade_) present = present || (m.hash == hash && !m.bad);
+    if (!present) return std::nullopt;
+    auto job = std::make_shared<Job>();
+    job->key = "check:" + hash;
+    job->checkOnly = true;
+    job->hash = hash;
+    submitLocked(job);
+    if (checking) *checking = true;
+    return std::nullopt;
+}
+
+void CloudCache::stop() {
+    stopping_ = true;
+    queue_.stop();
+    std::lock_guard lock(mutex_);
+    for (auto& [key, job] : jobs_) {
+        if (job->state != State::Building) continue;
+        job->state = State::Failed;
+        job->error = "the server stopped before the job ran";
+        if (job->queued) --metrics_.jobsQueued;
+    }
+}
+
+void CloudCache::setPhase(Job& job, const char* phase, double progress) {
+    std::lock_guard lock(mutex_);
+    job.phase = phase;
+    job.progress = progress;
+}
+
+void CloudCache::run(const std::shared_ptr<Job>& job) {
+    {
+        std::lock_guard lock(mutex_);
+        job->queued = false;
+    }
+    --metrics_.jobsQueued;
+    ++metrics_.jobsRunning;
+    log_.event("job_start", {{"job", job->key}});
+    try {
+        if (stopping_) throw Stopped{};
+        if (job->checkOnly)
+            useExisting(*job);
+        else
+            build(*job);
+        finish(*job, true, "");
+    } catch (const Stopped&) {
+        finish(*job, false, "the server is shutting down");
+    } catch (const std::exception& e) {
+        finish(*job, false, e.what());
+    } catch (...) {
+        finish(*job, false, "unknown error");
+    }
+    --metrics_.jobsRunning;
+}
+
+void CloudCache::finish(Job& job, bool ok, const std::string& error) {
+    double seconds;
+    {
+        std::lock_guard lock(mutex_);
+        job.state = ok ? State::Ready : State::Failed;
+        job.error = error;
+        job.finished = Clock::now();
+        seconds = std::chrono::duration<double>(job.finished - job.started).count();
+        if (ok) job.progress = 1.0;
+        auto byHash = jobsByHash_.find(job.hash);
+        if (byHash != jobsByHash_.end() && byHash->second.get() == &job) jobsByHash_.erase(byHash);
+        // A finished build is found through verified_ from now on; a failed
+        // one stays a while so that its clients see why.
+        auto byKey = jobs_.find(job.key);
+        if ((ok || job.checkOnly) && byKey != jobs_.end() && byKey->second.get() == &job)
+            jobs_.erase(byKey);
+    }
+    ++(ok ? metrics_.jobsDone : metrics_.jobsFailed);
+    if (ok)
+        log_.event("job_done", {{"job", job.key}, {"hash", job.hash}, {"seconds", seconds}});
+    else
+        log_.event("job_failed", {{"job", job.key}, {"error", error}, {"seconds", seconds}});
+}
+
+std::string CloudCache::hashVolume(Job& job) {
+    setPhase(job, "hash", 0.0);
+    const CatalogueVolume& v = *job.volume;
+    auto source = openVolume(v.header);
+    PreprocessOptions options;
+    options.progress = [&](const std::string&, double f) {
+        if (stopping_) throw Stopped{};
+        setPhase(job, "hash", 0.1 * f);
+    };
+    // The first pass of every sampler computes the same hash as hashVolume().
+    const std::string hash = scanSliceMasses(*source, options).volumeHash;
+    if (stampsOf(v.files) != v.stamp)
+        throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
+                    "ask for the cloud again");
+    hashes_.store(v, hash);
+    return hash;
+}
+
+void CloudCache::build(Job& job) {
+    if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
+    const CatalogueVolume& v = *job.volume;
+    PreprocessOptions options = job.params.preprocessOptions(v.info);
+    const std::string hash =
+        cloudIdentity(v.info, job.volumeHash, options, job.params.attributes()).contentHash();
+    {
+        std::lock_guard lock(mutex_);
+        job.hash = hash;
+        auto self = jobs_.find(job.key);
+        if (self != jobs_.end() && !jobsByHash_.count(hash)) jobsByHash_[hash] = self->second;
+    }
+    if (useExisting(job)) return;
+    setPhase(job, "lock", 0.1);
+    const auto held = FileLock::lock(options_.cacheDir / "locks" / (hash + ".lock"), stopping_);
+    if (!held) throw Stopped{};
+    if (useExisting(job)) return;  // built by another replica while this one waited
+
+    options.progress = [&](const std::string& phase, double f) {
+        if (stopping_) throw Stopped{};
+        const bool scan = phase == "scan";
+        setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
+    };
+    auto source = openVolume(v.header);
+    PointCloud cloud = preprocess(*source, options);
+    if (job.params.normals) {
+        NormalPassOptions pass;
+        pass.progress = [&](double) {  // progress stays at 0.9 until "write"
+            if (stopping_) throw Stopped{};
+            setPhase(job, "normals", 0.9);
+        };
+        addNormals(cloud, *source, pass);
+    }
+    if (cloud.header().contentHash() != hash)
+        throw Error("internal error: the cloud drawn from " + v.header.string() +
+                    " has content hash " + cloud.header().contentHash() + ", not the " + hash +
+                    " its parameters give");
+    const fs::path path = cloudPath(hash);
+    saveCloud(path, cloud, [&](uint64_t done, uint64_t total) {
+        if (stopping_) throw Stopped{};
+        setPhase(job, "write", 0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)));
+    });
+    const auto stamp = stampOf(path);
+    if (!stamp) throw Error(path.string() + ": written but cannot be read back");
+    std::lock_guard lock(mutex_);
+    verified_[hash] = {path, *stamp};
+    ++metrics_.cloudsBuilt;
+}
+
+bool CloudCache::useExisting(Job& job) {
+    std::vector<fs::path> candidates;
+    {
+        std::lock_guard lock(mutex_);
+        if (verifiedLocked(job.hash)) return true;
+        indexPremade();
+        if (fs::exists(cloudPath(job.hash))) candidates.push_back(cloudPath(job.hash));
+        for (const auto& [path, m] : premade_)
+            if (m.hash == job.hash && !m.bad) candidates.push_back(path);
+    }
+    for (const fs::path& path : candidates)
+        if (check(job, path)) return true;
+    return false;
+}
+
+bool CloudCache::check(Job& job, const fs::path& path) {
+    setPhase(job, "verify", job.progress);
+    const auto before = stampOf(path);
+    if (!before) return false;
+    try {
+        CloudReader reader(path);
+        if (reader.header().contentHash() != job.hash)
+            throw CloudError(path.string() + ": its header describes the cloud " +
+                             reader.header().contentHash() + ", not " + job.hash);
+        while (reader.next())
+            if (stopping_) throw Stopped{};
+        if (reader.truncated()) throw CloudError(reader.warning());
+    } catch (const Error& e) {
+        ++metrics_.cacheCorrupt;
+        const bool ours = path.parent_path() == options_.cacheDir / "clouds";
+        log_.event("cache_corrupt", {{"path", path.string()},
+                                     {"error", e.what()},
+                                     {"action", ours ? "removed; it will be rebuilt" : "ignored"}});
+        std::lock_guard lock(mutex_);
+        std::error_code ec;
+        if (ours)
+            fs::remove(path, ec);
+        else if (auto it = premade_.find(path); it != premade_.end())
+            it->second.bad = true;
+        return false;
+    }
+    if (stampOf(path) != before) return false;  // rewritten while it was read
+    std::lock_guard lock(mutex_);
+    verified_[job.hash] = {path, *before};
+    return true;
+}
+
+void CloudCache::indexPremade() {
+    const auto now = Clock::now();
+    if (lastIndex_ != Clock::time_point{} && now - lastIndex_ < kIndexInterval) return;
+    lastIndex_ = now;
+    std::map<fs::path, Premade> found;
+    auto visit = [&](const fs::path& path) {
+        if (path.extension() != ".mcpc") return;
+        const auto stamp = stampOf(path);
+        if (!stamp) return;
+        auto old = premade_.find(path);
+        if (old != premade_.end() && old->second.stamp == *stamp) {
+            found[path] = old->second;
+            return;
+        }
+        Premade m{*stamp, "", false};
+        try {
+            m.hash = CloudReader(path).header().contentHash();
+        } catch (const Error&) {
+            // Not a readable cloud: it can never match a hash.
+        }
+        found[path] = m;
+    };
+    std::error_code ec;
+    for (fs::directory_iterator it(options_.cacheDir, ec), end; !ec && it != end; it.increment(ec))
+        visit(it->path());
+    for (fs::recursive_directory_iterator
+             it(options_.dataDir, fs::directory_options::skip_permission_denied, ec),
+         end;
+         !ec && it != end; it.increment(ec))
+        if (VolumeCatalogue::isInside(options_.dataDir, it->path())) visit(it->path());
+    premade_ = std::move(found);
+}
+
+}  // namespace mcvr::http

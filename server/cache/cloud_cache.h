@@ -1,0 +1,126 @@
+#pragma once
+// The server's cloud cache: clouds named by their content hash in
+// CACHE/clouds/HASH.mcpc, built on first request by background jobs.
+//
+// - Single flight: requests for the same volume and parameters share one
+//   job, and every waiting client sees its phase and progress. Across
+//   replicas sharing the folder, a lock file per hash (CACHE/locks/HASH.lock,
+//   flock) makes one build it while the others wait and then use its file.
+// - Nothing unchecked is served: a file is read through once (every CRC,
+//   sample count and content hash) before it is offered, and again whenever
+//   its size or modification time changes. A file that fails is removed
+//   (or, outside CACHE/clouds, ignored) and the cloud is built anew.
+// - Clouds made ahead with `mcvr-server preprocess` are used when they lie
+//   at the top of the cache folder or anywhere under the data folder, under
+//   any name ending in .mcpc: they are found by the content hash in their
+//   header.
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "server/cache/cache_metrics.h"
+#include "server/cache/cloud_params.h"
+#include "server/cache/job_queue.h"
+#include "server/catalogue/file_stamp.h"
+#include "server/catalogue/volume_catalogue.h"
+#include "server/catalogue/volume_hash_cache.h"
+#include "server/net/server_log.h"
+
+namespace mcvr::http {
+
+/// What the cache can tell about one cloud.
+struct CloudStatus {
+    enum class State { Missing, Building, Ready, Failed };
+    State state = State::Missing;
+    /// While building: "queued", "hash", "verify", "lock", "scan", "sample", "write".
+    std::string phase;
+    double progress = 0.0;  ///< 0..1 while building, 1 once ready
+    std::string hash;       ///< the content hash; empty until the volume is hashed
+    std::string error;      ///< why the job failed
+    uint64_t bytes = 0;     ///< file size once ready
+};
+std::string stateName(CloudStatus::State state);  ///< "missing", "building", "ready", "failed"
+
+/// A checked cloud file, ready to send.
+struct CloudFile {
+    std::filesystem::path path;
+    FileStamp stamp;
+};
+
+class CloudCache {
+  public:
+    struct Options {
+        std::filesystem::path cacheDir;  ///< created if missing
+        std::filesystem::path dataDir;   ///< canonical; searched for clouds made ahead
+        int workers = 1;
+        size_t queueLimit = 16;
+    };
+
+    /// Creates CACHE/clouds and CACHE/locks; throws Error when it cannot.
+    CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& metrics, ServerLog& log);
+    ~CloudCache();  ///< stop()
+
+    /// Describes the cloud of `volume` with `params`; when it is not ready
+    /// and `build` is set, starts its job or joins the one running. Throws
+    /// HttpError 503 when the job queue is full.
+    CloudStatus request(const CatalogueVolume& volume, const CloudParams& params, bool build);
+
+    /// The checked file of the cloud `hash`, if there is one. An unchecked
+    /// file found for it starts a check and gives `*checking` = true.
+    std::optional<CloudFile> find(const std::string& hash, bool* checking = nullptr);
+
+    /// Ends the jobs: running ones stop at their next progress report,
+    /// queued ones are dropped. Returns once every worker has finished.
+    void stop();
+
+    const std::filesystem::path& cacheDir() const { return options_.cacheDir; }
+    std::filesystem::path cloudPath(const std::string& hash) const;
+
+    /// 32 lower-case hex digits, what CloudHeader::contentHash() gives.
+    static bool isHash(std::string_view text);
+
+  private:
+    struct Job;
+    struct Stopped {};
+
+    CloudStatus statusOf(const Job& job) const;
+    std::optional<CloudFile> verifiedLocked(const std::string& hash);
+    std::shared_ptr<Job> submitLocked(std::shared_ptr<Job> job);
+    void run(const std::shared_ptr<Job>& job);
+    void build(Job& job);
+    std::string hashVolume(Job& job);
+    bool useExisting(Job& job);
+    bool check(Job& job, const std::filesystem::path& path);
+    void indexPremade();
+    void setPhase(Job& job, const char* phase, double progress);
+    void finish(Job& job, bool ok, const std::string& error);
+
+    Options options_;
+    VolumeHashCache& hashes_;
+    CacheMetrics& metrics_;
+    ServerLog& log_;
+    std::atomic<bool> stopping_{false};
+
+    mutable std::mutex mutex_;
+    std::map<std::string, std::shared_ptr<Job>> jobs_;        ///< by request key
+    std::map<std::string, std::shared_ptr<Job>> jobsByHash_;  ///< once the hash is known
+    std::map<std::string, CloudFile> verified_;               ///< by hash
+    struct Premade {
+        FileStamp stamp;
+        std::string hash;  ///< empty when the header could not be read
+        bool bad = false;  ///< failed its check with this stamp
+    };
+    std::map<std::filesystem::path, Premade> premade_;  ///< by path
+    std::chrono::steady_clock::time_point lastIndex_{};
+
+    JobQueue queue_;  ///< last: its workers stop before the members above go
+};
+
+}  // namespace mcvr::http

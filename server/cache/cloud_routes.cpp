@@ -1,0 +1,96 @@
+#include "server/cache/cloud_routes.h"
+
+#include <nlohmann/json.hpp>
+
+#include "server/cache/cloud_download.h"
+#include "server/net/json_error.h"
+
+namespace mcvr::http {
+namespace {
+
+using beast_http::status;
+using nlohmann::json;
+
+bool buildFlag(const RouteRequest& r) {
+    auto it = r.target.query.find("build");
+    if (it == r.target.query.end()) return true;
+    if (it->second == "1" || it->second == "true") return true;
+    if (it->second == "0" || it->second == "false") return false;
+    throw HttpError(status::bad_request, "bad_parameter",
+                    "parameter 'build': '" + it->second + "'; expected 1, 0, true or false");
+}
+
+json statusJson(const CatalogueVolume& v, const CloudParams& p, const CloudStatus& s) {
+    json body = {
+        {"volume", v.name},
+        {"params",
+         {{"samples", p.samples},
+          {"method", methodName(p.method)},
+          {"kernel", kernelName(p.kernel)},
+          {"seed", p.seed},
+          {"normals", p.normals},
+          {"chunks", p.chunks.toString()},
+          {"coding", codingName(p.coding)},
+          {"precision", p.coding == ChunkCoding::Set ? json(p.preprocessOptions(v.info).precision)
+                                                     : json(nullptr)}}},
+        {"state", stateName(s.state)},
+        {"progress", s.progress},
+        {"hash", s.hash.empty() ? json(nullptr) : json(s.hash)}};
+    if (s.state == CloudStatus::State::Building) body["phase"] = s.phase;
+    if (s.state == CloudStatus::State::Ready) {
+        body["url"] = "/api/v1/clouds/" + s.hash;
+        body["bytes"] = s.bytes;
+    }
+    return body;
+}
+
+Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t maxSamples,
+                      const RouteRequest& r) {
+    const CatalogueVolume v = access.open(r.params[0], r.request);
+    const CloudParams params = parseCloudParams(r.target.query, maxSamples);
+    const CloudStatus s = clouds.request(v, params, buildFlag(r));
+    if (s.state == CloudStatus::State::Failed)
+        throw HttpError(
+            status::internal_server_error, "build_failed",
+            "preprocessing " + v.name + " (" + params.canonical() + ") failed: " + s.error);
+    // 202: accepted and under way; the client polls the same URL.
+    return jsonResponse(s.state == CloudStatus::State::Building ? status::accepted : status::ok,
+                        statusJson(v, params, s));
+}
+
+// Open to every request, tokens or not: a cloud's hash is learnt only from
+// the guarded cloud route, is not guessable (128 bits), and names immutable
+// bytes, so the URL itself is the capability, and caches in front of the
+// server (which keep no Authorization) can serve it.
+Response downloadCloud(CloudCache& clouds, const RouteRequest& r) {
+    const std::string& hash = r.params[0];
+    if (!CloudCache::isHash(hash))
+        throw HttpError(status::bad_request, "bad_hash",
+                        "'" + hash + "' is not a cloud hash: 32 lower-case hex digits");
+    bool checking = false;
+    const auto file = clouds.find(hash, &checking);
+    if (file) return cloudDownload(r.request, hash, *file);
+    if (!checking)
+        throw HttpError(status::not_found, "not_found",
+                        "no cloud " + hash +
+                            " in the cache (request it through "
+                            "/api/v1/volumes/NAME/cloud)");
+    HttpError wait(status::service_unavailable, "not_ready",
+                   "the cloud " + hash + " is being built or checked: try again shortly");
+    wait.retryAfter = 1;
+    throw wait;
+}
+
+}  // namespace
+
+void addCloudRoutes(Router& router, const VolumeAccess& access, CloudCache& clouds,
+                    uint64_t maxSamples) {
+    router.get("/api/v1/volumes/{name}/cloud",
+               [&access, &clouds, maxSamples](const RouteRequest& r) {
+                   return requestCloud(access, clouds, maxSamples, r);
+               });
+    router.get("/api/v1/clouds/{hash}",
+               [&clouds](const RouteRequest& r) { return downloadCloud(clouds, r); });
+}
+
+}  // namespace mcvr::http

@@ -1,0 +1,64 @@
+#include "server/catalogue/catalogue_routes.h"
+
+#include <nlohmann/json.hpp>
+
+#include "core/render/image_quantization.h"
+#include "server/net/json_error.h"
+
+namespace mcvr::http {
+namespace {
+
+using beast_http::status;
+using nlohmann::json;
+
+const std::string kVolumes = "/api/v1/volumes/";
+
+json volumeSummary(const CatalogueVolume& v) {
+    const VolumeInfo& i = v.info;
+    return {{"name", v.name},
+            {"dims", {i.dims[0], i.dims[1], i.dims[2]}},
+            {"spacing", {i.spacing.x, i.spacing.y, i.spacing.z}},
+            {"type", scalarName(i.type)},
+            {"fileBytes", v.fileBytes},
+            {"url", kVolumes + v.name}};
+}
+
+json budgets() {
+    json b = json::object();
+    for (int side : {256, 512, 1024})
+        b[std::to_string(side) + "x" + std::to_string(side)] =
+            samplesForOneGrayLevel({side, side}, kDefaultBrightness);
+    return b;
+}
+
+Response listVolumes(const VolumeAccess& access, const RouteRequest& r) {
+    json list = json::array();
+    for (const CatalogueVolume& v : access.list(r.request)) list.push_back(volumeSummary(v));
+    return jsonResponse(status::ok, {{"volumes", list}});
+}
+
+Response describeVolume(const VolumeAccess& access, VolumeHashCache& hashes,
+                        const RouteRequest& r) {
+    const CatalogueVolume v = access.open(r.params[0], r.request);
+    json body = volumeSummary(v);
+    body["voxels"] = v.info.voxelCount();
+    body["boundingRadius"] = v.info.boundingRadius();
+    const auto hash = hashes.find(v);
+    body["hash"] = hash ? json(*hash) : json(nullptr);
+    body["samplesForOneGrayLevel"] = {{"brightness", kDefaultBrightness}, {"sizes", budgets()}};
+    body["cloudUrl"] = kVolumes + v.name + "/cloud";
+    body["streamUrl"] = kVolumes + v.name + "/stream";
+    return jsonResponse(status::ok, body);
+}
+
+}  // namespace
+
+void addCatalogueRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes) {
+    router.get("/api/v1/volumes",
+               [&access](const RouteRequest& r) { return listVolumes(access, r); });
+    router.get("/api/v1/volumes/{name}", [&access, &hashes](const RouteRequest& r) {
+        return describeVolume(access, hashes, r);
+    });
+}
+
+}  // namespace mcvr::http

@@ -1,0 +1,162 @@
+#include "server/catalogue/volume_catalogue.h"
+
+#include <fstream>
+#include <set>
+
+#include "core/util/error.h"
+#include "core/volume/metaimage_reader.h"
+#include "core/volume/nrrd_reader.h"
+#include "core/volume/volume_name.h"
+
+namespace mcvr::http {
+namespace fs = std::filesystem;
+
+namespace {
+
+// Headerless raw files are not offered: they do not say their own layout.
+bool isVolumeHeader(const fs::path& path) {
+    const std::string ext = volumeExtension(path);
+    return ext == ".nrrd" || ext == ".nhdr" || ext == ".mhd" || ext == ".mha";
+}
+
+DataLayout parseHeader(const fs::path& path) {
+    std::ifstream in(path, std::ios::binary);
+    if (!in) throw VolumeError(path.string() + ": cannot open the header");
+    const std::string ext = volumeExtension(path);
+    if (ext == ".nrrd" || ext == ".nhdr") return parseNrrdHeader(in, path);
+    return parseMetaImageHeader(in, path);
+}
+
+}  // namespace
+
+VolumeCatalogue::VolumeCatalogue(const fs::path& dataDir) {
+    std::error_code ec;
+    root_ = fs::canonical(dataDir, ec);
+    if (ec || !fs::is_directory(root_))
+        throw Error("--data " + dataDir.string() + ": not a readable folder (" +
+                    (ec ? ec.message() : "not a directory") + ")");
+}
+
+bool VolumeCatalogue::isSafeName(std::string_view name) {
+    if (name.empty() || name.size() > 128 || name.front() == '.') return false;
+    for (char c : name) {
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '.' || c == '_' || c == '-';
+        if (!ok) return false;
+    }
+    return true;
+}
+
+bool VolumeCatalogue::isInside(const fs::path& root, const fs::path& path) {
+    std::error_code ec;
+    const fs::path resolved = fs::canonical(path, ec);
+    if (ec) return false;
+    const fs::path relative = resolved.lexically_relative(root);
+    return !relative.empty() && *relative.begin() != ".." && relative != ".";
+}
+
+VolumeCatalogue::Parsed VolumeCatalogue::parse(const fs::path& header,
+                                               const FileStamp& stamp) const {
+    Parsed p{stamp, std::nullopt, {}};
+    const std::string name = volumeName(header);
+    if (!isSafeName(name)) {
+        p.problem = "the name '" + name + "' has characters a URL name may not hold";
+        return p;
+    }
+    if (!isInside(root_, header)) {
+        p.problem = "it resolves to a file outside the data folder";
+        return p;
+    }
+    try {
+        const DataLayout layout = parseHeader(header);
+        CatalogueVolume v;
+        v.name = name;
+        v.header = header;
+        v.info = layout.info;
+        v.info.name = name;
+        v.info.path = header.string();
+        v.files.push_back(fs::canonical(header));
+        for (const DataSegment& s : layout.segments) {
+            if (!isInside(root_, s.file)) {
+                p.problem = "its data file " + s.file.string() +
+                            " is missing or lies outside the data folder";
+                return p;
+            }
+            const fs::path data = fs::canonical(s.file);
+            if (data != v.files.back()) v.files.push_back(data);
+        }
+        p.volume = std::move(v);
+    } catch (const Error& e) {
+        p.problem = e.what();
+    }
+    return p;
+}
+
+void VolumeCatalogue::rescan() {
+    std::map<fs::path, Parsed> parsed;
+    std::error_code ec;
+    // Symlinked folders are not followed: a link to '/' must not put the
+    // whole machine in the catalogue.
+    for (fs::recursive_directory_iterator
+             it(root_, fs::directory_options::skip_permission_denied, ec),
+         end;
+         !ec && it != end; it.increment(ec)) {
+        const fs::path& path = it->path();
+        if (!isVolumeHeader(path)) continue;
+        const auto stamp = stampOf(path);
+        if (!stamp) continue;
+        auto old = parsed_.find(path);
+        parsed[path] = old != parsed_.end() && old->second.stamp == *stamp ? std::move(old->second)
+                                                                           : parse(path, *stamp);
+    }
+    parsed_ = std::move(parsed);
+    volumes_.clear();
+    skipped_.clear();
+    for (auto& [path, p] : parsed_) {  // sorted by path: the first of equal names wins
+        if (!p.volume) {
+            skipped_[path] = p.problem;
+            continue;
+        }
+        CatalogueVolume v = *p.volume;
+        const auto stamp = stampsOf(v.files, &v.fileBytes);
+        if (stamp) v.stamp = *stamp;
+        if (!stamp) {
+            skipped_[path] = "one of its files cannot be read";
+        } else if (volumes_.count(v.name)) {
+            skipped_[path] = "another file already has the name '" + v.name +
+                             "': " + volumes_[v.name].header.string();
+        } else {
+            volumes_[v.name] = std::move(v);
+        }
+    }
+    lastScan_ = std::chrono::steady_clock::now();
+}
+
+std::vector<CatalogueVolume> VolumeCatalogue::list() {
+    std::lock_guard lock(mutex_);
+    rescan();
+    std::vector<CatalogueVolume> all;
+    for (const auto& [name, v] : volumes_) all.push_back(v);
+    return all;
+}
+
+std::optional<CatalogueVolume> VolumeCatalogue::find(const std::string& name) {
+    std::lock_guard lock(mutex_);
+    // Unknown names rescan too, but not more often than ten times a second,
+    // so that requests for names that do not exist cannot keep the folder busy.
+    const auto age = std::chrono::steady_clock::now() - lastScan_;
+    if (age > std::chrono::seconds(1) ||
+        (!volumes_.count(name) && age > std::chrono::milliseconds(100)))
+        rescan();
+    auto it = volumes_.find(name);
+    if (it == volumes_.end()) return std::nullopt;
+    return it->second;
+}
+
+std::map<fs::path, std::string> VolumeCatalogue::skipped() {
+    std::lock_guard lock(mutex_);
+    rescan();
+    return skipped_;
+}
+
+}  // namespace mcvr::http

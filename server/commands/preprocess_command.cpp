@@ -1,0 +1,105 @@
+// mcvr-server preprocess VOLUME -o CLOUD.mcpc: a volume becomes an ordered
+// point cloud file, written through a temporary file and renamed at the end.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+
+#include "cli/cloud_layout_options.h"
+#include "cli/command_options.h"
+#include "cli/shading_options.h"
+#include "core/cloud/cloud_writer.h"
+#include "core/render/view_budget.h"
+#include "core/util/parse.h"
+#include "core/util/progress_bar.h"
+#include "core/util/resource_usage.h"
+#include "server/commands/commands.h"
+
+namespace mcvr {
+namespace {
+
+struct SampleChoice {
+    uint64_t count = 0;
+    std::string reason;  ///< why, when the count was not given
+};
+
+// --samples when given; with --for-size and no --samples, the default capped
+// at Eq. 17 for the largest image the cloud is for (at zoom Z shown at
+// B Z^2, the gray levels of zoom 1): more would only push the error of
+// those images further under one gray level, at the cost of bytes.
+SampleChoice chooseSamples(const ArgParser& args) {
+    const uint64_t given = parseCount(args.get("samples"), "--samples");
+    const auto target = imageTargetOption(args);
+    if (args.has("samples") || !target) return {given, ""};
+    const ImageSize size{target->width, target->height};
+    const uint64_t needed = samplesForZoomedImage(size, target->maxZoom);
+    const std::string why = "Eq. 17 for " + toString(size) + " at zoom " + args.get("max-zoom") +
+                            " (B = 1/16, gray levels of zoom 1) is " + formatCount(needed);
+    if (needed < given)
+        return {needed, "chose " + formatCount(needed) + " samples: " + why +
+                            ", enough for one gray level and fewer than the default " +
+                            args.get("samples")};
+    return {given, "kept the default " + args.get("samples") + " samples: " + why +
+                       "; pass --samples " + formatCount(needed) + " for one gray level"};
+}
+
+}  // namespace
+
+int runPreprocess(int argc, char** argv) {
+    ArgParser args("mcvr-server preprocess VOLUME -o CLOUD.mcpc [options]",
+                   "Draws samples with density proportional to the volume's reconstructed density\n"
+                   "and stores them in generation order: every prefix of the file is itself an\n"
+                   "unbiased cloud. The volume is read slab by slab, never whole.");
+    args.positional(
+        "VOLUME",
+        "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) or raw (.raw[.gz] with --dims, --type)");
+    args.option("output", "CLOUD.mcpc", "the point-cloud file to write");
+    args.alias('o', "output");
+    args.option("samples", "N", "samples to draw (K, M, G are powers of two)", "16M");
+    args.option("slab-mb", "MB", "memory for volume data held at once", "160");
+    addSamplingOptions(args);
+    addVolumeOptions(args);
+    addCloudLayoutOptions(args);
+    addShadedSamplingOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+
+    const std::string input = args.positionalValue(0), output = args.get("output");
+    const SampleChoice samples = chooseSamples(args);
+    PreprocessOptions options = samplingOptions(args, samples.count);
+    options.slabBytes = size_t(parseInteger(args.get("slab-mb"), "--slab-mb", 1, 1 << 20)) << 20;
+    auto volume = openVolume(input, volumeOptions(args));
+    applyCloudLayoutOptions(args, volume->info(), options);
+
+    ProgressBar bar("preprocess");
+    options.progress = [&](const std::string& phase, double f) {
+        bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f, phase);
+    };
+    const auto start = std::chrono::steady_clock::now();
+    PointCloud cloud = preprocessForShading(*volume, options, shadedSamplingOptions(args));
+    const double sampleSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    saveCloud(output, cloud, [&](uint64_t done, uint64_t total) {
+        bar.update(0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)), "write");
+    });
+    bar.finish();
+
+    const auto bytes = std::filesystem::file_size(output);
+    const auto& h = cloud.header();
+    std::printf("cloud        %s\n", output.c_str());
+    std::printf("volume       %s (%lldx%lldx%lld)\n", input.c_str(), (long long)h.volume.dims[0],
+                (long long)h.volume.dims[1], (long long)h.volume.dims[2]);
+    std::printf("samples      %llu (%s, %s kernel, seed %llu)\n", (unsigned long long)h.sampleCount,
+                methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
+                (unsigned long long)h.seed);
+    if (!samples.reason.empty()) std::printf("             %s\n", samples.reason.c_str());
+    std::printf("sampling     %.3f s\n", sampleSeconds);
+    std::printf("format       %s\n", describeCloudLayout(args, options).c_str());
+    std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
+                double(bytes) / double(h.sampleCount));
+    std::printf("id           %s\n", h.contentHash().c_str());
+    std::printf("peak memory  %.0f MiB resident (the cloud itself: %.0f MiB)\n", peakResidentMiB(),
+                double(h.sampleCount) * cloud.bytesPerSample() / 1048576.0);
+    return 0;
+}
+
+}  // namespace mcvr

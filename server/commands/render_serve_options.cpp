@@ -1,0 +1,46 @@
+#include "server/commands/render_serve_options.h"
+
+#include <cmath>
+
+#include "core/util/error.h"
+#include "core/util/parse.h"
+
+namespace mcvr {
+
+void addRenderServeOptions(ArgParser& args) {
+    args.option("render-max-pixels", "N", "largest image (width x height) a render may ask for",
+                "4M");
+    args.option("render-cloud-samples", "N",
+                "samples of the cloud images are drawn from; also the most one render uses", "16M");
+    args.option("render-concurrency", "N", "renders run at once", "2");
+    args.option("render-queue", "N", "renders waiting for a slot (503 beyond)", "8");
+    args.option("render-deadline", "SEC", "time a render request may take (503 beyond)", "10");
+    args.option("render-frame-interval", "MS",
+                "time between the frames of a progressive stream, at least", "250");
+    args.option("image-cache", "BYTES", "memory for rendered images kept for identical requests",
+                "64M");
+    args.option("tokens", "FILE.json", "bearer tokens per volume (server/README.md)");
+}
+
+http::RenderLimits renderServeOptions(const ArgParser& args) {
+    http::RenderLimits r;
+    r.maxPixels = int64_t(parseCount(args.get("render-max-pixels"), "--render-max-pixels"));
+    if (r.maxPixels < 1) throw ArgumentError("--render-max-pixels must be at least 1");
+    r.cloudSamples = parseCount(args.get("render-cloud-samples"), "--render-cloud-samples");
+    if (r.cloudSamples < 1) throw ArgumentError("--render-cloud-samples must be at least 1");
+    r.concurrency =
+        int(parseInteger(args.get("render-concurrency"), "--render-concurrency", 1, 256));
+    r.queueLimit = size_t(parseInteger(args.get("render-queue"), "--render-queue", 0, 1 << 16));
+    const double deadline = parseNumber(args.get("render-deadline"), "--render-deadline");
+    if (!(deadline > 0.0) || deadline > 3600.0)
+        throw ArgumentError("--render-deadline: " + args.get("render-deadline") +
+                            " seconds; expected a time in (0, 3600]");
+    r.deadline = std::chrono::milliseconds(int64_t(std::ceil(deadline * 1000.0)));
+    r.frameInterval = std::chrono::milliseconds(
+        parseInteger(args.get("render-frame-interval"), "--render-frame-interval", 1, 60000));
+    r.imageCacheBytes = size_t(parseCount(args.get("image-cache"), "--image-cache"));
+    if (auto tokens = args.find("tokens")) r.tokensFile = *tokens;
+    return r;
+}
+
+}  // namespace mcvr

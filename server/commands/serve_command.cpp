@@ -1,0 +1,128 @@
+// mcvr-server serve --data DIR: the HTTP server (server/app) until SIGINT
+// or SIGTERM, then a graceful shutdown and exit code 0.
+
+#include <pthread.h>
+#include <signal.h>
+
+#include <cmath>
+
+#include "core/util/arg_parser.h"
+#include "core/util/error.h"
+#include "core/util/parse.h"
+#include "server/app/http_server.h"
+#include "server/commands/commands.h"
+#include "server/commands/render_serve_options.h"
+
+namespace mcvr {
+namespace {
+
+std::chrono::milliseconds secondsOption(const ArgParser& args, const std::string& name) {
+    const double s = parseNumber(args.get(name), "--" + name);
+    if (!(s > 0.0) || s > 86400.0)
+        throw ArgumentError("--" + name + ": " + args.get(name) +
+                            " seconds; expected a time in (0, 86400]");
+    return std::chrono::milliseconds(int64_t(std::ceil(s * 1000.0)));
+}
+
+void addServeOptions(ArgParser& args) {
+    args.option("data", "DIR",
+                "folder of volumes to serve (NRRD, MetaImage), searched recursively");
+    args.option("cache", "DIR", "folder of the cloud cache (may be shared by replicas)",
+                "mcvr-cache");
+    args.option("bind", "ADDR", "address to listen on; 0.0.0.0 or :: to serve other machines",
+                "127.0.0.1");
+    args.option("port", "N", "TCP port (0 picks a free one)", "8080");
+    args.option("threads", "N", "network threads", "2");
+    args.option("build-threads", "N", "cloud jobs run at once (each uses every core)", "1");
+    args.option("max-connections", "N", "open connections; more are answered 503", "256");
+    args.option("idle-timeout", "SEC", "keep-alive wait for the next request", "30");
+    args.option("read-timeout", "SEC", "time for a whole request once it has begun", "10");
+    args.option("write-timeout", "SEC", "time a response write may make no progress", "30");
+    args.option("header-limit", "BYTES", "largest request header (431 beyond)", "8192");
+    args.option("body-limit", "BYTES", "largest request body (413 beyond)", "16384");
+    args.option("job-queue", "N", "cloud jobs waiting for a worker (503 beyond)", "16");
+    args.option("max-samples", "N", "largest cloud a request may ask for", "64M");
+    args.option("shutdown-timeout", "SEC", "wait for in-flight responses on shutdown", "10");
+    args.option("web", "DIR",
+                "the web viewer's files (default: web/ next to the executable, else "
+                "../share/mcvr/web)");
+}
+
+http::ServerConfig serveConfig(const ArgParser& args) {
+    http::ServerConfig c;
+    if (!args.has("data")) throw ArgumentError("serve needs --data DIR, the folder of volumes");
+    c.dataDir = args.get("data");
+    c.cacheDir = args.get("cache");
+    c.bind = args.get("bind");
+    c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
+    c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
+    c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));
+    http::ServerLimits& l = c.limits;
+    l.maxConnections =
+        int(parseInteger(args.get("max-connections"), "--max-connections", 1, 1 << 20));
+    l.idleTimeout = secondsOption(args, "idle-timeout");
+    l.readTimeout = secondsOption(args, "read-timeout");
+    l.writeTimeout = secondsOption(args, "write-timeout");
+    l.headerLimit =
+        uint32_t(parseInteger(args.get("header-limit"), "--header-limit", 256, 1 << 20));
+    l.bodyLimit = uint64_t(parseInteger(args.get("body-limit"), "--body-limit", 0, 1 << 26));
+    l.jobQueueLimit = size_t(parseInteger(args.get("job-queue"), "--job-queue", 1, 1 << 16));
+    l.maxSamples = parseCount(args.get("max-samples"), "--max-samples");
+    l.shutdownTimeout = secondsOption(args, "shutdown-timeout");
+    c.render = renderServeOptions(args);
+    if (auto web = args.find("web")) {
+        c.webDir = *web;
+        if (!std::filesystem::is_regular_file(c.webDir / "index.html"))
+            throw ArgumentError("--web " + *web +
+                                ": no index.html there; give the folder holding the viewer's "
+                                "files (server/web in the repository)");
+    } else {
+        std::error_code ec;
+        const auto executable = std::filesystem::read_symlink("/proc/self/exe", ec);
+        if (auto found = ec ? std::nullopt : http::WebAssets::find(executable)) c.webDir = *found;
+    }
+    return c;
+}
+
+}  // namespace
+
+int runServe(int argc, char** argv) {
+    ArgParser args("mcvr-server serve --data DIR [--cache DIR] [--bind 127.0.0.1] [--port 8080]",
+                   "Serves every volume under DIR over HTTP: metadata, clouds preprocessed on\n"
+                   "first request into the cache (or made ahead with `preprocess`), cloud bytes\n"
+                   "with Range and ETag support, and Prometheus metrics. One JSON log line per\n"
+                   "request on standard error. Stops gracefully on SIGINT or SIGTERM.");
+    addServeOptions(args);
+    addRenderServeOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+    const http::ServerConfig config = serveConfig(args);
+
+    // The signals are taken by sigwait below; blocking them first makes
+    // every server thread inherit the mask, so none is interrupted.
+    sigset_t signals;
+    sigemptyset(&signals);
+    sigaddset(&signals, SIGINT);
+    sigaddset(&signals, SIGTERM);
+    pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+    http::ServerLog log;
+    http::HttpServer server(config, log);
+    for (const auto& [path, why] : server.catalogue().skipped())
+        log.event("volume_skipped", {{"path", path.string()}, {"why", why}});
+    server.start();
+    log.event("listening",
+              {{"address", config.bind},
+               {"web", config.webDir.empty() ? std::string("none") : config.webDir.string()},
+               {"port", server.port()},
+               {"data", server.catalogue().root().string()},
+               {"cache", config.cacheDir.string()},
+               {"volumes", server.catalogue().list().size()}});
+    int signal = 0;
+    sigwait(&signals, &signal);
+    log.event("shutdown", {{"signal", signal == SIGINT ? "SIGINT" : "SIGTERM"}});
+    server.stop();
+    log.event("stopped", {{"connections_total", server.metrics().http.connectionsTotal.load()}});
+    return 0;
+}
+
+}  // namespace mcvr

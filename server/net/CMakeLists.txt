@@ -1,0 +1,20 @@
+# mcvr_net: the HTTP/1.1 transport of the server (Boost.Beast): listener,
+# sessions, router, request targets and queries, byte ranges, file bodies,
+# limits and timeouts, and the one takeover through which every WebSocket and
+# streaming route gets its connection. It knows no feature of the server.
+add_library(mcvr_net STATIC
+  byte_range.cpp
+  file_range_body.cpp
+  http_message.cpp
+  http_metrics.cpp
+  http_session.cpp
+  json_error.cpp
+  listener.cpp
+  metrics_text.cpp
+  query_parameter.cpp
+  request_target.cpp
+  router.cpp
+  server_log.cpp
+  session_registry.cpp)
+target_link_libraries(mcvr_net PUBLIC mcvr_core Boost::headers Threads::Threads
+  nlohmann_json::nlohmann_json PRIVATE mcvr_warnings)

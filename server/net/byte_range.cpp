@@ -1,0 +1,49 @@
+#include "server/net/byte_range.h"
+
+#include <charconv>
+
+namespace mcvr::http {
+namespace {
+
+std::string_view trimmed(std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    return s;
+}
+
+std::optional<uint64_t> number(std::string_view s) {
+    uint64_t v = 0;
+    if (s.empty()) return std::nullopt;
+    const auto [end, ec] = std::from_chars(s.data(), s.data() + s.size(), v);
+    if (ec != std::errc() || end != s.data() + s.size()) return std::nullopt;
+    return v;
+}
+
+}  // namespace
+
+RangeRequest parseRange(std::string_view header, uint64_t size) {
+    using Kind = RangeRequest::Kind;
+    header = trimmed(header);
+    constexpr std::string_view unit = "bytes=";
+    if (header.substr(0, unit.size()) != unit) return {};
+    const std::string_view spec = trimmed(header.substr(unit.size()));
+    if (spec.find(',') != std::string_view::npos) return {};
+    const size_t dash = spec.find('-');
+    if (dash == std::string_view::npos) return {};
+    const std::string_view a = trimmed(spec.substr(0, dash)), b = trimmed(spec.substr(dash + 1));
+    if (a.empty()) {  // suffix: the last N bytes
+        const auto n = number(b);
+        if (!n) return {};
+        if (*n == 0 || size == 0) return {Kind::Unsatisfiable, {}};
+        const uint64_t length = std::min(*n, size);
+        return {Kind::Partial, {size - length, length}};
+    }
+    const auto first = number(a);
+    const auto last = b.empty() ? std::optional<uint64_t>(UINT64_MAX) : number(b);
+    if (!first || !last || *last < *first) return {};
+    if (*first >= size) return {Kind::Unsatisfiable, {}};
+    const uint64_t end = std::min(*last, size - 1);
+    return {Kind::Partial, {*first, end - *first + 1}};
+}
+
+}  // namespace mcvr::http

@@ -1,0 +1,21 @@
+#pragma once
+// What every connection of a server shares, whichever room's session
+// holds it: the transport's limits, the log, the connection and request
+// counters, and the registry through which a graceful shutdown stops them.
+// The server owns these; sessions hold the references.
+
+#include "server/net/http_limits.h"
+#include "server/net/http_metrics.h"
+#include "server/net/server_log.h"
+#include "server/net/session_registry.h"
+
+namespace mcvr::http {
+
+struct HttpContext {
+    const HttpLimits& limits;
+    ServerLog& log;
+    HttpMetrics& metrics;
+    SessionRegistry& sessions;  ///< every open connection, for a graceful shutdown
+};
+
+}  // namespace mcvr::http

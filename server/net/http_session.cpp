@@ -1,0 +1,265 @@
+#include "server/net/http_session.h"
+
+#include <sstream>
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/write.hpp>
+#include <boost/beast/core/bind_handler.hpp>
+#include <boost/beast/http/error.hpp>
+#include <boost/beast/http/read.hpp>
+#include <boost/beast/http/write.hpp>
+
+#include "server/net/json_error.h"
+
+namespace mcvr::http {
+namespace beast = boost::beast;
+namespace net = boost::asio;
+using tcp = net::ip::tcp;
+
+/// A response being written, with what its log line and metrics need.
+struct HttpSession::Outgoing {
+    virtual ~Outgoing() = default;
+    virtual void writeSome(beast::tcp_stream& stream,
+                           std::function<void(beast::error_code, size_t)> done) = 0;
+    virtual bool done() const = 0;
+
+    std::string route;
+    std::string method = "-", target = "-";
+    int status = 0;
+    bool close = false;
+    std::string closeReason = "done";  ///< for the metrics once it is written
+    std::string closeDetail;           ///< for the log, when worth logging
+    uint64_t bytes = 0;
+    Clock::time_point start = Clock::now();
+};
+
+namespace {
+
+template <class Body>
+struct OutgoingMessage final : HttpSession::Outgoing {
+    explicit OutgoingMessage(beast_http::response<Body>&& m)
+        : message(std::move(m)), serializer(message) {}
+
+    void writeSome(beast::tcp_stream& stream,
+                   std::function<void(beast::error_code, size_t)> done) override {
+        beast_http::async_write_some(stream, serializer, std::move(done));
+    }
+    bool done() const override { return serializer.is_done(); }
+
+    beast_http::response<Body> message;
+    beast_http::response_serializer<Body> serializer;
+};
+
+std::string endpointText(const tcp::socket& socket) {
+    beast::error_code ec;
+    const auto ep = socket.remote_endpoint(ec);
+    return ec ? "unknown" : ep.address().to_string() + ":" + std::to_string(ep.port());
+}
+
+}  // namespace
+
+HttpSession::HttpSession(tcp::socket&& socket, HttpContext& context, const Router& router)
+    : context_(context),
+      router_(router),
+      stream_(std::move(socket)),
+      // The parser stops at its own limits first; this cap only bounds the
+      // bytes of pipelined requests that may sit behind the current one.
+      buffer_(context.limits.headerLimit + context.limits.bodyLimit + 8192),
+      remote_(endpointText(stream_.socket())) {
+    ++context_.metrics.connectionsOpen;
+    ++context_.metrics.connectionsTotal;
+}
+
+HttpSession::~HttpSession() {
+    --context_.metrics.connectionsOpen;
+}
+
+void HttpSession::start() {
+    net::dispatch(stream_.get_executor(),
+                  beast::bind_front_handler(&HttpSession::waitForRequest, shared_from_this()));
+}
+
+void HttpSession::stop() {
+    net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
+        self->stopping_ = true;
+        // A pending read ends with operation_aborted and closes; a write in
+        // progress finishes first and closes in finishResponse().
+        if (!self->out_ && !self->awaiting_) self->close("shutdown");
+    });
+}
+
+void HttpSession::refuse(tcp::socket& socket, HttpMetrics& metrics) {
+    const StringResponse res =
+        errorResponse(beast_http::status::service_unavailable, "too_many_connections",
+                      "the server has reached its connection limit: try again shortly", 11, false);
+    std::ostringstream text;
+    text << res;
+    beast::error_code ec;
+    socket.non_blocking(true, ec);
+    net::write(socket, net::buffer(text.str()), ec);
+    socket.shutdown(tcp::socket::shutdown_both, ec);
+    socket.close(ec);
+    metrics.connectionClosed("limit");
+}
+
+void HttpSession::waitForRequest() {
+    if (stopping_) return close("shutdown");
+    if (buffer_.size() > 0) return readRequest();  // a pipelined request is already here
+    // The idle timeout covers the wait for the first byte; the read timeout
+    // then covers the whole request.
+    stream_.expires_after(context_.limits.idleTimeout);
+    stream_.async_read_some(
+        buffer_.prepare(std::min<size_t>(4096, buffer_.max_size() - buffer_.size())),
+        [self = shared_from_this()](beast::error_code ec, size_t n) {
+            if (ec) return self->onRead(ec);
+            self->buffer_.commit(n);
+            self->readRequest();
+        });
+}
+
+void HttpSession::readRequest() {
+    parser_.emplace();
+    parser_->header_limit(context_.limits.headerLimit);
+    parser_->body_limit(context_.limits.bodyLimit);
+    stream_.expires_after(context_.limits.readTimeout);
+    beast_http::async_read(
+        stream_, buffer_, *parser_,
+        [self = shared_from_this()](beast::error_code ec, size_t) { self->onRead(ec); });
+}
+
+void HttpSession::onRead(beast::error_code ec) {
+    if (ec) return reject(ec);
+    Request request = parser_->release();
+    parser_.reset();
+    const auto start = Clock::now();
+    Router::Result result = router_.dispatch(request);
+    if (result.takeover) {
+        if (stopping_) {
+            result.response =
+                errorResponse(beast_http::status::service_unavailable, "shutting_down",
+                              "the server is shutting down", request.version(), false);
+        } else {
+            // The connection is the route's from here: this session ends
+            // without closing it (closed_ keeps close() from touching it).
+            closed_ = true;
+            return result.takeover(std::move(stream_), remote_);
+        }
+    }
+    Asked asked{result.route, std::string(request.method_string()), std::string(request.target()),
+                request.keep_alive(), start};
+    if (result.deferred) return defer(std::move(result.deferred), std::move(asked));
+    answer(std::move(result.response), asked);
+}
+
+void HttpSession::answer(Response&& response, const Asked& asked) {
+    const bool close = stopping_ || !asked.keepAlive;
+    if (close) std::visit([](auto& r) { r.keep_alive(false); }, response);
+    respond(std::move(response), asked.route, close);
+    out_->method = asked.method;
+    out_->target = asked.target;
+    out_->start = asked.start;
+    writeSome();
+}
+
+void HttpSession::defer(Deferred work, Asked asked) {
+    awaiting_.emplace(stream_.get_executor());
+    work([self = shared_from_this(), asked = std::move(asked)](Response&& response) {
+        // Off the network thread: the response moves to the session's strand.
+        auto made = std::make_shared<Response>(std::move(response));
+        net::post(self->stream_.get_executor(), [self, made, asked] {
+            self->awaiting_.reset();
+            if (!self->closed_) self->answer(std::move(*made), asked);
+        });
+    });
+}
+
+void HttpSession::reject(beast::error_code ec) {
+    using beast_http::error;
+    if (ec == error::end_of_stream || ec == net::error::eof || ec == net::error::connection_reset)
+        return close("client");
+    if (ec == net::error::operation_aborted) return close("shutdown");
+    if (ec == beast::error::timeout)
+        return close("timeout", parser_ ? "the request did not arrive within the read timeout"
+                                        : "no request within the idle timeout");
+    if (ec.category() != beast_http::make_error_code(error::bad_method).category())
+        return close("error", ec.message());
+    auto status = beast_http::status::bad_request;
+    std::string code = "bad_request";
+    std::string message = "malformed request: " + ec.message();
+    if (ec == error::header_limit || ec == error::buffer_overflow) {
+        status = beast_http::status::request_header_fields_too_large;
+        code = "header_too_large";
+        message = "the request header is larger than this server's limit of " +
+                  std::to_string(context_.limits.headerLimit) + " bytes";
+    } else if (ec == error::body_limit) {
+        status = beast_http::status::payload_too_large;
+        code = "body_too_large";
+        message = "the request body is larger than this server's limit of " +
+                  std::to_string(context_.limits.bodyLimit) + " bytes";
+    }
+    parser_.reset();
+    buffer_.consume(buffer_.size());  // what follows a bad request cannot be trusted
+    respond(errorResponse(status, code, message, 11, false), "malformed", true);
+    out_->closeReason = code;
+    out_->closeDetail = message;
+    writeSome();
+}
+
+void HttpSession::respond(Response&& response, const std::string& route, bool close) {
+    const int status = static_cast<int>(responseStatus(response));
+    out_ = std::visit(
+        [](auto&& r) -> std::unique_ptr<Outgoing> {
+            using Body = typename std::decay_t<decltype(r)>::body_type;
+            return std::make_unique<OutgoingMessage<Body>>(std::move(r));
+        },
+        std::move(response));
+    out_->route = route;
+    out_->status = status;
+    out_->close = close;
+}
+
+void HttpSession::writeSome() {
+    stream_.expires_after(context_.limits.writeTimeout);
+    out_->writeSome(stream_, [self = shared_from_this()](beast::error_code ec, size_t n) {
+        self->onWrite(ec, n);
+    });
+}
+
+void HttpSession::onWrite(beast::error_code ec, size_t bytes) {
+    out_->bytes += bytes;
+    context_.metrics.bytesSent += bytes;
+    if (ec) {
+        context_.log.request(remote_, out_->method, out_->target, out_->status, out_->bytes,
+                             std::chrono::duration<double>(Clock::now() - out_->start).count());
+        const bool timeout = ec == beast::error::timeout;
+        out_.reset();
+        return close(timeout ? "timeout" : "client",
+                     timeout ? "the client stopped reading its response" : ec.message());
+    }
+    if (!out_->done()) return writeSome();
+    finishResponse();
+}
+
+void HttpSession::finishResponse() {
+    const double seconds = std::chrono::duration<double>(Clock::now() - out_->start).count();
+    context_.log.request(remote_, out_->method, out_->target, out_->status, out_->bytes, seconds);
+    context_.metrics.request(out_->route, out_->status, seconds);
+    const std::unique_ptr<Outgoing> done = std::move(out_);
+    if (done->close) return close(stopping_ ? "shutdown" : done->closeReason, done->closeDetail);
+    waitForRequest();
+}
+
+void HttpSession::close(const std::string& reason, const std::string& detail) {
+    if (closed_) return;
+    closed_ = true;
+    // Counted before the client can see the connection end.
+    context_.metrics.connectionClosed(reason);
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    stream_.close();
+    if (!detail.empty())
+        context_.log.event("connection",
+                           {{"remote", remote_}, {"closed", reason}, {"why", detail}});
+}
+
+}  // namespace mcvr::http

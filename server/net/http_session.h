@@ -1,0 +1,85 @@
+#pragma once
+// One HTTP/1.1 connection: read a request within the header and body limits
+// and the timeouts, answer it through the router, write the response, and
+// go round again while the client keeps the connection alive. It holds one
+// request and one response at a time. Every error ends only this
+// connection; the ones worth knowing (timeouts, limits, malformed requests)
+// are counted by reason and logged. It knows no feature: a streaming route
+// (a WebSocket upgrade, a progressive image stream) takes the connection
+// over through the Takeover it answers with, and a deferred route (a
+// render) answers later from another thread; the session waits for it
+// without holding a network thread, then writes it.
+
+#include <chrono>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include <boost/asio/executor_work_guard.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/beast/core/flat_buffer.hpp>
+#include <boost/beast/core/tcp_stream.hpp>
+#include <boost/beast/http/parser.hpp>
+
+#include "server/net/http_context.h"
+#include "server/net/router.h"
+
+namespace mcvr::http {
+
+class HttpSession : public StoppableSession, public std::enable_shared_from_this<HttpSession> {
+  public:
+    HttpSession(boost::asio::ip::tcp::socket&& socket, HttpContext& context, const Router& router);
+    ~HttpSession() override;
+
+    void start();
+    /// Graceful stop: an idle connection closes now, a busy one after the
+    /// response it is writing or waiting for. Safe from any thread.
+    void stop() override;
+
+    /// The 503 a connection over the limit gets before it is closed,
+    /// written without waiting (a client that does not read it loses it).
+    static void refuse(boost::asio::ip::tcp::socket& socket, HttpMetrics& metrics);
+
+    /// A response being written (defined in the .cpp file).
+    struct Outgoing;
+
+  private:
+    using Clock = std::chrono::steady_clock;
+
+    void waitForRequest();
+    void readRequest();
+    void onRead(boost::beast::error_code ec);
+    /// What a response's log line and metrics need of its request.
+    struct Asked {
+        std::string route, method, target;
+        bool keepAlive = true;
+        Clock::time_point start;
+    };
+    /// Writes the response to the request `asked` describes.
+    void answer(Response&& response, const Asked& asked);
+    /// Starts `work` for a deferred route; its response is written when it
+    /// comes back to this session's executor.
+    void defer(Deferred work, Asked asked);
+    void reject(boost::beast::error_code ec);
+    void respond(Response&& response, const std::string& route, bool close);
+    void writeSome();
+    void onWrite(boost::beast::error_code ec, size_t bytes);
+    void finishResponse();
+    void close(const std::string& reason, const std::string& detail = "");
+
+    HttpContext& context_;
+    const Router& router_;
+    boost::beast::tcp_stream stream_;
+    boost::beast::flat_buffer buffer_;
+    std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> parser_;
+    std::unique_ptr<Outgoing> out_;
+    std::string remote_;
+    /// Held while a deferred response is being made: the io_context must
+    /// not run out of work before it comes back.
+    std::optional<boost::asio::executor_work_guard<boost::beast::tcp_stream::executor_type>>
+        awaiting_;
+    bool stopping_ = false;
+    bool closed_ = false;
+};
+
+}  // namespace mcvr::http

@@ -1,0 +1,41 @@
+#pragma once
+// Accepts connections and hands each to an HttpSession on its own strand
+// (registered for a graceful shutdown), up to the connection limit; a connection over it gets a 503
+// and is closed. Accept errors (out of descriptors) back off briefly instead of spinning.
+
+#include <memory>
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/steady_timer.hpp>
+
+#include "server/net/http_session.h"
+
+namespace mcvr::http {
+
+class Listener : public std::enable_shared_from_this<Listener> {
+  public:
+    /// Binds and listens on `endpoint`; throws Error naming the address
+    /// and the reason when it cannot.
+    Listener(boost::asio::io_context& io, const boost::asio::ip::tcp::endpoint& endpoint,
+             HttpContext& context, const Router& router);
+
+    /// The port bound (the one picked when the endpoint asked for port 0).
+    uint16_t port() const { return port_; }
+    void start();
+    /// Stops accepting; safe from any thread.
+    void stop();
+
+  private:
+    void accept();
+    void onAccept(boost::beast::error_code ec, boost::asio::ip::tcp::socket socket);
+
+    boost::asio::io_context& io_;
+    boost::asio::ip::tcp::acceptor acceptor_;
+    boost::asio::steady_timer backoff_;
+    HttpContext& context_;
+    const Router& router_;
+    uint16_t port_ = 0;
+};
+
+}  // namespace mcvr::http

@@ -1,0 +1,10 @@
+#include "server/net/query_parameter.h"
+
+namespace mcvr::http {
+
+void badParameter(const std::string& name, const std::string& message) {
+    throw HttpError(beast_http::status::bad_request, "bad_parameter",
+                    "parameter '" + name + "': " + message);
+}
+
+}  // namespace mcvr::http

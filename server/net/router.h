@@ -1,0 +1,89 @@
+#pragma once
+// The route table: path patterns ("/api/v1/volumes/{name}") mapped to plain
+// functions from a request to a response. dispatch() never throws: a bad
+// target is a 400, an unknown path a 404, a method other than GET or HEAD a
+// 405, and an exception from a handler its JSON error (HttpError) or a 500.
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <boost/beast/core/tcp_stream.hpp>
+
+#include "server/net/http_message.h"
+#include "server/net/request_target.h"
+
+namespace mcvr::http {
+
+/// What a handler is given: the request, its decoded target, and the
+/// values of the pattern's {placeholders} in order.
+struct RouteRequest {
+    const Request& request;
+    const RequestTarget& target;
+    std::vector<std::string> params;
+};
+
+using RouteHandler = std::function<Response(const RouteRequest&)>;
+
+/// What a streaming route answers a GET with once its checks pass: a
+/// function that takes the connection over and writes a response of its own
+/// making (a multipart stream). `remote` names the peer for the log.
+using Takeover = std::function<void(boost::beast::tcp_stream&& stream, const std::string& remote)>;
+/// A streaming route: throws HttpError or answers like any route for a
+/// request it refuses, else hands back the Takeover. A HEAD that passes the
+/// checks gets a 200 with `headContentType` and no body instead.
+struct StreamRoute {
+    std::function<std::variant<Response, Takeover>(const RouteRequest&)> start;
+    std::string headContentType;  ///< the Content-Type a HEAD is told
+};
+
+/// Hands a deferred response to its connection: called exactly once, from
+/// any thread.
+using Responder = std::function<void(Response&&)>;
+/// What a route whose answer is made off the network threads hands back
+/// once its cheap checks pass: a function that queues the work and returns
+/// at once. The work calls the Responder when it is done, with an error
+/// response if it failed, so a slow answer never holds a network thread.
+using Deferred = std::function<void(Responder)>;
+/// A GET route that answers at once (a refusal, a cached answer) or later.
+using DeferredHandler = std::function<std::variant<Response, Deferred>(const RouteRequest&)>;
+
+class Router {
+  public:
+    /// A GET route (HEAD is answered from it). A pattern segment "{x}"
+    /// matches any one segment; the others match literally.
+    void get(const std::string& pattern, RouteHandler handler);
+    /// A GET route whose answer is a stream the handler's Takeover writes.
+    void getStream(const std::string& pattern, StreamRoute route);
+    /// A GET route whose answer may be made off the network threads.
+    void getDeferred(const std::string& pattern, DeferredHandler handler);
+
+    struct Result {
+        Response response;
+        std::string route;  ///< the pattern matched, or "unmatched", for metrics
+        /// Set when a streaming route takes the connection: `response` is
+        /// then not to be written.
+        Takeover takeover;
+        /// Set when the answer comes later: `response` is then not to be
+        /// written; the Responder given to it receives the response with
+        /// its version and keep-alive set (and no body for a HEAD).
+        Deferred deferred;
+    };
+    /// The response to `request`, with its version and keep-alive set.
+    Result dispatch(const Request& request) const;
+
+  private:
+    struct Route {
+        std::string pattern;
+        std::vector<std::string> segments;
+        RouteHandler handler;
+        StreamRoute stream;        ///< used when `handler` and `deferred` are empty
+        DeferredHandler deferred;  ///< used when `handler` is empty
+    };
+    Response call(const Route& route, const Request& request, const RequestTarget& target,
+                  Takeover* takeover, Deferred* deferred) const;
+
+    std::vector<Route> routes_;
+};
+
+}  // namespace mcvr::http

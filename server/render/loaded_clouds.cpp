@@ -1,0 +1,31 @@
+#include "server/render/loaded_clouds.h"
+
+#include "core/cloud/cloud_reader.h"
+
+namespace mcvr::http {
+
+std::shared_ptr<const PointCloud> LoadedClouds::get(const std::string& hash,
+                                                    const std::filesystem::path& path) {
+    std::shared_ptr<Entry> entry;
+    {
+        std::lock_guard lock(mutex_);
+        for (auto it = entries_.begin(); it != entries_.end(); ++it)
+            if ((*it)->hash == hash) {
+                entries_.splice(entries_.begin(), entries_, it);
+                entry = *it;
+                break;
+            }
+        if (!entry) {
+            entry = std::make_shared<Entry>();
+            entry->hash = hash;
+            entries_.push_front(entry);
+            // An evicted entry lives on in the requests still using it.
+            while (entries_.size() > std::max<size_t>(1, maxClouds_)) entries_.pop_back();
+        }
+    }
+    std::lock_guard loading(entry->loading);
+    if (!entry->cloud) entry->cloud = std::make_shared<const PointCloud>(readCloud(path));
+    return entry->cloud;
+}
+
+}  // namespace mcvr::http

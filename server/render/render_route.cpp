@@ -1,0 +1,91 @@
+#include "server/render/render_route.h"
+
+#include <boost/beast/websocket/rfc6455.hpp>
+
+#include "server/net/json_error.h"
+#include "server/render/progressive_session.h"
+#include "server/render/render_socket_session.h"
+
+namespace mcvr::http {
+namespace {
+
+std::string acceptOf(const Request& request) {
+    const auto accept = request.find(beast_http::field::accept);
+    return accept == request.end() ? std::string() : std::string(accept->value());
+}
+
+std::variant<Response, Deferred> renderImage(const VolumeAccess& access, RenderService& renders,
+                                             const RouteRequest& r) {
+    // The volume and its tokens come before the parameters, so that a
+    // refused client learns nothing from the parameter errors either.
+    const CatalogueVolume volume = access.open(r.params[0], r.request);
+    const std::string acceptText = acceptOf(r.request);
+    return renders.answer(volume, parseRenderParams(r.target.query, acceptText, renders.limits()),
+                          r.request);
+}
+
+constexpr const char* kStreamRoute = "/api/v1/volumes/{name}/render/stream";
+
+// The same checks as the image, in the same order; then the connection
+// goes to a ProgressiveSession, which writes the stream.
+std::variant<Response, Takeover> renderStream(const VolumeAccess& access, HttpContext& c,
+                                              RenderService& renders, const RouteRequest& r) {
+    const CatalogueVolume volume = access.open(r.params[0], r.request);
+    ProgressiveSession::StreamRequest stream;
+    stream.params = parseRenderParams(r.target.query, acceptOf(r.request), renders.limits());
+    stream.start = renders.startProgressive(volume, stream.params);
+    stream.route = kStreamRoute;
+    stream.method = std::string(r.request.method_string());
+    stream.target = std::string(r.request.target());
+    stream.version = r.request.version();
+    return Takeover([&c, &renders, stream](boost::beast::tcp_stream&& socket,
+                                           const std::string& remote) mutable {
+        stream.remote = remote;
+        auto session =
+            std::make_shared<ProgressiveSession>(std::move(socket), c, renders, std::move(stream));
+        c.sessions.add(session);
+        session->start();
+    });
+}
+
+// The WebSocket variant: the same volume and token checks, then the
+// upgrade is completed by a RenderSocketSession, which reads the views.
+std::variant<Response, Takeover> renderSocket(const VolumeAccess& access, HttpContext& c,
+                                              RenderService& renders,
+                                              std::chrono::milliseconds idleTimeout,
+                                              const RouteRequest& r) {
+    const CatalogueVolume volume = access.open(r.params[0], r.request);
+    if (!boost::beast::websocket::is_upgrade(r.request))
+        throw HttpError(beast_http::status::upgrade_required, "upgrade_required",
+                        "/render/ws is a WebSocket: send the upgrade request (or use "
+                        "/render/stream for a multipart stream)");
+    const Request upgrade = r.request;
+    return Takeover([&c, &renders, idleTimeout, volume, upgrade](boost::beast::tcp_stream&& socket,
+                                                                 const std::string& remote) {
+        auto session = std::make_shared<RenderSocketSession>(std::move(socket), c, idleTimeout,
+                                                             renders, volume, remote);
+        c.sessions.add(session);
+        session->start(upgrade);
+    });
+}
+
+}  // namespace
+
+void addRenderRoutes(Router& router, const VolumeAccess& access, HttpContext& http,
+                     RenderService& renders, std::chrono::milliseconds socketIdleTimeout) {
+    router.getDeferred("/api/v1/volumes/{name}/render", [&access, &renders](const RouteRequest& r) {
+        return renderImage(access, renders, r);
+    });
+    router.getStream(kStreamRoute,
+                     {[&access, &http, &renders](const RouteRequest& r) {
+                          return renderStream(access, http, renders, r);
+                      },
+                      std::string("multipart/x-mixed-replace; boundary=") + kFrameBoundary});
+    router.getStream("/api/v1/volumes/{name}/render/ws",
+                     {[&access, &http, &renders, socketIdleTimeout](const RouteRequest& r) {
+                          return renderSocket(access, http, renders, socketIdleTimeout, r);
+                      },
+                      "application/json"});
+}
+
+}  // namespace mcvr::http

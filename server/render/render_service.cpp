@@ -1,0 +1,256 @@
+#include "server/render/render_service.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <optional>
+
+#include "server/cache/cloud_download.h"
+#include "server/net/json_error.h"
+#include "server/render/progressive_image.h"
+
+namespace mcvr::http {
+namespace {
+
+using beast_http::status;
+
+// The image follows the volume's name, whose cloud can change when the
+// volume's file does: caches keep it an hour and revalidate by ETag.
+constexpr const char* kCacheControl = "public, max-age=3600";
+
+// X-ray images are projected in blocks of this many samples, the deadline
+// checked between them; counts are exact integers, so the blocks do not
+// change the image.
+constexpr uint64_t kDeadlineBlock = uint64_t(1) << 20;
+
+[[noreturn]] void deadlinePassed(const RenderLimits& limits) {
+    HttpError e(status::service_unavailable, "deadline_exceeded",
+                "the render did not finish within the server's " +
+                    std::to_string(limits.deadline.count()) +
+                    " ms deadline (--render-deadline): ask for fewer samples or pixels, or "
+                    "try again when the server is less busy");
+    e.retryAfter = 1;
+    throw e;
+}
+
+// Appending piece by piece: GCC 12 warns (-Wrestrict, falsely) on "\"" + string&&.
+std::string quoted(const std::string& tag) {
+    std::string s(1, '"');
+    s.append(tag);
+    s.push_back('"');
+    return s;
+}
+
+template <class Message>
+void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* image) {
+    m.set(beast_http::field::server, "mcvr-server");
+    m.set(beast_http::field::etag, etag);
+    m.set(beast_http::field::cache_control, kCacheControl);
+    m.set(beast_http::field::vary, "Accept");
+    if (!image) return;
+    m.set(beast_http::field::content_type, image->mediaType);
+    m.set("X-Samples", std::to_string(image->samples));
+    m.set("X-Estimated-RMSE", rmseHeaderValue(image->estimatedRms));
+}
+
+// X-ray images are added block by block with the deadline checked between
+// blocks (the counts do not depend on the split). Shaded and depth images
+// are added in one go, as the offline renderer adds them: their float sums
+// depend on the split, so splitting here would change the last bits.
+RenderedImage renderImage(std::shared_ptr<const PointCloud> cloud, const RenderParams& p,
+                          uint64_t samples, std::chrono::steady_clock::time_point deadline,
+                          const RenderLimits& limits) {
+    ProgressiveImage image(std::move(cloud), p);
+    const uint64_t block = p.mode == RenderMode::XRay ? kDeadlineBlock : samples;
+    while (image.samples() < samples) {
+        if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
+        image.advance(std::min(samples, image.samples() + block));
+    }
+    return image.encode();
+}
+
+}  // namespace
+
+RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, RenderMetrics& metrics)
+    : limits_(limits),
+      clouds_(clouds),
+      metrics_(metrics),
+      images_(limits.imageCacheBytes),
+      queue_(limits.concurrency, limits.queueLimit),
+      loaded_(limits.loadedClouds),
+      // admitImage() bounds the image jobs, so this queue's limit never binds.
+      imageWorkers_(std::max(1, limits.concurrency),
+                    size_t(std::max(1, limits.concurrency)) + limits.queueLimit),
+      streamWorkers_(limits.concurrency, limits.queueLimit) {}
+
+std::string RenderService::readyCloud(const CatalogueVolume& volume, const CloudParams& cloud) {
+    const CloudStatus s = clouds_.request(volume, cloud, true);
+    if (s.state == CloudStatus::State::Ready) return s.hash;
+    if (s.state == CloudStatus::State::Failed)
+        throw HttpError(
+            status::internal_server_error, "build_failed",
+            "preprocessing " + volume.name + " (" + cloud.canonical() + ") failed: " + s.error);
+    char progress[16];
+    std::snprintf(progress, sizeof progress, "%.0f%%", 100.0 * s.progress);
+    HttpError wait(status::service_unavailable, "not_ready",
+                   "the cloud of " + volume.name + " (" + cloud.canonical() +
+                       ") is being prepared (phase " + s.phase + ", " + progress +
+                       "): try again after Retry-After seconds");
+    wait.retryAfter = 2;
+    throw wait;
+}
+
+std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& volume,
+                                                       const RenderParams& params,
+                                                       const Request& request) {
+    const auto deadline = Clock::now() + limits_.deadline;
+    const CloudParams cloud = params.cloud(limits_);
+    const std::string hash = readyCloud(volume, cloud);
+    const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
+    const std::string etag = quoted(hash128Hex(hash + "|" + params.canonical(samples)));
+
+    if (auto inm = request.find(beast_http::field::if_none_match);
+        inm != request.end() && noneMatchHits(inm->value(), etag)) {
+        ++metrics_.renderNotModified;
+        EmptyResponse notModified{status::not_modified, request.version()};
+        setImageHeaders(notModified, etag, nullptr);
+        return notModified;
+    }
+    if (auto image = images_.find(etag)) {
+        ++metrics_.renderCacheHits;
+        return imageResponse(*image, etag, request.version());
+    }
+    return Deferred(
+        [this, hash, params, samples, etag, deadline, version = request.version()](Responder done) {
+            if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
+            if (!admitImage()) return done(errorResponse(busy()));
+            auto job = [this, hash, params, samples, etag, deadline, version, done] {
+                --metrics_.rendersQueued;
+                Response response;
+                try {
+                    auto image = render(hash, params, samples, deadline);
+                    images_.insert(etag, image);
+                    response = imageResponse(*image, etag, version);
+                } catch (...) {
+                    response = errorResponseOf(std::current_exception());
+                }
+                --admittedImages_;
+                done(std::move(response));
+            };
+            ++metrics_.rendersQueued;
+            if (imageWorkers_.trySubmit(job)) return;
+            --metrics_.rendersQueued;
+            --admittedImages_;
+            done(errorResponse(imageWorkers_.stopped() ? shuttingDown() : busy()));
+        });
+}
+
+StringResponse RenderService::imageResponse(const RenderedImage& image, const std::string& etag,
+                                            unsigned version) const {
+    StringResponse res{status::ok, version};
+    setImageHeaders(res, etag, &image);
+    res.body() = image.bytes;
+    res.prepare_payload();
+    return res;
+}
+
+bool RenderService::admitImage() {
+    const int limit = std::max(1, limits_.concurrency) + int(limits_.queueLimit);
+    int now = admittedImages_.load();
+    while (now < limit)
+        if (admittedImages_.compare_exchange_weak(now, now + 1)) return true;
+    return false;
+}
+
+HttpError RenderService::busy() {
+    ++metrics_.renderQueueRejected;
+    HttpError e(status::service_unavailable, "busy",
+                "the render queue is full (" + std::to_string(limits_.concurrency) + " running, " +
+                    std::to_string(limits_.queueLimit) + " waiting): try again shortly");
+    e.retryAfter = 1;
+    return e;
+}
+
+HttpError RenderService::shuttingDown() {
+    HttpError closing(status::service_unavailable, "shutting_down",
+                      "the server is shutting down: try again once it is back");
+    closing.retryAfter = 5;
+    return closing;
+}
+
+RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
+    RenderQueue::Refusal why;
+    RenderQueue::Slot slot = queue_.acquire(deadline, &why);
+    if (why == RenderQueue::Refusal::Deadline) {
+        ++metrics_.renderDeadline;
+        deadlinePassed(limits_);
+    }
+    if (why == RenderQueue::Refusal::Closed) throw shuttingDown();
+    if (!slot) throw busy();
+    return slot;
+}
+
+std::shared_ptr<const PointCloud> RenderService::loadCloud(const std::string& hash) {
+    const auto file = clouds_.find(hash);
+    if (!file) {
+        HttpError gone(status::service_unavailable, "not_ready",
+                       "the cloud " + hash + " is being checked again: try again shortly");
+        gone.retryAfter = 1;
+        throw gone;
+    }
+    return loaded_.get(hash, file->path);
+}
+
+std::shared_ptr<const RenderedImage> RenderService::render(const std::string& hash,
+                                                           const RenderParams& params,
+                                                           uint64_t samples,
+                                                           Clock::time_point deadline) {
+    // The wait for an image worker counts against the deadline as well.
+    if (Clock::now() > deadline) {
+        ++metrics_.renderDeadline;
+        deadlinePassed(limits_);
+    }
+    const RenderQueue::Slot slot = admit(deadline);
+    const auto start = Clock::now();
+    ++metrics_.rendersRunning;
+    RenderedImage image;
+    try {
+        image = renderImage(loadCloud(hash), params, samples, deadline, limits_);
+    } catch (const HttpError& e) {
+        --metrics_.rendersRunning;
+        if (e.code() == "deadline_exceeded") ++metrics_.renderDeadline;
+        throw;
+    } catch (...) {
+        --metrics_.rendersRunning;
+        throw;
+    }
+    --metrics_.rendersRunning;
+    ++metrics_.rendersDone;
+    metrics_.renderMicroseconds += uint64_t(
+        std::chrono::duration_cast<std::chrono::microseconds>(Clock::now() - start).count());
+    return std::make_shared<const RenderedImage>(std::move(image));
+}
+
+ProgressiveStart RenderService::startProgressive(const CatalogueVolume& volume,
+                                                 const RenderParams& params) {
+    const CloudParams cloud = params.cloud(limits_);
+    ProgressiveStart start;
+    start.hash = readyCloud(volume, cloud);
+    start.samples = std::min(params.samplesWanted(), cloud.samples);
+    return start;
+}
+
+bool RenderService::submitProgressive(std::function<void()> job) {
+    if (streamWorkers_.trySubmit(std::move(job))) return true;
+    ++metrics_.renderQueueRejected;
+    return false;
+}
+
+void RenderService::stop() {
+    // Renders waiting for a slot give up at once; running ones finish; image
+    // requests that come from now on are refused as the queued ones are.
+    queue_.close();
+    imageWorkers_.stop(JobQueue::Waiting::Run);
+    streamWorkers_.stop();
+}
+
+}  // namespace mcvr::http

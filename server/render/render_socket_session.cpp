@@ -1,0 +1,241 @@
+#include "server/render/render_socket_session.h"
+
+#include <map>
+
+#include <boost/asio/dispatch.hpp>
+#include <boost/asio/post.hpp>
+#include <boost/beast/core/buffers_to_string.hpp>
+#include <nlohmann/json.hpp>
+
+#include "server/render/render_params.h"
+
+namespace mcvr::http {
+namespace beast = boost::beast;
+namespace net = boost::asio;
+namespace websocket = beast::websocket;
+using nlohmann::json;
+
+namespace {
+
+// A view is a small JSON object; anything larger is not one.
+constexpr size_t kMaxViewBytes = 64 * 1024;
+
+// The render route's query from a view message: strings as they are,
+// numbers in JSON's spelling, anything else a bad parameter.
+std::map<std::string, std::string> viewQuery(const std::string& message) {
+    const json j = json::parse(message, nullptr, false);
+    if (!j.is_object())
+        throw HttpError(beast_http::status::bad_request, "bad_message",
+                        "a view is a JSON object of the render route's parameters");
+    std::map<std::string, std::string> query;
+    for (const auto& [key, value] : j.items()) {
+        if (value.is_string())
+            query[key] = value.get<std::string>();
+        else if (value.is_number())
+            query[key] = value.dump();
+        else
+            throw HttpError(beast_http::status::bad_request, "bad_parameter",
+                            "parameter '" + key + "': expected a number or a string");
+    }
+    return query;
+}
+
+}  // namespace
+
+RenderSocketSession::RenderSocketSession(beast::tcp_stream&& stream, HttpContext& context,
+                                         std::chrono::milliseconds idleTimeout,
+                                         RenderService& renders, CatalogueVolume volume,
+                                         std::string remote)
+    : context_(context),
+      idleTimeout_(idleTimeout),
+      renders_(renders),
+      volume_(std::move(volume)),
+      remote_(std::move(remote)),
+      ws_(std::move(stream)),
+      rate_(double(renders.limits().frameInterval.count())) {
+    ++context_.metrics.connectionsOpen;
+}
+
+RenderSocketSession::~RenderSocketSession() {
+    --context_.metrics.connectionsOpen;
+}
+
+void RenderSocketSession::start(Request request) {
+    beast::get_lowest_layer(ws_).expires_never();
+    ws_.set_option(
+        websocket::stream_base::timeout{context_.limits.writeTimeout, idleTimeout_, true});
+    ws_.read_message_max(kMaxViewBytes);
+    ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) {
+        if (ec) return self->close("bad_request");
+        self->accepted_ = true;
+        if (self->stopAfterAccept_) return self->close("shutdown");
+        self->read();
+    });
+}
+
+void RenderSocketSession::stop() {
+    net::dispatch(ws_.get_executor(), [self = shared_from_this()] {
+        if (self->closed_) return;
+        // The handshake's response is still being written: a close frame
+        // now would be a second write at once.
+        if (!self->accepted_) {
+            self->stopAfterAccept_ = true;
+            return;
+        }
+        self->close("shutdown");
+    });
+}
+
+void RenderSocketSession::read() {
+    ws_.async_read(buffer_,
+                   [self = shared_from_this()](beast::error_code ec, size_t) { self->onRead(ec); });
+}
+
+void RenderSocketSession::onRead(beast::error_code ec) {
+    if (ec) return close(ec == websocket::error::closed ? "done" : "client");
+    const std::string message = beast::buffers_to_string(buffer_.data());
+    buffer_.consume(buffer_.size());
+    if (ws_.got_text())
+        startView(message);
+    else
+        sendError(views_, HttpError(beast_http::status::bad_request, "bad_message",
+                                    "a view is a JSON text message, not binary"));
+    read();
+}
+
+void RenderSocketSession::startView(const std::string& message) {
+    const uint64_t view = ++views_;
+    viewFrames_ = 0;
+    // The view before is over: its worker stops at its next block, and its
+    // frames not yet begun are never written.
+    if (producer_) producer_->cancel();
+    producer_.reset();
+    const bool frontBusy = writing_ || imageNext_;
+    for (auto it = queue_.begin(); it != queue_.end();)
+        it = (it == queue_.begin() && frontBusy) ? std::next(it) : queue_.erase(it);
+    try {
+        const RenderParams params = parseRenderParams(viewQuery(message), "", renders_.limits());
+        const ProgressiveStart start = renders_.startProgressive(volume_, params);
+        std::weak_ptr<RenderSocketSession> weak = weak_from_this();
+        producer_ = std::make_shared<ProgressiveProducer>(
+            renders_, params, start,
+            [weak, view](std::shared_ptr<const RenderedImage> frame, bool last) {
+                if (auto self = weak.lock())
+                    net::post(self->ws_.get_executor(),
+                              [self, view, frame, last] { self->enqueueFrame(view, frame, last); });
+            });
+        auto producer = producer_;
+        if (!renders_.submitProgressive(
+                [self = shared_from_this(), producer, view] { self->runView(producer, view); })) {
+            HttpError busy(beast_http::status::service_unavailable, "busy",
+                           "every progressive stream worker is taken and the queue is full: "
+                           "send the view again shortly");
+            busy.retryAfter = 1;
+            sendError(view, busy);
+        }
+    } catch (const HttpError& e) {
+        sendError(view, e);
+    } catch (const ArgumentError& e) {
+        sendError(view, HttpError(beast_http::status::bad_request, "bad_parameter", e.what()));
+    }
+}
+
+// On a stream worker.
+void RenderSocketSession::runView(std::shared_ptr<ProgressiveProducer> producer, uint64_t view) {
+    try {
+        producer->run(std::chrono::steady_clock::now() + renders_.limits().deadline);
+    } catch (const HttpError& e) {
+        net::post(ws_.get_executor(),
+                  [self = shared_from_this(), view, e] { self->sendError(view, e); });
+    } catch (const std::exception& e) {
+        const HttpError internal(beast_http::status::internal_server_error, "internal",
+                                 std::string("internal error: ") + e.what());
+        net::post(ws_.get_executor(),
+                  [self = shared_from_this(), view, internal] { self->sendError(view, internal); });
+    }
+}
+
+void RenderSocketSession::enqueueFrame(uint64_t view, std::shared_ptr<const RenderedImage> frame,
+                                       bool last) {
+    if (closed_ || view != views_) return;  // a frame of a view replaced since
+    const json text = {{"type", "frame"},
+                       {"view", view},
+                       {"frame", ++viewFrames_},
+                       {"samples", frame->samples},
+                       {"estimatedRmse", frame->estimatedRms},
+                       {"last", last},
+                       {"contentType", frame->mediaType},
+                       {"bytes", frame->bytes.size()}};
+    enqueue({std::make_shared<const std::string>(text.dump()), std::move(frame), view});
+}
+
+void RenderSocketSession::sendError(uint64_t view, const HttpError& error) {
+    if (closed_ || view != views_) return;
+    json text = {
+        {"type", "error"}, {"view", view}, {"code", error.code()}, {"message", error.what()}};
+    if (error.retryAfter > 0) text["retryAfter"] = error.retryAfter;
+    enqueue({std::make_shared<const std::string>(text.dump()), nullptr, view});
+}
+
+void RenderSocketSession::enqueue(Outgoing out) {
+    queue_.push_back(std::move(out));
+    writeNext();
+}
+
+void RenderSocketSession::writeNext() {
+    if (writing_ || closed_ || queue_.empty()) return;
+    writing_ = true;
+    const Outgoing& front = queue_.front();
+    auto done = [self = shared_from_this()](beast::error_code ec, size_t n) {
+        self->onWrite(ec, n);
+    };
+    if (imageNext_) {
+        ws_.binary(true);
+        return ws_.async_write(net::buffer(front.image->bytes), std::move(done));
+    }
+    if (front.image)
+        rate_.sent(sent_, front.text->size() + front.image->bytes.size(), Clock::now());
+    ws_.text(true);
+    ws_.async_write(net::buffer(*front.text), std::move(done));
+}
+
+void RenderSocketSession::onWrite(beast::error_code ec, size_t) {
+    writing_ = false;
+    if (closed_) return queue_.clear();  // closed while this write was in flight
+    if (ec) return close(ec == beast::error::timeout ? "timeout" : "client");
+    const Outgoing& front = queue_.front();
+    if (front.image && !imageNext_) {
+        imageNext_ = true;
+        return writeNext();
+    }
+    imageNext_ = false;
+    if (front.image) {
+        rate_.acked(sent_++, Clock::now());
+        const double bytes = double(front.text->size() + front.image->bytes.size());
+        if (front.view == views_ && producer_)
+            producer_->written(rate_.goodput() > 0 ? bytes / rate_.goodput() : 0.0);
+    }
+    queue_.pop_front();
+    writeNext();
+}
+
+void RenderSocketSession::close(const std::string& reason) {
+    if (closed_) return;
+    closed_ = true;
+    if (producer_) producer_->cancel();
+    producer_.reset();
+    // A write in flight still reads the front's buffers (a close waits for
+    // it): the front goes when that write completes.
+    if (writing_)
+        queue_.erase(std::next(queue_.begin()), queue_.end());
+    else
+        queue_.clear();
+    context_.metrics.connectionClosed(reason);
+    if (reason == "shutdown")
+        ws_.async_close(websocket::close_code::going_away,
+                        [self = shared_from_this()](beast::error_code) {});
+    else
+        beast::get_lowest_layer(ws_).close();
+}
+
+}  // namespace mcvr::http

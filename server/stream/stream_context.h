@@ -1,0 +1,24 @@
+#pragma once
+// What every cloud stream of a server shares: the transport's context (its
+// limits, log, counters and session registry), the stream limits and
+// counters, the cloud cache the streams read from, and the largest cloud
+// a stream may ask to be built.
+
+#include <cstdint>
+
+#include "server/cache/cloud_cache.h"
+#include "server/net/http_context.h"
+#include "server/stream/stream_limits.h"
+#include "server/stream/stream_metrics.h"
+
+namespace mcvr::http {
+
+struct StreamContext {
+    HttpContext& http;
+    const StreamLimits& limits;
+    StreamMetrics& metrics;
+    CloudCache& clouds;
+    uint64_t maxSamples;
+};
+
+}  // namespace mcvr::http

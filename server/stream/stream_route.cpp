@@ -1,0 +1,45 @@
+#include "server/stream/stream_route.h"
+
+#include <boost/beast/websocket/rfc6455.hpp>
+
+#include "server/net/json_error.h"
+#include "server/stream/stream_session.h"
+
+namespace mcvr::http {
+namespace {
+
+using beast_http::status;
+
+StringResponse upgradeRequired(const std::string& name) {
+    StringResponse res = errorResponse(
+        status::upgrade_required, "upgrade_required",
+        "/api/v1/volumes/" + name +
+            "/stream is a WebSocket: connect with a WebSocket client (mcvr-client view)");
+    res.set(beast_http::field::upgrade, "websocket");
+    res.set(beast_http::field::connection, "Upgrade");
+    return res;
+}
+
+std::variant<Response, Takeover> stream(const VolumeAccess& access, StreamContext& context,
+                                        const RouteRequest& r) {
+    CatalogueVolume volume = access.open(r.params[0], r.request);
+    if (!boost::beast::websocket::is_upgrade(r.request)) return upgradeRequired(r.params[0]);
+    return Takeover([&context, volume = std::move(volume), upgrade = r.request](
+                        boost::beast::tcp_stream&& socket, const std::string& remote) mutable {
+        auto session =
+            std::make_shared<StreamSession>(std::move(socket), context, std::move(volume), remote);
+        context.http.sessions.add(session);
+        session->start(std::move(upgrade));
+    });
+}
+
+}  // namespace
+
+void addStreamRoutes(Router& router, const VolumeAccess& access, StreamContext& context) {
+    router.getStream("/api/v1/volumes/{name}/stream", {[&access, &context](const RouteRequest& r) {
+                                                           return stream(access, context, r);
+                                                       },
+                                                       "application/json"});
+}
+
+}  // namespace mcvr::http

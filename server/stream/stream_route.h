@@ -1,0 +1,15 @@
+#pragma once
+// The cloud stream's route: GET /api/v1/volumes/{name}/stream, a WebSocket
+// (protocol/README.md). An upgrade to it for a volume the request may see
+// takes the connection over into a StreamSession; any other request to it
+// is told to upgrade (426).
+
+#include "server/catalogue/volume_access.h"
+#include "server/net/router.h"
+#include "server/stream/stream_context.h"
+
+namespace mcvr::http {
+
+void addStreamRoutes(Router& router, const VolumeAccess& access, StreamContext& context);
+
+}  // namespace mcvr::http
