@@ -10,7 +10,7 @@
 #include "server/render/render_route.h"
 #include "server/stream/stream_route.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace net = boost::asio;
 
 namespace {
@@ -87,4 +87,4 @@ void HttpServer::stop() {
     threads_.clear();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

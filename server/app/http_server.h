@@ -23,7 +23,7 @@
 #include "server/render/render_service.h"
 #include "server/stream/stream_context.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class HttpServer {
   public:
@@ -69,4 +69,4 @@ class HttpServer {
     bool stopped_ = false;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

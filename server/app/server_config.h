@@ -11,7 +11,7 @@
 #include "server/render/render_limits.h"
 #include "server/stream/stream_limits.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// The transport's and the streams' limits, and what a request may ask the
 /// cloud cache to build.
@@ -33,4 +33,4 @@ struct ServerConfig {
     RenderLimits render;  ///< the image endpoints
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

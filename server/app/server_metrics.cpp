@@ -1,6 +1,6 @@
 #include "server/app/server_metrics.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 std::string ServerMetrics::text() const {
     std::string out;
@@ -11,4 +11,4 @@ std::string ServerMetrics::text() const {
     return out;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

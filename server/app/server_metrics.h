@@ -10,7 +10,7 @@
 #include "server/render/render_metrics.h"
 #include "server/stream/stream_metrics.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct ServerMetrics {
     HttpMetrics http;
@@ -22,4 +22,4 @@ struct ServerMetrics {
     std::string text() const;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

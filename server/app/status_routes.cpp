@@ -4,7 +4,7 @@
 
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 using beast_http::status;
@@ -29,4 +29,4 @@ void addStatusRoutes(Router& router, const ServerMetrics& metrics) {
     router.get("/metrics", [&metrics](const RouteRequest&) { return metricsText(metrics); });
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -6,8 +6,8 @@
 #include "server/app/server_metrics.h"
 #include "server/net/router.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void addStatusRoutes(Router& router, const ServerMetrics& metrics);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

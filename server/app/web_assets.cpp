@@ -6,7 +6,7 @@
 #include "server/catalogue/volume_catalogue.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace fs = std::filesystem;
 
 std::string WebAssets::mediaType(const std::string& name) {
@@ -61,4 +61,4 @@ void addWebRoutes(Router& router, const WebAssets& assets) {
                [&assets](const RouteRequest& r) { return assets.serve(r.params[0], r.request); });
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

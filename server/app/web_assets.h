@@ -11,7 +11,7 @@
 
 #include "server/net/router.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class WebAssets {
   public:
@@ -38,4 +38,4 @@ class WebAssets {
 /// GET / (index.html) and GET /viewer/{file}.
 void addWebRoutes(Router& router, const WebAssets& assets);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

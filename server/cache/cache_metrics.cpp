@@ -2,7 +2,7 @@
 
 #include "server/net/metrics_text.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void CacheMetrics::text(std::string& out) const {
     metricHeader(out, "mcvr_cloud_jobs", "gauge", "Cloud jobs by state: queued or running.");
@@ -23,4 +23,4 @@ void CacheMetrics::text(std::string& out) const {
     metricSample(out, "mcvr_cloud_cache_corrupt_total", cacheCorrupt.load());
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct CacheMetrics {
     std::atomic<int64_t> jobsQueued{0};
@@ -22,4 +22,4 @@ struct CacheMetrics {
     void text(std::string& out) const;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

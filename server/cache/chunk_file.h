@@ -12,7 +12,7 @@
 
 #include "core/cloud/cloud_header.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class ChunkFile {
   public:
@@ -35,4 +35,4 @@ class ChunkFile {
     std::vector<uint64_t> offsets_;  ///< of each chunk, then of the end of the last
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -8,7 +8,7 @@
 #include "server/cache/file_lock.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 using State = CloudStatus::State;
@@ -395,4 +395,4 @@ void CloudCache::indexPremade() {
     premade_ = std::move(found);
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -33,7 +33,7 @@
 #include "server/catalogue/volume_hash_cache.h"
 #include "server/net/server_log.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// What the cache can tell about one cloud.
 struct CloudStatus {
@@ -123,4 +123,4 @@ class CloudCache {
     JobQueue queue_;  ///< last: its workers stop before the members above go
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -3,7 +3,7 @@
 #include "server/net/byte_range.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 // A year is the longest max-age HTTP caches are asked to honour;
@@ -88,4 +88,4 @@ Response cloudDownload(const Request& request, const std::string& hash, const Cl
     return res;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -10,7 +10,7 @@
 #include "server/cache/cloud_cache.h"
 #include "server/net/http_message.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// The response to `request` for the checked cloud `file` with content
 /// hash `hash`. Throws HttpError 503 when the file changed since it was
@@ -21,4 +21,4 @@ Response cloudDownload(const Request& request, const std::string& hash, const Cl
 /// "*", or a list holding the tag, weak (W/) or strong.
 bool noneMatchHits(std::string_view ifNoneMatch, std::string_view etag);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -9,7 +9,7 @@
 #include "core/util/parse.h"
 #include "server/net/query_parameter.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 // The shortest spelling that reads back as the same double, so that equal
@@ -130,4 +130,4 @@ CloudHeader cloudIdentity(const VolumeInfo& volume, const std::string& volumeHas
     return h;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

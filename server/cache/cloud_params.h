@@ -16,7 +16,7 @@
 #include "core/cloud/image_target.h"
 #include "core/sampling/preprocess.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// Chunk sizes of the clouds the server builds when a request names none:
 /// 4K samples first, doubling up to 16K. A stream sends whole chunks, so a
@@ -84,4 +84,4 @@ CloudHeader cloudIdentity(const VolumeInfo& volume, const std::string& volumeHas
                           const PreprocessOptions& options,
                           const std::vector<std::string>& attributes = {});
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

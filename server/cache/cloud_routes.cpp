@@ -5,7 +5,7 @@
 #include "server/cache/cloud_download.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 using beast_http::status;
@@ -93,4 +93,4 @@ void addCloudRoutes(Router& router, const VolumeAccess& access, CloudCache& clou
                [&clouds](const RouteRequest& r) { return downloadCloud(clouds, r); });
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

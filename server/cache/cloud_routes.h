@@ -11,10 +11,10 @@
 #include "server/catalogue/volume_access.h"
 #include "server/net/router.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// `maxSamples` caps the clouds a request may ask to be built.
 void addCloudRoutes(Router& router, const VolumeAccess& access, CloudCache& clouds,
                     uint64_t maxSamples);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

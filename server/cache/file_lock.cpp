@@ -10,7 +10,7 @@
 
 #include "core/util/error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 std::optional<FileLock> FileLock::tryLock(const std::filesystem::path& path) {
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
@@ -52,4 +52,4 @@ FileLock::~FileLock() {
     if (fd_ >= 0) ::close(fd_);
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

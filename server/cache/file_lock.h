@@ -11,7 +11,7 @@
 #include <optional>
 #include <utility>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class FileLock {
   public:
@@ -36,4 +36,4 @@ class FileLock {
     int fd_ = -1;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

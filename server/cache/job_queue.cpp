@@ -1,6 +1,6 @@
 #include "server/cache/job_queue.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 JobQueue::JobQueue(int workers, size_t limit) : limit_(limit) {
     for (int i = 0; i < workers; ++i) workers_.emplace_back([this] { work(); });
@@ -57,4 +57,4 @@ void JobQueue::work() {
     }
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

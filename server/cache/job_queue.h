@@ -12,7 +12,7 @@
 #include <thread>
 #include <vector>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class JobQueue {
   public:
@@ -45,4 +45,4 @@ class JobQueue {
     std::vector<std::thread> workers_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

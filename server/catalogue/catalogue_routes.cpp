@@ -5,7 +5,7 @@
 #include "core/render/image_quantization.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 using beast_http::status;
@@ -61,4 +61,4 @@ void addCatalogueRoutes(Router& router, const VolumeAccess& access, VolumeHashCa
     });
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -8,8 +8,8 @@
 #include "server/catalogue/volume_hash_cache.h"
 #include "server/net/router.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void addCatalogueRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -2,7 +2,7 @@
 
 #include <sys/stat.h>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 std::string FileStamp::text() const {
     return std::to_string(size) + ":" + std::to_string(mtimeNs);
@@ -29,4 +29,4 @@ std::optional<std::string> stampsOf(const std::vector<std::filesystem::path>& fi
     return joined;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct FileStamp {
     uint64_t size = 0;
@@ -29,4 +29,4 @@ std::optional<FileStamp> stampOf(const std::filesystem::path& path);
 std::optional<std::string> stampsOf(const std::vector<std::filesystem::path>& files,
                                     uint64_t* bytes = nullptr);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

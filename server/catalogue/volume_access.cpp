@@ -2,7 +2,7 @@
 
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 CatalogueVolume VolumeAccess::open(const std::string& name, const Request& request) const {
     using beast_http::status;
@@ -27,4 +27,4 @@ std::vector<CatalogueVolume> VolumeAccess::list(const Request& request) const {
     return seen;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

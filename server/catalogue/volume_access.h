@@ -12,7 +12,7 @@
 #include "server/catalogue/volume_tokens.h"
 #include "server/net/http_message.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class VolumeAccess {
   public:
@@ -33,4 +33,4 @@ class VolumeAccess {
     const VolumeTokens& tokens_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

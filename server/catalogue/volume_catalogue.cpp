@@ -8,7 +8,7 @@
 #include "core/volume/nrrd_reader.h"
 #include "core/volume/volume_name.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace fs = std::filesystem;
 
 namespace {
@@ -159,4 +159,4 @@ std::map<fs::path, std::string> VolumeCatalogue::skipped() {
     return skipped_;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

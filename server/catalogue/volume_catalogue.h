@@ -17,7 +17,7 @@
 #include "core/volume/volume_info.h"
 #include "server/catalogue/file_stamp.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// One volume of the catalogue.
 struct CatalogueVolume {
@@ -71,4 +71,4 @@ class VolumeCatalogue {
     std::chrono::steady_clock::time_point lastScan_{};
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -6,7 +6,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace fs = std::filesystem;
 
 VolumeHashCache::VolumeHashCache(fs::path file) : file_(std::move(file)) {
@@ -57,4 +57,4 @@ void VolumeHashCache::store(const CatalogueVolume& volume, const std::string& ha
     save();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

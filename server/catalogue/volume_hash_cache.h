@@ -13,7 +13,7 @@
 
 #include "server/catalogue/volume_catalogue.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class VolumeHashCache {
   public:
@@ -39,4 +39,4 @@ class VolumeHashCache {
     std::map<std::string, Entry> entries_;  ///< by canonical header path
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

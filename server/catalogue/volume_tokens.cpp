@@ -7,7 +7,7 @@
 #include "core/util/error.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 // Compares every byte whatever the first difference, so that the time a
@@ -82,4 +82,4 @@ void VolumeTokens::check(const std::string& volume, const Request& request) cons
                     "the bearer token given does not open the volume '" + volume + "'");
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

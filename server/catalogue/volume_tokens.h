@@ -18,7 +18,7 @@
 
 #include "server/net/http_message.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class VolumeTokens {
   public:
@@ -40,4 +40,4 @@ class VolumeTokens {
     std::map<std::string, std::vector<std::string>> tokens_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

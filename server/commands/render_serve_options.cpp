@@ -22,8 +22,8 @@ void addRenderServeOptions(ArgParser& args) {
     args.option("tokens", "FILE.json", "bearer tokens per volume (server/README.md)");
 }
 
-http::RenderLimits renderServeOptions(const ArgParser& args) {
-    http::RenderLimits r;
+server::RenderLimits renderServeOptions(const ArgParser& args) {
+    server::RenderLimits r;
     r.maxPixels = int64_t(parseCount(args.get("render-max-pixels"), "--render-max-pixels"));
     if (r.maxPixels < 1) throw ArgumentError("--render-max-pixels must be at least 1");
     r.cloudSamples = parseCount(args.get("render-cloud-samples"), "--render-cloud-samples");

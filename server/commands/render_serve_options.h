@@ -13,6 +13,6 @@ namespace mcvr {
 /// --tokens.
 void addRenderServeOptions(ArgParser& args);
 /// Throws ArgumentError naming the option for a value out of range.
-http::RenderLimits renderServeOptions(const ArgParser& args);
+server::RenderLimits renderServeOptions(const ArgParser& args);
 
 }  // namespace mcvr

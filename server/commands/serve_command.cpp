@@ -48,8 +48,8 @@ void addServeOptions(ArgParser& args) {
                 "../share/mcvr/web)");
 }
 
-http::ServerConfig serveConfig(const ArgParser& args) {
-    http::ServerConfig c;
+server::ServerConfig serveConfig(const ArgParser& args) {
+    server::ServerConfig c;
     if (!args.has("data")) throw ArgumentError("serve needs --data DIR, the folder of volumes");
     c.dataDir = args.get("data");
     c.cacheDir = args.get("cache");
@@ -57,7 +57,7 @@ http::ServerConfig serveConfig(const ArgParser& args) {
     c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
     c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
     c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));
-    http::ServerLimits& l = c.limits;
+    server::ServerLimits& l = c.limits;
     l.maxConnections =
         int(parseInteger(args.get("max-connections"), "--max-connections", 1, 1 << 20));
     l.idleTimeout = secondsOption(args, "idle-timeout");
@@ -79,7 +79,7 @@ http::ServerConfig serveConfig(const ArgParser& args) {
     } else {
         std::error_code ec;
         const auto executable = std::filesystem::read_symlink("/proc/self/exe", ec);
-        if (auto found = ec ? std::nullopt : http::WebAssets::find(executable)) c.webDir = *found;
+        if (auto found = ec ? std::nullopt : server::WebAssets::find(executable)) c.webDir = *found;
     }
     return c;
 }
@@ -95,7 +95,7 @@ int runServe(int argc, char** argv) {
     addServeOptions(args);
     addRenderServeOptions(args);
     if (!args.parse(argc, argv)) return 0;
-    const http::ServerConfig config = serveConfig(args);
+    const server::ServerConfig config = serveConfig(args);
 
     // The signals are taken by sigwait below; blocking them first makes
     // every server thread inherit the mask, so none is interrupted.
@@ -105,8 +105,8 @@ int runServe(int argc, char** argv) {
     sigaddset(&signals, SIGTERM);
     pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
-    http::ServerLog log;
-    http::HttpServer server(config, log);
+    server::ServerLog log;
+    server::HttpServer server(config, log);
     for (const auto& [path, why] : server.catalogue().skipped())
         log.event("volume_skipped", {{"path", path.string()}, {"why", why}});
     server.start();

@@ -2,7 +2,7 @@
 
 #include <charconv>
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 std::string_view trimmed(std::string_view s) {
@@ -46,4 +46,4 @@ RangeRequest parseRange(std::string_view header, uint64_t size) {
     return {Kind::Partial, {*first, end - *first + 1}};
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -8,7 +8,7 @@
 #include <optional>
 #include <string_view>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// Bytes [first, first + length) of a representation.
 struct ByteRange {
@@ -32,4 +32,4 @@ struct RangeRequest {
 /// lets a server ignore Range; LAST past the end is cut to the end.
 RangeRequest parseRange(std::string_view header, uint64_t size);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

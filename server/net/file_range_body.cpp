@@ -10,7 +10,7 @@
 
 #include "core/util/error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 OpenFile::OpenFile(const std::filesystem::path& path)
     : fd_(::open(path.c_str(), O_RDONLY | O_CLOEXEC)) {
@@ -57,4 +57,4 @@ FileRangeBody::writer::get(boost::beast::error_code& ec) {
     return std::make_pair(const_buffers_type(buffer_, size_t(got)), remaining_ > 0);
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

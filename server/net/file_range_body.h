@@ -13,7 +13,7 @@
 #include <boost/beast/http/message.hpp>
 #include <boost/optional.hpp>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// A read-only file descriptor that closes itself.
 class OpenFile {
@@ -64,4 +64,4 @@ struct FileRangeBody {
     };
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

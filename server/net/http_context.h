@@ -9,7 +9,7 @@
 #include "server/net/server_log.h"
 #include "server/net/session_registry.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct HttpContext {
     const HttpLimits& limits;
@@ -18,4 +18,4 @@ struct HttpContext {
     SessionRegistry& sessions;  ///< every open connection, for a graceful shutdown
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

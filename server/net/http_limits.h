@@ -8,7 +8,7 @@
 #include <chrono>
 #include <cstdint>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// A connection holds at most one request and one response at a time:
 /// pipelined requests wait unread in the socket until the response before
@@ -29,4 +29,4 @@ struct HttpLimits {
     std::chrono::milliseconds shutdownTimeout{std::chrono::seconds(10)};
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

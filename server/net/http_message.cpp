@@ -2,7 +2,7 @@
 
 #include <type_traits>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 beast_http::status responseStatus(const Response& response) {
     return std::visit([](const auto& r) { return r.result(); }, response);
@@ -23,4 +23,4 @@ Response headOnly(Response&& response) {
         std::move(response));
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

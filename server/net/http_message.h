@@ -11,7 +11,7 @@
 
 #include "server/net/file_range_body.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 namespace beast_http = boost::beast::http;
 
@@ -28,4 +28,4 @@ beast_http::status responseStatus(const Response& response);
 /// included), no body.
 Response headOnly(Response&& response);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -2,7 +2,7 @@
 
 #include "server/net/metrics_text.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void HttpMetrics::connectionClosed(std::string_view reason) {
     std::lock_guard lock(mutex_);
@@ -51,4 +51,4 @@ void HttpMetrics::text(std::string& out) const {
     metricSample(out, "mcvr_http_request_duration_seconds_count", latencyCount_);
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

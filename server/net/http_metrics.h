@@ -12,7 +12,7 @@
 #include <string_view>
 #include <utility>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class HttpMetrics {
   public:
@@ -41,4 +41,4 @@ class HttpMetrics {
     uint64_t latencyCount_ = 0;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

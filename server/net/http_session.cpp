@@ -11,7 +11,7 @@
 
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
@@ -262,4 +262,4 @@ void HttpSession::close(const std::string& reason, const std::string& detail) {
                            {{"remote", remote_}, {"closed", reason}, {"why", detail}});
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -24,7 +24,7 @@
 #include "server/net/http_context.h"
 #include "server/net/router.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class HttpSession : public StoppableSession, public std::enable_shared_from_this<HttpSession> {
   public:
@@ -82,4 +82,4 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     bool closed_ = false;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -3,7 +3,7 @@
 #include <boost/beast/version.hpp>
 #include <nlohmann/json.hpp>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 StringResponse jsonResponse(beast_http::status status, const nlohmann::json& body, unsigned version,
                             bool keepAlive) {
@@ -49,4 +49,4 @@ StringResponse errorResponseOf(std::exception_ptr error) {
     }
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

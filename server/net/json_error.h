@@ -11,7 +11,7 @@
 #include "core/util/error.h"
 #include "server/net/http_message.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// An error to report to the client: the HTTP status, a stable code that
 /// programs can test ("bad_parameter", "not_found", ...) and a message a
@@ -47,4 +47,4 @@ StringResponse errorResponse(const HttpError& error, unsigned version = 11, bool
 /// ArgumentError as 400 bad_parameter, anything else as 500 internal.
 StringResponse errorResponseOf(std::exception_ptr error);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

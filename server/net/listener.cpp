@@ -6,7 +6,7 @@
 
 #include "core/util/error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
@@ -77,4 +77,4 @@ void Listener::onAccept(boost::beast::error_code ec, tcp::socket socket) {
     accept();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

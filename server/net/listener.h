@@ -11,7 +11,7 @@
 
 #include "server/net/http_session.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class Listener : public std::enable_shared_from_this<Listener> {
   public:
@@ -38,4 +38,4 @@ class Listener : public std::enable_shared_from_this<Listener> {
     uint16_t port_ = 0;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

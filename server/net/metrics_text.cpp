@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void metricHeader(std::string& out, const char* name, const char* type, const char* help) {
     out += "# HELP " + std::string(name) + " " + help + "\n";
@@ -37,4 +37,4 @@ std::string metricNumber(double v) {
     return text;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

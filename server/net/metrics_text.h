@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// "# HELP name help" and "# TYPE name type".
 void metricHeader(std::string& out, const char* name, const char* type, const char* help);
@@ -38,4 +38,4 @@ void raiseTo(Atomic& peak, T value) {
     }
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

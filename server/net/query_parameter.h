@@ -8,7 +8,7 @@
 #include "core/util/error.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// Throws HttpError 400 "bad_parameter": "parameter 'NAME': MESSAGE".
 [[noreturn]] void badParameter(const std::string& name, const std::string& message);
@@ -26,4 +26,4 @@ auto parsedParameter(const std::string& name, F&& f) {
     }
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

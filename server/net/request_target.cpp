@@ -2,7 +2,7 @@
 
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 int hexValue(char c) {
@@ -89,4 +89,4 @@ RequestTarget parseTarget(std::string_view target) {
     return t;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -9,7 +9,7 @@
 #include <string_view>
 #include <vector>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct RequestTarget {
     std::vector<std::string> segments;         ///< decoded path segments ("/a/b" -> {"a", "b"})
@@ -29,4 +29,4 @@ RequestTarget parseTarget(std::string_view target);
 /// The path of a target without its query, for logs and metrics.
 std::string_view targetPath(std::string_view target);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

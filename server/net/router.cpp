@@ -4,7 +4,7 @@
 
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 std::vector<std::string> split(const std::string& pattern) {
@@ -127,4 +127,4 @@ Router::Result Router::dispatch(const Request& request) const {
     return result;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

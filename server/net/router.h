@@ -13,7 +13,7 @@
 #include "server/net/http_message.h"
 #include "server/net/request_target.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// What a handler is given: the request, its decoded target, and the
 /// values of the pattern's {placeholders} in order.
@@ -86,4 +86,4 @@ class Router {
     std::vector<Route> routes_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <ctime>
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 std::string utcNow() {
@@ -49,4 +49,4 @@ void ServerLog::request(const std::string& remote, std::string_view method, std:
                       {"ms", double(int64_t(seconds * 1e6)) / 1e3}});
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

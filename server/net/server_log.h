@@ -12,7 +12,7 @@
 
 #include <nlohmann/json.hpp>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class ServerLog {
   public:
@@ -35,4 +35,4 @@ class ServerLog {
     Sink sink_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

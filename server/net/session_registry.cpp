@@ -1,6 +1,6 @@
 #include "server/net/session_registry.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void SessionRegistry::add(const std::shared_ptr<StoppableSession>& session) {
     std::lock_guard lock(mutex_);
@@ -18,4 +18,4 @@ void SessionRegistry::stopAll() {
     for (const auto& s : open) s->stop();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -8,7 +8,7 @@
 #include <mutex>
 #include <vector>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// A connection that a shutdown can ask to finish what it is doing and close.
 class StoppableSession {
@@ -29,4 +29,4 @@ class SessionRegistry {
     std::vector<std::weak_ptr<StoppableSession>> sessions_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

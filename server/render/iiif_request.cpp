@@ -9,7 +9,7 @@
 #include "core/util/parse.h"
 #include "server/net/query_parameter.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 struct Rect {
@@ -179,4 +179,4 @@ nlohmann::json iiifInfo(const std::string& serviceId, const RenderLimits& limits
               "sizeUpscaling"}}};
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -19,7 +19,7 @@
 
 #include "server/render/render_params.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// "{volume},{azimuth},{elevation}".
 struct IiifIdentifier {
@@ -43,4 +43,4 @@ RenderParams iiifRenderParams(const IiifIdentifier& id, const std::string& regio
 /// The info.json of the view whose service URI is `serviceId`.
 nlohmann::json iiifInfo(const std::string& serviceId, const RenderLimits& limits);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -5,7 +5,7 @@
 #include "server/net/json_error.h"
 #include "server/render/iiif_request.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 const std::string kPrefix = "/iiif/3/";
@@ -86,4 +86,4 @@ void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& re
         [&access, &renders](const RouteRequest& r) { return image(access, renders, r); });
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -10,8 +10,8 @@
 #include "server/net/router.h"
 #include "server/render/render_service.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& renders);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

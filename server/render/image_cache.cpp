@@ -2,7 +2,7 @@
 
 #include <cstdio>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 std::string rmseHeaderValue(double rms) {
     char text[32];
@@ -45,4 +45,4 @@ size_t ImageCache::entries() const {
     return order_.size();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

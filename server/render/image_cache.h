@@ -11,7 +11,7 @@
 #include <string>
 #include <unordered_map>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// One encoded image and what its response headers say about it.
 struct RenderedImage {
@@ -53,4 +53,4 @@ class ImageCache {
     size_t bytes_ = 0;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -2,7 +2,7 @@
 
 #include "core/cloud/cloud_reader.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 std::shared_ptr<const PointCloud> LoadedClouds::get(const std::string& hash,
                                                     const std::filesystem::path& path) {
@@ -28,4 +28,4 @@ std::shared_ptr<const PointCloud> LoadedClouds::get(const std::string& hash,
     return entry->cloud;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -13,7 +13,7 @@
 
 #include "core/cloud/point_cloud.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class LoadedClouds {
   public:
@@ -36,4 +36,4 @@ class LoadedClouds {
     std::list<std::shared_ptr<Entry>> entries_;  ///< most recently used first
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -7,7 +7,7 @@
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 ProgressiveImage::ProgressiveImage(std::shared_ptr<const PointCloud> cloud,
                                    const RenderParams& params)
@@ -67,4 +67,4 @@ RenderedImage ProgressiveImage::encode() const {
     return image;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -22,7 +22,7 @@
 #include "server/render/image_cache.h"
 #include "server/render/render_params.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class ProgressiveImage {
   public:
@@ -50,4 +50,4 @@ class ProgressiveImage {
     std::optional<WeightedAccumulator> weights_;  ///< shaded and depth
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

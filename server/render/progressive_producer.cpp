@@ -4,7 +4,7 @@
 
 #include "server/render/progressive_image.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 ProgressiveProducer::ProgressiveProducer(RenderService& renders, RenderParams params,
                                          ProgressiveStart start, Deliver deliver)
@@ -68,4 +68,4 @@ bool ProgressiveProducer::waitForWriter() {
     return true;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -22,7 +22,7 @@
 #include "server/render/render_params.h"
 #include "server/render/render_service.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class ProgressiveProducer {
   public:
@@ -65,4 +65,4 @@ class ProgressiveProducer {
     double frameSeconds_ = 0.0;  ///< a frame's time on the link at the measured goodput
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -9,7 +9,7 @@
 #include <boost/asio/write.hpp>
 #include <boost/beast/http/write.hpp>
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 using tcp = net::ip::tcp;
@@ -185,4 +185,4 @@ void ProgressiveSession::close(const std::string& reason, const std::string& det
     stream_.close();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

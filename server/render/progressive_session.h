@@ -23,7 +23,7 @@
 #include "server/render/render_service.h"
 #include "server/stream/rate_control.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// The boundary between the parts of a progressive stream.
 inline constexpr const char* kFrameBoundary = "mcvr-frame";
@@ -82,4 +82,4 @@ class ProgressiveSession : public StoppableSession,
     char peerBytes_[512];
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <filesystem>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct RenderLimits {
     int64_t maxPixels = int64_t(4) << 20;  ///< width * height of one image (2048 x 2048)
@@ -31,4 +31,4 @@ struct RenderLimits {
     int iiifSize = 1024;  ///< width and height of the full image of an IIIF view (info.json)
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

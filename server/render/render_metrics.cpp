@@ -2,7 +2,7 @@
 
 #include "server/net/metrics_text.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void RenderMetrics::text(std::string& out) const {
     metricHeader(out, "mcvr_renders_total", "counter",
@@ -24,4 +24,4 @@ void RenderMetrics::text(std::string& out) const {
     metricSample(out, "mcvr_render_seconds_count", rendersDone.load());
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

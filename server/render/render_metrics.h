@@ -6,7 +6,7 @@
 #include <cstdint>
 #include <string>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct RenderMetrics {
     std::atomic<uint64_t> rendersDone{0};          ///< images rendered
@@ -22,4 +22,4 @@ struct RenderMetrics {
     void text(std::string& out) const;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

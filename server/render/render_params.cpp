@@ -8,7 +8,7 @@
 #include "core/util/parse.h"
 #include "server/net/query_parameter.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 const char* const kParameterNames =
@@ -219,4 +219,4 @@ RenderParams parseRenderParams(const std::map<std::string, std::string>& query,
     return p;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -16,7 +16,7 @@
 #include "server/cache/cloud_params.h"
 #include "server/render/render_limits.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 enum class ImageFormat { Png, Jpeg, Exr };
 
@@ -69,4 +69,4 @@ void checkRenderLimits(const RenderParams& params, const RenderLimits& limits);
 /// then the order given); none when it accepts none of them.
 std::optional<ImageFormat> formatForAccept(const std::string& accept);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

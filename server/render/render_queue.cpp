@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 RenderQueue::RenderQueue(int concurrency, size_t queueLimit)
     : concurrency_(std::max(1, concurrency)), queueLimit_(queueLimit) {}
@@ -68,4 +68,4 @@ size_t RenderQueue::waiting() const {
     return waiting_;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -10,7 +10,7 @@
 #include <cstddef>
 #include <mutex>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class RenderQueue {
   public:
@@ -56,4 +56,4 @@ class RenderQueue {
     bool closed_ = false;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

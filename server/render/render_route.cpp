@@ -6,7 +6,7 @@
 #include "server/render/progressive_session.h"
 #include "server/render/render_socket_session.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 std::string acceptOf(const Request& request) {
@@ -88,4 +88,4 @@ void addRenderRoutes(Router& router, const VolumeAccess& access, HttpContext& ht
                       "application/json"});
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -9,10 +9,10 @@
 #include "server/net/router.h"
 #include "server/render/render_service.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// The render WebSocket (/render/ws) closes a peer silent for `socketIdleTimeout`.
 void addRenderRoutes(Router& router, const VolumeAccess& access, HttpContext& http,
                      RenderService& renders, std::chrono::milliseconds socketIdleTimeout);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -8,7 +8,7 @@
 #include "server/net/json_error.h"
 #include "server/render/progressive_image.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 using beast_http::status;
@@ -253,4 +253,4 @@ void RenderService::stop() {
     streamWorkers_.stop();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

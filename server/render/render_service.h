@@ -33,7 +33,7 @@
 #include "server/render/render_params.h"
 #include "server/render/render_queue.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 /// What a progressive stream renders: the cloud by hash and the samples of
 /// its last frame (the stopping rule's budget, at most the cloud).
@@ -103,4 +103,4 @@ class RenderService {
     JobQueue streamWorkers_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

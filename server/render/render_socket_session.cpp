@@ -9,7 +9,7 @@
 
 #include "server/render/render_params.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
@@ -238,4 +238,4 @@ void RenderSocketSession::close(const std::string& reason) {
         beast::get_lowest_layer(ws_).close();
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

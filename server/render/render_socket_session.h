@@ -29,7 +29,7 @@
 #include "server/render/render_service.h"
 #include "server/stream/rate_control.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class RenderSocketSession : public StoppableSession,
                             public std::enable_shared_from_this<RenderSocketSession> {
@@ -88,4 +88,4 @@ class RenderSocketSession : public StoppableSession,
     bool accepted_ = false, stopAfterAccept_ = false;  ///< a stop waits for the handshake
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

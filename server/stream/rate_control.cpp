@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 // Weight of the newest goodput sample: half-life of about two frames, so
@@ -53,4 +53,4 @@ std::optional<double> RateControl::frameBytes() const {
     return std::min(goodput_ * intervalS_, kMaxGrowth * largestFrame_);
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

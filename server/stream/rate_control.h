@@ -10,7 +10,7 @@
 #include <deque>
 #include <optional>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class RateControl {
   public:
@@ -54,4 +54,4 @@ class RateControl {
     std::deque<AckEvent> acks_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -11,7 +11,7 @@
 #include "server/stream/stream_limits.h"
 #include "server/stream/stream_metrics.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct StreamContext {
     HttpContext& http;
@@ -21,4 +21,4 @@ struct StreamContext {
     uint64_t maxSamples;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cstdint>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct StreamLimits {
     /// `hello` must come within streamIdleTimeout of the upgrade, and an ack
@@ -22,4 +22,4 @@ struct StreamLimits {
     uint64_t dropStreamAfterFrames = 0;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -2,7 +2,7 @@
 
 #include "server/net/metrics_text.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void StreamMetrics::done(std::string_view reason) {
     std::lock_guard lock(mutex_);
@@ -65,4 +65,4 @@ void StreamMetrics::text(std::string& out) const {
                     "code", errors_);
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

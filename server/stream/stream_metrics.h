@@ -10,7 +10,7 @@
 #include <string>
 #include <string_view>
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class StreamMetrics {
   public:
@@ -42,4 +42,4 @@ class StreamMetrics {
     std::map<std::string, uint64_t> errors_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -5,7 +5,7 @@
 #include "server/net/json_error.h"
 #include "server/stream/stream_session.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 using beast_http::status;
@@ -42,4 +42,4 @@ void addStreamRoutes(Router& router, const VolumeAccess& access, StreamContext& 
                                                        "application/json"});
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -8,8 +8,8 @@
 #include "server/net/router.h"
 #include "server/stream/stream_context.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 void addStreamRoutes(Router& router, const VolumeAccess& access, StreamContext& context);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

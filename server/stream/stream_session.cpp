@@ -10,7 +10,7 @@
 #include "core/cloud/chunk_schedule.h"
 #include "server/net/json_error.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
@@ -641,4 +641,4 @@ void StreamSession::checkDeadlines() {
                                           " s while frames were unacknowledged");
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -32,7 +32,7 @@
 #include "server/stream/rate_control.h"
 #include "server/stream/stream_context.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class StreamSession : public StoppableSession, public std::enable_shared_from_this<StreamSession> {
   public:
@@ -124,4 +124,4 @@ class StreamSession : public StoppableSession, public std::enable_shared_from_th
     std::string closeReason_, closeDetail_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -33,10 +33,10 @@ TEST(StreamUrl, RefusesWhatIsNotAVolumeUrl) {
         EXPECT_THROW(StreamUrl::parse(bad), ArgumentError) << bad;
 }
 
-using Clock = http::RateControl::Clock;
+using Clock = server::RateControl::Clock;
 
 TEST(RateControl, FirstFrameWaitsForAnAckThenFramesFollowTheGoodput) {
-    http::RateControl rate(250.0);
+    server::RateControl rate(250.0);
     EXPECT_FALSE(rate.frameBytes());
     // A link of 1 MB/s: frames of 100 KB acknowledged every 100 ms.
     const Clock::time_point t0 = Clock::now();
@@ -54,7 +54,7 @@ TEST(RateControl, FirstFrameWaitsForAnAckThenFramesFollowTheGoodput) {
 }
 
 TEST(RateControl, GrowthIsCappedAndAcksOfSeveralFramesCountOnce) {
-    http::RateControl rate(1000.0);
+    server::RateControl rate(1000.0);
     const Clock::time_point t0 = Clock::now();
     rate.sent(0, 1000, t0);
     rate.sent(1, 1000, t0);

@@ -52,7 +52,7 @@ class StreamLoad : public ServerFixture {
 };
 
 TEST_F(StreamLoad, HealthyClientsFinishWhileOneDiesAndOneStopsReading) {
-    http::ServerLimits limits = testLimits();
+    server::ServerLimits limits = testLimits();
     limits.streamIdleTimeout = 2s;  // the ack deadline that ends the reader that stopped
     startServer(limits);
     const uint64_t window = limits.streamMaxUnackedFrames;

@@ -43,7 +43,7 @@ inline void writeNrrdVolume(const std::filesystem::path& dir, const std::string&
 /// chunk of the server's default chunk sizes, at most the whole cloud.
 inline uint64_t wholeChunkEnd(uint64_t cloudSamples, uint64_t budget) {
     CloudHeader h;
-    const ChunkSizes sizes = ChunkSizes::parse(http::kDefaultChunkSizes, "chunks");
+    const ChunkSizes sizes = ChunkSizes::parse(server::kDefaultChunkSizes, "chunks");
     h.sampleCount = cloudSamples;
     h.chunkSamples = sizes.chunkSamples;
     h.chunkSchedule = sizes.schedule;
@@ -61,8 +61,8 @@ inline std::string firstFrameFile(const std::filesystem::path& dir) {
 }
 
 /// Server limits short enough for tests of timeouts to run quickly.
-inline http::ServerLimits testLimits() {
-    http::ServerLimits l;
+inline server::ServerLimits testLimits() {
+    server::ServerLimits l;
     l.idleTimeout = std::chrono::milliseconds(1500);
     l.readTimeout = std::chrono::milliseconds(400);
     l.writeTimeout = std::chrono::milliseconds(2000);
@@ -83,8 +83,8 @@ class ServerFixture : public ::testing::Test {
         if (server) server->stop();
     }
 
-    void startServer(http::ServerLimits limits = testLimits()) {
-        http::ServerConfig config;
+    void startServer(server::ServerLimits limits = testLimits()) {
+        server::ServerConfig config;
         config.dataDir = dataDir;
         config.cacheDir = cacheDir;
         config.port = 0;
@@ -92,11 +92,11 @@ class ServerFixture : public ::testing::Test {
         config.render = renderLimits;
         config.webDir = webDir;
         config.ioThreads = ioThreads;
-        log = std::make_unique<http::ServerLog>([this](const std::string& line) {
+        log = std::make_unique<server::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
             logLines.push_back(line);
         });
-        server = std::make_unique<http::HttpServer>(config, *log);
+        server = std::make_unique<server::HttpServer>(config, *log);
         server->start();
         port = server->port();
     }
@@ -147,13 +147,13 @@ class ServerFixture : public ::testing::Test {
         return false;
     }
 
-    http::RenderLimits renderLimits;  ///< for the image endpoints
-    std::filesystem::path webDir;     ///< the viewer's files; empty serves none
+    server::RenderLimits renderLimits;  ///< for the image endpoints
+    std::filesystem::path webDir;       ///< the viewer's files; empty serves none
     int ioThreads = 2;
     TempDir data, cache;
     std::filesystem::path dataDir, cacheDir;
-    std::unique_ptr<http::ServerLog> log;
-    std::unique_ptr<http::HttpServer> server;
+    std::unique_ptr<server::ServerLog> log;
+    std::unique_ptr<server::HttpServer> server;
     uint16_t port = 0;
     std::mutex logMutex;
     std::vector<std::string> logLines;

@@ -42,9 +42,10 @@ std::string checkedHash(const std::string& bytes) {
 std::string expectedHash(const std::filesystem::path& header,
                          const std::map<std::string, std::string>& query) {
     auto volume = openVolume(header);
-    const http::CloudParams p = http::parseCloudParams(query, uint64_t(1) << 30);
+    const server::CloudParams p = server::parseCloudParams(query, uint64_t(1) << 30);
     VolumeInfo info = volume->info();
-    return http::cloudIdentity(info, hashVolume(*volume), p.preprocessOptions(info)).contentHash();
+    return server::cloudIdentity(info, hashVolume(*volume), p.preprocessOptions(info))
+        .contentHash();
 }
 
 using CloudCacheTest = ServerFixture;
@@ -254,7 +255,7 @@ TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud
     const std::map<std::string, std::string> q = {{"samples", "20000"}, {"seed", "9"}};
     const std::string hash = expectedHash(dataDir / "blob.nhdr", q);
     std::filesystem::create_directories(cacheDir / "locks");
-    auto replica = http::FileLock::tryLock(cacheDir / "locks" / (hash + ".lock"));
+    auto replica = server::FileLock::tryLock(cacheDir / "locks" / (hash + ".lock"));
     ASSERT_TRUE(replica);
     startServer();
     const std::string url = "/api/v1/volumes/blob/cloud?samples=20000&seed=9";
@@ -270,7 +271,7 @@ TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud
     // The other replica finishes its build and lets go.
     auto volume = openVolume(dataDir / "blob.nhdr");
     const PreprocessOptions o =
-        http::parseCloudParams(q, 1 << 20).preprocessOptions(volume->info());
+        server::parseCloudParams(q, 1 << 20).preprocessOptions(volume->info());
     saveCloud(cacheDir / "clouds" / (hash + ".mcpc"), preprocess(*volume, o));
     replica.reset();
     EXPECT_EQ(waitForCloud(url)["state"], "ready");
@@ -279,13 +280,13 @@ TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud
 }
 
 TEST_F(CloudCacheTest, AFullJobQueueAnswers503) {
-    http::ServerLimits limits = testLimits();
+    server::ServerLimits limits = testLimits();
     limits.jobQueueLimit = 1;
     startServer(limits);
     // Hold the first job at its lock so that the worker stays busy.
     const std::map<std::string, std::string> q = {{"samples", "1000"}, {"seed", "1"}};
-    auto held = http::FileLock::tryLock(cacheDir / "locks" /
-                                        (expectedHash(dataDir / "blob.nhdr", q) + ".lock"));
+    auto held = server::FileLock::tryLock(cacheDir / "locks" /
+                                          (expectedHash(dataDir / "blob.nhdr", q) + ".lock"));
     getJson("/api/v1/volumes/blob/cloud?samples=1000&seed=1", 202);  // runs, then waits
     for (int i = 0; i < 500 && metric("mcvr_cloud_jobs{state=\"running\"}") < 1; ++i)
         std::this_thread::sleep_for(std::chrono::milliseconds(10));

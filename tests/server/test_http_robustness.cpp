@@ -119,7 +119,7 @@ TEST_F(Robustness, PipelinedRequestsAreAnsweredInOrder) {
 }
 
 TEST_F(Robustness, ConnectionsOverTheLimitGet503) {
-    http::ServerLimits limits = testLimits();
+    server::ServerLimits limits = testLimits();
     limits.maxConnections = 3;
     startServer(limits);
     std::vector<std::unique_ptr<RawConnection>> held;
@@ -168,7 +168,9 @@ TEST_F(Robustness, ShutdownFinishesTheDownloadInFlight) {
 
 // ---- the executable --------------------------------------------------------
 
-Child startServe(const std::vector<std::string>& args) { return startChild(MCVR_SERVER_EXE, args); }
+Child startServe(const std::vector<std::string>& args) {
+    return startChild(MCVR_SERVER_EXE, args);
+}
 
 class ServeCommand : public ServerFixture, public ::testing::WithParamInterface<int> {};
 

@@ -19,7 +19,7 @@
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/test_volumes.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 int statusOf(const std::string& target) {
@@ -208,4 +208,4 @@ TEST(ServerMetrics, PrometheusTextWithCumulativeHistogram) {
 }
 
 }  // namespace
-}  // namespace mcvr::http
+}  // namespace mcvr::server

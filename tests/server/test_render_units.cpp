@@ -9,7 +9,7 @@
 #include "server/render/render_params.h"
 #include "server/render/render_queue.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 std::shared_ptr<const RenderedImage> imageOf(size_t bytes) {
@@ -112,4 +112,4 @@ TEST(RenderParams, CanonicalFormIgnoresSpellingButNotValues) {
 }
 
 }  // namespace
-}  // namespace mcvr::http
+}  // namespace mcvr::server
