@@ -12,10 +12,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "core/cloud/cloud_header.h"
-#include "core/cloud/image_target.h"
-#include "core/sampling/preprocess.h"
 #include "protocol/cloud_id.h"
+#include "protocol/cloud_params.h"
 #include "protocol/limits.h"
 #include "protocol/stop_rule.h"
 #include "protocol/version.h"
@@ -27,25 +25,6 @@ struct Hello {
     int64_t protocol = kProtocolVersion;
     std::string client;  ///< name and version, printable ASCII ("mcvr-client/0.1.0")
     bool operator==(const Hello&) const = default;
-};
-
-/// A cloud named by its volume and preprocessing parameters: with the
-/// volume's content hash, the key of the server's cloud cache.
-struct CloudParams {
-    std::string volume;  ///< the volume's name in the server's catalogue
-    uint64_t samples = PreprocessOptions{}.samples;
-    SamplingMethod method = SamplingMethod::MonteCarlo;
-    KernelType kernel = KernelType::Tent;
-    uint64_t seed = kDefaultSeed;
-    /// Version 2: the cloud with normals, which shaded images are drawn from.
-    bool normals = false;
-    /// Version 2: the largest image the cloud is for, from which the server
-    /// derives its set-coding precision (precisionForImages); absent, the
-    /// server's default precision.
-    std::optional<ImageTarget> image = std::nullopt;
-    /// Whether the parameters use a field version 1 lacks.
-    bool needsVersion2() const { return normals || image.has_value(); }
-    bool operator==(const CloudParams&) const = default;
 };
 
 /// Which cloud to stream: by content hash, by volume and parameters, or by

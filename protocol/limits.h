@@ -6,7 +6,7 @@
 #include <cstdint>
 
 #include "core/cloud/cloud_format.h"
-#include "core/render/camera.h"
+#include "core/render/view.h"
 
 namespace mcvr::protocol {
 

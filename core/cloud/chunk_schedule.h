@@ -40,6 +40,7 @@ struct ChunkSizes {
     static ChunkSizes parse(std::string_view text, std::string_view option);
     /// The sizes written back in the first of those forms that fits.
     std::string toString() const;
+    bool operator==(const ChunkSizes&) const = default;
 };
 
 }  // namespace mcvr

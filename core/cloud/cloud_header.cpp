@@ -1,5 +1,6 @@
 #include "core/cloud/cloud_header.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -35,6 +36,13 @@ SamplingMethod parseMethod(const std::string& name) {
     if (name == "qmc") return SamplingMethod::QuasiMonteCarlo;
     if (name == "hybrid") return SamplingMethod::Hybrid;
     throw ArgumentError("unknown sampling method '" + name + "': expected mc, qmc or hybrid");
+}
+
+uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested) {
+    if (method == SamplingMethod::MonteCarlo) return requested;
+    if (requested <= 1) return 1;
+    const int m = static_cast<int>(std::lround(std::log2(double(requested) + 1.0)));
+    return (uint64_t(1) << std::clamp(m, 1, 62)) - 1;
 }
 
 std::string encodingName(PositionEncoding e) {

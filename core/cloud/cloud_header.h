@@ -21,6 +21,17 @@ enum class SamplingMethod { MonteCarlo, QuasiMonteCarlo, Hybrid };
 std::string methodName(SamplingMethod m);  ///< "mc", "qmc", "hybrid"
 SamplingMethod parseMethod(const std::string& name);
 
+/// The seed used when none is given, so that default clouds are reproducible.
+inline constexpr uint64_t kDefaultSeed = 20030101;
+/// The samples a cloud holds when none are asked for: 16M, which keeps a
+/// 256^2 X-ray image within about one gray level (Eq. 17).
+inline constexpr uint64_t kDefaultCloudSamples = uint64_t(1) << 24;
+
+/// The sample count a method produces for a request: Monte Carlo takes any
+/// count; quasi-Monte Carlo and hybrid take M = 2^m - 1 (the base-2 ordering
+/// of Sec. 6 needs it), with m the nearest on a log scale.
+uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested);
+
 /// How sample positions are stored in a chunk.
 enum class PositionEncoding {
     UNorm16,  ///< three uint16 per sample over the frame box (6 bytes)

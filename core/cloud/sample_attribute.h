@@ -9,6 +9,10 @@
 
 namespace mcvr {
 
+/// The normals shaded images are drawn from (core/shading/normal_pass.h
+/// writes them; normal_encoding.h holds the 16-bit octahedral code).
+inline constexpr const char* kNormalAttribute = "normal_oct16";
+
 /// Bytes per sample of a known attribute:
 ///   "normal_oct16"  2  octahedral unit normal, 8 + 8 bits
 ///   "normal_oct32"  4  octahedral unit normal, 16 + 16 bits (little-endian)

@@ -3,8 +3,10 @@ target_sources(mcvr_core PRIVATE
   accumulator.cpp
   bare_loop.cpp
   camera.cpp
+  image_format.cpp
   image_metrics.cpp
   image_quantization.cpp
   pixel_map.cpp
+  view.cpp
   view_budget.cpp)
 target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

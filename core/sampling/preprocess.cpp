@@ -14,13 +14,6 @@
 
 namespace mcvr {
 
-uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested) {
-    if (method == SamplingMethod::MonteCarlo) return requested;
-    if (requested <= 1) return 1;
-    const int m = static_cast<int>(std::lround(std::log2(double(requested) + 1.0)));
-    return (uint64_t(1) << std::clamp(m, 1, 62)) - 1;
-}
-
 int64_t slicesPerSlab(const VolumeInfo& info, size_t slabBytes) {
     // A slab costs its floats plus, at most, a 12-byte CDF entry per voxel.
     const int64_t perSlice = info.sliceVoxels() * 16;

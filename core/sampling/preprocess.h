@@ -15,9 +15,6 @@
 
 namespace mcvr {
 
-/// The seed used when none is given, so that default clouds are reproducible.
-inline constexpr uint64_t kDefaultSeed = 20030101;
-
 /// The revision of the samplers' definitions, recorded in every cloud
 /// (CloudHeader::samplerRevision) and part of its id. Raise it with any
 /// change that moves a sample drawn for the same options, even by a
@@ -29,7 +26,7 @@ inline constexpr uint32_t kSamplerRevision = 1;
 struct PreprocessOptions {
     SamplingMethod method = SamplingMethod::MonteCarlo;
     KernelType kernel = KernelType::Tent;
-    uint64_t samples = uint64_t(1) << 24;  ///< requested; see roundedSampleCount
+    uint64_t samples = kDefaultCloudSamples;  ///< requested; see roundedSampleCount
     uint64_t seed = kDefaultSeed;
     PositionEncoding positions = PositionEncoding::UNorm16;
     uint32_t chunkSamples = 65536;
@@ -49,11 +46,6 @@ struct PreprocessOptions {
     /// Called with a phase name ("scan", "sample") and the fraction done.
     std::function<void(const std::string& phase, double fraction)> progress;
 };
-
-/// The sample count a method produces for a request: Monte Carlo takes any
-/// count; quasi-Monte Carlo and hybrid take M = 2^m - 1 (the base-2 ordering
-/// of Sec. 6 needs it), with m the nearest on a log scale.
-uint64_t roundedSampleCount(SamplingMethod method, uint64_t requested);
 
 /// Mass of each z-slice (sum of its samples) and of the whole volume: the
 /// first pass of every sampler, and the z-marginal of the QMC sampler.

@@ -11,12 +11,10 @@
 #include <functional>
 
 #include "core/cloud/point_cloud.h"
+#include "core/cloud/sample_attribute.h"
 #include "core/volume/slab_source.h"
 
 namespace mcvr {
-
-/// The attribute the pass writes: normal_encoding.h's 16-bit octahedral code.
-inline constexpr const char* kNormalAttribute = "normal_oct16";
 
 struct NormalPassOptions {
     /// Bound on the bytes of volume data held at once (density and

@@ -21,8 +21,7 @@ std::string WebAssets::mediaType(const std::string& name) {
 
 Response WebAssets::serve(const std::string& name, const Request& request) const {
     const auto notFound = [&] {
-        return HttpError(beast_http::status::not_found, "not_found",
-                         "no viewer file " + name + " in the web folder");
+        return HttpError(ApiError::NotFound, "no viewer file " + name + " in the web folder");
     };
     // The catalogue's rule for names: no slash, no leading dot.
     if (!VolumeCatalogue::isSafeName(name)) throw notFound();

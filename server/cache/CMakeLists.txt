@@ -5,8 +5,9 @@ add_library(mcvr_cache STATIC
   chunk_file.cpp
   cloud_cache.cpp
   cloud_download.cpp
-  cloud_params.cpp
+  cloud_identity.cpp
   cloud_routes.cpp
   file_lock.cpp
   job_queue.cpp)
-target_link_libraries(mcvr_cache PUBLIC mcvr_catalogue mcvr_net mcvr_core PRIVATE mcvr_warnings)
+target_link_libraries(mcvr_cache PUBLIC mcvr_catalogue mcvr_net mcvr_protocol mcvr_core
+  PRIVATE mcvr_warnings)

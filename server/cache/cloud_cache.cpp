@@ -30,7 +30,7 @@ struct CloudCache::Job {
     std::string key;
     bool checkOnly = false;
     std::optional<CatalogueVolume> volume;
-    CloudParams params;
+    protocol::CloudParams params;
     std::string volumeHash;
     std::string hash;
     State state = State::Building;
@@ -111,9 +111,9 @@ std::optional<CloudFile> CloudCache::verifiedLocked(const std::string& hash) {
 std::shared_ptr<CloudCache::Job> CloudCache::submitLocked(std::shared_ptr<Job> job) {
     if (stopping_ || !queue_.trySubmit([this, job] { run(job); })) {
         ++metrics_.jobsRejected;
-        HttpError busy(beast_http::status::service_unavailable, "busy",
-                       "the preprocessing queue is full (" + std::to_string(options_.queueLimit) +
-                           " jobs waiting): try again shortly");
+        HttpError busy(ApiError::Busy, "the preprocessing queue is full (" +
+                                           std::to_string(options_.queueLimit) +
+                                           " jobs waiting): try again shortly");
         busy.retryAfter = 5;
         throw busy;
     }
@@ -124,10 +124,10 @@ std::shared_ptr<CloudCache::Job> CloudCache::submitLocked(std::shared_ptr<Job> j
     return job;
 }
 
-CloudStatus CloudCache::request(const CatalogueVolume& volume, const CloudParams& params,
+CloudStatus CloudCache::request(const CatalogueVolume& volume, const protocol::CloudParams& params,
                                 bool build) {
     const std::optional<std::string> volumeHash = hashes_.find(volume);
-    const PreprocessOptions options = params.preprocessOptions(volume.info);
+    const PreprocessOptions options = preprocessOptions(params, volume.info);
     const std::string hash =
         volumeHash
             ? cloudIdentity(volume.info, *volumeHash, options, params.attributes()).contentHash()
@@ -269,7 +269,7 @@ std::string CloudCache::hashVolume(Job& job) {
 void CloudCache::build(Job& job) {
     if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
     const CatalogueVolume& v = *job.volume;
-    PreprocessOptions options = job.params.preprocessOptions(v.info);
+    PreprocessOptions options = preprocessOptions(job.params, v.info);
     const std::string hash =
         cloudIdentity(v.info, job.volumeHash, options, job.params.attributes()).contentHash();
     {

@@ -26,7 +26,7 @@
 #include <string_view>
 
 #include "server/cache/cache_metrics.h"
-#include "server/cache/cloud_params.h"
+#include "server/cache/cloud_identity.h"
 #include "server/cache/job_queue.h"
 #include "server/catalogue/file_stamp.h"
 #include "server/catalogue/volume_catalogue.h"
@@ -70,7 +70,8 @@ class CloudCache {
     /// Describes the cloud of `volume` with `params`; when it is not ready
     /// and `build` is set, starts its job or joins the one running. Throws
     /// HttpError 503 when the job queue is full.
-    CloudStatus request(const CatalogueVolume& volume, const CloudParams& params, bool build);
+    CloudStatus request(const CatalogueVolume& volume, const protocol::CloudParams& params,
+                        bool build);
 
     /// The checked file of the cloud `hash`, if there is one. An unchecked
     /// file found for it starts a check and gives `*checking` = true.

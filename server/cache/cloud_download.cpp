@@ -51,7 +51,7 @@ Response cloudDownload(const Request& request, const std::string& hash, const Cl
     OpenFile opened(file.path);
     const uint64_t size = opened.size();
     if (size != file.stamp.size) {
-        HttpError changed(beast_http::status::service_unavailable, "not_ready",
+        HttpError changed(ApiError::NotReady,
                           "the cloud " + hash + " changed on disk and is being checked again");
         changed.retryAfter = 1;
         throw changed;
@@ -63,10 +63,10 @@ Response cloudDownload(const Request& request, const std::string& hash, const Cl
     if (rangeField != request.end() && (ifRange == request.end() || ifRange->value() == etag))
         range = parseRange(rangeField->value(), size);
     if (range.kind == RangeRequest::Kind::Unsatisfiable) {
-        StringResponse r = errorResponse(
-            beast_http::status::range_not_satisfiable, "range_not_satisfiable",
-            "the range '" + std::string(rangeField->value()) + "' holds no byte of the " +
-                std::to_string(size) + "-byte cloud " + hash);
+        StringResponse r = errorResponse(ApiError::RangeNotSatisfiable,
+                                         "the range '" + std::string(rangeField->value()) +
+                                             "' holds no byte of the " + std::to_string(size) +
+                                             "-byte cloud " + hash);
         r.set(beast_http::field::content_range, "bytes */" + std::to_string(size));
         return r;
     }

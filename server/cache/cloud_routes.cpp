@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "protocol/cloud_query.h"
 #include "server/cache/cloud_download.h"
 #include "server/net/json_error.h"
 
@@ -11,16 +12,7 @@ namespace {
 using beast_http::status;
 using nlohmann::json;
 
-bool buildFlag(const RouteRequest& r) {
-    auto it = r.target.query.find("build");
-    if (it == r.target.query.end()) return true;
-    if (it->second == "1" || it->second == "true") return true;
-    if (it->second == "0" || it->second == "false") return false;
-    throw HttpError(status::bad_request, "bad_parameter",
-                    "parameter 'build': '" + it->second + "'; expected 1, 0, true or false");
-}
-
-json statusJson(const CatalogueVolume& v, const CloudParams& p, const CloudStatus& s) {
+json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const CloudStatus& s) {
     json body = {
         {"volume", v.name},
         {"params",
@@ -31,7 +23,7 @@ json statusJson(const CatalogueVolume& v, const CloudParams& p, const CloudStatu
           {"normals", p.normals},
           {"chunks", p.chunks.toString()},
           {"coding", codingName(p.coding)},
-          {"precision", p.coding == ChunkCoding::Set ? json(p.preprocessOptions(v.info).precision)
+          {"precision", p.coding == ChunkCoding::Set ? json(preprocessOptions(p, v.info).precision)
                                                      : json(nullptr)}}},
         {"state", stateName(s.state)},
         {"progress", s.progress},
@@ -47,12 +39,11 @@ json statusJson(const CatalogueVolume& v, const CloudParams& p, const CloudStatu
 Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t maxSamples,
                       const RouteRequest& r) {
     const CatalogueVolume v = access.open(r.params[0], r.request);
-    const CloudParams params = parseCloudParams(r.target.query, maxSamples);
-    const CloudStatus s = clouds.request(v, params, buildFlag(r));
+    const protocol::CloudParams params = protocol::parseCloudQuery(r.target.query, maxSamples);
+    const CloudStatus s = clouds.request(v, params, protocol::parseBuildFlag(r.target.query));
     if (s.state == CloudStatus::State::Failed)
-        throw HttpError(
-            status::internal_server_error, "build_failed",
-            "preprocessing " + v.name + " (" + params.canonical() + ") failed: " + s.error);
+        throw HttpError(ApiError::BuildFailed, "preprocessing " + v.name + " (" +
+                                                   params.canonical() + ") failed: " + s.error);
     // 202: accepted and under way; the client polls the same URL.
     return jsonResponse(s.state == CloudStatus::State::Building ? status::accepted : status::ok,
                         statusJson(v, params, s));
@@ -65,17 +56,16 @@ Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t m
 Response downloadCloud(CloudCache& clouds, const RouteRequest& r) {
     const std::string& hash = r.params[0];
     if (!CloudCache::isHash(hash))
-        throw HttpError(status::bad_request, "bad_hash",
+        throw HttpError(ApiError::BadHash,
                         "'" + hash + "' is not a cloud hash: 32 lower-case hex digits");
     bool checking = false;
     const auto file = clouds.find(hash, &checking);
     if (file) return cloudDownload(r.request, hash, *file);
     if (!checking)
-        throw HttpError(status::not_found, "not_found",
-                        "no cloud " + hash +
-                            " in the cache (request it through "
-                            "/api/v1/volumes/NAME/cloud)");
-    HttpError wait(status::service_unavailable, "not_ready",
+        throw HttpError(ApiError::NotFound, "no cloud " + hash +
+                                                " in the cache (request it through "
+                                                "/api/v1/volumes/NAME/cloud)");
+    HttpError wait(ApiError::NotReady,
                    "the cloud " + hash + " is being built or checked: try again shortly");
     wait.retryAfter = 1;
     throw wait;

@@ -7,12 +7,12 @@ namespace mcvr::server {
 CatalogueVolume VolumeAccess::open(const std::string& name, const Request& request) const {
     using beast_http::status;
     if (!VolumeCatalogue::isSafeName(name))
-        throw HttpError(status::bad_request, "bad_name",
+        throw HttpError(ApiError::BadName,
                         "'" + name + "' is not a volume name: names are 1 to 128 letters, " +
                             "digits, '.', '_' or '-', not starting with '.'");
     auto v = catalogue_.find(name);
     if (!v)
-        throw HttpError(status::not_found, "not_found",
+        throw HttpError(ApiError::NotFound,
                         "no volume named '" + name + "' (GET /api/v1/volumes lists them)");
     tokens_.check(v->name, request);
     return *v;

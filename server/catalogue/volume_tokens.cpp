@@ -73,12 +73,12 @@ void VolumeTokens::check(const std::string& volume, const Request& request) cons
     if (allows(volume, request)) return;
     if (!bearerToken(request)) {
         HttpError e(
-            beast_http::status::unauthorized, "unauthorized",
+            ApiError::Unauthorized,
             "the volume '" + volume + "' needs a bearer token (Authorization: Bearer TOKEN)");
         e.challenge = "Bearer realm=\"mcvr\"";
         throw e;
     }
-    throw HttpError(beast_http::status::forbidden, "forbidden",
+    throw HttpError(ApiError::Forbidden,
                     "the bearer token given does not open the volume '" + volume + "'");
 }
 

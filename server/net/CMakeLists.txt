@@ -11,10 +11,9 @@ add_library(mcvr_net STATIC
   json_error.cpp
   listener.cpp
   metrics_text.cpp
-  query_parameter.cpp
   request_target.cpp
   router.cpp
   server_log.cpp
   session_registry.cpp)
-target_link_libraries(mcvr_net PUBLIC mcvr_core Boost::headers Threads::Threads
+target_link_libraries(mcvr_net PUBLIC mcvr_core mcvr_protocol Boost::headers Threads::Threads
   nlohmann_json::nlohmann_json PRIVATE mcvr_warnings)

@@ -90,7 +90,7 @@ void HttpSession::stop() {
 
 void HttpSession::refuse(tcp::socket& socket, HttpMetrics& metrics) {
     const StringResponse res =
-        errorResponse(beast_http::status::service_unavailable, "too_many_connections",
+        errorResponse(ApiError::TooManyConnections,
                       "the server has reached its connection limit: try again shortly", 11, false);
     std::ostringstream text;
     text << res;
@@ -135,9 +135,8 @@ void HttpSession::onRead(beast::error_code ec) {
     Router::Result result = router_.dispatch(request);
     if (result.takeover) {
         if (stopping_) {
-            result.response =
-                errorResponse(beast_http::status::service_unavailable, "shutting_down",
-                              "the server is shutting down", request.version(), false);
+            result.response = errorResponse(ApiError::ShuttingDown, "the server is shutting down",
+                                            request.version(), false);
         } else {
             // The connection is the route's from here: this session ends
             // without closing it (closed_ keeps close() from touching it).
@@ -183,24 +182,21 @@ void HttpSession::reject(beast::error_code ec) {
                                         : "no request within the idle timeout");
     if (ec.category() != beast_http::make_error_code(error::bad_method).category())
         return close("error", ec.message());
-    auto status = beast_http::status::bad_request;
-    std::string code = "bad_request";
+    ApiError code = ApiError::BadRequest;
     std::string message = "malformed request: " + ec.message();
     if (ec == error::header_limit || ec == error::buffer_overflow) {
-        status = beast_http::status::request_header_fields_too_large;
-        code = "header_too_large";
+        code = ApiError::HeaderTooLarge;
         message = "the request header is larger than this server's limit of " +
                   std::to_string(context_.limits.headerLimit) + " bytes";
     } else if (ec == error::body_limit) {
-        status = beast_http::status::payload_too_large;
-        code = "body_too_large";
+        code = ApiError::BodyTooLarge;
         message = "the request body is larger than this server's limit of " +
                   std::to_string(context_.limits.bodyLimit) + " bytes";
     }
     parser_.reset();
     buffer_.consume(buffer_.size());  // what follows a bad request cannot be trusted
-    respond(errorResponse(status, code, message, 11, false), "malformed", true);
-    out_->closeReason = code;
+    respond(errorResponse(code, message, 11, false), "malformed", true);
+    out_->closeReason = std::string(protocol::apiErrorName(code));
     out_->closeDetail = message;
     writeSome();
 }

@@ -13,7 +13,7 @@ int hexValue(char c) {
 }
 
 [[noreturn]] void badTarget(const std::string& message) {
-    throw HttpError(beast_http::status::bad_request, "bad_target", message);
+    throw HttpError(ApiError::BadTarget, message);
 }
 
 std::string checkedSegment(std::string_view raw) {
@@ -34,8 +34,7 @@ void addParameter(RequestTarget& t, std::string_view pair) {
     std::string value =
         eq == std::string_view::npos ? "" : percentDecode(pair.substr(eq + 1), true);
     if (!t.query.emplace(key, std::move(value)).second)
-        throw HttpError(beast_http::status::bad_request, "bad_parameter",
-                        "the query parameter '" + key + "' is given twice");
+        throw HttpError(ApiError::BadParameter, "the query parameter '" + key + "' is given twice");
 }
 
 }  // namespace

@@ -79,7 +79,7 @@ Response Router::call(const Route& route, const Request& request, const RequestT
     const auto method = request.method();
     if (method != beast_http::verb::get && method != beast_http::verb::head) {
         StringResponse r =
-            errorResponse(beast_http::status::method_not_allowed, "method_not_allowed",
+            errorResponse(ApiError::MethodNotAllowed,
                           "method " + std::string(request.method_string()) + " is not allowed on " +
                               route.pattern + ": use GET or HEAD");
         r.set(beast_http::field::allow, "GET, HEAD");
@@ -103,17 +103,14 @@ Response Router::call(const Route& route, const Request& request, const RequestT
 }
 
 Router::Result Router::dispatch(const Request& request) const {
-    Result result{errorResponse(beast_http::status::internal_server_error, "internal", ""),
-                  "unmatched",
-                  {},
-                  {}};
+    Result result{errorResponse(ApiError::Internal, ""), "unmatched", {}, {}};
     try {
         const RequestTarget target = parseTarget(request.target());
         const Route* found = nullptr;
         for (const Route& r : routes_)
             if (!found && match(r.segments, target.segments)) found = &r;
         if (!found)
-            throw HttpError(beast_http::status::not_found, "not_found",
+            throw HttpError(ApiError::NotFound,
                             "no such resource: " + std::string(targetPath(request.target())));
         result.route = found->pattern;
         result.response = call(*found, request, target, &result.takeover, &result.deferred);

@@ -1,7 +1,6 @@
 # mcvr_render: images for thin clients: the render service with its queue
 # and caches, progressive images (multipart and WebSocket) and IIIF.
 add_library(mcvr_render STATIC
-  iiif_request.cpp
   iiif_route.cpp
   image_cache.cpp
   loaded_clouds.cpp
@@ -14,5 +13,5 @@ add_library(mcvr_render STATIC
   render_route.cpp
   render_service.cpp
   render_socket_session.cpp)
-target_link_libraries(mcvr_render PUBLIC mcvr_stream mcvr_cache mcvr_catalogue mcvr_net
+target_link_libraries(mcvr_render PUBLIC mcvr_stream mcvr_cache mcvr_catalogue mcvr_net mcvr_protocol
   PRIVATE mcvr_warnings mcvr_image_io)

@@ -2,8 +2,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "protocol/iiif_request.h"
 #include "server/net/json_error.h"
-#include "server/render/iiif_request.h"
 
 namespace mcvr::server {
 namespace {
@@ -25,19 +25,20 @@ std::string serviceId(const RouteRequest& r) {
 }
 
 // The identifier's volume, if the caller may see it (VolumeAccess throws otherwise).
-CatalogueVolume identified(const VolumeAccess& access, const RouteRequest& r, IiifIdentifier* id) {
+CatalogueVolume identified(const VolumeAccess& access, const RouteRequest& r,
+                           protocol::IiifIdentifier* id) {
     if (!r.target.query.empty())
-        throw HttpError(beast_http::status::bad_request, "bad_parameter",
-                        "IIIF image requests take no query parameters");
-    *id = parseIiifIdentifier(r.params[0]);
+        throw HttpError(ApiError::BadParameter, "IIIF image requests take no query parameters");
+    *id = protocol::parseIiifIdentifier(r.params[0]);
     return access.open(id->volume, r.request);
 }
 
 Response info(const VolumeAccess& access, RenderService& renders, const RouteRequest& r) {
-    IiifIdentifier id;
+    protocol::IiifIdentifier id;
     identified(access, r, &id);
-    StringResponse res = jsonResponse(
-        beast_http::status::ok, iiifInfo(serviceId(r), renders.limits()), r.request.version());
+    StringResponse res = jsonResponse(beast_http::status::ok,
+                                      protocol::iiifInfo(serviceId(r), imageCaps(renders.limits())),
+                                      r.request.version());
     res.set(beast_http::field::content_type,
             "application/ld+json;profile=\"http://iiif.io/api/image/3/context.json\"");
     res.set(beast_http::field::cache_control, "public, max-age=3600");
@@ -50,10 +51,10 @@ void crossOriginAny(Response& response) {
 
 std::variant<Response, Deferred> image(const VolumeAccess& access, RenderService& renders,
                                        const RouteRequest& r) {
-    IiifIdentifier id;
+    protocol::IiifIdentifier id;
     const CatalogueVolume volume = identified(access, r, &id);
-    const RenderParams params =
-        iiifRenderParams(id, r.params[1], r.params[2], r.params[3], r.params[4], renders.limits());
+    const RenderParams params{protocol::iiifImageQuery(id, r.params[1], r.params[2], r.params[3],
+                                                       r.params[4], imageCaps(renders.limits()))};
     auto answer = renders.answer(volume, params, r.request);
     if (auto* now = std::get_if<Response>(&answer)) {
         crossOriginAny(*now);
@@ -68,7 +69,7 @@ std::variant<Response, Deferred> image(const VolumeAccess& access, RenderService
 }
 
 Response base(const VolumeAccess& access, const RouteRequest& r) {
-    IiifIdentifier id;
+    protocol::IiifIdentifier id;
     identified(access, r, &id);
     EmptyResponse res{beast_http::status::see_other, r.request.version()};
     res.set(beast_http::field::location, serviceId(r) + "/info.json");

@@ -60,7 +60,7 @@ void ProgressiveSession::start() {
     net::dispatch(stream_.get_executor(), [self = shared_from_this()] {
         self->watchPeer();
         if (self->renders_.submitProgressive([self] { self->run(); })) return;
-        HttpError busy(beast_http::status::service_unavailable, "busy",
+        HttpError busy(ApiError::Busy,
                        "every progressive stream worker is taken and the queue is full: "
                        "try again shortly");
         busy.retryAfter = 1;
@@ -84,8 +84,7 @@ void ProgressiveSession::run() {
     } catch (const HttpError& e) {
         net::post(stream_.get_executor(), [self = shared_from_this(), e] { self->fail(e); });
     } catch (const std::exception& e) {
-        const HttpError internal(beast_http::status::internal_server_error, "internal",
-                                 std::string("internal error: ") + e.what());
+        const HttpError internal(ApiError::Internal, std::string("internal error: ") + e.what());
         net::post(stream_.get_executor(),
                   [self = shared_from_this(), internal] { self->fail(internal); });
     }

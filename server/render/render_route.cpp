@@ -56,7 +56,7 @@ std::variant<Response, Takeover> renderSocket(const VolumeAccess& access, HttpCo
                                               const RouteRequest& r) {
     const CatalogueVolume volume = access.open(r.params[0], r.request);
     if (!boost::beast::websocket::is_upgrade(r.request))
-        throw HttpError(beast_http::status::upgrade_required, "upgrade_required",
+        throw HttpError(ApiError::UpgradeRequired,
                         "/render/ws is a WebSocket: send the upgrade request (or use "
                         "/render/stream for a multipart stream)");
     const Request upgrade = r.request;

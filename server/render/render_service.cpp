@@ -23,7 +23,7 @@ constexpr const char* kCacheControl = "public, max-age=3600";
 constexpr uint64_t kDeadlineBlock = uint64_t(1) << 20;
 
 [[noreturn]] void deadlinePassed(const RenderLimits& limits) {
-    HttpError e(status::service_unavailable, "deadline_exceeded",
+    HttpError e(ApiError::DeadlineExceeded,
                 "the render did not finish within the server's " +
                     std::to_string(limits.deadline.count()) +
                     " ms deadline (--render-deadline): ask for fewer samples or pixels, or "
@@ -82,19 +82,18 @@ RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, Ren
                     size_t(std::max(1, limits.concurrency)) + limits.queueLimit),
       streamWorkers_(limits.concurrency, limits.queueLimit) {}
 
-std::string RenderService::readyCloud(const CatalogueVolume& volume, const CloudParams& cloud) {
+std::string RenderService::readyCloud(const CatalogueVolume& volume,
+                                      const protocol::CloudParams& cloud) {
     const CloudStatus s = clouds_.request(volume, cloud, true);
     if (s.state == CloudStatus::State::Ready) return s.hash;
     if (s.state == CloudStatus::State::Failed)
-        throw HttpError(
-            status::internal_server_error, "build_failed",
-            "preprocessing " + volume.name + " (" + cloud.canonical() + ") failed: " + s.error);
+        throw HttpError(ApiError::BuildFailed, "preprocessing " + volume.name + " (" +
+                                                   cloud.canonical() + ") failed: " + s.error);
     char progress[16];
     std::snprintf(progress, sizeof progress, "%.0f%%", 100.0 * s.progress);
-    HttpError wait(status::service_unavailable, "not_ready",
-                   "the cloud of " + volume.name + " (" + cloud.canonical() +
-                       ") is being prepared (phase " + s.phase + ", " + progress +
-                       "): try again after Retry-After seconds");
+    HttpError wait(ApiError::NotReady, "the cloud of " + volume.name + " (" + cloud.canonical() +
+                                           ") is being prepared (phase " + s.phase + ", " +
+                                           progress + "): try again after Retry-After seconds");
     wait.retryAfter = 2;
     throw wait;
 }
@@ -103,7 +102,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
                                                        const RenderParams& params,
                                                        const Request& request) {
     const auto deadline = Clock::now() + limits_.deadline;
-    const CloudParams cloud = params.cloud(limits_);
+    const protocol::CloudParams cloud = params.cloud(limits_);
     const std::string hash = readyCloud(volume, cloud);
     const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
     const std::string etag = quoted(hash128Hex(hash + "|" + params.canonical(samples)));
@@ -163,15 +162,15 @@ bool RenderService::admitImage() {
 
 HttpError RenderService::busy() {
     ++metrics_.renderQueueRejected;
-    HttpError e(status::service_unavailable, "busy",
-                "the render queue is full (" + std::to_string(limits_.concurrency) + " running, " +
-                    std::to_string(limits_.queueLimit) + " waiting): try again shortly");
+    HttpError e(ApiError::Busy, "the render queue is full (" + std::to_string(limits_.concurrency) +
+                                    " running, " + std::to_string(limits_.queueLimit) +
+                                    " waiting): try again shortly");
     e.retryAfter = 1;
     return e;
 }
 
 HttpError RenderService::shuttingDown() {
-    HttpError closing(status::service_unavailable, "shutting_down",
+    HttpError closing(ApiError::ShuttingDown,
                       "the server is shutting down: try again once it is back");
     closing.retryAfter = 5;
     return closing;
@@ -192,7 +191,7 @@ RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
 std::shared_ptr<const PointCloud> RenderService::loadCloud(const std::string& hash) {
     const auto file = clouds_.find(hash);
     if (!file) {
-        HttpError gone(status::service_unavailable, "not_ready",
+        HttpError gone(ApiError::NotReady,
                        "the cloud " + hash + " is being checked again: try again shortly");
         gone.retryAfter = 1;
         throw gone;
@@ -217,7 +216,7 @@ std::shared_ptr<const RenderedImage> RenderService::render(const std::string& ha
         image = renderImage(loadCloud(hash), params, samples, deadline, limits_);
     } catch (const HttpError& e) {
         --metrics_.rendersRunning;
-        if (e.code() == "deadline_exceeded") ++metrics_.renderDeadline;
+        if (e.code() == ApiError::DeadlineExceeded) ++metrics_.renderDeadline;
         throw;
     } catch (...) {
         --metrics_.rendersRunning;
@@ -232,7 +231,7 @@ std::shared_ptr<const RenderedImage> RenderService::render(const std::string& ha
 
 ProgressiveStart RenderService::startProgressive(const CatalogueVolume& volume,
                                                  const RenderParams& params) {
-    const CloudParams cloud = params.cloud(limits_);
+    const protocol::CloudParams cloud = params.cloud(limits_);
     ProgressiveStart start;
     start.hash = readyCloud(volume, cloud);
     start.samples = std::min(params.samplesWanted(), cloud.samples);

@@ -88,7 +88,7 @@ class RenderService {
     HttpError busy();
     /// The 503 for a render refused because the server is stopping.
     static HttpError shuttingDown();
-    std::string readyCloud(const CatalogueVolume& volume, const CloudParams& cloud);
+    std::string readyCloud(const CatalogueVolume& volume, const protocol::CloudParams& cloud);
     std::shared_ptr<const RenderedImage> render(const std::string& hash, const RenderParams& params,
                                                 uint64_t samples, Clock::time_point deadline);
 

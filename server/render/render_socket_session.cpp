@@ -1,46 +1,17 @@
 #include "server/render/render_socket_session.h"
 
-#include <map>
-
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/post.hpp>
 #include <boost/beast/core/buffers_to_string.hpp>
-#include <nlohmann/json.hpp>
 
+#include "protocol/parameter_error.h"
+#include "protocol/view_messages.h"
 #include "server/render/render_params.h"
 
 namespace mcvr::server {
 namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
-using nlohmann::json;
-
-namespace {
-
-// A view is a small JSON object; anything larger is not one.
-constexpr size_t kMaxViewBytes = 64 * 1024;
-
-// The render route's query from a view message: strings as they are,
-// numbers in JSON's spelling, anything else a bad parameter.
-std::map<std::string, std::string> viewQuery(const std::string& message) {
-    const json j = json::parse(message, nullptr, false);
-    if (!j.is_object())
-        throw HttpError(beast_http::status::bad_request, "bad_message",
-                        "a view is a JSON object of the render route's parameters");
-    std::map<std::string, std::string> query;
-    for (const auto& [key, value] : j.items()) {
-        if (value.is_string())
-            query[key] = value.get<std::string>();
-        else if (value.is_number())
-            query[key] = value.dump();
-        else
-            throw HttpError(beast_http::status::bad_request, "bad_parameter",
-                            "parameter '" + key + "': expected a number or a string");
-    }
-    return query;
-}
-
-}  // namespace
 
 RenderSocketSession::RenderSocketSession(beast::tcp_stream&& stream, HttpContext& context,
                                          std::chrono::milliseconds idleTimeout,
@@ -64,7 +35,7 @@ void RenderSocketSession::start(Request request) {
     beast::get_lowest_layer(ws_).expires_never();
     ws_.set_option(
         websocket::stream_base::timeout{context_.limits.writeTimeout, idleTimeout_, true});
-    ws_.read_message_max(kMaxViewBytes);
+    ws_.read_message_max(protocol::kMaxViewMessageBytes);
     ws_.async_accept(request, [self = shared_from_this()](beast::error_code ec) {
         if (ec) return self->close("bad_request");
         self->accepted_ = true;
@@ -98,8 +69,8 @@ void RenderSocketSession::onRead(beast::error_code ec) {
     if (ws_.got_text())
         startView(message);
     else
-        sendError(views_, HttpError(beast_http::status::bad_request, "bad_message",
-                                    "a view is a JSON text message, not binary"));
+        sendError(views_,
+                  HttpError(ApiError::BadMessage, "a view is a JSON text message, not binary"));
     read();
 }
 
@@ -114,7 +85,8 @@ void RenderSocketSession::startView(const std::string& message) {
     for (auto it = queue_.begin(); it != queue_.end();)
         it = (it == queue_.begin() && frontBusy) ? std::next(it) : queue_.erase(it);
     try {
-        const RenderParams params = parseRenderParams(viewQuery(message), "", renders_.limits());
+        const RenderParams params =
+            parseRenderParams(protocol::parseViewMessage(message), "", renders_.limits());
         const ProgressiveStart start = renders_.startProgressive(volume_, params);
         std::weak_ptr<RenderSocketSession> weak = weak_from_this();
         producer_ = std::make_shared<ProgressiveProducer>(
@@ -127,7 +99,7 @@ void RenderSocketSession::startView(const std::string& message) {
         auto producer = producer_;
         if (!renders_.submitProgressive(
                 [self = shared_from_this(), producer, view] { self->runView(producer, view); })) {
-            HttpError busy(beast_http::status::service_unavailable, "busy",
+            HttpError busy(ApiError::Busy,
                            "every progressive stream worker is taken and the queue is full: "
                            "send the view again shortly");
             busy.retryAfter = 1;
@@ -135,8 +107,12 @@ void RenderSocketSession::startView(const std::string& message) {
         }
     } catch (const HttpError& e) {
         sendError(view, e);
+    } catch (const protocol::ApiFailure& e) {
+        sendError(view, HttpError(e.code(), e.what()));
+    } catch (const protocol::ParameterError& e) {
+        sendError(view, HttpError(ApiError::BadParameter, e.what()));
     } catch (const ArgumentError& e) {
-        sendError(view, HttpError(beast_http::status::bad_request, "bad_parameter", e.what()));
+        sendError(view, HttpError(ApiError::BadParameter, e.what()));
     }
 }
 
@@ -148,8 +124,7 @@ void RenderSocketSession::runView(std::shared_ptr<ProgressiveProducer> producer,
         net::post(ws_.get_executor(),
                   [self = shared_from_this(), view, e] { self->sendError(view, e); });
     } catch (const std::exception& e) {
-        const HttpError internal(beast_http::status::internal_server_error, "internal",
-                                 std::string("internal error: ") + e.what());
+        const HttpError internal(ApiError::Internal, std::string("internal error: ") + e.what());
         net::post(ws_.get_executor(),
                   [self = shared_from_this(), view, internal] { self->sendError(view, internal); });
     }
@@ -158,23 +133,17 @@ void RenderSocketSession::runView(std::shared_ptr<ProgressiveProducer> producer,
 void RenderSocketSession::enqueueFrame(uint64_t view, std::shared_ptr<const RenderedImage> frame,
                                        bool last) {
     if (closed_ || view != views_) return;  // a frame of a view replaced since
-    const json text = {{"type", "frame"},
-                       {"view", view},
-                       {"frame", ++viewFrames_},
-                       {"samples", frame->samples},
-                       {"estimatedRmse", frame->estimatedRms},
-                       {"last", last},
-                       {"contentType", frame->mediaType},
-                       {"bytes", frame->bytes.size()}};
-    enqueue({std::make_shared<const std::string>(text.dump()), std::move(frame), view});
+    const protocol::ViewFrame message{
+        view, ++viewFrames_,    frame->samples,     frame->estimatedRms,
+        last, frame->mediaType, frame->bytes.size()};
+    enqueue({std::make_shared<const std::string>(protocol::serialize(message)), std::move(frame),
+             view});
 }
 
 void RenderSocketSession::sendError(uint64_t view, const HttpError& error) {
     if (closed_ || view != views_) return;
-    json text = {
-        {"type", "error"}, {"view", view}, {"code", error.code()}, {"message", error.what()}};
-    if (error.retryAfter > 0) text["retryAfter"] = error.retryAfter;
-    enqueue({std::make_shared<const std::string>(text.dump()), nullptr, view});
+    const protocol::ViewError message{view, error.code(), error.what(), error.retryAfter};
+    enqueue({std::make_shared<const std::string>(protocol::serialize(message)), nullptr, view});
 }
 
 void RenderSocketSession::enqueue(Outgoing out) {

@@ -12,7 +12,7 @@ using beast_http::status;
 
 StringResponse upgradeRequired(const std::string& name) {
     StringResponse res = errorResponse(
-        status::upgrade_required, "upgrade_required",
+        ApiError::UpgradeRequired,
         "/api/v1/volumes/" + name +
             "/stream is a WebSocket: connect with a WebSocket client (mcvr-client view)");
     res.set(beast_http::field::upgrade, "websocket");

@@ -81,8 +81,8 @@ struct StreamSession::Outgoing {
 
 struct StreamSession::ActiveStream {
     Stream request;
-    std::optional<CloudParams> params;  ///< the cache's form of request.cloud.params
-    std::string hash;                   ///< once resolved
+    std::optional<protocol::CloudParams> params;  ///< request.cloud.params, the samples rounded
+    std::string hash;                             ///< once resolved
     std::string lastPhase;
     double lastFraction = -1.0;
     Clock::time_point lastProgress{};
@@ -239,13 +239,7 @@ void StreamSession::handle(const Stream& m) {
                 "\"normals\" and \"image\" are cloud fields of protocol version 2; this "
                 "connection speaks " +
                 std::to_string(protocol_));
-        CloudParams c;
-        c.method = p->method;
-        c.kernel = p->kernel;
-        c.seed = p->seed;
-        c.normals = p->normals;
-        c.image = p->image;
-        c.samples = roundedSampleCount(p->method, p->samples);
+        const protocol::CloudParams c = protocol::rounded(*p);
         if (c.samples > context_.maxSamples)
             throw ProtocolError("a cloud of " + std::to_string(c.samples) +
                                     " samples; this server builds at most " +

@@ -16,7 +16,7 @@
 
 #include "core/cloud/chunk_schedule.h"
 #include "server/app/http_server.h"
-#include "server/cache/cloud_params.h"
+#include "server/cache/cloud_identity.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/server/http_test_client.h"
 
@@ -43,7 +43,7 @@ inline void writeNrrdVolume(const std::filesystem::path& dir, const std::string&
 /// chunk of the server's default chunk sizes, at most the whole cloud.
 inline uint64_t wholeChunkEnd(uint64_t cloudSamples, uint64_t budget) {
     CloudHeader h;
-    const ChunkSizes sizes = ChunkSizes::parse(server::kDefaultChunkSizes, "chunks");
+    const ChunkSizes sizes = ChunkSizes::parse(protocol::kDefaultChunkSizes, "chunks");
     h.sampleCount = cloudSamples;
     h.chunkSamples = sizes.chunkSamples;
     h.chunkSchedule = sizes.schedule;

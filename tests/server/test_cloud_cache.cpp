@@ -11,7 +11,8 @@
 #include "core/cloud/cloud_writer.h"
 #include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
-#include "server/cache/cloud_params.h"
+#include "protocol/cloud_query.h"
+#include "server/cache/cloud_identity.h"
 #include "server/cache/file_lock.h"
 #include "tests/server/server_fixture.h"
 
@@ -42,9 +43,9 @@ std::string checkedHash(const std::string& bytes) {
 std::string expectedHash(const std::filesystem::path& header,
                          const std::map<std::string, std::string>& query) {
     auto volume = openVolume(header);
-    const server::CloudParams p = server::parseCloudParams(query, uint64_t(1) << 30);
+    const protocol::CloudParams p = protocol::parseCloudQuery(query, uint64_t(1) << 30);
     VolumeInfo info = volume->info();
-    return server::cloudIdentity(info, hashVolume(*volume), p.preprocessOptions(info))
+    return server::cloudIdentity(info, hashVolume(*volume), server::preprocessOptions(p, info))
         .contentHash();
 }
 
@@ -271,7 +272,7 @@ TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud
     // The other replica finishes its build and lets go.
     auto volume = openVolume(dataDir / "blob.nhdr");
     const PreprocessOptions o =
-        server::parseCloudParams(q, 1 << 20).preprocessOptions(volume->info());
+        server::preprocessOptions(protocol::parseCloudQuery(q, 1 << 20), volume->info());
     saveCloud(cacheDir / "clouds" / (hash + ".mcpc"), preprocess(*volume, o));
     replica.reset();
     EXPECT_EQ(waitForCloud(url)["state"], "ready");

@@ -8,9 +8,11 @@
 
 #include "core/sampling/preprocess.h"
 #include "core/volume/volume_hash.h"
+#include "protocol/cloud_query.h"
+#include "protocol/parameter_error.h"
 #include "server/app/server_metrics.h"
 #include "server/cache/cloud_download.h"
-#include "server/cache/cloud_params.h"
+#include "server/cache/cloud_identity.h"
 #include "server/cache/file_lock.h"
 #include "server/catalogue/volume_catalogue.h"
 #include "server/net/byte_range.h"
@@ -90,13 +92,14 @@ TEST(CloudParams, IdentityIsTheHeaderPreprocessWrites) {
     const std::string volumeHash = hashVolume(*volume);
     for (const char* method : {"mc", "qmc", "hybrid"}) {
         for (const char* kernel : {"box", "tent"}) {
-            const CloudParams p = parseCloudParams(
+            const protocol::CloudParams p = protocol::parseCloudQuery(
                 {{"method", method}, {"kernel", kernel}, {"samples", "3000"}, {"seed", "5"}},
                 1 << 20);
-            const PointCloud cloud = preprocess(*volume, p.preprocessOptions(volume->info()));
-            EXPECT_EQ(cloudIdentity(volume->info(), volumeHash, p.preprocessOptions(volume->info()))
-                          .contentHash(),
-                      cloud.header().contentHash())
+            const PointCloud cloud = preprocess(*volume, preprocessOptions(p, volume->info()));
+            EXPECT_EQ(
+                cloudIdentity(volume->info(), volumeHash, preprocessOptions(p, volume->info()))
+                    .contentHash(),
+                cloud.header().contentHash())
                 << method << " " << kernel;
         }
     }
@@ -114,8 +117,8 @@ TEST(CloudParams, ChunkLayoutIsPartOfTheIdentity) {
     std::set<std::string> hashes, canonical;
     for (auto query : layouts) {
         query["samples"] = "10000";
-        const CloudParams p = parseCloudParams(query, 1 << 20);
-        const PreprocessOptions o = p.preprocessOptions(volume->info());
+        const protocol::CloudParams p = protocol::parseCloudQuery(query, 1 << 20);
+        const PreprocessOptions o = preprocessOptions(p, volume->info());
         const PointCloud cloud = preprocess(*volume, o);
         const std::string hash = cloudIdentity(volume->info(), volumeHash, o).contentHash();
         EXPECT_EQ(hash, cloud.header().contentHash()) << p.canonical();
@@ -125,22 +128,24 @@ TEST(CloudParams, ChunkLayoutIsPartOfTheIdentity) {
     EXPECT_EQ(hashes.size(), layouts.size());
     EXPECT_EQ(canonical.size(), layouts.size());
     // The defaults are what `preprocess --chunk-schedule 4K..16K` writes.
-    const PreprocessOptions d = parseCloudParams({}, 1 << 20).preprocessOptions(volume->info());
+    const PreprocessOptions d =
+        preprocessOptions(protocol::parseCloudQuery({}, 1 << 20), volume->info());
     EXPECT_EQ(d.coding, ChunkCoding::Set);
     EXPECT_EQ(d.precision, kDefaultPrecision);
     EXPECT_EQ(ChunkSizes({d.chunkSchedule, d.chunkSamples}).toString(), "4K..16K");
     // An image target gives the precision its finest pixel needs.
-    const CloudParams sized = parseCloudParams({{"size", "64x64"}, {"max_zoom", "2"}}, 1 << 20);
-    EXPECT_EQ(sized.preprocessOptions(volume->info()).precision,
+    const protocol::CloudParams sized =
+        protocol::parseCloudQuery({{"size", "64x64"}, {"max_zoom", "2"}}, 1 << 20);
+    EXPECT_EQ(preprocessOptions(sized, volume->info()).precision,
               precisionForImages(volume->info(), ImageTarget{64, 64, 2.0}));
 }
 
 TEST(CloudParams, RefusesBadValuesNamingTheParameter) {
     auto messageOf = [](std::map<std::string, std::string> q) -> std::string {
         try {
-            parseCloudParams(q, 1 << 20);
-        } catch (const HttpError& e) {
-            EXPECT_EQ(e.status(), beast_http::status::bad_request);
+            protocol::parseCloudQuery(q, 1 << 20);
+        } catch (const protocol::ParameterError& e) {
+            EXPECT_NE(std::string(e.what()).find("'" + e.name() + "'"), std::string::npos);
             return e.what();
         }
         return "";
@@ -162,7 +167,8 @@ TEST(CloudParams, RefusesBadValuesNamingTheParameter) {
     EXPECT_NE(messageOf({{"max_zoom", "2"}}).find("needs size"), std::string::npos);
     EXPECT_NE(messageOf({{"size", "64x64"}, {"max_zoom", "0.5"}}).find("'max_zoom'"),
               std::string::npos);
-    EXPECT_EQ(parseCloudParams({{"method", "qmc"}, {"samples", "1000"}}, 1 << 20).samples, 1023u);
+    EXPECT_EQ(protocol::parseCloudQuery({{"method", "qmc"}, {"samples", "1000"}}, 1 << 20).samples,
+              1023u);
 }
 
 TEST(FileLock, ExcludesASecondHolderUntilReleased) {

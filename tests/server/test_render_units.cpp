@@ -92,12 +92,12 @@ TEST(RenderQueue, ClosingWakesTheWaitersAndRefusesLaterRequests) {
 }
 
 TEST(RenderParams, AcceptPicksTheHighestQualityFormat) {
-    EXPECT_EQ(formatForAccept("image/png"), ImageFormat::Png);
-    EXPECT_EQ(formatForAccept("image/x-exr, image/png"), ImageFormat::Exr);
-    EXPECT_EQ(formatForAccept("image/png;q=0.4, image/jpeg;q=0.9"), ImageFormat::Jpeg);
-    EXPECT_EQ(formatForAccept("image/webp, image/*;q=0.8"), ImageFormat::Png);
-    EXPECT_EQ(formatForAccept("image/jpeg;q=0"), std::nullopt);
-    EXPECT_EQ(formatForAccept("text/html, application/json"), std::nullopt);
+    EXPECT_EQ(protocol::formatForAccept("image/png"), ImageFormat::Png);
+    EXPECT_EQ(protocol::formatForAccept("image/x-exr, image/png"), ImageFormat::Exr);
+    EXPECT_EQ(protocol::formatForAccept("image/png;q=0.4, image/jpeg;q=0.9"), ImageFormat::Jpeg);
+    EXPECT_EQ(protocol::formatForAccept("image/webp, image/*;q=0.8"), ImageFormat::Png);
+    EXPECT_EQ(protocol::formatForAccept("image/jpeg;q=0"), std::nullopt);
+    EXPECT_EQ(protocol::formatForAccept("text/html, application/json"), std::nullopt);
 }
 
 TEST(RenderParams, CanonicalFormIgnoresSpellingButNotValues) {

@@ -1,4 +1,4 @@
-#include "server/render/iiif_request.h"
+#include "protocol/iiif_request.h"
 
 #include <algorithm>
 #include <cmath>
@@ -7,9 +7,10 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/parse.h"
-#include "server/net/query_parameter.h"
+#include "protocol/api_error.h"
+#include "protocol/parameter_error.h"
 
-namespace mcvr::server {
+namespace mcvr::protocol {
 namespace {
 
 struct Rect {
@@ -58,13 +59,13 @@ Rect parseRegion(const std::string& text, double full) {
     return r;
 }
 
-ImageSize parseSize(const std::string& text, const Rect& r, const RenderLimits& limits) {
+ImageSize parseSize(const std::string& text, const Rect& r, const ImageCaps& caps) {
     const bool up = !text.empty() && text[0] == '^';
     const std::string s = up ? text.substr(1) : text;
     auto rounded = [](double v) { return std::max(1, int(std::lround(v))); };
     double w = 0, h = 0;
     if (s == "max") {
-        const double area = r.w * r.h, most = double(limits.maxPixels);
+        const double area = r.w * r.h, most = double(caps.maxPixels);
         const double scale = area > most || up ? std::sqrt(most / area) : 1.0;
         w = r.w * scale;
         h = r.h * scale;
@@ -88,9 +89,9 @@ ImageSize parseSize(const std::string& text, const Rect& r, const RenderLimits& 
     if (!up && (out.width > rounded(r.w) || out.height > rounded(r.h)))
         badParameter("size", "'" + text + "' is larger than the region (" + toString(out) +
                                  "): ask for upscaling with '^" + text + "'");
-    if (out.width > kMaxImageSide || out.height > kMaxImageSide || out.pixels() > limits.maxPixels)
+    if (out.width > kMaxImageSide || out.height > kMaxImageSide || out.pixels() > caps.maxPixels)
         badParameter("size", toString(out) + " is more than this server's limit of " +
-                                 std::to_string(limits.maxPixels) + " pixels");
+                                 std::to_string(caps.maxPixels) + " pixels");
     // One scale for both axes: the renderer's pixels are square.
     if (std::abs(r.w / out.width * out.height - r.h) > r.w / out.width)
         badParameter("size", "'" + text + "' would distort the region; give w, or ,h instead");
@@ -102,10 +103,10 @@ ImageSize parseSize(const std::string& text, const Rect& r, const RenderLimits& 
 IiifIdentifier parseIiifIdentifier(const std::string& id) {
     const auto parts = split(id, ',');
     auto fail = [&] {
-        throw HttpError(beast_http::status::bad_request, "bad_identifier",
-                        "'" + id +
-                            "' is not an image identifier: expected VOLUME,AZIMUTH,ELEVATION "
-                            "(degrees), e.g. engine,30,10");
+        throw ApiFailure(ApiError::BadIdentifier,
+                         "'" + id +
+                             "' is not an image identifier: expected VOLUME,AZIMUTH,ELEVATION "
+                             "(degrees), e.g. engine,30,10");
     };
     if (parts.size() != 3 || parts[0].empty()) fail();
     IiifIdentifier r;
@@ -120,13 +121,13 @@ IiifIdentifier parseIiifIdentifier(const std::string& id) {
     return r;
 }
 
-RenderParams iiifRenderParams(const IiifIdentifier& id, const std::string& region,
-                              const std::string& size, const std::string& rotation,
-                              const std::string& qualityFormat, const RenderLimits& limits) {
-    const double full = limits.iiifSize;
+ImageQuery iiifImageQuery(const IiifIdentifier& id, const std::string& region,
+                          const std::string& size, const std::string& rotation,
+                          const std::string& qualityFormat, const ImageCaps& caps) {
+    const double full = caps.iiifSize;
     const Rect r = parseRegion(region, full);
-    RenderParams p;
-    p.size = parseSize(size, r, limits);
+    ImageQuery p;
+    p.size = parseSize(size, r, caps);
     if (rotation != "0")
         badParameter("rotation", "'" + rotation + "'; this server renders rotation 0 only");
     const size_t dot = qualityFormat.rfind('.');
@@ -150,12 +151,12 @@ RenderParams iiifRenderParams(const IiifIdentifier& id, const std::string& regio
     p.view.zoom = full / (std::min(p.size.width, p.size.height) * s);
     p.view.panX = (cx - 0.5 * full) * 2.0 / full;
     p.view.panY = (0.5 * full - cy) * 2.0 / full;
-    checkRenderLimits(p, limits);
+    checkImageCaps(p, caps);
     return p;
 }
 
-nlohmann::json iiifInfo(const std::string& serviceId, const RenderLimits& limits) {
-    const int full = limits.iiifSize;
+nlohmann::json iiifInfo(const std::string& serviceId, const ImageCaps& caps) {
+    const int full = caps.iiifSize;
     nlohmann::json sizes = nlohmann::json::array(), scales = nlohmann::json::array();
     for (int f = 1; full / f >= 64; f *= 2) {
         sizes.insert(sizes.begin(),
@@ -169,7 +170,7 @@ nlohmann::json iiifInfo(const std::string& serviceId, const RenderLimits& limits
             {"profile", "level1"},
             {"width", full},
             {"height", full},
-            {"maxArea", limits.maxPixels},
+            {"maxArea", caps.maxPixels},
             {"sizes", sizes},
             {"tiles", nlohmann::json::array({nlohmann::json::object(
                           {{"width", std::min(full, 256)}, {"scaleFactors", scales}})})},
@@ -179,4 +180,4 @@ nlohmann::json iiifInfo(const std::string& serviceId, const RenderLimits& limits
               "sizeUpscaling"}}};
 }
 
-}  // namespace mcvr::server
+}  // namespace mcvr::protocol

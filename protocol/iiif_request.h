@@ -2,7 +2,7 @@
 // The IIIF Image API 3.0 path form, mapped onto the renderer:
 //   /iiif/3/{volume},{azimuth},{elevation}/{region}/{size}/{rotation}/{quality}.{format}
 // The identifier names a view; its full image is the orthographic view at
-// zoom 1, F x F pixels (F = RenderLimits::iiifSize, the info.json size).
+// zoom 1, F x F pixels (F = ImageCaps::iiifSize, the info.json size).
 // A region is a window of that full image, and the image returned is not a
 // crop of it but a render of just that window: with s = region width /
 // output width (full pixels per output pixel), the camera has
@@ -17,9 +17,9 @@
 
 #include <nlohmann/json_fwd.hpp>
 
-#include "server/render/render_params.h"
+#include "protocol/image_query.h"
 
-namespace mcvr::server {
+namespace mcvr::protocol {
 
 /// "{volume},{azimuth},{elevation}".
 struct IiifIdentifier {
@@ -27,20 +27,20 @@ struct IiifIdentifier {
     double azimuthDeg = 0.0;
     double elevationDeg = 0.0;
 };
-/// Throws HttpError 400 "bad_identifier" for any other form.
+/// Throws ApiFailure "bad_identifier" for any other form.
 IiifIdentifier parseIiifIdentifier(const std::string& id);
 
 /// The render an image request asks for: quality default and gray are the
 /// X-ray image, color the shaded one; format png or jpg; samples auto.
-/// Throws HttpError 400 "bad_parameter" naming the region, size, rotation,
+/// Throws ParameterError naming the region, size, rotation,
 /// quality or format that is malformed or not supported (rotation other than
 /// 0, upscaling without '^', a w,h that distorts the region, an image over
-/// limits.maxPixels).
-RenderParams iiifRenderParams(const IiifIdentifier& id, const std::string& region,
-                              const std::string& size, const std::string& rotation,
-                              const std::string& qualityFormat, const RenderLimits& limits);
+/// caps.maxPixels).
+ImageQuery iiifImageQuery(const IiifIdentifier& id, const std::string& region,
+                          const std::string& size, const std::string& rotation,
+                          const std::string& qualityFormat, const ImageCaps& caps);
 
 /// The info.json of the view whose service URI is `serviceId`.
-nlohmann::json iiifInfo(const std::string& serviceId, const RenderLimits& limits);
+nlohmann::json iiifInfo(const std::string& serviceId, const ImageCaps& caps);
 
-}  // namespace mcvr::server
+}  // namespace mcvr::protocol

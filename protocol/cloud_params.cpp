@@ -1,0 +1,48 @@
+#include "protocol/cloud_params.h"
+
+#include <algorithm>
+
+#include "core/cloud/sample_attribute.h"
+#include "core/cloud/set_chunk.h"
+#include "protocol/canonical_text.h"
+
+namespace mcvr::protocol {
+
+std::vector<std::string> CloudParams::attributes() const {
+    if (normals) return {kNormalAttribute};
+    return {};
+}
+
+std::string CloudParams::canonical() const {
+    std::string text = "method=" + methodName(method) + "&kernel=" + kernelName(kernel) +
+                       "&samples=" + std::to_string(samples) + "&seed=" + std::to_string(seed) +
+                       (normals ? "&normals=1" : "") + "&chunks=" + chunks.toString() +
+                       "&coding=" + codingName(coding);
+    if (coding != ChunkCoding::Set) return text;
+    if (image)
+        return text + "&size=" + std::to_string(image->width) + "x" +
+               std::to_string(image->height) + "&max_zoom=" + canonicalNumber(image->maxZoom);
+    return text + "&precision=" + canonicalNumber(precision);
+}
+
+CloudParams rounded(CloudParams params) {
+    params.samples = roundedSampleCount(params.method, params.samples);
+    return params;
+}
+
+std::string chunkParamsProblem(const CloudParams& params) {
+    const auto& sizes = params.chunks.schedule;
+    const uint32_t smallest = std::min(
+        params.chunks.chunkSamples,
+        sizes.empty() ? params.chunks.chunkSamples : *std::min_element(sizes.begin(), sizes.end()));
+    if (smallest < kMinRequestChunkSamples)
+        return "a chunk of " + std::to_string(smallest) + " samples; chunks hold at least " +
+               std::to_string(kMinRequestChunkSamples);
+    CloudHeader h;
+    h.chunkSamples = params.chunks.chunkSamples;
+    h.chunkSchedule = sizes;
+    if (params.coding == ChunkCoding::Set) useSetCoding(h, params.precision);
+    return chunkLayoutProblem(h);
+}
+
+}  // namespace mcvr::protocol

@@ -1,0 +1,76 @@
+#pragma once
+// The one description of a cloud that the wire names: a volume, its
+// preprocessing parameters (samples, method, kernel, seed, normals) and the
+// cloud's chunk layout (chunk sizes, coding, and a precision or the images
+// it is for), with one set of defaults and one check, shared by the
+// stream's `stream` message, the /cloud route and the image routes. With
+// the volume's content hash it is the key of the server's cloud cache:
+// equal parameters name equal clouds.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/cloud/chunk_schedule.h"
+#include "core/cloud/cloud_header.h"
+#include "core/cloud/image_target.h"
+
+namespace mcvr::protocol {
+
+/// Chunk sizes of the clouds the server builds when a request names none:
+/// 4K samples first, doubling up to 16K. A stream sends whole chunks, so a
+/// chunk is the finest step its frames can take: the first frame is one
+/// chunk (a first image within a frame interval even at 1 Mbit/s), and a
+/// 16K-sample chunk (about 31 KB set-coded) is what 1 Mbit/s carries in the
+/// default 250 ms interval. Larger chunks code more compactly but make every
+/// frame on such a link longer: finer frames on slow links cost some bytes
+/// on every link (docs/cloud-format.md).
+inline constexpr const char* kDefaultChunkSizes = "4K..16K";
+/// Smallest chunk a request may ask for: smaller ones would make a chunk
+/// index (8 bytes a chunk) larger than the samples it indexes are worth.
+inline constexpr uint32_t kMinRequestChunkSamples = 256;
+
+struct CloudParams {
+    /// The volume's name in the server's catalogue. The stream names it
+    /// here; the HTTP routes take it from their path.
+    std::string volume;
+    uint64_t samples = kDefaultCloudSamples;
+    SamplingMethod method = SamplingMethod::MonteCarlo;
+    KernelType kernel = KernelType::Tent;
+    uint64_t seed = kDefaultSeed;
+    /// With the normal attribute, which shaded images are drawn from
+    /// (stream protocol version 2).
+    bool normals = false;
+    /// The largest image the cloud is for, from which the server derives
+    /// the set-coding precision (precisionForImages); absent, `precision`
+    /// holds (stream protocol version 2).
+    std::optional<ImageTarget> image = std::nullopt;
+    ChunkSizes chunks = ChunkSizes::parse(kDefaultChunkSizes, "chunks");
+    ChunkCoding coding = ChunkCoding::Set;
+    /// Set coding: the cell edge in voxels, unless `image` is given.
+    double precision = kDefaultPrecision;
+
+    /// Whether the parameters use a field stream protocol version 1 lacks.
+    bool needsVersion2() const { return normals || image.has_value(); }
+    /// The per-sample attributes the cloud carries ({} or {"normal_oct16"}).
+    std::vector<std::string> attributes() const;
+    /// "method=mc&kernel=tent&samples=16777216&seed=20030101", then
+    /// "&normals=1" for a cloud with normals, then the chunk layout
+    /// ("&chunks=4K..16K&coding=set&precision=0.25", or
+    /// "&size=512x512&max_zoom=1" in place of the precision). The volume is
+    /// not part of it.
+    std::string canonical() const;
+    bool operator==(const CloudParams&) const = default;
+};
+
+/// The parameters with the sample count rounded for the method
+/// (roundedSampleCount), so that equal clouds have equal parameters.
+CloudParams rounded(CloudParams params);
+
+/// Why `params`' chunk layout cannot be used, or "" when it can: chunks of
+/// at least kMinRequestChunkSamples, a schedule chunkLayoutProblem accepts
+/// and, for set coding, a precision PositionGrid takes.
+std::string chunkParamsProblem(const CloudParams& params);
+
+}  // namespace mcvr::protocol
