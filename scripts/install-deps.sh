@@ -6,7 +6,7 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config git ca-certificates
   libboost1.81-dev libglm-dev libopenimageio-dev nlohmann-json3-dev zlib1g-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libbenchmark-dev
   libzstd-dev libfftw3-dev
   nginx wrk
   libglfw3-dev libgl-dev xvfb xauth xdotool
