@@ -429,9 +429,11 @@ def xray_rows(r):
     anchor = anchor_hz(r.get("anchors"), "b xray u16")
     for method, label in (("mc", "Monte Carlo"), ("qmc", "quasi-Monte Carlo")):
         b = bench_row(r.get("bench"), "engine", method) or {}
+        own = fmt(b.get("render_to_baseline"), "%.2f × its own bare loop in the same process")
         rows.append(("X-ray rendering of the engine's 16M %s samples at 512²" % label,
                      fmt(b.get("render_hz"), "%.1f Hz"),
-                     ratio_to(b.get("render_hz"), anchor, "bare X-ray loop")))
+                     "; ".join(filter(None, (own, ratio_to(b.get("render_hz"), anchor,
+                                                           "bare X-ray loop")))) or None))
     for method, label, target in (("mc", "Monte Carlo", "0.2"),
                                   ("qmc", "quasi-Monte Carlo", "0.3")):
         b = bench_row(r.get("bench"), "engine", method) or {}
@@ -516,7 +518,7 @@ def run_section(r, cfg):
     m, t = r["machine"], r["tree"]
     rows = [
         ("date", r["date"]), ("duration", "%.0f s" % r["seconds"]),
-        ("command", "`python3 bench/write_benchmarks.py %s`" % scrub(" ".join(cfg.argv))),
+        ("command", "`%s`" % scrub(" ".join(["python3 bench/write_benchmarks.py"] + cfg.argv))),
         ("processor", "%s, %d logical CPUs (%s)" % (m["model"], m["cpus"], m["vector"])),
         ("memory", "%.1f GiB" % m["memory_gib"]),
         ("load average (1, 5, 15 min)",
@@ -648,8 +650,8 @@ def stream_section(s):
             for x in s["rows"]]
     return ("## The stream through a throttled link\n\n`python3 bench/stream_bench.py`: the "
             "engine's default cloud streamed to `mcvr-client view` through `throttle-proxy` on "
-            "loopback (each direction a token bucket of the rate and 10 ms one-way latency). "
-            "%s.\n\n" % s["setup"].rstrip(".") +
+            "loopback (each direction a token bucket of the rate and 10 ms one-way latency); "
+            "its setup: %s.\n\n" % s["setup"].rstrip(".") +
             table(("link", "frames", "frame interval ms, median [10th..90th]", "target ms",
                    "first frame ms", "bytes beyond the stopping rule's", "goodput Mbit/s"), body))
 
