@@ -3,6 +3,7 @@ target_sources(mcvr_core PRIVATE
   accumulator.cpp
   bare_loop.cpp
   camera.cpp
+  image_format.cpp
   image_metrics.cpp
   image_quantization.cpp
   pixel_map.cpp

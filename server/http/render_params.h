@@ -11,19 +11,13 @@
 #include <string>
 
 #include "core/render/camera.h"
+#include "core/render/image_format.h"
 #include "core/shading/render_mode.h"
 #include "core/shading/shading_scene.h"
 #include "server/http/cloud_params.h"
 #include "server/http/render_limits.h"
 
 namespace mcvr::http {
-
-enum class ImageFormat { Png, Jpeg, Exr };
-
-/// "png", "jpg", "exr": the extension OpenImageIO encodes by.
-std::string formatExtension(ImageFormat format);
-/// "image/png", "image/jpeg", "image/x-exr".
-std::string formatMediaType(ImageFormat format);
 
 struct RenderParams {
     ImageSize size{512, 512};  ///< as `render --size`
