@@ -8,8 +8,10 @@ target_link_libraries(mcvr_core
 
 # Image files through OpenImageIO, apart from the core: OpenImageIO pulls in
 # some 260 shared libraries, which every process that links it pays for at
-# start-up; programs that write no image files stay free of it.
-add_library(mcvr_image_io STATIC render/image_io.cpp render/progressive_frames.cpp)
+# start-up; programs that write no image files stay free of it. The Film's
+# files are here too (render/film_files.cpp); the rest of it is in the core.
+add_library(mcvr_image_io STATIC render/film_files.cpp render/image_io.cpp
+  render/progressive_frames.cpp)
 target_link_libraries(mcvr_image_io PUBLIC mcvr_core PRIVATE mcvr_warnings PkgConfig::OpenImageIO)
 
 add_subdirectory(util)

@@ -1,8 +1,10 @@
-# Camera, accumulator, quantization and error estimate, image output.
+# Camera, accumulators, the film that turns samples into images, quantization
+# and error estimate, image formats.
 target_sources(mcvr_core PRIVATE
   accumulator.cpp
   bare_loop.cpp
   camera.cpp
+  film.cpp
   image_format.cpp
   image_metrics.cpp
   image_quantization.cpp

@@ -14,3 +14,7 @@ mcvr_add_test(test_image_io
   SOURCES image_io_test.cpp
   LABELS core render
   LIBS mcvr_image_io)
+mcvr_add_test(test_film
+  SOURCES film_test.cpp
+  LABELS core render
+  LIBS mcvr_image_io)

@@ -1,0 +1,23 @@
+// The Film's image files and encoded images. They go through OpenImageIO,
+// so they are built into mcvr_image_io with the writers they call, and a
+// program that writes no images can use a Film without linking it.
+
+#include "core/render/film.h"
+#include "core/render/image_io.h"
+
+namespace mcvr {
+
+void Film::writePixels(const std::string& path) const {
+    writeImage8(path, pixels(), size(), channels());
+}
+
+void Film::writeIntensity(const std::string& path) const {
+    writeImageFloat(path, intensity(), size(), channels());
+}
+
+std::string Film::encode(ImageFormat format) const {
+    if (format == ImageFormat::Exr) return encodeImageFloat("exr", intensity(), size(), channels());
+    return encodeImage8(formatExtension(format), pixels(), size(), channels());
+}
+
+}  // namespace mcvr
