@@ -1,6 +1,6 @@
 #pragma once
 // The shaded or depth-cued image of a cloud prefix, made the one way every
-// tool makes it: the whole prefix in one WeightedAccumulator::add. Its float
+// tool makes it: the whole prefix in one Film::addSamples. Its float
 // partial sums depend on how the samples are split, so the offline
 // renderer, the server's image endpoint and the streaming client all
 // render a prefix this way to give the same bits.
