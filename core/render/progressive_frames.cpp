@@ -33,6 +33,17 @@ double ProgressiveFrames::write(const WeightedAccumulator& acc) {
                       estimatedRmsGray(acc, brightness_));
 }
 
+bool ProgressiveFrames::offer(const Film& film) {
+    if (film.samples() < next_) return false;
+    write(film);
+    return true;
+}
+
+double ProgressiveFrames::write(const Film& film) {
+    return writeFrame(film.samples(), film.pixels(), film.size(), film.channels(),
+                      film.estimatedRmsGray());
+}
+
 double ProgressiveFrames::writeFrame(uint64_t samples, const std::vector<uint8_t>& pixels,
                                      ImageSize size, int channels, double rms) {
     char name[64];

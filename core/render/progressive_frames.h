@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/render/accumulator.h"
+#include "core/render/film.h"
 #include "core/render/weighted_accumulator.h"
 
 namespace mcvr {
@@ -31,6 +32,13 @@ class ProgressiveFrames {
     double write(const Accumulator& acc);
     /// The same for a shaded or depth-cued image (Eq. 15 on each channel).
     double write(const WeightedAccumulator& acc);
+    /// Writes a frame of `film` if it holds next() samples or more; returns
+    /// whether it did.
+    bool offer(const Film& film);
+    /// Writes a frame of `film` now, at the film's brightness (Eq. 15 on
+    /// each channel); the next one is due at the first doubling past its
+    /// count. Returns the frame's estimated RMS error in gray levels.
+    double write(const Film& film);
     /// Whether a frame is due at `samples`.
     bool due(uint64_t samples) const { return samples >= next_; }
     int frames() const { return frame_; }
