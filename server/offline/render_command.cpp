@@ -1,5 +1,5 @@
-// mcvr-server render (CLOUD.mcpc | VOLUME) -o IMAGE.png: the simulated X-ray
-// image of a cloud prefix (or of a volume sampled in memory), with the
+// mcvr-server render (CLOUD.mcpc | VOLUME) -o IMAGE.png: the X-ray, shaded or
+// depth-cued image of a cloud prefix (or of a volume sampled in memory), with the
 // samples used and the image's own estimated error.
 
 #include <algorithm>
@@ -8,11 +8,10 @@
 #include <cstdio>
 #include <filesystem>
 
-#include "core/cloud/cloud_reader.h"
-#include "core/render/accumulator.h"
-#include "core/render/image_io.h"
-#include "core/render/image_quantization.h"
 #include "cli/command_options.h"
+#include "core/cloud/cloud_reader.h"
+#include "core/render/film.h"
+#include "core/render/image_quantization.h"
 #include "core/render/progressive_frames.h"
 #include "core/render/view_budget.h"
 #include "core/util/error.h"
@@ -60,22 +59,16 @@ PointCloud loadInput(const ArgParser& args, uint64_t needed) {
     return preprocessForRender(args, *volume, options);
 }
 
-void writeImages(const ArgParser& args, const Accumulator& acc, const std::string& png,
-                 double brightness) {
-    writeImage8(png, quantize(acc, brightness), acc.size());
-    if (auto exr = args.find("float")) writeImageFloat(*exr, acc.intensity(), acc.size());
-}
-
 // Frames at each doubling of the sample count, accumulated progressively as
 // a streaming client would: each frame adds only the samples it lacks.
-void renderProgressive(const PointCloud& cloud, const Camera& camera, Accumulator& acc,
-                       const std::filesystem::path& dir, double brightness) {
-    ProgressiveFrames frames(dir, brightness);
+void renderProgressive(const PointCloud& cloud, const Camera& camera, Film& film,
+                       const std::filesystem::path& dir) {
+    ProgressiveFrames frames(dir, film.settings().brightness);
     const uint64_t total = cloud.size();
-    while (acc.total() < total) {
-        const uint64_t done = acc.total(), next = std::min(total, frames.next());
-        acc.add(cloud.header(), cloud.positions().subblock(done, next - done), camera);
-        const double rms = frames.write(acc);
+    while (film.samples() < total) {
+        const uint64_t done = film.samples(), next = std::min(total, frames.next());
+        film.addSamples(cloud, done, next, camera);
+        const double rms = frames.write(film);
         std::printf("frame %2d     %10llu samples  %7.3f gray levels RMS (estimated)\n",
                     frames.frames() - 1, (unsigned long long)next, rms);
     }
@@ -95,8 +88,9 @@ std::string storedPrecision(const CloudHeader& header) {
 
 // The samples used against what this image needs (Eq. 17 for the samples
 // that land in it), the positions' useful precision, and the warnings.
-void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera& camera,
-                 double brightness) {
+void printBudget(const Film& film, const CloudHeader& header, const Camera& camera) {
+    const Accumulator& acc = *film.counts();
+    const double brightness = film.settings().brightness;
     const ViewBudget b = viewBudget(acc, header.volume, camera, brightness);
     const double zoom = camera.view().zoom;
     std::printf("samples      %llu (Eq. 17 asks %llu for one gray level at B = %g)\n",
@@ -108,7 +102,7 @@ void printBudget(const Accumulator& acc, const CloudHeader& header, const Camera
     // The estimate falls as 1 / sqrt(M) for the same image: what this image
     // would reach at the count it needs (one level at most, and close to one
     // whenever every pixel holds a small share of the samples).
-    const double rms = estimatedRmsGray(acc, brightness);
+    const double rms = film.estimatedRmsGray();
     std::printf(
         "this view    needs %llu samples for one gray level at B = %g (this image would "
         "then err about %.3f)\n",
@@ -158,25 +152,34 @@ int runRender(int argc, char** argv) {
     if (!args.parse(argc, argv)) return 0;
 
     const ImageSize size = sizeOption(args);
-    const double brightness = brightnessOption(args);
-    const uint64_t needed = samplesForOneGrayLevel(size, brightness);
+    // Eq. 17 at the brightness asked for, else 1/16 in every mode.
+    const uint64_t needed = samplesForOneGrayLevel(size, brightnessOption(args));
     const auto loadStart = Clock::now();
     const PointCloud cloud = loadInput(args, needed);
     const double loadSeconds = secondsSince(loadStart);
-    if (isWeightedMode(args)) return renderWeighted(args, cloud, size, loadSeconds);
+    const ShadingRequest request = shadingOptions(args);
+    const bool weighted = request.mode != RenderMode::XRay;
+    if (weighted) checkWeightedRender(args, request, cloud);
 
+    Film film(cloud.header(),
+              {size, request.mode, request.scene, displayBrightness(args, request)});
     const Camera camera(cloud.header().volume, viewOptions(args), size);
-    Accumulator acc(size);
     const auto renderStart = Clock::now();
     if (auto dir = args.find("progressive"))
-        renderProgressive(cloud, camera, acc, *dir, brightness);
+        renderProgressive(cloud, camera, film, *dir);
     else
-        acc.add(cloud.header(), cloud.positions(), camera);
+        film.addSamples(cloud, 0, cloud.size(), camera);
     const double renderSeconds = secondsSince(renderStart);
-    writeImages(args, acc, args.get("output"), brightness);
+    const std::string png = args.get("output");
+    film.writePixels(png);
+    if (auto exr = args.find("float")) film.writeIntensity(*exr);
 
-    std::printf("image        %s (%s)\n", args.get("output").c_str(), toString(size).c_str());
-    printBudget(acc, cloud.header(), camera, brightness);
+    if (weighted) {
+        printWeightedRender(png, request, film);
+    } else {
+        std::printf("image        %s (%s)\n", png.c_str(), toString(size).c_str());
+        printBudget(film, cloud.header(), camera);
+    }
     std::printf("load         %.3f s\n", loadSeconds);
     std::printf("render       %.3f s\n", renderSeconds);
     return 0;
