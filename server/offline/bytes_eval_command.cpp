@@ -37,7 +37,7 @@
 #include "core/cloud/set_chunk.h"
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
-#include "core/render/accumulator.h"
+#include "core/render/film.h"
 #include "core/render/image_io.h"
 #include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
@@ -128,15 +128,17 @@ class BytesEvaluation {
         saveCloud(file, preprocess(volume_, options));
         const ChunkLevels levels = chunkLevels(file);
         const PointCloud cloud = readCloud(file);
-        std::vector<Accumulator> images(views_.size(), Accumulator(size_));
+        std::vector<Film> images;
+        for (size_t v = 0; v < views_.size(); ++v)
+            images.emplace_back(cloud.header(),
+                                FilmSettings{size_, RenderMode::XRay, {}, brightness_});
         std::vector<uint64_t> progressivePng(views_.size(), 0);
         uint64_t done = 0, nextLevel = 4096;
         ProgressBar bar(transport);
         for (size_t c = 0; c < levels.samples.size(); ++c) {
             const uint64_t end = levels.samples[c];
             for (size_t v = 0; v < views_.size(); ++v)
-                images[v].add(cloud.header(), cloud.positions().subblock(done, end - done),
-                              views_[v].camera);
+                images[v].addSamples(cloud, done, end, views_[v].camera);
             done = end;
             bar.update(double(c + 1) / double(levels.samples.size()), formatCount(done));
             if (done < nextLevel && c + 1 < levels.samples.size()) continue;
@@ -179,16 +181,16 @@ class BytesEvaluation {
     // Error of the point images at one level, and of the PNGs a server
     // would send instead (only once: the 16-bit and set-coded images differ
     // by the cells' rounding alone).
-    void measureLevel(const std::string& transport, const std::vector<Accumulator>& images,
-                      uint64_t bytes, std::vector<uint64_t>& progressivePng, bool withPng) {
-        const uint64_t samples = images.front().total();
+    void measureLevel(const std::string& transport, const std::vector<Film>& images, uint64_t bytes,
+                      std::vector<uint64_t>& progressivePng, bool withPng) {
+        const uint64_t samples = images.front().samples();
         std::vector<double> points, png;
         std::vector<uint64_t> pngSizes;
         for (size_t v = 0; v < views_.size(); ++v) {
             points.push_back(squared(
                 rmsDifferenceGray(images[v].intensity(), views_[v].reference, size_, brightness_)));
             if (!withPng) continue;
-            const std::vector<uint8_t> gray = quantize(images[v], brightness_);
+            const std::vector<uint8_t> gray = images[v].pixels();
             png.push_back(squared(rmsDifferenceGray(dequantize(gray, scale_), views_[v].reference,
                                                     size_, brightness_)));
             pngSizes.push_back(pngBytes(gray, size_, out_ / "scratch.png"));

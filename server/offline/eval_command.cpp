@@ -36,14 +36,12 @@
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
 #include "core/reference/siddon_projector.h"
-#include "core/render/accumulator.h"
+#include "core/render/film.h"
 #include "core/render/image_io.h"
 #include "core/render/image_metrics.h"
-#include "core/render/weighted_accumulator.h"
 #include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/shaded_axis_reference.h"
-#include "core/shading/shading_table.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
@@ -249,22 +247,19 @@ class Evaluation {
             const PointCloud& cloud = shared ? *shared : *own;
             const uint64_t m = std::min(cloud.size(), roundedSampleCount(method, requested));
             for (const EvalView& view : views_) {
-                if (s_.weighted()) {
-                    Row row = newRow(name, parameter, m);
-                    row.preprocessSeconds = seconds;
-                    if (shared) row.note = "prefix of one " + formatCount(cloud.size()) + " cloud";
-                    addWeighted(std::move(row), view, cloud);
-                    continue;
-                }
-                Accumulator acc(s_.size);
+                Film film(cloud.header(),
+                          {s_.size, s_.shading.mode, s_.shading.scene, s_.brightness});
                 Row row = newRow(name, parameter, m);
                 row.preprocessSeconds = seconds;
                 row.renderSeconds = medianSeconds(s_.repeat, [&] {
-                    acc.reset();
-                    acc.add(cloud.header(), cloud.positions().subblock(0, m), view.camera);
+                    film.reset();
+                    film.addSamples(cloud, 0, m, view.camera);
                 });
                 if (shared) row.note = "prefix of one " + formatCount(cloud.size()) + " cloud";
-                add(std::move(row), view, acc.intensity(), true);
+                if (s_.weighted())
+                    addWeighted(std::move(row), view, film.intensity());
+                else
+                    add(std::move(row), view, film.intensity(), true);
             }
         }
     }
@@ -277,21 +272,10 @@ class Evaluation {
         return cloud;
     }
 
-    /// Renders the first row.samples samples weighted as --mode asks and adds
-    /// the row, measured against the view's integrated reference.
-    void addWeighted(Row row, const EvalView& view, const PointCloud& cloud) {
-        const ShadingScene& scene = s_.shading.scene;
-        const int channels = renderModeChannels(s_.shading.mode);
-        const ShadingTable table(scene);
-        const auto normals = cloud.attribute(*cloud.findAttribute(kNormalAttribute));
+    /// Adds the row of a shaded or depth-cued image of row.samples samples,
+    /// measured against the view's integrated reference.
+    void addWeighted(Row row, const EvalView& view, const std::vector<float>& image) {
         const uint64_t m = *row.samples;
-        WeightedAccumulator acc(s_.size, channels);
-        row.renderSeconds = medianSeconds(s_.repeat, [&] {
-            acc.reset();
-            acc.add(cloud.header(), cloud.positions().subblock(0, m), normals.first(2 * m),
-                    view.camera, {channels == 3 ? &table : nullptr, scene.depthCue});
-        });
-        const std::vector<float> image = acc.intensity();
         const WeightedReference& ref = view.weighted;
         const double gray = grayScale(s_.size, s_.brightness);
         double err2 = 0.0, var = 0.0, zSum = 0.0;
