@@ -3,8 +3,6 @@
 #include <algorithm>
 #include <chrono>
 
-#include "core/render/image_quantization.h"
-#include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 
 namespace mcvr::client {
@@ -13,22 +11,9 @@ OrbitView::OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks,
                      const ViewSettings& settings, double frameBudgetSeconds)
     : cloud_(cloud),
       chunks_(chunks),
-      decoder_(cloud),
       settings_(settings),
       budget_(frameBudgetSeconds),
-      counts_(settings.size) {
-    if (settings_.mode == RenderMode::XRay) return;
-    weighted_.emplace(settings_.size, channels());
-    if (settings_.mode != RenderMode::Shaded) return;
-    const auto& names = cloud_.attributes;
-    const auto normal = std::find(names.begin(), names.end(), kNormalAttribute);
-    if (normal == names.end())
-        throw ArgumentError("cloud " + cloud_.contentHash() +
-                            " has no normals, which a shaded view needs: ask the server for "
-                            "the cloud with normals");
-    normalIndex_ = size_t(normal - names.begin());
-    table_ = std::make_unique<ShadingTable>(settings_.scene);
-}
+      film_(cloud, settings.film(), kViewNormalsRemedy) {}
 
 OrbitView::~OrbitView() = default;
 
@@ -40,23 +25,20 @@ void OrbitView::drag(double dx, double dy) {
     moved_ = true;
 }
 
+// X-ray counts are the same however they were drawn: no image replaces them.
 void OrbitView::setOnePass(OnePassImage onePass) {
-    if (weighted_) onePass_ = std::move(onePass);
-}
-
-uint64_t OrbitView::samples() const {
-    return weighted_ ? weighted_->total() : counts_.total();
-}
-
-std::vector<uint8_t> OrbitView::pixels() const {
-    if (weighted_) return quantize(*weighted_, settings_.brightness);
-    return quantize(counts_, settings_.brightness);
+    if (!film_.splitInvariant()) onePass_ = std::move(onePass);
 }
 
 double OrbitView::estimatedRmsGray() const {
-    if (samples() == 0) return 0.0;
-    if (weighted_) return mcvr::estimatedRmsGray(*weighted_, settings_.brightness);
-    return mcvr::estimatedRmsGray(counts_, settings_.brightness);
+    return samples() == 0 ? 0.0 : film_.estimatedRmsGray();
+}
+
+const Accumulator& OrbitView::image() const {
+    if (!film_.counts())
+        throw ArgumentError("a " + renderModeName(settings_.mode) +
+                            " view sums weights; it has no X-ray counts");
+    return *film_.counts();
 }
 
 // Chunks whose samples the last frames' rate draws within the budget; one
@@ -67,23 +49,9 @@ size_t OrbitView::chunksForBudget() const {
 }
 
 void OrbitView::reset() {
-    counts_.reset();
-    if (weighted_) weighted_->reset();
+    film_.reset();
     drawn_ = 0;
     onePassShown_ = false;
-}
-
-// The weights of each chunk's samples, in the order the chunk holds them:
-// a whole chunk is the same set of samples in any order.
-void OrbitView::addWeighted(const std::vector<ChunkBytes>& chunks, const Camera& camera) {
-    const SampleWeighting weighting{table_.get(), settings_.scene.depthCue};
-    for (const ChunkBytes& c : chunks) {
-        decoder_.decode(c.bytes, c.index, decoded_);
-        const std::span<const uint8_t> normals =
-            normalIndex_ ? std::span<const uint8_t>(decoded_.attributes[*normalIndex_])
-                         : std::span<const uint8_t>();
-        weighted_->add(cloud_, decoded_.positions(), normals, camera, weighting);
-    }
 }
 
 void OrbitView::draw(size_t end) {
@@ -91,10 +59,7 @@ void OrbitView::draw(size_t end) {
     const uint64_t before = samples();
     const Camera camera(cloud_.volume, settings_.view, settings_.size);
     const std::vector<ChunkBytes> chunks = chunks_.range(drawn_, end);
-    if (weighted_)
-        addWeighted(chunks, camera);
-    else
-        counts_.addChunks(decoder_, chunks, camera);
+    film_.addChunks(chunks, camera);
     drawn_ = end;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -125,7 +90,7 @@ bool OrbitView::update() {
     if (drawn_ >= held) {
         if (!onePass_ || onePassShown_) return false;
         // The one-pass image holds every chunk received, as the image does now.
-        weighted_ = onePass_(settings_.view);
+        film_ = Film(cloud_, settings_.film(), onePass_(settings_.view));
         onePassShown_ = true;
         return true;
     }

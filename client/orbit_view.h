@@ -5,13 +5,13 @@
 // the frame budget, so the frame rate stays interactive; once the view is
 // still, the rest of the samples held, and those still arriving, are added
 // in budget-sized slices, so the window answers between slices. Every image
-// is of a whole-chunk prefix and unbiased. X-ray counts equal `render
-// --prefix` of it at the same view, count for count
-// (Accumulator::addChunks). Shaded and depth-cued images sum float weights
-// chunk by chunk, whose last bits depend on how the samples were split, so
-// once the stream has ended and the still image holds every sample, it is
-// replaced by the one-pass image (weighted_image.h), which equals `render
-// --mode M --prefix N` bit for bit.
+// is of a whole-chunk prefix and unbiased, drawn by Film::addChunks. X-ray
+// counts equal `render --prefix` of it at the same view, count for count.
+// Shaded and depth-cued images sum float weights chunk by chunk, whose last
+// bits depend on how the samples were split, so once the stream has ended
+// and the still image holds every sample, it is replaced by the one-pass
+// image (weighted_image.h), which equals `render --mode M --prefix N` bit
+// for bit.
 
 #include <cstdint>
 #include <functional>
@@ -23,8 +23,8 @@
 #include "client/received_chunks.h"
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
+#include "core/render/film.h"
 #include "core/render/weighted_accumulator.h"
-#include "core/shading/shading_table.h"
 
 namespace mcvr::client {
 
@@ -64,16 +64,16 @@ class OrbitView {
     void setOnePass(OnePassImage onePass);
 
     /// Samples in the image (M), including those outside it.
-    uint64_t samples() const;
+    uint64_t samples() const { return film_.samples(); }
     /// Eq. 15 of the image at the settings' brightness, W*H*channels() bytes.
-    std::vector<uint8_t> pixels() const;
-    int channels() const { return renderModeChannels(settings_.mode); }
-    /// The image's own estimate of its RMS error in gray levels.
+    std::vector<uint8_t> pixels() const { return film_.pixels(); }
+    int channels() const { return film_.channels(); }
+    /// The image's own estimate of its RMS error in gray levels (0 while empty).
     double estimatedRmsGray() const;
-    /// The X-ray counts (empty in the other modes).
-    const Accumulator& image() const { return counts_; }
+    /// The X-ray counts; an ArgumentError in the other modes.
+    const Accumulator& image() const;
     /// The weighted sums of shaded and depth-cued views (null for X-ray).
-    const WeightedAccumulator* weightedImage() const { return weighted_ ? &*weighted_ : nullptr; }
+    const WeightedAccumulator* weightedImage() const { return film_.weights(); }
     const ViewParams& view() const { return settings_.view; }
     const DragRecord& drags() const { return drags_; }
 
@@ -81,20 +81,13 @@ class OrbitView {
     size_t chunksForBudget() const;
     void reset();
     void draw(size_t end);
-    void addWeighted(const std::vector<ChunkBytes>& chunks, const Camera& camera);
 
     CloudHeader cloud_;
     const ReceivedChunks& chunks_;
-    ChunkDecoder decoder_;
     ViewSettings settings_;
     double budget_;
-    Accumulator counts_;
-    // Shaded and depth-cued views only.
-    std::optional<WeightedAccumulator> weighted_;
-    std::unique_ptr<ShadingTable> table_;
-    std::optional<size_t> normalIndex_;
-    DecodedChunk decoded_;
-    OnePassImage onePass_;
+    Film film_;
+    OnePassImage onePass_;  ///< shaded and depth-cued views only
     bool onePassShown_ = false;
 
     size_t drawn_ = 0;  ///< chunks in the image

@@ -4,16 +4,17 @@
 // frames written at each doubling of the sample count, the final images,
 // and the estimated error that tells when the image needs no more.
 //
-// X-ray images are integer counts (Accumulator), so adding chunk by chunk
-// gives the offline image exactly. Shaded and depth-cued images sum float
+// X-ray images are integer counts, so the film added to chunk by chunk is
+// the offline image exactly. Shaded and depth-cued images sum float
 // weights, whose last bits depend on how the samples are split; the view
 // therefore keeps the prefix it received (as readCloud would load it) and
 // renders every written image in one pass over it, as `render` does, while
-// a running WeightedAccumulator serves the error estimate.
+// the running film serves the error estimate (film.h).
 
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <string_view>
 #include <vector>
 
 #include "core/cloud/chunk_codec.h"
@@ -21,13 +22,16 @@
 #include "core/cloud/point_cloud.h"
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
+#include "core/render/film.h"
 #include "core/render/progressive_frames.h"
 #include "core/render/weighted_accumulator.h"
 #include "core/shading/render_mode.h"
 #include "core/shading/shading_scene.h"
-#include "core/shading/shading_table.h"
 
 namespace mcvr::client {
+
+/// Where a view tells the user to find the normals a shaded image needs.
+inline constexpr std::string_view kViewNormalsRemedy = "ask the server for the cloud with normals";
 
 struct ViewSettings {
     ImageSize size{512, 512};
@@ -36,6 +40,9 @@ struct ViewSettings {
     RenderMode mode = RenderMode::XRay;
     ShadingScene scene;  ///< lights and depth cue of shaded and depth-cued images
     std::filesystem::path outDir = "view";
+
+    /// The film of these settings: size, mode, scene and brightness.
+    FilmSettings film() const { return {size, mode, scene, brightness}; }
 };
 
 class ProgressiveView {
@@ -56,36 +63,32 @@ class ProgressiveView {
     /// count was crossed.
     void add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk);
 
-    /// The X-ray counts (empty in the other modes).
-    const Accumulator& accumulator() const { return acc_; }
+    /// The X-ray counts; an ArgumentError in the other modes.
+    const Accumulator& accumulator() const;
     /// Shaded and depth-cued views: the image of every sample held, in one
     /// pass, equal to `render --mode ... --prefix samples()`.
     WeightedAccumulator weightedImage() const;
     /// The same at another view (a window's turned one).
     WeightedAccumulator weightedImage(const ViewParams& view) const;
-    uint64_t samples() const;
-    double estimatedRmsGray() const;
-    int channels() const { return renderModeChannels(settings_.mode); }
+    uint64_t samples() const { return film_.samples(); }
+    double estimatedRmsGray() const { return film_.estimatedRmsGray(); }
+    int channels() const { return film_.channels(); }
 
     /// DIR/final.png (Eq. 15) and DIR/final.exr (I, one float channel; three
     /// for shaded views).
     void writeFinal() const;
 
   private:
-    bool weighted() const { return settings_.mode != RenderMode::XRay; }
-    SampleWeighting weighting() const;
-    WeightedAccumulator finalWeighted() const;
+    std::optional<Film> onePass(const ViewParams& view) const;
 
     ViewSettings settings_;
-    Accumulator acc_;
     ProgressiveFrames frames_;
     std::optional<CloudHeader> cloud_;
     std::unique_ptr<Camera> camera_;
-    // Shaded and depth-cued views only.
-    std::optional<WeightedAccumulator> running_;
+    Film film_;  ///< every sample received, added chunk by chunk
+    // Shaded and depth-cued views only: the prefix received, for the
+    // one-pass images.
     std::optional<PointCloud> held_;
-    std::unique_ptr<ShadingTable> table_;
-    std::optional<size_t> normalIndex_;
 };
 
 }  // namespace mcvr::client

@@ -3,7 +3,7 @@
 // (set-coded: about 2 bytes a sample, 32.5 MB for engine's 16M-sample
 // cloud for 256², against 100 MB of decoded 16-bit positions), so that
 // the image of any other view can be drawn again from any whole-chunk
-// prefix with Accumulator::addChunks. The stream adds to it on its thread while a
+// prefix with Film::addChunks. The stream adds to it on its thread while a
 // window draws from it on another: every member is safe to call from any
 // thread, and the bytes of a chunk never move once added.
 

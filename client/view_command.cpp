@@ -226,10 +226,7 @@ int runView(int argc, char** argv) {
     if (orbit) {
         // At rest, a shaded or depth-cued window shows the one-pass image
         // that final.png is, at its own view; `image` no longer changes.
-        OnePassImage onePass;
-        if (view.mode != RenderMode::XRay)
-            onePass = [&image](const ViewParams& at) { return image.weightedImage(at); };
-        orbit->complete(std::move(onePass));
+        orbit->complete([&image](const ViewParams& at) { return image.weightedImage(at); });
     }
     writeSession(args, request, view, result, rms, orbit ? &*orbit : nullptr);
 

@@ -63,7 +63,7 @@ PointCloud loadInput(const ArgParser& args, uint64_t needed) {
 // a streaming client would: each frame adds only the samples it lacks.
 void renderProgressive(const PointCloud& cloud, const Camera& camera, Film& film,
                        const std::filesystem::path& dir) {
-    ProgressiveFrames frames(dir, film.settings().brightness);
+    ProgressiveFrames frames(dir);
     const uint64_t total = cloud.size();
     while (film.samples() < total) {
         const uint64_t done = film.samples(), next = std::min(total, frames.next());
