@@ -19,7 +19,7 @@ constexpr const char* kCacheControl = "public, max-age=3600";
 
 // X-ray images are projected in blocks of this many samples, the deadline
 // checked between them; counts are exact integers, so the blocks do not
-// change the image.
+// change the image (Film::splitInvariant).
 constexpr uint64_t kDeadlineBlock = uint64_t(1) << 20;
 
 [[noreturn]] void deadlinePassed(const RenderLimits& limits) {
@@ -52,15 +52,15 @@ void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* i
     m.set("X-Estimated-RMSE", rmseHeaderValue(image->estimatedRms));
 }
 
-// X-ray images are added block by block with the deadline checked between
-// blocks (the counts do not depend on the split). Shaded and depth images
-// are added in one go, as the offline renderer adds them: their float sums
-// depend on the split, so splitting here would change the last bits.
+// Split-invariant (X-ray) images are added block by block with the
+// deadline checked between blocks. Shaded and depth images are added in one
+// go, as the offline renderer adds them: their float sums depend on the
+// split, so splitting here would change the last bits.
 RenderedImage renderImage(std::shared_ptr<const PointCloud> cloud, const RenderParams& p,
                           uint64_t samples, std::chrono::steady_clock::time_point deadline,
                           const RenderLimits& limits) {
     ProgressiveImage image(std::move(cloud), p);
-    const uint64_t block = p.mode == RenderMode::XRay ? kDeadlineBlock : samples;
+    const uint64_t block = image.splitInvariant() ? kDeadlineBlock : samples;
     while (image.samples() < samples) {
         if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
         image.advance(std::min(samples, image.samples() + block));
