@@ -111,7 +111,7 @@ ShadingScene RenderParams::scene() const {
 
 double RenderParams::displayBrightness() const {
     if (brightness) return *brightness;
-    return mode == RenderMode::XRay ? kDefaultBrightness : defaultBrightness(mode, scene());
+    return defaultBrightness(mode, scene());
 }
 
 uint64_t RenderParams::samplesWanted() const {

@@ -31,8 +31,8 @@ struct RenderParams {
     /// The weights of shaded and depth images with `render`'s defaults: the
     /// default lights for shaded, the linear cue for depth.
     ShadingScene scene() const;
-    /// B of Eq. 15: the given one, else 1/16 for X-ray and 1/16 over the
-    /// mean weight for shaded and depth (core/shading/display_brightness.h).
+    /// B of Eq. 15: the given one, else 1/16 over the mode's mean weight,
+    /// which is 1 for X-ray (core/shading/display_brightness.h).
     double displayBrightness() const;
     /// Samples asked for: the count, or for "auto" Eq. 17 at this size and
     /// the given brightness (1/16 when none is given, as `render --samples
