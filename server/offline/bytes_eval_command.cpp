@@ -128,10 +128,11 @@ class BytesEvaluation {
         saveCloud(file, preprocess(volume_, options));
         const ChunkLevels levels = chunkLevels(file);
         const PointCloud cloud = readCloud(file);
+        FilmSettings xray;
+        xray.size = size_;
+        xray.brightness = brightness_;
         std::vector<Film> images;
-        for (size_t v = 0; v < views_.size(); ++v)
-            images.emplace_back(cloud.header(),
-                                FilmSettings{size_, RenderMode::XRay, {}, brightness_});
+        for (size_t v = 0; v < views_.size(); ++v) images.emplace_back(cloud.header(), xray);
         std::vector<uint64_t> progressivePng(views_.size(), 0);
         uint64_t done = 0, nextLevel = 4096;
         ProgressBar bar(transport);
