@@ -1,6 +1,6 @@
 #include "server/render/progressive_image.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 ProgressiveImage::ProgressiveImage(std::shared_ptr<const PointCloud> cloud,
                                    const RenderParams& params)
@@ -23,4 +23,4 @@ RenderedImage ProgressiveImage::encode() const {
     return image;
 }
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

@@ -19,7 +19,7 @@
 #include "server/render/image_cache.h"
 #include "server/render/render_params.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 class ProgressiveImage {
   public:
@@ -46,4 +46,4 @@ class ProgressiveImage {
     Film film_;
 };
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server

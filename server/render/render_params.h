@@ -17,7 +17,7 @@
 #include "server/cache/cloud_params.h"
 #include "server/render/render_limits.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 
 struct RenderParams {
     ImageSize size{512, 512};  ///< as `render --size`
@@ -63,4 +63,4 @@ void checkRenderLimits(const RenderParams& params, const RenderLimits& limits);
 /// then the order given); none when it accepts none of them.
 std::optional<ImageFormat> formatForAccept(const std::string& accept);
 
-}  // namespace mcvr::http
+}  // namespace mcvr::server
