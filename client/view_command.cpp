@@ -165,19 +165,7 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
     writeTextFile(v.outDir / "stream.csv", csv);
 }
 
-}  // namespace
-
-int runView(int argc, char** argv) {
-    ArgParser args(
-        "mcvr-client view http://HOST:PORT/api/v1/volumes/NAME [options]",
-        "Streams the volume's point cloud from an mcvr server over a WebSocket and refines its\n"
-        "image (X-ray, shaded or depth-cued) as the samples arrive: frames at each doubling of the "
-        "sample count, then\n"
-        "DIR/final.png, DIR/final.exr, DIR/session.json and DIR/stream.csv (when each frame\n"
-        "arrived). Stops when the image needs no more samples (Eq. 17 for its size and\n"
-        "brightness, or --target-error); resumes a dropped connection from the last whole chunk.");
-    addOptions(args);
-    if (!args.parse(argc, argv)) return 0;
+ViewSettings viewSettings(const ArgParser& args) {
     ViewSettings view;
     view.size = sizeOption(args);
     view.view = viewOptions(args);
@@ -187,24 +175,21 @@ int runView(int argc, char** argv) {
     view.brightness =
         args.has("brightness") ? brightnessOption(args) : defaultBrightness(view.mode, view.scene);
     view.outDir = args.get("out");
-    const StreamRequest request = streamRequest(args, view);
-    if (args.has("window-screenshot") && !args.has("window"))
-        throw ArgumentError("--window-screenshot needs --window");
+    return view;
+}
 
-    ProgressiveView image(view);
-    // Opened before the stream, so that a missing display fails at once.
-    const std::unique_ptr<ImageWindow> window =
-        args.has("window") ? openImageWindow(view.size, "mcvr-client  " + request.cloud.volume)
-                           : nullptr;
-    // A window turns with drags: the stream then runs on a thread of its
-    // own, keeping its chunks for the window to draw other views from.
-    ReceivedChunks received;
-    std::optional<OrbitWindow> orbit;
+double frameSeconds(const ArgParser& args) {
     const double frameMs = parseNumber(args.get("window-frame-ms"), "--window-frame-ms");
     if (!(frameMs > 0.0 && frameMs <= 1000.0))
         throw ArgumentError("--window-frame-ms " + args.get("window-frame-ms") +
                             ": expected milliseconds in (0, 1000]");
-    if (window) orbit.emplace(*window, received, view, frameMs / 1000.0, request.cloud.volume);
+    return frameMs / 1000.0;
+}
+
+// The stream into `image`, with a progress line; on the window's thread
+// of its own when there is a window, which draws from `received`.
+SessionResult streamWithProgress(const StreamRequest& request, ProgressiveView& image,
+                                 ReceivedChunks& received, OrbitWindow* orbit) {
     ProgressBar bar("stream");
     ViewSession session(
         request, image,
@@ -221,15 +206,11 @@ int runView(int argc, char** argv) {
     if (orbit) session.keepChunks(received);
     const SessionResult result = orbit ? orbit->stream(session) : session.run();
     bar.finish();
-    image.writeFinal();
-    const double rms = image.estimatedRmsGray();
-    if (orbit) {
-        // At rest, a shaded or depth-cued window shows the one-pass image
-        // that final.png is, at its own view; `image` no longer changes.
-        orbit->complete([&image](const ViewParams& at) { return image.weightedImage(at); });
-    }
-    writeSession(args, request, view, result, rms, orbit ? &*orbit : nullptr);
+    return result;
+}
 
+void printResult(const SessionResult& result, const StreamRequest& request, double rms,
+                 const std::filesystem::path& outDir) {
     std::printf("cloud        %s\n", result.cloud.c_str());
     std::printf("samples      %llu (%s)\n", (unsigned long long)result.samples,
                 std::string(protocol::reasonName(result.reason)).c_str());
@@ -238,13 +219,55 @@ int runView(int argc, char** argv) {
                 result.bytes / 1e6, result.seconds,
                 result.seconds > 0 ? result.bytes / result.seconds / 1e6 : 0.0,
                 (unsigned long long)result.frames, result.reconnects);
-    std::printf("images       %s/final.png, final.exr, frame_*.png\n", view.outDir.c_str());
+    std::printf("images       %s/final.png, final.exr, frame_*.png\n", outDir.c_str());
     const uint64_t budget = protocol::sampleBudget(request.stop);
     if (result.reason == protocol::DoneReason::EndOfCloud && result.samples < budget)
         std::fprintf(stderr,
                      "warning: the cloud ended at %llu samples, fewer than the %llu the stopping "
                      "rule asks for; ask for a larger cloud with --cloud-samples\n",
                      (unsigned long long)result.samples, (unsigned long long)budget);
+}
+
+}  // namespace
+
+int runView(int argc, char** argv) {
+    ArgParser args(
+        "mcvr-client view http://HOST:PORT/api/v1/volumes/NAME [options]",
+        "Streams the volume's point cloud from an mcvr server over a WebSocket and refines its\n"
+        "image (X-ray, shaded or depth-cued) as the samples arrive: frames at each doubling of the "
+        "sample count, then\n"
+        "DIR/final.png, DIR/final.exr, DIR/session.json and DIR/stream.csv (when each frame\n"
+        "arrived). Stops when the image needs no more samples (Eq. 17 for its size and\n"
+        "brightness, or --target-error); resumes a dropped connection from the last whole chunk.");
+    addOptions(args);
+    if (!args.parse(argc, argv)) return 0;
+    const ViewSettings view = viewSettings(args);
+    const StreamRequest request = streamRequest(args, view);
+    if (args.has("window-screenshot") && !args.has("window"))
+        throw ArgumentError("--window-screenshot needs --window");
+
+    ProgressiveView image(view);
+    // Opened before the stream, so that a missing display fails at once.
+    const std::unique_ptr<ImageWindow> window =
+        args.has("window") ? openImageWindow(view.size, "mcvr-client  " + request.cloud.volume)
+                           : nullptr;
+    // A window turns with drags: the stream then runs on a thread of its
+    // own, keeping its chunks for the window to draw other views from.
+    ReceivedChunks received;
+    std::optional<OrbitWindow> orbit;
+    const double frameBudget = frameSeconds(args);
+    if (window) orbit.emplace(*window, received, view, frameBudget, request.cloud.volume);
+    const SessionResult result =
+        streamWithProgress(request, image, received, orbit ? &*orbit : nullptr);
+    image.writeFinal();
+    const double rms = image.estimatedRmsGray();
+    if (orbit) {
+        // At rest, a shaded or depth-cued window shows the one-pass image
+        // that final.png is, at its own view; `image` no longer changes.
+        orbit->complete([&image](const ViewParams& at) { return image.weightedImage(at); });
+    }
+    writeSession(args, request, view, result, rms, orbit ? &*orbit : nullptr);
+    printResult(result, request, rms, view.outDir);
     if (orbit) {
         std::fprintf(stderr, "note: window at azimuth %g, elevation %g, %llu samples\n",
                      orbit->view().azimuthDeg, orbit->view().elevationDeg,

@@ -372,19 +372,7 @@ std::vector<View> orbitViews(const InMemoryVolume& volume, ImageSize size, ViewP
     return views;
 }
 
-}  // namespace
-
-int runEvalBytes(int argc, char** argv) {
-    ArgParser args(
-        "mcvr-server eval-bytes VOLUME --out DIR [options]",
-        "Measures the RMS error (gray levels of Eq. 15, against the exact image) of what a remote\n"
-        "viewer has after receiving each number of bytes: a point cloud streamed whole chunk by\n"
-        "whole chunk (16-bit and float32 positions, and set-coded at a quarter of a pixel), the\n"
-        "volume compressed with zlib and ray cast by the client (full, half and quarter\n"
-        "resolution), and 8-bit PNG images rendered by the server (one per view and sample\n"
-        "count, or every doubling of a progressive stream). Rows for the first view and for an\n"
-        "orbit of --orbit views go to DIR/bytes.csv; bench/plot_bytes.py draws\n"
-        "DIR/bytes_vs_error.png from it.");
+void addBytesEvalOptions(ArgParser& args) {
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("out", "DIR", "folder for bytes.csv and the chart");
     args.option("samples", "N", "samples of the streamed clouds", "16M");
@@ -400,6 +388,41 @@ int runEvalBytes(int argc, char** argv) {
     addBrightnessOption(args);
     args.flag("no-plot", "do not draw the chart");
     addVolumeOptions(args);
+}
+
+// The rows of the streamed clouds: 16-bit and float32 positions, and
+// set-coded at a quarter of a pixel.
+void measureClouds(const ArgParser& args, const VolumeInfo& info, ImageSize size,
+                   BytesEvaluation& evaluation) {
+    PreprocessOptions options;
+    options.samples = parseCount(args.get("samples"), "--samples");
+    options.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX));
+    evaluation.points("points16", options);
+    // What a cloud made with no image in mind holds: float32 positions.
+    options.positions = PositionEncoding::Float32;
+    evaluation.points("points_float32", options);
+    options.positions = PositionEncoding::UNorm16;
+    options.coding = ChunkCoding::Set;
+    // Positions only as fine as the images resolve: a quarter of a pixel.
+    options.precision = precisionForImages(info, {size.width, size.height, 1.0});
+    options.chunkSchedule = {4096, 8192, 16384, 32768};
+    evaluation.points("points_set", options);
+}
+
+}  // namespace
+
+int runEvalBytes(int argc, char** argv) {
+    ArgParser args(
+        "mcvr-server eval-bytes VOLUME --out DIR [options]",
+        "Measures the RMS error (gray levels of Eq. 15, against the exact image) of what a remote\n"
+        "viewer has after receiving each number of bytes: a point cloud streamed whole chunk by\n"
+        "whole chunk (16-bit and float32 positions, and set-coded at a quarter of a pixel), the\n"
+        "volume compressed with zlib and ray cast by the client (full, half and quarter\n"
+        "resolution), and 8-bit PNG images rendered by the server (one per view and sample\n"
+        "count, or every doubling of a progressive stream). Rows for the first view and for an\n"
+        "orbit of --orbit views go to DIR/bytes.csv; bench/plot_bytes.py draws\n"
+        "DIR/bytes_vs_error.png from it.");
+    addBytesEvalOptions(args);
     if (!args.parse(argc, argv)) return 0;
     if (!args.has("out")) throw ArgumentError("--out DIR is required");
 
@@ -421,19 +444,7 @@ int runEvalBytes(int argc, char** argv) {
 
     BytesEvaluation evaluation(*volume, orbitViews(*volume, size, first, orbit), size, brightness,
                                out);
-    PreprocessOptions options;
-    options.samples = parseCount(args.get("samples"), "--samples");
-    options.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX));
-    evaluation.points("points16", options);
-    // What a cloud made with no image in mind holds: float32 positions.
-    options.positions = PositionEncoding::Float32;
-    evaluation.points("points_float32", options);
-    options.positions = PositionEncoding::UNorm16;
-    options.coding = ChunkCoding::Set;
-    // Positions only as fine as the images resolve: a quarter of a pixel.
-    options.precision = precisionForImages(info, {size.width, size.height, 1.0});
-    options.chunkSchedule = {4096, 8192, 16384, 32768};
-    evaluation.points("points_set", options);
+    measureClouds(args, info, size, evaluation);
     evaluation.volumes(parseNumber(args.get("step"), "--step"));
 
     const fs::path csv = out / "bytes.csv";

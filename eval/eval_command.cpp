@@ -535,21 +535,7 @@ void printSummary(const std::vector<Row>& rows) {
                     r.biasZ ? number(*r.biasZ).c_str() : "");
 }
 
-}  // namespace
-
-int runEval(int argc, char** argv) {
-    ArgParser args(
-        "mcvr-server eval VOLUME --out DIR [options]",
-        "Renders the same views with every method and writes DIR/results.csv: one row per\n"
-        "method, parameter, sample count and view with the preprocessing and median render\n"
-        "times and the RMS error in gray levels of Eq. 15 against the exact image (closed form\n"
-        "for axis views, the numerical integrator otherwise). bias_z (Monte Carlo methods) is\n"
-        "sum z / sqrt(n) over the n pixels expecting at least 20 samples, z the per-pixel\n"
-        "z-score: about N(0, 1) when unbiased (empty if no pixel qualifies). --mode shaded or\n"
-        "depth measures those images of mc, qmc and hybrid clouds (with normals) instead,\n"
-        "against a numerically integrated reference (axis views only). Then draws\n"
-        "DIR/error_vs_time.png and DIR/error_vs_samples.png with bench/plot_eval.py when\n"
-        "matplotlib is available.");
+void addEvalOptions(ArgParser& args) {
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("out", "DIR", "folder for results.csv, the charts and --images");
     args.option("size", "WxH", "image size in pixels", "256x256");
@@ -578,6 +564,24 @@ int runEval(int argc, char** argv) {
               "skip checking the reference: the numerical integrator against the closed form on "
               "axis views, or the shaded reference against one with a node fewer");
     addVolumeOptions(args);
+}
+
+}  // namespace
+
+int runEval(int argc, char** argv) {
+    ArgParser args(
+        "mcvr-server eval VOLUME --out DIR [options]",
+        "Renders the same views with every method and writes DIR/results.csv: one row per\n"
+        "method, parameter, sample count and view with the preprocessing and median render\n"
+        "times and the RMS error in gray levels of Eq. 15 against the exact image (closed form\n"
+        "for axis views, the numerical integrator otherwise). bias_z (Monte Carlo methods) is\n"
+        "sum z / sqrt(n) over the n pixels expecting at least 20 samples, z the per-pixel\n"
+        "z-score: about N(0, 1) when unbiased (empty if no pixel qualifies). --mode shaded or\n"
+        "depth measures those images of mc, qmc and hybrid clouds (with normals) instead,\n"
+        "against a numerically integrated reference (axis views only). Then draws\n"
+        "DIR/error_vs_time.png and DIR/error_vs_samples.png with bench/plot_eval.py when\n"
+        "matplotlib is available.");
+    addEvalOptions(args);
     if (!args.parse(argc, argv)) return 0;
     if (!args.has("out")) throw ArgumentError("--out DIR is required");
 

@@ -247,68 +247,76 @@ Complex FourierProjector::interpolate(const double q[3]) const {
     return sum;
 }
 
-BaselineImage FourierProjector::project(const Camera& camera) const {
-    if (camera.perspective())
-        throw ArgumentError(
-            "Fourier volume rendering makes parallel projections only; drop the perspective "
-            "option");
-    if (std::abs(camera.baseRadius() - info_.boundingRadius()) > 1e-9 * info_.boundingRadius())
-        throw ArgumentError("Fourier volume rendering: the camera was made for another volume");
-    const Spectrum& s = *spectrum_;
+/// The central slice's grid: mx by my bins (half + 1 columns of them
+/// stored, the transform being real), grid index 0 at the centre of pixel
+/// (uc, vc), whose offset from the image centre is (cx, cy); ea and eb the
+/// image axes in world space (the second pointing down), and the folds of
+/// aliases summed into each bin.
+struct FourierProjector::Slice {
+    int64_t mx = 0, my = 0, half = 0;
+    int uc = 0, vc = 0;
+    double p = 0.0, cx = 0.0, cy = 0.0;
+    glm::dvec3 ea{}, eb{};
+    int64_t limitX = 0, limitY = 0;
+};
+
+FourierProjector::Slice FourierProjector::sliceFor(const Camera& camera) const {
     const ImageSize size = camera.size();
-    const double p = camera.pixelSize();
+    Slice g;
+    g.p = camera.pixelSize();
     // The transform makes the image periodic: its period must keep the
     // copies of the kernel's support (radius rs) off the image.
     const double rs =
         0.5 * glm::length(info_.extent() + 2.0 * kernelRadius(kernel_) * info_.spacing);
-    const int64_t mx =
-        fastSize(std::max<int64_t>(size.width, int64_t(std::ceil(0.5 * size.width + rs / p)) + 2));
-    const int64_t my = fastSize(
-        std::max<int64_t>(size.height, int64_t(std::ceil(0.5 * size.height + rs / p)) + 2));
-    const int64_t half = mx / 2 + 1;
-    // Grid index 0 is the centre of pixel (uc, vc); the second image axis points down.
-    const int uc = size.width / 2, vc = size.height / 2;
-    const double cx = (uc + 0.5 - 0.5 * size.width) * p, cy = (vc + 0.5 - 0.5 * size.height) * p;
-    const glm::dvec3 ea = camera.right(), eb = -camera.up();
-    const int64_t limitX = options_.folds * mx / 2, limitY = options_.folds * my / 2;
-    const int order = kernelOrder(kernel_);
+    g.mx = fastSize(
+        std::max<int64_t>(size.width, int64_t(std::ceil(0.5 * size.width + rs / g.p)) + 2));
+    g.my = fastSize(
+        std::max<int64_t>(size.height, int64_t(std::ceil(0.5 * size.height + rs / g.p)) + 2));
+    g.half = g.mx / 2 + 1;
+    g.uc = size.width / 2;
+    g.vc = size.height / 2;
+    g.cx = (g.uc + 0.5 - 0.5 * size.width) * g.p;
+    g.cy = (g.vc + 0.5 - 0.5 * size.height) * g.p;
+    g.ea = camera.right();
+    g.eb = -camera.up();
+    g.limitX = options_.folds * g.mx / 2;
+    g.limitY = options_.folds * g.my / 2;
+    return g;
+}
 
-    const FftwBuffer<fftw_complex> binBuffer(fftw_alloc_complex(size_t(my * half)));
-    const FftwBuffer<double> imageBuffer(fftw_alloc_real(size_t(my * mx)));
-    fftw_complex* bins = binBuffer.get();
-    double* image = imageBuffer.get();
-    if (!bins || !image) throw Error("Fourier volume rendering: out of memory for the slice");
-    std::vector<uint64_t> points(size_t(workerCount()), 0);
-    parallelFor(0, my, 1, [&](int worker, int64_t begin, int64_t end) {
-        for (int64_t qy = begin; qy < end; ++qy) {
-            const Aliases ay = aliasesOf(qy, my, limitY);
-            for (int64_t qx = 0; qx < half; ++qx) {
-                const Aliases ax = aliasesOf(qx, mx, limitX);
-                Complex sum = 0.0;
-                for (int64_t j = 0; j < ay.count; ++j) {
-                    const double ky = double(ay.first + j * my);
-                    const double vy = ky / (double(my) * p);
-                    for (int64_t i = 0; i < ax.count; ++i) {
-                        const double kx = double(ax.first + i * mx);
-                        const double vx = kx / (double(mx) * p);
-                        const glm::dvec3 w = vx * ea + vy * eb;
-                        double weight = sinc(kx / double(mx)) * sinc(ky / double(my));
-                        double q[3], phase = vx * cx + vy * cy;
-                        for (int a = 0; a < 3; ++a) {
-                            const double cycles = w[a] * info_.spacing[a];
-                            weight *= std::pow(sinc(cycles), order);
-                            q[a] = cycles * double(s.n[a]);
-                            phase -= w[a] * s.delta[a];
-                        }
-                        sum += weight * std::polar(1.0, 2.0 * kPi * phase) * interpolate(q);
-                    }
-                }
-                points[size_t(worker)] += uint64_t(ay.count * ax.count);
-                bins[qy * half + qx][0] = sum.real();
-                bins[qy * half + qx][1] = sum.imag();
+std::complex<double> FourierProjector::bin(const Slice& g, int64_t qx, int64_t qy,
+                                           uint64_t* points) const {
+    const Spectrum& s = *spectrum_;
+    const int order = kernelOrder(kernel_);
+    const Aliases ay = aliasesOf(qy, g.my, g.limitY), ax = aliasesOf(qx, g.mx, g.limitX);
+    Complex sum = 0.0;
+    for (int64_t j = 0; j < ay.count; ++j) {
+        const double ky = double(ay.first + j * g.my);
+        const double vy = ky / (double(g.my) * g.p);
+        for (int64_t i = 0; i < ax.count; ++i) {
+            const double kx = double(ax.first + i * g.mx);
+            const double vx = kx / (double(g.mx) * g.p);
+            const glm::dvec3 w = vx * g.ea + vy * g.eb;
+            double weight = sinc(kx / double(g.mx)) * sinc(ky / double(g.my));
+            double q[3], phase = vx * g.cx + vy * g.cy;
+            for (int a = 0; a < 3; ++a) {
+                const double cycles = w[a] * info_.spacing[a];
+                weight *= std::pow(sinc(cycles), order);
+                q[a] = cycles * double(s.n[a]);
+                phase -= w[a] * s.delta[a];
             }
+            sum += weight * std::polar(1.0, 2.0 * kPi * phase) * interpolate(q);
         }
-    });
+    }
+    *points += uint64_t(ay.count * ax.count);
+    return sum;
+}
+
+namespace {
+
+// The image from the slice's bins: a 2D inverse real transform (FFTW's
+// planner is not thread-safe, so planning holds its lock).
+void inverseTransform(int64_t mx, int64_t my, fftw_complex* bins, double* image) {
     fftw_plan plan;
     {
         std::lock_guard lock(plannerMutex());
@@ -316,19 +324,45 @@ BaselineImage FourierProjector::project(const Camera& camera) const {
         plan = fftw_plan_dft_c2r_2d(int(my), int(mx), bins, image, FFTW_ESTIMATE);
     }
     fftw_execute(plan);
-    {
-        std::lock_guard lock(plannerMutex());
-        fftw_destroy_plan(plan);
-    }
+    std::lock_guard lock(plannerMutex());
+    fftw_destroy_plan(plan);
+}
+
+}  // namespace
+
+BaselineImage FourierProjector::project(const Camera& camera) const {
+    if (camera.perspective())
+        throw ArgumentError(
+            "Fourier volume rendering makes parallel projections only; drop the perspective "
+            "option");
+    if (std::abs(camera.baseRadius() - info_.boundingRadius()) > 1e-9 * info_.boundingRadius())
+        throw ArgumentError("Fourier volume rendering: the camera was made for another volume");
+    const Slice g = sliceFor(camera);
+    const FftwBuffer<fftw_complex> binBuffer(fftw_alloc_complex(size_t(g.my * g.half)));
+    const FftwBuffer<double> imageBuffer(fftw_alloc_real(size_t(g.my * g.mx)));
+    fftw_complex* bins = binBuffer.get();
+    double* image = imageBuffer.get();
+    if (!bins || !image) throw Error("Fourier volume rendering: out of memory for the slice");
+    std::vector<uint64_t> points(size_t(workerCount()), 0);
+    parallelFor(0, g.my, 1, [&](int worker, int64_t begin, int64_t end) {
+        for (int64_t qy = begin; qy < end; ++qy)
+            for (int64_t qx = 0; qx < g.half; ++qx) {
+                const Complex sum = bin(g, qx, qy, &points[size_t(worker)]);
+                bins[qy * g.half + qx][0] = sum.real();
+                bins[qy * g.half + qx][1] = sum.imag();
+            }
+    });
+    inverseTransform(g.mx, g.my, bins, image);
+    const ImageSize size = camera.size();
     BaselineImage result;
     result.intensity.resize(size_t(size.pixels()));
     // The pixel box's transform is p sinc(v p) per axis: its p^2 cancels the
     // 1 / (M p)^2 of the inverse transform's frequency step.
-    const double scale = 1.0 / (double(mx) * double(my) * mass_);
+    const double scale = 1.0 / (double(g.mx) * double(g.my) * mass_);
     for (int v = 0; v < size.height; ++v)
         for (int u = 0; u < size.width; ++u)
             result.intensity[size_t(v) * size_t(size.width) + size_t(u)] =
-                image[wrap(v - vc, my) * mx + wrap(u - uc, mx)] * scale;
+                image[wrap(v - g.vc, g.my) * g.mx + wrap(u - g.uc, g.mx)] * scale;
     for (uint64_t n : points) result.samples += n;
     return result;
 }

@@ -74,7 +74,14 @@ class FourierProjector {
 
   private:
     struct Spectrum;
+    struct Slice;
     std::complex<double> interpolate(const double q[3]) const;
+    /// The grid of the central slice for `camera`'s image.
+    Slice sliceFor(const Camera& camera) const;
+    /// The slice's bin (qx, qy): every frequency that aliases into it,
+    /// weighted by the pixel's and the kernel's transforms; adds the points
+    /// resampled to `*points`.
+    std::complex<double> bin(const Slice& slice, int64_t qx, int64_t qy, uint64_t* points) const;
 
     VolumeInfo info_;
     KernelType kernel_;

@@ -162,7 +162,7 @@ class Field {
     std::vector<glm::dvec3> g_;
 };
 
-void checkView(const Camera& camera) {
+void checkArguments(const Camera& camera, int channels, int nodes) {
     if (camera.perspective() || axisOf(camera.forward()) < 0 || axisOf(camera.right()) < 0 ||
         axisOf(camera.up()) < 0)
         throw ArgumentError(
@@ -170,27 +170,26 @@ void checkView(const Camera& camera) {
             std::to_string(camera.view().azimuthDeg) + " and elevation " +
             std::to_string(camera.view().elevationDeg) +
             " degrees given; use an azimuth that is a multiple of 90 with elevation 0 or +-90");
-}
-
-}  // namespace
-
-WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kernel,
-                                  const Camera& camera, const ShadingScene& unchecked, int channels,
-                                  int nodes) {
-    checkView(camera);
     if (channels != 1 && channels != 3)
         throw ArgumentError("the reference has 1 or 3 channels, not " + std::to_string(channels));
     if (nodes < 1 || nodes > 8)
         throw ArgumentError("Gauss-Legendre nodes per piece: expected 1 to 8, got " +
                             std::to_string(nodes));
-    const ShadingScene scene = validatedScene(unchecked);
-    const VolumeInfo& info = volume.info();
+}
+
+double massOf(const InMemoryVolume& volume) {
     double total = 0.0;
     for (float f : volume.samples()) total += f;
     if (!(total > 0.0))
-        throw VolumeError(info.name + ": every sample is 0, so there is no density to render");
+        throw VolumeError(volume.info().name +
+                          ": every sample is 0, so there is no density to render");
+    return total;
+}
 
-    const Rule rule = gaussLegendre(nodes);
+// Each axis's quadrature nodes: the pieces between kernel knots and the
+// pixel edges that cross the axis.
+std::vector<AxisNodes> quadratureAxes(const VolumeInfo& info, const Camera& camera,
+                                      KernelType kernel, const Rule& rule) {
     const ImageSize size = camera.size();
     const double p = camera.pixelSize();
     std::vector<AxisNodes> axes;
@@ -202,60 +201,86 @@ WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kerne
         edges.insert(edges.end(), rows.begin(), rows.end());
         axes.push_back(axisNodes(info.dims[size_t(a)], kernelRadius(kernel), edges, rule));
     }
+    return axes;
+}
 
-    const Field field(volume);
-    std::vector<NodeTaps> taps[3];
-    for (int a = 0; a < 3; ++a) taps[a] = nodeTaps(axes[size_t(a)], kernel, info.dims[size_t(a)]);
-    const size_t cells = size_t(size.pixels()) * size_t(channels);
-    const size_t workers = static_cast<size_t>(workerCount());
-    std::vector<std::vector<double>> first(workers), second(workers);
-    const AxisNodes &ax = axes[0], &ay = axes[1], &az = axes[2];
-    parallelFor(0, int64_t(az.u.size()), 1, [&](int worker, int64_t begin, int64_t end) {
-        std::vector<double>& m1 = first[size_t(worker)];
-        std::vector<double>& m2 = second[size_t(worker)];
-        m1.assign(cells, 0.0);
-        m2.assign(cells, 0.0);
-        for (int64_t kz = begin; kz < end; ++kz)
-            for (size_t ky = 0; ky < ay.u.size(); ++ky)
-                for (size_t kx = 0; kx < ax.u.size(); ++kx) {
-                    const glm::dvec3 u(ax.u[kx], ay.u[ky], az.u[size_t(kz)]);
-                    double f;
-                    glm::dvec3 g;
-                    field.evaluate(taps[0][kx], taps[1][ky], taps[2][size_t(kz)], f, g);
-                    if (f == 0.0) continue;
-                    const glm::dvec3 world = info.indexToWorld(u);
-                    const glm::dvec2 pixel = camera.project(world);
-                    const int px = int(std::floor(pixel.x)), py = int(std::floor(pixel.y));
-                    if (px < 0 || py < 0 || px >= size.width || py >= size.height) continue;
-                    const double d = depthCueFactor(
-                        scene.depthCue, glm::dot(world, camera.forward()) / camera.radius());
-                    glm::dvec3 s(1.0);
-                    if (channels == 3) {
-                        const double length = glm::length(g);
-                        s = lambertShading(scene, length > 0.0
-                                                      ? std::optional<glm::dvec3>(-g / length)
-                                                      : std::nullopt);
-                    }
-                    const double weight = f * ax.w[kx] * ay.w[ky] * az.w[size_t(kz)] / total;
-                    const size_t at =
-                        (size_t(py) * size_t(size.width) + size_t(px)) * size_t(channels);
-                    for (int c = 0; c < channels; ++c) {
-                        const double w = s[c] * d;
-                        m1[at + size_t(c)] += weight * w;
-                        m2[at + size_t(c)] += weight * w * w;
-                    }
-                }
-    });
+/// One worker's moments: the quadrature's weighted sums of w_c and w_c^2
+/// per pixel and channel.
+struct Moments {
+    std::vector<double> first, second;
+};
+
+/// Adds the node at index coordinates `u` with density f, gradient g and
+/// quadrature weight `weight` (f's share of the mass included) to `m`.
+void addNode(const VolumeInfo& info, const Camera& camera, const ShadingScene& scene, int channels,
+             const glm::dvec3& u, const glm::dvec3& g, double weight, Moments& m) {
+    const ImageSize size = camera.size();
+    const glm::dvec3 world = info.indexToWorld(u);
+    const glm::dvec2 pixel = camera.project(world);
+    const int px = int(std::floor(pixel.x)), py = int(std::floor(pixel.y));
+    if (px < 0 || py < 0 || px >= size.width || py >= size.height) return;
+    const double d =
+        depthCueFactor(scene.depthCue, glm::dot(world, camera.forward()) / camera.radius());
+    glm::dvec3 s(1.0);
+    if (channels == 3) {
+        const double length = glm::length(g);
+        s = lambertShading(scene,
+                           length > 0.0 ? std::optional<glm::dvec3>(-g / length) : std::nullopt);
+    }
+    const size_t at = (size_t(py) * size_t(size.width) + size_t(px)) * size_t(channels);
+    for (int c = 0; c < channels; ++c) {
+        const double w = s[c] * d;
+        m.first[at + size_t(c)] += weight * w;
+        m.second[at + size_t(c)] += weight * w * w;
+    }
+}
+
+WeightedReference summed(const std::vector<Moments>& workers, int channels, size_t cells) {
     WeightedReference ref;
     ref.channels = channels;
     ref.mean.assign(cells, 0.0);
     ref.second.assign(cells, 0.0);
-    for (size_t w = 0; w < first.size(); ++w)
-        for (size_t i = 0; i < first[w].size(); ++i) {
-            ref.mean[i] += first[w][i];
-            ref.second[i] += second[w][i];
+    for (const Moments& m : workers)
+        for (size_t i = 0; i < m.first.size(); ++i) {
+            ref.mean[i] += m.first[i];
+            ref.second[i] += m.second[i];
         }
     return ref;
+}
+
+}  // namespace
+
+WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kernel,
+                                  const Camera& camera, const ShadingScene& unchecked, int channels,
+                                  int nodes) {
+    checkArguments(camera, channels, nodes);
+    const ShadingScene scene = validatedScene(unchecked);
+    const VolumeInfo& info = volume.info();
+    const double total = massOf(volume);
+    const std::vector<AxisNodes> axes = quadratureAxes(info, camera, kernel, gaussLegendre(nodes));
+    const Field field(volume);
+    std::vector<NodeTaps> taps[3];
+    for (int a = 0; a < 3; ++a) taps[a] = nodeTaps(axes[size_t(a)], kernel, info.dims[size_t(a)]);
+    const size_t cells = size_t(camera.size().pixels()) * size_t(channels);
+    std::vector<Moments> workers(static_cast<size_t>(workerCount()));
+    const AxisNodes &ax = axes[0], &ay = axes[1], &az = axes[2];
+    parallelFor(0, int64_t(az.u.size()), 1, [&](int worker, int64_t begin, int64_t end) {
+        Moments& m = workers[size_t(worker)];
+        m.first.assign(cells, 0.0);
+        m.second.assign(cells, 0.0);
+        for (int64_t kz = begin; kz < end; ++kz)
+            for (size_t ky = 0; ky < ay.u.size(); ++ky)
+                for (size_t kx = 0; kx < ax.u.size(); ++kx) {
+                    double f;
+                    glm::dvec3 g;
+                    field.evaluate(taps[0][kx], taps[1][ky], taps[2][size_t(kz)], f, g);
+                    if (f == 0.0) continue;
+                    const double weight = f * ax.w[kx] * ay.w[ky] * az.w[size_t(kz)] / total;
+                    addNode(info, camera, scene, channels,
+                            glm::dvec3(ax.u[kx], ay.u[ky], az.u[size_t(kz)]), g, weight, m);
+                }
+    });
+    return summed(workers, channels, cells);
 }
 
 }  // namespace mcvr
