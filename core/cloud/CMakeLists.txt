@@ -1,5 +1,6 @@
 target_sources(mcvr_core PRIVATE
   chunk_codec.cpp
+  chunk_file.cpp
   chunk_schedule.cpp
   cloud_header.cpp
   cloud_reader.cpp

@@ -2,7 +2,6 @@
 # jobs, lock files shared between replicas) and its routes.
 add_library(mcvr_cache STATIC
   cache_metrics.cpp
-  chunk_file.cpp
   cloud_cache.cpp
   cloud_download.cpp
   cloud_identity.cpp

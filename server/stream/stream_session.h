@@ -26,7 +26,7 @@
 #include <boost/beast/websocket/stream.hpp>
 
 #include "protocol/protocol.h"
-#include "server/cache/chunk_file.h"
+#include "core/cloud/chunk_file.h"
 #include "server/catalogue/volume_catalogue.h"
 #include "server/net/http_message.h"
 #include "server/stream/rate_control.h"

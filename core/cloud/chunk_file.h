@@ -1,9 +1,10 @@
 #pragma once
 // A cloud file opened for streaming: its header and where each chunk's
-// bytes lie, so that a stream session can read any run of whole chunks and
-// send them as they are (never decoded, never re-encoded). The index comes
-// from one walk over the chunk prefixes (12 bytes each); the cache has
-// already checked every CRC before it offered the file.
+// bytes lie, so that a stream can read any run of whole chunks and send
+// them as they are (never decoded, never re-encoded; CloudReader is the
+// reader that decodes). The index comes from one walk over the chunk
+// prefixes (12 bytes each); it checks no CRC, so a file is checked whole
+// before it is opened so (the server's cache does that).
 
 #include <cstdint>
 #include <filesystem>
@@ -12,7 +13,7 @@
 
 #include "core/cloud/cloud_header.h"
 
-namespace mcvr::server {
+namespace mcvr {
 
 class ChunkFile {
   public:
@@ -35,4 +36,4 @@ class ChunkFile {
     std::vector<uint64_t> offsets_;  ///< of each chunk, then of the end of the last
 };
 
-}  // namespace mcvr::server
+}  // namespace mcvr

@@ -1,4 +1,4 @@
-#include "server/cache/chunk_file.h"
+#include "core/cloud/chunk_file.h"
 
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/chunk_schedule.h"
@@ -6,7 +6,7 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/util/error.h"
 
-namespace mcvr::server {
+namespace mcvr {
 
 ChunkFile::ChunkFile(const std::filesystem::path& path) : path_(path), in_(path, std::ios::binary) {
     if (!in_) throw CloudError("cannot open " + path.string() + " for streaming");
@@ -42,4 +42,4 @@ std::vector<uint8_t> ChunkFile::read(uint64_t first, uint64_t count) {
     return out;
 }
 
-}  // namespace mcvr::server
+}  // namespace mcvr
