@@ -28,9 +28,11 @@ std::vector<std::string> split(const std::string& text, const std::string& separ
 }  // namespace
 
 void addVolumeOptions(ArgParser& args) {
-    args.option("dims", "NXxNYxNZ", "dimensions of a headerless raw volume");
-    args.option("type", "TYPE", "sample type of a raw volume: uint8, int16, uint16, float, ...");
-    args.option("spacing", "SX,SY,SZ", "voxel spacing of a raw volume in millimetres", "1,1,1");
+    args.options({
+        {"dims", "NXxNYxNZ", "dimensions of a headerless raw volume"},
+        {"type", "TYPE", "sample type of a raw volume: uint8, int16, uint16, float, ..."},
+        {"spacing", "SX,SY,SZ", "voxel spacing of a raw volume in millimetres", "1,1,1"},
+    });
     args.flag("big-endian", "raw samples are big-endian");
     args.option("header-bytes", "N", "bytes to skip before the samples of a raw volume", "0");
     args.flag("clamp-negative", "map negative samples to 0 instead of refusing the volume");
@@ -45,7 +47,8 @@ VolumeOpenOptions volumeOptions(const ArgParser& args) {
     RawLayout raw;
     const auto dims = split(args.get("dims"), "x,");
     if (dims.size() != 3) throw ArgumentError("--dims: '" + args.get("dims") + "' is not NXxNYxNZ");
-    for (int a = 0; a < 3; ++a) raw.dims[size_t(a)] = parseInteger(dims[size_t(a)], "--dims", 1, 1 << 24);
+    for (int a = 0; a < 3; ++a)
+        raw.dims[size_t(a)] = parseInteger(dims[size_t(a)], "--dims", 1, 1 << 24);
     raw.type = parseScalarType(args.get("type"));
     const auto spacing = split(args.get("spacing"), "x,");
     if (spacing.size() != 3)
@@ -61,16 +64,18 @@ VolumeOpenOptions volumeOptions(const ArgParser& args) {
 }
 
 void addMethodOptions(ArgParser& args) {
-    args.option("method", "mc|qmc|hybrid", "sampling method (Sec. 3, 6, 7 of the paper)", "mc");
-    args.option("kernel", "tent|box|bspline", "reconstruction kernel", "tent");
-    args.option("seed", "N", "random seed (Monte Carlo and hybrid offsets)",
-                std::to_string(kDefaultSeed));
+    args.options({
+        {"method", "mc|qmc|hybrid", "sampling method (Sec. 3, 6, 7 of the paper)", "mc"},
+        {"kernel", "tent|box|bspline", "reconstruction kernel", "tent"},
+        {"seed", "N", "random seed (Monte Carlo and hybrid offsets)", std::to_string(kDefaultSeed)},
+    });
 }
 
 void methodOptions(const ArgParser& args, PreprocessOptions& o) {
     o.method = parseMethod(args.get("method"));
     o.kernel = parseKernel(args.get("kernel"));
-    o.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, std::numeric_limits<int64_t>::max()));
+    o.seed =
+        uint64_t(parseInteger(args.get("seed"), "--seed", 0, std::numeric_limits<int64_t>::max()));
 }
 
 void addSamplingOptions(ArgParser& args) {
@@ -92,13 +97,15 @@ PreprocessOptions samplingOptions(const ArgParser& args, uint64_t samples) {
 
 void addViewOptions(ArgParser& args, const std::string& defaultSize,
                     const std::string& defaultAzimuth, const std::string& defaultElevation) {
-    args.option("size", "WxH", "image size in pixels", defaultSize);
-    args.option("azimuth", "DEG", "turn of the view about world +y", defaultAzimuth);
-    args.option("elevation", "DEG", "tilt of the view toward +y", defaultElevation);
-    args.option("zoom", "Z", "magnification; the window is 2R/Z wide", "1");
-    args.option("perspective", "FOV_DEG", "perspective projection with this vertical field of view");
-    args.option("distance", "D", "perspective camera distance in units of R", "3");
-    args.option("pan", "X,Y", "move the window along image right and up, in units of R", "0,0");
+    args.options({
+        {"size", "WxH", "image size in pixels", defaultSize},
+        {"azimuth", "DEG", "turn of the view about world +y", defaultAzimuth},
+        {"elevation", "DEG", "tilt of the view toward +y", defaultElevation},
+        {"zoom", "Z", "magnification; the window is 2R/Z wide", "1"},
+        {"perspective", "FOV_DEG", "perspective projection with this vertical field of view"},
+        {"distance", "D", "perspective camera distance in units of R", "3"},
+        {"pan", "X,Y", "move the window along image right and up, in units of R", "0,0"},
+    });
 }
 
 ViewParams viewOptions(const ArgParser& args) {
@@ -119,7 +126,9 @@ ViewParams viewOptions(const ArgParser& args) {
     return v;
 }
 
-ImageSize sizeOption(const ArgParser& args) { return parseImageSize(args.get("size")); }
+ImageSize sizeOption(const ArgParser& args) {
+    return parseImageSize(args.get("size"));
+}
 
 void addBrightnessOption(ArgParser& args) {
     args.option("brightness", "B", "brightness of the 8-bit image (Eq. 15)", "1/16");
@@ -138,10 +147,9 @@ bool isCloudPath(const std::string& path) {
 uint64_t roundedWithNote(SamplingMethod method, uint64_t requested) {
     const uint64_t rounded = roundedSampleCount(method, requested);
     if (rounded != requested)
-        std::fprintf(stderr,
-                     "note: %s clouds have 2^m - 1 samples: %llu samples requested, %llu used\n",
-                     methodName(method).c_str(), (unsigned long long)requested,
-                     (unsigned long long)rounded);
+        std::fprintf(
+            stderr, "note: %s clouds have 2^m - 1 samples: %llu samples requested, %llu used\n",
+            methodName(method).c_str(), (unsigned long long)requested, (unsigned long long)rounded);
     return rounded;
 }
 

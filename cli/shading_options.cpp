@@ -81,24 +81,27 @@ PointCloud preprocessForShading(SlabSource& volume, const PreprocessOptions& opt
 }
 
 void addShadingOptions(ArgParser& args) {
-    args.option(
-        "mode", "xray|shaded|depth",
-        "xray counts samples; depth weights them by the depth cue (one channel); shaded "
-        "by Lambertian lights and the cue (R, G, B). Without --brightness, weighted images use "
-        "1/16 over the mean weight (1/4 for the default lights, 1/8 for a linear cue)",
-        "xray");
-    args.option("light", "DX,DY,DZ,R,G,B",
-                "a directional light: world-space direction toward it and its colour; repeat for "
-                "more (default: red from (-1,1,-1), green from (1,1,-1), blue from (0,-1.41,-1))");
-    args.option("ambient", "R,G,B", "ambient term added to every sample's shading (default none)");
+    args.options({
+        {"mode", "xray|shaded|depth",
+         "xray counts samples; depth weights them by the depth cue (one channel); shaded "
+         "by Lambertian lights and the cue (R, G, B). Without --brightness, weighted images use "
+         "1/16 over the mean weight (1/4 for the default lights, 1/8 for a linear cue)",
+         "xray"},
+        {"light", "DX,DY,DZ,R,G,B",
+         "a directional light: world-space direction toward it and its colour; repeat for "
+         "more (default: red from (-1,1,-1), green from (1,1,-1), blue from (0,-1.41,-1))"},
+        {"ambient", "R,G,B", "ambient term added to every sample's shading (default none)"},
+    });
     args.flag("two-sided", "light both sides of a surface: |n . w| instead of max(0, n . w)");
-    args.option("depth-cue", "linear|exp|off",
-                "weight by depth t in [-1, 1] (near to far): (1 - t) / 2, or exp(-k (t + 1)); "
-                "default off, linear for --mode depth");
-    args.option("depth-strength", "K", "k of the exponential depth cue", "1");
-    args.option("scene", "FILE.json",
-                "lights, ambient, twoSided and depthCue from a JSON file (options given here "
-                "override it)");
+    args.options({
+        {"depth-cue", "linear|exp|off",
+         "weight by depth t in [-1, 1] (near to far): (1 - t) / 2, or exp(-k (t + 1)); "
+         "default off, linear for --mode depth"},
+        {"depth-strength", "K", "k of the exponential depth cue", "1"},
+        {"scene", "FILE.json",
+         "lights, ambient, twoSided and depthCue from a JSON file (options given here "
+         "override it)"},
+    });
     args.flag("surface-enhance",
               "sample a VOLUME input by its gradient magnitude (see preprocess)");
 }

@@ -29,33 +29,35 @@ void addOptions(ArgParser& args) {
     addMethodOptions(args);
     addViewOptions(args);
     addBrightnessOption(args);
-    args.option("mode", "xray|shaded|depth",
-                "what the image shows: X-ray, shaded by the default lights (from the cloud with "
-                "normals), or depth-cued; as render --mode",
-                "xray");
-    args.option("out", "DIR", "folder for the frames, final.png, final.exr and session.json",
-                "view");
-    args.option("samples", "N|auto",
-                "stop after N samples; auto = Eq. 17's count for one gray level at this size",
-                "auto");
-    args.option("target-error", "GRAY",
-                "stop once the image's RMS error is at most GRAY gray levels (Eq. 17 scaled, and "
-                "the image's own estimate)");
-    args.option("cloud-samples", "N",
-                "size of the cloud to stream from (the server's default cloud, shared by every "
-                "client, unless told otherwise)",
-                "16M");
-    args.option("interval", "MS", "aim for one frame this often", "250");
+    args.options({
+        {"mode", "xray|shaded|depth",
+         "what the image shows: X-ray, shaded by the default lights (from the cloud with "
+         "normals), or depth-cued; as render --mode",
+         "xray"},
+        {"out", "DIR", "folder for the frames, final.png, final.exr and session.json", "view"},
+        {"samples", "N|auto",
+         "stop after N samples; auto = Eq. 17's count for one gray level at this size", "auto"},
+        {"target-error", "GRAY",
+         "stop once the image's RMS error is at most GRAY gray levels (Eq. 17 scaled, and "
+         "the image's own estimate)"},
+        {"cloud-samples", "N",
+         "size of the cloud to stream from (the server's default cloud, shared by every "
+         "client, unless told otherwise)",
+         "16M"},
+        {"interval", "MS", "aim for one frame this often", "250"},
+    });
     args.flag("window",
               "show the image in a window as it refines (title: samples and estimated error); "
               "the window stays until it is closed");
-    args.option("window-screenshot", "FILE.png",
-                "with --window: write the window's final pixels, read back from its framebuffer, "
-                "to FILE and close it");
-    args.option("window-frame-ms", "MS",
-                "with --window: the time a frame may take while the view is dragged (the "
-                "prefix drawn is sized to it)",
-                "30");
+    args.options({
+        {"window-screenshot", "FILE.png",
+         "with --window: write the window's final pixels, read back from its framebuffer, "
+         "to FILE and close it"},
+        {"window-frame-ms", "MS",
+         "with --window: the time a frame may take while the view is dragged (the "
+         "prefix drawn is sized to it)",
+         "30"},
+    });
 }
 
 // With --window-screenshot, writes the window's pixels and returns true.

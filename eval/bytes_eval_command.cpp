@@ -374,17 +374,19 @@ std::vector<View> orbitViews(const InMemoryVolume& volume, ImageSize size, ViewP
 
 void addBytesEvalOptions(ArgParser& args) {
     args.positional("VOLUME", "a volume (see preprocess --help)");
-    args.option("out", "DIR", "folder for bytes.csv and the chart");
-    args.option("samples", "N", "samples of the streamed clouds", "16M");
-    args.option("size", "WxH", "image size in pixels", "256x256");
-    args.option("azimuth", "DEG", "azimuth of the first view", "30");
-    args.option("elevation", "DEG", "elevation of every view", "20");
-    args.option("orbit", "N", "views of the orbit, evenly spaced in azimuth", "10");
-    args.option("step", "VOXELS", "ray-casting step of the volume transport", "0.5");
-    args.option("seed", "N", "random seed of the clouds", std::to_string(kDefaultSeed));
-    args.option("upsample", "F|FX,FY,FZ",
-                "evaluate the tent upsampling of the volume, F times finer per axis (a large "
-                "volume with the same content)");
+    args.options({
+        {"out", "DIR", "folder for bytes.csv and the chart"},
+        {"samples", "N", "samples of the streamed clouds", "16M"},
+        {"size", "WxH", "image size in pixels", "256x256"},
+        {"azimuth", "DEG", "azimuth of the first view", "30"},
+        {"elevation", "DEG", "elevation of every view", "20"},
+        {"orbit", "N", "views of the orbit, evenly spaced in azimuth", "10"},
+        {"step", "VOXELS", "ray-casting step of the volume transport", "0.5"},
+        {"seed", "N", "random seed of the clouds", std::to_string(kDefaultSeed)},
+        {"upsample", "F|FX,FY,FZ",
+         "evaluate the tent upsampling of the volume, F times finer per axis (a large "
+         "volume with the same content)"},
+    });
     addBrightnessOption(args);
     args.flag("no-plot", "do not draw the chart");
     addVolumeOptions(args);

@@ -537,21 +537,21 @@ void printSummary(const std::vector<Row>& rows) {
 
 void addEvalOptions(ArgParser& args) {
     args.positional("VOLUME", "a volume (see preprocess --help)");
-    args.option("out", "DIR", "folder for results.csv, the charts and --images");
-    args.option("size", "WxH", "image size in pixels", "256x256");
-    args.option("views", "AZ,EL;AZ,EL", "orthographic views (quote the ';')", "30,20;0,0");
-    args.option("methods", "LIST",
-                "comma-separated: mc, qmc, hybrid, raycast, siddon, fvr, plastimatch",
-                "mc,qmc,hybrid,raycast,siddon,fvr,plastimatch");
-    args.option("samples", "LIST", "sample counts of the Monte Carlo methods",
-                "64K,256K,1M,4M,16M");
-    args.option("steps", "LIST", "ray-casting steps in voxels", "4,2,1,0.5,0.25");
-    args.option("filters", "LIST", "Fourier resampling filters", "nearest,trilinear,cubic,lanczos");
-    args.option("padding", "P", "zero padding of the Fourier volume rendering", "2");
-    args.option("kernel", "tent|box|bspline", "reconstruction kernel of the exact image", "tent");
-    args.option("subpixels", "N", "rays per pixel side of the numerical reference", "4");
-    args.option("seed", "N", "random seed of the samplers", std::to_string(kDefaultSeed));
-    args.option("repeat", "N", "repetitions of each render; the median is reported", "3");
+    args.options({
+        {"out", "DIR", "folder for results.csv, the charts and --images"},
+        {"size", "WxH", "image size in pixels", "256x256"},
+        {"views", "AZ,EL;AZ,EL", "orthographic views (quote the ';')", "30,20;0,0"},
+        {"methods", "LIST", "comma-separated: mc, qmc, hybrid, raycast, siddon, fvr, plastimatch",
+         "mc,qmc,hybrid,raycast,siddon,fvr,plastimatch"},
+        {"samples", "LIST", "sample counts of the Monte Carlo methods", "64K,256K,1M,4M,16M"},
+        {"steps", "LIST", "ray-casting steps in voxels", "4,2,1,0.5,0.25"},
+        {"filters", "LIST", "Fourier resampling filters", "nearest,trilinear,cubic,lanczos"},
+        {"padding", "P", "zero padding of the Fourier volume rendering", "2"},
+        {"kernel", "tent|box|bspline", "reconstruction kernel of the exact image", "tent"},
+        {"subpixels", "N", "rays per pixel side of the numerical reference", "4"},
+        {"seed", "N", "random seed of the samplers", std::to_string(kDefaultSeed)},
+        {"repeat", "N", "repetitions of each render; the median is reported", "3"},
+    });
     addBrightnessOption(args);
     addShadingOptions(args);
     args.option("reference-nodes", "N",

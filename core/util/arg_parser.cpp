@@ -21,11 +21,17 @@ void ArgParser::option(const std::string& name, const std::string& value, const 
     specs_.push_back({name, value, help, std::move(defaultValue), true});
 }
 
+void ArgParser::options(std::initializer_list<Option> table) {
+    for (const Option& o : table) option(o.name, o.value, o.help, o.defaultValue);
+}
+
 void ArgParser::flag(const std::string& name, const std::string& help) {
     specs_.push_back({name, "", help, std::nullopt, false});
 }
 
-void ArgParser::alias(char letter, const std::string& name) { aliases_[letter] = name; }
+void ArgParser::alias(char letter, const std::string& name) {
+    aliases_[letter] = name;
+}
 
 const ArgParser::Spec* ArgParser::spec(const std::string& name) const {
     for (const auto& s : specs_)
@@ -73,7 +79,9 @@ bool ArgParser::parse(int argc, char** argv, int first) {
     return true;
 }
 
-bool ArgParser::has(const std::string& name) const { return values_.count(name) != 0; }
+bool ArgParser::has(const std::string& name) const {
+    return values_.count(name) != 0;
+}
 
 std::optional<std::string> ArgParser::find(const std::string& name) const {
     if (auto it = values_.find(name); it != values_.end()) return it->second;
@@ -96,7 +104,8 @@ std::string ArgParser::help() const {
     out << "usage: " << usage_ << "\n\n" << description_ << "\n";
     if (!positionals_.empty()) {
         out << "\narguments:\n";
-        for (const auto& [name, text] : positionals_) out << "  " << name << "\n      " << text << "\n";
+        for (const auto& [name, text] : positionals_)
+            out << "  " << name << "\n      " << text << "\n";
     }
     out << "\noptions:\n";
     for (const auto& s : specs_) {

@@ -3,6 +3,7 @@
 // options with help text, `--help` on every command, and errors that name
 // the option and list what is accepted.
 
+#include <initializer_list>
 #include <map>
 #include <optional>
 #include <string>
@@ -11,7 +12,7 @@
 namespace mcvr {
 
 class ArgParser {
-public:
+  public:
     ArgParser(std::string usage, std::string description);
 
     /// A required positional argument, in declaration order.
@@ -19,6 +20,13 @@ public:
     /// An option taking a value: --name VALUE (or --name=VALUE).
     void option(const std::string& name, const std::string& value, const std::string& help,
                 std::optional<std::string> defaultValue = std::nullopt);
+    /// One row of an option table: as option()'s arguments.
+    struct Option {
+        std::string name, value, help;
+        std::optional<std::string> defaultValue = std::nullopt;
+    };
+    /// Declares the options of a table, in order.
+    void options(std::initializer_list<Option> table);
     /// An option without a value: --name.
     void flag(const std::string& name, const std::string& help);
     /// A one-letter spelling of a declared option: -o for --output.
@@ -40,7 +48,7 @@ public:
 
     std::string help() const;
 
-private:
+  private:
     struct Spec {
         std::string name, value, help;
         std::optional<std::string> defaultValue;

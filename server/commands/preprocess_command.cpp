@@ -55,8 +55,10 @@ int runPreprocess(int argc, char** argv) {
         "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) or raw (.raw[.gz] with --dims, --type)");
     args.option("output", "CLOUD.mcpc", "the point-cloud file to write");
     args.alias('o', "output");
-    args.option("samples", "N", "samples to draw (K, M, G are powers of two)", "16M");
-    args.option("slab-mb", "MB", "memory for volume data held at once", "160");
+    args.options({
+        {"samples", "N", "samples to draw (K, M, G are powers of two)", "16M"},
+        {"slab-mb", "MB", "memory for volume data held at once", "160"},
+    });
     addSamplingOptions(args);
     addVolumeOptions(args);
     addCloudLayoutOptions(args);

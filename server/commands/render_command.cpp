@@ -142,10 +142,12 @@ int runRender(int argc, char** argv) {
     args.option("float", "IMAGE.exr", "also write I unquantized as one-channel float EXR");
     addViewOptions(args);
     addBrightnessOption(args);
-    args.option("prefix", "N", "render the first N samples of the cloud");
-    args.option("samples", "N|auto",
-                "samples to render; auto = Eq. 17's count for one gray level at this size");
-    args.option("progressive", "DIR", "also write frames at each doubling of the samples to DIR");
+    args.options({
+        {"prefix", "N", "render the first N samples of the cloud"},
+        {"samples", "N|auto",
+         "samples to render; auto = Eq. 17's count for one gray level at this size"},
+        {"progressive", "DIR", "also write frames at each doubling of the samples to DIR"},
+    });
     addSamplingOptions(args);
     addVolumeOptions(args);
     addShadingOptions(args);

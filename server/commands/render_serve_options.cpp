@@ -8,18 +8,18 @@
 namespace mcvr {
 
 void addRenderServeOptions(ArgParser& args) {
-    args.option("render-max-pixels", "N", "largest image (width x height) a render may ask for",
-                "4M");
-    args.option("render-cloud-samples", "N",
-                "samples of the cloud images are drawn from; also the most one render uses", "16M");
-    args.option("render-concurrency", "N", "renders run at once", "2");
-    args.option("render-queue", "N", "renders waiting for a slot (503 beyond)", "8");
-    args.option("render-deadline", "SEC", "time a render request may take (503 beyond)", "10");
-    args.option("render-frame-interval", "MS",
-                "time between the frames of a progressive stream, at least", "250");
-    args.option("image-cache", "BYTES", "memory for rendered images kept for identical requests",
-                "64M");
-    args.option("tokens", "FILE.json", "bearer tokens per volume (server/README.md)");
+    args.options({
+        {"render-max-pixels", "N", "largest image (width x height) a render may ask for", "4M"},
+        {"render-cloud-samples", "N",
+         "samples of the cloud images are drawn from; also the most one render uses", "16M"},
+        {"render-concurrency", "N", "renders run at once", "2"},
+        {"render-queue", "N", "renders waiting for a slot (503 beyond)", "8"},
+        {"render-deadline", "SEC", "time a render request may take (503 beyond)", "10"},
+        {"render-frame-interval", "MS", "time between the frames of a progressive stream, at least",
+         "250"},
+        {"image-cache", "BYTES", "memory for rendered images kept for identical requests", "64M"},
+        {"tokens", "FILE.json", "bearer tokens per volume (server/README.md)"},
+    });
 }
 
 server::RenderLimits renderServeOptions(const ArgParser& args) {

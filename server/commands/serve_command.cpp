@@ -25,27 +25,27 @@ std::chrono::milliseconds secondsOption(const ArgParser& args, const std::string
 }
 
 void addServeOptions(ArgParser& args) {
-    args.option("data", "DIR",
-                "folder of volumes to serve (NRRD, MetaImage), searched recursively");
-    args.option("cache", "DIR", "folder of the cloud cache (may be shared by replicas)",
-                "mcvr-cache");
-    args.option("bind", "ADDR", "address to listen on; 0.0.0.0 or :: to serve other machines",
-                "127.0.0.1");
-    args.option("port", "N", "TCP port (0 picks a free one)", "8080");
-    args.option("threads", "N", "network threads", "2");
-    args.option("build-threads", "N", "cloud jobs run at once (each uses every core)", "1");
-    args.option("max-connections", "N", "open connections; more are answered 503", "256");
-    args.option("idle-timeout", "SEC", "keep-alive wait for the next request", "30");
-    args.option("read-timeout", "SEC", "time for a whole request once it has begun", "10");
-    args.option("write-timeout", "SEC", "time a response write may make no progress", "30");
-    args.option("header-limit", "BYTES", "largest request header (431 beyond)", "8192");
-    args.option("body-limit", "BYTES", "largest request body (413 beyond)", "16384");
-    args.option("job-queue", "N", "cloud jobs waiting for a worker (503 beyond)", "16");
-    args.option("max-samples", "N", "largest cloud a request may ask for", "64M");
-    args.option("shutdown-timeout", "SEC", "wait for in-flight responses on shutdown", "10");
-    args.option("web", "DIR",
-                "the web viewer's files (default: web/ next to the executable, else "
-                "../share/mcvr/web)");
+    args.options({
+        {"data", "DIR", "folder of volumes to serve (NRRD, MetaImage), searched recursively"},
+        {"cache", "DIR", "folder of the cloud cache (may be shared by replicas)", "mcvr-cache"},
+        {"bind", "ADDR", "address to listen on; 0.0.0.0 or :: to serve other machines",
+         "127.0.0.1"},
+        {"port", "N", "TCP port (0 picks a free one)", "8080"},
+        {"threads", "N", "network threads", "2"},
+        {"build-threads", "N", "cloud jobs run at once (each uses every core)", "1"},
+        {"max-connections", "N", "open connections; more are answered 503", "256"},
+        {"idle-timeout", "SEC", "keep-alive wait for the next request", "30"},
+        {"read-timeout", "SEC", "time for a whole request once it has begun", "10"},
+        {"write-timeout", "SEC", "time a response write may make no progress", "30"},
+        {"header-limit", "BYTES", "largest request header (431 beyond)", "8192"},
+        {"body-limit", "BYTES", "largest request body (413 beyond)", "16384"},
+        {"job-queue", "N", "cloud jobs waiting for a worker (503 beyond)", "16"},
+        {"max-samples", "N", "largest cloud a request may ask for", "64M"},
+        {"shutdown-timeout", "SEC", "wait for in-flight responses on shutdown", "10"},
+        {"web", "DIR",
+         "the web viewer's files (default: web/ next to the executable, else "
+         "../share/mcvr/web)"},
+    });
 }
 
 server::ServerConfig serveConfig(const ArgParser& args) {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/chunk_schedule.h"
@@ -108,6 +109,25 @@ inline FrameFixture makeFrame(uint64_t samples = 95, uint32_t chunkSamples = 10,
     }
     f.frame = encodeFrame(f.header, f.payload);
     return f;
+}
+
+/// A bad message and part of the error it must get.
+struct BadMessage {
+    std::string text;
+    std::string expected;
+};
+
+/// The JSON text of a message with the field at `pointer` replaced by
+/// `value`, or removed when `value` is null.
+inline std::string withField(const std::string& message, const std::string& pointer,
+                             const nlohmann::json& value) {
+    nlohmann::json j = nlohmann::json::parse(message);
+    const nlohmann::json::json_pointer at(pointer);
+    if (value.is_null())
+        j[at.parent_pointer()].erase(at.back());
+    else
+        j[at] = value;
+    return j.dump();
 }
 
 /// Runs `f`, which must throw a ProtocolError whose message contains

@@ -58,19 +58,10 @@ TEST(ClientMessages, StandaloneFromJsonIsAsStrict) {
 
 // A valid stream message with one field replaced (or removed, for null).
 std::string streamWith(const std::string& pointer, const json& value) {
-    json j = json::parse(serialize(test::everyClientMessage()[1]));
-    const json::json_pointer at(pointer);
-    if (value.is_null())
-        j[at.parent_pointer()].erase(at.back());
-    else
-        j[at] = value;
-    return j.dump();
+    return test::withField(serialize(test::everyClientMessage()[1]), pointer, value);
 }
 
-struct BadMessage {
-    std::string text;
-    std::string expected;  // part of the error message
-};
+using test::BadMessage;
 
 std::vector<BadMessage> badMessages() {
     const std::string hello = R"({"type":"hello","magic":"mcvr-stream","protocol":1,)";

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -52,26 +53,15 @@ TEST(ServerMessages, CloudDescriptionCarriesTheHeaderAndItsLayout) {
 }
 
 std::string cloudWith(const std::string& pointer, const json& value) {
-    json j = json::parse(serialize(test::makeDescription(95, 10)));
-    const json::json_pointer at(pointer);
-    if (value.is_null())
-        j[at.parent_pointer()].erase(at.back());
-    else
-        j[at] = value;
-    return j.dump();
+    return test::withField(serialize(test::makeDescription(95, 10)), pointer, value);
 }
 
-struct BadMessage {
-    std::string text;
-    std::string expected;
-};
+using test::BadMessage;
 
 std::vector<BadMessage> badMessages() {
     const std::string welcome = serialize(test::everyServerMessage()[0]);
     auto welcomeWith = [&welcome](const std::string& pointer, const json& value) {
-        json j = json::parse(welcome);
-        j[json::json_pointer(pointer)] = value;
-        return j.dump();
+        return test::withField(welcome, pointer, value);
     };
     return {
         {"nope", "server message is not valid JSON"},
@@ -171,20 +161,17 @@ TEST(ServerMessages, OversizedMessagesAreLimitErrors) {
 }
 
 TEST(ServerMessages, ErrorCodesHaveStableNames) {
-    const std::vector<std::pair<ErrorCode, std::string>> names = {
-        {ErrorCode::BadMessage, "bad_message"},
-        {ErrorCode::BadRequest, "bad_request"},
-        {ErrorCode::NotFound, "not_found"},
-        {ErrorCode::LimitExceeded, "limit_exceeded"},
-        {ErrorCode::Busy, "busy"},
-        {ErrorCode::Timeout, "timeout"},
-        {ErrorCode::PreprocessFailed, "preprocess_failed"},
-        {ErrorCode::ShuttingDown, "shutting_down"},
-        {ErrorCode::Internal, "internal"}};
-    for (const auto& [code, name] : names) {
-        EXPECT_EQ(errorCodeName(code), name);
-        EXPECT_EQ(parseErrorCode(name), code);
+    // The wire names of protocol/README.md, in the enumeration's order.
+    const std::string names =
+        "bad_message bad_request not_found limit_exceeded busy timeout preprocess_failed "
+        "shutting_down internal";
+    std::istringstream in(names);
+    int code = 0;
+    for (std::string name; in >> name; ++code) {
+        EXPECT_EQ(errorCodeName(ErrorCode(code)), name);
+        EXPECT_EQ(parseErrorCode(name), ErrorCode(code));
     }
+    EXPECT_EQ(code, int(ErrorCode::Internal) + 1);
     EXPECT_THROW(parseErrorCode("Busy"), ProtocolError);
 }
 

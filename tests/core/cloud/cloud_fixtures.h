@@ -3,16 +3,20 @@
 
 #include <cstdint>
 #include <cstring>
+#include <functional>
 #include <random>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include <gtest/gtest.h>
 
 #include "core/cloud/cloud_format.h"
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/cloud/point_cloud.h"
 #include "core/cloud/set_chunk.h"
+#include "core/util/error.h"
 
 namespace mcvr::test {
 
@@ -104,6 +108,22 @@ inline bool sameSamples(const PointCloud& a, const PointCloud& b) {
 
 inline void putLE32(std::string& bytes, size_t offset, uint32_t v) {
     storeLE32(reinterpret_cast<uint8_t*>(bytes.data() + offset), v);
+}
+
+/// The message of the CloudError `f` throws, or "(no CloudError)".
+inline std::string cloudErrorOf(const std::function<void()>& f) {
+    try {
+        f();
+    } catch (const CloudError& e) {
+        return e.what();
+    }
+    return "(no CloudError)";
+}
+
+/// Expects `message` to mention every one of `parts`.
+inline void expectMentions(const std::string& message, const std::vector<std::string>& parts) {
+    for (const auto& part : parts)
+        EXPECT_NE(message.find(part), std::string::npos) << "\"" << message << "\" lacks " << part;
 }
 
 }  // namespace mcvr::test

@@ -20,20 +20,12 @@
 namespace mcvr {
 namespace {
 
+using test::expectMentions;
+
 const std::vector<std::string> kTwoAttributes = {"normal_oct16", "normal_oct32"};
 
 std::string messageOf(const std::function<void()>& f) {
-    try {
-        f();
-    } catch (const CloudError& e) {
-        return e.what();
-    }
-    return "(no CloudError)";
-}
-
-void expectMentions(const std::string& message, const std::vector<std::string>& parts) {
-    for (const auto& part : parts)
-        EXPECT_NE(message.find(part), std::string::npos) << "\"" << message << "\" lacks " << part;
+    return test::cloudErrorOf(f);
 }
 
 void refreshCrc(std::vector<uint8_t>& chunk) {

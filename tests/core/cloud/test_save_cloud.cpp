@@ -26,6 +26,8 @@
 namespace mcvr {
 namespace {
 
+using test::expectMentions;
+
 namespace fs = std::filesystem;
 
 std::string contents(const fs::path& p) {
@@ -38,17 +40,7 @@ void writeFile(const fs::path& p, const std::string& bytes) {
 }
 
 std::string saveMessage(const fs::path& p, const PointCloud& cloud) {
-    try {
-        saveCloud(p, cloud);
-    } catch (const CloudError& e) {
-        return e.what();
-    }
-    return "(no CloudError)";
-}
-
-void expectMentions(const std::string& message, const std::vector<std::string>& parts) {
-    for (const auto& part : parts)
-        EXPECT_NE(message.find(part), std::string::npos) << "\"" << message << "\" lacks " << part;
+    return test::cloudErrorOf([&] { saveCloud(p, cloud); });
 }
 
 class SaveCloud : public ::testing::Test {
