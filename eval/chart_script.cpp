@@ -10,19 +10,33 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::optional<fs::path> findScript(const std::string& script) {
-    if (const char* env = std::getenv("MCVR_PLOT_EVAL")) {
-        const fs::path dir = fs::path(env).parent_path();
-        if (fs::exists(dir / script)) return dir / script;
-    }
+// The folders that may hold the chart scripts, in the order they are tried:
+// the one $MCVR_PLOT_EVAL names, the installed tree's share/mcvr/bench
+// beside the executable's bin/, then the source tree the build was
+// configured from (a build folder anywhere, the sources still in place).
+std::vector<fs::path> scriptFolders() {
+    std::vector<fs::path> dirs;
+    if (const char* env = std::getenv("MCVR_PLOT_EVAL"))
+        dirs.push_back(fs::path(env).parent_path());
     std::error_code ec;
     const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-    if (ec) return std::nullopt;
-    for (fs::path dir = exe.parent_path(); !dir.empty() && dir != dir.root_path();
-         dir = dir.parent_path())
-        for (const fs::path& rel : {fs::path("bench") / script, fs::path("share/mcvr") / script})
-            if (fs::exists(dir / rel)) return dir / rel;
+    if (!ec) dirs.push_back(exe.parent_path() / MCVR_SCRIPTS_FROM_BIN);
+    dirs.push_back(fs::path(MCVR_SOURCE_DIR) / "bench");
+    return dirs;
+}
+
+std::optional<fs::path> findScript(const std::string& script) {
+    for (const fs::path& dir : scriptFolders()) {
+        std::error_code ec;
+        if (fs::is_regular_file(dir / script, ec)) return (dir / script).lexically_normal();
+    }
     return std::nullopt;
+}
+
+std::string notFoundReason(const std::string& script) {
+    std::string text = script + " is in none of";
+    for (const fs::path& dir : scriptFolders()) text.append(" ").append(dir.lexically_normal());
+    return text + " (set MCVR_PLOT_EVAL to its path)";
 }
 
 std::optional<std::string> plottingPython() {
@@ -44,7 +58,7 @@ void drawCharts(const std::string& script, const fs::path& csv) {
         std::printf("charts: %s; draw them with\n  python3 bench/%s %s\n",
                     !python ? "no python3 with matplotlib (Debian: apt-get install "
                               "python3-matplotlib)"
-                            : ("bench/" + script + " not found beside the executable").c_str(),
+                            : notFoundReason(script).c_str(),
                     script.c_str(), csv.string().c_str());
         return;
     }

@@ -8,9 +8,10 @@
 
 namespace mcvr {
 
-/// Runs `python3 bench/SCRIPT CSV` (the script found through $MCVR_PLOT_EVAL's
-/// folder, or beside the executable in a build or install tree; python3 with
-/// matplotlib from $MCVR_PYTHON, PATH or /usr/bin). When either is missing it
+/// Runs `python3 bench/SCRIPT CSV`: the script from $MCVR_PLOT_EVAL's folder,
+/// else the installed share/mcvr/bench beside the executable's bin/, else the
+/// bench/ of the source tree the build was configured from; python3 with
+/// matplotlib from $MCVR_PYTHON, PATH or /usr/bin. When either is missing it
 /// prints what to install and the command to run; a failing script is a
 /// warning, never an error: the CSV is the result, the charts show it.
 void drawCharts(const std::string& script, const std::filesystem::path& csv);

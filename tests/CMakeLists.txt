@@ -37,6 +37,7 @@ add_subdirectory(server)
 add_subdirectory(stability)
 add_subdirectory(client)
 add_subdirectory(web)
+add_subdirectory(install)
 
 # The folders' layering: no part includes a part above it (cmake/CheckLayers.cmake).
 add_test(NAME layering

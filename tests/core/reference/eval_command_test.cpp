@@ -19,6 +19,7 @@
 #include "eval/eval_commands.h"
 #include "eval/plastimatch_peer.h"
 #include "tests/core/reference/eval_test_files.h"
+#include "tests/support/plotting_python.h"
 
 namespace mcvr {
 namespace {
@@ -145,15 +146,8 @@ TEST_F(EvalCommand, ShadedModeMeasuresTheWeightedEstimatorAgainstItsReference) {
 // The chart script on a CSV from a short run, where matplotlib is installed.
 TEST_F(EvalCommand, ChartScriptDrawsBothCharts) {
     const fs::path script = fs::path(MCVR_SOURCE_DIR) / "bench" / "plot_eval.py";
-    std::string python;
-    for (const char* py : {"python3", "/usr/bin/python3"})
-        if (std::system((std::string(py) + " -c 'import matplotlib' >/dev/null 2>&1").c_str()) ==
-            0) {
-            python = py;
-            break;
-        }
-    if (python.empty())
-        GTEST_SKIP() << "no python3 with matplotlib (apt-get install python3-matplotlib)";
+    const auto python = test::plottingPython();
+    if (!python) GTEST_SKIP() << test::kNoPlottingPython;
     const fs::path volume = writeVolume(dir_);
     const fs::path out = dir_ / "out";
     ASSERT_EQ(run({volume.string(), "--out", out.string(), "--size", "16x16", "--samples",
@@ -161,7 +155,7 @@ TEST_F(EvalCommand, ChartScriptDrawsBothCharts) {
                    "1", "--no-plot"}),
               0);
     const std::string cmd =
-        python + " '" + script.string() + "' '" + (out / "results.csv").string() + "' >/dev/null";
+        *python + " '" + script.string() + "' '" + (out / "results.csv").string() + "' >/dev/null";
     ASSERT_EQ(std::system(cmd.c_str()), 0);
     for (const char* png : {"error_vs_time.png", "error_vs_samples.png"}) {
         ASSERT_TRUE(fs::exists(out / png)) << png;
