@@ -41,3 +41,4 @@ target_link_libraries(mcvr_client PUBLIC mcvr_client_window)
 
 add_executable(mcvr-client main.cpp)
 target_link_libraries(mcvr-client PRIVATE mcvr_client mcvr_warnings)
+install(TARGETS mcvr-client RUNTIME DESTINATION bin)
