@@ -63,6 +63,8 @@ void drawCharts(const std::string& script, const fs::path& csv) {
         return;
     }
     const std::string cmd = *python + " '" + path->string() + "' '" + csv.string() + "'";
+    // The script's lines come after the command's own, even through a pipe.
+    std::fflush(stdout);
     if (std::system(cmd.c_str()) != 0)
         std::fprintf(stderr, "warning: the chart script failed: %s\n", cmd.c_str());
 }

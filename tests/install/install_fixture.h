@@ -19,13 +19,21 @@ class InstallFixture : public testing::Test {
     /// `exe eval` on the phantom with a few small images of one sampler,
     /// run from a folder that holds nothing else; its charts go to out().
     ProgramRun runEval(const std::filesystem::path& exe) const {
+        return runOnPhantom(exe, "eval",
+                            "--size 16x16 --samples 1K,4K,16K --methods mc,qmc --views 0,0 "
+                            "--repeat 1");
+    }
+
+    /// `exe COMMAND PHANTOM --out OUT ARGS`, run from a folder that holds
+    /// nothing else.
+    ProgramRun runOnPhantom(const std::filesystem::path& exe, const std::string& command,
+                            const std::string& args) const {
         const std::filesystem::path cwd = dir_ / "elsewhere";
         std::filesystem::create_directories(cwd);
         const std::filesystem::path volume = writeVolume(dir_.path());
-        return runProgram("cd '" + cwd.string() + "' && '" + exe.string() + "'",
-                          "eval '" + volume.string() + "' --out '" + out().string() +
-                              "' --size 16x16 --samples 1K,4K,16K --methods mc,qmc --views 0,0"
-                              " --repeat 1");
+        return runProgram(
+            "cd '" + cwd.string() + "' && '" + exe.string() + "'",
+            command + " '" + volume.string() + "' --out '" + out().string() + "' " + args);
     }
 
     std::filesystem::path out() const { return dir_ / "out"; }
