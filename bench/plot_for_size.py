@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """What `preprocess --for-size` saves: the bytes of a cloud made for each image size against
-a fixed 16M-sample cloud (float32 and 16-bit positions), with the RMS error in gray levels
+a fixed 16M-sample cloud of format v1 (float32 and 16-bit positions), with the RMS error in gray levels
 that `render` estimates for each at that size (azimuth 30, elevation 20).
 
     python3 bench/plot_for_size.py --server build/server/mcvr-server --volume data/engine.nhdr \\
@@ -62,8 +62,8 @@ def main():
     work = args.work or tempfile.mkdtemp(prefix="for_size_")
     rows = []
     fixed = {}
-    for name, extra in (("16M float32", ["--samples", "16M", "--float32"]),
-                        ("16M 16-bit", ["--samples", "16M"])):
+    for name, extra in (("16M float32", ["--samples", "16M", "--format", "v1", "--float32"]),
+                        ("16M 16-bit", ["--samples", "16M", "--format", "v1"])):
         path = os.path.join(work, name.replace(" ", "_") + ".mcpc")
         mb, samples = cloud(args.server, args.volume, path, extra)
         fixed[name] = (path, mb, samples)

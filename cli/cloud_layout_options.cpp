@@ -12,7 +12,7 @@ namespace {
 
 constexpr const char* kDefaultSchedule = "4K..";
 
-bool wantsVersionTwo(const ArgParser& args) {
+bool namesVersionTwoOption(const ArgParser& args) {
     for (const char* name : {"precision", "for-size", "chunk-schedule"})
         if (args.has(name)) return true;
     return false;
@@ -22,19 +22,19 @@ bool wantsVersionTwo(const ArgParser& args) {
 
 void addCloudLayoutOptions(ArgParser& args) {
     args.option("format", "v1|v2",
-                "file format: v1 stores 16-bit positions in generation order; v2 stores each "
-                "chunk as a set of cells of --precision voxels (about a third of the bytes)",
-                "v1");
+                "file format: v2 stores each chunk as a set of cells of --precision voxels; v1 "
+                "stores 16-bit positions in generation order (three to four times the bytes)",
+                "v2");
     args.option("precision", "FRACTION",
-                "v2 cell edge in voxels, a power of two (default 1/4); implies --format v2");
+                "v2 cell edge in voxels, a power of two (default 1/4); not with --format v1");
     args.option("for-size", "WxH",
                 "derive --precision from the largest image the cloud is for (a quarter of its "
                 "finest pixel) and, without --samples, the sample count (Eq. 17 for it, at most "
-                "the default); implies --format v2");
+                "the default); not with --format v1");
     args.option("max-zoom", "Z", "with --for-size: the deepest zoom those images use", "1");
     args.option("chunk-schedule", "SIZES",
                 "v2 chunk sizes: FIRST..CAP doubles from FIRST up to CAP, A,B,...,CAP lists "
-                "them, N makes equal chunks (default 4K..the --chunk size); implies --format v2");
+                "them, N makes equal chunks (default 4K..the --chunk size); not with --format v1");
 }
 
 std::optional<ImageTarget> imageTargetOption(const ArgParser& args) {
@@ -56,9 +56,13 @@ void applyCloudLayoutOptions(const ArgParser& args, const VolumeInfo& volume,
     const std::string format = args.get("format");
     if (format != "v1" && format != "v2")
         throw ArgumentError("--format " + format + ": expected v1 or v2");
-    if (format == "v1" && args.has("format") && wantsVersionTwo(args))
-        throw ArgumentError("--precision, --for-size and --chunk-schedule need --format v2");
-    if (format == "v1" && !wantsVersionTwo(args)) return;
+    if (format == "v1") {
+        if (namesVersionTwoOption(args))
+            throw ArgumentError(
+                "--precision, --for-size and --chunk-schedule are options of format v2: drop "
+                "them or --format v1");
+        return;
+    }
     if (args.has("precision") && args.has("for-size"))
         throw ArgumentError(
             "give --precision or --for-size, not both: --for-size derives the "

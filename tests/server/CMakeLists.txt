@@ -8,6 +8,7 @@ mcvr_add_test(test_server
     test_http_robustness.cpp
     test_web_assets.cpp
     test_worker_count.cpp
+    test_preprocess_command.cpp
   LABELS server
   LIBS mcvr_app)
 add_dependencies(test_server mcvr-server)

@@ -5,8 +5,6 @@
 // (MCVR_THREADS), so each count runs the real executable on its own.
 
 #include <filesystem>
-#include <fstream>
-#include <iterator>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -17,22 +15,19 @@
 namespace mcvr {
 namespace {
 
-std::string fileBytes(const std::filesystem::path& p) {
-    std::ifstream in(p, std::ios::binary);
-    return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
-// The cloud `mcvr-server preprocess` writes for the embedded engine with `workers` threads.
+// The cloud `mcvr-server preprocess` writes for the embedded engine with `workers` threads,
+// in format v1: every sample's position as drawn, not only its cell.
 std::string cloudWithWorkers(const std::filesystem::path& dir, int workers,
                              const std::string& options) {
     const std::filesystem::path out = dir / (std::to_string(workers) + "_workers.mcpc");
     std::string exe = "MCVR_THREADS=";
     exe.append(std::to_string(workers)).append(" ").append(MCVR_SERVER_EXE);
-    std::string args = "preprocess " MCVR_SOURCE_DIR "/data/engine.nhdr --samples 256K -o ";
+    std::string args =
+        "preprocess " MCVR_SOURCE_DIR "/data/engine.nhdr --samples 256K --format v1 -o ";
     args.append(out.string()).append(" ").append(options);
     const test::ProgramRun run = test::runProgram(exe, args);
     EXPECT_EQ(run.exitCode, 0) << run.output;
-    return fileBytes(out);
+    return test::fileContents(out);
 }
 
 TEST(WorkerCount, EveryMethodWritesTheSameCloudOnOneTwoOrThreeWorkers) {
