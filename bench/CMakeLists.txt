@@ -7,9 +7,16 @@ target_link_libraries(bench_render PRIVATE mcvr_core mcvr_warnings benchmark::be
 set(MCVR_SHARED_DATA "${PROJECT_SOURCE_DIR}/../shared/data" CACHE PATH
   "Folder with the shared test volumes (*.nhdr + *.raw.gz)")
 add_executable(bench_chunks bench_chunks.cpp)
-target_link_libraries(bench_chunks PRIVATE mcvr_core mcvr_warnings benchmark::benchmark PkgConfig::ZSTD)
+target_link_libraries(bench_chunks PRIVATE mcvr_core mcvr_warnings benchmark::benchmark)
 target_compile_definitions(bench_chunks PRIVATE
   MCVR_SHARED_DATA="${MCVR_SHARED_DATA}" MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The table's varint+zstd column, when libzstd is found (Debian: libzstd-dev).
+if(ZSTD_FOUND)
+  target_link_libraries(bench_chunks PRIVATE PkgConfig::ZSTD)
+  target_compile_definitions(bench_chunks PRIVATE MCVR_HAVE_ZSTD)
+else()
+  message(STATUS "bench_chunks: no libzstd found, its table leaves out varint+zstd")
+endif()
 
 # Shaded rendering against the bare shaded loop, and shaded preprocessing
 # (the normal pass) of the embedded engine CT.

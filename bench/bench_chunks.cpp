@@ -4,12 +4,15 @@
 //       4K, 64K and 1M samples at 1/4 and 1/8 voxel, for each volume (default:
 //       engine, foot and cthead from the shared data), against 16-bit positions
 //       (6 bytes), sorted differences as LEB128 varints (alone, and then zstd
-//       -19) and the entropy bound H(voxel) + sub-voxel bits - log2(n!) / n.
+//       -19 where the build found libzstd) and the entropy bound H(voxel) +
+//       sub-voxel bits - log2(n!) / n.
 //   bench_chunks [--benchmark_...]     decode speed on one and two threads, and
 //       decode + render of 16M engine samples at 512^2 against rendering the
 //       same samples stored as 16-bit positions.
 
+#ifdef MCVR_HAVE_ZSTD
 #include <zstd.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -57,6 +60,16 @@ void putVarint(uint64_t v, std::vector<uint8_t>& out) {
     out.push_back(uint8_t(v));
 }
 
+// Bytes of `bytes` after zstd -19, or NaN in a build without libzstd.
+double zstdBytes([[maybe_unused]] const std::vector<uint8_t>& bytes) {
+#ifdef MCVR_HAVE_ZSTD
+    std::vector<uint8_t> packed(ZSTD_compressBound(bytes.size()));
+    return double(ZSTD_compress(packed.data(), packed.size(), bytes.data(), bytes.size(), 19));
+#else
+    return std::nan("");
+#endif
+}
+
 struct Sizes {
     double setCoded = 0, varint = 0, varintZstd = 0;
 };
@@ -79,10 +92,8 @@ Sizes measure(const PointCloud& cloud, double precision, uint32_t n) {
         std::sort(codes.begin(), codes.end());
         std::vector<uint8_t> varints;
         for (uint32_t i = 0; i < n; ++i) putVarint(codes[i] - (i ? codes[i - 1] : 0), varints);
-        std::vector<uint8_t> packed(ZSTD_compressBound(varints.size()));
         s.varint += double(varints.size());
-        s.varintZstd +=
-            double(ZSTD_compress(packed.data(), packed.size(), varints.data(), varints.size(), 19));
+        s.varintZstd += zstdBytes(varints);
     }
     const double samples = double(chunks * n);
     return {s.setCoded / samples, s.varint / samples, s.varintZstd / samples};
@@ -90,6 +101,9 @@ Sizes measure(const PointCloud& cloud, double precision, uint32_t n) {
 
 void printTable(const std::vector<std::filesystem::path>& volumes, uint64_t samples) {
     std::printf("bytes per sample; set-coded includes each chunk's 16 bytes of framing\n");
+#ifndef MCVR_HAVE_ZSTD
+    std::printf("varint+zstd: absent, this build found no libzstd (Debian: libzstd-dev)\n");
+#endif
     std::printf("%-8s %9s %7s %6s %8s %12s %9s %7s\n", "volume", "precision", "chunk", "16-bit",
                 "varint", "varint+zstd", "set-coded", "bound");
     for (const auto& path : volumes) {

@@ -9,9 +9,10 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 # absent unless OpenCV is installed; its pkg-config file has no such problem.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OpenImageIO REQUIRED IMPORTED_TARGET OpenImageIO)
-# Set-coded chunks (entropy stage) and Fourier volume rendering.
-pkg_check_modules(ZSTD REQUIRED IMPORTED_TARGET libzstd)
+# Fourier volume rendering.
 pkg_check_modules(FFTW REQUIRED IMPORTED_TARGET fftw3)
+# Optional: only bench_chunks uses zstd, as a yardstick for set-coded chunks.
+pkg_check_modules(ZSTD IMPORTED_TARGET libzstd)
 
 if(MCVR_BUILD_TESTS)
   find_package(GTest REQUIRED)
