@@ -28,7 +28,7 @@
 #include "core/sampling/conditional_x8.h"
 #include "core/sampling/kernel_inversion.h"
 #include "core/sampling/preprocess.h"
-#include "core/sampling/slice_window.h"
+#include "core/sampling/slice_table_window.h"
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
 #include "core/util/uninitialized.h"
@@ -122,7 +122,7 @@ void BM_SliceTables(benchmark::State& state) {
     const int64_t slices = source.info().dims[2];
     for (auto _ : state) {
         source.rewind();
-        SliceWindow<KernelType::Tent> window(source, slices);
+        SliceTableWindow<KernelType::Tent> window(source, slices);
         window.require(0, slices - 1);
         benchmark::DoNotOptimize(window.find(slices - 1));
     }

@@ -23,7 +23,7 @@
 #include "core/sampling/kernel_inversion.h"
 #include "core/sampling/radical_inverse.h"
 #include "core/sampling/sampler_passes.h"
-#include "core/sampling/slice_window.h"
+#include "core/sampling/slice_table_window.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
@@ -98,7 +98,8 @@ class ConditionalSampler {
     }
 
     // The definition of sample j, whose z lies in pieces [pa, pb) of the window.
-    glm::dvec3 position(int64_t j, int64_t pa, int64_t pb, const SliceWindow<K>& window) const {
+    glm::dvec3 position(int64_t j, int64_t pa, int64_t pb,
+                        const SliceTableWindow<K>& window) const {
         PiecePosition pz = clampPiece(zOf(j), pa, pb);
         const uint64_t k = generationIndex(j);
         PiecePosition py = invertY(pz, k, window);
@@ -108,7 +109,7 @@ class ConditionalSampler {
 
     // y given z for generation index k. A z on a boundary with no mass on
     // one side moves just inside the side with mass first.
-    PiecePosition invertY(PiecePosition& pz, uint64_t k, const SliceWindow<K>& window) const {
+    PiecePosition invertY(PiecePosition& pz, uint64_t k, const SliceTableWindow<K>& window) const {
         MixSeries ys = ySeries(pz, window);
         if (!(cdfAtPiece<K>(ys, ny_ + KernelPieces<K>::kLastOffset) > 0.0)) {
             pz.tau = pz.tau < 0.5 ? 1e-9 : 1.0 - 1e-9;
@@ -119,7 +120,7 @@ class ConditionalSampler {
 
     // x given y and z, moving y off a boundary without mass the same way.
     PiecePosition invertX(const PiecePosition& pz, PiecePosition& py, uint64_t k,
-                          const SliceWindow<K>& window) const {
+                          const SliceTableWindow<K>& window) const {
         MixSeries xs = xSeries(pz, py, window);
         if (!(cdfAtPiece<K>(xs, nx_ + KernelPieces<K>::kLastOffset) > 0.0)) {
             py.tau = py.tau < 0.5 ? 1e-9 : 1.0 - 1e-9;
@@ -147,7 +148,7 @@ class ConditionalSampler {
 
     PrefixSeries zSeries() const { return PrefixSeries{zPrefix_.data() + kPrefixPad}; }
 
-    MixSeries ySeries(const PiecePosition& pz, const SliceWindow<K>& window) const {
+    MixSeries ySeries(const PiecePosition& pz, const SliceTableWindow<K>& window) const {
         const KernelTaps tz = kernelTaps<K>(pz);
         MixSeries s;
         for (int a = 0; a < tz.count; ++a)
@@ -157,7 +158,7 @@ class ConditionalSampler {
     }
 
     MixSeries xSeries(const PiecePosition& pz, const PiecePosition& py,
-                      const SliceWindow<K>& window) const {
+                      const SliceTableWindow<K>& window) const {
         const KernelTaps tz = kernelTaps<K>(pz), ty = kernelTaps<K>(py);
         MixSeries s;
         for (int a = 0; a < tz.count; ++a) {
@@ -199,7 +200,7 @@ class ConditionalSampler {
 template <KernelType K>
 class PieceBatch {
   public:
-    PieceBatch(const ConditionalSampler<K>& sampler, const SliceWindow<K>& window,
+    PieceBatch(const ConditionalSampler<K>& sampler, const SliceTableWindow<K>& window,
                PointCloud& cloud, bool vectorLoops)
         : sampler_(sampler),
           window_(window),
@@ -501,7 +502,7 @@ class PieceBatch {
     }
 
     const ConditionalSampler<K>& sampler_;
-    const SliceWindow<K>& window_;
+    const SliceTableWindow<K>& window_;
     PointCloud& cloud_;
     bool vector_;  // the sweeps run in conditional_x8
     int64_t lanes_;
@@ -543,7 +544,7 @@ class BlockWalk {
     // Calls f(pa, pb, jb, je) for each block of pieces [pa, pb) holding the
     // sorted indices [jb, je), with its slice tables in the window.
     template <class F>
-    void forEach(SliceWindow<K>& window, const PreprocessOptions& options, F&& f) const {
+    void forEach(SliceTableWindow<K>& window, const PreprocessOptions& options, F&& f) const {
         const int64_t first = sampler_.firstPiece();
         int64_t jb = 1;
         for (int64_t pa = first; pa < end_; pa += pieces_) {
@@ -582,7 +583,7 @@ void sampleConditionalWith(SlabSource& source, const SliceMasses& masses,
                            const PreprocessOptions& options, PointCloud& cloud) {
     const ConditionalSampler<K> sampler(source.info(), masses, cloud);
     const BlockWalk<K> blocks(source.info(), options, sampler);
-    SliceWindow<K> window(source, blocks.tablesHeld());
+    SliceTableWindow<K> window(source, blocks.tablesHeld());
     blocks.forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
         // Sorted indices of each piece of the block: pieceJ[p - pa] .. pieceJ[p - pa + 1].
         std::vector<int64_t> pieceJ{jb};
@@ -613,7 +614,7 @@ void sampleConditionalDirectWith(SlabSource& source, const SliceMasses& masses,
                                  const PreprocessOptions& options, PointCloud& cloud) {
     const ConditionalSampler<K> sampler(source.info(), masses, cloud);
     const BlockWalk<K> blocks(source.info(), options, sampler);
-    SliceWindow<K> window(source, blocks.tablesHeld());
+    SliceTableWindow<K> window(source, blocks.tablesHeld());
     blocks.forEach(window, options, [&](int64_t pa, int64_t pb, int64_t jb, int64_t je) {
         parallelFor(jb, je, 1 << 12, [&](int, int64_t b, int64_t e) {
             for (int64_t j = b; j < e; ++j)

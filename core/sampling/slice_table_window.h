@@ -2,7 +2,7 @@
 // What the quasi-Monte Carlo sampler (conditional_sampler.cpp) reads of the
 // volume: for each z-slice, padded prefix sums of its rows and of its row
 // sums, with quantile guides that start each inversion near its answer;
-// and the window of such slices that the z-pieces being sampled need, read
+// and the window of such tables that the z-pieces being sampled need, read
 // front to back in one pass. Internal to core/sampling.
 
 #include <algorithm>
@@ -110,9 +110,9 @@ class SliceTable {
 /// memory for every table would cost a page fault every 4 KiB, which is dear
 /// on virtual machines (README, "Measured figures").
 template <KernelType K>
-class SliceWindow {
+class SliceTableWindow {
   public:
-    SliceWindow(SlabSource& source, int64_t held)
+    SliceTableWindow(SlabSource& source, int64_t held)
         : source_(source),
           info_(source.info()),
           held_(std::clamp<int64_t>(held, 1, info_.dims[2])),
