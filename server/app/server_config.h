@@ -13,9 +13,10 @@
 
 namespace mcvr::server {
 
-/// The transport's and the streams' limits, and what a request may ask the
-/// cloud cache to build.
-struct ServerLimits : HttpLimits, StreamLimits {
+/// The assembled HttpServer's limits: the transport's and the streams', and
+/// what a request may ask the cloud cache to build. (protocol::ServerLimits
+/// is what a stream's welcome tells the client of them.)
+struct HttpServerLimits : HttpLimits, StreamLimits {
     size_t jobQueueLimit = 16;                 ///< cloud jobs waiting for a worker; more get 503
     uint64_t maxSamples = uint64_t(64) << 20;  ///< largest cloud a request may ask for
 };
@@ -29,7 +30,7 @@ struct ServerConfig {
     uint16_t port = 8080;  ///< 0 picks a free port (tests)
     int ioThreads = 2;     ///< threads running the network side
     int buildThreads = 1;  ///< cloud jobs run at once (each uses every core)
-    ServerLimits limits;
+    HttpServerLimits limits;
     RenderLimits render;  ///< the image endpoints
 };
 

@@ -57,7 +57,7 @@ server::ServerConfig serveConfig(const ArgParser& args) {
     c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
     c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
     c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));
-    server::ServerLimits& l = c.limits;
+    server::HttpServerLimits& l = c.limits;
     l.maxConnections =
         int(parseInteger(args.get("max-connections"), "--max-connections", 1, 1 << 20));
     l.idleTimeout = secondsOption(args, "idle-timeout");

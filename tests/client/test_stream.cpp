@@ -143,7 +143,7 @@ TEST_F(StreamTest, WholeCloudEndsAtEndOfCloud) {
 }
 
 TEST_F(StreamTest, ResumesAfterTheServerDropsTheConnection) {
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.dropStreamAfterFrames = 2;
     startServer(limits);
     const ViewSettings v = settings("c", 75.0);
@@ -299,7 +299,7 @@ TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
     // A round whose frames all fit in the sender's socket buffer (it grows
     // up to 4 MB) has its errors written, not queued, and ends when no ack
     // comes: soon, with this idle timeout.
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.streamIdleTimeout = std::chrono::seconds(2);
     startServer(limits);
     // Plain 64K-sample chunks: each frame is 393 KB, far more than the
@@ -468,7 +468,7 @@ TEST_F(StreamTest, ShutdownTellsAStreamingClientAndCloses) {
 }
 
 TEST_F(StreamTest, NoHelloWithinTheIdleTimeoutIsClosed) {
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.streamIdleTimeout = std::chrono::milliseconds(300);
     startServer(limits);
     RawStream s(port, "blob");

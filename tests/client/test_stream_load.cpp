@@ -52,7 +52,7 @@ class StreamLoad : public ServerFixture {
 };
 
 TEST_F(StreamLoad, HealthyClientsFinishWhileOneDiesAndOneStopsReading) {
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.streamIdleTimeout = 2s;  // the ack deadline that ends the reader that stopped
     startServer(limits);
     const uint64_t window = limits.streamMaxUnackedFrames;

@@ -61,8 +61,8 @@ inline std::string firstFrameFile(const std::filesystem::path& dir) {
 }
 
 /// Server limits short enough for tests of timeouts to run quickly.
-inline server::ServerLimits testLimits() {
-    server::ServerLimits l;
+inline server::HttpServerLimits testLimits() {
+    server::HttpServerLimits l;
     l.idleTimeout = std::chrono::milliseconds(1500);
     l.readTimeout = std::chrono::milliseconds(400);
     l.writeTimeout = std::chrono::milliseconds(2000);
@@ -83,7 +83,7 @@ class ServerFixture : public ::testing::Test {
         if (server) server->stop();
     }
 
-    void startServer(server::ServerLimits limits = testLimits()) {
+    void startServer(server::HttpServerLimits limits = testLimits()) {
         server::ServerConfig config;
         config.dataDir = dataDir;
         config.cacheDir = cacheDir;

@@ -280,7 +280,7 @@ TEST_F(CloudCacheTest, ALockHeldByAnotherReplicaMakesTheServerWaitAndUseItsCloud
 }
 
 TEST_F(CloudCacheTest, AFullJobQueueAnswers503) {
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.jobQueueLimit = 1;
     startServer(limits);
     // Hold the first job at its lock so that the worker stays busy.

@@ -119,7 +119,7 @@ TEST_F(Robustness, PipelinedRequestsAreAnsweredInOrder) {
 }
 
 TEST_F(Robustness, ConnectionsOverTheLimitGet503) {
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.maxConnections = 3;
     startServer(limits);
     std::vector<std::unique_ptr<RawConnection>> held;

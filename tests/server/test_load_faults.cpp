@@ -78,7 +78,7 @@ class LoadAndFaults : public ServerFixture {
 TEST_F(LoadAndFaults, AbusiveConnectionsCostNeitherMemoryNorThroughput) {
     // Timeouts long enough that every abusive connection is still open while
     // the normal client is measured, short enough for a test.
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.idleTimeout = 6s;
     limits.readTimeout = 4s;
     limits.writeTimeout = 4s;

@@ -195,7 +195,7 @@ TEST_F(Progressive, ADroppedClientFreesItsWorkerAndNetworkThreadsStayFree) {
     renderLimits.frameInterval = std::chrono::milliseconds(1);
     // 64 frames of 64K samples: more bytes than the socket buffers hold.
     renderLimits.cloudSamples = uint64_t(4) << 20;
-    server::ServerLimits limits = testLimits();
+    server::HttpServerLimits limits = testLimits();
     limits.writeTimeout = std::chrono::seconds(60);
     startServer(limits);
     ASSERT_EQ(render("width=8&height=8&samples=1000").status, 200);
