@@ -55,11 +55,12 @@ void drawCharts(const std::string& script, const fs::path& csv) {
     const auto path = findScript(script);
     const auto python = plottingPython();
     if (!path || !python) {
-        std::printf("charts: %s; draw them with\n  python3 bench/%s %s\n",
+        const std::string shown = path ? path->string() : "bench/" + script;
+        std::printf("charts: %s; draw them with\n  python3 %s %s\n",
                     !python ? "no python3 with matplotlib (Debian: apt-get install "
                               "python3-matplotlib)"
                             : notFoundReason(script).c_str(),
-                    script.c_str(), csv.string().c_str());
+                    shown.c_str(), csv.string().c_str());
         return;
     }
     const std::string cmd = *python + " '" + path->string() + "' '" + csv.string() + "'";
