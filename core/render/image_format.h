@@ -1,6 +1,7 @@
 #pragma once
-// The encodings an image is delivered in: 8-bit PNG or JPEG of Eq. 15, or
-// float OpenEXR of the intensity itself.
+// The formats an image is encoded in for a reader that names one (a
+// request's format or Accept header): 8-bit PNG or JPEG of Eq. 15, or the
+// unquantized intensity as float OpenEXR.
 
 #include <string>
 
