@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cstdio>
+#include <limits>
 #include <optional>
 
 #include "server/cache/cloud_download.h"
@@ -77,9 +78,8 @@ RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, Ren
       images_(limits.imageCacheBytes),
       queue_(limits.concurrency, limits.queueLimit),
       loaded_(limits.loadedClouds),
-      // admitImage() bounds the image jobs, so this queue's limit never binds.
-      imageWorkers_(std::max(1, limits.concurrency),
-                    size_t(std::max(1, limits.concurrency)) + limits.queueLimit),
+      // admitImage() is what bounds the image jobs; their queue has no limit of its own.
+      imageWorkers_(std::max(1, limits.concurrency), std::numeric_limits<size_t>::max()),
       streamWorkers_(limits.concurrency, limits.queueLimit) {}
 
 std::string RenderService::readyCloud(const CatalogueVolume& volume,
@@ -137,9 +137,9 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
             };
             ++metrics_.rendersQueued;
             if (imageWorkers_.trySubmit(job)) return;
-            --metrics_.rendersQueued;
+            --metrics_.rendersQueued;  // the workers have stopped since the check above
             --admittedImages_;
-            done(errorResponse(imageWorkers_.stopped() ? shuttingDown() : busy()));
+            done(errorResponse(shuttingDown()));
         });
 }
 
