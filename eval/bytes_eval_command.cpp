@@ -241,8 +241,8 @@ class BytesEvaluation {
 
     // The samples rounded to 8 bits (16 when the values need them), as a
     // volume viewer would download them, through zlib at gzip's default
-    // level: on the engine CT level 9 saves 0.9 % for 3.3 times the time, and
-    // on a 1024^3 volume it runs for tens of minutes.
+    // level: higher levels save little on CT for several times the time,
+    // which on a 1024^3 volume is tens of minutes.
     static uint64_t compressedBytes(const InMemoryVolume& v) {
         const auto& s = v.samples();
         const float top = *std::max_element(s.begin(), s.end());

@@ -38,7 +38,7 @@ void usage(FILE* out) {
 
 // Keeps freed memory in the process for the next job instead of returning
 // it to the system: on virtual machines a fresh page costs a fault that is
-// far dearer than the work done on it (about 7 ms per MB measured here), and
+// far dearer than the work done on it (core/util/huge_pages.h), and
 // preprocessing and rendering allocate the same large buffers again and again.
 // malloc keeps blocks up to its largest mmap threshold (32 MiB); the huge-page
 // buffers above that are kept up to a bound of their own.

@@ -14,10 +14,10 @@
 // with a filter w multiplies the volume by w's spatial response (darkening
 // toward the edges) and lets the periodic copies of the zero-padded volume
 // leak in as ghosts, the more the poorer w's stop band; zero padding pushes
-// the copies away and flattens the response over the volume. (Dividing the
-// samples by the response beforehand, the "gridding" correction, was tried
-// and measured worse: it is exact only between grid frequencies, and axis
-// views sample the spectrum on its grid along one axis.)
+// the copies away and flattens the response over the volume. The samples
+// are not divided by the response beforehand (the "gridding" correction):
+// that is exact only between grid frequencies, and axis views sample the
+// spectrum on its grid along one axis.
 
 #include <complex>
 #include <memory>

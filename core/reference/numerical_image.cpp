@@ -37,7 +37,7 @@ bool alongWorldAxis(const glm::dvec3& v) {
 /// projections of the cell edges) are parallel to the pixel edges and sit at
 /// the same place in every pixel: the midpoint rule's h^2 term then depends
 /// on N through those positions, and extrapolating can double the error
-/// (measured on the axis views of a random volume).
+/// (numerical_image_test's axis views of a random volume).
 bool extrapolationApplies(KernelType kernel, const Camera& camera, int n) {
     if (n % 2 != 0 || kernel == KernelType::Box) return false;
     return kernel != KernelType::Tent ||

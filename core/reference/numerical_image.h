@@ -14,16 +14,12 @@
 // leading term: no extrapolation. Nor for the tent when the image axes run
 // along world axes (see numerical_image.cpp).
 //
-// Measured RMS errors in gray levels (Eq. 15, B = 1/16; numerical_image_test
-// and the eval command's check): random integer voxels, 40 x 32 pixels, tent:
-// plain N = 4, 8, 16: 0.037, 0.012, 0.003 on axis views (against the closed
-// form); on oblique views 0.016 plain and 0.0004 extrapolated at N = 4
-// (against N = 64), 0.012 extrapolated at azimuth 5, elevation 2. B-spline:
-// 0.0004 at N = 4 extrapolated, axis views included. Box: N = 4 1.8, N = 32
-// 0.18. Engine CT, 256 x 256, tent, front view: N = 4 plain 0.025, N = 8
-// 0.006; azimuth 30, elevation 20 (128 x 128): N = 4 extrapolated 0.003.
-// The default (N = 4, extrapolated: 20 rays a pixel) takes a few seconds at
-// 256 x 256 on the engine on two cores.
+// The errors each kernel and grid reach (within a few thousandths of a gray
+// level for the tent and the B-spline at the default, about 0.2 for the box
+// at N = 32) are what numerical_image_test holds, against the closed form on
+// axis views and against a much finer grid on oblique ones. The default
+// (N = 4, extrapolated: 20 rays a pixel) is the cheapest setting that
+// reaches them.
 
 #include <vector>
 

@@ -573,9 +573,7 @@ struct BatchSpan {
 // Batches a worker takes at a time; one who is done early takes over half
 // of another's part (parallelForBalanced). A worker keeps its PieceBatch
 // from one batch to the next whatever this is, and a part of one batch
-// leaves the least for the last worker to finish alone: with four, the
-// other waited 1.7-6.7 ms at the end on the engine (median 4.4), with one
-// 0.9-3.0 ms (median 1.6), timed by a probe that is not kept.
+// leaves the least for the last worker to finish alone.
 constexpr int64_t kPartBatches = 1;
 
 template <KernelType K>

@@ -108,7 +108,7 @@ class SliceTable {
 /// window holds at most `held` tables at a time, whose bulk lives in as many
 /// slots of one mapping (in huge pages when it is large), reused as the window moves on: fresh
 /// memory for every table would cost a page fault every 4 KiB, which is dear
-/// on virtual machines (README, "Measured figures").
+/// on virtual machines (core/util/huge_pages.h).
 template <KernelType K>
 class SliceTableWindow {
   public:
@@ -139,8 +139,8 @@ class SliceTableWindow {
             const int64_t first = std::max(lo, next_);
             const size_t built = tables_.size();
             tables_.resize(built + size_t(next_ + count - first));
-            // Balanced: slices without mass build faster, and a static split
-            // left one worker waiting (BM_SliceTables in bench_preprocess).
+            // Balanced: slices without mass build faster, so a static split
+            // would leave one worker waiting for the other.
             parallelForBalanced(first, next_ + count, 1, [&](int, int64_t b, int64_t e) {
                 for (int64_t z = b; z < e; ++z)
                     tables_[built + size_t(z - first)].build(

@@ -2,10 +2,9 @@
 // Memory for large buffers (clouds, slabs, sort orders) in 2 MiB pages where
 // the system offers them. A fresh 4 KiB page costs a fault on first touch,
 // and on virtual machines that fault is dearer than the work done on the
-// page: filling a 96 MiB cloud took 650 ms in faults alone on the machines
-// this project is measured on, against 15 ms in huge pages. Where the
-// system has no transparent huge pages the advice is ignored and the memory
-// is ordinary.
+// page, where a huge page takes one fault for 512 of them. Where the system
+// has no transparent huge pages the advice is ignored and the memory is
+// ordinary.
 
 #include <cstddef>
 
