@@ -11,22 +11,23 @@
 #include <vector>
 
 #include "core/cloud/cloud_header.h"
+#include "server/cache/chunk_source.h"
 
 namespace mcvr::server {
 
-class ChunkFile {
+class ChunkFile final : public ChunkSource {
   public:
     /// Opens `path` and indexes its chunks. Throws CloudError naming the
     /// file when it is not a whole, well-formed cloud.
     explicit ChunkFile(const std::filesystem::path& path);
 
-    const CloudHeader& header() const { return header_; }
+    const CloudHeader& header() const override { return header_; }
     uint64_t chunkCount() const { return offsets_.size() - 1; }
     /// Framed bytes (magic to CRC) of chunks [first, first + count).
-    uint64_t bytes(uint64_t first, uint64_t count) const;
+    uint64_t bytes(uint64_t first, uint64_t count) const override;
     /// Those bytes, read from the file. Throws Error naming the file when
     /// the read fails (the file was changed under the server).
-    std::vector<uint8_t> read(uint64_t first, uint64_t count);
+    std::vector<uint8_t> read(uint64_t first, uint64_t count) override;
 
   private:
     std::filesystem::path path_;

@@ -3,6 +3,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "server/net/json_error.h"
+#include "server/stream/cache_clouds.h"
 #include "server/stream/stream_session.h"
 
 namespace mcvr::server {
@@ -20,14 +21,21 @@ StringResponse upgradeRequired(const std::string& name) {
     return res;
 }
 
+StreamMachine::Shared sharedOf(const StreamContext& c) {
+    return {c.limits,  c.http.limits.writeTimeout, c.maxSamples, c.metrics, c.http.metrics,
+            c.http.log};
+}
+
 std::variant<Response, Takeover> stream(const VolumeAccess& access, StreamContext& context,
                                         const RouteRequest& r) {
     CatalogueVolume volume = access.open(r.params[0], r.request);
     if (!boost::beast::websocket::is_upgrade(r.request)) return upgradeRequired(r.params[0]);
     return Takeover([&context, volume = std::move(volume), upgrade = r.request](
                         boost::beast::tcp_stream&& socket, const std::string& remote) mutable {
-        auto session =
-            std::make_shared<StreamSession>(std::move(socket), context, std::move(volume), remote);
+        auto clouds = std::make_unique<CacheClouds>(context.clouds, volume);
+        auto machine = std::make_unique<StreamMachine>(
+            sharedOf(context), std::move(clouds), volume.name, remote, StreamMachine::Clock::now());
+        auto session = std::make_shared<StreamSession>(std::move(socket), std::move(machine));
         context.http.sessions.add(session);
         session->start(std::move(upgrade));
     });

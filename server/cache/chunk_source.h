@@ -1,0 +1,24 @@
+#pragma once
+// The chunks of one cloud as a stream sends them: its header, and the
+// framed bytes (magic to CRC) of any run of whole chunks. ChunkFile reads
+// them from a cache file; tests may hold them in memory.
+
+#include <cstdint>
+#include <vector>
+
+#include "core/cloud/cloud_header.h"
+
+namespace mcvr::server {
+
+class ChunkSource {
+  public:
+    virtual ~ChunkSource() = default;
+
+    virtual const CloudHeader& header() const = 0;
+    /// Framed bytes of chunks [first, first + count).
+    virtual uint64_t bytes(uint64_t first, uint64_t count) const = 0;
+    /// Those bytes. Throws Error when they cannot be read.
+    virtual std::vector<uint8_t> read(uint64_t first, uint64_t count) = 0;
+};
+
+}  // namespace mcvr::server

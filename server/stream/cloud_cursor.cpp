@@ -1,0 +1,76 @@
+#include "server/stream/cloud_cursor.h"
+
+#include <algorithm>
+
+#include "core/cloud/chunk_schedule.h"
+#include "protocol/chunk_layout.h"
+#include "protocol/protocol_error.h"
+
+namespace mcvr::server {
+
+using protocol::ErrorCode;
+using protocol::ProtocolError;
+
+CloudCursor::CloudCursor(std::unique_ptr<ChunkSource> chunks, const std::string& hash,
+                         uint64_t firstSample)
+    : chunks_(std::move(chunks)), id_(protocol::CloudId::fromHex(hash)) {
+    const CloudHeader& h = header();
+    if (firstSample > h.sampleCount || !protocol::isChunkBoundary(h, firstSample))
+        throw ProtocolError("first_sample " + std::to_string(firstSample) +
+                                " is not a chunk boundary of cloud " + hash + " (" +
+                                std::to_string(h.sampleCount) + " samples in chunks of " +
+                                std::to_string(h.chunkSamples) + ")",
+                            ErrorCode::BadRequest);
+    next_ = chunkOfSample(h, firstSample);
+    endAt(h.sampleCount);
+}
+
+uint64_t CloudCursor::nextSample() const {
+    return firstSampleOfChunk(header(), next_);
+}
+
+uint64_t CloudCursor::endSample() const {
+    return firstSampleOfChunk(header(), end_);
+}
+
+void CloudCursor::endAt(uint64_t budget) {
+    const CloudHeader& h = header();
+    budget = std::min(budget, h.sampleCount);
+    const uint64_t end = budget == 0 ? 0 : chunkOfSample(h, budget - 1) + 1;
+    end_ = std::max(end, next_);
+}
+
+// Rounding down would shorten every interval by up to a chunk's time, so
+// the frame takes the count whose bytes come nearest the target.
+uint64_t CloudCursor::frameChunks(uint64_t capBytes, double targetBytes) const {
+    uint64_t n = 1;
+    while (next_ + n < end_ && n < protocol::kMaxChunksPerFrame) {
+        const double now = double(chunks_->bytes(next_, n));
+        const double more = double(chunks_->bytes(next_, n + 1));
+        if (more > double(capBytes) || more - targetBytes >= targetBytes - now) break;
+        ++n;
+    }
+    return n;
+}
+
+OutgoingMessage CloudCursor::takeFrame(uint64_t sequence, uint64_t count) {
+    const CloudHeader& h = header();
+    protocol::FrameHeader fh;
+    fh.cloud = id_;
+    fh.sequence = sequence;
+    fh.firstChunk = next_;
+    fh.firstSample = firstSampleOfChunk(h, next_);
+    fh.sampleCount = uint32_t(firstSampleOfChunk(h, next_ + count) - fh.firstSample);
+    fh.chunkCount = uint32_t(count);
+    fh.layout = protocol::ChunkLayout::of(h);
+    OutgoingMessage out;
+    out.frame = true;
+    out.payload = chunks_->read(next_, count);
+    out.head = protocol::encodeFrameHeader(fh, out.payload);
+    out.chunks = count;
+    out.samples = fh.sampleCount;
+    next_ += count;
+    return out;
+}
+
+}  // namespace mcvr::server
