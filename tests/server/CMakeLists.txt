@@ -42,3 +42,10 @@ mcvr_add_test(test_render_route
   LIBS mcvr_app mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)
 target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
+
+# The cloud stream's protocol machine in memory: a clock the tests move, a
+# scripted cache, a real cloud file, and injected faults.
+mcvr_add_test(test_stream_machine
+  SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp
+  LABELS server
+  LIBS mcvr_stream)
