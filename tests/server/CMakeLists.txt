@@ -43,9 +43,10 @@ mcvr_add_test(test_render_route
 add_dependencies(test_render_route mcvr-server)
 target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
 
-# The cloud stream's protocol machine in memory: a clock the tests move, a
-# scripted cache, a real cloud file, and injected faults.
-mcvr_add_test(test_stream_machine
-  SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp
+# The cloud stream's session in memory: its protocol machine with a clock
+# the tests move, a scripted cache, a real cloud file and injected faults;
+# its Beast adapter over Beast's test stream, failing at every step.
+mcvr_add_test(test_stream_session
+  SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp test_stream_session.cpp
   LABELS server
   LIBS mcvr_stream)

@@ -53,6 +53,17 @@ inline const TestCloud& testCloud() {
     return cloud;
 }
 
+/// A `stream` request for the test cloud by its id.
+inline protocol::Stream testCloudRequest(uint64_t firstSample = 0,
+                                         protocol::StopRule stop = protocol::SampleCountStop{
+                                             protocol::kMaxSamples}) {
+    protocol::Stream s;
+    s.cloud.id = protocol::CloudId::fromHex(testCloud().hash);
+    s.firstSample = firstSample;
+    s.stop = stop;
+    return s;
+}
+
 /// The framed bytes of chunks [first, first + count) of the test cloud.
 inline std::vector<uint8_t> testCloudChunks(uint64_t first, uint64_t count) {
     server::ChunkFile file(testCloud().path);
@@ -80,6 +91,12 @@ class FakeClouds final : public server::StreamClouds {
         ready.hash = testCloud().hash;
         ready.progress = 1.0;
         statuses = {ready};
+    }
+
+    /// The test cloud's file is being checked: not offered yet.
+    void checkTestCloud() {
+        files.clear();
+        checking.insert(testCloud().hash);
     }
 
     server::CloudStatus request(const server::CloudParams& params) override {
@@ -172,11 +189,7 @@ class MachineDriver {
     void streamTestCloud(uint64_t firstSample = 0,
                          protocol::StopRule stop = protocol::SampleCountStop{
                              protocol::kMaxSamples}) {
-        protocol::Stream s;
-        s.cloud.id = protocol::CloudId::fromHex(testCloud().hash);
-        s.firstSample = firstSample;
-        s.stop = stop;
-        send(s);
+        send(testCloudRequest(firstSample, stop));
     }
     /// Acknowledges every frame received and not yet acknowledged, in order.
     void ackFrames() {
@@ -234,6 +247,13 @@ class MachineDriver {
         size_t n = 0;
         for (const auto& m : texts()) n += std::holds_alternative<T>(m);
         return n;
+    }
+    /// Expects the last message to be `done` for `reason` at `samples`.
+    void expectDone(protocol::DoneReason reason, uint64_t samples) const {
+        const auto done = last<protocol::Done>();
+        ASSERT_TRUE(done) << "no done last";
+        EXPECT_EQ(done->reason, reason);
+        EXPECT_EQ(done->samples, samples);
     }
     /// The last error received, or none.
     std::optional<protocol::ErrorMessage> error() const { return last<protocol::ErrorMessage>(); }

@@ -172,10 +172,7 @@ TEST(StreamMachine, ACloudByIdIsDescribedAndSentInWholeChunksToItsEnd) {
     EXPECT_EQ(c->firstSample, 0u);
     EXPECT_EQ(c->endSample, kTestCloudSamples);
     d.streamToTheEnd();
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->reason, DoneReason::EndOfCloud);
-    EXPECT_EQ(done->samples, kTestCloudSamples);
+    d.expectDone(DoneReason::EndOfCloud, kTestCloudSamples);
     uint64_t chunk = 0, sample = 0, sequence = 0, bytes = 0;
     for (const auto& f : d.frames()) {
         EXPECT_EQ(f.header.sequence, sequence++);
@@ -214,8 +211,7 @@ TEST(StreamMachine, AnUnknownCloudIdIsNotFoundAndTheConnectionStays) {
 
 TEST(StreamMachine, ACloudBeingCheckedIsWaitedForInTheQueue) {
     MachineDriver d;
-    d.clouds->files.clear();
-    d.clouds->checking.insert(testCloud().hash);
+    d.clouds->checkTestCloud();
     d.greet();
     d.streamTestCloud();
     const auto p = d.last<Progress>();
@@ -372,8 +368,7 @@ TEST(StreamMachine, AResumeStartsAtItsFirstSample) {
     EXPECT_EQ(frames[0].header.firstChunk, 2u);
     EXPECT_EQ(frames[0].header.firstSample, chunkStart(2));
     d.streamToTheEnd();
-    ASSERT_TRUE(d.last<Done>());
-    EXPECT_EQ(d.last<Done>()->samples, kTestCloudSamples);
+    d.expectDone(DoneReason::EndOfCloud, kTestCloudSamples);
     EXPECT_TRUE(d.logHas("\"first_sample\":768"));
 }
 
@@ -381,10 +376,7 @@ TEST(StreamMachine, AStreamFromTheEndOfTheCloudSendsNoFrame) {
     MachineDriver d;
     d.greet();
     d.streamTestCloud(kTestCloudSamples);
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->reason, DoneReason::EndOfCloud);
-    EXPECT_EQ(done->samples, kTestCloudSamples);
+    d.expectDone(DoneReason::EndOfCloud, kTestCloudSamples);
     EXPECT_TRUE(d.frames().empty());
 }
 
@@ -395,10 +387,7 @@ TEST(StreamMachine, TheStreamEndsAtTheBudgetRoundedUpToAWholeChunk) {
     ASSERT_EQ(d.count<CloudDescription>(), 1u);
     EXPECT_EQ(std::get<CloudDescription>(d.texts()[1]).endSample, chunkStart(3));
     d.streamToTheEnd();
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->reason, DoneReason::StopRuleMet);
-    EXPECT_EQ(done->samples, chunkStart(3));
+    d.expectDone(DoneReason::StopRuleMet, chunkStart(3));
     EXPECT_EQ(d.streamMetric("mcvr_streams_done_total{reason=\"stop_rule\"}"), 1);
 }
 
@@ -408,16 +397,12 @@ TEST(StreamMachine, SetStopMovesTheEndButNeverBeforeWhatWasSent) {
     d.streamTestCloud();
     ASSERT_EQ(d.frames().size(), 2u);  // the window, unacknowledged
     d.send(SetStop{SampleCountStop{1}});
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->reason, DoneReason::StopRuleMet);
-    EXPECT_EQ(done->samples, chunkStart(2));
+    d.expectDone(DoneReason::StopRuleMet, chunkStart(2));
 }
 
 TEST(StreamMachine, SetStopDuringTheBuildTakesEffectWhenTheCloudIsReady) {
     MachineDriver d;
-    d.clouds->files.clear();
-    d.clouds->checking.insert(testCloud().hash);
+    d.clouds->checkTestCloud();
     d.greet();
     d.streamTestCloud();
     d.send(SetStop{SampleCountStop{3000}});
@@ -447,8 +432,7 @@ TEST(StreamMachine, PauseHoldsFramesUntilResume) {
 
 TEST(StreamMachine, PausedBeforeTheCloudIsReadyNoFrameComesAndStopEndsAtTheFirstSample) {
     MachineDriver d;
-    d.clouds->files.clear();
-    d.clouds->checking.insert(testCloud().hash);
+    d.clouds->checkTestCloud();
     d.greet();
     d.streamTestCloud(chunkStart(1));
     d.send(Pause{});
@@ -457,10 +441,7 @@ TEST(StreamMachine, PausedBeforeTheCloudIsReadyNoFrameComesAndStopEndsAtTheFirst
     EXPECT_EQ(d.count<CloudDescription>(), 1u);
     EXPECT_TRUE(d.frames().empty());
     d.send(Stop{});
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->reason, DoneReason::Stopped);
-    EXPECT_EQ(done->samples, chunkStart(1));
+    d.expectDone(DoneReason::Stopped, chunkStart(1));
 }
 
 TEST(StreamMachine, StopEndsTheStreamAfterTheFramesSent) {
@@ -468,10 +449,7 @@ TEST(StreamMachine, StopEndsTheStreamAfterTheFramesSent) {
     d.greet();
     d.streamTestCloud();
     d.send(Stop{});
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->reason, DoneReason::Stopped);
-    EXPECT_EQ(done->samples, chunkStart(2));
+    d.expectDone(DoneReason::Stopped, chunkStart(2));
     d.ackFrames();  // frames already sent are still acknowledged
     EXPECT_EQ(d.count<ErrorMessage>(), 0u);
     EXPECT_EQ(d.frames().size(), 2u);
@@ -484,9 +462,7 @@ TEST(StreamMachine, StopDuringTheBuildEndsAtTheFirstSample) {
     d.greet();
     d.send(byParameters(1000));
     d.send(Stop{});
-    const auto done = d.last<Done>();
-    ASSERT_TRUE(done);
-    EXPECT_EQ(done->samples, 0u);
+    d.expectDone(DoneReason::Stopped, 0);
     d.advance(1s);
     EXPECT_EQ(d.clouds->requested.size(), 1u) << "no more polls once the stream ended";
 }
@@ -567,8 +543,7 @@ void deliverOverALink(MachineDriver& d, double bytesPerSecond) {
 TEST(StreamMachine, FramesStartAtOneChunkAndGrowToGoodputTimesTheInterval) {
     MachineDriver d;
     d.greet();
-    Stream s;
-    s.cloud.id = CloudId::fromHex(testCloud().hash);
+    Stream s = testCloudRequest();
     s.targetIntervalMs = 50;
     d.send(s);
     constexpr double kLink = 1e6;  // bytes a second
@@ -594,8 +569,7 @@ TEST(StreamMachine, FramesStartAtOneChunkAndGrowToGoodputTimesTheInterval) {
 TEST(StreamMachine, NoFramePayloadExceedsTheClientsCap) {
     MachineDriver d;
     d.greet();
-    Stream s;
-    s.cloud.id = CloudId::fromHex(testCloud().hash);
+    Stream s = testCloudRequest();
     s.maxFrameBytes = 20000;
     d.send(s);
     d.streamToTheEnd();

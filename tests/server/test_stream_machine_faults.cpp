@@ -23,8 +23,7 @@ uint64_t chunkStart(uint64_t chunk) {
 
 /// A resuming client's request: the cloud by id and parameters.
 Stream resumeRequest() {
-    Stream s;
-    s.cloud.id = CloudId::fromHex(testCloud().hash);
+    Stream s = testCloudRequest();
     s.cloud.params = protocol::CloudParams{"lumpy", 1000};
     s.stop = SampleCountStop{5000};
     return s;
@@ -328,8 +327,7 @@ TEST(StreamMachineFaults, JumpsWithNoDeadlineRunningChangeNothing) {
     d.advance(24h);  // done
     EXPECT_EQ(d.count<ErrorMessage>(), 0u);
     EXPECT_FALSE(d.dropped);
-    ASSERT_TRUE(d.last<Done>());
-    EXPECT_EQ(d.last<Done>()->samples, kTestCloudSamples);
+    d.expectDone(DoneReason::EndOfCloud, kTestCloudSamples);
 }
 
 TEST(StreamMachineFaults, AJumpDuringTheBuildTellsTheNextProgressAtOnce) {
