@@ -19,7 +19,7 @@ protocol::ProtocolError protocolErrorOf(const HttpError& e) {
 CacheClouds::CacheClouds(CloudCache& cache, CatalogueVolume volume)
     : cache_(cache), volume_(std::move(volume)) {}
 
-CloudStatus CacheClouds::request(const CloudParams& params) {
+CloudStatus CacheClouds::request(const protocol::CloudParams& params) {
     try {
         return cache_.request(volume_, params, true);
     } catch (const HttpError& e) {

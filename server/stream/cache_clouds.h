@@ -13,7 +13,7 @@ class CacheClouds final : public StreamClouds {
   public:
     CacheClouds(CloudCache& cache, CatalogueVolume volume);
 
-    CloudStatus request(const CloudParams& params) override;
+    CloudStatus request(const protocol::CloudParams& params) override;
     std::optional<std::filesystem::path> find(const std::string& hash, bool* checking) override;
     std::unique_ptr<ChunkSource> open(const std::filesystem::path& path) override;
 

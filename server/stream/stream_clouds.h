@@ -9,9 +9,9 @@
 #include <optional>
 #include <string>
 
+#include "protocol/cloud_params.h"
 #include "server/cache/chunk_source.h"
 #include "server/cache/cloud_cache.h"
-#include "server/cache/cloud_params.h"
 
 namespace mcvr::server {
 
@@ -22,7 +22,7 @@ class StreamClouds {
     /// Where the cloud of the stream's volume with `params` stands, after
     /// starting its build or joining the one running. Throws ProtocolError
     /// (busy) when no build can be queued.
-    virtual CloudStatus request(const CloudParams& params) = 0;
+    virtual CloudStatus request(const protocol::CloudParams& params) = 0;
     /// The checked file of cloud `hash`, if there is one. An unchecked file
     /// found for it starts a check and sets `*checking` (when given).
     virtual std::optional<std::filesystem::path> find(const std::string& hash, bool* checking) = 0;

@@ -46,8 +46,8 @@ double seconds(std::chrono::steady_clock::duration d) {
 
 struct StreamMachine::ActiveStream {
     Stream request;
-    std::optional<CloudParams> params;  ///< the cache's form of request.cloud.params
-    std::string hash;                   ///< once resolved
+    std::optional<protocol::CloudParams> params;  ///< request.cloud.params, the samples rounded
+    std::string hash;                             ///< once resolved
     ProgressThrottle progress;
     Clock::time_point start;
     uint64_t frames = 0, bytes = 0;
@@ -238,16 +238,10 @@ void StreamMachine::checkCloudParams(const protocol::CloudParams& p) const {
             std::to_string(protocol_));
 }
 
-// The cache's form of the cloud a `stream` names by parameters, the sample
-// count rounded for the method and within the server's cap.
-CloudParams StreamMachine::cacheParams(const protocol::CloudParams& p) const {
-    CloudParams c;
-    c.method = p.method;
-    c.kernel = p.kernel;
-    c.seed = p.seed;
-    c.normals = p.normals;
-    c.image = p.image;
-    c.samples = roundedSampleCount(p.method, p.samples);
+// The cloud a `stream` names by parameters as the cache is asked for it:
+// the sample count rounded for the method, and within the server's cap.
+protocol::CloudParams StreamMachine::cacheParams(const protocol::CloudParams& p) const {
+    const protocol::CloudParams c = protocol::rounded(p);
     if (c.samples > shared_.maxSamples)
         throw ProtocolError("a cloud of " + std::to_string(c.samples) +
                                 " samples; this server builds at most " +

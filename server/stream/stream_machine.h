@@ -25,7 +25,6 @@
 #include <string_view>
 
 #include "protocol/protocol.h"
-#include "server/cache/cloud_params.h"
 #include "server/net/http_metrics.h"
 #include "server/net/server_log.h"
 #include "server/stream/cloud_cursor.h"
@@ -105,7 +104,7 @@ class StreamMachine {
     void handle(const protocol::Stop& m);
     void requireStream(std::string_view type) const;
     void checkCloudParams(const protocol::CloudParams& p) const;
-    CloudParams cacheParams(const protocol::CloudParams& p) const;
+    protocol::CloudParams cacheParams(const protocol::CloudParams& p) const;
 
     void pollCloud();
     std::optional<std::string> readyHash();

@@ -80,7 +80,7 @@ class FakeClouds final : public server::StreamClouds {
     std::set<std::string> checking;
     /// When set, request() and find() refuse with this code.
     std::optional<protocol::ErrorCode> refuse;
-    std::vector<server::CloudParams> requested;  ///< what request() was asked
+    std::vector<protocol::CloudParams> requested;  ///< what request() was asked
     int opens = 0;
 
     /// Offers the test cloud, ready.
@@ -99,7 +99,7 @@ class FakeClouds final : public server::StreamClouds {
         checking.insert(testCloud().hash);
     }
 
-    server::CloudStatus request(const server::CloudParams& params) override {
+    server::CloudStatus request(const protocol::CloudParams& params) override {
         if (refuse) throw protocol::ProtocolError("the queue is full", *refuse);
         requested.push_back(params);
         if (statuses.empty()) return {};

@@ -246,7 +246,7 @@ TEST(StreamMachine, ACloudByParametersIsBuiltWithProgressAtMostEvery200ms) {
     d.advance(100ms);
     EXPECT_EQ(d.count<CloudDescription>(), 1u);
     ASSERT_FALSE(d.clouds->requested.empty());
-    const server::CloudParams& asked = d.clouds->requested.front();
+    const protocol::CloudParams& asked = d.clouds->requested.front();
     EXPECT_EQ(asked.samples, 1000u);
     EXPECT_EQ(asked.method, SamplingMethod::MonteCarlo);
     EXPECT_EQ(asked.seed, kDefaultSeed);
