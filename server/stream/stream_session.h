@@ -11,6 +11,7 @@
 // beast::test::stream in the tests, which inject failures at every step.
 
 #include <array>
+#include <chrono>
 #include <memory>
 #include <type_traits>
 #include <utility>
@@ -69,6 +70,7 @@ class BasicStreamSession : public StoppableSession,
     boost::beast::websocket::stream<NextLayer> ws_;
     boost::beast::flat_buffer buffer_;
     boost::asio::steady_timer timer_;
+    std::chrono::milliseconds tickInterval_{};
     /// The message being written: its buffers live until the write ends.
     std::shared_ptr<const OutgoingMessage> writing_;
 };
@@ -79,6 +81,7 @@ template <class NextLayer>
 void BasicStreamSession<NextLayer>::start(Request request) {
     namespace websocket = boost::beast::websocket;
     const StreamMachine::Transport t = machine_->transport();
+    tickInterval_ = t.tickInterval;
     // The WebSocket layer owns the timeouts from here on.
     auto& lowest = boost::beast::get_lowest_layer(ws_);
     if constexpr (requires { lowest.expires_never(); }) lowest.expires_never();
@@ -137,7 +140,7 @@ void BasicStreamSession<NextLayer>::fail(boost::beast::error_code ec, Operation 
 
 template <class NextLayer>
 void BasicStreamSession<NextLayer>::scheduleTick() {
-    timer_.expires_after(machine_->transport().tickInterval);
+    timer_.expires_after(tickInterval_);
     timer_.async_wait([self = this->shared_from_this()](boost::beast::error_code ec) {
         if (ec) return;
         self->perform(self->machine_->onTick(Clock::now()));
