@@ -37,7 +37,7 @@
 #include "core/cloud/set_chunk.h"
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
-#include "core/render/accumulator.h"
+#include "core/render/film.h"
 #include "core/render/image_io.h"
 #include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
@@ -128,15 +128,18 @@ class BytesEvaluation {
         saveCloud(file, preprocess(volume_, options));
         const ChunkLevels levels = chunkLevels(file);
         const PointCloud cloud = readCloud(file);
-        std::vector<Accumulator> images(views_.size(), Accumulator(size_));
+        FilmSettings xray;
+        xray.size = size_;
+        xray.brightness = brightness_;
+        std::vector<Film> images;
+        for (size_t v = 0; v < views_.size(); ++v) images.emplace_back(cloud.header(), xray);
         std::vector<uint64_t> progressivePng(views_.size(), 0);
         uint64_t done = 0, nextLevel = 4096;
         ProgressBar bar(transport);
         for (size_t c = 0; c < levels.samples.size(); ++c) {
             const uint64_t end = levels.samples[c];
             for (size_t v = 0; v < views_.size(); ++v)
-                images[v].add(cloud.header(), cloud.positions().subblock(done, end - done),
-                              views_[v].camera);
+                images[v].addSamples(cloud, done, end, views_[v].camera);
             done = end;
             bar.update(double(c + 1) / double(levels.samples.size()), formatCount(done));
             if (done < nextLevel && c + 1 < levels.samples.size()) continue;
@@ -179,16 +182,16 @@ class BytesEvaluation {
     // Error of the point images at one level, and of the PNGs a server
     // would send instead (only once: the 16-bit and set-coded images differ
     // by the cells' rounding alone).
-    void measureLevel(const std::string& transport, const std::vector<Accumulator>& images,
-                      uint64_t bytes, std::vector<uint64_t>& progressivePng, bool withPng) {
-        const uint64_t samples = images.front().total();
+    void measureLevel(const std::string& transport, const std::vector<Film>& images, uint64_t bytes,
+                      std::vector<uint64_t>& progressivePng, bool withPng) {
+        const uint64_t samples = images.front().samples();
         std::vector<double> points, png;
         std::vector<uint64_t> pngSizes;
         for (size_t v = 0; v < views_.size(); ++v) {
             points.push_back(squared(
                 rmsDifferenceGray(images[v].intensity(), views_[v].reference, size_, brightness_)));
             if (!withPng) continue;
-            const std::vector<uint8_t> gray = quantize(images[v], brightness_);
+            const std::vector<uint8_t> gray = images[v].pixels();
             png.push_back(squared(rmsDifferenceGray(dequantize(gray, scale_), views_[v].reference,
                                                     size_, brightness_)));
             pngSizes.push_back(pngBytes(gray, size_, out_ / "scratch.png"));
@@ -369,6 +372,45 @@ std::vector<View> orbitViews(const InMemoryVolume& volume, ImageSize size, ViewP
     return views;
 }
 
+void addBytesEvalOptions(ArgParser& args) {
+    args.positional("VOLUME", "a volume (see preprocess --help)");
+    args.options({
+        {"out", "DIR", "folder for bytes.csv and the chart"},
+        {"samples", "N", "samples of the streamed clouds", "16M"},
+        {"size", "WxH", "image size in pixels", "256x256"},
+        {"azimuth", "DEG", "azimuth of the first view", "30"},
+        {"elevation", "DEG", "elevation of every view", "20"},
+        {"orbit", "N", "views of the orbit, evenly spaced in azimuth", "10"},
+        {"step", "VOXELS", "ray-casting step of the volume transport", "0.5"},
+        {"seed", "N", "random seed of the clouds", std::to_string(kDefaultSeed)},
+        {"upsample", "F|FX,FY,FZ",
+         "evaluate the tent upsampling of the volume, F times finer per axis (a large "
+         "volume with the same content)"},
+    });
+    addBrightnessOption(args);
+    args.flag("no-plot", "do not draw the chart");
+    addVolumeOptions(args);
+}
+
+// The rows of the streamed clouds: 16-bit and float32 positions, and
+// set-coded at a quarter of a pixel.
+void measureClouds(const ArgParser& args, const VolumeInfo& info, ImageSize size,
+                   BytesEvaluation& evaluation) {
+    PreprocessOptions options;
+    options.samples = parseCount(args.get("samples"), "--samples");
+    options.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX));
+    evaluation.points("points16", options);
+    // What a cloud made with no image in mind holds: float32 positions.
+    options.positions = PositionEncoding::Float32;
+    evaluation.points("points_float32", options);
+    options.positions = PositionEncoding::UNorm16;
+    options.coding = ChunkCoding::Set;
+    // Positions only as fine as the images resolve: a quarter of a pixel.
+    options.precision = precisionForImages(info, {size.width, size.height, 1.0});
+    options.chunkSchedule = {4096, 8192, 16384, 32768};
+    evaluation.points("points_set", options);
+}
+
 }  // namespace
 
 int runEvalBytes(int argc, char** argv) {
@@ -382,21 +424,7 @@ int runEvalBytes(int argc, char** argv) {
         "count, or every doubling of a progressive stream). Rows for the first view and for an\n"
         "orbit of --orbit views go to DIR/bytes.csv; bench/plot_bytes.py draws\n"
         "DIR/bytes_vs_error.png from it.");
-    args.positional("VOLUME", "a volume (see preprocess --help)");
-    args.option("out", "DIR", "folder for bytes.csv and the chart");
-    args.option("samples", "N", "samples of the streamed clouds", "16M");
-    args.option("size", "WxH", "image size in pixels", "256x256");
-    args.option("azimuth", "DEG", "azimuth of the first view", "30");
-    args.option("elevation", "DEG", "elevation of every view", "20");
-    args.option("orbit", "N", "views of the orbit, evenly spaced in azimuth", "10");
-    args.option("step", "VOXELS", "ray-casting step of the volume transport", "0.5");
-    args.option("seed", "N", "random seed of the clouds", std::to_string(kDefaultSeed));
-    args.option("upsample", "F|FX,FY,FZ",
-                "evaluate the tent upsampling of the volume, F times finer per axis (a large "
-                "volume with the same content)");
-    addBrightnessOption(args);
-    args.flag("no-plot", "do not draw the chart");
-    addVolumeOptions(args);
+    addBytesEvalOptions(args);
     if (!args.parse(argc, argv)) return 0;
     if (!args.has("out")) throw ArgumentError("--out DIR is required");
 
@@ -418,19 +446,7 @@ int runEvalBytes(int argc, char** argv) {
 
     BytesEvaluation evaluation(*volume, orbitViews(*volume, size, first, orbit), size, brightness,
                                out);
-    PreprocessOptions options;
-    options.samples = parseCount(args.get("samples"), "--samples");
-    options.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX));
-    evaluation.points("points16", options);
-    // What a cloud made with no image in mind holds: float32 positions.
-    options.positions = PositionEncoding::Float32;
-    evaluation.points("points_float32", options);
-    options.positions = PositionEncoding::UNorm16;
-    options.coding = ChunkCoding::Set;
-    // Positions only as fine as the images resolve: a quarter of a pixel.
-    options.precision = precisionForImages(info, {size.width, size.height, 1.0});
-    options.chunkSchedule = {4096, 8192, 16384, 32768};
-    evaluation.points("points_set", options);
+    measureClouds(args, info, size, evaluation);
     evaluation.volumes(parseNumber(args.get("step"), "--step"));
 
     const fs::path csv = out / "bytes.csv";

@@ -37,14 +37,12 @@
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
 #include "core/reference/siddon_projector.h"
-#include "core/render/accumulator.h"
+#include "core/render/film.h"
 #include "core/render/image_io.h"
 #include "core/render/image_metrics.h"
-#include "core/render/weighted_accumulator.h"
 #include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/shaded_axis_reference.h"
-#include "core/shading/shading_table.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
@@ -249,22 +247,19 @@ class Evaluation {
             const PointCloud& cloud = shared ? *shared : *own;
             const uint64_t m = std::min(cloud.size(), roundedSampleCount(method, requested));
             for (const EvalView& view : views_) {
-                if (s_.weighted()) {
-                    Row row = newRow(name, parameter, m);
-                    row.preprocessSeconds = seconds;
-                    if (shared) row.note = "prefix of one " + formatCount(cloud.size()) + " cloud";
-                    addWeighted(std::move(row), view, cloud);
-                    continue;
-                }
-                Accumulator acc(s_.size);
+                Film film(cloud.header(),
+                          {s_.size, s_.shading.mode, s_.shading.scene, s_.brightness});
                 Row row = newRow(name, parameter, m);
                 row.preprocessSeconds = seconds;
                 row.renderSeconds = medianSeconds(s_.repeat, [&] {
-                    acc.reset();
-                    acc.add(cloud.header(), cloud.positions().subblock(0, m), view.camera);
+                    film.reset();
+                    film.addSamples(cloud, 0, m, view.camera);
                 });
                 if (shared) row.note = "prefix of one " + formatCount(cloud.size()) + " cloud";
-                add(std::move(row), view, acc.intensity(), true);
+                if (s_.weighted())
+                    addWeighted(std::move(row), view, film.intensity());
+                else
+                    add(std::move(row), view, film.intensity(), true);
             }
         }
     }
@@ -277,21 +272,10 @@ class Evaluation {
         return cloud;
     }
 
-    /// Renders the first row.samples samples weighted as --mode asks and adds
-    /// the row, measured against the view's integrated reference.
-    void addWeighted(Row row, const EvalView& view, const PointCloud& cloud) {
-        const ShadingScene& scene = s_.shading.scene;
-        const int channels = renderModeChannels(s_.shading.mode);
-        const ShadingTable table(scene);
-        const auto normals = cloud.attribute(*cloud.findAttribute(kNormalAttribute));
+    /// Adds the row of a shaded or depth-cued image of row.samples samples,
+    /// measured against the view's integrated reference.
+    void addWeighted(Row row, const EvalView& view, const std::vector<float>& image) {
         const uint64_t m = *row.samples;
-        WeightedAccumulator acc(s_.size, channels);
-        row.renderSeconds = medianSeconds(s_.repeat, [&] {
-            acc.reset();
-            acc.add(cloud.header(), cloud.positions().subblock(0, m), normals.first(2 * m),
-                    view.camera, {channels == 3 ? &table : nullptr, scene.depthCue});
-        });
-        const std::vector<float> image = acc.intensity();
         const WeightedReference& ref = view.weighted;
         const double gray = grayScale(s_.size, s_.brightness);
         double err2 = 0.0, var = 0.0, zSum = 0.0;
@@ -551,6 +535,37 @@ void printSummary(const std::vector<Row>& rows) {
                     r.biasZ ? number(*r.biasZ).c_str() : "");
 }
 
+void addEvalOptions(ArgParser& args) {
+    args.positional("VOLUME", "a volume (see preprocess --help)");
+    args.options({
+        {"out", "DIR", "folder for results.csv, the charts and --images"},
+        {"size", "WxH", "image size in pixels", "256x256"},
+        {"views", "AZ,EL;AZ,EL", "orthographic views (quote the ';')", "30,20;0,0"},
+        {"methods", "LIST", "comma-separated: mc, qmc, hybrid, raycast, siddon, fvr, plastimatch",
+         "mc,qmc,hybrid,raycast,siddon,fvr,plastimatch"},
+        {"samples", "LIST", "sample counts of the Monte Carlo methods", "64K,256K,1M,4M,16M"},
+        {"steps", "LIST", "ray-casting steps in voxels", "4,2,1,0.5,0.25"},
+        {"filters", "LIST", "Fourier resampling filters", "nearest,trilinear,cubic,lanczos"},
+        {"padding", "P", "zero padding of the Fourier volume rendering", "2"},
+        {"kernel", "tent|box|bspline", "reconstruction kernel of the exact image", "tent"},
+        {"subpixels", "N", "rays per pixel side of the numerical reference", "4"},
+        {"seed", "N", "random seed of the samplers", std::to_string(kDefaultSeed)},
+        {"repeat", "N", "repetitions of each render; the median is reported", "3"},
+    });
+    addBrightnessOption(args);
+    addShadingOptions(args);
+    args.option("reference-nodes", "N",
+                "Gauss-Legendre nodes per piece of each axis of the shaded and depth reference "
+                "(its time grows as N^3)",
+                "3");
+    args.flag("images", "also write every image (Eq. 15 PNG) to DIR/images");
+    args.flag("no-plot", "do not draw the charts");
+    args.flag("no-reference-check",
+              "skip checking the reference: the numerical integrator against the closed form on "
+              "axis views, or the shaded reference against one with a node fewer");
+    addVolumeOptions(args);
+}
+
 }  // namespace
 
 int runEval(int argc, char** argv) {
@@ -566,34 +581,7 @@ int runEval(int argc, char** argv) {
         "against a numerically integrated reference (axis views only). Then draws\n"
         "DIR/error_vs_time.png and DIR/error_vs_samples.png with bench/plot_eval.py when\n"
         "matplotlib is available.");
-    args.positional("VOLUME", "a volume (see preprocess --help)");
-    args.option("out", "DIR", "folder for results.csv, the charts and --images");
-    args.option("size", "WxH", "image size in pixels", "256x256");
-    args.option("views", "AZ,EL;AZ,EL", "orthographic views (quote the ';')", "30,20;0,0");
-    args.option("methods", "LIST",
-                "comma-separated: mc, qmc, hybrid, raycast, siddon, fvr, plastimatch",
-                "mc,qmc,hybrid,raycast,siddon,fvr,plastimatch");
-    args.option("samples", "LIST", "sample counts of the Monte Carlo methods",
-                "64K,256K,1M,4M,16M");
-    args.option("steps", "LIST", "ray-casting steps in voxels", "4,2,1,0.5,0.25");
-    args.option("filters", "LIST", "Fourier resampling filters", "nearest,trilinear,cubic,lanczos");
-    args.option("padding", "P", "zero padding of the Fourier volume rendering", "2");
-    args.option("kernel", "tent|box|bspline", "reconstruction kernel of the exact image", "tent");
-    args.option("subpixels", "N", "rays per pixel side of the numerical reference", "4");
-    args.option("seed", "N", "random seed of the samplers", std::to_string(kDefaultSeed));
-    args.option("repeat", "N", "repetitions of each render; the median is reported", "3");
-    addBrightnessOption(args);
-    addShadingOptions(args);
-    args.option("reference-nodes", "N",
-                "Gauss-Legendre nodes per piece of each axis of the shaded and depth reference "
-                "(its time grows as N^3)",
-                "3");
-    args.flag("images", "also write every image (Eq. 15 PNG) to DIR/images");
-    args.flag("no-plot", "do not draw the charts");
-    args.flag("no-reference-check",
-              "skip checking the reference: the numerical integrator against the closed form on "
-              "axis views, or the shaded reference against one with a node fewer");
-    addVolumeOptions(args);
+    addEvalOptions(args);
     if (!args.parse(argc, argv)) return 0;
     if (!args.has("out")) throw ArgumentError("--out DIR is required");
 

@@ -14,7 +14,7 @@ ShadingScene RenderParams::scene() const {
 
 double RenderParams::displayBrightness() const {
     if (brightness) return *brightness;
-    return mode == RenderMode::XRay ? kDefaultBrightness : defaultBrightness(mode, scene());
+    return defaultBrightness(mode, scene());
 }
 
 protocol::CloudParams RenderParams::cloud(const RenderLimits& limits) const {

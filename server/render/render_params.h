@@ -20,8 +20,8 @@ struct RenderParams : protocol::ImageQuery {
     /// The weights of shaded and depth images with `render`'s defaults: the
     /// default lights for shaded, the linear cue for depth.
     ShadingScene scene() const;
-    /// B of Eq. 15: the given one, else 1/16 for X-ray and 1/16 over the
-    /// mean weight for shaded and depth (core/shading/display_brightness.h).
+    /// B of Eq. 15: the given one, else 1/16 over the mode's mean weight,
+    /// which is 1 for X-ray (core/shading/display_brightness.h).
     double displayBrightness() const;
     /// The cloud the image is drawn from: `limits.cloudSamples` samples of
     /// the method, with normals for shaded images.

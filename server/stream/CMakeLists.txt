@@ -3,6 +3,7 @@
 # its frames.
 add_library(mcvr_stream STATIC
   cache_clouds.cpp
+  chunk_source.cpp
   cloud_cursor.cpp
   progress_throttle.cpp
   rate_control.cpp

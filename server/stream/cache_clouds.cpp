@@ -1,7 +1,6 @@
 #include "server/stream/cache_clouds.h"
 
 #include "protocol/protocol_error.h"
-#include "server/cache/chunk_file.h"
 #include "server/net/json_error.h"
 
 namespace mcvr::server {
@@ -38,7 +37,7 @@ std::optional<std::filesystem::path> CacheClouds::find(const std::string& hash, 
 }
 
 std::unique_ptr<ChunkSource> CacheClouds::open(const std::filesystem::path& path) {
-    return std::make_unique<ChunkFile>(path);
+    return openChunkFile(path);
 }
 
 }  // namespace mcvr::server

@@ -1,7 +1,7 @@
 #pragma once
 // The clouds of one volume in the server's cloud cache, as a stream asks
 // for them (StreamClouds): the cache's refusals become the protocol's error
-// codes, and files open as ChunkFiles.
+// codes, and files open through openChunkFile.
 
 #include "server/cache/cloud_cache.h"
 #include "server/catalogue/volume_catalogue.h"

@@ -8,7 +8,7 @@
 #include <string>
 
 #include "protocol/cloud_id.h"
-#include "server/cache/chunk_source.h"
+#include "server/stream/chunk_source.h"
 #include "server/stream/stream_action.h"
 
 namespace mcvr::server {

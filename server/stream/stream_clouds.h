@@ -10,8 +10,8 @@
 #include <string>
 
 #include "protocol/cloud_params.h"
-#include "server/cache/chunk_source.h"
 #include "server/cache/cloud_cache.h"
+#include "server/stream/chunk_source.h"
 
 namespace mcvr::server {
 

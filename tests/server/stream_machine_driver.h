@@ -15,11 +15,11 @@
 
 #include <gtest/gtest.h>
 
+#include "core/cloud/chunk_file.h"
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/sampling/preprocess.h"
 #include "protocol/protocol.h"
-#include "server/cache/chunk_file.h"
 #include "server/stream/stream_machine.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/test_volumes.h"
@@ -66,7 +66,7 @@ inline protocol::Stream testCloudRequest(uint64_t firstSample = 0,
 
 /// The framed bytes of chunks [first, first + count) of the test cloud.
 inline std::vector<uint8_t> testCloudChunks(uint64_t first, uint64_t count) {
-    server::ChunkFile file(testCloud().path);
+    ChunkFile file(testCloud().path);
     return file.read(first, count);
 }
 
@@ -118,7 +118,7 @@ class FakeClouds final : public server::StreamClouds {
 
     std::unique_ptr<server::ChunkSource> open(const std::filesystem::path& path) override {
         ++opens;
-        return std::make_unique<server::ChunkFile>(path);
+        return server::openChunkFile(path);
     }
 };
 

@@ -1,9 +1,12 @@
 #pragma once
 // The chunks of one cloud as a stream sends them: its header, and the
-// framed bytes (magic to CRC) of any run of whole chunks. ChunkFile reads
-// them from a cache file; tests may hold them in memory.
+// framed bytes (magic to CRC) of any run of whole chunks. openChunkFile
+// gives them from a cloud file (core's ChunkFile); tests may hold them in
+// memory.
 
 #include <cstdint>
+#include <filesystem>
+#include <memory>
 #include <vector>
 
 #include "core/cloud/cloud_header.h"
@@ -20,5 +23,9 @@ class ChunkSource {
     /// Those bytes. Throws Error when they cannot be read.
     virtual std::vector<uint8_t> read(uint64_t first, uint64_t count) = 0;
 };
+
+/// The chunks of the cloud file at `path`. Throws CloudError naming the file
+/// when it is not a whole, well-formed cloud.
+std::unique_ptr<ChunkSource> openChunkFile(const std::filesystem::path& path);
 
 }  // namespace mcvr::server
