@@ -130,6 +130,19 @@ inline std::string withField(const std::string& message, const std::string& poin
     return j.dump();
 }
 
+/// Serializes `m` and parses it back with `parse`: the text names the
+/// message's type, reads back to the same text, and `same(back)` holds.
+template <typename Message, typename Parse, typename Same>
+void expectRoundTrip(const Message& m, Parse parse, Same same) {
+    const std::string text = serialize(m);
+    SCOPED_TRACE(text.substr(0, 300));
+    const Message back = parse(text);
+    ASSERT_EQ(back.index(), m.index());
+    EXPECT_EQ(messageType(back), nlohmann::json::parse(text)["type"].template get<std::string>());
+    EXPECT_EQ(serialize(back), text);
+    same(back);
+}
+
 /// Runs `f`, which must throw a ProtocolError whose message contains
 /// `expected`; returns the error's code.
 template <typename F>

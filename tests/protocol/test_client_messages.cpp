@@ -17,17 +17,6 @@ namespace {
 using json = nlohmann::json;
 using test::expectProtocolError;
 
-TEST(ClientMessages, EveryMessageRoundTrips) {
-    for (const ClientMessage& m : test::everyClientMessage()) {
-        const std::string text = serialize(m);
-        SCOPED_TRACE(text);
-        const ClientMessage back = parseClientMessage(text);
-        EXPECT_EQ(back, m);
-        EXPECT_EQ(messageType(back), json::parse(text)["type"].get<std::string>());
-        EXPECT_EQ(serialize(back), text);
-    }
-}
-
 TEST(ClientMessages, EachTypeHasItsWireName) {
     std::vector<std::string> names;
     for (const ClientMessage& m : test::everyClientMessage()) {
@@ -36,6 +25,12 @@ TEST(ClientMessages, EachTypeHasItsWireName) {
     }
     EXPECT_EQ(names, (std::vector<std::string>{"hello", "stream", "ack", "pause", "resume",
                                                "set_stop", "stop"}));
+}
+
+TEST(ClientMessages, EveryMessageRoundTrips) {
+    for (const ClientMessage& m : test::everyClientMessage())
+        test::expectRoundTrip(m, parseClientMessage,
+                              [&m](const ClientMessage& back) { EXPECT_EQ(back, m); });
 }
 
 TEST(ClientMessages, StreamDefaultsItsOptionalFields) {

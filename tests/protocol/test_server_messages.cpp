@@ -18,23 +18,18 @@ using json = nlohmann::json;
 using test::expectProtocolError;
 
 TEST(ServerMessages, EveryMessageRoundTrips) {
-    for (const ServerMessage& m : test::everyServerMessage()) {
-        const std::string text = serialize(m);
-        SCOPED_TRACE(text.substr(0, 300));
-        const ServerMessage back = parseServerMessage(text);
-        ASSERT_EQ(back.index(), m.index());
-        EXPECT_EQ(messageType(back), json::parse(text)["type"].get<std::string>());
-        EXPECT_EQ(serialize(back), text);
-        std::visit(
-            [&back](const auto& sent) {
-                using M = std::decay_t<decltype(sent)>;
-                // A description is compared by its text: headers have no ==.
-                if constexpr (!std::is_same_v<M, CloudDescription>) {
-                    EXPECT_TRUE(std::get<M>(back) == sent);
-                }
-            },
-            m);
-    }
+    for (const ServerMessage& m : test::everyServerMessage())
+        test::expectRoundTrip(m, parseServerMessage, [&m](const ServerMessage& back) {
+            std::visit(
+                [&back](const auto& sent) {
+                    using M = std::decay_t<decltype(sent)>;
+                    // A description is compared by its text: headers have no ==.
+                    if constexpr (!std::is_same_v<M, CloudDescription>) {
+                        EXPECT_TRUE(std::get<M>(back) == sent);
+                    }
+                },
+                m);
+        });
 }
 
 TEST(ServerMessages, CloudDescriptionCarriesTheHeaderAndItsLayout) {

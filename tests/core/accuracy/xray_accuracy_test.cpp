@@ -44,10 +44,7 @@ Measured renderAndCompare(InMemoryVolume& volume, SamplingMethod method, KernelT
 
 // Sixteen-ish voxels per axis, anisotropic, with empty voxels and slices.
 std::unique_ptr<InMemoryVolume> testVolume() {
-    auto v = test::makeLumpyVolume(24, 20, 16, 17);
-    VolumeInfo info = v->info();
-    info.spacing = glm::dvec3(1.0, 1.5, 2.5);
-    return std::make_unique<InMemoryVolume>(info, std::vector<float>(v->samples().begin(), v->samples().end()));
+    return test::makeLumpyVolume(24, 20, 16, 17, glm::dvec3(1.0, 1.5, 2.5));
 }
 
 TEST(XrayAccuracy, MonteCarloErrorMatchesItsPrediction) {
@@ -59,8 +56,8 @@ TEST(XrayAccuracy, MonteCarloErrorMatchesItsPrediction) {
             const Measured m =
                 renderAndCompare(*volume, SamplingMethod::MonteCarlo, k, M, {}, size);
             const double ratio = m.rms / m.predicted;
-            EXPECT_NEAR(ratio, 1.0, 0.1) << kernelName(k) << " M=" << M << " rms " << m.rms
-                                         << " predicted " << m.predicted;
+            EXPECT_NEAR(ratio, 1.0, 0.1)
+                << kernelName(k) << " M=" << M << " rms " << m.rms << " predicted " << m.predicted;
             EXPECT_GT(m.passFraction, 0.99) << kernelName(k) << " M=" << M;
         }
     }
@@ -69,12 +66,13 @@ TEST(XrayAccuracy, MonteCarloErrorMatchesItsPrediction) {
 TEST(XrayAccuracy, EveryAxisViewIsUnbiased) {
     auto volume = testVolume();
     const ImageSize size{40, 32};
-    for (auto [az, el] : {std::pair{90.0, 0.0}, {180.0, 0.0}, {270.0, 0.0}, {0.0, 90.0}, {0.0, -90.0}}) {
+    for (auto [az, el] :
+         {std::pair{90.0, 0.0}, {180.0, 0.0}, {270.0, 0.0}, {0.0, 90.0}, {0.0, -90.0}}) {
         ViewParams view;
         view.azimuthDeg = az;
         view.elevationDeg = el;
-        const Measured m =
-            renderAndCompare(*volume, SamplingMethod::MonteCarlo, KernelType::Tent, 1000000, view, size);
+        const Measured m = renderAndCompare(*volume, SamplingMethod::MonteCarlo, KernelType::Tent,
+                                            1000000, view, size);
         EXPECT_NEAR(m.rms / m.predicted, 1.0, 0.1) << "azimuth " << az << " elevation " << el;
     }
 }

@@ -32,11 +32,7 @@ namespace {
 // The core accuracy tests' volume: 24 x 20 x 16, anisotropic, with empty
 // voxels and an empty slice.
 std::unique_ptr<InMemoryVolume> testVolume() {
-    auto v = test::makeLumpyVolume(24, 20, 16, 17);
-    VolumeInfo info = v->info();
-    info.spacing = glm::dvec3(1.0, 1.5, 2.5);
-    return std::make_unique<InMemoryVolume>(
-        info, std::vector<float>(v->samples().begin(), v->samples().end()));
+    return test::makeLumpyVolume(24, 20, 16, 17, glm::dvec3(1.0, 1.5, 2.5));
 }
 
 // The exact image of the density set coding decodes to: each cell of p

@@ -25,11 +25,7 @@ namespace mcvr {
 namespace {
 
 std::unique_ptr<InMemoryVolume> anisotropicLumps() {
-    auto v = test::makeLumpyVolume(10, 8, 6, 5);
-    VolumeInfo info = v->info();
-    info.spacing = glm::dvec3(1.0, 1.5, 2.5);
-    return std::make_unique<InMemoryVolume>(
-        info, std::vector<float>(v->samples().begin(), v->samples().end()));
+    return test::makeLumpyVolume(10, 8, 6, 5, glm::dvec3(1.0, 1.5, 2.5));
 }
 
 using test::orbitCamera;
