@@ -1,5 +1,5 @@
 # Exact and numerical reference integrators.
-target_sources(mcvr_core PRIVATE axis_projection.cpp)
+target_sources(mcvr_core PRIVATE axis_projection.cpp ball_phantom.cpp gauss_legendre.cpp)
 target_sources(mcvr_core PRIVATE
   camera_rays.cpp
   numerical_image.cpp

@@ -7,40 +7,13 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/reference/gauss_legendre.h"
 #include "core/shading/lambert_shading.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
 namespace mcvr {
 namespace {
-
-/// Gauss-Legendre nodes and weights on [0, 1].
-struct Rule {
-    std::vector<double> x, w;
-};
-
-Rule gaussLegendre(int n) {
-    Rule r;
-    for (int i = 0; i < n; ++i) {
-        // Newton on P_n from the Chebyshev guess; the recurrence gives P_n and P_n'.
-        double z = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5)), dp = 1.0;
-        for (int iter = 0; iter < 100; ++iter) {
-            double p0 = 1.0, p1 = 0.0;
-            for (int j = 1; j <= n; ++j) {
-                const double p2 = p1;
-                p1 = p0;
-                p0 = ((2.0 * j - 1.0) * z * p1 - (j - 1.0) * p2) / j;
-            }
-            dp = n * (z * p0 - p1) / (z * z - 1.0);
-            const double dz = p0 / dp;
-            z -= dz;
-            if (std::abs(dz) < 1e-15) break;
-        }
-        r.x.push_back(0.5 * (1.0 - z));
-        r.w.push_back(1.0 / ((1.0 - z * z) * dp * dp));
-    }
-    return r;
-}
 
 /// Quadrature nodes along one volume axis, in voxel-index coordinates.
 struct AxisNodes {
@@ -49,7 +22,7 @@ struct AxisNodes {
 
 /// Pieces over the kernel's support [-r, n - 1 + r], cut at every half
 /// voxel and at every pixel edge in `edges`.
-AxisNodes axisNodes(int64_t n, double r, std::vector<double> edges, const Rule& rule) {
+AxisNodes axisNodes(int64_t n, double r, std::vector<double> edges, const QuadratureRule& rule) {
     const double lo = -r, hi = double(n - 1) + r;
     for (double b = std::ceil(2.0 * lo) / 2.0; b <= hi; b += 0.5) edges.push_back(b);
     edges.push_back(lo);
@@ -189,7 +162,7 @@ double massOf(const InMemoryVolume& volume) {
 // Each axis's quadrature nodes: the pieces between kernel knots and the
 // pixel edges that cross the axis.
 std::vector<AxisNodes> quadratureAxes(const VolumeInfo& info, const Camera& camera,
-                                      KernelType kernel, const Rule& rule) {
+                                      KernelType kernel, const QuadratureRule& rule) {
     const ImageSize size = camera.size();
     const double p = camera.pixelSize();
     std::vector<AxisNodes> axes;

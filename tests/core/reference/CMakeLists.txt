@@ -2,6 +2,7 @@
 mcvr_add_test(test_reference
   SOURCES
     axis_projection_test.cpp
+    ball_phantom_test.cpp
     monte_carlo_versus_exact_test.cpp
     numerical_image_test.cpp
     baselines_test.cpp
