@@ -36,3 +36,8 @@ target_include_directories(mcvr_throttle PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mcvr_throttle PUBLIC Boost::headers Threads::Threads PRIVATE mcvr_warnings)
 add_executable(throttle-proxy throttle_proxy_main.cpp)
 target_link_libraries(throttle-proxy PRIVATE mcvr_throttle mcvr_core mcvr_warnings)
+
+# The large-volume benchmark's phantom (bench/large_volume.py): writes a ball
+# phantom of any size slab by slab and its exact image.
+add_executable(mcvr-phantom phantom_main.cpp)
+target_link_libraries(mcvr-phantom PRIVATE mcvr_cli mcvr_image_io mcvr_warnings)
