@@ -20,6 +20,8 @@ session so that every ratio compares figures measured side by side:
   stream    bench/stream_bench.py: the stream through a throttled link
   http      the image endpoint under wrk (bench/http/*.lua), with /healthz
             asked beside the renders
+  large     bench/large_volume.py: a 2048^3 uint16 phantom (16 GiB; 512^3 with
+            --quick) from a cold page cache through serve, stream and client
   tests     the figures the accuracy and stability tests print (ctest -V)
 
 It takes about 15 minutes on two cores; --quick runs the engine alone with
@@ -52,7 +54,8 @@ import urllib.request
 from datetime import datetime, timezone
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "stream", "http", "tests")
+SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "stream", "http", "large",
+            "tests")
 BEGIN = "<!-- headline-figures:begin -->"
 END = "<!-- headline-figures:end -->"
 SHARED = os.path.join(ROOT, "..", "shared")
@@ -380,6 +383,40 @@ GTEST_NOISE = re.compile(r"^(\[|Test command|Working Directory|Environment varia
                          r"|Note: Google Test|Running main|$)")
 
 
+def run_large(cfg, work):
+    out = os.path.join(work, "large_volume.json")
+    run([sys.executable, os.path.join(ROOT, "bench", "large_volume.py"), "--build", cfg.build,
+         "--size", str(cfg.large_size), "--json", out], timeout=3600)
+    with open(out) as f:
+        return json.load(f)
+
+
+def large_section(r):
+    if r is None:
+        return None
+    gib = 2 ** 30
+    rows = [
+        ("volume", "%d³ uint16 ball phantom, %.2f GiB" % (r["size"], r["file_bytes"] / gib)),
+        ("disk", "%.0f MB/s sequential read of the cold file" % r["disk_mb_s"]),
+        ("preprocessing", "%.1f s; %.2f GiB read from storage, %.0f MB/s"
+         % (r["build_seconds"], r["read_bytes"] / gib, r["build_read_mb_s"])),
+        ("first image", "%.2f s after the client started" % r["first_frame_seconds"]),
+        ("server memory", "%.2f GiB peak resident; the cloud file %.2f GiB"
+         % (r["peak_rss_bytes"] / gib, r["cloud_bytes"] / gib)),
+        ("stream", "%d samples, %.1f MB" % (r["samples"], r["stream_bytes"] / 1e6)),
+        ("error", "%.3f gray RMS against the closed form; %.3f estimated"
+         % (r["measured_rms_gray"], r["estimated_rms_gray"])),
+    ]
+    checks = [(t["name"], "%.3f" % t["value"], t["target"], "met" if t["met"] else "missed")
+              for t in r["targets"]]
+    return ("## A large volume end to end\n\n`bench/large_volume.py`: the ball phantom "
+            "(`core/reference/ball_phantom.h`) written to disk, evicted from the page cache, "
+            "then `mcvr-server serve` on its folder and `mcvr-client view` at 512², azimuth "
+            "30°, elevation 20°, until the client's stopping rule on the server's default "
+            "cloud.\n\n" + table(("what", "this run"), rows) + "\n\n" +
+            table(("target", "measured", "target", ""), checks))
+
+
 def printed_figures(out):
     """What each test printed beside Google Test's own lines, by test name."""
     names = dict(re.findall(r"Test\s+#(\d+): (\S+) \.+", out))
@@ -704,6 +741,7 @@ def document(r, cfg):
              chunks_section(r.get("chunks")),
              stream_section(r.get("stream")),
              http_section(r.get("http")),
+             large_section(r.get("large")),
              tests_section(r.get("tests"))]
     failed = r.get("failed", {})
     if failed:
@@ -733,7 +771,8 @@ def measure(cfg):
     steps = {"anchors": lambda w: run_anchors(cfg), "bench": lambda w: run_bench(cfg),
              "gbench": lambda w: run_gbench(cfg), "shaded": lambda w: run_shaded(cfg, w),
              "chunks": lambda w: run_chunks_table(cfg), "stream": lambda w: run_stream(cfg),
-             "http": lambda w: run_http(cfg, w), "tests": lambda w: run_tests(cfg)}
+             "http": lambda w: run_http(cfg, w), "large": lambda w: run_large(cfg, w),
+             "tests": lambda w: run_tests(cfg)}
     r = {"failed": {}}
     with tempfile.TemporaryDirectory(prefix="mcvr_benchmarks_") as work:
         for name in SECTIONS:
@@ -777,6 +816,7 @@ def options(argv):
     cfg.bench_repeat, cfg.shared_repeat = (5, 5) if quick else (15, 5)
     cfg.render_repeat = 3 if quick else 7
     cfg.wrk_seconds = 5 if quick else 10
+    cfg.large_size = 512 if quick else 2048
     return cfg
 
 
