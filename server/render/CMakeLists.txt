@@ -1,6 +1,7 @@
 # mcvr_render: images for thin clients: the render service with its queue
 # and caches, progressive images (multipart and WebSocket) and IIIF.
 add_library(mcvr_render STATIC
+  build_waits.cpp
   iiif_route.cpp
   image_cache.cpp
   loaded_clouds.cpp

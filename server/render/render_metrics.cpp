@@ -17,6 +17,9 @@ void RenderMetrics::text(std::string& out) const {
                  "Image renders now: queued for a worker, or running in a render slot.");
     metricSample(out, "mcvr_renders{state=\"queued\"}", rendersQueued.load());
     metricSample(out, "mcvr_renders{state=\"running\"}", rendersRunning.load());
+    metricHeader(out, "mcvr_render_build_waits_total", "counter",
+                 "Image requests that waited for their cloud to be built before rendering.");
+    metricSample(out, "mcvr_render_build_waits_total", renderBuildWaits.load());
     metricHeader(out, "mcvr_render_seconds", "summary",
                  "Time renders took, from a slot to the encoded image.");
     out +=

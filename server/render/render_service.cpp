@@ -82,20 +82,30 @@ RenderService::RenderService(const RenderLimits& limits, CloudCache& clouds, Ren
       imageWorkers_(std::max(1, limits.concurrency), std::numeric_limits<size_t>::max()),
       streamWorkers_(limits.concurrency, limits.queueLimit) {}
 
-std::string RenderService::readyCloud(const CatalogueVolume& volume,
-                                      const protocol::CloudParams& cloud) {
-    const CloudStatus s = clouds_.request(volume, cloud, true);
-    if (s.state == CloudStatus::State::Ready) return s.hash;
-    if (s.state == CloudStatus::State::Failed)
-        throw HttpError(ApiError::BuildFailed, "preprocessing " + volume.name + " (" +
-                                                   cloud.canonical() + ") failed: " + s.error);
+HttpError RenderService::buildFailed(const CatalogueVolume& volume,
+                                     const protocol::CloudParams& cloud, const CloudStatus& s) {
+    return HttpError(ApiError::BuildFailed, "preprocessing " + volume.name + " (" +
+                                                cloud.canonical() + ") failed: " + s.error);
+}
+
+HttpError RenderService::notReady(const CatalogueVolume& volume, const protocol::CloudParams& cloud,
+                                  const CloudStatus& s, const char* when) {
     char progress[16];
     std::snprintf(progress, sizeof progress, "%.0f%%", 100.0 * s.progress);
     HttpError wait(ApiError::NotReady, "the cloud of " + volume.name + " (" + cloud.canonical() +
                                            ") is being prepared (phase " + s.phase + ", " +
-                                           progress + "): try again after Retry-After seconds");
+                                           progress + ")" + when +
+                                           ": try again after Retry-After seconds");
     wait.retryAfter = 2;
-    throw wait;
+    return wait;
+}
+
+std::string RenderService::readyCloud(const CatalogueVolume& volume,
+                                      const protocol::CloudParams& cloud) {
+    const CloudStatus s = clouds_.request(volume, cloud, true);
+    if (s.state == CloudStatus::State::Ready) return s.hash;
+    if (s.state == CloudStatus::State::Failed) throw buildFailed(volume, cloud, s);
+    throw notReady(volume, cloud, s, "");
 }
 
 std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& volume,
@@ -103,44 +113,99 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
                                                        const Request& request) {
     const auto deadline = Clock::now() + limits_.deadline;
     const protocol::CloudParams cloud = params.cloud(limits_);
-    const std::string hash = readyCloud(volume, cloud);
-    const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
-    const std::string etag = quoted(hash128Hex(hash + "|" + params.canonical(samples)));
-
-    if (auto inm = request.find(beast_http::field::if_none_match);
-        inm != request.end() && noneMatchHits(inm->value(), etag)) {
-        ++metrics_.renderNotModified;
-        EmptyResponse notModified{status::not_modified, request.version()};
-        setImageHeaders(notModified, etag, nullptr);
-        return notModified;
-    }
-    if (auto image = images_.find(etag)) {
-        ++metrics_.renderCacheHits;
-        return imageResponse(*image, etag, request.version());
+    const CloudStatus s = clouds_.request(volume, cloud, true);
+    if (s.state == CloudStatus::State::Failed) throw buildFailed(volume, cloud, s);
+    if (s.state == CloudStatus::State::Ready) {
+        const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
+        const std::string etag = quoted(hash128Hex(s.hash + "|" + params.canonical(samples)));
+        if (auto inm = request.find(beast_http::field::if_none_match);
+            inm != request.end() && noneMatchHits(inm->value(), etag)) {
+            ++metrics_.renderNotModified;
+            EmptyResponse notModified{status::not_modified, request.version()};
+            setImageHeaders(notModified, etag, nullptr);
+            return notModified;
+        }
+        if (auto image = images_.find(etag)) {
+            ++metrics_.renderCacheHits;
+            return imageResponse(*image, etag, request.version());
+        }
     }
     return Deferred(
-        [this, hash, params, samples, etag, deadline, version = request.version()](Responder done) {
+        [this, volume, cloud, params, deadline, version = request.version()](Responder done) {
             if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
             if (!admitImage()) return done(errorResponse(busy()));
-            auto job = [this, hash, params, samples, etag, deadline, version, done] {
-                --metrics_.rendersQueued;
-                Response response;
-                try {
-                    auto image = render(hash, params, samples, deadline);
-                    images_.insert(etag, image);
-                    response = imageResponse(*image, etag, version);
-                } catch (...) {
-                    response = errorResponseOf(std::current_exception());
-                }
-                --admittedImages_;
-                done(std::move(response));
-            };
-            ++metrics_.rendersQueued;
-            if (imageWorkers_.trySubmit(job)) return;
-            --metrics_.rendersQueued;  // the workers have stopped since the check above
-            --admittedImages_;
-            done(errorResponse(shuttingDown()));
+            const ImageJob job{cloud, params, deadline, version, std::move(done)};
+            if (!settle(volume, job)) waitForBuild(volume, job);
         });
+}
+
+bool RenderService::settle(const CatalogueVolume& volume, const ImageJob& job) {
+    CloudStatus s;
+    try {
+        s = clouds_.request(volume, job.cloud, true);
+    } catch (...) {  // the build's queue is full, or the volume's file went away
+        --admittedImages_;
+        job.done(errorResponseOf(std::current_exception()));
+        return true;
+    }
+    if (s.state == CloudStatus::State::Building || s.state == CloudStatus::State::Missing)
+        return false;
+    if (s.state == CloudStatus::State::Failed) {
+        --admittedImages_;
+        job.done(errorResponse(buildFailed(volume, job.cloud, s)));
+        return true;
+    }
+    const uint64_t samples = std::min(job.params.samplesWanted(), job.cloud.samples);
+    const std::string etag = quoted(hash128Hex(s.hash + "|" + job.params.canonical(samples)));
+    if (auto image = images_.find(etag)) {
+        ++metrics_.renderCacheHits;
+        --admittedImages_;
+        job.done(imageResponse(*image, etag, job.version));
+        return true;
+    }
+    submitRender(s.hash, samples, etag, job);
+    return true;
+}
+
+void RenderService::waitForBuild(const CatalogueVolume& volume, const ImageJob& job) {
+    ++metrics_.renderBuildWaits;
+    builds_.add(
+        job.deadline, [this, volume, job] { return settle(volume, job); },
+        [this, volume, job](BuildWaits::GiveUp why) {
+            --admittedImages_;
+            if (why == BuildWaits::GiveUp::Stopping) return job.done(errorResponse(shuttingDown()));
+            ++metrics_.renderDeadline;
+            CloudStatus s;
+            try {
+                s = clouds_.request(volume, job.cloud, false);
+            } catch (...) {
+                return job.done(errorResponseOf(std::current_exception()));
+            }
+            job.done(errorResponse(notReady(
+                volume, job.cloud, s, ", longer than the render deadline (--render-deadline)")));
+        });
+}
+
+void RenderService::submitRender(const std::string& hash, uint64_t samples, const std::string& etag,
+                                 const ImageJob& job) {
+    auto run = [this, hash, samples, etag, job] {
+        --metrics_.rendersQueued;
+        Response response;
+        try {
+            auto image = render(hash, job.params, samples, job.deadline);
+            images_.insert(etag, image);
+            response = imageResponse(*image, etag, job.version);
+        } catch (...) {
+            response = errorResponseOf(std::current_exception());
+        }
+        --admittedImages_;
+        job.done(std::move(response));
+    };
+    ++metrics_.rendersQueued;
+    if (imageWorkers_.trySubmit(run)) return;
+    --metrics_.rendersQueued;  // the workers have stopped since the check above
+    --admittedImages_;
+    job.done(errorResponse(shuttingDown()));
 }
 
 StringResponse RenderService::imageResponse(const RenderedImage& image, const std::string& etag,
@@ -245,9 +310,11 @@ bool RenderService::submitProgressive(std::function<void()> job) {
 }
 
 void RenderService::stop() {
-    // Renders waiting for a slot give up at once; running ones finish; image
-    // requests that come from now on are refused as the queued ones are.
+    // Renders waiting for a slot or a build give up at once; running ones
+    // finish; image requests that come from now on are refused as the queued
+    // ones are.
     queue_.close();
+    builds_.stop();
     imageWorkers_.stop(JobQueue::Waiting::Run);
     streamWorkers_.stop();
 }

@@ -6,7 +6,10 @@
 //
 // A request is answered, in order of cost: 304 when If-None-Match holds the
 // image's ETag, the image cache when the same image was made before, else a
-// render under the render queue's admission and the request's deadline.
+// render under the render queue's admission and the request's deadline. A
+// request whose cloud is not built yet waits for the build (BuildWaits),
+// sharing it with every other request for that cloud, and is refused with
+// 503 not_ready only once its deadline has passed.
 // The first two are answered on the network thread; a render runs on one
 // of the service's image workers and its response comes back to the
 // connection later (a Deferred), so network threads never wait for a
@@ -26,6 +29,7 @@
 #include "server/net/http_message.h"
 #include "server/net/json_error.h"
 #include "server/net/router.h"
+#include "server/render/build_waits.h"
 #include "server/render/image_cache.h"
 #include "server/render/loaded_clouds.h"
 #include "server/render/render_limits.h"
@@ -51,10 +55,11 @@ class RenderService {
     /// The response to `request` for the image `params` of `volume` (which
     /// the request may see: VolumeAccess opened it): 200
     /// with the image and X-Samples, X-Estimated-RMSE, ETag, Cache-Control;
-    /// 304; or a JSON error (500 build_failed, 503
-    /// not_ready while the cloud is built, busy when the queue is full,
+    /// 304; or a JSON error (500 build_failed, 503 not_ready when the cloud's
+    /// build outlasts the deadline, busy when the queue is full,
     /// deadline_exceeded, shutting_down). At once when no render is needed,
-    /// else as the Deferred that renders on an image worker.
+    /// else as the Deferred that waits for the build and renders on an image
+    /// worker.
     std::variant<Response, Deferred> answer(const CatalogueVolume& volume,
                                             const RenderParams& params, const Request& request);
 
@@ -79,6 +84,25 @@ class RenderService {
     void stop();
 
   private:
+    /// An admitted image request on its way to a render.
+    struct ImageJob {
+        protocol::CloudParams cloud;
+        RenderParams params;
+        Clock::time_point deadline;
+        unsigned version = 11;
+        Responder done;
+    };
+    /// Answers `job` when its cloud's build has ended (image cache, render,
+    /// or build_failed) and returns true; false while it is still building.
+    bool settle(const CatalogueVolume& volume, const ImageJob& job);
+    void waitForBuild(const CatalogueVolume& volume, const ImageJob& job);
+    void submitRender(const std::string& hash, uint64_t samples, const std::string& etag,
+                      const ImageJob& job);
+    static HttpError buildFailed(const CatalogueVolume& volume, const protocol::CloudParams& cloud,
+                                 const CloudStatus& s);
+    /// 503 not_ready; `when` is appended to the message's description of the build.
+    static HttpError notReady(const CatalogueVolume& volume, const protocol::CloudParams& cloud,
+                              const CloudStatus& s, const char* when);
     StringResponse imageResponse(const RenderedImage& image, const std::string& etag,
                                  unsigned version) const;
     /// Counts one more image request in, unless `concurrency + queueLimit`
@@ -101,6 +125,7 @@ class RenderService {
     std::atomic<int> admittedImages_{0};  ///< image jobs queued or running
     JobQueue imageWorkers_;
     JobQueue streamWorkers_;
+    BuildWaits builds_;  ///< last: its callbacks use the members above
 };
 
 }  // namespace mcvr::server

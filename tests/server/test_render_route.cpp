@@ -3,6 +3,7 @@
 // and prefix (decoded pixels and EXR floats, bit for bit), the headers, the
 // caches, the limits and errors, and the bearer tokens.
 
+#include <algorithm>
 #include <cstdio>
 #include <future>
 #include <regex>
@@ -317,6 +318,43 @@ TEST_F(Render, APassedDeadlineAnswers503) {
     expectError(r, 503, "deadline_exceeded", "deadline");
     EXPECT_EQ(r.header("retry-after"), "1");
     EXPECT_GE(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
+}
+
+TEST_F(Render, TheFirstRequestForAnUnbuiltCloudWaitsForTheBuildAndGetsTheImage) {
+    startServer();
+    const HttpReply r = get("/api/v1/volumes/blob/render?width=32&height=32&samples=64K");
+    EXPECT_EQ(r.status, 200) << r.body;
+    EXPECT_EQ(r.header("x-samples"), "65536");
+    EXPECT_EQ(metric("mcvr_render_build_waits_total"), 1);
+}
+
+TEST_F(Render, RequestsWaitingForOneCloudShareItsBuild) {
+    startServer();
+    std::vector<std::future<HttpReply>> replies;
+    for (int i = 0; i < 4; ++i)
+        replies.push_back(std::async(std::launch::async, [this, i] {
+            return httpGet(port,
+                           "/api/v1/volumes/blob/render?width=32&height=32&samples=64K"
+                           "&azimuth=" +
+                               std::to_string(10 * i));
+        }));
+    for (auto& f : replies) EXPECT_EQ(f.get().status, 200);
+    std::lock_guard lock(logMutex);
+    EXPECT_EQ(std::count_if(logLines.begin(), logLines.end(),
+                            [](const std::string& l) {
+                                return l.find("\"event\":\"job_start\"") != std::string::npos;
+                            }),
+              1);
+}
+
+TEST_F(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
+    renderLimits.cloudSamples = uint64_t(8) << 20;  // a build of seconds, not milliseconds
+    renderLimits.deadline = std::chrono::milliseconds(30);
+    startServer();
+    const HttpReply r = get("/api/v1/volumes/blob/render?width=32&height=32&samples=64K");
+    expectError(r, 503, "not_ready", "--render-deadline");
+    EXPECT_EQ(r.header("retry-after"), "2");
+    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
 }
 
 TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {

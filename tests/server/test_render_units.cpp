@@ -1,10 +1,14 @@
 // The parts of server-side rendering that need no server: the image cache's
-// byte bound and recency, the render queue's admission, the Accept header.
+// byte bound and recency, the render queue's admission, the waits for a
+// cloud's build, the Accept header.
 
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <future>
 #include <thread>
 
+#include "server/render/build_waits.h"
 #include "server/render/image_cache.h"
 #include "server/render/render_params.h"
 #include "server/render/render_queue.h"
@@ -16,6 +20,57 @@ std::shared_ptr<const RenderedImage> imageOf(size_t bytes) {
     auto image = std::make_shared<RenderedImage>();
     image->bytes.assign(bytes, 'x');
     return image;
+}
+
+using namespace std::chrono_literals;
+
+TEST(BuildWaits, EachWaitEndsOnceWhenSettledOrAtItsDeadline) {
+    BuildWaits waits(2ms);
+    std::atomic<bool> built{false};
+    std::promise<void> settled;
+    std::promise<BuildWaits::GiveUp> expired;
+    std::atomic<int> calls{0};
+    waits.add(
+        BuildWaits::Clock::now() + 60s,
+        [&] {
+            if (!built) return false;
+            ++calls;
+            settled.set_value();
+            return true;
+        },
+        [&](BuildWaits::GiveUp) { ++calls; });
+    waits.add(
+        BuildWaits::Clock::now() + 20ms, [] { return false; },
+        [&](BuildWaits::GiveUp why) {
+            ++calls;
+            expired.set_value(why);
+        });
+    EXPECT_EQ(expired.get_future().get(), BuildWaits::GiveUp::Deadline);
+    EXPECT_EQ(waits.size(), 1u);
+    built = true;
+    settled.get_future().get();
+    std::this_thread::sleep_for(20ms);  // a wait that ended is not polled again
+    EXPECT_EQ(calls, 2);
+    EXPECT_EQ(waits.size(), 0u);
+}
+
+TEST(BuildWaits, StoppingGivesUpTheWaitsAndLaterOnesAtOnce) {
+    BuildWaits waits(2ms);
+    std::vector<BuildWaits::GiveUp> why;
+    std::mutex mutex;
+    auto record = [&](BuildWaits::GiveUp w) {
+        std::lock_guard lock(mutex);
+        why.push_back(w);
+    };
+    waits.add(
+        BuildWaits::Clock::now() + 60s, [] { return false; }, record);
+    waits.stop();
+    waits.add(
+        BuildWaits::Clock::now() + 60s, [] { return false; }, record);
+    waits.stop();  // a second stop is harmless
+    ASSERT_EQ(why.size(), 2u);
+    EXPECT_EQ(why[0], BuildWaits::GiveUp::Stopping);
+    EXPECT_EQ(why[1], BuildWaits::GiveUp::Stopping);
 }
 
 TEST(ImageCache, EvictsTheLeastRecentlyUsedToStayWithinItsBytes) {
