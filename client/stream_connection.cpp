@@ -11,6 +11,19 @@ namespace net = boost::asio;
 namespace websocket = beast::websocket;
 using tcp = net::ip::tcp;
 
+namespace {
+
+/// What to do about a 401 or 403: the volume is guarded.
+std::string credentialHint(unsigned status, bool sentToken) {
+    if (status != 401 && status != 403) return "";
+    return sentToken ? " (the server does not accept this token for the volume: check the token "
+                       "file or MCVR_TOKEN)"
+                     : " (the volume is guarded: give its token with --token-file FILE or the "
+                       "MCVR_TOKEN environment variable)";
+}
+
+}  // namespace
+
 template <typename Start>
 beast::error_code StreamConnection::run(Start&& start) {
     beast::error_code result;
@@ -26,7 +39,7 @@ beast::error_code StreamConnection::run(Start&& start) {
 }
 
 StreamConnection::StreamConnection(const StreamUrl& url, uint64_t maxMessageBytes,
-                                   std::chrono::milliseconds timeout)
+                                   std::chrono::milliseconds timeout, const std::string& token)
     : where_(url.authority()), ws_(io_) {
     tcp::resolver resolver(io_);
     beast::error_code ec;
@@ -40,8 +53,9 @@ StreamConnection::StreamConnection(const StreamUrl& url, uint64_t maxMessageByte
                             " (is `mcvr-server serve` running there?)");
     tcpStream.expires_never();
     ws_.set_option(websocket::stream_base::timeout{timeout, timeout, true});
-    ws_.set_option(websocket::stream_base::decorator([](websocket::request_type& req) {
+    ws_.set_option(websocket::stream_base::decorator([token](websocket::request_type& req) {
         req.set(beast::http::field::user_agent, "mcvr-client");
+        if (!token.empty()) req.set(beast::http::field::authorization, "Bearer " + token);
     }));
     ws_.read_message_max(maxMessageBytes);
     websocket::response_type res;
@@ -49,7 +63,8 @@ StreamConnection::StreamConnection(const StreamUrl& url, uint64_t maxMessageByte
     if (ec == websocket::error::upgrade_declined)
         throw ConnectFailed("http://" + where_ + url.streamTarget() + " answered " +
                             std::to_string(res.result_int()) + " instead of a WebSocket stream" +
-                            (res.body().empty() ? "" : ": " + res.body().substr(0, 512)));
+                            (res.body().empty() ? "" : ": " + res.body().substr(0, 512)) +
+                            credentialHint(res.result_int(), !token.empty()));
     if (ec)
         throw ConnectFailed("the WebSocket upgrade at " + where_ + " failed: " + ec.message() +
                             " (is it an mcvr server?)");

@@ -42,11 +42,13 @@ class StreamConnection {
         std::string text() const { return {bytes.begin(), bytes.end()}; }
     };
 
-    /// Connects to `url`'s host and upgrades to its stream; messages larger
-    /// than `maxMessageBytes` end the connection. Throws ConnectFailed
+    /// Connects to `url`'s host and upgrades to its stream, with
+    /// `Authorization: Bearer TOKEN` when `token` is not empty; messages
+    /// larger than `maxMessageBytes` end the connection. Throws ConnectFailed
     /// naming the address, what failed and the likely remedy.
     StreamConnection(const StreamUrl& url, uint64_t maxMessageBytes,
-                     std::chrono::milliseconds timeout = std::chrono::seconds(30));
+                     std::chrono::milliseconds timeout = std::chrono::seconds(30),
+                     const std::string& token = "");
     ~StreamConnection();
 
     /// Throw ConnectionLost when the connection is gone.

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
+#include <fstream>
 #include <memory>
 #include <optional>
 
@@ -20,6 +22,7 @@
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "core/util/text_file.h"
+#include "core/volume/header_fields.h"
 
 namespace mcvr::client {
 namespace {
@@ -45,6 +48,9 @@ void addOptions(ArgParser& args) {
          "client, unless told otherwise)",
          "16M"},
         {"interval", "MS", "aim for one frame this often", "250"},
+        {"token-file", "FILE",
+         "a file holding the bearer token of a volume the server guards (serve --tokens); "
+         "without it, the MCVR_TOKEN environment variable is used when set"},
     });
     args.flag("window",
               "show the image in a window as it refines (title: samples and estimated error); "
@@ -89,9 +95,30 @@ protocol::StopRule stopRule(const ArgParser& args, const ViewSettings& v) {
     return protocol::TargetErrorStop{gray, v.size.width, v.size.height, brightness};
 }
 
+// The token from --token-file (its first line, without surrounding spaces),
+// else MCVR_TOKEN, else none. A file rather than an option's value keeps the
+// token out of the process list and the shell's history.
+std::string bearerToken(const ArgParser& args) {
+    const auto file = args.find("token-file");
+    if (!file) {
+        const char* env = std::getenv("MCVR_TOKEN");
+        return env ? header::trim(env) : "";
+    }
+    std::ifstream in(*file);
+    std::string line;
+    if (!in || !std::getline(in, line))
+        throw ArgumentError("--token-file " + *file +
+                            ": cannot read the token (does the file exist and is it readable?)");
+    const std::string token = header::trim(line);
+    if (token.empty())
+        throw ArgumentError("--token-file " + *file + ": the first line holds no token");
+    return token;
+}
+
 StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     StreamRequest r;
     r.url = StreamUrl::parse(args.positionalValue(0));
+    r.token = bearerToken(args);
     PreprocessOptions o;
     methodOptions(args, o);
     r.cloud.volume = r.url.volume;

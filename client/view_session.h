@@ -25,6 +25,9 @@ namespace mcvr::client {
 
 struct StreamRequest {
     StreamUrl url;
+    /// The bearer token of a volume the server guards (`serve --tokens`),
+    /// sent with the WebSocket upgrade; empty for an unguarded volume.
+    std::string token;
     protocol::CloudParams cloud;  ///< volume and preprocessing parameters
     protocol::StopRule stop = protocol::SampleCountStop{protocol::kMaxSamples};
     /// When set, the client also stops on its own once its image's

@@ -87,6 +87,42 @@ TEST_F(ClientCommand, ViewWritesFramesFinalImagesAndTheSession) {
     EXPECT_NE(firstFrameFile(dir), "");
 }
 
+TEST_F(ClientCommand, AGuardedVolumeTakesItsTokenFromAFileOrTheEnvironment) {
+    const auto tokens = out.path() / "tokens.json";
+    writeFile(tokens, R"({"volumes": {"blob": ["s3cret"]}})");
+    renderLimits.tokensFile = tokens;
+    startServer();
+    const std::string quick = " --cloud-samples 64K --samples 10000 --size 16x16 --out ";
+    const ClientRun none = runClient("view " + url() + quick + (out.path() / "a").string());
+    EXPECT_NE(none.exitCode, 0);
+    EXPECT_NE(none.output.find("401"), std::string::npos) << none.output;
+    EXPECT_NE(none.output.find("--token-file"), std::string::npos) << none.output;
+
+    writeFile(out.path() / "wrong", "guess\n");
+    const ClientRun wrong =
+        runClient("view " + url() + " --token-file " + (out.path() / "wrong").string() + quick +
+                  (out.path() / "b").string());
+    EXPECT_NE(wrong.exitCode, 0);
+    EXPECT_NE(wrong.output.find("does not accept this token"), std::string::npos) << wrong.output;
+
+    writeFile(out.path() / "token", "  s3cret \n");
+    const ClientRun file =
+        runClient("view " + url() + " --token-file " + (out.path() / "token").string() + quick +
+                  (out.path() / "c").string());
+    EXPECT_EQ(file.exitCode, 0) << file.output;
+    EXPECT_TRUE(std::filesystem::exists(out.path() / "c" / "session.json"));
+
+    const ClientRun env = runProgram(std::string("MCVR_TOKEN=s3cret ") + MCVR_CLIENT_EXE,
+                                     "view " + url() + quick + (out.path() / "d").string());
+    EXPECT_EQ(env.exitCode, 0) << env.output;
+
+    const ClientRun missing =
+        runClient("view " + url() + " --token-file " + (out.path() / "nothing").string() + quick +
+                  (out.path() / "e").string());
+    EXPECT_NE(missing.exitCode, 0);
+    EXPECT_NE(missing.output.find("cannot read the token"), std::string::npos) << missing.output;
+}
+
 TEST_F(ClientCommand, TargetErrorStopsOnceTheImageIsGoodEnough) {
     startServer();
     const auto dir = out.path() / "target";
