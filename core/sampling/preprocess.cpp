@@ -110,10 +110,18 @@ CloudHeader cloudHeaderFor(const VolumeInfo& info, const PreprocessOptions& opti
 }
 
 PointCloud preprocess(SlabSource& source, const PreprocessOptions& options) {
-    const VolumeInfo& info = source.info();
-    CloudHeader header = cloudHeaderFor(info, options);
-
     const SliceMasses masses = scanSliceMasses(source, options);
+    return preprocess(source, options, masses);
+}
+
+PointCloud preprocess(SlabSource& source, const PreprocessOptions& options,
+                      const SliceMasses& masses) {
+    const VolumeInfo& info = source.info();
+    if (masses.slice.size() != size_t(info.dims[2]))
+        throw ArgumentError("the slice masses given for " + info.path + " are of " +
+                            std::to_string(masses.slice.size()) + " slices, not its " +
+                            std::to_string(info.dims[2]));
+    CloudHeader header = cloudHeaderFor(info, options);
     header.totalMass = masses.total * info.spacing.x * info.spacing.y * info.spacing.z;
     header.volumeHash = masses.volumeHash;
 

@@ -69,4 +69,10 @@ CloudHeader cloudHeaderFor(const VolumeInfo& info, const PreprocessOptions& opti
 /// Draws the cloud. Deterministic for a given volume and options.
 PointCloud preprocess(SlabSource& source, const PreprocessOptions& options);
 
+/// The same with the masses of a scan already made of the same samples
+/// (scanSliceMasses, as a server does to hash a volume): the cloud is the
+/// one above, bit for bit, for one pass over the volume fewer.
+PointCloud preprocess(SlabSource& source, const PreprocessOptions& options,
+                      const SliceMasses& masses);
+
 }  // namespace mcvr

@@ -2,6 +2,7 @@
 
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
+#include "core/sampling/preprocess.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 #include "core/volume/open_volume.h"
@@ -32,6 +33,9 @@ struct CloudCache::Job {
     std::optional<CatalogueVolume> volume;
     protocol::CloudParams params;
     std::string volumeHash;
+    /// The slice masses of the pass that hashed the volume, when this job
+    /// made it: the build then skips its own first pass over the volume.
+    std::optional<SliceMasses> scan;
     std::string hash;
     State state = State::Building;
     std::string phase = "queued";
@@ -258,12 +262,12 @@ std::string CloudCache::hashVolume(Job& job) {
         setPhase(job, "hash", 0.1 * f);
     };
     // The first pass of every sampler computes the same hash as hashVolume().
-    const std::string hash = scanSliceMasses(*source, options).volumeHash;
+    job.scan = scanSliceMasses(*source, options);
     if (stampsOf(v.files) != v.stamp)
         throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
                     "ask for the cloud again");
-    hashes_.store(v, hash);
-    return hash;
+    hashes_.store(v, job.scan->volumeHash);
+    return job.scan->volumeHash;
 }
 
 void CloudCache::build(Job& job) {
@@ -290,7 +294,9 @@ void CloudCache::build(Job& job) {
         setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
     };
     auto source = openVolume(v.header);
-    PointCloud cloud = preprocess(*source, options);
+    PointCloud cloud =
+        job.scan ? preprocess(*source, options, *job.scan) : preprocess(*source, options);
+    job.scan.reset();
     if (job.params.normals) {
         NormalPassOptions pass;
         pass.progress = [&](double) {  // progress stays at 0.9 until "write"

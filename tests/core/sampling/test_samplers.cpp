@@ -28,19 +28,22 @@ struct CellGrid {
     CellGrid(const VolumeInfo& v, KernelType k, int perVoxel) : width(1.0 / perVoxel) {
         const double r = kernelRadius(k);
         lo = glm::dvec3(-r);
-        for (int a = 0; a < 3; ++a) n[a] = int(std::lround((double(v.dims[a]) - 1 + 2 * r) * perVoxel));
+        for (int a = 0; a < 3; ++a)
+            n[a] = int(std::lround((double(v.dims[a]) - 1 + 2 * r) * perVoxel));
     }
     int count() const { return n.x * n.y * n.z; }
     int index(const glm::dvec3& u) const {
         glm::ivec3 c;
-        for (int a = 0; a < 3; ++a) c[a] = std::clamp(int(std::floor((u[a] - lo[a]) / width)), 0, n[a] - 1);
+        for (int a = 0; a < 3; ++a)
+            c[a] = std::clamp(int(std::floor((u[a] - lo[a]) / width)), 0, n[a] - 1);
         return (c.z * n.y + c.y) * n.x + c.x;
     }
 };
 
 // Exact probability of each cell: sum over voxels of f times the product of
 // the kernel's 1-D integrals over the cell's intervals.
-std::vector<double> exactCellProbabilities(const InMemoryVolume& vol, KernelType k, const CellGrid& g) {
+std::vector<double> exactCellProbabilities(const InMemoryVolume& vol, KernelType k,
+                                           const CellGrid& g) {
     const auto& d = vol.info().dims;
     std::vector<std::vector<double>> w(3);  // w[a][cell * n_a + i]
     for (int a = 0; a < 3; ++a) {
@@ -48,7 +51,8 @@ std::vector<double> exactCellProbabilities(const InMemoryVolume& vol, KernelType
         for (int c = 0; c < g.n[a]; ++c)
             for (int64_t i = 0; i < d[a]; ++i) {
                 const double x0 = g.lo[a] + c * g.width, x1 = x0 + g.width;
-                w[a][size_t(c * d[a] + i)] = kernelCdf(k, x1 - double(i)) - kernelCdf(k, x0 - double(i));
+                w[a][size_t(c * d[a] + i)] =
+                    kernelCdf(k, x1 - double(i)) - kernelCdf(k, x0 - double(i));
             }
     }
     double total = 0.0;
@@ -197,7 +201,8 @@ double marginalDistance(const InMemoryVolume& vol, const PointCloud& cloud, int 
         cum += hist[size_t(b)];
         const double x = lo + (hi - lo) * (b + 1) / bins;
         double exact = 0.0;
-        for (int64_t i = 0; i < d[axis]; ++i) exact += mass[size_t(i)] * kernelCdf(k, x - double(i));
+        for (int64_t i = 0; i < d[axis]; ++i)
+            exact += mass[size_t(i)] * kernelCdf(k, x - double(i));
         worst = std::max(worst, std::abs(cum / double(cloud.size()) - exact / total));
     }
     return worst;
@@ -221,8 +226,8 @@ TEST(Preprocess, QuasiMonteCarloMarginalsMatchTheDensity) {
 
 TEST(Preprocess, DeterministicForASeedAndIndependentOfSlabs) {
     auto vol = test::makeLumpyVolume(6, 5, 9, 2);
-    for (SamplingMethod m : {SamplingMethod::MonteCarlo, SamplingMethod::Hybrid,
-                             SamplingMethod::QuasiMonteCarlo}) {
+    for (SamplingMethod m :
+         {SamplingMethod::MonteCarlo, SamplingMethod::Hybrid, SamplingMethod::QuasiMonteCarlo}) {
         for (KernelType k : kKernels) {
             const PointCloud a = draw(*vol, m, k, 5000, 42);
             const PointCloud b = draw(*vol, m, k, 5000, 42, 1);  // one slice per slab
@@ -237,7 +242,8 @@ TEST(Preprocess, DeterministicForASeedAndIndependentOfSlabs) {
                 const auto chunk = std::ptrdiff_t(a.header().chunkSamples);
                 for (auto* p : {&pa, &pb})
                     for (std::ptrdiff_t c = 0; c < std::ptrdiff_t(p->size()); c += chunk)
-                        std::sort(p->begin() + c, p->begin() + std::min(c + chunk, std::ptrdiff_t(p->size())),
+                        std::sort(p->begin() + c,
+                                  p->begin() + std::min(c + chunk, std::ptrdiff_t(p->size())),
                                   [](const glm::dvec3& x, const glm::dvec3& y) {
                                       return std::tie(x.x, x.y, x.z) < std::tie(y.x, y.y, y.z);
                                   });
@@ -251,9 +257,31 @@ TEST(Preprocess, DeterministicForASeedAndIndependentOfSlabs) {
     }
 }
 
+TEST(Preprocess, MassesOfAnEarlierScanGiveTheSameCloud) {
+    auto vol = test::makeLumpyVolume(7, 6, 9, 3);
+    for (SamplingMethod m :
+         {SamplingMethod::MonteCarlo, SamplingMethod::Hybrid, SamplingMethod::QuasiMonteCarlo}) {
+        PreprocessOptions o;
+        o.method = m;
+        o.samples = 4095;
+        o.chunkSamples = 1024;
+        const PointCloud plain = preprocess(*vol, o);
+        vol->rewind();
+        const SliceMasses masses = scanSliceMasses(*vol, o);
+        const PointCloud reused = preprocess(*vol, o, masses);
+        EXPECT_EQ(plain.header().contentHash(), reused.header().contentHash()) << methodName(m);
+        EXPECT_TRUE(decode(plain, plain.size()) == decode(reused, reused.size())) << methodName(m);
+    }
+    SliceMasses wrong;
+    wrong.slice.assign(3, 1.0);
+    wrong.total = 3;
+    EXPECT_THROW(preprocess(*vol, PreprocessOptions{}, wrong), ArgumentError);
+}
+
 TEST(Preprocess, CountsRoundToPowersOfTwoMinusOne) {
     EXPECT_EQ(roundedSampleCount(SamplingMethod::MonteCarlo, 1000), 1000u);
-    EXPECT_EQ(roundedSampleCount(SamplingMethod::QuasiMonteCarlo, uint64_t(1) << 24), (1u << 24) - 1);
+    EXPECT_EQ(roundedSampleCount(SamplingMethod::QuasiMonteCarlo, uint64_t(1) << 24),
+              (1u << 24) - 1);
     EXPECT_EQ(roundedSampleCount(SamplingMethod::Hybrid, 1000000), (1u << 20) - 1);
     EXPECT_EQ(roundedSampleCount(SamplingMethod::QuasiMonteCarlo, 700000), (1u << 19) - 1);
 }
@@ -264,7 +292,8 @@ TEST(Preprocess, RefusesAnAllZeroVolume) {
         draw(*vol, SamplingMethod::MonteCarlo, KernelType::Tent, 100);
         FAIL() << "no error for an all-zero volume";
     } catch (const VolumeError& e) {
-        EXPECT_NE(std::string(e.what()).find("every sample is zero"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("every sample is zero"), std::string::npos)
+            << e.what();
     }
 }
 
@@ -275,8 +304,8 @@ TEST(Preprocess, ThinAndSingleVoxelVolumes) {
     auto dot = test::makeVolume(5, 5, 5, [](int64_t i, int64_t j, int64_t k) {
         return i == 2 && j == 2 && k == 2 ? 1000.0f : 0.0f;
     });
-    for (SamplingMethod m : {SamplingMethod::MonteCarlo, SamplingMethod::Hybrid,
-                             SamplingMethod::QuasiMonteCarlo}) {
+    for (SamplingMethod m :
+         {SamplingMethod::MonteCarlo, SamplingMethod::Hybrid, SamplingMethod::QuasiMonteCarlo}) {
         for (KernelType k : kKernels) {
             const PointCloud a = draw(*thin, m, k, 4095);
             const auto ra = cellTest(*thin, a, a.size(), 1);
