@@ -88,9 +88,7 @@ TEST_F(ClientCommand, ViewWritesFramesFinalImagesAndTheSession) {
 }
 
 TEST_F(ClientCommand, AGuardedVolumeTakesItsTokenFromAFileOrTheEnvironment) {
-    const auto tokens = out.path() / "tokens.json";
-    writeFile(tokens, R"({"volumes": {"blob": ["s3cret"]}})");
-    renderLimits.tokensFile = tokens;
+    useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();
     const std::string quick = " --cloud-samples 64K --samples 10000 --size 16x16 --out ";
     const ClientRun none = runClient("view " + url() + quick + (out.path() / "a").string());

@@ -3,6 +3,7 @@
 // data folder of small NRRD volumes and a temporary cache folder, with its
 // log lines kept for the tests to read.
 
+#include <algorithm>
 #include <chrono>
 #include <memory>
 #include <mutex>
@@ -140,6 +141,21 @@ class ServerFixture : public ::testing::Test {
         return -1;
     }
 
+    /// Guards volumes for the next startServer(), as `serve --tokens FILE`
+    /// with `json` in FILE.
+    void useTokens(const std::string& json) {
+        renderLimits.tokensFile = settings.path() / "tokens.json";
+        writeFile(renderLimits.tokensFile, json);
+    }
+
+    /// The log lines holding `text`.
+    size_t logCount(const std::string& text) {
+        std::lock_guard lock(logMutex);
+        return size_t(std::count_if(logLines.begin(), logLines.end(), [&](const std::string& l) {
+            return l.find(text) != std::string::npos;
+        }));
+    }
+
     bool logHas(const std::string& text) {
         std::lock_guard lock(logMutex);
         for (const auto& l : logLines)
@@ -150,7 +166,7 @@ class ServerFixture : public ::testing::Test {
     server::RenderLimits renderLimits;  ///< for the image endpoints
     std::filesystem::path webDir;       ///< the viewer's files; empty serves none
     int ioThreads = 2;
-    TempDir data, cache;
+    TempDir data, cache, settings;
     std::filesystem::path dataDir, cacheDir;
     std::unique_ptr<server::ServerLog> log;
     std::unique_ptr<server::HttpServer> server;

@@ -169,9 +169,7 @@ TEST_F(Progressive, HeadAndErrorsAreOrdinaryResponses) {
 }
 
 TEST_F(Progressive, BearerTokensGuardBothStreams) {
-    const auto tokens = scratch.path() / "tokens.json";
-    writeFile(tokens, R"({"volumes": {"blob": ["s3cret"]}})");
-    renderLimits.tokensFile = tokens;
+    useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();
     const std::string stream = "/api/v1/volumes/blob/render/stream?width=16&height=16";
     EXPECT_EQ(get(stream).status, 401);

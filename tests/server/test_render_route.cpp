@@ -339,12 +339,7 @@ TEST_F(Render, RequestsWaitingForOneCloudShareItsBuild) {
                                std::to_string(10 * i));
         }));
     for (auto& f : replies) EXPECT_EQ(f.get().status, 200);
-    std::lock_guard lock(logMutex);
-    EXPECT_EQ(std::count_if(logLines.begin(), logLines.end(),
-                            [](const std::string& l) {
-                                return l.find("\"event\":\"job_start\"") != std::string::npos;
-                            }),
-              1);
+    EXPECT_EQ(logCount("\"event\":\"job_start\""), 1u);
 }
 
 TEST_F(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
@@ -358,9 +353,7 @@ TEST_F(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
 }
 
 TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
-    const auto tokens = scratch.path() / "tokens.json";
-    writeFile(tokens, R"({"volumes": {"blob": ["s3cret", "other"]}})");
-    renderLimits.tokensFile = tokens;
+    useTokens(R"({"volumes": {"blob": ["s3cret", "other"]}})");
     startServer();
     const std::string q = "width=8&height=8&samples=1000";
     const HttpReply none = render(q);
@@ -379,9 +372,7 @@ TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
 // Not only the images: a guarded volume's metadata, cloud and stream routes
 // refuse as /render does, and the list shows it only with a token.
 TEST_F(Render, BearerTokensGuardEveryRouteOfTheVolume) {
-    const auto tokens = scratch.path() / "tokens.json";
-    writeFile(tokens, R"({"volumes": {"blob": ["s3cret"]}})");
-    renderLimits.tokensFile = tokens;
+    useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();
     const HeaderList right = {{"Authorization", "Bearer s3cret"}};
     const HeaderList wrong = {{"Authorization", "Bearer nope"}};
@@ -419,9 +410,7 @@ TEST_F(Render, BearerTokensGuardEveryRouteOfTheVolume) {
 }
 
 TEST_F(Render, AMalformedTokensFileStopsTheServer) {
-    const auto tokens = scratch.path() / "tokens.json";
-    writeFile(tokens, R"({"volumes": {"blob": "s3cret"}})");
-    renderLimits.tokensFile = tokens;
+    useTokens(R"({"volumes": {"blob": "s3cret"}})");
     EXPECT_THROW(startServer(), Error);
 }
 
