@@ -40,7 +40,33 @@ class IstreamByteStream final : public ByteStream {
     std::string name_;
 };
 
-/// Opens `file` in binary mode at byte `start`; throws VolumeError naming
+/// The bytes of a file from a start offset to its end, with the kernel told
+/// to fetch the next stretch ahead of the reader (posix_fadvise WILLNEED),
+/// so that reading the next slab from disk overlaps the work on this one:
+/// a volume larger than the page cache is read at the disk's speed.
+class FileByteStream final : public ByteStream {
+  public:
+    /// Throws VolumeError naming `owner` (the header that refers to the
+    /// file) when it cannot be opened.
+    FileByteStream(const std::string& owner, const std::string& file, int64_t start);
+    ~FileByteStream() override;
+    FileByteStream(const FileByteStream&) = delete;
+    FileByteStream& operator=(const FileByteStream&) = delete;
+
+    size_t read(std::span<std::byte> out) override;
+    void rewind() override;
+
+  private:
+    void fetchAhead();
+
+    int fd_ = -1;
+    int64_t start_ = 0;
+    int64_t position_ = 0;
+    int64_t fetched_ = 0;  ///< the end of what the kernel was asked to fetch
+    std::string name_;
+};
+
+/// Opens `file` (a FileByteStream) at byte `start`; throws VolumeError naming
 /// `owner` (the header that refers to it) when it cannot be opened.
 std::unique_ptr<ByteStream> openFileStream(const std::string& owner, const std::string& file,
                                            int64_t start);
