@@ -63,7 +63,7 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
         sums.resize(size_t(got));
         bool hashed = false;
         const auto hash = [&] {
-            hasher.update(slab);
+            hasher.update(source.valuesBehind(slab));
             hashed = true;
         };
         parallelForBalanced(0, got, 1, [&](int worker, int64_t zb, int64_t ze) {

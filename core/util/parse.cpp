@@ -2,6 +2,7 @@
 
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <limits>
 
@@ -79,6 +80,12 @@ std::string formatCount(uint64_t count) {
         ++s;
     }
     return std::to_string(count) + suffix[s];
+}
+
+std::string formatNumber(double value) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.10g", value);
+    return text;
 }
 
 }  // namespace mcvr

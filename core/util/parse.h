@@ -23,4 +23,8 @@ int64_t parseInteger(std::string_view text, std::string_view option, int64_t lo,
 /// A count written back with the largest exact binary suffix ("16M").
 std::string formatCount(uint64_t count);
 
+/// A number written back for people: at most 10 significant digits, no
+/// trailing zeros ("0.022", "-800", "1e-06").
+std::string formatNumber(double value);
+
 }  // namespace mcvr

@@ -3,8 +3,10 @@ target_sources(mcvr_core PRIVATE
   slab_source.cpp
   byte_stream.cpp
   data_layout.cpp
+  density_mapping.cpp
   header_fields.cpp
   inflate_stream.cpp
+  mapped_volume.cpp
   metaimage_reader.cpp
   nrrd_reader.cpp
   open_volume.cpp

@@ -208,10 +208,11 @@ DataLayout parseMetaImageHeader(std::istream& in, const std::filesystem::path& h
     return layout;
 }
 
-std::unique_ptr<SlabSource> openMetaImage(const std::filesystem::path& path, bool clampNegative) {
+std::unique_ptr<SlabSource> openMetaImage(const std::filesystem::path& path,
+                                          NegativeSamples negatives) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw VolumeError(path.string() + ": cannot open the file for reading");
-    return std::make_unique<StreamVolume>(parseMetaImageHeader(in, path), clampNegative);
+    return std::make_unique<StreamVolume>(parseMetaImageHeader(in, path), negatives);
 }
 
 }  // namespace mcvr

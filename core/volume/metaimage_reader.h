@@ -18,6 +18,7 @@ namespace mcvr {
 DataLayout parseMetaImageHeader(std::istream& in, const std::filesystem::path& headerPath);
 
 /// Opens a .mhd or .mha file for slab reading.
-std::unique_ptr<SlabSource> openMetaImage(const std::filesystem::path& path, bool clampNegative);
+std::unique_ptr<SlabSource> openMetaImage(const std::filesystem::path& path,
+                                          NegativeSamples negatives);
 
 }  // namespace mcvr

@@ -296,10 +296,10 @@ DataLayout parseNrrdHeader(std::istream& in, const std::filesystem::path& header
     return layout;
 }
 
-std::unique_ptr<SlabSource> openNrrd(const std::filesystem::path& path, bool clampNegative) {
+std::unique_ptr<SlabSource> openNrrd(const std::filesystem::path& path, NegativeSamples negatives) {
     std::ifstream in(path, std::ios::binary);
     if (!in) throw VolumeError(path.string() + ": cannot open the file for reading");
-    return std::make_unique<StreamVolume>(parseNrrdHeader(in, path), clampNegative);
+    return std::make_unique<StreamVolume>(parseNrrdHeader(in, path), negatives);
 }
 
 }  // namespace mcvr

@@ -20,6 +20,6 @@ namespace mcvr {
 DataLayout parseNrrdHeader(std::istream& in, const std::filesystem::path& headerPath);
 
 /// Opens a .nrrd or .nhdr file for slab reading.
-std::unique_ptr<SlabSource> openNrrd(const std::filesystem::path& path, bool clampNegative);
+std::unique_ptr<SlabSource> openNrrd(const std::filesystem::path& path, NegativeSamples negatives);
 
 }  // namespace mcvr

@@ -3,6 +3,7 @@
 #include <system_error>
 
 #include "core/util/error.h"
+#include "core/volume/mapped_volume.h"
 #include "core/volume/metaimage_reader.h"
 #include "core/volume/nrrd_reader.h"
 #include "core/volume/volume_name.h"
@@ -24,15 +25,13 @@ void checkReadable(const std::filesystem::path& path) {
                           "header that names its data files)");
 }
 
-}  // namespace
-
-std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
-                                       const VolumeOpenOptions& options) {
+std::unique_ptr<SlabSource> openFile(const std::filesystem::path& path,
+                                     const VolumeOpenOptions& options, NegativeSamples negatives) {
     checkReadable(path);
     const std::string ext = volumeExtension(path);
-    if (ext == ".nrrd" || ext == ".nhdr") return openNrrd(path, options.clampNegative);
-    if (ext == ".mhd" || ext == ".mha") return openMetaImage(path, options.clampNegative);
-    if (options.raw) return openRaw(path, *options.raw, options.clampNegative);
+    if (ext == ".nrrd" || ext == ".nhdr") return openNrrd(path, negatives);
+    if (ext == ".mhd" || ext == ".mha") return openMetaImage(path, negatives);
+    if (options.raw) return openRaw(path, *options.raw, negatives);
     if (isRawExtension(ext))
         throw VolumeError(path.string() + ": headerless raw file " + path.string() +
                           " needs --dims, --type and --spacing (its sizes, sample type and "
@@ -40,6 +39,19 @@ std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
     throw VolumeError(path.string() + ": unknown volume format '" + ext +
                       "': expected .nrrd, .nhdr, .mhd, .mha, or a headerless .raw, .raw.gz, "
                       ".gz or .bin file with --dims, --type and --spacing");
+}
+
+}  // namespace
+
+std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
+                                       const VolumeOpenOptions& options) {
+    if (const std::string why = options.density.problem(); !why.empty())
+        throw ArgumentError("density mapping: " + why);
+    if (options.density.isIdentity())
+        return openFile(path, options,
+                        options.clampNegative ? NegativeSamples::Clamp : NegativeSamples::Refuse);
+    return std::make_unique<MappedVolume>(openFile(path, options, NegativeSamples::Keep),
+                                          options.density, options.clampNegative);
 }
 
 }  // namespace mcvr

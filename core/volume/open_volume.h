@@ -18,12 +18,16 @@ struct VolumeOpenOptions {
     std::optional<RawLayout> raw;
     /// Map negative samples to 0 instead of refusing the file.
     bool clampNegative = false;
+    /// How the file's values become densities, applied as slabs are read
+    /// (a MappedVolume); none by default.
+    DensityMapping density;
 };
 
 /// Opens `path` for slab reading. VolumeInfo::name is the file name without
 /// its extensions and VolumeInfo::path the path as given. Throws VolumeError
 /// for a missing or unreadable file, an unknown extension, or a raw file
-/// without options.raw.
+/// without options.raw, and ArgumentError for a density mapping that cannot
+/// be used.
 std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
                                        const VolumeOpenOptions& options = {});
 

@@ -30,10 +30,10 @@ DataLayout rawDataLayout(const std::filesystem::path& path, const RawLayout& raw
 }
 
 std::unique_ptr<SlabSource> openRaw(const std::filesystem::path& path, const RawLayout& raw,
-                                    bool clampNegative) {
+                                    NegativeSamples negatives) {
     const std::string ext = volumeExtension(path);
     const bool compressed = ext.size() >= 3 && ext.compare(ext.size() - 3, 3, ".gz") == 0;
-    return std::make_unique<StreamVolume>(rawDataLayout(path, raw, compressed), clampNegative);
+    return std::make_unique<StreamVolume>(rawDataLayout(path, raw, compressed), negatives);
 }
 
 }  // namespace mcvr

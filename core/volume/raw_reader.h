@@ -33,6 +33,6 @@ DataLayout rawDataLayout(const std::filesystem::path& path, const RawLayout& raw
 
 /// Opens a headerless file; compressed when its name ends in .gz.
 std::unique_ptr<SlabSource> openRaw(const std::filesystem::path& path, const RawLayout& raw,
-                                    bool clampNegative);
+                                    NegativeSamples negatives);
 
 }  // namespace mcvr

@@ -79,8 +79,9 @@ std::string valueText(float v) {
             ": densities must be finite and within float range (--clamp-negative maps only "
             "negative values to 0, not NaN or infinity)");
     throw VolumeError(where +
-                      ": densities must be non-negative; use --clamp-negative to map "
-                      "negative values to 0");
+                      ": densities must be non-negative; map the values to densities "
+                      "(--density hu, --window or --tf for a CT in Hounsfield units) or use "
+                      "--clamp-negative to map negative values to 0");
 }
 
 }  // namespace
@@ -115,14 +116,23 @@ void decodeSamples(std::span<const std::byte> bytes, ScalarType type, bool swap,
     }
 }
 
+void rescaleSamples(std::span<float> samples, const Rescale& rescale) {
+    for (float& v : samples) v = static_cast<float>(rescale.apply(double(v)));
+}
+
 void checkSamples(std::span<float> samples, const VolumeInfo& info, int64_t firstVoxel,
-                  bool clampNegative) {
-    if (isUnsigned(info.type)) return;
+                  NegativeSamples negatives) {
+    if (isUnsigned(info.type) && info.rescale.isIdentity()) return;
+    checkDensities(samples, info, firstVoxel, negatives);
+}
+
+void checkDensities(std::span<float> samples, const VolumeInfo& info, int64_t firstVoxel,
+                    NegativeSamples negatives) {
     for (size_t n = 0; n < samples.size(); ++n) {
         float& v = samples[n];
         if (v >= 0.0f && v <= FLT_MAX) continue;  // the common case: one test, NaN fails it
-        if (clampNegative && std::isfinite(v)) {
-            v = 0.0f;
+        if (negatives != NegativeSamples::Refuse && std::isfinite(v)) {
+            if (negatives == NegativeSamples::Clamp) v = 0.0f;
             continue;
         }
         refuse(v, info, firstVoxel + static_cast<int64_t>(n));

@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <span>
 
+#include "core/volume/slab_source.h"
 #include "core/volume/volume_info.h"
 
 namespace mcvr {
@@ -19,11 +20,19 @@ bool needsByteSwap(bool bigEndian);
 void decodeSamples(std::span<const std::byte> bytes, ScalarType type, bool swap,
                    std::span<float> out);
 
+/// Replaces each sample v by rescale.apply(v), in float.
+void rescaleSamples(std::span<float> samples, const Rescale& rescale);
+
 /// Checks decoded samples that start at voxel index `firstVoxel` of `info`.
 /// A negative sample throws VolumeError naming the file, the voxel (i, j, k)
-/// and the value, unless `clampNegative`, which sets it to 0; NaN and
-/// infinity always throw. Unsigned types need no check and cost nothing.
+/// and the value, unless `negatives` says to clamp it (to 0) or keep it;
+/// NaN and infinity always throw. Unsigned types without a rescale need no
+/// check and cost nothing.
 void checkSamples(std::span<float> samples, const VolumeInfo& info, int64_t firstVoxel,
-                  bool clampNegative);
+                  NegativeSamples negatives);
+/// checkSamples for samples of any origin (rescaled, mapped): no type is
+/// taken to rule out negative values.
+void checkDensities(std::span<float> samples, const VolumeInfo& info, int64_t firstVoxel,
+                    NegativeSamples negatives);
 
 }  // namespace mcvr

@@ -13,6 +13,11 @@
 
 namespace mcvr {
 
+/// What a reader does with a negative sample: refuse the file (the
+/// default: a negative value is no density), clamp it to 0
+/// (--clamp-negative), or keep it for a density mapping to map.
+enum class NegativeSamples { Refuse, Clamp, Keep };
+
 /// Sequential reader of a volume's z-slices as non-negative float densities.
 class SlabSource {
   public:
@@ -24,8 +29,8 @@ class SlabSource {
     /// `out`, which must hold at least slices * nx * ny floats, x fastest.
     /// Returns the number of slices read; 0 once the volume is exhausted.
     /// Throws VolumeError (naming the file and slice) on truncated or
-    /// corrupt data and on negative or non-finite samples unless the source
-    /// was opened to clamp them.
+    /// corrupt data, on non-finite samples, and on negative ones unless the
+    /// source was opened to clamp or keep them.
     virtual int64_t read(int64_t slices, std::span<float> out) = 0;
 
     /// The next `slices` z-slices (fewer at the end) where the source holds
@@ -39,6 +44,14 @@ class SlabSource {
 
     /// Starts again at slice 0, for another pass.
     virtual void rewind() = 0;
+
+    /// The values behind `densities`, the slab this source gave last: what
+    /// they were before a density mapping made them densities, the values
+    /// a volume's content hash is of. `densities` itself for a source that
+    /// maps nothing.
+    virtual std::span<const float> valuesBehind(std::span<const float> densities) const {
+        return densities;
+    }
 };
 
 /// A volume held in memory: phantoms, tests, and the bench command, which

@@ -17,19 +17,19 @@ constexpr size_t kBufferBytes = size_t(1) << 18;
 
 }  // namespace
 
-StreamVolume::StreamVolume(const DataLayout& layout, bool clampNegative)
+StreamVolume::StreamVolume(const DataLayout& layout, NegativeSamples negatives)
     : StreamVolume(layout.info,
                    std::make_unique<SegmentStream>(layout.info.path, layout.encoding,
                                                    resolveSegments(layout)),
-                   layout.bigEndian, clampNegative, layout.describedBy) {}
+                   layout.bigEndian, negatives, layout.describedBy) {}
 
 StreamVolume::StreamVolume(VolumeInfo info, std::unique_ptr<ByteStream> data, bool bigEndian,
-                           bool clampNegative, std::string describedBy)
+                           NegativeSamples negatives, std::string describedBy)
     : info_(std::move(info)),
       describedBy_(std::move(describedBy)),
       data_(std::move(data)),
       swap_(needsByteSwap(bigEndian)),
-      clampNegative_(clampNegative),
+      negatives_(negatives),
       buffer_(kBufferBytes) {
     checkGeometry(info_);
 }
@@ -49,7 +49,8 @@ int64_t StreamVolume::read(int64_t slices, std::span<float> out) {
         if (got < bytes.size()) failTruncated();
         const auto samples = out.subspan(done, want);
         decodeSamples(bytes, info_.type, swap_, samples);
-        checkSamples(samples, info_, firstVoxel + static_cast<int64_t>(done), clampNegative_);
+        if (!info_.rescale.isIdentity()) rescaleSamples(samples, info_.rescale);
+        checkSamples(samples, info_, firstVoxel + static_cast<int64_t>(done), negatives_);
         done += want;
     }
     nextSlice_ += n;

@@ -17,11 +17,12 @@ class StreamVolume final : public SlabSource {
   public:
     /// Reads the files a header described. Checks geometry and, for raw
     /// data, every file's size before returning (throws VolumeError).
-    StreamVolume(const DataLayout& layout, bool clampNegative);
+    StreamVolume(const DataLayout& layout, NegativeSamples negatives);
     /// Reads the samples of `info` from `data` (an in-memory stream, say).
-    /// `describedBy` names what promised the layout in messages.
+    /// `describedBy` names what promised the layout in messages. The
+    /// samples are rescaled by info.rescale as they are decoded.
     StreamVolume(VolumeInfo info, std::unique_ptr<ByteStream> data, bool bigEndian,
-                 bool clampNegative, std::string describedBy = "header");
+                 NegativeSamples negatives, std::string describedBy = "header");
 
     const VolumeInfo& info() const override { return info_; }
     int64_t read(int64_t slices, std::span<float> out) override;
@@ -34,7 +35,7 @@ class StreamVolume final : public SlabSource {
     std::string describedBy_;
     std::unique_ptr<ByteStream> data_;
     bool swap_;
-    bool clampNegative_;
+    NegativeSamples negatives_;
     std::vector<std::byte> buffer_;
     int64_t nextSlice_ = 0;
     int64_t bytesRead_ = 0;

@@ -90,7 +90,9 @@ VolumeHasher VolumeHasher::forVolume(const VolumeInfo& info) {
 
 std::string hashVolume(SlabSource& source) {
     VolumeHasher hasher = VolumeHasher::forVolume(source.info());
-    forEachSlab(source, [&](std::span<const float> samples, int64_t) { hasher.update(samples); });
+    forEachSlab(source, [&](std::span<const float> samples, int64_t) {
+        hasher.update(source.valuesBehind(samples));
+    });
     return hasher.hex();
 }
 

@@ -56,8 +56,8 @@ class VolumeHasher {
     bool hasPending_ = false;
 };
 
-/// Hash of all samples of `source` with its dimensions and spacing mixed
-/// in (rewinds before and after).
+/// Hash of all values of `source` (before its density mapping, if it has
+/// one) with its dimensions and spacing mixed in (rewinds before and after).
 std::string hashVolume(SlabSource& source);
 
 }  // namespace mcvr

@@ -10,6 +10,8 @@
 
 #include <glm/vec3.hpp>
 
+#include "core/volume/density_mapping.h"
+
 namespace mcvr {
 
 /// Storage type of the samples in a file; every reader converts to float.
@@ -23,13 +25,21 @@ std::string scalarName(ScalarType type);
 /// "uint16", "float", ...). Throws ArgumentError naming the accepted ones.
 ScalarType parseScalarType(const std::string& name);
 
-/// Dimensions and spacing of a sampled volume.
+/// Dimensions and spacing of a sampled volume, and how its values became
+/// densities.
 struct VolumeInfo {
-    std::array<int64_t, 3> dims{0, 0, 0};    ///< nx, ny, nz (x fastest in memory)
-    glm::dvec3 spacing{1.0, 1.0, 1.0};        ///< millimetres per voxel along x, y, z
-    ScalarType type = ScalarType::Float32;    ///< storage type in the file
-    std::string name;                         ///< file name without extension
-    std::string path;                         ///< where it was read from (for messages)
+    std::array<int64_t, 3> dims{0, 0, 0};   ///< nx, ny, nz (x fastest in memory)
+    glm::dvec3 spacing{1.0, 1.0, 1.0};      ///< millimetres per voxel along x, y, z
+    ScalarType type = ScalarType::Float32;  ///< storage type in the file
+    std::string name;                       ///< file name without extension
+    std::string path;                       ///< where it was read from (for messages)
+    /// The file's own rescale (DICOM Rescale Slope and Intercept, NIfTI
+    /// scl_slope and scl_inter), which its reader applies: the values a
+    /// source gives are slope * stored + intercept, and their hash is of them.
+    Rescale rescale;
+    /// How the source turns its values into densities (openVolume's
+    /// mapping); the identity when the values are the densities.
+    DensityMapping density;
 
     int64_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
     int64_t sliceVoxels() const { return dims[0] * dims[1]; }

@@ -7,27 +7,35 @@
 
 namespace mcvr {
 
-VolumeStats scanVolume(SlabSource& source) {
+namespace {
+
+void addSamples(VolumeStats& stats, std::span<const float> samples) {
+    if (samples.empty()) return;
+    if (stats.count == 0) stats.min = stats.max = samples[0];
+    float lo = stats.min, hi = stats.max;
+    double sum = 0.0;
+    int64_t nonZero = 0;
+    for (const float v : samples) {
+        lo = std::min(lo, v);
+        hi = std::max(hi, v);
+        sum += double(v);
+        nonZero += v > 0.0f ? 1 : 0;
+    }
+    stats.min = lo;
+    stats.max = hi;
+    stats.sum += sum;
+    stats.nonZero += nonZero;
+    stats.count += static_cast<int64_t>(samples.size());
+}
+
+}  // namespace
+
+VolumeStats scanVolume(SlabSource& source, VolumeStats* values) {
     VolumeStats stats;
-    bool first = true;
+    if (values) *values = VolumeStats{};
     forEachSlab(source, [&](std::span<const float> samples, int64_t) {
-        if (samples.empty()) return;
-        if (first) stats.min = stats.max = samples[0];
-        first = false;
-        float lo = stats.min, hi = stats.max;
-        double sum = 0.0;
-        int64_t nonZero = 0;
-        for (const float v : samples) {
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-            sum += double(v);
-            nonZero += v > 0.0f ? 1 : 0;
-        }
-        stats.min = lo;
-        stats.max = hi;
-        stats.sum += sum;
-        stats.nonZero += nonZero;
-        stats.count += static_cast<int64_t>(samples.size());
+        addSamples(stats, samples);
+        if (values) addSamples(*values, source.valuesBehind(samples));
     });
     return stats;
 }

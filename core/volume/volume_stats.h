@@ -19,8 +19,10 @@ struct VolumeStats {
     double mean() const { return count > 0 ? sum / double(count) : 0.0; }
 };
 
-/// Reads every slice of `source` once (rewinding before and after).
-VolumeStats scanVolume(SlabSource& source);
+/// Reads every slice of `source` once (rewinding before and after); with
+/// `values`, also the statistics of the values behind the densities
+/// (SlabSource::valuesBehind), which differ for a mapped volume.
+VolumeStats scanVolume(SlabSource& source, VolumeStats* values = nullptr);
 
 /// Throws VolumeError "FILE: every sample is zero: there is nothing to
 /// sample" when `stats` has no non-zero sample.

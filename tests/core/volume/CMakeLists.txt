@@ -1,7 +1,9 @@
 # tests for core/volume
 mcvr_add_test(test_volume
   SOURCES
+    test_density_mapping.cpp
     test_inflate_stream.cpp
+    test_mapped_volume.cpp
     test_metaimage_reader.cpp
     test_nrrd_reader.cpp
     test_raw_reader.cpp

@@ -106,7 +106,7 @@ TEST(InflateStream, TruncatedVolumeNamesSliceAndByteCounts) {
     info.dims = {4, 4, 4};
     info.type = ScalarType::UInt8;
     info.path = "mem.raw.gz";
-    StreamVolume raw(info, memory(std::string(40, '\2')), false, false);
+    StreamVolume raw(info, memory(std::string(40, '\2')), false, NegativeSamples::Refuse);
     std::vector<float> out(64);
     test::expectVolumeError([&] { raw.read(4, out); }, {"mem.raw.gz", "ends in slice 2 of 4",
                                                         "header says 4x4x4 uint8 = 64 "
@@ -115,7 +115,7 @@ TEST(InflateStream, TruncatedVolumeNamesSliceAndByteCounts) {
     StreamVolume packed(info,
                         std::make_unique<InflateStream>(
                             memory(test::gzipBytes(std::string(40, '\2'))), "mem.raw.gz"),
-                        false, false);
+                        false, NegativeSamples::Refuse);
     EXPECT_EQ(packed.read(2, out), 2);
     EXPECT_EQ(out[31], 2.0f);
     test::expectVolumeError([&] { packed.read(2, out); },
