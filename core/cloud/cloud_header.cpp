@@ -72,6 +72,7 @@ ChunkCoding parseCoding(const std::string& name) {
 }
 
 int requiredFormatVersion(const CloudHeader& h) {
+    if (!h.volume.density.isIdentity()) return 3;
     return h.chunkCoding == ChunkCoding::Set || !h.chunkSchedule.empty() ? 2 : 1;
 }
 
@@ -218,6 +219,14 @@ auto readName(const json& object, const std::string& key, Parse parse,
     }
 }
 
+Rescale readRescale(const json& r) {
+    const std::string expected = "[SLOPE, INTERCEPT], both finite, the slope not 0";
+    if (!r.is_array() || r.size() != 2) badField("volume.rescale", r, expected);
+    const Rescale rescale{readFinite(r[0], "volume.rescale"), readFinite(r[1], "volume.rescale")};
+    if (rescale.slope == 0.0) badField("volume.rescale", r, expected);
+    return rescale;
+}
+
 VolumeInfo readVolume(const json& j) {
     const json& v = requireObject(j, "volume");
     const std::string dimsText = "three positive integers with at most 2^48 voxels in all";
@@ -242,7 +251,22 @@ VolumeInfo readVolume(const json& j) {
         badField("volume.type", type, "a sample type such as \"uint8\", \"uint16\" or \"float\"");
     }
     info.name = readString(require(v, "name", "volume.name"), "volume.name");
+    if (v.contains("rescale")) info.rescale = readRescale(v["rescale"]);
     return info;
+}
+
+// Version 3 field: absent before version 3, required in it.
+void readDensity(const json& j, CloudHeader& h) {
+    if (h.formatVersion < 3) {
+        if (j.contains("density"))
+            badField("density", j["density"], "no such field before format version 3");
+        return;
+    }
+    try {
+        h.volume.density = densityFromJson(require(j, "density", "density"), "density");
+    } catch (const ArgumentError& e) {
+        throw CloudError(std::string("cloud header: field ") + e.what());
+    }
 }
 
 PositionFrame readFrame(const json& j) {
@@ -305,9 +329,9 @@ void readChunkLayout(const json& j, CloudHeader& h) {
 }
 
 constexpr std::string_view kKnownFields[] = {
-    "formatVersion", "volume",        "volumeHash",  "method",    "kernel",         "seed",
-    "sampleCount",   "totalMass",     "positions",   "frame",     "attributes",     "chunkSamples",
-    "contentHash",   "chunkSchedule", "chunkCoding", "precision", "samplerRevision"};
+    "formatVersion", "volume",        "volumeHash",  "method",    "kernel",          "seed",
+    "sampleCount",   "totalMass",     "positions",   "frame",     "attributes",      "chunkSamples",
+    "contentHash",   "chunkSchedule", "chunkCoding", "precision", "samplerRevision", "density"};
 
 bool isKnownField(std::string_view key) {
     for (std::string_view known : kKnownFields)
@@ -344,6 +368,8 @@ std::string CloudHeader::contentHash() const {
         identity["chunkCoding"] = codingName(chunkCoding);
         if (chunkCoding == ChunkCoding::Set) identity["precision"] = precision;
     }
+    // The mapping's label names where it came from, not what it does.
+    if (formatVersion >= 3) toJson(identity["density"], volume.density, false);
     // Invalid UTF-8 (a volume hash from a careless caller) hashes as U+FFFD
     // rather than throwing.
     return hash128Hex(identity.dump(-1, ' ', false, json::error_handler_t::replace));
@@ -351,11 +377,13 @@ std::string CloudHeader::contentHash() const {
 
 void to_json(json& j, const CloudHeader& h) {
     if (h.formatVersion < requiredFormatVersion(h))
-        throw CloudError(
-            "cloud header: format version " + std::to_string(h.formatVersion) + " cannot hold " +
-            (h.chunkCoding == ChunkCoding::Set ? "set-coded chunks" : "a chunk schedule") +
-            "; set formatVersion to requiredFormatVersion(header) = " +
-            std::to_string(requiredFormatVersion(h)));
+        throw CloudError("cloud header: format version " + std::to_string(h.formatVersion) +
+                         " cannot hold " +
+                         (!h.volume.density.isIdentity()      ? "a density mapping"
+                          : h.chunkCoding == ChunkCoding::Set ? "set-coded chunks"
+                                                              : "a chunk schedule") +
+                         "; set formatVersion to requiredFormatVersion(header) = " +
+                         std::to_string(requiredFormatVersion(h)));
     j = json::object();
     for (const auto& [key, text] : h.extra) {
         if (isKnownField(key)) continue;  // the typed fields below are the truth
@@ -371,6 +399,8 @@ void to_json(json& j, const CloudHeader& h) {
                    {"spacing", vec3Json(h.volume.spacing)},
                    {"type", scalarName(h.volume.type)},
                    {"name", h.volume.name}};
+    if (!h.volume.rescale.isIdentity())
+        j["volume"]["rescale"] = {h.volume.rescale.slope, h.volume.rescale.intercept};
     j["volumeHash"] = h.volumeHash;
     j["method"] = methodName(h.method);
     j["kernel"] = kernelName(h.kernel);
@@ -387,6 +417,7 @@ void to_json(json& j, const CloudHeader& h) {
         j["chunkCoding"] = codingName(h.chunkCoding);
         if (h.chunkCoding == ChunkCoding::Set) j["precision"] = h.precision;
     }
+    if (h.formatVersion >= 3) toJson(j["density"], h.volume.density, true);
     j["contentHash"] = h.contentHash();
 }
 
@@ -419,6 +450,7 @@ void from_json(const json& j, CloudHeader& h) {
                                                         "chunkSamples", 1, uint64_t(1) << 24,
                                                         "an integer in [1, 2^24 = 16777216]"));
     readChunkLayout(j, r);
+    readDensity(j, r);
     for (const auto& [key, value] : j.items())
         if (!isKnownField(key)) r.extra[key] = value.dump();
 

@@ -70,11 +70,13 @@ struct PositionFrame {
 /// that a tool rewriting a header does not drop what a newer tool added.
 struct CloudHeader {
     /// The newest format version this build reads and writes.
-    static constexpr int kFormatVersion = 2;
+    static constexpr int kFormatVersion = 3;
 
-    /// 1 unless the header needs version 2 (see requiredFormatVersion).
+    /// 1 unless the header needs version 2 or 3 (see requiredFormatVersion).
     int formatVersion = 1;
-    VolumeInfo volume;       ///< dims, spacing, name of the source volume
+    /// dims, spacing, name of the source volume; its density mapping
+    /// (version 3) and the file's own rescale, which the volume hash covers.
+    VolumeInfo volume;
     std::string volumeHash;  ///< content hash of the source samples (hex)
     SamplingMethod method = SamplingMethod::MonteCarlo;
     KernelType kernel = KernelType::Tent;
@@ -106,8 +108,8 @@ struct CloudHeader {
     std::string contentHash() const;
 };
 
-/// The lowest format version that holds `h`: 2 with set coding or a chunk
-/// schedule, else 1 (which older builds read).
+/// The lowest format version that holds `h`: 3 with a density mapping, 2
+/// with set coding or a chunk schedule, else 1 (which older builds read).
 int requiredFormatVersion(const CloudHeader& h);
 
 /// Why the chunk fields of `h` cannot be used, or "" when they can:

@@ -314,7 +314,7 @@ void CellJitter::fillScalar(uint64_t first, int n, uint32_t* out) const {
 void useSetCoding(CloudHeader& header, double precision) {
     header.chunkCoding = ChunkCoding::Set;
     header.precision = precision;
-    header.formatVersion = 2;
+    header.formatVersion = std::max(header.formatVersion, 2);
     if (header.positions == PositionEncoding::UNorm16)
         header.frame = cellFrame(header.frame, precision);
 }

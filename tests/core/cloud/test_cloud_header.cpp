@@ -1,5 +1,6 @@
 // The cloud header: names, the support frame, the JSON round trip, every
-// validation error, and the content hash used as cache key and cloud id.
+// validation error, the density mapping of version 3, and the content hash
+// used as cache key and cloud id.
 
 #include <gtest/gtest.h>
 
@@ -10,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/cloud/cloud_header.h"
+#include "core/cloud/set_chunk.h"
 #include "core/util/error.h"
 #include "tests/core/cloud/cloud_fixtures.h"
 
@@ -182,6 +184,23 @@ struct BadHeader {
     std::vector<std::string> mentions;  ///< substrings the message must hold
 };
 
+// Each edit of `good` is refused with a CloudError naming what it promises.
+void expectEveryRefused(const json& good, const std::vector<BadHeader>& bad) {
+    for (const BadHeader& b : bad) {
+        json j = good;
+        b.edit(j);
+        try {
+            (void)j.get<CloudHeader>();
+            ADD_FAILURE() << b.what << ": accepted";
+        } catch (const CloudError& e) {
+            const std::string message = e.what();
+            for (const std::string& part : b.mentions)
+                EXPECT_NE(message.find(part), std::string::npos)
+                    << b.what << ": \"" << message << "\" does not mention " << part;
+        }
+    }
+}
+
 std::vector<BadHeader> badHeaders() {
     auto drop = [](const char* key) { return [key](json& j) { j.erase(key); }; };
     return {
@@ -209,7 +228,7 @@ std::vector<BadHeader> badHeaders() {
         {"no name", [](json& j) { j["volume"].erase("name"); }, {"\"volume.name\"", "missing"}},
         {"no frame.lo", [](json& j) { j["frame"].erase("lo"); }, {"\"frame.lo\"", "missing"}},
         {"no frame.hi", [](json& j) { j["frame"].erase("hi"); }, {"\"frame.hi\"", "missing"}},
-        {"future version", [](json& j) { j["formatVersion"] = 3; }, {"\"formatVersion\"", "3"}},
+        {"future version", [](json& j) { j["formatVersion"] = 4; }, {"\"formatVersion\"", "4"}},
         {"version 0", [](json& j) { j["formatVersion"] = 0; }, {"\"formatVersion\"", "0"}},
         {"volume not object", [](json& j) { j["volume"] = "engine"; }, {"\"volume\"", "engine"}},
         {"zero dim",
@@ -304,19 +323,7 @@ std::vector<BadHeader> badHeaders() {
 }
 
 TEST(CloudHeader, EveryValidationErrorNamesTheFieldAndValue) {
-    for (const BadHeader& bad : badHeaders()) {
-        json j = test::makeHeader(100);
-        bad.edit(j);
-        try {
-            (void)j.get<CloudHeader>();
-            ADD_FAILURE() << bad.what << ": accepted";
-        } catch (const CloudError& e) {
-            const std::string message = e.what();
-            for (const std::string& part : bad.mentions)
-                EXPECT_NE(message.find(part), std::string::npos)
-                    << bad.what << ": \"" << message << "\" does not mention " << part;
-        }
-    }
+    expectEveryRefused(test::makeHeader(100), badHeaders());
 }
 
 }  // namespace
@@ -427,19 +434,109 @@ TEST(CloudHeader, EveryVersionTwoValidationErrorNamesTheField) {
          [](json& j) { j["formatVersion"] = 1; },
          {"\"chunkSchedule\"", "version 2"}},
     };
-    for (const BadHeader& b : bad) {
-        json j = test::makeSetHeader(100);
-        b.edit(j);
-        try {
-            (void)j.get<CloudHeader>();
-            ADD_FAILURE() << b.what << ": accepted";
-        } catch (const CloudError& e) {
-            const std::string message = e.what();
-            for (const std::string& part : b.mentions)
-                EXPECT_NE(message.find(part), std::string::npos)
-                    << b.what << ": \"" << message << "\" does not mention " << part;
-        }
+    expectEveryRefused(test::makeSetHeader(100), bad);
+}
+
+}  // namespace
+}  // namespace mcvr
+
+namespace mcvr {
+namespace {
+
+CloudHeader mappedHeader(uint64_t samples) {
+    CloudHeader h = test::makeHeader(samples);
+    h.volume.density = parseWindow("bone", "--window");
+    h.volume.density.rescale = {1.0, -1024.0};
+    h.formatVersion = requiredFormatVersion(h);
+    return h;
+}
+
+TEST(CloudHeader, VersionThreeHoldsTheDensityMapping) {
+    const CloudHeader h = mappedHeader(100);
+    EXPECT_EQ(h.formatVersion, 3);
+    const json j = h;
+    EXPECT_EQ(j["formatVersion"], 3);
+    EXPECT_EQ(j["density"]["window"], json::array({-500.0, 1300.0}));
+    EXPECT_EQ(j["density"]["rescale"], json::array({1.0, -1024.0}));
+    EXPECT_EQ(j["density"]["label"], "bone");
+    const CloudHeader r = json::parse(j.dump(2)).get<CloudHeader>();
+    EXPECT_EQ(r.volume.density, h.volume.density);
+    EXPECT_EQ(r.contentHash(), h.contentHash());
+    // Set coding keeps the version a mapping needs.
+    CloudHeader set = mappedHeader(100);
+    useSetCoding(set, 0.25);
+    EXPECT_EQ(set.formatVersion, 3);
+    EXPECT_EQ(json(set).get<CloudHeader>().chunkCoding, ChunkCoding::Set);
+    // Without a mapping nothing changes: no density field, version 1.
+    const json plain = test::makeHeader(100);
+    EXPECT_EQ(plain["formatVersion"], 1);
+    EXPECT_FALSE(plain.contains("density"));
+    EXPECT_FALSE(plain["volume"].contains("rescale"));
+}
+
+TEST(CloudHeader, TheFilesOwnRescaleIsKeptInTheVolume) {
+    CloudHeader h = test::makeHeader(100);
+    h.volume.rescale = {2.0, -1024.0};
+    const json j = h;
+    EXPECT_EQ(j["volume"]["rescale"], json::array({2.0, -1024.0}));
+    EXPECT_EQ(j["formatVersion"], 1);
+    EXPECT_EQ(j.get<CloudHeader>().volume.rescale, h.volume.rescale);
+}
+
+TEST(CloudHeader, TheMappingIsPartOfTheIdentityButNotItsLabel) {
+    const CloudHeader base = mappedHeader(1000);
+    CloudHeader other = base;
+    other.volume.density = parseWindow("lung", "--window");
+    EXPECT_NE(other.contentHash(), base.contentHash());
+    CloudHeader rescaled = base;
+    rescaled.volume.density.rescale = {1.0, -1000.0};
+    EXPECT_NE(rescaled.contentHash(), base.contentHash());
+    CloudHeader relabelled = base;
+    relabelled.volume.density.label = "my-bone.json";
+    EXPECT_EQ(relabelled.contentHash(), base.contentHash());
+    CloudHeader unmapped = test::makeHeader(1000);
+    EXPECT_NE(unmapped.contentHash(), base.contentHash());
+}
+
+TEST(CloudHeader, AMappingNeedsVersionThree) {
+    CloudHeader h = mappedHeader(10);
+    h.formatVersion = 2;
+    try {
+        (void)json(h);
+        FAIL() << "a version-2 header with a density mapping was written";
+    } catch (const CloudError& e) {
+        EXPECT_NE(std::string(e.what()).find("format version 2 cannot hold a density mapping"),
+                  std::string::npos)
+            << e.what();
     }
+}
+
+TEST(CloudHeader, EveryVersionThreeValidationErrorNamesTheField) {
+    const std::vector<BadHeader> bad = {
+        {"no density", [](json& j) { j.erase("density"); }, {"\"density\"", "missing"}},
+        {"density in version 2",
+         [](json& j) { j["formatVersion"] = 2; },
+         {"\"density\"", "before format version 3"}},
+        {"two transfers",
+         [](json& j) {
+             j["density"]["hu"] = {{"water", 0.02}, {"floor", -800}};
+         },
+         {"density", "one of"}},
+        {"empty window",
+         [](json& j) {
+             j["density"]["window"] = {3, 3};
+         },
+         {"density", "LOW below HIGH"}},
+        {"unknown field",
+         [](json& j) { j["density"]["gamma"] = 2; },
+         {"density", "unknown field \"gamma\""}},
+        {"zero file rescale",
+         [](json& j) {
+             j["volume"]["rescale"] = {0, 1};
+         },
+         {"volume.rescale", "the slope not 0"}},
+    };
+    expectEveryRefused(mappedHeader(100), bad);
 }
 
 }  // namespace
