@@ -57,6 +57,10 @@ void applyCloudLayoutOptions(const ArgParser& args, const VolumeInfo& volume,
     if (format != "v1" && format != "v2")
         throw ArgumentError("--format " + format + ": expected v1 or v2");
     if (format == "v1") {
+        if (!volume.density.isIdentity())
+            throw ArgumentError(
+                "a density mapping is part of the cloud's identity, which format v1 cannot "
+                "hold: drop --format v1 (the cloud is written as v3) or the mapping");
         if (namesVersionTwoOption(args))
             throw ArgumentError(
                 "--precision, --for-size and --chunk-schedule are options of format v2: drop "
@@ -94,13 +98,14 @@ std::string precisionText(double precision) {
     return "1/" + std::to_string(int64_t(std::llround(1.0 / precision)));
 }
 
-std::string describeCloudLayout(const ArgParser& args, const PreprocessOptions& options) {
+std::string describeCloudLayout(const ArgParser& args, const PreprocessOptions& options,
+                                int formatVersion) {
     const std::string chunks = ChunkSizes{options.chunkSchedule, options.chunkSamples}.toString();
+    const std::string version = 'v' + std::to_string(formatVersion) + ", ";
     if (options.coding != ChunkCoding::Set)
-        return std::string("v1, ") +
-               (options.positions == PositionEncoding::UNorm16 ? "16-bit" : "float32") +
+        return version + (options.positions == PositionEncoding::UNorm16 ? "16-bit" : "float32") +
                " positions, chunks of " + chunks;
-    std::string text = "v2, set-coded at " + precisionText(options.precision) + " voxel";
+    std::string text = version + "set-coded at " + precisionText(options.precision) + " voxel";
     if (const auto target = imageTargetOption(args))
         text += " (for " + std::to_string(target->width) + "x" + std::to_string(target->height) +
                 " at zoom " + args.get("max-zoom") + ")";

@@ -20,15 +20,16 @@ std::optional<ImageTarget> imageTargetOption(const ArgParser& args);
 
 /// Sets the format, chunk coding, precision and chunk sizes of `options`
 /// for `volume`. Throws ArgumentError for contradictory options (a v2
-/// option with --format v1, --precision with --for-size, --chunk with
-/// --chunk-schedule).
+/// option or a density mapping with --format v1, --precision with
+/// --for-size, --chunk with --chunk-schedule).
 void applyCloudLayoutOptions(const ArgParser& args, const VolumeInfo& volume,
                              PreprocessOptions& options);
 
-/// One line for the preprocess summary: "v1, 16-bit positions, chunks of
-/// 64K" or "v2, set-coded at 1/8 voxel (for 512x512 at zoom 1), chunks
-/// 4K..64K".
-std::string describeCloudLayout(const ArgParser& args, const PreprocessOptions& options);
+/// One line for the preprocess summary of a cloud of `formatVersion`: "v1,
+/// 16-bit positions, chunks of 64K" or "v2, set-coded at 1/8 voxel (for
+/// 512x512 at zoom 1), chunks 4K..64K" (v3 where a density mapping needs it).
+std::string describeCloudLayout(const ArgParser& args, const PreprocessOptions& options,
+                                int formatVersion);
 
 /// A precision as people write it: "1/8", "1", "4".
 std::string precisionText(double precision);

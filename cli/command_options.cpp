@@ -36,11 +36,62 @@ void addVolumeOptions(ArgParser& args) {
     args.flag("big-endian", "raw samples are big-endian");
     args.option("header-bytes", "N", "bytes to skip before the samples of a raw volume", "0");
     args.flag("clamp-negative", "map negative samples to 0 instead of refusing the volume");
+    addDensityOptions(args);
+}
+
+void addDensityOptions(ArgParser& args, const std::string& windowOption) {
+    std::string presets;
+    for (const WindowPreset& p : windowPresets())
+        presets += std::string(presets.empty() ? "" : ", ") + p.name + " " + formatNumber(p.low()) +
+                   ".." + formatNumber(p.high());
+    args.options({
+        {"rescale", "SLOPE,INTERCEPT",
+         "values from stored samples: SLOPE * stored + INTERCEPT (after the file's own rescale, "
+         "which DICOM and NIfTI files carry)"},
+        {"density", "hu|values",
+         "hu: the values are Hounsfield units, mapped to linear attenuation mu = mu_water (1 + "
+         "HU/1000), 0 at and below --hu-floor (plastimatch drr's mapping)",
+         "values"},
+        {"mu-water", "MU", "with --density hu: the attenuation of water, per mm",
+         formatNumber(kMuWater)},
+        {"hu-floor", "HU", "with --density hu: Hounsfield units at and below which mu is 0",
+         formatNumber(kHuFloor)},
+        {windowOption, "LOW,HIGH|PRESET",
+         "density 0 at and below LOW, a ramp to 1 at HIGH, 1 above; CT presets (HU): " + presets},
+        {"tf", "FILE.json",
+         "a piecewise-linear transfer function from values to densities: {\"points\": [[VALUE, "
+         "DENSITY], ...]}"},
+    });
+}
+
+DensityMapping densityOptions(const ArgParser& args, const std::string& windowOption) {
+    const int transfers = int(args.has("density") && args.get("density") != "values") +
+                          int(args.has(windowOption)) + int(args.has("tf"));
+    if (transfers > 1)
+        throw ArgumentError("give one of --density hu, --" + windowOption +
+                            " and --tf: each maps the values to densities on its own");
+    DensityMapping m;
+    if (args.has(windowOption)) m = parseWindow(args.get(windowOption), "--" + windowOption);
+    if (args.has("tf")) m = readTransferFunction(args.get("tf"));
+    m.transfer = args.has(windowOption) || args.has("tf")
+                     ? m.transfer
+                     : parseDensityName(args.get("density"), "--density");
+    const bool hu = m.transfer == DensityTransfer::Hounsfield;
+    if (!hu && (args.has("mu-water") || args.has("hu-floor")))
+        throw ArgumentError("--mu-water and --hu-floor are parameters of --density hu");
+    if (hu) {
+        m.muWater = parseNumber(args.get("mu-water"), "--mu-water");
+        m.huFloor = parseNumber(args.get("hu-floor"), "--hu-floor");
+    }
+    if (args.has("rescale")) m.rescale = parseRescale(args.get("rescale"), "--rescale");
+    if (const std::string why = m.problem(); !why.empty()) throw ArgumentError(why);
+    return m;
 }
 
 VolumeOpenOptions volumeOptions(const ArgParser& args) {
     VolumeOpenOptions options;
     options.clampNegative = args.has("clamp-negative");
+    options.density = densityOptions(args);
     if (!args.has("dims") && !args.has("type")) return options;
     if (!args.has("dims") || !args.has("type"))
         throw ArgumentError("a raw volume needs both --dims NXxNYxNZ and --type TYPE");

@@ -13,9 +13,18 @@
 
 namespace mcvr {
 
-/// --dims, --type, --spacing, --big-endian, --header-bytes, --clamp-negative.
+/// --dims, --type, --spacing, --big-endian, --header-bytes, --clamp-negative
+/// and the density options.
 void addVolumeOptions(ArgParser& args);
 VolumeOpenOptions volumeOptions(const ArgParser& args);
+
+/// --rescale, --density, --mu-water, --hu-floor, --window, --tf: how a
+/// volume's values become densities. `windowOption` names the window
+/// option where "window" means something else (the client's display).
+void addDensityOptions(ArgParser& args, const std::string& windowOption = "window");
+/// The mapping those options give (the identity when none is given).
+/// Throws ArgumentError for a bad value or two transfers at once.
+DensityMapping densityOptions(const ArgParser& args, const std::string& windowOption = "window");
 
 /// --method, --kernel, --seed: what names a cloud besides its volume and size.
 void addMethodOptions(ArgParser& args);

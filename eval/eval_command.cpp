@@ -150,8 +150,15 @@ void writeCsv(const fs::path& path, const std::vector<Row>& rows) {
 /// Runs the methods one after the other and collects their rows.
 class Evaluation {
   public:
-    Evaluation(const Settings& settings, InMemoryVolume& volume, std::vector<EvalView> views)
-        : s_(settings), volume_(volume), views_(std::move(views)), bar_("eval") {
+    /// `hounsfield`: the Hounsfield units behind `volume` where plastimatch
+    /// maps them itself (plastimatchMapsHu), for the peer.
+    Evaluation(const Settings& settings, InMemoryVolume& volume, std::vector<EvalView> views,
+               const InMemoryVolume* hounsfield)
+        : s_(settings),
+          volume_(volume),
+          hounsfield_(hounsfield),
+          views_(std::move(views)),
+          bar_("eval") {
         for (const std::string& m : s_.methods) total_ += rowsPerView(m) * int(views_.size());
     }
 
@@ -361,7 +368,8 @@ class Evaluation {
             return;
         }
         std::optional<PlastimatchPeer> peer;
-        const double seconds = secondsOf([&] { peer.emplace(volume_, s_.out / "plastimatch"); });
+        const double seconds =
+            secondsOf([&] { peer.emplace(volume_, s_.out / "plastimatch", hounsfield_); });
         for (const char* algorithm : {"exact", "uniform"})
             for (const EvalView& view : views_) {
                 std::vector<double> image;
@@ -370,17 +378,28 @@ class Evaluation {
                 row.renderSeconds =
                     medianSeconds(s_.repeat, [&] { image = peer->render(view.camera, algorithm); });
                 row.note = "wall time of the process; includes reading the volume file";
+                if (hounsfield_) row.note += "; HU mapped by plastimatch (-P preprocess)";
                 add(std::move(row), view, image);
             }
     }
 
     const Settings& s_;
     InMemoryVolume& volume_;
+    const InMemoryVolume* hounsfield_;
     std::vector<EvalView> views_;
     std::vector<Row> rows_;
     ProgressBar bar_;
     int total_ = 0;
 };
+
+// The Hounsfield units behind a volume mapped by --density hu: its values
+// after the mapping's rescale.
+std::unique_ptr<InMemoryVolume> hounsfieldUnits(const VolumeInfo& info, std::vector<float> values) {
+    for (float& v : values) v = float(info.density.rescale.apply(double(v)));
+    VolumeInfo plain = info;
+    plain.density = {};
+    return std::make_unique<InMemoryVolume>(plain, std::move(values));
+}
 
 std::set<std::string> parseMethods(const std::string& text) {
     std::set<std::string> methods;
@@ -588,15 +607,21 @@ int runEval(int argc, char** argv) {
     const Settings settings = parseSettings(args);
     fs::create_directories(settings.out);
     auto file = openVolume(args.positionalValue(0), volumeOptions(args));
-    auto volume = readAll(*file);
+    const bool peerMapsHu =
+        settings.methods.count("plastimatch") && plastimatchMapsHu(file->info().density);
+    std::vector<float> values;
+    auto volume = readAll(*file, peerMapsHu ? &values : nullptr);
     file.reset();
+    const auto hounsfield =
+        peerMapsHu ? hounsfieldUnits(volume->info(), std::move(values)) : nullptr;
     std::printf("volume       %s %lldx%lldx%lld, %s, %d threads\n", volume->info().name.c_str(),
                 (long long)volume->info().dims[0], (long long)volume->info().dims[1],
                 (long long)volume->info().dims[2], toString(settings.size).c_str(), workerCount());
 
     Evaluation evaluation(settings, *volume,
                           makeViews(settings, *volume, parseViews(args.get("views")),
-                                    !args.has("no-reference-check")));
+                                    !args.has("no-reference-check")),
+                          hounsfield.get());
     evaluation.run();
     writeCsv(settings.out / "results.csv", evaluation.rows());
     printSummary(evaluation.rows());

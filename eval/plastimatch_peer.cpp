@@ -34,8 +34,14 @@ bool PlastimatchPeer::available() {
     return std::system("command -v plastimatch >/dev/null 2>&1") == 0;
 }
 
-PlastimatchPeer::PlastimatchPeer(const InMemoryVolume& volume, std::filesystem::path workDir)
-    : dir_(std::move(workDir)), volumePath_(dir_ / "volume.mha") {
+bool plastimatchMapsHu(const DensityMapping& m) {
+    return m.transfer == DensityTransfer::Hounsfield && m.muWater == kMuWater &&
+           m.huFloor == kHuFloor;
+}
+
+PlastimatchPeer::PlastimatchPeer(const InMemoryVolume& volume, std::filesystem::path workDir,
+                                 const InMemoryVolume* hounsfield)
+    : dir_(std::move(workDir)), volumePath_(dir_ / "volume.mha"), convertsHu_(hounsfield) {
     std::filesystem::create_directories(dir_);
     const VolumeInfo& info = volume.info();
     const glm::dvec3 first = info.indexToWorld(glm::dvec3(0.0));
@@ -45,11 +51,11 @@ PlastimatchPeer::PlastimatchPeer(const InMemoryVolume& volume, std::filesystem::
         << "Offset = " << vector3(first) << "\nElementSpacing = " << vector3(info.spacing)
         << "\nDimSize = " << info.dims[0] << ' ' << info.dims[1] << ' ' << info.dims[2]
         << "\nElementType = MET_FLOAT\nElementDataFile = LOCAL\n";
-    const auto samples = volume.samples();
-    out.write(reinterpret_cast<const char*>(samples.data()),
-              std::streamsize(samples.size() * sizeof(float)));
+    const auto written = hounsfield ? hounsfield->samples() : volume.samples();
+    out.write(reinterpret_cast<const char*>(written.data()),
+              std::streamsize(written.size() * sizeof(float)));
     if (!out) throw Error("cannot write " + volumePath_.string() + " for plastimatch");
-    for (float f : samples) mass_ += f;
+    for (float f : volume.samples()) mass_ += f;
     mass_ *= info.spacing.x * info.spacing.y * info.spacing.z;
 }
 
@@ -68,10 +74,11 @@ std::vector<double> PlastimatchPeer::render(const Camera& camera,
     const std::filesystem::path log = dir_ / "plastimatch.log";
     std::ostringstream cmd;
     cmd.precision(17);
-    cmd << "plastimatch drr -i " << quoted(algorithm) << " -t raw -P none"
-        << " -r " << quoted(std::to_string(size.height) + " " + std::to_string(size.width))
-        << " --sad " << kSourceAxis << " --sid " << kSourceImage << " -z '"
-        << size.height * p * magnification << ' ' << size.width * p * magnification << "'"
+    cmd << "plastimatch drr -i " << quoted(algorithm) << " -t raw -P "
+        << (convertsHu_ ? "preprocess" : "none") << " -r "
+        << quoted(std::to_string(size.height) + " " + std::to_string(size.width)) << " --sad "
+        << kSourceAxis << " --sid " << kSourceImage << " -z '" << size.height * p * magnification
+        << ' ' << size.width * p * magnification << "'"
         << " --nrm " << quoted(vector3(-camera.forward())) << " --vup "
         << quoted(vector3(camera.up())) << " -O " << quoted(prefix.string()) << ' '
         << quoted(volumePath_.string()) << " >" << quoted(log.string()) << " 2>&1";

@@ -50,16 +50,22 @@ std::span<const float> readSlices(SlabSource& source, int64_t slices,
     return std::span<const float>(buffer).first(size_t(got * sliceVoxels));
 }
 
-std::unique_ptr<InMemoryVolume> readAll(SlabSource& source) {
+std::unique_ptr<InMemoryVolume> readAll(SlabSource& source, std::vector<float>* values) {
     const VolumeInfo& info = source.info();
     std::vector<float> samples(static_cast<size_t>(info.voxelCount()));
+    if (values) values->resize(samples.size());
     source.rewind();
     int64_t done = 0;
     while (done < info.dims[2]) {
-        const int64_t got = source.read(
-            info.dims[2] - done,
-            std::span<float>(samples).subspan(static_cast<size_t>(done * info.sliceVoxels())));
+        const size_t first = static_cast<size_t>(done * info.sliceVoxels());
+        const int64_t got =
+            source.read(info.dims[2] - done, std::span<float>(samples).subspan(first));
         if (got == 0) break;
+        if (values) {
+            const auto behind = source.valuesBehind(std::span<const float>(samples).subspan(
+                first, static_cast<size_t>(got * info.sliceVoxels())));
+            std::copy(behind.begin(), behind.end(), values->begin() + std::ptrdiff_t(first));
+        }
         done += got;
     }
     if (done != info.dims[2])

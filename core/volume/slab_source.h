@@ -84,7 +84,8 @@ std::span<const float> readSlices(SlabSource& source, int64_t slices,
                                   UninitializedVector<float>& buffer);
 
 /// Reads every slice of `source` into memory (from its current position to
-/// the end, after a rewind).
-std::unique_ptr<InMemoryVolume> readAll(SlabSource& source);
+/// the end, after a rewind); with `values`, also the values behind the
+/// densities (SlabSource::valuesBehind), which differ for a mapped volume.
+std::unique_ptr<InMemoryVolume> readAll(SlabSource& source, std::vector<float>* values = nullptr);
 
 }  // namespace mcvr

@@ -62,6 +62,15 @@ void printBytesPerSample(const std::vector<ChunkSize>& chunks) {
     }
 }
 
+// The file's own rescale and the density mapping, where there are any.
+void printMapping(const VolumeInfo& v) {
+    if (!v.rescale.isIdentity())
+        std::printf("rescale      value = %s * stored + %s (the file's own)\n",
+                    formatNumber(v.rescale.slope).c_str(),
+                    formatNumber(v.rescale.intercept).c_str());
+    if (!v.density.isIdentity()) std::printf("density      %s\n", v.density.describe().c_str());
+}
+
 int cloudInfo(const std::string& path) {
     CloudReader reader{std::filesystem::path(path)};
     const CloudHeader& h = reader.header();
@@ -71,6 +80,7 @@ int cloudInfo(const std::string& path) {
     std::printf("volume       %s, %lldx%lldx%lld, spacing %g %g %g, hash %s\n", v.name.c_str(),
                 (long long)v.dims[0], (long long)v.dims[1], (long long)v.dims[2], v.spacing.x,
                 v.spacing.y, v.spacing.z, h.volumeHash.c_str());
+    printMapping(v);
     std::printf("sampling     %s, %s kernel, seed %llu, sampler revision %u%s\n",
                 methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
                 (unsigned long long)h.seed, h.samplerRevision,
@@ -108,13 +118,18 @@ int cloudInfo(const std::string& path) {
 int volumeInfo(const std::string& path, const VolumeOpenOptions& options) {
     auto volume = openVolume(path, options);
     const VolumeInfo& v = volume->info();
-    const VolumeStats stats = scanVolume(*volume);
+    VolumeStats values;
+    const VolumeStats stats = scanVolume(*volume, &values);
     std::printf("volume       %s\n", v.path.c_str());
     std::printf("name         %s\n", v.name.c_str());
     std::printf("dims         %lld %lld %lld (%lld voxels)\n", (long long)v.dims[0],
                 (long long)v.dims[1], (long long)v.dims[2], (long long)v.voxelCount());
     std::printf("spacing      %g %g %g\n", v.spacing.x, v.spacing.y, v.spacing.z);
     std::printf("type         %s\n", scalarName(v.type).c_str());
+    printMapping(v);
+    if (!v.density.isIdentity())
+        std::printf("values       %g .. %g, mean %.3f\n", double(values.min), double(values.max),
+                    values.sum / double(v.voxelCount()));
     std::printf("range        %g .. %g, mean %.3f, %lld non-zero voxels (%.1f %%)\n",
                 double(stats.min), double(stats.max), stats.sum / double(v.voxelCount()),
                 (long long)stats.nonZero, 100.0 * double(stats.nonZero) / double(v.voxelCount()));

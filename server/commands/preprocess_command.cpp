@@ -95,7 +95,7 @@ int runPreprocess(int argc, char** argv) {
                 (unsigned long long)h.seed);
     if (!samples.reason.empty()) std::printf("             %s\n", samples.reason.c_str());
     std::printf("sampling     %.3f s\n", sampleSeconds);
-    std::printf("format       %s\n", describeCloudLayout(args, options).c_str());
+    std::printf("format       %s\n", describeCloudLayout(args, options, h.formatVersion).c_str());
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
                 double(bytes) / double(h.sampleCount));
     std::printf("id           %s\n", h.contentHash().c_str());

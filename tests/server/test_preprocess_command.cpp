@@ -1,8 +1,10 @@
 // `mcvr-server preprocess` writes format v2 unless told --format v1: set-coded
 // chunks at a quarter of a voxel, 4K samples first and doubling up to the
 // --chunk size, byte for byte what `--format v2` writes; v2's own options are
-// refused beside --format v1.
+// refused beside --format v1. A density mapping gives a v3 cloud that names
+// it, which `info` prints.
 
+#include <cmath>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -73,6 +75,74 @@ TEST_F(PreprocessCommand, RefusesTheOptionsOfVersionTwoBesideVersionOne) {
     }
     const test::ProgramRun help = test::runProgram(MCVR_SERVER_EXE, "preprocess --help");
     EXPECT_NE(help.output.find("(default v2)"), std::string::npos) << help.output;
+}
+
+// A small CT in Hounsfield units: air around a water cylinder with a bone
+// core.
+fs::path writeHounsfieldVolume(const fs::path& dir) {
+    std::vector<double> hu;
+    for (int k = 0; k < 8; ++k)
+        for (int j = 0; j < 16; ++j)
+            for (int i = 0; i < 16; ++i) {
+                const double r = std::hypot(i - 7.5, j - 7.5);
+                hu.push_back(r < 3 ? 1200.0 : r < 7 ? 0.0 + 10 * k : -1000.0);
+            }
+    const fs::path path = dir / "ct.nrrd";
+    test::writeFile(path,
+                    "NRRD0004\ntype: int16\ndimension: 3\nsizes: 16 16 8\nspacings: 1 1 2\n"
+                    "endian: little\nencoding: raw\n\n" +
+                        test::encodeSamples(hu, ScalarType::Int16));
+    return path;
+}
+
+TEST_F(PreprocessCommand, ADensityMappingIsPartOfTheCloud) {
+    const fs::path ct = writeHounsfieldVolume(dir_.path());
+    const auto cloudOf = [&](const std::string& name, const std::string& options) {
+        const fs::path out = dir_ / name;
+        const test::ProgramRun run = test::runProgram(
+            MCVR_SERVER_EXE,
+            "preprocess '" + ct.string() + "' --samples 16K -o '" + out.string() + "' " + options);
+        EXPECT_EQ(run.exitCode, 0) << run.output;
+        output_ = run.output;
+        return CloudReader(out).header();
+    };
+    const CloudHeader hu = cloudOf("hu.mcpc", "--density hu");
+    EXPECT_NE(output_.find("format       v3, set-coded"), std::string::npos) << output_;
+    EXPECT_EQ(hu.formatVersion, 3);
+    EXPECT_EQ(hu.volume.density.transfer, DensityTransfer::Hounsfield);
+    EXPECT_EQ(hu.volume.density.muWater, 0.022);
+    const CloudHeader bone = cloudOf("bone.mcpc", "--window bone");
+    EXPECT_EQ(bone.volume.density.label, "bone");
+    EXPECT_EQ(bone.volumeHash, hu.volumeHash);  // the hash is of the values
+    EXPECT_NE(bone.contentHash(), hu.contentHash());
+
+    const test::ProgramRun info =
+        test::runProgram(MCVR_SERVER_EXE, "info '" + (dir_ / "bone.mcpc").string() + "'");
+    EXPECT_NE(info.output.find("density      window -500 .. 1300 (bone)"), std::string::npos)
+        << info.output;
+    const test::ProgramRun volume = test::runProgram(
+        MCVR_SERVER_EXE, "info '" + ct.string() + "' --density hu --mu-water 0.02");
+    EXPECT_NE(volume.output.find("density      hu: mu = 0.02/mm"), std::string::npos)
+        << volume.output;
+    EXPECT_NE(volume.output.find("values       -1000 .. 1200"), std::string::npos) << volume.output;
+    EXPECT_NE(volume.output.find("range        0 .. 0.044"), std::string::npos) << volume.output;
+}
+
+TEST_F(PreprocessCommand, RefusesWhatADensityMappingCannotDo) {
+    const fs::path ct = writeHounsfieldVolume(dir_.path());
+    const auto refused = [&](const std::string& options, const std::string& why) {
+        const test::ProgramRun run = test::runProgram(
+            MCVR_SERVER_EXE, "preprocess '" + ct.string() + "' --samples 16K -o '" +
+                                 (dir_ / "x.mcpc").string() + "' " + options);
+        EXPECT_NE(run.exitCode, 0) << options;
+        EXPECT_NE(run.output.find(why), std::string::npos) << options << ": " << run.output;
+        EXPECT_FALSE(fs::exists(dir_ / "x.mcpc")) << options;
+    };
+    refused("", "--density hu");
+    refused("--window bone --format v1", "format v1 cannot hold");
+    refused("--window bone --density hu", "give one of");
+    refused("--window 3000,4000", "maps every sample to 0");
+    refused("--mu-water 0.02", "parameters of --density hu");
 }
 
 }  // namespace

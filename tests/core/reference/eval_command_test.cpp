@@ -97,6 +97,63 @@ TEST_F(EvalCommand, WritesTheStatedColumnsAndRows) {
     }
 }
 
+// The phantom of writeVolume in Hounsfield units (air, water and bone) as
+// int16, and the attenuation plastimatch's mapping gives it as float.
+std::pair<fs::path, fs::path> writeHounsfieldPhantom(const fs::path& dir) {
+    std::vector<int16_t> hu;
+    std::vector<float> mu;
+    for (int k = 0; k < 12; ++k)
+        for (int j = 0; j < 16; ++j)
+            for (int i = 0; i < 20; ++i) {
+                const double r = std::hypot((i - 9.5) / 8.0, (j - 7.0) / 6.0, (k - 6.0) / 5.0);
+                hu.push_back(int16_t(r < 0.6 ? 900 + 20 * k : r < 1.0 ? 40 - 5 * i : -1000));
+                mu.push_back(hu.back() <= -800 ? 0.0f : float(0.022 * (1.0 + hu.back() / 1000.0)));
+            }
+    const auto write = [&](const char* name, const char* type, const void* data, size_t bytes) {
+        std::ofstream(dir / name, std::ios::binary)
+            << "NRRD0004\ntype: " << type << "\ndimension: 3\nsizes: 20 16 12\nspacings: 1 1.2 "
+            << "0.9\nendian: little\nencoding: raw\n\n"
+            << std::string(static_cast<const char*>(data), bytes);
+        return dir / name;
+    };
+    return {write("hu.nrrd", "int16", hu.data(), hu.size() * 2),
+            write("mu.nrrd", "float", mu.data(), mu.size() * 4)};
+}
+
+// --density hu hands plastimatch the Hounsfield units to map itself: its
+// images equal those of the attenuation given as densities, and so do ours.
+TEST_F(EvalCommand, DensityHuAgreesWithPlastimatchsOwnMapping) {
+    if (!PlastimatchPeer::available()) GTEST_SKIP() << "plastimatch is not on PATH";
+    const auto [hu, mu] = writeHounsfieldPhantom(dir_);
+    const auto evaluate = [&](const fs::path& volume, const std::string& out,
+                              std::vector<std::string> extra) {
+        std::vector<std::string> args = {
+            volume.string(), "--out",     (dir_ / out).string(), "--size",   "24x24", "--samples",
+            "256K",          "--methods", "mc,plastimatch",      "--repeat", "1",     "--no-plot"};
+        args.insert(args.end(), extra.begin(), extra.end());
+        EXPECT_EQ(run(args), 0);
+        std::map<std::string, std::map<std::string, std::string>> rows;
+        for (const auto& row : readCsv(dir_ / out / "results.csv").rows)
+            rows[row.at("method") + " " + row.at("parameter") + " " + row.at("view")] = row;
+        return rows;
+    };
+    const auto mapped = evaluate(hu, "hu", {"--density", "hu"});
+    const auto given = evaluate(mu, "mu", {});
+    ASSERT_EQ(mapped.size(), 2u * 3u);  // mc, plastimatch exact and uniform, two views
+    for (const auto& [key, row] : mapped) {
+        SCOPED_TRACE(key);
+        const auto& other = given.at(key);
+        const double a = std::stod(row.at("rms_gray")), b = std::stod(other.at("rms_gray"));
+        if (row.at("method") == "mc") {
+            EXPECT_EQ(a, b);  // the same densities, the same samples
+            continue;
+        }
+        EXPECT_NE(row.at("note").find("-P preprocess"), std::string::npos) << row.at("note");
+        EXPECT_EQ(other.at("note").find("-P preprocess"), std::string::npos);
+        EXPECT_NEAR(a, b, 1e-3 * b + 1e-4);
+    }
+}
+
 TEST_F(EvalCommand, RejectsUnknownMethodsAndMissingOutput) {
     const fs::path volume = writeVolume(dir_);
     EXPECT_THROW(run({volume.string(), "--out", (dir_ / "o").string(), "--methods", "mc,magic"}),
