@@ -8,6 +8,7 @@ target_sources(mcvr_core PRIVATE
   inflate_stream.cpp
   mapped_volume.cpp
   metaimage_reader.cpp
+  nifti_reader.cpp
   nrrd_reader.cpp
   open_volume.cpp
   raw_reader.cpp

@@ -5,6 +5,7 @@
 #include "core/util/error.h"
 #include "core/volume/mapped_volume.h"
 #include "core/volume/metaimage_reader.h"
+#include "core/volume/nifti_reader.h"
 #include "core/volume/nrrd_reader.h"
 #include "core/volume/volume_name.h"
 
@@ -31,14 +32,15 @@ std::unique_ptr<SlabSource> openFile(const std::filesystem::path& path,
     const std::string ext = volumeExtension(path);
     if (ext == ".nrrd" || ext == ".nhdr") return openNrrd(path, negatives);
     if (ext == ".mhd" || ext == ".mha") return openMetaImage(path, negatives);
+    if (ext == ".nii" || ext == ".nii.gz") return openNifti(path, negatives);
     if (options.raw) return openRaw(path, *options.raw, negatives);
     if (isRawExtension(ext))
         throw VolumeError(path.string() + ": headerless raw file " + path.string() +
                           " needs --dims, --type and --spacing (its sizes, sample type and "
                           "voxel spacing)");
     throw VolumeError(path.string() + ": unknown volume format '" + ext +
-                      "': expected .nrrd, .nhdr, .mhd, .mha, or a headerless .raw, .raw.gz, "
-                      ".gz or .bin file with --dims, --type and --spacing");
+                      "': expected .nrrd, .nhdr, .mhd, .mha, .nii, .nii.gz, or a headerless .raw, "
+                      ".raw.gz, .gz or .bin file with --dims, --type and --spacing");
 }
 
 }  // namespace

@@ -11,8 +11,8 @@ namespace mcvr {
 std::string volumeName(const std::filesystem::path& path);
 
 /// The lower-case volume extension of `path`: ".nrrd", ".nhdr", ".mhd",
-/// ".mha", ".raw", ".bin", ".raw.gz", ".bin.gz", ".gz", or whatever the last
-/// extension is for other files.
+/// ".mha", ".nii", ".nii.gz", ".raw", ".bin", ".raw.gz", ".bin.gz", ".gz", or
+/// whatever the last extension is for other files.
 std::string volumeExtension(const std::filesystem::path& path);
 
 }  // namespace mcvr

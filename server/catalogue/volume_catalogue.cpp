@@ -5,6 +5,7 @@
 
 #include "core/util/error.h"
 #include "core/volume/metaimage_reader.h"
+#include "core/volume/nifti_reader.h"
 #include "core/volume/nrrd_reader.h"
 #include "core/volume/volume_name.h"
 
@@ -16,13 +17,15 @@ namespace {
 // Headerless raw files are not offered: they do not say their own layout.
 bool isVolumeHeader(const fs::path& path) {
     const std::string ext = volumeExtension(path);
-    return ext == ".nrrd" || ext == ".nhdr" || ext == ".mhd" || ext == ".mha";
+    return ext == ".nrrd" || ext == ".nhdr" || ext == ".mhd" || ext == ".mha" || ext == ".nii" ||
+           ext == ".nii.gz";
 }
 
 DataLayout parseHeader(const fs::path& path) {
+    const std::string ext = volumeExtension(path);
+    if (ext == ".nii" || ext == ".nii.gz") return readNiftiLayout(path);
     std::ifstream in(path, std::ios::binary);
     if (!in) throw VolumeError(path.string() + ": cannot open the header");
-    const std::string ext = volumeExtension(path);
     if (ext == ".nrrd" || ext == ".nhdr") return parseNrrdHeader(in, path);
     return parseMetaImageHeader(in, path);
 }

@@ -1,6 +1,7 @@
 // The server's small parts on their own: request targets and what they
 // refuse, Range headers, If-None-Match, the cloud identity (which must equal
-// the header preprocess() writes), the lock file, names and metrics.
+// the header preprocess() writes), the lock file, names, the catalogue's
+// NIfTI files and metrics.
 
 #include <set>
 
@@ -18,6 +19,7 @@
 #include "server/net/byte_range.h"
 #include "server/net/json_error.h"
 #include "server/net/request_target.h"
+#include "tests/core/volume/nifti_test_file.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/test_volumes.h"
 
@@ -190,6 +192,27 @@ TEST(VolumeCatalogue, SafeNames) {
     for (const char* bad : {"", ".hidden", "..", "a/b", "a b", "a\\b", "é", "a%2Fb"})
         EXPECT_FALSE(VolumeCatalogue::isSafeName(bad)) << bad;
     EXPECT_FALSE(VolumeCatalogue::isSafeName(std::string(129, 'a')));
+}
+
+TEST(VolumeCatalogue, OffersNiftiFiles) {
+    test::TempDir dir;
+    const std::string samples(size_t(test::kNx * test::kNy * test::kNz * 2), '\1');
+    test::NiftiFile nifti;
+    nifti.write(dir, "head.nii.gz", samples);
+    nifti.version = 2;
+    nifti.write(dir, "knee.nii", samples);
+    nifti.dim = {4, test::kNx, test::kNy, test::kNz, 2};
+    nifti.write(dir, "series.nii", samples + samples);
+    VolumeCatalogue catalogue(dir.path());
+    const std::vector<CatalogueVolume> volumes = catalogue.list();
+    ASSERT_EQ(volumes.size(), 2u);
+    EXPECT_EQ(volumes[0].name, "head");
+    EXPECT_EQ(volumes[1].name, "knee");
+    EXPECT_EQ(volumes[1].info.dims, (std::array<int64_t, 3>{test::kNx, test::kNy, test::kNz}));
+    EXPECT_EQ(volumes[1].files.size(), 1u);
+    const auto skipped = catalogue.skipped();
+    ASSERT_EQ(skipped.size(), 1u);
+    EXPECT_NE(skipped.begin()->second.find("dim[4]"), std::string::npos) << skipped.begin()->second;
 }
 
 TEST(ServerMetrics, PrometheusTextWithCumulativeHistogram) {

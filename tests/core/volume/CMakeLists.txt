@@ -5,6 +5,7 @@ mcvr_add_test(test_volume
     test_inflate_stream.cpp
     test_mapped_volume.cpp
     test_metaimage_reader.cpp
+    test_nifti_reader.cpp
     test_nrrd_reader.cpp
     test_raw_reader.cpp
     test_shared_volumes.cpp
