@@ -9,8 +9,8 @@ namespace mcvr {
 
 GradientMagnitudeVolume::GradientMagnitudeVolume(SlabSource& density)
     : info_(density.info()), window_(density), hasher_(VolumeHasher::forVolume(info_)) {
-    window_.onRead = [this](std::span<const float> samples) {
-        hasher_.update(samples);
+    window_.onRead = [this, &density](std::span<const float> samples) {
+        hasher_.update(density.valuesBehind(samples));
         if (window_.slicesRead() == info_.dims[2]) densityHash_ = hasher_.hex();
     };
 }

@@ -231,7 +231,10 @@ void addNormals(PointCloud& cloud, SlabSource& density, const NormalPassOptions&
 
     SliceWindow window(density);
     VolumeHasher hasher = VolumeHasher::forVolume(density.info());
-    window.onRead = [&](std::span<const float> samples) { hasher.update(samples); };
+    // The volume hash is of the values behind a mapped volume's densities.
+    window.onRead = [&](std::span<const float> samples) {
+        hasher.update(density.valuesBehind(samples));
+    };
     const uint64_t n = cloud.size();
     const uint64_t batch = std::clamp<uint64_t>(options.batchSamples, 1, 0xFFFFFFFFu);
     for (uint64_t first = 0; first < n; first += batch) {
