@@ -35,6 +35,8 @@ struct CloudCache::Job {
     std::string volumeHash;
     /// The slice masses of the pass that hashed the volume, when this job
     /// made it: the build then skips its own first pass over the volume.
+    /// They are the masses of the samples openVolume() gives; a build that
+    /// maps them (a density mapping) needs masses of its own.
     std::optional<SliceMasses> scan;
     std::string hash;
     State state = State::Building;
