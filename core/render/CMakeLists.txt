@@ -5,6 +5,7 @@ target_sources(mcvr_core PRIVATE
   camera.cpp
   image_metrics.cpp
   image_quantization.cpp
+  pixel_indices.cpp
   pixel_map.cpp
   view_budget.cpp)
 target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

@@ -15,6 +15,8 @@
 
 namespace mcvr {
 
+class PixelIndexer;
+
 /// Progressive counts: add() takes any further block of samples, and the
 /// result depends only on the multiset of samples added, never on how they
 /// were split into blocks or over threads.
@@ -53,7 +55,7 @@ class Accumulator {
 
     ImageSize size() const { return size_; }
     /// W*H counts, row 0 at the top, x fastest.
-    std::span<const uint32_t> counts() const { return counts_; }
+    std::span<const uint32_t> counts() const { return {counts_.data(), counts_.size() - 1}; }
     /// M: all samples added, including those outside the image.
     uint64_t total() const { return total_; }
     /// True once some pixel saturated at kMaxCount (its count is then a lower bound).
@@ -69,19 +71,20 @@ class Accumulator {
   private:
     void addPiece(const CloudHeader& header, const PositionBlock& block, const Camera& camera);
     void addChunkGroup(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
-                       const PixelMap& map);
+                       const PixelIndexer& indexer);
     uint32_t* workerCounts(int worker, bool direct);
     void mergeWorkers(bool direct);
     void discardWorkers();
 
     ImageSize size_;
+    // W*H counts and one more, where samples outside the image are counted
+    // (PixelIndexer::outside()) and then ignored.
     std::vector<uint32_t> counts_;
     uint64_t total_ = 0;
     bool overflowed_ = false;
-    // Per-worker count images, kept zero between calls so large adds need
-    // no allocation; worker 0 writes counts_ directly while no pixel can overflow.
-    // Each holds one count more than the image, where addChunks counts the
-    // samples that fall outside it.
+    // Per-worker count images of W*H + 1 values, kept zero between calls so
+    // large adds need no allocation; worker 0 writes counts_ directly while
+    // no pixel can overflow.
     std::vector<std::vector<uint32_t>> scratch_;
     std::vector<char> used_;
 };

@@ -8,6 +8,7 @@ mcvr_add_test(test_render
     camera_test.cpp
     image_metrics_test.cpp
     image_quantization_test.cpp
+    pixel_indices_test.cpp
     pixel_map_test.cpp
   LABELS core render)
 mcvr_add_test(test_image_io

@@ -1,0 +1,338 @@
+#include "core/render/pixel_indices.h"
+
+#include <algorithm>
+#include <cmath>
+#include <type_traits>
+
+#include <immintrin.h>
+
+#include "core/util/cpu_features.h"
+
+namespace mcvr {
+
+namespace {
+
+/// Continuous pixel coordinates of one stored position: 6 multiply-adds
+/// (plus 3 and a divide for perspective); false when a perspective map
+/// drops the point. Every vector form below reproduces its roundings.
+template <typename Stored, bool Perspective>
+[[gnu::always_inline]] inline bool project(const PixelMap& map, const Stored* q, double& x,
+                                           double& y) {
+    const std::array<double, 12>& m = map.m;
+    const double a = q[0], b = q[1], c = q[2];
+    x = m[0] * a + m[1] * b + m[2] * c + m[3];
+    y = m[4] * a + m[5] * b + m[6] * c + m[7];
+    if constexpr (Perspective) {
+        const double z = m[8] * a + m[9] * b + m[10] * c + m[11];
+        if (!(z > map.nearDepth)) return false;
+        const double inv = 1.0 / z;
+        x *= inv;
+        y *= inv;
+    }
+    return true;
+}
+
+template <typename Stored, bool Perspective>
+void scalarIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t outside,
+                   uint32_t* index) {
+    const double w = size.width, h = size.height;
+    const int64_t stride = size.width;
+    for (int k = 0; k < n; ++k) {
+        double x, y;
+        bool inside = project<Stored, Perspective>(map, q + 3 * k, x, y);
+        inside = inside && x >= 0.0 && x < w && y >= 0.0 && y < h;
+        // Converted only when inside, where the result is in range.
+        const int64_t pixel = int64_t(inside ? y : 0.0) * stride + int64_t(inside ? x : 0.0);
+        index[k] = inside ? uint32_t(pixel) : outside;
+    }
+}
+
+/// The largest |m0 a| + |m1 b| + |m2 c| + |m3| of a row over the unorm16 cube.
+double rowMagnitude(const double* m) {
+    return 65535.0 * (std::abs(m[0]) + std::abs(m[1]) + std::abs(m[2])) + std::abs(m[3]);
+}
+
+}  // namespace
+
+// ---- AVX-512 ----------------------------------------------------------------
+
+namespace {
+
+#define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl")))
+// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
+// start from (maybe-uninitialized), which the instructions never do.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+
+constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
+
+// One row over eight samples in the order of project(), ((m0 a + m1 b) +
+// m2 c) + m3. The forms with an explicit rounding are never contracted into
+// fused multiply-adds, so every rounding is project()'s.
+MCVR_AVX512 inline __m512d rowDouble(const double* m, __m512d a, __m512d b, __m512d c) {
+    __m512d r =
+        _mm512_add_round_pd(_mm512_mul_round_pd(_mm512_set1_pd(m[0]), a, kNearest),
+                            _mm512_mul_round_pd(_mm512_set1_pd(m[1]), b, kNearest), kNearest);
+    r = _mm512_add_round_pd(r, _mm512_mul_round_pd(_mm512_set1_pd(m[2]), c, kNearest), kNearest);
+    return _mm512_add_round_pd(r, _mm512_set1_pd(m[3]), kNearest);
+}
+
+/// Eight samples' coordinates as doubles, one vector an axis.
+struct Lanes8 {
+    __m512d a, b, c;
+};
+
+MCVR_AVX512 inline __m512d wordsToDouble(__m128i words) {
+    return _mm512_cvtepi32_pd(_mm256_cvtepu16_epi32(words));
+}
+
+MCVR_AVX512 Lanes8 load8(const uint16_t* q, int lanes) {
+    alignas(64) static constexpr int16_t kColumns[32] = {
+        0, 3, 6, 9, 12, 15, 18, 21, 1, 4, 7, 10, 13, 16, 19, 22, 2, 5, 8, 11, 14, 17, 20, 23};
+    const __m512i xyz = _mm512_permutexvar_epi16(
+        _mm512_load_si512(kColumns), _mm512_maskz_loadu_epi16((1u << (3 * lanes)) - 1, q));
+    return {wordsToDouble(_mm512_castsi512_si128(xyz)),
+            wordsToDouble(_mm512_extracti32x4_epi32(xyz, 1)),
+            wordsToDouble(_mm512_extracti32x4_epi32(xyz, 2))};
+}
+
+MCVR_AVX512 inline __m512d floatColumn(__m512 lo, __m512 hi, const int32_t* order) {
+    return _mm512_cvtps_pd(
+        _mm512_castps512_ps256(_mm512_permutex2var_ps(lo, _mm512_load_si512(order), hi)));
+}
+
+MCVR_AVX512 Lanes8 load8(const float* q, int lanes) {
+    alignas(64) static constexpr int32_t kA[16] = {0, 3, 6, 9, 12, 15, 18, 21};
+    alignas(64) static constexpr int32_t kB[16] = {1, 4, 7, 10, 13, 16, 19, 22};
+    alignas(64) static constexpr int32_t kC[16] = {2, 5, 8, 11, 14, 17, 20, 23};
+    const unsigned words = 3u * unsigned(lanes);
+    const __m512 lo = _mm512_maskz_loadu_ps(__mmask16(words >= 16 ? 0xffff : (1u << words) - 1), q);
+    const __m512 hi =
+        _mm512_maskz_loadu_ps(__mmask16(words > 16 ? (1u << (words - 16)) - 1 : 0), q + 16);
+    return {floatColumn(lo, hi, kA), floatColumn(lo, hi, kB), floatColumn(lo, hi, kC)};
+}
+
+/// The double-precision form of scalarIndices for eight samples (fewer in
+/// the last group), the same roundings and so the same indices.
+template <bool Perspective, typename Stored>
+MCVR_AVX512 void doubleIndices8(const Stored* q, int lanes, const PixelMap& map, ImageSize size,
+                                uint32_t outside, uint32_t* index) {
+    const Lanes8 p = load8(q, lanes);
+    __m512d x = rowDouble(&map.m[0], p.a, p.b, p.c);
+    __m512d y = rowDouble(&map.m[4], p.a, p.b, p.c);
+    __mmask8 inside = 0xff;
+    if constexpr (Perspective) {
+        const __m512d z = rowDouble(&map.m[8], p.a, p.b, p.c);
+        inside = _mm512_cmp_pd_mask(z, _mm512_set1_pd(map.nearDepth), _CMP_GT_OQ);
+        const __m512d inv = _mm512_div_round_pd(_mm512_set1_pd(1.0), z, kNearest);
+        x = _mm512_mul_round_pd(x, inv, kNearest);
+        y = _mm512_mul_round_pd(y, inv, kNearest);
+    }
+    const __m512d zero = _mm512_setzero_pd();
+    inside &= _mm512_cmp_pd_mask(x, zero, _CMP_GE_OQ) &
+              _mm512_cmp_pd_mask(x, _mm512_set1_pd(size.width), _CMP_LT_OQ) &
+              _mm512_cmp_pd_mask(y, zero, _CMP_GE_OQ) &
+              _mm512_cmp_pd_mask(y, _mm512_set1_pd(size.height), _CMP_LT_OQ);
+    // Truncation of the coordinates inside, which are >= 0: their floor.
+    const __m256i pixel =
+        _mm256_add_epi32(_mm256_mullo_epi32(_mm512_cvttpd_epi32(y), _mm256_set1_epi32(size.width)),
+                         _mm512_cvttpd_epi32(x));
+    _mm256_mask_storeu_epi32(
+        index, __mmask8((1u << lanes) - 1),
+        _mm256_mask_blend_epi32(inside, _mm256_set1_epi32(int(outside)), pixel));
+}
+
+template <bool Perspective, typename Stored>
+MCVR_AVX512 void doubleIndices(const Stored* q, int n, const PixelMap& map, ImageSize size,
+                               uint32_t outside, uint32_t* index) {
+    for (int k = 0; k < n; k += 8)
+        doubleIndices8<Perspective>(q + 3 * k, std::min(8, n - k), map, size, outside, index + k);
+}
+
+/// Sixteen unorm16 samples' coordinates as floats (exact), one vector an axis.
+struct Lanes16 {
+    __m512 a, b, c;
+};
+
+// Word 2 i of each order is the word of sample i's coordinate among the 48
+// words of 16 samples; the odd words are zeroed, which makes 32-bit lanes.
+alignas(64) constexpr int16_t kWordsA[32] = {0,  0,  3,  0,  6,  0,  9,  0,  12, 0,  15,
+                                             0,  18, 0,  21, 0,  24, 0,  27, 0,  30, 0,
+                                             33, 0,  36, 0,  39, 0,  42, 0,  45, 0};
+alignas(64) constexpr int16_t kWordsB[32] = {1,  0,  4,  0,  7,  0,  10, 0,  13, 0,  16,
+                                             0,  19, 0,  22, 0,  25, 0,  28, 0,  31, 0,
+                                             34, 0,  37, 0,  40, 0,  43, 0,  46, 0};
+alignas(64) constexpr int16_t kWordsC[32] = {2,  0,  5,  0,  8,  0,  11, 0,  14, 0,  17,
+                                             0,  20, 0,  23, 0,  26, 0,  29, 0,  32, 0,
+                                             35, 0,  38, 0,  41, 0,  44, 0,  47, 0};
+
+MCVR_AVX512 inline __m512 wordColumn(__m512i lo, __m512i hi, const int16_t* order) {
+    constexpr __mmask32 kEven = 0x55555555u;
+    return _mm512_cvtepi32_ps(
+        _mm512_maskz_permutex2var_epi16(kEven, lo, _mm512_load_si512(order), hi));
+}
+
+MCVR_AVX512 inline Lanes16 columns16(__m512i lo, __m512i hi) {
+    return {wordColumn(lo, hi, kWordsA), wordColumn(lo, hi, kWordsB), wordColumn(lo, hi, kWordsC)};
+}
+
+MCVR_AVX512 inline Lanes16 load16(const uint16_t* q) {
+    return columns16(
+        _mm512_loadu_si512(q),
+        _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + 32))));
+}
+
+MCVR_AVX512 inline Lanes16 load16(const uint16_t* q, int lanes) {
+    const unsigned words = 3u * unsigned(lanes);
+    const __mmask32 lo = words >= 32 ? ~0u : (1u << words) - 1;
+    const __mmask16 hi = __mmask16(words > 32 ? (1u << (words - 32)) - 1 : 0);
+    return columns16(_mm512_maskz_loadu_epi16(lo, q),
+                     _mm512_castsi256_si512(_mm256_maskz_loadu_epi16(hi, q + 32)));
+}
+
+/// The rows as float vectors, and what the single-precision forms compare with.
+struct FloatRows {
+    __m512 m[12];
+    __m512 bound[3];
+    __m512i width, height, outside;
+};
+
+MCVR_AVX512 FloatRows floatRows(const std::array<float, 12>& rows,
+                                const std::array<float, 3>& bounds, ImageSize size,
+                                uint32_t outside) {
+    FloatRows r;
+    for (int i = 0; i < 12; ++i) r.m[i] = _mm512_set1_ps(rows[size_t(i)]);
+    for (int i = 0; i < 3; ++i) r.bound[i] = _mm512_set1_ps(bounds[size_t(i)]);
+    r.width = _mm512_set1_epi32(size.width);
+    r.height = _mm512_set1_epi32(size.height);
+    r.outside = _mm512_set1_epi32(int(outside));
+    return r;
+}
+
+MCVR_AVX512 inline __m512 rowFloat(const __m512* m, const Lanes16& p) {
+    return _mm512_fmadd_ps(p.c, m[2], _mm512_fmadd_ps(p.b, m[1], _mm512_fmadd_ps(p.a, m[0], m[3])));
+}
+
+/// Lanes whose coordinate lies within `bound` of an integer.
+MCVR_AVX512 inline __mmask16 nearInteger(__m512 x, __m512 bound) {
+    // reduce(x, 8): x minus x rounded to nearest, exactly.
+    return _mm512_cmp_ps_mask(_mm512_abs_ps(_mm512_reduce_ps(x, 8)), bound, _CMP_LE_OQ);
+}
+
+/// Lanes surely outside [0, side): x + bound < 0 or x - bound > side,
+/// which the float sums decide correctly (rounding keeps the sign of a sum
+/// and the order against a representable side).
+MCVR_AVX512 inline __mmask16 surelyOutside(__m512 x, __m512 bound, int side) {
+    return _mm512_cmp_ps_mask(_mm512_add_ps(x, bound), _mm512_setzero_ps(), _CMP_LT_OQ) |
+           _mm512_cmp_ps_mask(_mm512_sub_ps(x, bound), _mm512_set1_ps(float(side)), _CMP_GT_OQ);
+}
+
+/// Pixel indices of the floors ix, iy where `inside`, outside elsewhere.
+MCVR_AVX512 inline __m512i pixelOf(__m512i ix, __m512i iy, __mmask16 inside, const FloatRows& r) {
+    inside &= _mm512_cmplt_epu32_mask(ix, r.width) & _mm512_cmplt_epu32_mask(iy, r.height);
+    return _mm512_mask_blend_epi32(inside, r.outside,
+                                   _mm512_add_epi32(_mm512_mullo_epi32(iy, r.width), ix));
+}
+
+constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+
+/// Orthographic indices of up to 16 samples in single precision. Returns
+/// the lanes that need the double-precision form: within the bound of an
+/// integer on either axis, and not surely outside the image.
+MCVR_AVX512 inline __mmask16 orthoFloat16(const Lanes16& p, const FloatRows& r, ImageSize size,
+                                          __m512i& pixel) {
+    const __m512 x = rowFloat(&r.m[0], p), y = rowFloat(&r.m[4], p);
+    pixel = pixelOf(_mm512_cvt_roundps_epi32(x, kFloor), _mm512_cvt_roundps_epi32(y, kFloor),
+                    0xffff, r);
+    const __mmask16 near = nearInteger(x, r.bound[0]) | nearInteger(y, r.bound[1]);
+    if (near == 0) [[likely]]
+        return 0;
+    return near & ~surelyOutside(x, r.bound[0], size.width) &
+           ~surelyOutside(y, r.bound[1], size.height);
+}
+
+MCVR_AVX512 void orthoIndicesFloat(const uint16_t* q, int n, const PixelMap& map,
+                                   const std::array<float, 12>& rows,
+                                   const std::array<float, 3>& bounds, ImageSize size,
+                                   uint32_t outside, uint32_t* index) {
+    const FloatRows r = floatRows(rows, bounds, size, outside);
+    int k = 0;
+    for (; k + 16 <= n; k += 16) {
+        __m512i pixel;
+        const __mmask16 redo = orthoFloat16(load16(q + 3 * k), r, size, pixel);
+        _mm512_storeu_si512(index + k, pixel);
+        if (redo != 0) [[unlikely]]
+            doubleIndices<false>(q + 3 * k, 16, map, size, outside, index + k);
+    }
+    if (k < n) {
+        const int lanes = n - k;
+        __m512i pixel;
+        const __mmask16 redo = orthoFloat16(load16(q + 3 * k, lanes), r, size, pixel);
+        _mm512_mask_storeu_epi32(index + k, __mmask16((1u << lanes) - 1), pixel);
+        if ((redo & ((1u << lanes) - 1)) != 0)
+            doubleIndices<false>(q + 3 * k, lanes, map, size, outside, index + k);
+    }
+}
+
+#pragma GCC diagnostic pop
+#undef MCVR_AVX512
+
+}  // namespace
+
+// ---- PixelIndexer -----------------------------------------------------------
+
+PixelIndexer::PixelIndexer(const PixelMap& map, ImageSize size)
+    : map_(map), size_(size), outside_(uint32_t(size.pixels())) {
+    for (size_t i = 0; i < 12; ++i) rows_[i] = float(map.m[i]);
+    // A float row evaluated with fused multiply-adds rounds each coefficient
+    // and each of its three sums once, by at most 2^-24 of the row's
+    // magnitude S; the double evaluation adds six roundings of 2^-53 S. So
+    // the two differ by less than 4.01 * 2^-24 S, and 5 * 2^-24 S bounds it.
+    for (size_t r = 0; r < 3; ++r)
+        bounds_[r] = float(5.0 * std::ldexp(rowMagnitude(&map.m[4 * r]), -24));
+    single_ = hasAvx512Dq() && !map.perspective && std::max(bounds_[0], bounds_[1]) < 0.25f;
+}
+
+template <typename Stored>
+void PixelIndexer::scalar(const Stored* q, int n, uint32_t* index) const {
+    if (map_.perspective)
+        scalarIndices<Stored, true>(q, n, map_, size_, outside_, index);
+    else
+        scalarIndices<Stored, false>(q, n, map_, size_, outside_, index);
+}
+
+void PixelIndexer::projectScalar(const uint16_t* q, int n, uint32_t* index) const {
+    scalar(q, n, index);
+}
+
+void PixelIndexer::projectScalar(const float* q, int n, uint32_t* index) const {
+    scalar(q, n, index);
+}
+
+void PixelIndexer::project(const uint16_t* q, int n, uint32_t* index) const {
+    if (single_) {
+        orthoIndicesFloat(q, n, map_, rows_, bounds_, size_, outside_, index);
+        return clearUpperVectorState();
+    }
+    if (hasAvx512Dq()) {
+        if (map_.perspective)
+            doubleIndices<true>(q, n, map_, size_, outside_, index);
+        else
+            doubleIndices<false>(q, n, map_, size_, outside_, index);
+        return clearUpperVectorState();
+    }
+    scalar(q, n, index);
+}
+
+void PixelIndexer::project(const float* q, int n, uint32_t* index) const {
+    if (hasAvx512Dq()) {
+        if (map_.perspective)
+            doubleIndices<true>(q, n, map_, size_, outside_, index);
+        else
+            doubleIndices<false>(q, n, map_, size_, outside_, index);
+        return clearUpperVectorState();
+    }
+    scalar(q, n, index);
+}
+
+}  // namespace mcvr

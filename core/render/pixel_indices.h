@@ -1,0 +1,69 @@
+#pragma once
+// Pixel indices of blocks of stored positions: the projection every scatter
+// loop shares (X-ray counts, weighted sums, set-coded chunks decoded into an
+// image), so that all of them put every sample in the same pixel, the one
+// PixelMap's double arithmetic gives.
+
+#include <array>
+#include <cstdint>
+
+#include "core/render/camera.h"
+#include "core/render/pixel_map.h"
+
+namespace mcvr {
+
+/// Samples a scatter loop projects at a time: their indices (2 KiB) and
+/// positions stay in the first-level cache until they are counted.
+inline constexpr int kPixelBlock = 512;
+
+/// Projects stored positions to pixel indices y W + x, where (x, y) are the
+/// floors of the continuous coordinates that PixelMap's rows give in double
+/// precision, evaluated term by term in the order m0 a + m1 b + m2 c + m3
+/// (then divided by the third row for perspective). A sample outside the
+/// image, or dropped by perspective, gets outside() = W H, so that a count
+/// image with one extra slot needs no branch.
+///
+/// With AVX-512 (F, BW, DQ, VL) unorm16 positions are projected sixteen at a
+/// time in single precision with fused multiply-adds. The float result is
+/// within a bound E of the double one (a few float roundings of the largest
+/// terms, see pixel_indices.cpp), so where it lies farther than E from every
+/// integer both have the same floor. The rare groups with a coordinate
+/// within E of an integer, which could fall into a neighbouring pixel, are
+/// projected again in double precision the scalar way. Every index is thus
+/// the scalar loop's, bit for bit.
+class PixelIndexer {
+  public:
+    /// `map` for images of `size` (1 .. kMaxImageSide a side).
+    PixelIndexer(const PixelMap& map, ImageSize size);
+
+    uint32_t outside() const { return outside_; }
+    const PixelMap& map() const { return map_; }
+    ImageSize size() const { return size_; }
+
+    /// index[k] for the n samples at q (3 values each), any n >= 0.
+    void project(const uint16_t* q, int n, uint32_t* index) const;
+    void project(const float* q, int n, uint32_t* index) const;
+
+    /// The same without vector instructions: the reference every form matches.
+    void projectScalar(const uint16_t* q, int n, uint32_t* index) const;
+    void projectScalar(const float* q, int n, uint32_t* index) const;
+
+    /// Whether project() of unorm16 positions takes the single-precision
+    /// path (AVX-512 and error bounds below a quarter pixel).
+    bool singlePrecision() const { return single_; }
+
+  private:
+    template <typename Stored>
+    void scalar(const Stored* q, int n, uint32_t* index) const;
+
+    PixelMap map_;
+    ImageSize size_;
+    uint32_t outside_;
+    bool single_ = false;
+    /// The rows rounded to float, and per row the bound E on the distance
+    /// between a float and the double evaluation over the unorm16 cube.
+    std::array<float, 12> rows_{};
+    std::array<float, 3> bounds_{};
+};
+
+}  // namespace mcvr
