@@ -2,7 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <type_traits>
+#include <limits>
 
 #include <immintrin.h>
 
@@ -194,15 +194,17 @@ MCVR_AVX512 inline Lanes16 load16(const uint16_t* q, int lanes) {
 struct FloatRows {
     __m512 m[12];
     __m512 bound[3];
+    __m512 keepDepth, dropDepth;
     __m512i width, height, outside;
 };
 
-MCVR_AVX512 FloatRows floatRows(const std::array<float, 12>& rows,
-                                const std::array<float, 3>& bounds, ImageSize size,
+MCVR_AVX512 FloatRows floatRows(const PixelIndexer::SingleRows& single, ImageSize size,
                                 uint32_t outside) {
     FloatRows r;
-    for (int i = 0; i < 12; ++i) r.m[i] = _mm512_set1_ps(rows[size_t(i)]);
-    for (int i = 0; i < 3; ++i) r.bound[i] = _mm512_set1_ps(bounds[size_t(i)]);
+    for (int i = 0; i < 12; ++i) r.m[i] = _mm512_set1_ps(single.m[size_t(i)]);
+    for (int i = 0; i < 3; ++i) r.bound[i] = _mm512_set1_ps(single.bound[size_t(i)]);
+    r.keepDepth = _mm512_set1_ps(single.keepDepth);
+    r.dropDepth = _mm512_set1_ps(single.dropDepth);
     r.width = _mm512_set1_epi32(size.width);
     r.height = _mm512_set1_epi32(size.height);
     r.outside = _mm512_set1_epi32(int(outside));
@@ -227,51 +229,96 @@ MCVR_AVX512 inline __mmask16 surelyOutside(__m512 x, __m512 bound, int side) {
            _mm512_cmp_ps_mask(_mm512_sub_ps(x, bound), _mm512_set1_ps(float(side)), _CMP_GT_OQ);
 }
 
-/// Pixel indices of the floors ix, iy where `inside`, outside elsewhere.
-MCVR_AVX512 inline __m512i pixelOf(__m512i ix, __m512i iy, __mmask16 inside, const FloatRows& r) {
+constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+
+/// Pixel indices of the floors of x and y where `inside`, outside elsewhere.
+MCVR_AVX512 inline __m512i pixelOf(__m512 x, __m512 y, __mmask16 inside, const FloatRows& r) {
+    const __m512i ix = _mm512_cvt_roundps_epi32(x, kFloor),
+                  iy = _mm512_cvt_roundps_epi32(y, kFloor);
+    // Floors below zero or too large to convert are huge as unsigned.
     inside &= _mm512_cmplt_epu32_mask(ix, r.width) & _mm512_cmplt_epu32_mask(iy, r.height);
     return _mm512_mask_blend_epi32(inside, r.outside,
                                    _mm512_add_epi32(_mm512_mullo_epi32(iy, r.width), ix));
 }
 
-constexpr int kFloor = _MM_FROUND_TO_NEG_INF | _MM_FROUND_NO_EXC;
+/// Of the lanes with a coordinate within its bound of an integer, those
+/// that could fall inside the image: the ones to project in double.
+MCVR_AVX512 inline __mmask16 unsureLanes(__m512 x, __m512 y, __m512 bx, __m512 by, ImageSize size,
+                                         __mmask16 candidates) {
+    const __mmask16 near = candidates & (nearInteger(x, bx) | nearInteger(y, by));
+    if (near == 0) [[likely]]
+        return 0;
+    return near & ~surelyOutside(x, bx, size.width) & ~surelyOutside(y, by, size.height);
+}
 
 /// Orthographic indices of up to 16 samples in single precision. Returns
-/// the lanes that need the double-precision form: within the bound of an
-/// integer on either axis, and not surely outside the image.
+/// the lanes that need the double-precision form.
 MCVR_AVX512 inline __mmask16 orthoFloat16(const Lanes16& p, const FloatRows& r, ImageSize size,
                                           __m512i& pixel) {
     const __m512 x = rowFloat(&r.m[0], p), y = rowFloat(&r.m[4], p);
-    pixel = pixelOf(_mm512_cvt_roundps_epi32(x, kFloor), _mm512_cvt_roundps_epi32(y, kFloor),
-                    0xffff, r);
-    const __mmask16 near = nearInteger(x, r.bound[0]) | nearInteger(y, r.bound[1]);
-    if (near == 0) [[likely]]
-        return 0;
-    return near & ~surelyOutside(x, r.bound[0], size.width) &
-           ~surelyOutside(y, r.bound[1], size.height);
+    pixel = pixelOf(x, y, 0xffff, r);
+    return unsureLanes(x, y, r.bound[0], r.bound[1], size, 0xffff);
 }
 
-MCVR_AVX512 void orthoIndicesFloat(const uint16_t* q, int n, const PixelMap& map,
-                                   const std::array<float, 12>& rows,
-                                   const std::array<float, 3>& bounds, ImageSize size,
-                                   uint32_t outside, uint32_t* index) {
-    const FloatRows r = floatRows(rows, bounds, size, outside);
+/// The same in perspective. X, Y and Z are each within their bound b of
+/// the double rows; where Z > 16 b_Z, x = X / Z (a reciprocal and a Newton
+/// step, 3 2^-24 relative) is within 1.07 (b_X + |x| b_Z) / Z + 4 2^-24 |x|
+/// of the double quotient, and the bounds here carry 1.3 of that.
+MCVR_AVX512 inline __mmask16 perspFloat16(const Lanes16& p, const FloatRows& r, ImageSize size,
+                                          __m512i& pixel) {
+    const __m512 z = rowFloat(&r.m[8], p);
+    const __mmask16 kept = _mm512_cmp_ps_mask(z, r.keepDepth, _CMP_GT_OQ);
+    const __mmask16 undecided = ~(kept | _mm512_cmp_ps_mask(z, r.dropDepth, _CMP_LE_OQ));
+    const __m512 r0 = _mm512_rcp14_ps(z);
+    const __m512 inv = _mm512_fmadd_ps(r0, _mm512_fnmadd_ps(z, r0, _mm512_set1_ps(1.0f)), r0);
+    const __m512 x = _mm512_mul_ps(rowFloat(&r.m[0], p), inv);
+    const __m512 y = _mm512_mul_ps(rowFloat(&r.m[4], p), inv);
+    pixel = pixelOf(x, y, kept, r);
+    const __m512 perX = _mm512_fmadd_ps(r.bound[2], inv, _mm512_set1_ps(std::ldexp(4.0f, -24)));
+    const __m512 bx = _mm512_fmadd_ps(_mm512_abs_ps(x), perX, _mm512_mul_ps(r.bound[0], inv));
+    const __m512 by = _mm512_fmadd_ps(_mm512_abs_ps(y), perX, _mm512_mul_ps(r.bound[1], inv));
+    return undecided | unsureLanes(x, y, bx, by, size, kept);
+}
+
+template <bool Perspective>
+MCVR_AVX512 inline __mmask16 float16(const Lanes16& p, const FloatRows& r, ImageSize size,
+                                     __m512i& pixel) {
+    if constexpr (Perspective)
+        return perspFloat16(p, r, size, pixel);
+    else
+        return orthoFloat16(p, r, size, pixel);
+}
+
+template <bool Perspective>
+MCVR_AVX512 void floatIndices(const uint16_t* q, int n, const PixelMap& map, const FloatRows& r,
+                              ImageSize size, uint32_t outside, uint32_t* index) {
     int k = 0;
     for (; k + 16 <= n; k += 16) {
         __m512i pixel;
-        const __mmask16 redo = orthoFloat16(load16(q + 3 * k), r, size, pixel);
+        const __mmask16 redo = float16<Perspective>(load16(q + 3 * k), r, size, pixel);
         _mm512_storeu_si512(index + k, pixel);
         if (redo != 0) [[unlikely]]
-            doubleIndices<false>(q + 3 * k, 16, map, size, outside, index + k);
+            doubleIndices<Perspective>(q + 3 * k, 16, map, size, outside, index + k);
     }
     if (k < n) {
         const int lanes = n - k;
+        const __mmask16 valid = __mmask16((1u << lanes) - 1);
         __m512i pixel;
-        const __mmask16 redo = orthoFloat16(load16(q + 3 * k, lanes), r, size, pixel);
-        _mm512_mask_storeu_epi32(index + k, __mmask16((1u << lanes) - 1), pixel);
-        if ((redo & ((1u << lanes) - 1)) != 0)
-            doubleIndices<false>(q + 3 * k, lanes, map, size, outside, index + k);
+        const __mmask16 redo = float16<Perspective>(load16(q + 3 * k, lanes), r, size, pixel);
+        _mm512_mask_storeu_epi32(index + k, valid, pixel);
+        if ((redo & valid) != 0)
+            doubleIndices<Perspective>(q + 3 * k, lanes, map, size, outside, index + k);
     }
+}
+
+MCVR_AVX512 void singleIndices(const uint16_t* q, int n, const PixelMap& map,
+                               const PixelIndexer::SingleRows& single, ImageSize size,
+                               uint32_t outside, uint32_t* index) {
+    const FloatRows r = floatRows(single, size, outside);
+    if (map.perspective)
+        floatIndices<true>(q, n, map, r, size, outside, index);
+    else
+        floatIndices<false>(q, n, map, r, size, outside, index);
 }
 
 #pragma GCC diagnostic pop
@@ -283,14 +330,26 @@ MCVR_AVX512 void orthoIndicesFloat(const uint16_t* q, int n, const PixelMap& map
 
 PixelIndexer::PixelIndexer(const PixelMap& map, ImageSize size)
     : map_(map), size_(size), outside_(uint32_t(size.pixels())) {
-    for (size_t i = 0; i < 12; ++i) rows_[i] = float(map.m[i]);
+    for (size_t i = 0; i < 12; ++i) single_.m[i] = float(map.m[i]);
     // A float row evaluated with fused multiply-adds rounds each coefficient
     // and each of its three sums once, by at most 2^-24 of the row's
     // magnitude S; the double evaluation adds six roundings of 2^-53 S. So
     // the two differ by less than 4.01 * 2^-24 S, and 5 * 2^-24 S bounds it.
-    for (size_t r = 0; r < 3; ++r)
-        bounds_[r] = float(5.0 * std::ldexp(rowMagnitude(&map.m[4 * r]), -24));
-    single_ = hasAvx512Dq() && !map.perspective && std::max(bounds_[0], bounds_[1]) < 0.25f;
+    std::array<double, 3> bound{};
+    for (size_t r = 0; r < 3; ++r) bound[r] = 5.0 * std::ldexp(rowMagnitude(&map.m[4 * r]), -24);
+    if (!map.perspective) {
+        for (size_t r = 0; r < 2; ++r) single_.bound[r] = float(bound[r]);
+        // Beyond a quarter pixel too many groups would need the double form.
+        useSingle_ = hasAvx512Dq() && std::max(bound[0], bound[1]) < 0.25;
+        return;
+    }
+    for (size_t r = 0; r < 3; ++r) single_.bound[r] = float(1.3 * bound[r]);
+    // Kept surely: Z > nearDepth + b_Z and Z > 16 b_Z; dropped surely: Z <= nearDepth - b_Z.
+    const double keep = std::max(map.nearDepth + bound[2], 16.0 * bound[2]);
+    single_.keepDepth = std::nextafter(float(keep), std::numeric_limits<float>::infinity());
+    single_.dropDepth =
+        std::nextafter(float(map.nearDepth - bound[2]), -std::numeric_limits<float>::infinity());
+    useSingle_ = hasAvx512Dq();
 }
 
 template <typename Stored>
@@ -310,8 +369,8 @@ void PixelIndexer::projectScalar(const float* q, int n, uint32_t* index) const {
 }
 
 void PixelIndexer::project(const uint16_t* q, int n, uint32_t* index) const {
-    if (single_) {
-        orthoIndicesFloat(q, n, map_, rows_, bounds_, size_, outside_, index);
+    if (useSingle_) {
+        singleIndices(q, n, map_, single_, size_, outside_, index);
         return clearUpperVectorState();
     }
     if (hasAvx512Dq()) {

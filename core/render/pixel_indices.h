@@ -24,13 +24,14 @@ inline constexpr int kPixelBlock = 512;
 /// image with one extra slot needs no branch.
 ///
 /// With AVX-512 (F, BW, DQ, VL) unorm16 positions are projected sixteen at a
-/// time in single precision with fused multiply-adds. The float result is
-/// within a bound E of the double one (a few float roundings of the largest
-/// terms, see pixel_indices.cpp), so where it lies farther than E from every
-/// integer both have the same floor. The rare groups with a coordinate
-/// within E of an integer, which could fall into a neighbouring pixel, are
-/// projected again in double precision the scalar way. Every index is thus
-/// the scalar loop's, bit for bit.
+/// time in single precision with fused multiply-adds (perspective through a
+/// reciprocal). The float result is within a bound E of the double one (a
+/// few float roundings of the largest terms, see pixel_indices.cpp), so
+/// where it lies farther than E from every integer both have the same
+/// floor. The rare groups with a coordinate within E of an integer, which
+/// could fall into a neighbouring pixel, or with a depth within its bound
+/// of the near plane, are projected again in double precision the scalar
+/// way. Every index is thus the scalar loop's, bit for bit.
 class PixelIndexer {
   public:
     /// `map` for images of `size` (1 .. kMaxImageSide a side).
@@ -49,8 +50,18 @@ class PixelIndexer {
     void projectScalar(const float* q, int n, uint32_t* index) const;
 
     /// Whether project() of unorm16 positions takes the single-precision
-    /// path (AVX-512 and error bounds below a quarter pixel).
-    bool singlePrecision() const { return single_; }
+    /// path (AVX-512, and for orthographic maps error bounds below a
+    /// quarter pixel).
+    bool singlePrecision() const { return useSingle_; }
+
+    /// The rows rounded to float and what the single-precision path
+    /// compares with (pixel_indices.cpp): the rows' error bounds, and the
+    /// depths beyond which perspective surely keeps or drops a sample.
+    struct SingleRows {
+        std::array<float, 12> m{};
+        std::array<float, 3> bound{};
+        float keepDepth = 0.0f, dropDepth = 0.0f;
+    };
 
   private:
     template <typename Stored>
@@ -59,11 +70,8 @@ class PixelIndexer {
     PixelMap map_;
     ImageSize size_;
     uint32_t outside_;
-    bool single_ = false;
-    /// The rows rounded to float, and per row the bound E on the distance
-    /// between a float and the double evaluation over the unorm16 cube.
-    std::array<float, 12> rows_{};
-    std::array<float, 3> bounds_{};
+    bool useSingle_ = false;
+    SingleRows single_;
 };
 
 }  // namespace mcvr
