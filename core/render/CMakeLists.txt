@@ -7,5 +7,6 @@ target_sources(mcvr_core PRIVATE
   image_quantization.cpp
   pixel_indices.cpp
   pixel_map.cpp
+  sample_weights.cpp
   view_budget.cpp)
 target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

@@ -6,6 +6,7 @@
 
 #include <immintrin.h>
 
+#include "core/render/position_lanes.h"
 #include "core/util/cpu_features.h"
 
 namespace mcvr {
@@ -58,59 +59,14 @@ double rowMagnitude(const double* m) {
 
 namespace {
 
-#define MCVR_AVX512 __attribute__((target("avx512f,avx512bw,avx512dq,avx512vl")))
-// GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
-// start from (maybe-uninitialized), which the instructions never do.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
+#define MCVR_AVX512 MCVR_TARGET_AVX512DQ
+MCVR_X8_WARNINGS_OFF
 
-constexpr int kNearest = _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC;
-
-// One row over eight samples in the order of project(), ((m0 a + m1 b) +
-// m2 c) + m3. The forms with an explicit rounding are never contracted into
-// fused multiply-adds, so every rounding is project()'s.
-MCVR_AVX512 inline __m512d rowDouble(const double* m, __m512d a, __m512d b, __m512d c) {
-    __m512d r =
-        _mm512_add_round_pd(_mm512_mul_round_pd(_mm512_set1_pd(m[0]), a, kNearest),
-                            _mm512_mul_round_pd(_mm512_set1_pd(m[1]), b, kNearest), kNearest);
-    r = _mm512_add_round_pd(r, _mm512_mul_round_pd(_mm512_set1_pd(m[2]), c, kNearest), kNearest);
-    return _mm512_add_round_pd(r, _mm512_set1_pd(m[3]), kNearest);
-}
-
-/// Eight samples' coordinates as doubles, one vector an axis.
-struct Lanes8 {
-    __m512d a, b, c;
-};
-
-MCVR_AVX512 inline __m512d wordsToDouble(__m128i words) {
-    return _mm512_cvtepi32_pd(_mm256_cvtepu16_epi32(words));
-}
-
-MCVR_AVX512 Lanes8 load8(const uint16_t* q, int lanes) {
-    alignas(64) static constexpr int16_t kColumns[32] = {
-        0, 3, 6, 9, 12, 15, 18, 21, 1, 4, 7, 10, 13, 16, 19, 22, 2, 5, 8, 11, 14, 17, 20, 23};
-    const __m512i xyz = _mm512_permutexvar_epi16(
-        _mm512_load_si512(kColumns), _mm512_maskz_loadu_epi16((1u << (3 * lanes)) - 1, q));
-    return {wordsToDouble(_mm512_castsi512_si128(xyz)),
-            wordsToDouble(_mm512_extracti32x4_epi32(xyz, 1)),
-            wordsToDouble(_mm512_extracti32x4_epi32(xyz, 2))};
-}
-
-MCVR_AVX512 inline __m512d floatColumn(__m512 lo, __m512 hi, const int32_t* order) {
-    return _mm512_cvtps_pd(
-        _mm512_castps512_ps256(_mm512_permutex2var_ps(lo, _mm512_load_si512(order), hi)));
-}
-
-MCVR_AVX512 Lanes8 load8(const float* q, int lanes) {
-    alignas(64) static constexpr int32_t kA[16] = {0, 3, 6, 9, 12, 15, 18, 21};
-    alignas(64) static constexpr int32_t kB[16] = {1, 4, 7, 10, 13, 16, 19, 22};
-    alignas(64) static constexpr int32_t kC[16] = {2, 5, 8, 11, 14, 17, 20, 23};
-    const unsigned words = 3u * unsigned(lanes);
-    const __m512 lo = _mm512_maskz_loadu_ps(__mmask16(words >= 16 ? 0xffff : (1u << words) - 1), q);
-    const __m512 hi =
-        _mm512_maskz_loadu_ps(__mmask16(words > 16 ? (1u << (words - 16)) - 1 : 0), q + 16);
-    return {floatColumn(lo, hi, kA), floatColumn(lo, hi, kB), floatColumn(lo, hi, kC)};
-}
+using lanes::Lanes16;
+using lanes::Lanes8;
+using lanes::load16;
+using lanes::load8;
+using lanes::rowDouble;
 
 /// The double-precision form of scalarIndices for eight samples (fewer in
 /// the last group), the same roundings and so the same indices.
@@ -124,9 +80,9 @@ MCVR_AVX512 void doubleIndices8(const Stored* q, int lanes, const PixelMap& map,
     if constexpr (Perspective) {
         const __m512d z = rowDouble(&map.m[8], p.a, p.b, p.c);
         inside = _mm512_cmp_pd_mask(z, _mm512_set1_pd(map.nearDepth), _CMP_GT_OQ);
-        const __m512d inv = _mm512_div_round_pd(_mm512_set1_pd(1.0), z, kNearest);
-        x = _mm512_mul_round_pd(x, inv, kNearest);
-        y = _mm512_mul_round_pd(y, inv, kNearest);
+        const __m512d inv = x8::div(x8::splat(1.0), z);
+        x = x8::mul(x, inv);
+        y = x8::mul(y, inv);
     }
     const __m512d zero = _mm512_setzero_pd();
     inside &= _mm512_cmp_pd_mask(x, zero, _CMP_GE_OQ) &
@@ -147,47 +103,6 @@ MCVR_AVX512 void doubleIndices(const Stored* q, int n, const PixelMap& map, Imag
                                uint32_t outside, uint32_t* index) {
     for (int k = 0; k < n; k += 8)
         doubleIndices8<Perspective>(q + 3 * k, std::min(8, n - k), map, size, outside, index + k);
-}
-
-/// Sixteen unorm16 samples' coordinates as floats (exact), one vector an axis.
-struct Lanes16 {
-    __m512 a, b, c;
-};
-
-// Word 2 i of each order is the word of sample i's coordinate among the 48
-// words of 16 samples; the odd words are zeroed, which makes 32-bit lanes.
-alignas(64) constexpr int16_t kWordsA[32] = {0,  0,  3,  0,  6,  0,  9,  0,  12, 0,  15,
-                                             0,  18, 0,  21, 0,  24, 0,  27, 0,  30, 0,
-                                             33, 0,  36, 0,  39, 0,  42, 0,  45, 0};
-alignas(64) constexpr int16_t kWordsB[32] = {1,  0,  4,  0,  7,  0,  10, 0,  13, 0,  16,
-                                             0,  19, 0,  22, 0,  25, 0,  28, 0,  31, 0,
-                                             34, 0,  37, 0,  40, 0,  43, 0,  46, 0};
-alignas(64) constexpr int16_t kWordsC[32] = {2,  0,  5,  0,  8,  0,  11, 0,  14, 0,  17,
-                                             0,  20, 0,  23, 0,  26, 0,  29, 0,  32, 0,
-                                             35, 0,  38, 0,  41, 0,  44, 0,  47, 0};
-
-MCVR_AVX512 inline __m512 wordColumn(__m512i lo, __m512i hi, const int16_t* order) {
-    constexpr __mmask32 kEven = 0x55555555u;
-    return _mm512_cvtepi32_ps(
-        _mm512_maskz_permutex2var_epi16(kEven, lo, _mm512_load_si512(order), hi));
-}
-
-MCVR_AVX512 inline Lanes16 columns16(__m512i lo, __m512i hi) {
-    return {wordColumn(lo, hi, kWordsA), wordColumn(lo, hi, kWordsB), wordColumn(lo, hi, kWordsC)};
-}
-
-MCVR_AVX512 inline Lanes16 load16(const uint16_t* q) {
-    return columns16(
-        _mm512_loadu_si512(q),
-        _mm512_castsi256_si512(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(q + 32))));
-}
-
-MCVR_AVX512 inline Lanes16 load16(const uint16_t* q, int lanes) {
-    const unsigned words = 3u * unsigned(lanes);
-    const __mmask32 lo = words >= 32 ? ~0u : (1u << words) - 1;
-    const __mmask16 hi = __mmask16(words > 32 ? (1u << (words - 32)) - 1 : 0);
-    return columns16(_mm512_maskz_loadu_epi16(lo, q),
-                     _mm512_castsi256_si512(_mm256_maskz_loadu_epi16(hi, q + 32)));
 }
 
 /// The rows as float vectors, and what the single-precision forms compare with.
@@ -321,7 +236,7 @@ MCVR_AVX512 void singleIndices(const uint16_t* q, int n, const PixelMap& map,
         floatIndices<false>(q, n, map, r, size, outside, index);
 }
 
-#pragma GCC diagnostic pop
+MCVR_X8_WARNINGS_ON
 #undef MCVR_AVX512
 
 }  // namespace

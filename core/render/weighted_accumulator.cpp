@@ -6,9 +6,11 @@
 #include <limits>
 #include <string>
 
-#include <glm/geometric.hpp>
+#include <immintrin.h>
 
+#include "core/render/pixel_indices.h"
 #include "core/render/pixel_map.h"
+#include "core/render/sample_weights.h"
 #include "core/shading/normal_encoding.h"
 #include "core/shading/shading_table.h"
 #include "core/util/error.h"
@@ -18,149 +20,136 @@ namespace mcvr {
 
 namespace {
 
-/// A pixel of a worker's partial image: float sums of the current runs and
-/// the worker's count, in 16 bytes so that a sample touches one cache line.
-struct Cell {
-    float sum[3];
-    uint32_t count;
-};
-static_assert(sizeof(Cell) == 16);
-
 /// Blocks below this stay on one thread: merging a worker's image costs a
 /// pass over all pixels, which must stay small next to its samples.
 int64_t parallelGrain(ImageSize size) {
     return std::max<int64_t>(int64_t(1) << 16, 2 * size.pixels());
 }
 
-/// t = dot(world, forward) / R as an affine function of stored coordinates.
-std::array<double, 4> depthRow(const CloudHeader& header, PositionEncoding encoding,
-                               const Camera& camera) {
-    const VolumeInfo& v = header.volume;
-    const bool unorm = encoding == PositionEncoding::UNorm16;
-    const glm::dvec3 lo = unorm ? header.frame.lo : glm::dvec3(0.0);
-    const glm::dvec3 step = unorm ? (header.frame.hi - header.frame.lo) / 65535.0 : glm::dvec3(1.0);
-    const glm::dvec3 f = camera.forward() / camera.radius();
-    const glm::dvec3 g = step * v.spacing * f;
-    return {g.x, g.y, g.z, glm::dot(v.indexToWorld(lo), f)};
-}
+/// Pixels below which a merge of worker images stays on one thread.
+constexpr int64_t kMergeGrain = int64_t(1) << 17;
 
-/// Everything the inner loop reads besides the samples.
+/// The count at which a run of a pixel is full.
+constexpr float kRunEnd = float(WeightedAccumulator::kFloatRun);
+
+/// Everything the inner loops read besides the samples.
 struct ScatterParams {
-    PixelMap map;
-    std::array<double, 4> depth;
-    double strength;
-    const float* table;  // 3 floats per normal code, when shading
-    ImageSize size;
+    PixelIndexer indexer;
+    SampleWeights weights;
+    const float* table;  // 4 floats per normal code, when shading
+    int channels;
 };
 
-/// Where a worker's partial sums go.
+/// A worker's partial image: for each pixel, and one slot more for the
+/// samples outside the image (which add zero), the float sums of the
+/// current run and its count, a float too (exact: a run holds at most
+/// kFloatRun samples); `stride` floats a pixel (factorStride). Full runs
+/// go to `spill`, stride doubles a pixel, allocated on first need.
 struct WorkerImage {
-    Cell* cells;
+    float* cells;
+    int stride;
     std::vector<double>* spill;
     bool* spilled;
+    ImageSize size;
     double squares[3];
 };
 
 /// A full run of a pixel moves into the worker's double totals: no float
 /// partial sum ever holds more than kFloatRun samples of one pixel.
-void spillRun(WorkerImage& out, int64_t pixel, ImageSize size) {
+void spillRun(WorkerImage& out, uint32_t pixel) {
+    const size_t s = size_t(out.stride);
     std::vector<double>& spill = *out.spill;
-    if (spill.empty()) spill.assign(static_cast<size_t>(size.pixels()) * 3, 0.0);
+    if (spill.empty()) spill.assign(static_cast<size_t>(out.size.pixels()) * s, 0.0);
     *out.spilled = true;
-    Cell& cell = out.cells[pixel];
-    for (int c = 0; c < 3; ++c) {
-        spill[size_t(3 * pixel + c)] += cell.sum[c];
-        cell.sum[c] = 0.0f;
+    float* cell = out.cells + s * pixel;
+    for (size_t c = 0; c < s; ++c) {
+        spill[s * pixel + c] += cell[c];
+        cell[c] = 0.0f;
     }
 }
 
-/// The inner loop: the projection of accumulator.cpp, then the weight (a
-/// table look-up of s by normal code, times d from one more affine row) and
-/// a float add per channel.
-template <int Channels, DepthCueKind Cue, bool Perspective, typename Stored>
-void scatter(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
-             WorkerImage& out) {
-    const auto& m = p.map.m;
-    const double m0 = m[0], m1 = m[1], m2 = m[2], m3 = m[3];
-    const double m4 = m[4], m5 = m[5], m6 = m[6], m7 = m[7];
-    const double m8 = m[8], m9 = m[9], m10 = m[10], m11 = m[11];
-    const double t0 = p.depth[0], t1 = p.depth[1], t2 = p.depth[2], t3 = p.depth[3];
-    const double nearDepth = p.map.nearDepth, strength = p.strength;
-    const double w = p.size.width, h = p.size.height;
-    const int64_t stride = p.size.width;
-    double sq0 = 0.0, sq1 = 0.0, sq2 = 0.0;
-    for (int64_t k = 0; k < n; ++k, q += 3) {
-        const double a = q[0], b = q[1], c = q[2];
-        double x = m0 * a + m1 * b + m2 * c + m3;
-        double y = m4 * a + m5 * b + m6 * c + m7;
-        if constexpr (Perspective) {
-            const double z = m8 * a + m9 * b + m10 * c + m11;
-            if (!(z > nearDepth)) continue;
-            const double inv = 1.0 / z;
-            x *= inv;
-            y *= inv;
-        }
-        if (!(x >= 0.0 && x < w && y >= 0.0 && y < h)) continue;
-        float d = 1.0f;
-        if constexpr (Cue == DepthCueKind::Linear) {
-            const double t = t0 * a + t1 * b + t2 * c + t3;
-            d = static_cast<float>(std::clamp(0.5 * (1.0 - t), 0.0, 1.0));
-        } else if constexpr (Cue == DepthCueKind::Exponential) {
-            const double t = t0 * a + t1 * b + t2 * c + t3;
-            d = std::exp(static_cast<float>(-strength * (t + 1.0)));
-        }
-        const int64_t pixel = static_cast<int64_t>(y) * stride + static_cast<int64_t>(x);
-        Cell& cell = out.cells[pixel];
-        if constexpr (Channels == 3) {
-            const float* s = p.table + 3 * size_t(loadOct16(normals + 2 * k));
-            const float w0 = s[0] * d, w1 = s[1] * d, w2 = s[2] * d;
-            cell.sum[0] += w0;
-            cell.sum[1] += w1;
-            cell.sum[2] += w2;
-            sq0 += double(w0 * w0);
-            sq1 += double(w1 * w1);
-            sq2 += double(w2 * w2);
-        } else {
-            cell.sum[0] += d;
-            sq0 += double(d * d);
-        }
-        if ((++cell.count & (WeightedAccumulator::kFloatRun - 1)) == 0)
-            spillRun(out, pixel, p.size);
-    }
-    out.squares[0] += sq0;
-    out.squares[1] += sq1;
-    out.squares[2] += sq2;
-}
-
-template <int Channels, DepthCueKind Cue>
-void scatterEncoded(const PositionBlock& block, const uint8_t* normals, int64_t begin, int64_t end,
-                    const ScatterParams& p, WorkerImage& out) {
-    const int64_t n = end - begin;
-    const uint8_t* nb = normals ? normals + 2 * begin : nullptr;
-    const bool persp = p.map.perspective;
-    if (block.encoding == PositionEncoding::UNorm16) {
-        const uint16_t* q = block.unorm16 + 3 * begin;
-        persp ? scatter<Channels, Cue, true>(q, nb, n, p, out)
-              : scatter<Channels, Cue, false>(q, nb, n, p, out);
+/// Adds the weights w (the count last) to the pixel; returns w w.
+template <int Stride>
+[[gnu::always_inline]] inline __m128 splat(WorkerImage& out, uint32_t pixel, __m128 w) {
+    float* cell = out.cells + Stride * size_t(pixel);
+    __m128 sum;
+    if constexpr (Stride == 4) {
+        sum = _mm_add_ps(_mm_loadu_ps(cell), w);
+        _mm_storeu_ps(cell, sum);
     } else {
-        const float* q = block.float32 + 3 * begin;
-        persp ? scatter<Channels, Cue, true>(q, nb, n, p, out)
-              : scatter<Channels, Cue, false>(q, nb, n, p, out);
+        sum = _mm_add_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(cell))), w);
+        _mm_store_sd(reinterpret_cast<double*>(cell), _mm_castps_pd(sum));
+    }
+    const __m128 count = _mm_shuffle_ps(sum, sum, Stride - 1);
+    if (_mm_cvtss_f32(count) == kRunEnd) [[unlikely]]
+        spillRun(out, pixel);
+    return _mm_mul_ps(w, w);
+}
+
+/// The weights of sample k: its shading factors (the table's entries end
+/// in 1) times its factors (d, d, d, inside), or those factors alone.
+template <int Stride>
+[[gnu::always_inline]] inline __m128 weightOf(int k, const uint8_t* normals, const float* factors,
+                                              const float* table) {
+    if constexpr (Stride == 4)
+        return _mm_mul_ps(_mm_loadu_ps(table + 4 * size_t(loadOct16(normals + 2 * k))),
+                          _mm_loadu_ps(factors + 4 * k));
+    else
+        return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(factors + 2 * k)));
+}
+
+/// Float sums of the squares into the double totals: each float sum holds
+/// at most 16 squares.
+void addSquares(WorkerImage& out, __m128 a, __m128 b, __m128 c, __m128 d) {
+    alignas(16) float s[4];
+    _mm_store_ps(s, _mm_add_ps(_mm_add_ps(a, b), _mm_add_ps(c, d)));
+    for (int i = 0; i < 3; ++i) out.squares[i] += double(s[i]);
+}
+
+/// The inner loop over one block: each sample's weights into its pixel, in
+/// sample order, with four sums of squares so that no chain of dependent
+/// adds runs through every sample.
+template <int Stride>
+void scatterBlock(const uint32_t* index, const uint8_t* normals, const float* factors, int n,
+                  const float* table, WorkerImage& out) {
+    const __m128 zero = _mm_setzero_ps();
+    int k = 0;
+    while (k < n) {
+        __m128 s0 = zero, s1 = zero, s2 = zero, s3 = zero;
+        const int end = std::min(n, k + 64);
+        for (; k + 4 <= end; k += 4) {
+            s0 = _mm_add_ps(
+                s0, splat<Stride>(out, index[k], weightOf<Stride>(k, normals, factors, table)));
+            s1 = _mm_add_ps(s1, splat<Stride>(out, index[k + 1],
+                                              weightOf<Stride>(k + 1, normals, factors, table)));
+            s2 = _mm_add_ps(s2, splat<Stride>(out, index[k + 2],
+                                              weightOf<Stride>(k + 2, normals, factors, table)));
+            s3 = _mm_add_ps(s3, splat<Stride>(out, index[k + 3],
+                                              weightOf<Stride>(k + 3, normals, factors, table)));
+        }
+        for (; k < end; ++k)
+            s0 = _mm_add_ps(
+                s0, splat<Stride>(out, index[k], weightOf<Stride>(k, normals, factors, table)));
+        addSquares(out, s0, s1, s2, s3);
     }
 }
 
-template <int Channels>
-void scatterRange(const PositionBlock& block, const uint8_t* normals, int64_t begin, int64_t end,
-                  DepthCueKind cue, const ScatterParams& p, WorkerImage& out) {
-    switch (cue) {
-        case DepthCueKind::Off:
-            return scatterEncoded<Channels, DepthCueKind::Off>(block, normals, begin, end, p, out);
-        case DepthCueKind::Linear:
-            return scatterEncoded<Channels, DepthCueKind::Linear>(block, normals, begin, end, p,
-                                                                  out);
-        case DepthCueKind::Exponential:
-            return scatterEncoded<Channels, DepthCueKind::Exponential>(block, normals, begin, end,
-                                                                       p, out);
+/// Projects, weights and adds samples [0, n) at q, a block at a time.
+template <typename Stored>
+void scatterRange(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
+                  WorkerImage& out) {
+    alignas(64) uint32_t index[kPixelBlock];
+    alignas(64) float factors[4 * kPixelBlock];
+    const uint32_t outside = p.indexer.outside();
+    for (int64_t first = 0; first < n; first += kPixelBlock) {
+        const int m = int(std::min<int64_t>(kPixelBlock, n - first));
+        const Stored* block = q + 3 * first;
+        p.indexer.project(block, m, index);
+        p.weights.fill(block, index, m, outside, out.stride, factors);
+        if (p.channels == 3)
+            scatterBlock<4>(index, normals + 2 * first, factors, m, p.table, out);
+        else
+            scatterBlock<2>(index, nullptr, factors, m, nullptr, out);
     }
 }
 
@@ -196,8 +185,8 @@ void checkInputs(const PositionBlock& block, std::span<const uint8_t> normals, i
 }  // namespace
 
 struct WeightedAccumulator::Worker {
-    std::vector<Cell> cells;    // zero between calls
-    std::vector<double> spill;  // W*H*3 totals of full runs, allocated on first need
+    std::vector<float> cells;   // (W*H + 1) * stride, zero between calls (WorkerImage)
+    std::vector<double> spill;  // W*H * stride totals of full runs, allocated on first need
     std::array<double, 3> squares{};
     bool used = false;
     bool spilled = false;
@@ -233,42 +222,58 @@ void WeightedAccumulator::add(const CloudHeader& header, const PositionBlock& bl
 void WeightedAccumulator::addPiece(const CloudHeader& header, const PositionBlock& block,
                                    std::span<const uint8_t> normals, const Camera& camera,
                                    const SampleWeighting& weighting) {
-    ScatterParams p{PixelMap::forPositions(header, block.encoding, camera),
-                    depthRow(header, block.encoding, camera), weighting.depthCue.strength,
-                    weighting.shading ? weighting.shading->data() : nullptr, size_};
+    const ScatterParams p{
+        PixelIndexer(PixelMap::forPositions(header, block.encoding, camera), size_),
+        SampleWeights(header, block.encoding, camera, weighting.depthCue),
+        weighting.shading ? weighting.shading->data() : nullptr, channels_};
     const uint8_t* normalBytes = channels_ == 3 ? normals.data() : nullptr;
+    const int stride = factorStride(channels_);
     while (workers_.size() < size_t(workerCount())) workers_.push_back(std::make_unique<Worker>());
-    parallelFor(
-        0, static_cast<int64_t>(block.count), parallelGrain(size_),
-        [&](int w, int64_t begin, int64_t end) {
-            Worker& worker = *workers_[size_t(w)];
-            if (worker.cells.empty()) worker.cells.assign(counts_.size(), Cell{});
-            worker.used = true;
-            WorkerImage out{worker.cells.data(), &worker.spill, &worker.spilled, {}};
-            if (channels_ == 3)
-                scatterRange<3>(block, normalBytes, begin, end, weighting.depthCue.kind, p, out);
-            else
-                scatterRange<1>(block, normalBytes, begin, end, weighting.depthCue.kind, p, out);
-            for (int c = 0; c < 3; ++c) worker.squares[size_t(c)] += out.squares[c];
-        });
+    // A static split: the sums depend on which samples each worker adds.
+    parallelFor(0, static_cast<int64_t>(block.count), parallelGrain(size_),
+                [&](int w, int64_t begin, int64_t end) {
+                    Worker& worker = *workers_[size_t(w)];
+                    if (worker.cells.empty())
+                        worker.cells.assign((counts_.size() + 1) * size_t(stride), 0.0f);
+                    worker.used = true;
+                    WorkerImage out{worker.cells.data(), stride, &worker.spill,
+                                    &worker.spilled,     size_,  {}};
+                    const uint8_t* n = normalBytes ? normalBytes + 2 * begin : nullptr;
+                    if (block.encoding == PositionEncoding::UNorm16)
+                        scatterRange(block.unorm16 + 3 * begin, n, end - begin, p, out);
+                    else
+                        scatterRange(block.float32 + 3 * begin, n, end - begin, p, out);
+                    for (int c = 0; c < 3; ++c) worker.squares[size_t(c)] += out.squares[c];
+                });
     mergeWorkers();
     total_ += block.count;
 }
 
 void WeightedAccumulator::mergeWorkers() {
-    const size_t pixels = counts_.size(), channels = size_t(channels_);
-    for (auto& worker : workers_) {
-        if (!worker->used) continue;
-        for (size_t i = 0; i < pixels; ++i) {
-            Cell& cell = worker->cells[i];
-            counts_[i] += cell.count;
-            for (size_t c = 0; c < channels; ++c) {
-                double sum = cell.sum[c];
-                if (worker->spilled) sum += worker->spill[3 * i + c];
-                sums_[i * channels + c] += sum;
+    std::vector<Worker*> used;
+    for (auto& worker : workers_)
+        if (worker->used) used.push_back(worker.get());
+    const size_t channels = size_t(channels_), stride = size_t(factorStride(channels_));
+    // Pixel by pixel in worker order, the same sums however the pixels are split.
+    parallelFor(0, int64_t(counts_.size()), kMergeGrain, [&](int, int64_t begin, int64_t end) {
+        for (Worker* worker : used) {
+            float* cells = worker->cells.data();
+            const double* spill = worker->spill.data();
+            for (size_t i = size_t(begin); i < size_t(end); ++i) {
+                float* cell = cells + stride * i;
+                uint64_t count = uint64_t(cell[stride - 1]);
+                if (worker->spilled) count += uint64_t(spill[stride * i + stride - 1]);
+                counts_[i] += count;
+                for (size_t c = 0; c < channels; ++c) {
+                    double sum = cell[c];
+                    if (worker->spilled) sum += spill[stride * i + c];
+                    sums_[i * channels + c] += sum;
+                }
+                std::fill(cell, cell + stride, 0.0f);
             }
-            cell = Cell{};
         }
+    });
+    for (Worker* worker : used) {
         if (worker->spilled) std::fill(worker->spill.begin(), worker->spill.end(), 0.0);
         for (size_t c = 0; c < 3; ++c) squares_[c] += worker->squares[c];
         worker->squares = {};

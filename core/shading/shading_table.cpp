@@ -5,11 +5,12 @@
 
 namespace mcvr {
 
-ShadingTable::ShadingTable(const ShadingScene& unchecked) : values_(3 * 65536) {
+ShadingTable::ShadingTable(const ShadingScene& unchecked) : values_(4 * 65536) {
     const ShadingScene scene = validatedScene(unchecked);
     for (uint32_t code = 0; code < 65536; ++code) {
         const glm::dvec3 s = lambertShading(scene, decodeOct16(static_cast<uint16_t>(code)));
-        for (int c = 0; c < 3; ++c) values_[3 * code + size_t(c)] = static_cast<float>(s[c]);
+        for (int c = 0; c < 3; ++c) values_[4 * code + size_t(c)] = static_cast<float>(s[c]);
+        values_[4 * code + 3] = 1.0f;
     }
 }
 

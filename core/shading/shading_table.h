@@ -1,8 +1,10 @@
 #pragma once
 // The shading factor of every possible stored normal. Lights are
 // directional, so s_c depends on the normal's 16-bit code alone: the
-// renderer looks each sample's factors up in this table (768 KiB) instead of
-// decoding its normal and lighting it.
+// renderer looks each sample's factors up in this table (1 MiB) instead of
+// decoding its normal and lighting it. An entry is four floats, the three
+// factors and a 1, so that one vector load fetches it and the 1
+// counts the sample.
 
 #include <cstdint>
 #include <vector>
@@ -20,9 +22,9 @@ class ShadingTable {
     /// which is validated first (validatedScene).
     explicit ShadingTable(const ShadingScene& scene);
 
-    /// s_R, s_G, s_B of `code`, as float.
-    const float* entry(uint16_t code) const { return &values_[3 * size_t(code)]; }
-    /// The 3 * 65536 floats, code-major.
+    /// s_R, s_G, s_B of `code`, as float (then 1).
+    const float* entry(uint16_t code) const { return &values_[4 * size_t(code)]; }
+    /// The 4 * 65536 floats, code-major.
     const float* data() const { return values_.data(); }
 
   private:

@@ -6,6 +6,7 @@ mcvr_add_test(test_shading
     gradient_volume_test.cpp
     normal_pass_test.cpp
     shading_model_test.cpp
+    sample_weights_test.cpp
     weighted_accumulator_test.cpp
     shaded_estimator_test.cpp
     surface_enhancement_test.cpp
