@@ -1,9 +1,14 @@
 #pragma once
 // The yardstick the renderer's speed is measured against: the plainest loop
-// that reads 6-byte points, projects each with one affine map and adds it
-// into a 32-bit image, on all cores. It does nothing a real renderer could
-// skip, so "renderer time / bare-loop time" says how much the renderer pays
-// for being correct and general.
+// that reads 6-byte points, projects each with one affine map in single
+// precision and adds it into a 32-bit image, on all cores, done the way
+// the machine runs it fastest: blocks of pixel indices computed without a
+// branch (the compiler vectorizes them, with AVX-512 where there is one),
+// samples outside the image sent to one extra slot, one image per worker,
+// summed at the end. It does nothing a real renderer could skip, and less
+// than an exact one must (its floors may differ from the double ones at
+// pixel edges), so "renderer time / bare-loop time" says how much the
+// renderer pays for being correct and general.
 
 #include <cstdint>
 #include <vector>
