@@ -8,5 +8,6 @@ target_sources(mcvr_core PRIVATE
   pixel_indices.cpp
   pixel_map.cpp
   sample_weights.cpp
+  scatter_anchors.cpp
   view_budget.cpp)
 target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

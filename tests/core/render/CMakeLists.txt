@@ -10,6 +10,7 @@ mcvr_add_test(test_render
     image_quantization_test.cpp
     pixel_indices_test.cpp
     pixel_map_test.cpp
+    scatter_anchors_test.cpp
   LABELS core render)
 mcvr_add_test(test_image_io
   SOURCES image_io_test.cpp
