@@ -42,3 +42,10 @@ mcvr_add_test(test_render_route
   LIBS mcvr_http mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)
 target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
+
+# `mcvr-server bench` run as a program, beside stand-in anchors.
+mcvr_add_test(test_bench_command
+  SOURCES test_bench_command.cpp
+  LABELS server bench)
+add_dependencies(test_bench_command mcvr-server)
+target_compile_definitions(test_bench_command PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
