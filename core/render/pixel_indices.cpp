@@ -1,6 +1,7 @@
 #include "core/render/pixel_indices.h"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 
@@ -51,6 +52,11 @@ void scalarIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, 
 /// The largest |m0 a| + |m1 b| + |m2 c| + |m3| of a row over the unorm16 cube.
 double rowMagnitude(const double* m) {
     return 65535.0 * (std::abs(m[0]) + std::abs(m[1]) + std::abs(m[2])) + std::abs(m[3]);
+}
+
+/// The same over the cube of centred coordinates, q - 32768.
+double centredMagnitude(const double* m) {
+    return 32768.0 * (std::abs(m[0]) + std::abs(m[1]) + std::abs(m[2])) + std::abs(m[3]);
 }
 
 }  // namespace
@@ -109,6 +115,7 @@ MCVR_AVX512 void doubleIndices(const Stored* q, int n, const PixelMap& map, Imag
 struct FloatRows {
     __m512 m[12];
     __m512 bound[3];
+    __m512 centre[2];
     __m512 keepDepth, dropDepth;
     __m512i width, height, outside;
 };
@@ -118,6 +125,7 @@ MCVR_AVX512 FloatRows floatRows(const PixelIndexer::SingleRows& single, ImageSiz
     FloatRows r;
     for (int i = 0; i < 12; ++i) r.m[i] = _mm512_set1_ps(single.m[size_t(i)]);
     for (int i = 0; i < 3; ++i) r.bound[i] = _mm512_set1_ps(single.bound[size_t(i)]);
+    for (int i = 0; i < 2; ++i) r.centre[i] = _mm512_set1_ps(single.centre[size_t(i)]);
     r.keepDepth = _mm512_set1_ps(single.keepDepth);
     r.dropDepth = _mm512_set1_ps(single.dropDepth);
     r.width = _mm512_set1_epi32(size.width);
@@ -126,8 +134,15 @@ MCVR_AVX512 FloatRows floatRows(const PixelIndexer::SingleRows& single, ImageSiz
     return r;
 }
 
+/// One row over centred coordinates.
 MCVR_AVX512 inline __m512 rowFloat(const __m512* m, const Lanes16& p) {
     return _mm512_fmadd_ps(p.c, m[2], _mm512_fmadd_ps(p.b, m[1], _mm512_fmadd_ps(p.a, m[0], m[3])));
+}
+
+/// q - 32768 on each axis, exact.
+MCVR_AVX512 inline Lanes16 centred(const Lanes16& p) {
+    const __m512 half = _mm512_set1_ps(32768.0f);
+    return {_mm512_sub_ps(p.a, half), _mm512_sub_ps(p.b, half), _mm512_sub_ps(p.c, half)};
 }
 
 /// Lanes whose coordinate lies within `bound` of an integer.
@@ -175,10 +190,14 @@ MCVR_AVX512 inline __mmask16 orthoFloat16(const Lanes16& p, const FloatRows& r, 
     return unsureLanes(x, y, r.bound[0], r.bound[1], size, 0xffff);
 }
 
-/// The same in perspective. X, Y and Z are each within their bound b of
-/// the double rows; where Z > 16 b_Z, x = X / Z (a reciprocal and a Newton
-/// step, 3 2^-24 relative) is within 1.07 (b_X + |x| b_Z) / Z + 4 2^-24 |x|
-/// of the double quotient, and the bounds here carry 1.3 of that.
+/// The same in perspective, where the rows give X' = X - c Z and Y' for the
+/// image centre c, and x = c + X' / Z. X', Y' and Z are each within their
+/// bound of the double rows (b for X' and Y', b_Z); where Z > 16 b_Z, X' / Z
+/// (a reciprocal and a Newton step, 3 2^-24 relative) plus c is within
+/// 1.07 (b + |x'| b_Z) / Z + 4 2^-24 |x'| + 2^-24 c of the double quotient,
+/// and |x'| <= S / Z with S the larger magnitude of rows X' and Y'. So one
+/// bound (A + B / Z) / Z + C serves both coordinates, A = 1.3 (b + 5 2^-24 S),
+/// B = 1.3 S b_Z and C = 1.3 2^-24 c, with a margin for its own rounding.
 MCVR_AVX512 inline __mmask16 perspFloat16(const Lanes16& p, const FloatRows& r, ImageSize size,
                                           __m512i& pixel) {
     const __m512 z = rowFloat(&r.m[8], p);
@@ -186,13 +205,12 @@ MCVR_AVX512 inline __mmask16 perspFloat16(const Lanes16& p, const FloatRows& r, 
     const __mmask16 undecided = ~(kept | _mm512_cmp_ps_mask(z, r.dropDepth, _CMP_LE_OQ));
     const __m512 r0 = _mm512_rcp14_ps(z);
     const __m512 inv = _mm512_fmadd_ps(r0, _mm512_fnmadd_ps(z, r0, _mm512_set1_ps(1.0f)), r0);
-    const __m512 x = _mm512_mul_ps(rowFloat(&r.m[0], p), inv);
-    const __m512 y = _mm512_mul_ps(rowFloat(&r.m[4], p), inv);
+    const __m512 x = _mm512_fmadd_ps(rowFloat(&r.m[0], p), inv, r.centre[0]);
+    const __m512 y = _mm512_fmadd_ps(rowFloat(&r.m[4], p), inv, r.centre[1]);
     pixel = pixelOf(x, y, kept, r);
-    const __m512 perX = _mm512_fmadd_ps(r.bound[2], inv, _mm512_set1_ps(std::ldexp(4.0f, -24)));
-    const __m512 bx = _mm512_fmadd_ps(_mm512_abs_ps(x), perX, _mm512_mul_ps(r.bound[0], inv));
-    const __m512 by = _mm512_fmadd_ps(_mm512_abs_ps(y), perX, _mm512_mul_ps(r.bound[1], inv));
-    return undecided | unsureLanes(x, y, bx, by, size, kept);
+    const __m512 bound =
+        _mm512_fmadd_ps(_mm512_fmadd_ps(r.bound[1], r0, r.bound[0]), r0, r.bound[2]);
+    return undecided | unsureLanes(x, y, bound, bound, size, kept);
 }
 
 template <bool Perspective>
@@ -204,25 +222,36 @@ MCVR_AVX512 inline __mmask16 float16(const Lanes16& p, const FloatRows& r, Image
         return orthoFloat16(p, r, size, pixel);
 }
 
+/// The lanes of `redo` projected again the scalar way, one by one: rarely
+/// more than one or two of a group.
+template <bool Perspective>
+void redoLanes(const uint16_t* q, unsigned redo, const PixelMap& map, ImageSize size,
+               uint32_t outside, uint32_t* index) {
+    for (; redo != 0; redo &= redo - 1) {
+        const int lane = std::countr_zero(redo);
+        scalarIndices<uint16_t, Perspective>(q + 3 * lane, 1, map, size, outside, index + lane);
+    }
+}
+
 template <bool Perspective>
 MCVR_AVX512 void floatIndices(const uint16_t* q, int n, const PixelMap& map, const FloatRows& r,
                               ImageSize size, uint32_t outside, uint32_t* index) {
     int k = 0;
     for (; k + 16 <= n; k += 16) {
         __m512i pixel;
-        const __mmask16 redo = float16<Perspective>(load16(q + 3 * k), r, size, pixel);
+        const __mmask16 redo = float16<Perspective>(centred(load16(q + 3 * k)), r, size, pixel);
         _mm512_storeu_si512(index + k, pixel);
         if (redo != 0) [[unlikely]]
-            doubleIndices<Perspective>(q + 3 * k, 16, map, size, outside, index + k);
+            redoLanes<Perspective>(q + 3 * k, redo, map, size, outside, index + k);
     }
     if (k < n) {
         const int lanes = n - k;
         const __mmask16 valid = __mmask16((1u << lanes) - 1);
         __m512i pixel;
-        const __mmask16 redo = float16<Perspective>(load16(q + 3 * k, lanes), r, size, pixel);
+        const __mmask16 redo =
+            float16<Perspective>(centred(load16(q + 3 * k, lanes)), r, size, pixel);
         _mm512_mask_storeu_epi32(index + k, valid, pixel);
-        if ((redo & valid) != 0)
-            doubleIndices<Perspective>(q + 3 * k, lanes, map, size, outside, index + k);
+        redoLanes<Perspective>(q + 3 * k, redo & valid, map, size, outside, index + k);
     }
 }
 
@@ -245,20 +274,39 @@ MCVR_X8_WARNINGS_ON
 
 PixelIndexer::PixelIndexer(const PixelMap& map, ImageSize size)
     : map_(map), size_(size), outside_(uint32_t(size.pixels())) {
-    for (size_t i = 0; i < 12; ++i) single_.m[i] = float(map.m[i]);
+    // The float rows act on q - 32768, whose terms are half as large as
+    // those of q; in perspective they give X - c Z and Y - c Z for the image
+    // centre c, small near the view axis, instead of X and Y.
+    std::array<double, 12> rows = map.m;
+    const std::array<double, 2> centre{0.5 * size.width, 0.5 * size.height};
+    if (map.perspective)
+        for (size_t r = 0; r < 2; ++r)
+            for (size_t i = 0; i < 4; ++i) rows[4 * r + i] -= centre[r] * rows[8 + i];
+    for (size_t r = 0; r < 3; ++r)
+        rows[4 * r + 3] += 32768.0 * (rows[4 * r] + rows[4 * r + 1] + rows[4 * r + 2]);
+    for (size_t i = 0; i < 12; ++i) single_.m[i] = float(rows[i]);
     // A float row evaluated with fused multiply-adds rounds each coefficient
     // and each of its three sums once, by at most 2^-24 of the row's
-    // magnitude S; the double evaluation adds six roundings of 2^-53 S. So
-    // the two differ by less than 4.01 * 2^-24 S, and 5 * 2^-24 S bounds it.
+    // magnitude S over the centred cube; the double evaluation adds six
+    // roundings of 2^-53 of the original row's magnitude, and so does the
+    // rewriting of the rows above. 5 * 2^-24 S and 2^-48 of those bound it.
     std::array<double, 3> bound{};
-    for (size_t r = 0; r < 3; ++r) bound[r] = 5.0 * std::ldexp(rowMagnitude(&map.m[4 * r]), -24);
+    for (size_t r = 0; r < 3; ++r)
+        bound[r] = std::ldexp(5.0 * centredMagnitude(&rows[4 * r]), -24) +
+                   std::ldexp(rowMagnitude(&map.m[4 * r]) +
+                                  (r < 2 ? centre[r] * rowMagnitude(&map.m[8]) : 0.0),
+                              -48);
     if (!map.perspective) {
         for (size_t r = 0; r < 2; ++r) single_.bound[r] = float(bound[r]);
         // Beyond a quarter pixel too many groups would need the double form.
         useSingle_ = hasAvx512Dq() && std::max(bound[0], bound[1]) < 0.25;
         return;
     }
-    for (size_t r = 0; r < 3; ++r) single_.bound[r] = float(1.3 * bound[r]);
+    const double s = std::max(centredMagnitude(&rows[0]), centredMagnitude(&rows[4]));
+    single_.bound[0] = float(1.3 * (std::max(bound[0], bound[1]) + std::ldexp(5.0 * s, -24)));
+    single_.bound[1] = float(1.3 * s * bound[2]);
+    single_.bound[2] = float(1.3 * std::ldexp(std::max(centre[0], centre[1]), -24));
+    for (size_t r = 0; r < 2; ++r) single_.centre[r] = float(centre[r]);
     // Kept surely: Z > nearDepth + b_Z and Z > 16 b_Z; dropped surely: Z <= nearDepth - b_Z.
     const double keep = std::max(map.nearDepth + bound[2], 16.0 * bound[2]);
     single_.keepDepth = std::nextafter(float(keep), std::numeric_limits<float>::infinity());

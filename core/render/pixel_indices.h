@@ -54,12 +54,14 @@ class PixelIndexer {
     /// quarter pixel).
     bool singlePrecision() const { return useSingle_; }
 
-    /// The rows rounded to float and what the single-precision path
-    /// compares with (pixel_indices.cpp): the rows' error bounds, and the
-    /// depths beyond which perspective surely keeps or drops a sample.
+    /// The rows of the single-precision path, rounded to float, and what
+    /// it compares with (pixel_indices.cpp): the rows' error bounds, the
+    /// image centre, and the depths beyond which perspective surely keeps
+    /// or drops a sample.
     struct SingleRows {
         std::array<float, 12> m{};
         std::array<float, 3> bound{};
+        std::array<float, 2> centre{};
         float keepDepth = 0.0f, dropDepth = 0.0f;
     };
 

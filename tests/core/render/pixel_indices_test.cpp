@@ -4,6 +4,8 @@
 
 #include "core/render/pixel_indices.h"
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -57,9 +59,10 @@ std::array<double, 4> edgeRow(const PixelMap& map, int row, double k) {
     return e;
 }
 
-/// Random unorm16 positions, every other one moved along its steepest axis
-/// to the step nearest a pixel edge (of a random column or row, the image's
-/// sides included).
+/// Random unorm16 positions, every other one moved to the stored step
+/// nearest a pixel edge (of a random column or row, the image's sides
+/// included): along its steepest axis, for the best of 64 steps of the
+/// next steepest, so that many lie within float rounding of the edge.
 std::vector<uint16_t> edgePositions(const PixelMap& map, ImageSize size, int n, uint64_t seed) {
     std::mt19937_64 rng(seed);
     std::uniform_int_distribution<int> word(0, 65535);
@@ -72,14 +75,22 @@ std::vector<uint16_t> edgePositions(const PixelMap& map, ImageSize size, int n, 
         const int side = row == 0 ? size.width : size.height;
         const double k = std::uniform_int_distribution<int>(-1, side + 1)(rng);
         const auto e = edgeRow(map, row, k);
-        int axis = 0;
-        for (int a = 1; a < 3; ++a)
-            if (std::abs(e[size_t(a)]) > std::abs(e[size_t(axis)])) axis = a;
-        double rest = e[3];
-        for (int a = 0; a < 3; ++a)
-            if (a != axis) rest += e[size_t(a)] * p[a];
-        const double t = std::round(-rest / e[size_t(axis)]);
-        if (t >= 0 && t <= 65535) p[axis] = uint16_t(t);
+        std::array<int, 3> axes{0, 1, 2};
+        std::sort(axes.begin(), axes.end(),
+                  [&](int i, int j) { return std::abs(e[size_t(i)]) > std::abs(e[size_t(j)]); });
+        const int steep = axes[0], next = axes[1], last = axes[2];
+        double best = std::numeric_limits<double>::infinity();
+        const int first = std::min<int>(p[next], 65535 - 63);
+        for (int v = first; v < first + 64; ++v) {
+            const double rest = e[3] + e[size_t(next)] * v + e[size_t(last)] * p[last];
+            const double t = std::round(-rest / e[size_t(steep)]);
+            const double residual = std::abs(rest + e[size_t(steep)] * t);
+            if (t >= 0 && t <= 65535 && residual < best) {
+                best = residual;
+                p[steep] = uint16_t(t);
+                p[next] = uint16_t(v);
+            }
+        }
     }
     return q;
 }
@@ -131,13 +142,10 @@ TEST(PixelIndexer, Unorm16IndicesAreTheScalarOnesEvenAtPixelEdges) {
     EXPECT_GT(nearTotal, 1000);
 }
 
-TEST(PixelIndexer, SinglePrecisionAloneWouldMissSomeEdges) {
-    // The engine's 512^2 view: the float rows, evaluated with fused
-    // multiply-adds and no fallback, put some edge samples in the wrong pixel.
-    const CloudHeader h = test::testHeader(PositionEncoding::UNorm16);
-    const Camera camera(h.volume, ViewParams{30.0, 20.0}, {512, 512});
-    const PixelMap map = PixelMap::forPositions(h, PositionEncoding::UNorm16, camera);
-    const auto q = edgePositions(map, {512, 512}, 200000, 9);
+/// Edge samples that the float rows, evaluated with fused multiply-adds
+/// (and a float division in perspective) and no fallback, put in another
+/// pixel than the double ones.
+int singlePrecisionMisses(const PixelMap& map, const std::vector<uint16_t>& q) {
     int wrong = 0;
     for (size_t s = 0; s < q.size() / 3; ++s) {
         const float a = q[3 * s], b = q[3 * s + 1], c = q[3 * s + 2];
@@ -146,13 +154,28 @@ TEST(PixelIndexer, SinglePrecisionAloneWouldMissSomeEdges) {
             return std::fma(float(m[2]), c,
                             std::fma(float(m[1]), b, std::fma(float(m[0]), a, float(m[3]))));
         };
+        const float z = map.perspective ? row(2) : 1.0f;
         const glm::dvec2 exact = map.apply({a, b, c});
-        wrong +=
-            std::floor(row(0)) != std::floor(exact.x) || std::floor(row(1)) != std::floor(exact.y);
+        wrong += std::floor(row(0) / z) != std::floor(exact.x) ||
+                 std::floor(row(1) / z) != std::floor(exact.y);
     }
-    EXPECT_GT(wrong, 10);
-    if (hasAvx512Dq()) {
-        EXPECT_TRUE(PixelIndexer(map, {512, 512}).singlePrecision());
+    return wrong;
+}
+
+TEST(PixelIndexer, SinglePrecisionAloneWouldMissSomeEdges) {
+    // The engine's 512^2 view, both projections: enough edge samples for the
+    // fallback to matter.
+    const CloudHeader h = test::testHeader(PositionEncoding::UNorm16);
+    for (bool perspective : {false, true}) {
+        ViewParams view{30.0, 20.0};
+        view.perspective = perspective;
+        const Camera camera(h.volume, view, {512, 512});
+        const PixelMap map = PixelMap::forPositions(h, PositionEncoding::UNorm16, camera);
+        EXPECT_GT(singlePrecisionMisses(map, edgePositions(map, {512, 512}, 200000, 9)), 10)
+            << (perspective ? "perspective" : "orthographic");
+        if (hasAvx512Dq()) {
+            EXPECT_TRUE(PixelIndexer(map, {512, 512}).singlePrecision());
+        }
     }
 }
 
