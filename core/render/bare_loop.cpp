@@ -54,12 +54,14 @@ countAvx512(const uint16_t* q, int64_t n, const BareMap& p, uint32_t* image) {
 
 }  // namespace
 
-uint64_t bareProjectionLoop(const uint16_t* points, uint64_t n, const PixelMap& map, ImageSize size,
-                            std::vector<uint32_t>& image) {
+uint64_t BareProjectionLoop::run(const uint16_t* points, uint64_t n, const PixelMap& map,
+                                 ImageSize size, std::vector<uint32_t>& image) {
     const size_t pixels = size_t(size.pixels());
     BareMap p{{}, size.width, size.height};
     for (size_t i = 0; i < 8; ++i) p.m[i] = float(map.m[i]);
-    std::vector<std::vector<uint32_t>> parts(static_cast<size_t>(workerCount()));
+    std::vector<std::vector<uint32_t>>& parts = parts_;
+    parts.resize(static_cast<size_t>(workerCount()));
+    for (auto& img : parts) img.clear();
     parallelFor(0, int64_t(n), 1 << 16, [&](int worker, int64_t begin, int64_t end) {
         auto& img = parts[size_t(worker)];
         img.assign(pixels + 1, 0);

@@ -18,9 +18,18 @@
 
 namespace mcvr {
 
-/// Counts n unorm16 points (3 per point) into `image` (W*H, zeroed here)
-/// with the orthographic map `map`; returns the points that landed inside.
-uint64_t bareProjectionLoop(const uint16_t* points, uint64_t n, const PixelMap& map, ImageSize size,
-                            std::vector<uint32_t>& image);
+/// The loop and its worker images, kept from one run to the next as a
+/// renderer keeps its own.
+class BareProjectionLoop {
+  public:
+    /// Counts n unorm16 points (3 per point) into `image` (W*H, zeroed
+    /// here) with the orthographic map `map`; returns the points that
+    /// landed inside.
+    uint64_t run(const uint16_t* points, uint64_t n, const PixelMap& map, ImageSize size,
+                 std::vector<uint32_t>& image);
+
+  private:
+    std::vector<std::vector<uint32_t>> parts_;
+};
 
 }  // namespace mcvr
