@@ -9,6 +9,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <functional>
@@ -110,11 +111,12 @@ int runBench(int argc, char** argv) {
         "mcvr-server bench VOLUME [options]",
         "Reads the volume once, then reports medians over the repeats of in-memory\n"
         "preprocessing time and of rendering the whole cloud in the mode, orthographic and\n"
-        "perspective; in X-ray mode also of decoding the same samples set-coded (1/4 voxel,\n"
-        "64K chunks) straight into the image and of the bare loop that projects the same\n"
-        "6-byte points into a 32-bit image. Where the shared anchors are (../shared/anchors\n"
-        "from the working directory, or --anchors), each round runs them first and the\n"
-        "figures are given as fractions of their bare scatter loop on as many threads.");
+        "perspective (at the same scale in the plane of the origin); in X-ray mode also of\n"
+        "decoding the same samples set-coded (1/4 voxel, 64K chunks) straight into the image\n"
+        "and of the bare loop that projects the same 6-byte points into a 32-bit image. Where\n"
+        "the shared anchors are (../shared/anchors from the working directory, or --anchors),\n"
+        "each round runs them first and the figures are given as fractions of their bare\n"
+        "scatter loop on as many threads.");
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("samples", "N", "samples per cloud", "16M");
     addViewOptions(args, "512x512", "30", "20");
@@ -154,8 +156,12 @@ int runBench(int argc, char** argv) {
     }
     const ViewParams view = viewOptions(args);
     const Camera camera(volume->info(), view, size);
+    // The other projection at the same scale in the plane of the origin, so
+    // that both cover the same pixels.
     ViewParams otherView = view;
     otherView.perspective = !view.perspective;
+    if (otherView.perspective)
+        otherView.fovDeg = 2.0 * std::atan(1.0 / view.distance) * 180.0 / M_PI;
     const Camera other(volume->info(), otherView, size);
     const auto render = renderOnce(*cloud, camera, mode, table ? &*table : nullptr);
     const auto renderOther = renderOnce(*cloud, other, mode, table ? &*table : nullptr);
@@ -177,6 +183,7 @@ int runBench(int argc, char** argv) {
         mode == RenderMode::XRay && cloud->header().positions == PositionEncoding::UNorm16;
     const PixelMap map = PixelMap::forPositions(cloud->header(), PositionEncoding::UNorm16, camera);
     std::vector<uint32_t> bareImage;
+    BareProjectionLoop bareLoopRun;
 
     const std::filesystem::path script = std::filesystem::path(args.get("anchors")) / "run.sh";
     const bool anchors = !args.has("no-anchors") && std::filesystem::exists(script);
@@ -205,7 +212,7 @@ int runBench(int argc, char** argv) {
             });
         if (bare)
             time(bareLoop, [&] {
-                bareProjectionLoop(cloud->positions().unorm16, cloud->size(), map, size, bareImage);
+                bareLoopRun.run(cloud->positions().unorm16, cloud->size(), map, size, bareImage);
             });
     }
 
