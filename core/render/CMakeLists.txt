@@ -1,6 +1,7 @@
 # Camera, accumulator, quantization and error estimate, image output.
 target_sources(mcvr_core PRIVATE
   accumulator.cpp
+  band_splats.cpp
   bare_loop.cpp
   camera.cpp
   image_metrics.cpp

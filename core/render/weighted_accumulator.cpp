@@ -8,9 +8,11 @@
 
 #include <immintrin.h>
 
+#include "core/render/band_splats.h"
 #include "core/render/pixel_indices.h"
 #include "core/render/pixel_map.h"
 #include "core/render/sample_weights.h"
+#include "core/render/weighted_cells.h"
 #include "core/shading/normal_encoding.h"
 #include "core/shading/shading_table.h"
 #include "core/util/error.h"
@@ -29,9 +31,6 @@ int64_t parallelGrain(ImageSize size) {
 /// Pixels below which a merge of worker images stays on one thread.
 constexpr int64_t kMergeGrain = int64_t(1) << 17;
 
-/// The count at which a run of a pixel is full.
-constexpr float kRunEnd = float(WeightedAccumulator::kFloatRun);
-
 /// Everything the inner loops read besides the samples.
 struct ScatterParams {
     PixelIndexer indexer;
@@ -40,104 +39,30 @@ struct ScatterParams {
     int channels;
 };
 
-/// A worker's partial image: for each pixel, and one slot more for the
-/// samples outside the image (which add zero), the float sums of the
-/// current run and its count, a float too (exact: a run holds at most
-/// kFloatRun samples); `stride` floats a pixel (factorStride). Full runs
-/// go to `spill`, stride doubles a pixel, allocated on first need.
-struct WorkerImage {
-    float* cells;
-    int stride;
-    std::vector<double>* spill;
-    bool* spilled;
-    ImageSize size;
-    double squares[3];
+/// A block's samples for scatterSamples: the weights of sample k are its
+/// shading factors (the table's entries end in 1) times its factors
+/// (d, d, d, inside), or those factors alone.
+template <int Stride>
+struct BlockSamples {
+    const uint32_t* index;
+    const uint8_t* normals;
+    const float* factors;
+    const float* table;
+
+    uint32_t pixel(int k) const { return index[k]; }
+    __m128 weight(int k) const {
+        if constexpr (Stride == 4)
+            return _mm_mul_ps(_mm_loadu_ps(table + 4 * size_t(loadOct16(normals + 2 * k))),
+                              _mm_loadu_ps(factors + 4 * k));
+        else
+            return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(factors + 2 * k)));
+    }
 };
-
-/// A full run of a pixel moves into the worker's double totals: no float
-/// partial sum ever holds more than kFloatRun samples of one pixel.
-void spillRun(WorkerImage& out, uint32_t pixel) {
-    const size_t s = size_t(out.stride);
-    std::vector<double>& spill = *out.spill;
-    if (spill.empty()) spill.assign(static_cast<size_t>(out.size.pixels()) * s, 0.0);
-    *out.spilled = true;
-    float* cell = out.cells + s * pixel;
-    for (size_t c = 0; c < s; ++c) {
-        spill[s * pixel + c] += cell[c];
-        cell[c] = 0.0f;
-    }
-}
-
-/// Adds the weights w (the count last) to the pixel; returns w w.
-template <int Stride>
-[[gnu::always_inline]] inline __m128 splat(WorkerImage& out, uint32_t pixel, __m128 w) {
-    float* cell = out.cells + Stride * size_t(pixel);
-    __m128 sum;
-    if constexpr (Stride == 4) {
-        sum = _mm_add_ps(_mm_loadu_ps(cell), w);
-        _mm_storeu_ps(cell, sum);
-    } else {
-        sum = _mm_add_ps(_mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(cell))), w);
-        _mm_store_sd(reinterpret_cast<double*>(cell), _mm_castps_pd(sum));
-    }
-    const __m128 count = _mm_shuffle_ps(sum, sum, Stride - 1);
-    if (_mm_cvtss_f32(count) == kRunEnd) [[unlikely]]
-        spillRun(out, pixel);
-    return _mm_mul_ps(w, w);
-}
-
-/// The weights of sample k: its shading factors (the table's entries end
-/// in 1) times its factors (d, d, d, inside), or those factors alone.
-template <int Stride>
-[[gnu::always_inline]] inline __m128 weightOf(int k, const uint8_t* normals, const float* factors,
-                                              const float* table) {
-    if constexpr (Stride == 4)
-        return _mm_mul_ps(_mm_loadu_ps(table + 4 * size_t(loadOct16(normals + 2 * k))),
-                          _mm_loadu_ps(factors + 4 * k));
-    else
-        return _mm_castpd_ps(_mm_load_sd(reinterpret_cast<const double*>(factors + 2 * k)));
-}
-
-/// Float sums of the squares into the double totals: each float sum holds
-/// at most 16 squares.
-void addSquares(WorkerImage& out, __m128 a, __m128 b, __m128 c, __m128 d) {
-    alignas(16) float s[4];
-    _mm_store_ps(s, _mm_add_ps(_mm_add_ps(a, b), _mm_add_ps(c, d)));
-    for (int i = 0; i < 3; ++i) out.squares[i] += double(s[i]);
-}
-
-/// The inner loop over one block: each sample's weights into its pixel, in
-/// sample order, with four sums of squares so that no chain of dependent
-/// adds runs through every sample.
-template <int Stride>
-void scatterBlock(const uint32_t* index, const uint8_t* normals, const float* factors, int n,
-                  const float* table, WorkerImage& out) {
-    const __m128 zero = _mm_setzero_ps();
-    int k = 0;
-    while (k < n) {
-        __m128 s0 = zero, s1 = zero, s2 = zero, s3 = zero;
-        const int end = std::min(n, k + 64);
-        for (; k + 4 <= end; k += 4) {
-            s0 = _mm_add_ps(
-                s0, splat<Stride>(out, index[k], weightOf<Stride>(k, normals, factors, table)));
-            s1 = _mm_add_ps(s1, splat<Stride>(out, index[k + 1],
-                                              weightOf<Stride>(k + 1, normals, factors, table)));
-            s2 = _mm_add_ps(s2, splat<Stride>(out, index[k + 2],
-                                              weightOf<Stride>(k + 2, normals, factors, table)));
-            s3 = _mm_add_ps(s3, splat<Stride>(out, index[k + 3],
-                                              weightOf<Stride>(k + 3, normals, factors, table)));
-        }
-        for (; k < end; ++k)
-            s0 = _mm_add_ps(
-                s0, splat<Stride>(out, index[k], weightOf<Stride>(k, normals, factors, table)));
-        addSquares(out, s0, s1, s2, s3);
-    }
-}
 
 /// Projects, weights and adds samples [0, n) at q, a block at a time.
 template <typename Stored>
 void scatterRange(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
-                  WorkerImage& out) {
+                  CellImage& out) {
     alignas(64) uint32_t index[kPixelBlock];
     alignas(64) float factors[4 * kPixelBlock];
     const uint32_t outside = p.indexer.outside();
@@ -147,10 +72,56 @@ void scatterRange(const Stored* q, const uint8_t* normals, int64_t n, const Scat
         p.indexer.project(block, m, index);
         p.weights.fill(block, index, m, outside, out.stride, factors);
         if (p.channels == 3)
-            scatterBlock<4>(index, normals + 2 * first, factors, m, p.table, out);
+            scatterSamples<4>(BlockSamples<4>{index, normals + 2 * first, factors, p.table}, m,
+                              out);
         else
-            scatterBlock<2>(index, nullptr, factors, m, nullptr, out);
+            scatterSamples<2>(BlockSamples<2>{index, nullptr, factors, nullptr}, m, out);
     }
+}
+
+/// Whole-image partial images beyond this (all workers together) would not
+/// stay in the caches: larger images are splatted band by band.
+constexpr int64_t kCachedImageBytes = int64_t(8) << 20;
+
+/// Projects samples [0, n) at q into the bands of their pixels.
+template <typename Stored>
+void bucketRange(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
+                 BandBuckets& out) {
+    alignas(64) uint32_t index[kPixelBlock];
+    alignas(64) float factors[2 * kPixelBlock];
+    const uint32_t outside = p.indexer.outside();
+    for (int64_t first = 0; first < n; first += kPixelBlock) {
+        const int m = int(std::min<int64_t>(kPixelBlock, n - first));
+        const Stored* block = q + 3 * first;
+        p.indexer.project(block, m, index);
+        p.weights.fill(block, index, m, outside, 2, factors);
+        for (int k = 0; k < m; ++k)
+            if (index[k] != outside)
+                out.add(index[k], normals ? loadOct16(normals + 2 * (first + k)) : uint16_t(0),
+                        factors[2 * k]);
+    }
+}
+
+/// The banded way: every worker's samples into their bands (the same
+/// static split as the whole-image way, so that each band gets each
+/// worker's samples in the same order), then the bands into the totals.
+void addInBands(const ScatterParams& p, const PositionBlock& block, const uint8_t* normals,
+                BandSplatter& bands, std::span<uint64_t> counts, std::span<double> sums,
+                std::array<double, 3>& squares) {
+    bands.reset(workerCount(), int64_t(counts.size()));
+    parallelFor(0, static_cast<int64_t>(block.count), parallelGrain(p.indexer.size()),
+                [&](int w, int64_t begin, int64_t end) {
+                    BandBuckets& out = bands.worker(w);
+                    const uint8_t* n = normals ? normals + 2 * begin : nullptr;
+                    if (block.encoding == PositionEncoding::UNorm16)
+                        bucketRange(block.unorm16 + 3 * begin, n, end - begin, p, out);
+                    else
+                        bucketRange(block.float32 + 3 * begin, n, end - begin, p, out);
+                });
+    BandTotals totals{counts, sums, p.channels, {}};
+    bands.splat(p.table, totals);
+    for (const auto& band : totals.squares)
+        for (size_t c = 0; c < 3; ++c) squares[c] += band[c];
 }
 
 void checkSize(ImageSize size, int channels) {
@@ -185,7 +156,7 @@ void checkInputs(const PositionBlock& block, std::span<const uint8_t> normals, i
 }  // namespace
 
 struct WeightedAccumulator::Worker {
-    std::vector<float> cells;   // (W*H + 1) * stride, zero between calls (WorkerImage)
+    std::vector<float> cells;   // (W*H + 1) * stride, zero between calls (CellImage)
     std::vector<double> spill;  // W*H * stride totals of full runs, allocated on first need
     std::array<double, 3> squares{};
     bool used = false;
@@ -228,6 +199,13 @@ void WeightedAccumulator::addPiece(const CloudHeader& header, const PositionBloc
         weighting.shading ? weighting.shading->data() : nullptr, channels_};
     const uint8_t* normalBytes = channels_ == 3 ? normals.data() : nullptr;
     const int stride = factorStride(channels_);
+    const int64_t imageBytes = (size_.pixels() + 1) * stride * int64_t(sizeof(float));
+    if (imageBytes * workerCount() > kCachedImageBytes) {
+        if (!bands_) bands_ = std::make_unique<BandSplatter>();
+        addInBands(p, block, normalBytes, *bands_, counts_, sums_, squares_);
+        total_ += block.count;
+        return;
+    }
     while (workers_.size() < size_t(workerCount())) workers_.push_back(std::make_unique<Worker>());
     // A static split: the sums depend on which samples each worker adds.
     parallelFor(0, static_cast<int64_t>(block.count), parallelGrain(size_),
@@ -236,8 +214,8 @@ void WeightedAccumulator::addPiece(const CloudHeader& header, const PositionBloc
                     if (worker.cells.empty())
                         worker.cells.assign((counts_.size() + 1) * size_t(stride), 0.0f);
                     worker.used = true;
-                    WorkerImage out{worker.cells.data(), stride, &worker.spill,
-                                    &worker.spilled,     size_,  {}};
+                    CellImage out{worker.cells.data(), stride,         &worker.spill,
+                                  &worker.spilled,     size_.pixels(), {}};
                     const uint8_t* n = normalBytes ? normalBytes + 2 * begin : nullptr;
                     if (block.encoding == PositionEncoding::UNorm16)
                         scatterRange(block.unorm16 + 3 * begin, n, end - begin, p, out);

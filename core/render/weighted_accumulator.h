@@ -30,6 +30,7 @@
 
 namespace mcvr {
 
+class BandSplatter;
 class ShadingTable;
 
 /// How each sample is weighted: the shading factors of its stored normal
@@ -94,6 +95,8 @@ class WeightedAccumulator {
     std::array<double, 3> squares_{};
     uint64_t total_ = 0;
     std::vector<std::unique_ptr<Worker>> workers_;
+    // For images whose worker images would not fit the caches.
+    std::unique_ptr<BandSplatter> bands_;
 };
 
 /// The image's estimated RMS error in gray levels: the square root of the

@@ -4,6 +4,7 @@
 // stated precision at 2^26 samples into one pixel, its own error estimate
 // and its input checks.
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -105,6 +106,40 @@ TEST(WeightedAccumulator, MatchesTheObviousLoop) {
                 }
 }
 
+TEST(WeightedAccumulator, LargeImagesMatchTheObviousLoopToo) {
+    // 1024 x 768 pixels of float partial sums do not fit the caches: the
+    // samples are splatted band by band.
+    for (DepthCue cue : {DepthCue{}, DepthCue{DepthCueKind::Linear, 1.0}})
+        for (int channels : {1, 3}) {
+            SCOPED_TRACE(testing::Message() << depthCueName(cue.kind) << " " << channels);
+            const CloudHeader h = test::testHeader(PositionEncoding::UNorm16);
+            const auto p = test::randomPositions(h, 400000, 13, glm::dvec3(-1.0),
+                                                 glm::dvec3(10.0, 20.0, 30.0));
+            const auto normals = randomNormals(p.size(), 14, true);
+            const Camera camera(h.volume, {20.0, 10.0, 1.5}, {1024, 768});
+            ShadingScene scene = sceneWithAmbient();
+            scene.depthCue = cue;
+            const ShadingTable table(scene);
+            WeightedAccumulator acc(camera.size(), channels);
+            const SampleWeighting weighting{channels == 3 ? &table : nullptr, cue};
+            acc.add(h, p.block(), channels == 3 ? normals : std::vector<uint8_t>{}, camera,
+                    weighting);
+            const Obvious o = obviousImage(h, p, normals, camera, scene, channels);
+            ASSERT_EQ(acc.total(), p.size());
+            for (size_t i = 0; i < o.counts.size(); ++i) ASSERT_EQ(acc.counts()[i], o.counts[i]);
+            for (size_t i = 0; i < o.sums.size(); ++i)
+                ASSERT_NEAR(acc.sums()[i], o.sums[i], 1e-5 * (1.0 + o.sums[i])) << i;
+            for (int c = 0; c < channels; ++c)
+                EXPECT_NEAR(acc.sumOfSquares(c), o.squares[c], 1e-5 * o.squares[c]);
+            // A second image of the same samples has the same bits.
+            WeightedAccumulator again(camera.size(), channels);
+            again.add(h, p.block(), channels == 3 ? normals : std::vector<uint8_t>{}, camera,
+                      weighting);
+            EXPECT_TRUE(std::ranges::equal(again.sums(), acc.sums()));
+            EXPECT_EQ(again.sumOfSquares(0), acc.sumOfSquares(0));
+        }
+}
+
 TEST(WeightedAccumulator, UnitWeightsGiveTheXrayImage) {
     const CloudHeader h = test::testHeader(PositionEncoding::UNorm16);
     const auto p = test::randomPositions(h, 300000, 5, glm::dvec3(-1.0), glm::dvec3(10, 20, 30));
@@ -183,6 +218,33 @@ TEST(WeightedAccumulator, PrecisionHoldsAt2To26SamplesIntoOnePixel) {
             c, error, bound, naiveError);
         EXPECT_LT(error, bound);
         EXPECT_GT(naiveError, 100 * bound);
+    }
+}
+
+TEST(WeightedAccumulator, LargeImagesKeepThePrecisionAbove2To24SamplesIntoOnePixel) {
+    // As above in a 2048^2 image, splatted band by band: 2^25 samples.
+    const CloudHeader h = test::testHeader(PositionEncoding::UNorm16);
+    test::Positions p{PositionEncoding::UNorm16, {}, {}};
+    const uint64_t n = uint64_t(1) << 20;
+    for (uint64_t k = 0; k < n; ++k) p.push(h, glm::dvec3(4.5, 9.5, 14.5));
+    const auto normals = randomNormals(n, 9, false);
+    ShadingScene scene;
+    scene.lights = defaultLights();
+    scene.ambient = glm::dvec3(1.0);
+    const ShadingTable table(scene);
+    const Camera camera(h.volume, {}, {2048, 2048});
+    WeightedAccumulator acc(camera.size(), 3);
+    for (int r = 0; r < 32; ++r) acc.add(h, p.block(), normals, camera, {&table, {}});
+    double exact[3] = {0, 0, 0};
+    for (uint64_t k = 0; k < n; ++k)
+        for (int c = 0; c < 3; ++c) exact[c] += table.entry(loadOct16(&normals[2 * k]))[c];
+    const double bound = (WeightedAccumulator::kFloatRun - 1) * std::ldexp(1.0, -24);
+    size_t pixel = 0;
+    while (acc.counts()[pixel] == 0) ++pixel;
+    ASSERT_EQ(acc.counts()[pixel], uint64_t(1) << 25);
+    for (int c = 0; c < 3; ++c) {
+        const double expected = 32.0 * exact[c];
+        EXPECT_LT(std::abs(acc.sums()[pixel * 3 + size_t(c)] - expected) / expected, bound);
     }
 }
 
