@@ -205,57 +205,177 @@ MCVR_AVX512 UnormVectorGrid unormVectorGrid(const PositionGrid& grid) {
     return {perWord(shift), perWord(right), perWord(left), perWord(half)};
 }
 
-MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
-                                   uint16_t* out) {
-    const UnormVectorGrid g = unormVectorGrid(grid);
+// The codes of a group of eight samples, running sums of their gaps after
+// the last code before them, with the checks of decodePositions.
+struct CodeRun {
+    __m512i code, outside, outsideBits;
+    __mmask8 wrapped;
+};
+
+MCVR_AVX512 inline __m512i nextCodes(CodeRun& run, __m512i gap) {
+    const __m512i c = _mm512_add_epi64(run.code, prefixSum(gap));
+    run.wrapped |= _mm512_cmplt_epu64_mask(c, gap);  // wrapped past 2^64
+    run.outside = _mm512_ternarylogic_epi64(run.outside, c, run.outsideBits, 0xF8);  // |= c & bits
+    run.code = _mm512_permutexvar_epi64(_mm512_set1_epi64(7), c);
+    return c;
+}
+
+// Cells x, y, z << their shifts in words 0, 1, 2 by magic-bit compaction
+// (0xFE: a three-way or).
+MCVR_AVX512 inline __m512i compactedCells(__m512i c, const UnormVectorGrid& g) {
+    const __m512i cells = _mm512_ternarylogic_epi64(
+        compactAxis(c), _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 1)), 16),
+        _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 2)), 32), 0xFE);
+    return _mm512_sllv_epi16(cells, g.cellShift);
+}
+
+// The vectors that place positions of eight samples in the output order.
+struct PlaceVectors {
+    __m512i interleave, spreadJitter;
+};
+
+MCVR_AVX512 PlaceVectors placeVectors() {
     // Word 3 i + a of the output is word 4 i + a of the positions.
     alignas(64) int16_t order[32] = {};
     for (int i = 0; i < 8; ++i)
         for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(4 * i + a);
-    const __m512i interleave = _mm512_load_si512(order);
     // Byte a of each sample's 32 jitter bits to the low byte of word a.
     alignas(64) int8_t spread[64];
     for (int b = 0; b < 64; ++b)
         spread[b] = b % 2 == 0 && b % 8 < 6 ? int8_t(b / 8 * 8 + b % 8 / 2) : -1;
-    const __m512i spreadJitter = _mm512_load_si512(spread);
+    return {_mm512_load_si512(order), _mm512_load_si512(spread)};
+}
 
+// The positions of `lanes` samples from their shifted cells and jitter
+// bits, stored at out: a whole vector while `left` samples (from this
+// group on) go on past its last eight words, which the next group
+// overwrites, the rest masked.
+MCVR_AVX512 inline void storePositions(__m512i cells, const uint32_t* jitters,
+                                       const UnormVectorGrid& g, const PlaceVectors& v, int lanes,
+                                       uint32_t left, uint16_t* out) {
+    const __m512i j = _mm512_shuffle_epi8(
+        _mm512_cvtepu32_epi64(_mm256_loadu_si256(reinterpret_cast<const __m256i*>(jitters))),
+        v.spreadJitter);
+    const __m512i slice = _mm512_sllv_epi16(_mm512_srlv_epi16(j, g.sliceRight), g.sliceLeft);
+    const __m512i words = _mm512_permutexvar_epi16(
+        v.interleave, _mm512_ternarylogic_epi64(cells, slice, g.half, 0xFE));
+    if (left >= 11) [[likely]]
+        _mm512_storeu_si512(out, words);
+    else
+        _mm512_mask_storeu_epi16(out, __mmask32((1u << (3 * lanes)) - 1), words);
+}
+
+// The next piece's gaps (zero past m, so that lanes past m repeat the last
+// code) and jitter bits.
+void nextPiece(SetDecodeState& state, uint32_t b, int m, uint64_t* gaps, uint32_t* jitters) {
+    state.reader.blocks(gaps, m);
+    state.jitter.fill(state.slot + b, m, jitters);
+    std::fill(gaps + m, gaps + (m + 7) / 8 * 8, uint64_t(0));
+}
+
+MCVR_AVX512 void finishRun(SetDecodeState& state, const CodeRun& run, uint32_t n) {
+    state.code = uint64_t(_mm_cvtsi128_si64(_mm512_castsi512_si128(run.code)));
+    state.slot += n;
+    state.bad |= run.wrapped != 0 || _mm512_test_epi64_mask(run.outside, run.outside) != 0;
+}
+
+MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
+                                   uint16_t* out) {
+    const UnormVectorGrid g = unormVectorGrid(grid);
+    const PlaceVectors v = placeVectors();
     uint64_t gaps[kPiece];
     uint32_t jitters[kPiece];
-    __m512i code = _mm512_set1_epi64(int64_t(state.code)), outside = _mm512_setzero_si512();
-    const __m512i outsideBits = _mm512_set1_epi64(int64_t(grid.outsideBits()));
-    __mmask8 wrapped = 0;
+    CodeRun run{_mm512_set1_epi64(int64_t(state.code)), _mm512_setzero_si512(),
+                _mm512_set1_epi64(int64_t(grid.outsideBits())), 0};
     for (uint32_t b = 0; b < n; b += kPiece) {
         const int m = int(std::min<uint32_t>(kPiece, n - b));
-        state.reader.blocks(gaps, m);
-        state.jitter.fill(state.slot + b, m, jitters);
+        nextPiece(state, b, m, gaps, jitters);
         for (int i = 0; i < m; i += 8, out += 24) {
-            const int lanes = std::min(8, m - i);
-            const __mmask8 mask = __mmask8((1u << lanes) - 1);
-            // Lanes past m add zero gaps and repeat the last code.
-            const __m512i gap = _mm512_maskz_loadu_epi64(mask, gaps + i);
-            const __m512i c = _mm512_add_epi64(code, prefixSum(gap));
-            wrapped |= _mm512_cmplt_epu64_mask(c, gap);  // wrapped past 2^64
-            outside = _mm512_ternarylogic_epi64(outside, c, outsideBits, 0xF8);  // |= c & bits
-            code = _mm512_permutexvar_epi64(_mm512_set1_epi64(7), c);
-            // Cells x, y, z in words 0, 1, 2 (0xFE: a three-way or).
-            const __m512i cells = _mm512_ternarylogic_epi64(
-                compactAxis(c), _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 1)), 16),
-                _mm512_slli_epi64(compactAxis(_mm512_srli_epi64(c, 2)), 32), 0xFE);
-            const __m512i j = _mm512_shuffle_epi8(
-                _mm512_cvtepu32_epi64(_mm256_maskz_loadu_epi32(mask, jitters + i)), spreadJitter);
-            const __m512i slice =
-                _mm512_sllv_epi16(_mm512_srlv_epi16(j, g.sliceRight), g.sliceLeft);
-            const __m512i q = _mm512_ternarylogic_epi64(_mm512_sllv_epi16(cells, g.cellShift),
-                                                        slice, g.half, 0xFE);
-            _mm512_mask_storeu_epi16(out, __mmask32((1u << (3 * lanes)) - 1),
-                                     _mm512_permutexvar_epi16(interleave, q));
+            const __m512i c = nextCodes(run, _mm512_loadu_si512(gaps + i));
+            storePositions(compactedCells(c, g), jitters + i, g, v, std::min(8, m - i),
+                           n - b - uint32_t(i), out);
         }
         out -= 24 * ((m + 7) / 8) - 3 * m;
     }
-    state.code = uint64_t(_mm_cvtsi128_si64(_mm512_castsi512_si128(code)));
-    state.slot += n;
-    state.bad |= wrapped != 0 || _mm512_test_epi64_mask(outside, outside) != 0;
+    finishRun(state, run, n);
 }
+
+// The same with VBMI, whose byte permutes decode the cells by tables: one
+// multishift puts the code's 6-bit pieces (two levels of the three axes)
+// in the bytes of each sample's quadword, a 64-entry table a byte permute
+// reads gives each piece's two bits of an axis, and two multiply-adds
+// join the eight pairs of bits. It takes a third of the shifts and
+// ternary-logic operations of the compaction.
+struct TableCellVectors {
+    __m512i pieces, tables[3], pairs, quads;
+};
+
+#define MCVR_AVX512_VBMI __attribute__((target("avx512f,avx512bw,avx512vl,avx512vbmi")))
+
+MCVR_AVX512_VBMI TableCellVectors tableCellVectors() {
+    TableCellVectors t;
+    alignas(64) uint8_t offsets[64], table[64];
+    alignas(64) int8_t pairs[64];
+    alignas(64) int16_t quads[32];
+    for (int i = 0; i < 64; ++i) offsets[i] = uint8_t(6 * (i % 8));
+    for (int i = 0; i < 64; ++i) pairs[i] = int8_t(i % 2 == 0 ? 1 : 4);
+    for (int i = 0; i < 32; ++i) quads[i] = int16_t(i % 2 == 0 ? 1 : 16);
+    t.pieces = _mm512_load_si512(offsets);
+    t.pairs = _mm512_load_si512(pairs);
+    t.quads = _mm512_load_si512(quads);
+    for (int a = 0; a < 3; ++a) {
+        for (int p = 0; p < 64; ++p) table[p] = uint8_t((p >> a & 1) | (p >> (3 + a) & 1) << 1);
+        t.tables[a] = _mm512_load_si512(table);
+    }
+    return t;
+}
+
+// Axis a's cell as two 32-bit halves: its low byte in the low half, its
+// high byte in the high half.
+MCVR_AVX512_VBMI inline __m512i tableAxis(__m512i pieces, const TableCellVectors& t, int a) {
+    const __m512i bits = _mm512_permutexvar_epi8(pieces, t.tables[a]);
+    return _mm512_madd_epi16(_mm512_maddubs_epi16(bits, t.pairs), t.quads);
+}
+
+// Cells x, y, z << their shifts in words 0, 1, 2.
+MCVR_AVX512_VBMI inline __m512i tableCells(__m512i c, const TableCellVectors& t,
+                                           const UnormVectorGrid& g) {
+    const __m512i pieces = _mm512_multishift_epi64_epi8(t.pieces, c);
+    const __m512i x = tableAxis(pieces, t, 0), y = tableAxis(pieces, t, 1);
+    const __m512i z = tableAxis(pieces, t, 2);
+    // Each half into its word: (a | b) & mask (0xA8).
+    const __m512i xw =
+        _mm512_ternarylogic_epi64(x, _mm512_srli_epi64(x, 24), _mm512_set1_epi64(0xFFFF), 0xA8);
+    const __m512i yw = _mm512_ternarylogic_epi64(_mm512_slli_epi64(y, 16), _mm512_srli_epi64(y, 8),
+                                                 _mm512_set1_epi64(0xFFFF0000ll), 0xA8);
+    const __m512i zw = _mm512_ternarylogic_epi64(_mm512_slli_epi64(z, 32), _mm512_slli_epi64(z, 8),
+                                                 _mm512_set1_epi64(0xFFFF00000000ll), 0xA8);
+    return _mm512_sllv_epi16(_mm512_ternarylogic_epi64(xw, yw, zw, 0xFE), g.cellShift);
+}
+
+MCVR_AVX512_VBMI void decodeUnormVbmi(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
+                                      uint16_t* out) {
+    const UnormVectorGrid g = unormVectorGrid(grid);
+    const TableCellVectors t = tableCellVectors();
+    const PlaceVectors v = placeVectors();
+    uint64_t gaps[kPiece];
+    uint32_t jitters[kPiece];
+    CodeRun run{_mm512_set1_epi64(int64_t(state.code)), _mm512_setzero_si512(),
+                _mm512_set1_epi64(int64_t(grid.outsideBits())), 0};
+    for (uint32_t b = 0; b < n; b += kPiece) {
+        const int m = int(std::min<uint32_t>(kPiece, n - b));
+        nextPiece(state, b, m, gaps, jitters);
+        for (int i = 0; i < m; i += 8, out += 24) {
+            const __m512i c = nextCodes(run, _mm512_loadu_si512(gaps + i));
+            storePositions(tableCells(c, t, g), jitters + i, g, v, std::min(8, m - i),
+                           n - b - uint32_t(i), out);
+        }
+        out -= 24 * ((m + 7) / 8) - 3 * m;
+    }
+    finishRun(state, run, n);
+}
+
+#undef MCVR_AVX512_VBMI
 
 // Slots from an even `first` on: the hash of counter k holds slots 2k (low
 // half) and 2k + 1 (high half), so the hashes of eight consecutive
@@ -277,13 +397,18 @@ MCVR_TARGET_AVX512DQ void fillAvx512(uint64_t counter0, uint64_t first, int n, u
 #undef MCVR_AVX512
 
 template <typename Stored>
-void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out) {
+void decodeAny(const PositionGrid& grid, SetDecodeState& state, uint32_t n, Stored* out,
+               SetDecodeForm form) {
     if constexpr (std::is_same_v<Stored, uint16_t>) {
-        if (hasAvx512()) {
+        if (form <= SetDecodeForm::Avx512Vbmi && hasAvx512Vbmi2()) {
+            decodeUnormVbmi(grid, state, n, out);
+            return clearUpperVectorState();
+        }
+        if (form <= SetDecodeForm::Avx512 && hasAvx512()) {
             decodeUnormAvx512(grid, state, n, out);
             return clearUpperVectorState();
         }
-        if (fastPext()) return decodeUnormPext(grid, state, n, out);
+        if (form <= SetDecodeForm::Pext && fastPext()) return decodeUnormPext(grid, state, n, out);
     }
     decodePositions(grid, TableCells{grid}, state, n, out);
 }
@@ -392,7 +517,7 @@ uint32_t SetPositionReader::readAny(Stored* out, uint32_t n) {
     // Whole gap blocks, so that the next call starts at a block.
     const uint32_t m = n >= left ? left : n / kGapBlock * kGapBlock;
     assert(m > 0 || left == 0);
-    decodeAny(grid_, state_, m, out);
+    decodeAny(grid_, state_, m, out, form_);
     read_ += m;
     return m;
 }

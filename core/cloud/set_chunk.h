@@ -63,6 +63,17 @@ struct SetDecodeState {
     bool bad = false;   ///< some code wrapped or fell outside the grid
 };
 
+/// The loops that decode set-coded unorm16 positions, fastest first; each
+/// gives the positions of the others, bit for bit. Where the processor
+/// cannot run a form, the next one it can runs instead.
+enum class SetDecodeForm {
+    Fastest,
+    Avx512Vbmi,  ///< AVX-512 with VBMI: cells by byte-permute tables
+    Avx512,      ///< AVX-512 F, BW, VL: cells by magic-bit compaction
+    Pext,        ///< BMI2's parallel bit extract, one sample at a time
+    Portable,    ///< table look-ups, one sample at a time
+};
+
 /// Decodes the positions of one set-coded payload in curve order, a batch
 /// at a time, so that a renderer can project them while they are still in
 /// the first-level cache instead of storing the whole chunk first. The
@@ -89,6 +100,10 @@ class SetPositionReader {
     /// The attribute bytes of the payload, in header order.
     std::span<const uint8_t> attributes() const { return attributes_; }
 
+    /// Decodes unorm16 positions with `form` or the next form the processor
+    /// can run (tests hold the forms to each other).
+    void useForm(SetDecodeForm form) { form_ = form; }
+
   private:
     static std::span<const uint8_t> streamOf(const CloudHeader& header,
                                              std::span<const uint8_t> payload, uint32_t count);
@@ -101,6 +116,7 @@ class SetPositionReader {
     size_t streamBytes_ = 0;
     SetDecodeState state_;
     std::span<const uint8_t> attributes_;
+    SetDecodeForm form_ = SetDecodeForm::Fastest;
 };
 
 /// Decodes the payload of chunk `chunkIndex`, `count` samples, into `out`

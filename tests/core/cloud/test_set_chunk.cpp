@@ -123,6 +123,40 @@ TEST(SetChunk, JitterFillGivesTheBitsOfAt) {
     }
 }
 
+// Every decoding loop the processor can run gives the portable loop's
+// positions, over grids from one to sixteen bits an axis (shifts above and
+// below 8) and reads of every length.
+TEST(SetChunk, EveryDecodeFormGivesThePortablePositions) {
+    for (double p : {0.0625, 0.25, 1.0, 4.0, 16.0}) {
+        SCOPED_TRACE("precision " + std::to_string(p));
+        const CloudHeader h = test::makeSetHeader(5000, {}, 8192, p, PositionEncoding::UNorm16);
+        const PointCloud cloud = test::makeCloudFor(h, uint64_t(p * 16) + 3);
+        const std::vector<uint8_t> bytes = encodeChunk(h, cloud, 0, 5000);
+        const PositionGrid grid(h);
+        const auto payload = std::span<const uint8_t>(bytes).subspan(
+            kChunkPrefixBytes, bytes.size() - kChunkPrefixBytes - 4);
+        std::vector<uint16_t> portable;
+        for (SetDecodeForm form : {SetDecodeForm::Portable, SetDecodeForm::Pext,
+                                   SetDecodeForm::Avx512, SetDecodeForm::Avx512Vbmi}) {
+            SetPositionReader reader(h, grid, payload, 5000, 0);
+            reader.useForm(form);
+            std::vector<uint16_t> q(3 * 5000 + 3, 7);
+            // Reads of growing lengths (whole gap blocks), then the rest.
+            uint32_t done = 0;
+            for (uint32_t n = 32; done < 5000; n += 32)
+                done += reader.read(q.data() + 3 * done, std::min<uint32_t>(n, 5000 - done));
+            reader.finish();
+            ASSERT_EQ(q.back(), 7) << "wrote past the end";
+            q.pop_back();
+            if (portable.empty()) portable = q;
+            const auto diff = std::mismatch(q.begin(), q.end(), portable.begin());
+            ASSERT_TRUE(diff.first == q.end())
+                << "form " << int(form) << " word " << (diff.first - q.begin()) << ": "
+                << *diff.first << " against " << *diff.second;
+        }
+    }
+}
+
 TEST(SetChunk, EmptyAndOneSampleChunks) {
     const PointCloud cloud = test::makeCloudFor(
         test::makeSetHeader(5, {}, 10, 0.25, PositionEncoding::UNorm16, kAttributes));
