@@ -23,27 +23,21 @@ int64_t parallelGrain(ImageSize size) {
 /// Pixels below which a merge of worker images stays on one thread.
 constexpr int64_t kMergeGrain = int64_t(1) << 17;
 
-/// Counts one block's samples in a count image of W*H + 1 values, the
-/// last for the samples outside the image.
-void countIndices(const uint32_t* index, int n, uint32_t* counts) {
-    for (int k = 0; k < n; ++k) ++counts[index[k]];
-}
+/// Rows of at least this many pixels lie a multiple of 4 KiB apart or
+/// close to it, where the same column of nearby rows shares cache sets
+/// and the processor takes an increment's load for one that must wait on
+/// the store before it. Samples in curve order (set-coded chunks) hit
+/// nearby rows one after the other, so their worker images pad such rows.
+constexpr int kPaddedWidth = 1024;
 
-// Set-coded batches come in curve order, where consecutive samples often
-// land in the same pixel, and then every increment waits for the one before
-// it. So they are counted in kStreams interleaved runs that lie far apart on
-// the curve.
-constexpr int kStreams = 8;
-
-void countInterleaved(const uint32_t* index, int n, uint32_t* counts) {
-    const int run = n / kStreams;
-    for (int j = 0; j < run; ++j)
-        for (int s = 0; s < kStreams; ++s) ++counts[index[s * run + j]];
-    for (int k = run * kStreams; k < n; ++k) ++counts[index[k]];
+/// The row stride of worker images for samples in curve order.
+int curveOrderStride(ImageSize size) {
+    return size.width >= kPaddedWidth ? size.width + 16 : size.width;
 }
 
 /// Projects and counts samples [begin, end) of `block`, a block of pixel
-/// indices at a time.
+/// indices at a time, into a worker image (the indexer's stride and one
+/// slot more, for the samples outside the image).
 void countBlock(const PositionBlock& block, int64_t begin, int64_t end, const PixelIndexer& indexer,
                 uint32_t* counts) {
     uint32_t index[kPixelBlock];
@@ -53,21 +47,27 @@ void countBlock(const PositionBlock& block, int64_t begin, int64_t end, const Pi
             indexer.project(block.unorm16 + 3 * first, n, index);
         else
             indexer.project(block.float32 + 3 * first, n, index);
-        countIndices(index, n, counts);
+        for (int k = 0; k < n; ++k) ++counts[index[k]];
     }
 }
 
-/// The same for a batch in curve order.
-void countBatch(const PositionBlock& block, const PixelIndexer& indexer, uint32_t* counts) {
-    uint32_t index[kPixelBlock];
-    for (uint64_t first = 0; first < block.count; first += kPixelBlock) {
-        const int n = int(std::min<uint64_t>(kPixelBlock, block.count - first));
-        if (block.encoding == PositionEncoding::UNorm16)
-            indexer.project(block.unorm16 + 3 * first, n, index);
-        else
-            indexer.project(block.float32 + 3 * first, n, index);
-        countInterleaved(index, n, counts);
+/// Adds a worker's row into the image's, saturating at kMaxCount unless
+/// `plain`; returns whether a sum saturated.
+bool mergeRow(uint32_t* c, uint32_t* s, int64_t n, bool plain) {
+    if (plain) {
+        for (int64_t i = 0; i < n; ++i) c[i] += s[i];
+        std::fill(s, s + n, 0u);
+        return false;
     }
+    bool wrappedAny = false;
+    for (int64_t i = 0; i < n; ++i) {
+        const uint32_t sum = c[i] + s[i];
+        const bool wrapped = sum < c[i];
+        wrappedAny |= wrapped;
+        c[i] = wrapped ? Accumulator::kMaxCount : sum;
+    }
+    std::fill(s, s + n, 0u);
+    return wrappedAny;
 }
 
 void checkBlock(const PositionBlock& block) {
@@ -122,17 +122,17 @@ void Accumulator::add(const CloudHeader& header, const PositionBlock& block, con
 void Accumulator::addPiece(const CloudHeader& header, const PositionBlock& block,
                            const Camera& camera) {
     const PixelIndexer indexer(PixelMap::forPositions(header, block.encoding, camera), size_);
-    // While M stays below 2^32 no pixel can reach kMaxCount: count straight
-    // into counts_ and merge with plain adds.
+    // While M stays below 2^32 no pixel can reach kMaxCount: worker 0 counts
+    // straight into counts_ and the merge adds plainly.
     const bool direct = total_ + block.count <= kMaxCount;
     used_.assign(static_cast<size_t>(workerCount()), 0);
     if (scratch_.size() < used_.size()) scratch_.resize(used_.size());
     parallelFor(0, static_cast<int64_t>(block.count), parallelGrain(size_),
                 [&](int worker, int64_t begin, int64_t end) {
-                    uint32_t* counts = workerCounts(worker, direct);
+                    uint32_t* counts = workerCounts(worker, direct, size_.width);
                     countBlock(block, begin, end, indexer, counts);
                 });
-    mergeWorkers(direct);
+    mergeWorkers(direct, size_.width);
     total_ += block.count;
 }
 
@@ -142,7 +142,8 @@ void Accumulator::addChunks(const ChunkDecoder& decoder, std::span<const ChunkBy
         throw ArgumentError("camera renders " + toString(camera.size()) +
                             " pixels but the accumulator holds a " + toString(size_) + " image");
     const CloudHeader& header = decoder.header();
-    const PixelIndexer indexer(PixelMap::forPositions(header, header.positions, camera), size_);
+    const PixelIndexer indexer(PixelMap::forPositions(header, header.positions, camera), size_,
+                               curveOrderStride(size_));
     // A worker's own count image cannot wrap within a group of < 2^32 samples.
     const size_t group =
         std::max<size_t>(1, kMaxCount / std::max<uint32_t>(header.chunkSamples, 1));
@@ -160,11 +161,11 @@ void Accumulator::addChunkGroup(const ChunkDecoder& decoder, std::span<const Chu
     std::vector<uint64_t> added(used_.size(), 0);
     try {
         parallelFor(0, int64_t(chunks.size()), 1, [&](int worker, int64_t begin, int64_t end) {
-            uint32_t* counts = workerCounts(worker, false);
+            uint32_t* counts = workerCounts(worker, false, indexer.stride());
             uint64_t samples = 0;
             // Plain chunks come whole; set-coded ones in batches.
             const auto project = [&](const PositionBlock& block) {
-                countBatch(block, indexer, counts);
+                countBlock(block, 0, int64_t(block.count), indexer, counts);
                 samples += block.count;
             };
             for (int64_t c = begin; c < end; ++c)
@@ -176,47 +177,38 @@ void Accumulator::addChunkGroup(const ChunkDecoder& decoder, std::span<const Chu
         throw;
     }
     const uint64_t samples = std::accumulate(added.begin(), added.end(), uint64_t(0));
-    mergeWorkers(total_ + samples <= kMaxCount);
+    mergeWorkers(total_ + samples <= kMaxCount, indexer.stride());
     total_ += samples;
 }
 
-uint32_t* Accumulator::workerCounts(int worker, bool direct) {
+uint32_t* Accumulator::workerCounts(int worker, bool direct, int stride) {
     // Called concurrently, each worker touching only its own slots.
     const size_t w = static_cast<size_t>(worker);
     assert(w < used_.size());
     if (direct && w == 0) return counts_.data();
     used_[w] = 1;
-    if (scratch_[w].empty()) scratch_[w].assign(counts_.size(), 0);
+    const size_t slots = size_t(stride) * size_t(size_.height) + 1;
+    if (scratch_[w].size() != slots) scratch_[w].assign(slots, 0);
     return scratch_[w].data();
 }
 
-void Accumulator::mergeWorkers(bool direct) {
+void Accumulator::mergeWorkers(bool direct, int rowStride) {
     std::vector<uint32_t*> parts;
     for (size_t w = 0; w < used_.size(); ++w)
         if (used_[w]) parts.push_back(scratch_[w].data());
     if (parts.empty()) return;
     std::vector<char> saturated(size_t(workerCount()), 0);
+    const int64_t width = size_.width, stride = rowStride;
     // Every pixel's sum, and the parts back to zero, split over the workers
-    // by pixels.
-    parallelFor(0, size_.pixels(), kMergeGrain, [&](int worker, int64_t begin, int64_t end) {
-        uint32_t* c = counts_.data();
-        for (uint32_t* s : parts) {
-            if (direct) {
-                for (int64_t i = begin; i < end; ++i) c[i] += s[i];
-            } else {
-                bool wrappedAny = false;
-                for (int64_t i = begin; i < end; ++i) {
-                    const uint32_t sum = c[i] + s[i];
-                    const bool wrapped = sum < c[i];
-                    wrappedAny |= wrapped;
-                    c[i] = wrapped ? kMaxCount : sum;
-                }
-                saturated[size_t(worker)] |= wrappedAny;
-            }
-            std::fill(s + begin, s + end, 0u);
-        }
-    });
-    for (uint32_t* s : parts) s[size_.pixels()] = 0;
+    // by rows.
+    parallelFor(0, size_.height, std::max<int64_t>(1, kMergeGrain / width),
+                [&](int worker, int64_t begin, int64_t end) {
+                    for (uint32_t* s : parts)
+                        for (int64_t y = begin; y < end; ++y)
+                            saturated[size_t(worker)] |=
+                                mergeRow(counts_.data() + y * width, s + y * stride, width, direct);
+                });
+    for (uint32_t* s : parts) s[stride * size_.height] = 0;
     overflowed_ |= std::find(saturated.begin(), saturated.end(), 1) != saturated.end();
 }
 

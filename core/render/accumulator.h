@@ -72,8 +72,8 @@ class Accumulator {
     void addPiece(const CloudHeader& header, const PositionBlock& block, const Camera& camera);
     void addChunkGroup(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
                        const PixelIndexer& indexer);
-    uint32_t* workerCounts(int worker, bool direct);
-    void mergeWorkers(bool direct);
+    uint32_t* workerCounts(int worker, bool direct, int stride);
+    void mergeWorkers(bool direct, int stride);
     void discardWorkers();
 
     ImageSize size_;
@@ -82,9 +82,10 @@ class Accumulator {
     std::vector<uint32_t> counts_;
     uint64_t total_ = 0;
     bool overflowed_ = false;
-    // Per-worker count images of W*H + 1 values, kept zero between calls so
-    // large adds need no allocation; worker 0 writes counts_ directly while
-    // no pixel can overflow.
+    // Per-worker count images (rows `stride` apart, padded for wide images
+    // of set-coded chunks, and one slot more for the samples outside), kept
+    // zero between calls so large adds need no allocation; in add() worker
+    // 0 writes counts_ directly while no pixel can overflow.
     std::vector<std::vector<uint32_t>> scratch_;
     std::vector<char> used_;
 };

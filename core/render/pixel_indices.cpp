@@ -34,11 +34,20 @@ template <typename Stored, bool Perspective>
     return true;
 }
 
+/// The image the indices are for: its size, its row stride and its extra
+/// slot for the samples outside it.
+struct IndexImage {
+    ImageSize size;
+    int64_t stride;
+    uint32_t outside;
+};
+
 template <typename Stored, bool Perspective>
-void scalarIndices(const Stored* q, int n, const PixelMap& map, ImageSize size, uint32_t outside,
+void scalarIndices(const Stored* q, int n, const PixelMap& map, const IndexImage& image,
                    uint32_t* index) {
-    const double w = size.width, h = size.height;
-    const int64_t stride = size.width;
+    const double w = image.size.width, h = image.size.height;
+    const int64_t stride = image.stride;
+    const uint32_t outside = image.outside;
     for (int k = 0; k < n; ++k) {
         double x, y;
         bool inside = project<Stored, Perspective>(map, q + 3 * k, x, y);
@@ -77,8 +86,9 @@ using lanes::rowDouble;
 /// The double-precision form of scalarIndices for eight samples (fewer in
 /// the last group), the same roundings and so the same indices.
 template <bool Perspective, typename Stored>
-MCVR_AVX512 void doubleIndices8(const Stored* q, int lanes, const PixelMap& map, ImageSize size,
-                                uint32_t outside, uint32_t* index) {
+MCVR_AVX512 void doubleIndices8(const Stored* q, int lanes, const PixelMap& map,
+                                const IndexImage& image, uint32_t* index) {
+    const ImageSize size = image.size;
     const Lanes8 p = load8(q, lanes);
     __m512d x = rowDouble(&map.m[0], p.a, p.b, p.c);
     __m512d y = rowDouble(&map.m[4], p.a, p.b, p.c);
@@ -96,19 +106,19 @@ MCVR_AVX512 void doubleIndices8(const Stored* q, int lanes, const PixelMap& map,
               _mm512_cmp_pd_mask(y, zero, _CMP_GE_OQ) &
               _mm512_cmp_pd_mask(y, _mm512_set1_pd(size.height), _CMP_LT_OQ);
     // Truncation of the coordinates inside, which are >= 0: their floor.
-    const __m256i pixel =
-        _mm256_add_epi32(_mm256_mullo_epi32(_mm512_cvttpd_epi32(y), _mm256_set1_epi32(size.width)),
-                         _mm512_cvttpd_epi32(x));
+    const __m256i pixel = _mm256_add_epi32(
+        _mm256_mullo_epi32(_mm512_cvttpd_epi32(y), _mm256_set1_epi32(int(image.stride))),
+        _mm512_cvttpd_epi32(x));
     _mm256_mask_storeu_epi32(
         index, __mmask8((1u << lanes) - 1),
-        _mm256_mask_blend_epi32(inside, _mm256_set1_epi32(int(outside)), pixel));
+        _mm256_mask_blend_epi32(inside, _mm256_set1_epi32(int(image.outside)), pixel));
 }
 
 template <bool Perspective, typename Stored>
-MCVR_AVX512 void doubleIndices(const Stored* q, int n, const PixelMap& map, ImageSize size,
-                               uint32_t outside, uint32_t* index) {
+MCVR_AVX512 void doubleIndices(const Stored* q, int n, const PixelMap& map, const IndexImage& image,
+                               uint32_t* index) {
     for (int k = 0; k < n; k += 8)
-        doubleIndices8<Perspective>(q + 3 * k, std::min(8, n - k), map, size, outside, index + k);
+        doubleIndices8<Perspective>(q + 3 * k, std::min(8, n - k), map, image, index + k);
 }
 
 /// The rows as float vectors, and what the single-precision forms compare with.
@@ -117,11 +127,11 @@ struct FloatRows {
     __m512 bound[3];
     __m512 centre[2];
     __m512 keepDepth, dropDepth;
-    __m512i width, height, outside;
+    __m512i width, height, stride, outside;
 };
 
-MCVR_AVX512 FloatRows floatRows(const PixelIndexer::SingleRows& single, ImageSize size,
-                                uint32_t outside) {
+MCVR_AVX512 FloatRows floatRows(const PixelIndexer::SingleRows& single, const IndexImage& image) {
+    const ImageSize size = image.size;
     FloatRows r;
     for (int i = 0; i < 12; ++i) r.m[i] = _mm512_set1_ps(single.m[size_t(i)]);
     for (int i = 0; i < 3; ++i) r.bound[i] = _mm512_set1_ps(single.bound[size_t(i)]);
@@ -130,7 +140,8 @@ MCVR_AVX512 FloatRows floatRows(const PixelIndexer::SingleRows& single, ImageSiz
     r.dropDepth = _mm512_set1_ps(single.dropDepth);
     r.width = _mm512_set1_epi32(size.width);
     r.height = _mm512_set1_epi32(size.height);
-    r.outside = _mm512_set1_epi32(int(outside));
+    r.stride = _mm512_set1_epi32(int(image.stride));
+    r.outside = _mm512_set1_epi32(int(image.outside));
     return r;
 }
 
@@ -168,7 +179,7 @@ MCVR_AVX512 inline __m512i pixelOf(__m512 x, __m512 y, __mmask16 inside, const F
     // Floors below zero or too large to convert are huge as unsigned.
     inside &= _mm512_cmplt_epu32_mask(ix, r.width) & _mm512_cmplt_epu32_mask(iy, r.height);
     return _mm512_mask_blend_epi32(inside, r.outside,
-                                   _mm512_add_epi32(_mm512_mullo_epi32(iy, r.width), ix));
+                                   _mm512_add_epi32(_mm512_mullo_epi32(iy, r.stride), ix));
 }
 
 /// Of the lanes with a coordinate within its bound of an integer, those
@@ -225,24 +236,25 @@ MCVR_AVX512 inline __mmask16 float16(const Lanes16& p, const FloatRows& r, Image
 /// The lanes of `redo` projected again the scalar way, one by one: rarely
 /// more than one or two of a group.
 template <bool Perspective>
-void redoLanes(const uint16_t* q, unsigned redo, const PixelMap& map, ImageSize size,
-               uint32_t outside, uint32_t* index) {
+void redoLanes(const uint16_t* q, unsigned redo, const PixelMap& map, const IndexImage& image,
+               uint32_t* index) {
     for (; redo != 0; redo &= redo - 1) {
         const int lane = std::countr_zero(redo);
-        scalarIndices<uint16_t, Perspective>(q + 3 * lane, 1, map, size, outside, index + lane);
+        scalarIndices<uint16_t, Perspective>(q + 3 * lane, 1, map, image, index + lane);
     }
 }
 
 template <bool Perspective>
 MCVR_AVX512 void floatIndices(const uint16_t* q, int n, const PixelMap& map, const FloatRows& r,
-                              ImageSize size, uint32_t outside, uint32_t* index) {
+                              const IndexImage& image, uint32_t* index) {
+    const ImageSize size = image.size;
     int k = 0;
     for (; k + 16 <= n; k += 16) {
         __m512i pixel;
         const __mmask16 redo = float16<Perspective>(centred(load16(q + 3 * k)), r, size, pixel);
         _mm512_storeu_si512(index + k, pixel);
         if (redo != 0) [[unlikely]]
-            redoLanes<Perspective>(q + 3 * k, redo, map, size, outside, index + k);
+            redoLanes<Perspective>(q + 3 * k, redo, map, image, index + k);
     }
     if (k < n) {
         const int lanes = n - k;
@@ -251,18 +263,18 @@ MCVR_AVX512 void floatIndices(const uint16_t* q, int n, const PixelMap& map, con
         const __mmask16 redo =
             float16<Perspective>(centred(load16(q + 3 * k, lanes)), r, size, pixel);
         _mm512_mask_storeu_epi32(index + k, valid, pixel);
-        redoLanes<Perspective>(q + 3 * k, redo & valid, map, size, outside, index + k);
+        redoLanes<Perspective>(q + 3 * k, redo & valid, map, image, index + k);
     }
 }
 
 MCVR_AVX512 void singleIndices(const uint16_t* q, int n, const PixelMap& map,
-                               const PixelIndexer::SingleRows& single, ImageSize size,
-                               uint32_t outside, uint32_t* index) {
-    const FloatRows r = floatRows(single, size, outside);
+                               const PixelIndexer::SingleRows& single, const IndexImage& image,
+                               uint32_t* index) {
+    const FloatRows r = floatRows(single, image);
     if (map.perspective)
-        floatIndices<true>(q, n, map, r, size, outside, index);
+        floatIndices<true>(q, n, map, r, image, index);
     else
-        floatIndices<false>(q, n, map, r, size, outside, index);
+        floatIndices<false>(q, n, map, r, image, index);
 }
 
 MCVR_X8_WARNINGS_ON
@@ -272,8 +284,11 @@ MCVR_X8_WARNINGS_ON
 
 // ---- PixelIndexer -----------------------------------------------------------
 
-PixelIndexer::PixelIndexer(const PixelMap& map, ImageSize size)
-    : map_(map), size_(size), outside_(uint32_t(size.pixels())) {
+PixelIndexer::PixelIndexer(const PixelMap& map, ImageSize size, int stride)
+    : map_(map),
+      size_(size),
+      stride_(stride > 0 ? stride : size.width),
+      outside_(uint32_t(int64_t(stride_) * size.height)) {
     // The float rows act on q - 32768, whose terms are half as large as
     // those of q; in perspective they give X - c Z and Y - c Z for the image
     // centre c, small near the view axis, instead of X and Y.
@@ -318,9 +333,9 @@ PixelIndexer::PixelIndexer(const PixelMap& map, ImageSize size)
 template <typename Stored>
 void PixelIndexer::scalar(const Stored* q, int n, uint32_t* index) const {
     if (map_.perspective)
-        scalarIndices<Stored, true>(q, n, map_, size_, outside_, index);
+        scalarIndices<Stored, true>(q, n, map_, {size_, stride_, outside_}, index);
     else
-        scalarIndices<Stored, false>(q, n, map_, size_, outside_, index);
+        scalarIndices<Stored, false>(q, n, map_, {size_, stride_, outside_}, index);
 }
 
 void PixelIndexer::projectScalar(const uint16_t* q, int n, uint32_t* index) const {
@@ -333,14 +348,14 @@ void PixelIndexer::projectScalar(const float* q, int n, uint32_t* index) const {
 
 void PixelIndexer::project(const uint16_t* q, int n, uint32_t* index) const {
     if (useSingle_) {
-        singleIndices(q, n, map_, single_, size_, outside_, index);
+        singleIndices(q, n, map_, single_, {size_, stride_, outside_}, index);
         return clearUpperVectorState();
     }
     if (hasAvx512Dq()) {
         if (map_.perspective)
-            doubleIndices<true>(q, n, map_, size_, outside_, index);
+            doubleIndices<true>(q, n, map_, {size_, stride_, outside_}, index);
         else
-            doubleIndices<false>(q, n, map_, size_, outside_, index);
+            doubleIndices<false>(q, n, map_, {size_, stride_, outside_}, index);
         return clearUpperVectorState();
     }
     scalar(q, n, index);
@@ -349,9 +364,9 @@ void PixelIndexer::project(const uint16_t* q, int n, uint32_t* index) const {
 void PixelIndexer::project(const float* q, int n, uint32_t* index) const {
     if (hasAvx512Dq()) {
         if (map_.perspective)
-            doubleIndices<true>(q, n, map_, size_, outside_, index);
+            doubleIndices<true>(q, n, map_, {size_, stride_, outside_}, index);
         else
-            doubleIndices<false>(q, n, map_, size_, outside_, index);
+            doubleIndices<false>(q, n, map_, {size_, stride_, outside_}, index);
         return clearUpperVectorState();
     }
     scalar(q, n, index);

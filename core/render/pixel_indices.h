@@ -16,12 +16,14 @@ namespace mcvr {
 /// positions stay in the first-level cache until they are counted.
 inline constexpr int kPixelBlock = 512;
 
-/// Projects stored positions to pixel indices y W + x, where (x, y) are the
+/// Projects stored positions to pixel indices y S + x, where (x, y) are the
 /// floors of the continuous coordinates that PixelMap's rows give in double
 /// precision, evaluated term by term in the order m0 a + m1 b + m2 c + m3
-/// (then divided by the third row for perspective). A sample outside the
-/// image, or dropped by perspective, gets outside() = W H, so that a count
-/// image with one extra slot needs no branch.
+/// (then divided by the third row for perspective) and S is the row stride
+/// of the image counted into (W, or more where rows of a power of two
+/// apart would share cache sets). A sample outside the image, or dropped
+/// by perspective, gets outside() = S H, so that a count image with one
+/// extra slot needs no branch.
 ///
 /// With AVX-512 (F, BW, DQ, VL) unorm16 positions are projected sixteen at a
 /// time in single precision with fused multiply-adds (perspective through a
@@ -34,12 +36,14 @@ inline constexpr int kPixelBlock = 512;
 /// way. Every index is thus the scalar loop's, bit for bit.
 class PixelIndexer {
   public:
-    /// `map` for images of `size` (1 .. kMaxImageSide a side).
-    PixelIndexer(const PixelMap& map, ImageSize size);
+    /// `map` for images of `size` (1 .. kMaxImageSide a side) with rows
+    /// `stride` >= size.width pixels apart (0: size.width).
+    PixelIndexer(const PixelMap& map, ImageSize size, int stride = 0);
 
     uint32_t outside() const { return outside_; }
     const PixelMap& map() const { return map_; }
     ImageSize size() const { return size_; }
+    int stride() const { return stride_; }
 
     /// index[k] for the n samples at q (3 values each), any n >= 0.
     void project(const uint16_t* q, int n, uint32_t* index) const;
@@ -71,6 +75,7 @@ class PixelIndexer {
 
     PixelMap map_;
     ImageSize size_;
+    int stride_;
     uint32_t outside_;
     bool useSingle_ = false;
     SingleRows single_;
