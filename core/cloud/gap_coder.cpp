@@ -25,6 +25,25 @@ namespace {
 // Without escapes the unary codes of a block take at most 32 bits each.
 constexpr int kMaxUnaryWords = kGapBlock * kRiceEscape / 64;
 
+// The indices of the one bits of `bits` plus `offset`, lowest first, as
+// 16-bit lanes: the first 32 of them.
+MCVR_WIDE inline __m512i oneBitIndices(uint64_t bits, int offset) {
+    const __m512i byteIndex = _mm512_set_epi8(
+        63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
+        40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
+        17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512i ones = _mm512_maskz_compress_epi8(bits, byteIndex);
+    return _mm512_add_epi16(_mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones)),
+                            _mm512_set1_epi16(short(offset)));
+}
+
+// One past the block's last one bit in `bits`, after `found` ends before
+// it, by deposit on the scalar side: the next block waits for it, not for
+// the vector lanes.
+MCVR_WIDE inline uint64_t lastEnd(uint64_t bits, int found) {
+    return uint64_t(std::countr_zero(_pdep_u64(uint64_t(1) << (kGapBlock - 1 - found), bits))) + 1;
+}
+
 // The 64 bytes from byte `at` on, zero past `size`: a masked load touches
 // no byte it leaves out, so the end of the stream needs no copy.
 MCVR_WIDE inline __m512i bytesAt(const uint8_t* data, size_t size, uint64_t at) {
@@ -55,32 +74,33 @@ MCVR_WIDE inline uint64_t bitsAt(const uint8_t* data, size_t size, uint64_t bit)
 // not end within kMaxUnaryWords words, which only an escape allows. The
 // lanes stay in registers: each further word's ends are expanded into the
 // lanes after those found.
-MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends,
-                                uint64_t& unaryBits) {
-    const __m512i byteIndex = _mm512_set_epi8(
-        63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
-        40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
-        17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+MCVR_WIDE inline bool unaryEndsByWords(const uint8_t* data, size_t size, uint64_t start,
+                                       __m512i& ends, uint64_t& unaryBits) {
     int found = 0;
     for (int word = 0; found < kGapBlock; ++word) {
         if (word == kMaxUnaryWords) return false;
         const uint64_t bits = bitsAt(data, size, start + 64 * uint64_t(word));
-        // The indices of the word's one bits, lowest first, in its first
-        // popcount bytes; the first 32 of them widened.
-        const __m512i ones = _mm512_maskz_compress_epi8(bits, byteIndex);
-        const __m512i wide = _mm512_add_epi16(_mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones)),
-                                              _mm512_set1_epi16(short(64 * word)));
+        const __m512i wide = oneBitIndices(bits, 64 * word);
         ends = found == 0 ? wide : _mm512_mask_expand_epi16(ends, ~__mmask32(0) << found, wide);
         const int count = std::popcount(bits);
-        // The block's last one, found by deposit on the scalar side: the
-        // next block waits for it, not for the vector lanes.
-        if (found + count >= kGapBlock)
-            unaryBits = 64 * uint64_t(word) +
-                        uint64_t(std::countr_zero(
-                            _pdep_u64(uint64_t(1) << (kGapBlock - 1 - found), bits))) +
-                        1;
+        if (found + count >= kGapBlock) unaryBits = 64 * uint64_t(word) + lastEnd(bits, found);
         found += count;
     }
+    return true;
+}
+
+// The same for the blocks whose codes end within two words, nearly all:
+// both words at once, with no branch on how many ends the first holds.
+MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends,
+                                uint64_t& unaryBits) {
+    const uint64_t w0 = bitsAt(data, size, start), w1 = bitsAt(data, size, start + 64);
+    const int c0 = std::popcount(w0);
+    if (c0 + std::popcount(w1) < kGapBlock) [[unlikely]]
+        return unaryEndsByWords(data, size, start, ends, unaryBits);
+    const bool inFirst = c0 >= kGapBlock;
+    ends = _mm512_mask_expand_epi16(
+        oneBitIndices(w0, 0), inFirst ? __mmask32(0) : ~__mmask32(0) << c0, oneBitIndices(w1, 64));
+    unaryBits = inFirst ? lastEnd(w0, 0) : 64 + lastEnd(w1, c0);
     return true;
 }
 
@@ -136,13 +156,12 @@ MCVR_WIDE bool wideBlock(const uint8_t* data, size_t size, uint64_t start, int k
 MCVR_WIDE int wideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, uint64_t* gaps,
                          int blocks) {
     for (int b = 0; b < blocks; ++b, gaps += kGapBlock) {
+        // The k code without a branch: k changes from block to block.
         const uint64_t code = bitsAt(data, size, bit);
-        int next = k, codeBits = 1;
-        if ((code & 1) == 0) {
-            const bool small = (code & 2) != 0;
-            next = small ? k + ((code & 4) ? 1 : -1) : int((code >> 2) & 31);
-            codeBits = small ? 3 : 7;
-        }
+        const bool same = (code & 1) != 0, small = (code & 2) != 0;
+        const int stepped = k + 2 * int(code >> 2 & 1) - 1, coded = int(code >> 2 & 31);
+        const int next = same ? k : small ? stepped : coded;
+        const int codeBits = same ? 1 : small ? 3 : 7;
         uint64_t end = 0;
         if (next < 0 || next > kMaxRiceK ||
             !wideBlock(data, size, bit + uint64_t(codeBits), next, gaps, end))
