@@ -64,6 +64,22 @@ TEST(Crc32c, HardwareMatchesPortableOnRandomData) {
     }
 }
 
+TEST(Crc32c, HardwareMatchesPortableAroundItsFoldingLengths) {
+    // Long inputs are folded 64 bytes at a time from 256 bytes on, the rest
+    // handed to the crc32 instruction.
+    if (!crc32cHardwareAvailable()) GTEST_SKIP() << "this CPU or build has no SSE4.2";
+    std::mt19937_64 rng(7);
+    std::vector<uint8_t> data(8192 + 64);
+    for (uint8_t& b : data) b = static_cast<uint8_t>(rng());
+    for (const size_t base : {size_t(192), size_t(256), size_t(320), size_t(1024), size_t(8192)})
+        for (const size_t length : {base - 1, base, base + 1, base + 8, base + 63}) {
+            const std::span<const uint8_t> piece(data.data() + 5, length);
+            for (const uint32_t seed : {0u, 0x12345678u, 0xFFFFFFFFu})
+                ASSERT_EQ(crc32cHardware(piece, seed), crc32cPortable(piece, seed))
+                    << "length " << length << ", seed " << seed;
+        }
+}
+
 TEST(Crc32c, SeedContinuesACrc) {
     const auto text = bytesOf("The quick brown fox jumps over the lazy dog, twice over.");
     const uint32_t whole = crc32c(text);
