@@ -187,10 +187,9 @@ MCVR_AVX512 inline __m512i prefixSum(__m512i x) {
 
 // Per word 4 i + a of a quadword-per-sample vector, axis a's value of `perAxis`.
 MCVR_AVX512 inline __m512i perWord(const std::array<int, 3>& perAxis) {
-    alignas(64) int16_t words[32] = {};
-    for (int w = 0; w < 32; ++w)
-        if (w % 4 < 3) words[w] = int16_t(perAxis[size_t(w % 4)]);
-    return _mm512_load_si512(words);
+    return _mm512_set1_epi64(int64_t(uint64_t(uint16_t(perAxis[0])) |
+                                     uint64_t(uint16_t(perAxis[1])) << 16 |
+                                     uint64_t(uint16_t(perAxis[2])) << 32));
 }
 
 MCVR_AVX512 UnormVectorGrid unormVectorGrid(const PositionGrid& grid) {
@@ -234,16 +233,18 @@ struct PlaceVectors {
     __m512i interleave, spreadJitter;
 };
 
+// Word 3 i + a of the output is word 4 i + a of the positions.
+alignas(64) constexpr int16_t kInterleave[32] = {0,  1,  2,  4,  5,  6,  8,  9,  10, 12, 13,
+                                                 14, 16, 17, 18, 20, 21, 22, 24, 25, 26, 28,
+                                                 29, 30, 0,  0,  0,  0,  0,  0,  0,  0};
+// Byte a of each sample's 32 jitter bits to the low byte of word a.
+alignas(64) constexpr int8_t kSpreadJitter[64] = {
+    0,  -1, 1,  -1, 2,  -1, -1, -1, 8,  -1, 9,  -1, 10, -1, -1, -1, 16, -1, 17, -1, 18, -1,
+    -1, -1, 24, -1, 25, -1, 26, -1, -1, -1, 32, -1, 33, -1, 34, -1, -1, -1, 40, -1, 41, -1,
+    42, -1, -1, -1, 48, -1, 49, -1, 50, -1, -1, -1, 56, -1, 57, -1, 58, -1, -1, -1};
+
 MCVR_AVX512 PlaceVectors placeVectors() {
-    // Word 3 i + a of the output is word 4 i + a of the positions.
-    alignas(64) int16_t order[32] = {};
-    for (int i = 0; i < 8; ++i)
-        for (int a = 0; a < 3; ++a) order[3 * i + a] = int16_t(4 * i + a);
-    // Byte a of each sample's 32 jitter bits to the low byte of word a.
-    alignas(64) int8_t spread[64];
-    for (int b = 0; b < 64; ++b)
-        spread[b] = b % 2 == 0 && b % 8 < 6 ? int8_t(b / 8 * 8 + b % 8 / 2) : -1;
-    return {_mm512_load_si512(order), _mm512_load_si512(spread)};
+    return {_mm512_load_si512(kInterleave), _mm512_load_si512(kSpreadJitter)};
 }
 
 // The positions of `lanes` samples from their shifted cells and jitter
@@ -312,21 +313,28 @@ struct TableCellVectors {
 
 #define MCVR_AVX512_VBMI __attribute__((target("avx512f,avx512bw,avx512vl,avx512vbmi")))
 
+// Bit offsets 0, 6, .., 42 of the pieces; the multipliers that join pairs
+// and quadruples of pieces' bits; and per axis the table of a piece's two
+// bits (bits a and 3 + a).
+alignas(64) constexpr uint8_t kPieceOffsets[64] = {
+    0,  6,  12, 18, 24, 30, 36, 42, 0,  6,  12, 18, 24, 30, 36, 42, 0,  6,  12, 18, 24, 30,
+    36, 42, 0,  6,  12, 18, 24, 30, 36, 42, 0,  6,  12, 18, 24, 30, 36, 42, 0,  6,  12, 18,
+    24, 30, 36, 42, 0,  6,  12, 18, 24, 30, 36, 42, 0,  6,  12, 18, 24, 30, 36, 42};
+
+constexpr std::array<uint8_t, 64> pieceBits(int a) {
+    std::array<uint8_t, 64> t{};
+    for (int p = 0; p < 64; ++p) t[size_t(p)] = uint8_t((p >> a & 1) | (p >> (3 + a) & 1) << 1);
+    return t;
+}
+alignas(64) constexpr std::array<uint8_t, 64> kPieceBits[3] = {pieceBits(0), pieceBits(1),
+                                                               pieceBits(2)};
+
 MCVR_AVX512_VBMI TableCellVectors tableCellVectors() {
     TableCellVectors t;
-    alignas(64) uint8_t offsets[64], table[64];
-    alignas(64) int8_t pairs[64];
-    alignas(64) int16_t quads[32];
-    for (int i = 0; i < 64; ++i) offsets[i] = uint8_t(6 * (i % 8));
-    for (int i = 0; i < 64; ++i) pairs[i] = int8_t(i % 2 == 0 ? 1 : 4);
-    for (int i = 0; i < 32; ++i) quads[i] = int16_t(i % 2 == 0 ? 1 : 16);
-    t.pieces = _mm512_load_si512(offsets);
-    t.pairs = _mm512_load_si512(pairs);
-    t.quads = _mm512_load_si512(quads);
-    for (int a = 0; a < 3; ++a) {
-        for (int p = 0; p < 64; ++p) table[p] = uint8_t((p >> a & 1) | (p >> (3 + a) & 1) << 1);
-        t.tables[a] = _mm512_load_si512(table);
-    }
+    t.pieces = _mm512_load_si512(kPieceOffsets);
+    t.pairs = _mm512_set1_epi16(0x0401);      // bytes 1, 4
+    t.quads = _mm512_set1_epi32(0x00100001);  // words 1, 16
+    for (int a = 0; a < 3; ++a) t.tables[a] = _mm512_load_si512(kPieceBits[a].data());
     return t;
 }
 
