@@ -1,7 +1,9 @@
 #include "core/cloud/gap_coder.h"
 
+#include <array>
 #include <bit>
 #include <cstring>
+#include <utility>
 
 #include <immintrin.h>
 
@@ -47,6 +49,8 @@ MCVR_WIDE inline uint64_t lastEnd(uint64_t bits, int found) {
 // The 64 bytes from byte `at` on, zero past `size`: a masked load touches
 // no byte it leaves out, so the end of the stream needs no copy.
 MCVR_WIDE inline __m512i bytesAt(const uint8_t* data, size_t size, uint64_t at) {
+    if (at + 64 <= size) [[likely]]
+        return _mm512_loadu_si512(data + at);
     if (at >= size) return _mm512_setzero_si512();
     const uint64_t left = size - at;
     const __mmask64 mask = left >= 64 ? ~__mmask64(0) : (__mmask64(1) << left) - 1;
@@ -104,17 +108,31 @@ MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start
     return true;
 }
 
+// For each k, lane i's first remainder bit i k.
+constexpr std::array<int32_t, 16> laneBits(int k) {
+    std::array<int32_t, 16> bits{};
+    for (int i = 0; i < 16; ++i) bits[size_t(i)] = i * k;
+    return bits;
+}
+template <size_t... K>
+constexpr std::array<std::array<int32_t, 16>, sizeof...(K)> laneBitTable(
+    std::index_sequence<K...>) {
+    return {laneBits(int(K))...};
+}
+alignas(64) constexpr auto kLaneBits = laneBitTable(std::make_index_sequence<kMaxRiceK + 1>());
+
 // The 16 remainders of k bits from stream bit `bit` on, as 32-bit lanes:
 // each lane gathers the four bytes its bits lie in by one byte permute
 // (k <= 24 and a start within a byte keep them within four), then shifts.
 MCVR_WIDE inline __m512i remainders16(const uint8_t* data, size_t size, uint64_t bit, int k) {
     const __m512i window = bytesAt(data, size, bit >> 3);
-    const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
     const __m512i offset = _mm512_add_epi32(_mm512_set1_epi32(int(bit & 7)),
-                                            _mm512_mullo_epi32(lane, _mm512_set1_epi32(k)));
-    const __m512i index = _mm512_add_epi32(
-        _mm512_mullo_epi32(_mm512_srli_epi32(offset, 3), _mm512_set1_epi32(0x01010101)),
-        _mm512_set1_epi32(0x03020100));
+                                            _mm512_load_si512(kLaneBits[size_t(k)].data()));
+    // The lane's first byte in each of its four bytes (a byte shuffle within
+    // 128-bit lanes), plus 0, 1, 2, 3.
+    const __m512i first = _mm512_shuffle_epi8(
+        _mm512_srli_epi32(offset, 3), _mm512_set4_epi32(0x0C0C0C0C, 0x08080808, 0x04040404, 0));
+    const __m512i index = _mm512_add_epi32(first, _mm512_set1_epi32(0x03020100));
     const __m512i bytes = _mm512_permutexvar_epi8(index, window);
     const __m512i shifted =
         _mm512_srlv_epi32(bytes, _mm512_and_si512(offset, _mm512_set1_epi32(7)));
