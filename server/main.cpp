@@ -1,5 +1,5 @@
 // mcvr-server: preprocesses volumes into ordered point clouds and renders
-// them. Each subcommand lives in server/offline; main only dispatches.
+// them. Each subcommand lives in server/commands (eval's in eval/); main only dispatches.
 
 #include <malloc.h>
 
@@ -9,7 +9,8 @@
 
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
-#include "server/offline/commands.h"
+#include "eval/eval_commands.h"
+#include "server/commands/commands.h"
 
 namespace {
 
@@ -30,13 +31,14 @@ constexpr Command kCommands[] = {
 };
 
 void usage(FILE* out) {
-    std::fprintf(out, "usage: mcvr-server COMMAND [options]   (COMMAND --help for its options)\n\n");
+    std::fprintf(out,
+                 "usage: mcvr-server COMMAND [options]   (COMMAND --help for its options)\n\n");
     for (const auto& c : kCommands) std::fprintf(out, "  %-11s %s\n", c.name, c.summary);
 }
 
 // Keeps freed memory in the process for the next job instead of returning
 // it to the system: on virtual machines a fresh page costs a fault that is
-// far dearer than the work done on it (about 7 ms per MB measured here), and
+// far dearer than the work done on it (core/util/huge_pages.h), and
 // preprocessing and rendering allocate the same large buffers again and again.
 // malloc keeps blocks up to its largest mmap threshold (32 MiB); the huge-page
 // buffers above that are kept up to a bound of their own.

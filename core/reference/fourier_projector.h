@@ -14,10 +14,10 @@
 // with a filter w multiplies the volume by w's spatial response (darkening
 // toward the edges) and lets the periodic copies of the zero-padded volume
 // leak in as ghosts, the more the poorer w's stop band; zero padding pushes
-// the copies away and flattens the response over the volume. (Dividing the
-// samples by the response beforehand, the "gridding" correction, was tried
-// and measured worse: it is exact only between grid frequencies, and axis
-// views sample the spectrum on its grid along one axis.)
+// the copies away and flattens the response over the volume. The samples
+// are not divided by the response beforehand (the "gridding" correction):
+// that is exact only between grid frequencies, and axis views sample the
+// spectrum on its grid along one axis.
 
 #include <complex>
 #include <memory>
@@ -74,7 +74,14 @@ class FourierProjector {
 
   private:
     struct Spectrum;
+    struct Slice;
     std::complex<double> interpolate(const double q[3]) const;
+    /// The grid of the central slice for `camera`'s image.
+    Slice sliceFor(const Camera& camera) const;
+    /// The slice's bin (qx, qy): every frequency that aliases into it,
+    /// weighted by the pixel's and the kernel's transforms; adds the points
+    /// resampled to `*points`.
+    std::complex<double> bin(const Slice& slice, int64_t qx, int64_t qy, uint64_t* points) const;
 
     VolumeInfo info_;
     KernelType kernel_;

@@ -1,4 +1,4 @@
-# tests for server/http: a real server on loopback driven by a real HTTP
+# tests for the server rooms: a real server on loopback driven by a real HTTP
 # client; the executable's own test starts `mcvr-server serve` and signals it.
 mcvr_add_test(test_server
   SOURCES
@@ -8,8 +8,9 @@ mcvr_add_test(test_server
     test_http_robustness.cpp
     test_web_assets.cpp
     test_worker_count.cpp
+    test_preprocess_command.cpp
   LABELS server
-  LIBS mcvr_http)
+  LIBS mcvr_app)
 add_dependencies(test_server mcvr-server)
 target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
 
@@ -17,21 +18,21 @@ target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mc
 mcvr_add_test(test_nginx_cache
   SOURCES test_nginx_cache.cpp
   LABELS server nginx
-  LIBS mcvr_http)
+  LIBS mcvr_app)
 
 # The benchmarks' slow link, against the real server.
 if(TARGET mcvr_throttle)
   mcvr_add_test(test_throttle_proxy
     SOURCES test_throttle_proxy.cpp
     LABELS server bench
-    LIBS mcvr_http mcvr_throttle)
+    LIBS mcvr_app mcvr_throttle)
 endif()
 
 # 200 abusive connections beside a normal client (measures throughput: alone).
 mcvr_add_test(test_load_faults
   SOURCES test_load_faults.cpp
   LABELS server load
-  LIBS mcvr_http
+  LIBS mcvr_app
   SERIAL)
 
 # Server-side rendering (the render route) against the offline renderer.
@@ -39,9 +40,17 @@ mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
     test_progressive_stream.cpp
   LABELS server
-  LIBS mcvr_http mcvr_image_io)
+  LIBS mcvr_app mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)
 target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
+
+# The cloud stream's session in memory: its protocol machine with a clock
+# the tests move, a scripted cache, a real cloud file and injected faults;
+# its Beast adapter over Beast's test stream, failing at every step.
+mcvr_add_test(test_stream_session
+  SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp test_stream_session.cpp
+  LABELS server
+  LIBS mcvr_stream)
 
 # `mcvr-server bench` run as a program, beside stand-in anchors.
 mcvr_add_test(test_bench_command

@@ -5,11 +5,11 @@
 
 #include <thread>
 
-#include "server/http/image_cache.h"
-#include "server/http/render_params.h"
-#include "server/http/render_queue.h"
+#include "server/render/image_cache.h"
+#include "server/render/render_params.h"
+#include "server/render/render_queue.h"
 
-namespace mcvr::http {
+namespace mcvr::server {
 namespace {
 
 std::shared_ptr<const RenderedImage> imageOf(size_t bytes) {
@@ -92,12 +92,12 @@ TEST(RenderQueue, ClosingWakesTheWaitersAndRefusesLaterRequests) {
 }
 
 TEST(RenderParams, AcceptPicksTheHighestQualityFormat) {
-    EXPECT_EQ(formatForAccept("image/png"), ImageFormat::Png);
-    EXPECT_EQ(formatForAccept("image/x-exr, image/png"), ImageFormat::Exr);
-    EXPECT_EQ(formatForAccept("image/png;q=0.4, image/jpeg;q=0.9"), ImageFormat::Jpeg);
-    EXPECT_EQ(formatForAccept("image/webp, image/*;q=0.8"), ImageFormat::Png);
-    EXPECT_EQ(formatForAccept("image/jpeg;q=0"), std::nullopt);
-    EXPECT_EQ(formatForAccept("text/html, application/json"), std::nullopt);
+    EXPECT_EQ(protocol::formatForAccept("image/png"), ImageFormat::Png);
+    EXPECT_EQ(protocol::formatForAccept("image/x-exr, image/png"), ImageFormat::Exr);
+    EXPECT_EQ(protocol::formatForAccept("image/png;q=0.4, image/jpeg;q=0.9"), ImageFormat::Jpeg);
+    EXPECT_EQ(protocol::formatForAccept("image/webp, image/*;q=0.8"), ImageFormat::Png);
+    EXPECT_EQ(protocol::formatForAccept("image/jpeg;q=0"), std::nullopt);
+    EXPECT_EQ(protocol::formatForAccept("text/html, application/json"), std::nullopt);
 }
 
 TEST(RenderParams, CanonicalFormIgnoresSpellingButNotValues) {
@@ -112,4 +112,4 @@ TEST(RenderParams, CanonicalFormIgnoresSpellingButNotValues) {
 }
 
 }  // namespace
-}  // namespace mcvr::http
+}  // namespace mcvr::server
