@@ -280,8 +280,13 @@ MCVR_AVX512 void finishRun(SetDecodeState& state, const CodeRun& run, uint32_t n
     state.bad |= run.wrapped != 0 || _mm512_test_epi64_mask(run.outside, run.outside) != 0;
 }
 
-MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
-                                   uint16_t* out) {
+// The decoding loop over n samples, whole vectors of codes and positions,
+// with `cells` (cells x, y, z << their shifts in words 0, 1, 2 of each
+// code's quadword) the one step the two forms differ in. They flatten it,
+// so that their own cells step is inlined with their instruction set.
+template <typename Cells>
+MCVR_AVX512 inline void decodeUnorm(const PositionGrid& grid, const Cells& cells,
+                                    SetDecodeState& state, uint32_t n, uint16_t* out) {
     const UnormVectorGrid g = unormVectorGrid(grid);
     const PlaceVectors v = placeVectors();
     uint64_t gaps[kPiece];
@@ -293,12 +298,24 @@ MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid, SetDecodeState& sta
         nextPiece(state, b, m, gaps, jitters);
         for (int i = 0; i < m; i += 8, out += 24) {
             const __m512i c = nextCodes(run, _mm512_loadu_si512(gaps + i));
-            storePositions(compactedCells(c, g), jitters + i, g, v, std::min(8, m - i),
-                           n - b - uint32_t(i), out);
+            storePositions(cells(c, g), jitters + i, g, v, std::min(8, m - i), n - b - uint32_t(i),
+                           out);
         }
         out -= 24 * ((m + 7) / 8) - 3 * m;
     }
     finishRun(state, run, n);
+}
+
+struct CompactedCells {
+    MCVR_AVX512 __m512i operator()(__m512i c, const UnormVectorGrid& g) const {
+        return compactedCells(c, g);
+    }
+};
+
+__attribute__((flatten)) MCVR_AVX512 void decodeUnormAvx512(const PositionGrid& grid,
+                                                            SetDecodeState& state, uint32_t n,
+                                                            uint16_t* out) {
+    decodeUnorm(grid, CompactedCells{}, state, n, out);
 }
 
 // The same with VBMI, whose byte permutes decode the cells by tables: one
@@ -361,26 +378,17 @@ MCVR_AVX512_VBMI inline __m512i tableCells(__m512i c, const TableCellVectors& t,
     return _mm512_sllv_epi16(_mm512_ternarylogic_epi64(xw, yw, zw, 0xFE), g.cellShift);
 }
 
-MCVR_AVX512_VBMI void decodeUnormVbmi(const PositionGrid& grid, SetDecodeState& state, uint32_t n,
-                                      uint16_t* out) {
-    const UnormVectorGrid g = unormVectorGrid(grid);
-    const TableCellVectors t = tableCellVectors();
-    const PlaceVectors v = placeVectors();
-    uint64_t gaps[kPiece];
-    uint32_t jitters[kPiece];
-    CodeRun run{_mm512_set1_epi64(int64_t(state.code)), _mm512_setzero_si512(),
-                _mm512_set1_epi64(int64_t(grid.outsideBits())), 0};
-    for (uint32_t b = 0; b < n; b += kPiece) {
-        const int m = int(std::min<uint32_t>(kPiece, n - b));
-        nextPiece(state, b, m, gaps, jitters);
-        for (int i = 0; i < m; i += 8, out += 24) {
-            const __m512i c = nextCodes(run, _mm512_loadu_si512(gaps + i));
-            storePositions(tableCells(c, t, g), jitters + i, g, v, std::min(8, m - i),
-                           n - b - uint32_t(i), out);
-        }
-        out -= 24 * ((m + 7) / 8) - 3 * m;
+struct PermutedCells {
+    TableCellVectors t;
+    MCVR_AVX512_VBMI __m512i operator()(__m512i c, const UnormVectorGrid& g) const {
+        return tableCells(c, t, g);
     }
-    finishRun(state, run, n);
+};
+
+__attribute__((flatten)) MCVR_AVX512_VBMI void decodeUnormVbmi(const PositionGrid& grid,
+                                                               SetDecodeState& state, uint32_t n,
+                                                               uint16_t* out) {
+    decodeUnorm(grid, PermutedCells{tableCellVectors()}, state, n, out);
 }
 
 #undef MCVR_AVX512_VBMI

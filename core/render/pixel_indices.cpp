@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 #include <immintrin.h>
 
@@ -346,29 +347,28 @@ void PixelIndexer::projectScalar(const float* q, int n, uint32_t* index) const {
     scalar(q, n, index);
 }
 
+template <typename Stored>
+void PixelIndexer::projectVector(const Stored* q, int n, uint32_t* index) const {
+    const IndexImage image{size_, stride_, outside_};
+    if constexpr (std::is_same_v<Stored, uint16_t>)
+        if (useSingle_) {
+            singleIndices(q, n, map_, single_, image, index);
+            return clearUpperVectorState();
+        }
+    if (map_.perspective)
+        doubleIndices<true>(q, n, map_, image, index);
+    else
+        doubleIndices<false>(q, n, map_, image, index);
+    clearUpperVectorState();
+}
+
 void PixelIndexer::project(const uint16_t* q, int n, uint32_t* index) const {
-    if (useSingle_) {
-        singleIndices(q, n, map_, single_, {size_, stride_, outside_}, index);
-        return clearUpperVectorState();
-    }
-    if (hasAvx512Dq()) {
-        if (map_.perspective)
-            doubleIndices<true>(q, n, map_, {size_, stride_, outside_}, index);
-        else
-            doubleIndices<false>(q, n, map_, {size_, stride_, outside_}, index);
-        return clearUpperVectorState();
-    }
+    if (hasAvx512Dq()) return projectVector(q, n, index);
     scalar(q, n, index);
 }
 
 void PixelIndexer::project(const float* q, int n, uint32_t* index) const {
-    if (hasAvx512Dq()) {
-        if (map_.perspective)
-            doubleIndices<true>(q, n, map_, {size_, stride_, outside_}, index);
-        else
-            doubleIndices<false>(q, n, map_, {size_, stride_, outside_}, index);
-        return clearUpperVectorState();
-    }
+    if (hasAvx512Dq()) return projectVector(q, n, index);
     scalar(q, n, index);
 }
 

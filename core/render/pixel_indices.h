@@ -72,6 +72,8 @@ class PixelIndexer {
   private:
     template <typename Stored>
     void scalar(const Stored* q, int n, uint32_t* index) const;
+    template <typename Stored>
+    void projectVector(const Stored* q, int n, uint32_t* index) const;
 
     PixelMap map_;
     ImageSize size_;

@@ -59,24 +59,35 @@ struct BlockSamples {
     }
 };
 
-/// Projects, weights and adds samples [0, n) at q, a block at a time.
-template <typename Stored>
-void scatterRange(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
-                  CellImage& out) {
+/// Projects samples [0, n) at q a block at a time, with their factors
+/// (`stride` floats a sample), and hands each block to visit(index,
+/// factors, m, first).
+template <typename Stored, typename Visit>
+void forEachBlock(const Stored* q, int64_t n, const ScatterParams& p, int stride, Visit&& visit) {
     alignas(64) uint32_t index[kPixelBlock];
     alignas(64) float factors[4 * kPixelBlock];
-    const uint32_t outside = p.indexer.outside();
     for (int64_t first = 0; first < n; first += kPixelBlock) {
         const int m = int(std::min<int64_t>(kPixelBlock, n - first));
         const Stored* block = q + 3 * first;
         p.indexer.project(block, m, index);
-        p.weights.fill(block, index, m, outside, out.stride, factors);
-        if (p.channels == 3)
-            scatterSamples<4>(BlockSamples<4>{index, normals + 2 * first, factors, p.table}, m,
-                              out);
-        else
-            scatterSamples<2>(BlockSamples<2>{index, nullptr, factors, nullptr}, m, out);
+        p.weights.fill(block, index, m, p.indexer.outside(), stride, factors);
+        visit(index, factors, m, first);
     }
+}
+
+/// Projects, weights and adds samples [0, n) at q, a block at a time.
+template <typename Stored>
+void scatterRange(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
+                  CellImage& out) {
+    forEachBlock(
+        q, n, p, out.stride,
+        [&](const uint32_t* index, const float* factors, int m, int64_t first) {
+            if (p.channels == 3)
+                scatterSamples<4>(BlockSamples<4>{index, normals + 2 * first, factors, p.table}, m,
+                                  out);
+            else
+                scatterSamples<2>(BlockSamples<2>{index, nullptr, factors, nullptr}, m, out);
+        });
 }
 
 /// Whole-image partial images beyond this (all workers together) would not
@@ -87,19 +98,14 @@ constexpr int64_t kCachedImageBytes = int64_t(8) << 20;
 template <typename Stored>
 void bucketRange(const Stored* q, const uint8_t* normals, int64_t n, const ScatterParams& p,
                  BandBuckets& out) {
-    alignas(64) uint32_t index[kPixelBlock];
-    alignas(64) float factors[2 * kPixelBlock];
     const uint32_t outside = p.indexer.outside();
-    for (int64_t first = 0; first < n; first += kPixelBlock) {
-        const int m = int(std::min<int64_t>(kPixelBlock, n - first));
-        const Stored* block = q + 3 * first;
-        p.indexer.project(block, m, index);
-        p.weights.fill(block, index, m, outside, 2, factors);
-        for (int k = 0; k < m; ++k)
-            if (index[k] != outside)
-                out.add(index[k], normals ? loadOct16(normals + 2 * (first + k)) : uint16_t(0),
-                        factors[2 * k]);
-    }
+    forEachBlock(
+        q, n, p, 2, [&](const uint32_t* index, const float* factors, int m, int64_t first) {
+            for (int k = 0; k < m; ++k)
+                if (index[k] != outside)
+                    out.add(index[k], normals ? loadOct16(normals + 2 * (first + k)) : uint16_t(0),
+                            factors[2 * k]);
+        });
 }
 
 /// The banded way: every worker's samples into their bands (the same
