@@ -1,11 +1,14 @@
-// X-ray rendering speed: the bare projection loop (the least work a renderer
-// can do per sample) against Accumulator::add on the same 6-byte points, for
-// 1M, 4M and 16M samples into a 512 x 512 image. The ratio of the two is what
-// the renderer pays for exact floors, perspective support and overflow safety.
+// X-ray rendering speed: the bare projection loop (core/render/bare_loop.h:
+// blocks of branch-free float indices, an extra slot outside, one image a
+// worker) against Accumulator::add on the same 6-byte points, 16M samples
+// into images of 256^2, 512^2 and 2048^2, orthographic and perspective
+// (at the same scale in the plane of the origin); and the block projection
+// alone. The ratio of Accumulator::add to the bare loop is what the
+// renderer pays for exact floors, perspective and overflow safety.
 //
 //   bench_render --benchmark_min_time=0.1
 
-#include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <random>
 #include <vector>
@@ -15,18 +18,19 @@
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
 #include "core/render/accumulator.h"
+#include "core/render/bare_loop.h"
 #include "core/render/camera.h"
+#include "core/render/pixel_indices.h"
 #include "core/render/pixel_map.h"
 #include "core/util/parallel.h"
 
 namespace mcvr {
 namespace {
 
-constexpr ImageSize kImage{512, 512};
-constexpr int64_t kMaxPoints = int64_t(1) << 24;
+constexpr int64_t kPoints = int64_t(1) << 24;
 
-/// A 256^3 volume's header with the tent kernel's frame, and kMaxPoints
-/// independent uniform positions (so any prefix is as shuffled as the whole).
+/// A 256^3 volume's header with the tent kernel's frame, and kPoints
+/// independent uniform positions (as shuffled as a cloud's).
 struct Scene {
     CloudHeader header;
     std::vector<uint16_t> points;
@@ -36,7 +40,7 @@ struct Scene {
         header.volume.name = "bench";
         header.frame.lo = glm::dvec3(-1.0);
         header.frame.hi = glm::dvec3(256.0);
-        points.resize(3 * size_t(kMaxPoints));
+        points.resize(3 * size_t(kPoints));
         std::mt19937_64 rng(1);
         for (size_t i = 0; i < points.size(); i += 4) {
             const uint64_t r = rng();
@@ -45,19 +49,23 @@ struct Scene {
         }
     }
 
-    PositionBlock block(int64_t n) const {
+    PositionBlock block() const {
         PositionBlock b;
         b.encoding = PositionEncoding::UNorm16;
         b.unorm16 = points.data();
-        b.count = uint64_t(n);
+        b.count = uint64_t(kPoints);
         return b;
     }
 
-    Camera camera() const {
+    /// Azimuth 30, elevation 20 at `side`^2; perspective at distance 3 with
+    /// the orthographic window's scale in the plane of the origin.
+    Camera camera(int side, bool perspective) const {
         ViewParams view;
         view.azimuthDeg = 30;
         view.elevationDeg = 20;
-        return Camera(header.volume, view, kImage);
+        view.perspective = perspective;
+        view.fovDeg = 2.0 * std::atan(1.0 / view.distance) * 180.0 / M_PI;
+        return Camera(header.volume, view, {side, side});
     }
 };
 
@@ -66,85 +74,73 @@ const Scene& scene() {
     return s;
 }
 
-/// The bare loop: one affine map in float, a bounds check, an increment.
-void bareLoop(const uint16_t* q, int64_t n, const float* m, uint32_t* image) {
-    const float w = float(kImage.width), h = float(kImage.height);
-    for (int64_t k = 0; k < n; ++k, q += 3) {
-        const float a = q[0], b = q[1], c = q[2];
-        const float x = m[0] * a + m[1] * b + m[2] * c + m[3];
-        const float y = m[4] * a + m[5] * b + m[6] * c + m[7];
-        if (x >= 0.0f && x < w && y >= 0.0f && y < h)
-            ++image[int64_t(y) * kImage.width + int64_t(x)];
-    }
-}
-
-std::vector<float> floatMap(const Scene& s) {
-    const PixelMap map = PixelMap::forPositions(s.header, PositionEncoding::UNorm16, s.camera());
-    return std::vector<float>(map.m.begin(), map.m.begin() + 8);
-}
-
 void setCounters(benchmark::State& state) {
-    state.SetItemsProcessed(int64_t(state.iterations()) * state.range(0));
+    state.SetItemsProcessed(int64_t(state.iterations()) * kPoints);
     state.counters["Hz"] =
         benchmark::Counter(double(state.iterations()), benchmark::Counter::kIsRate);
-}
-
-void BM_BareLoopSingleThread(benchmark::State& state) {
-    const Scene& s = scene();
-    const std::vector<float> m = floatMap(s);
-    std::vector<uint32_t> image(size_t(kImage.pixels()));
-    for (auto _ : state) {
-        std::fill(image.begin(), image.end(), 0u);
-        bareLoop(s.points.data(), state.range(0), m.data(), image.data());
-        benchmark::DoNotOptimize(image.data());
-        benchmark::ClobberMemory();
-    }
-    setCounters(state);
-}
-
-void BM_BareLoopAllThreads(benchmark::State& state) {
-    const Scene& s = scene();
-    const std::vector<float> m = floatMap(s);
-    const size_t pixels = size_t(kImage.pixels());
-    std::vector<std::vector<uint32_t>> parts(static_cast<size_t>(workerCount()),
-                                             std::vector<uint32_t>(pixels));
-    std::vector<uint32_t> image(pixels);
-    for (auto _ : state) {
-        for (auto& p : parts) std::fill(p.begin(), p.end(), 0u);
-        parallelFor(0, state.range(0), int64_t(1) << 16, [&](int w, int64_t b, int64_t e) {
-            bareLoop(s.points.data() + 3 * b, e - b, m.data(), parts[size_t(w)].data());
-        });
-        std::copy(parts[0].begin(), parts[0].end(), image.begin());
-        for (size_t w = 1; w < parts.size(); ++w)
-            for (size_t i = 0; i < pixels; ++i) image[i] += parts[w][i];
-        benchmark::DoNotOptimize(image.data());
-        benchmark::ClobberMemory();
-    }
-    setCounters(state);
-}
-
-void BM_AccumulatorAdd(benchmark::State& state) {
-    const Scene& s = scene();
-    const Camera camera = s.camera();
-    const PositionBlock block = s.block(state.range(0));
-    Accumulator acc(kImage);
-    for (auto _ : state) {
-        acc.reset();
-        acc.add(s.header, block, camera);
-        benchmark::DoNotOptimize(acc.counts().data());
-    }
-    setCounters(state);
     state.counters["workers"] = workerCount();
 }
 
-void sizes(benchmark::internal::Benchmark* b) {
-    b->Arg(int64_t(1) << 20)->Arg(int64_t(1) << 22)->Arg(kMaxPoints);
+// Argument 0: the image side.
+void BM_BareLoop(benchmark::State& state) {
+    const Scene& s = scene();
+    const Camera camera = s.camera(int(state.range(0)), false);
+    const PixelMap map = PixelMap::forPositions(s.header, PositionEncoding::UNorm16, camera);
+    BareProjectionLoop loop;
+    std::vector<uint32_t> image;
+    for (auto _ : state) {
+        loop.run(s.points.data(), uint64_t(kPoints), map, camera.size(), image);
+        benchmark::DoNotOptimize(image.data());
+    }
+    setCounters(state);
+}
+
+// Arguments: the image side, then 1 for perspective.
+void BM_AccumulatorAdd(benchmark::State& state) {
+    const Scene& s = scene();
+    const Camera camera = s.camera(int(state.range(0)), state.range(1) != 0);
+    Accumulator acc(camera.size());
+    for (auto _ : state) {
+        acc.reset();
+        acc.add(s.header, s.block(), camera);
+        benchmark::DoNotOptimize(acc.counts().data());
+    }
+    setCounters(state);
+}
+
+// The projection of 512-sample blocks to pixel indices alone, one thread,
+// on points that stay in the caches. Arguments as BM_AccumulatorAdd.
+void BM_PixelIndices(benchmark::State& state) {
+    const Scene& s = scene();
+    const Camera camera = s.camera(int(state.range(0)), state.range(1) != 0);
+    const PixelIndexer indexer(PixelMap::forPositions(s.header, PositionEncoding::UNorm16, camera),
+                               camera.size());
+    constexpr int kBlocks = 256;
+    std::vector<uint32_t> index(kPixelBlock);
+    for (auto _ : state)
+        for (int b = 0; b < kBlocks; ++b) {
+            indexer.project(s.points.data() + 3 * size_t(b) * kPixelBlock, kPixelBlock,
+                            index.data());
+            benchmark::DoNotOptimize(index.data());
+        }
+    state.SetItemsProcessed(int64_t(state.iterations()) * kBlocks * kPixelBlock);
+}
+
+void sides(benchmark::internal::Benchmark* b) {
+    for (int64_t side : {256, 512, 2048}) b->Arg(side);
     b->Unit(benchmark::kMillisecond)->UseRealTime();
 }
 
-BENCHMARK(BM_BareLoopSingleThread)->Apply(sizes);
-BENCHMARK(BM_BareLoopAllThreads)->Apply(sizes);
-BENCHMARK(BM_AccumulatorAdd)->Apply(sizes);
+void sidesAndProjections(benchmark::internal::Benchmark* b) {
+    b->ArgNames({"side", "perspective"});
+    for (int64_t side : {256, 512, 2048})
+        for (int64_t perspective : {0, 1}) b->Args({side, perspective});
+    b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+
+BENCHMARK(BM_BareLoop)->Apply(sides);
+BENCHMARK(BM_AccumulatorAdd)->Apply(sidesAndProjections);
+BENCHMARK(BM_PixelIndices)->Apply(sidesAndProjections)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace mcvr
