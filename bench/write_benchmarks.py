@@ -170,8 +170,9 @@ def run_bench(cfg):
     for name, path, repeat in bench_volumes(cfg):
         for method in ("mc", "qmc"):
             note("mcvr-server bench %s --method %s" % (name, method))
+            # The anchors run once, in their own section.
             out = run([cfg.server, "bench", path, "--method", method, "--repeat", str(repeat),
-                       "--json"])
+                       "--no-anchors", "--json"])
             r = json.loads(out.strip().splitlines()[-1])
             r["name"] = name
             rows.append(r)
@@ -185,7 +186,7 @@ def bench_row(rows, name, method):
 # ---- Google Benchmark programs --------------------------------------------------------------
 
 GBENCH = (
-    ("bench_render", r"BM_(BareLoopAllThreads|AccumulatorAdd)/16777216", True),
+    ("bench_render", r"BM_(BareLoop/512|AccumulatorAdd/side:512/perspective:0)", True),
     ("bench_shading", r"BM_(ShadedBareLoop|ShadedRender)/(1048576|16777216)", True),
     ("bench_shading", r"BM_NormalPass/4194304", True),
     ("bench_preprocess", r"BM_Preprocess/(mc|hybrid|qmc)/16777216", True),
@@ -568,7 +569,7 @@ def bench_section(rows, anchors):
 # (what the ratio says, numerator, denominator, field): speeds are ratios of times inverted.
 GBENCH_RATIOS = (
     ("X-ray renderer against the bare loop, 16M at 512² (speed)",
-     "BM_BareLoopAllThreads/16777216", "BM_AccumulatorAdd/16777216", "real_time"),
+     "BM_BareLoop/512", "BM_AccumulatorAdd/side:512/perspective:0", "real_time"),
     ("shaded renderer against the bare shaded loop, 16M at 512² (speed)",
      "BM_ShadedBareLoop/16777216", "BM_ShadedRender/16777216", "real_time"),
     ("Monte Carlo preprocessing, vector loops against scalar ones (time)",
