@@ -14,8 +14,12 @@
 #include "core/cloud/cloud_writer.h"
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
+#include "core/render/pixel_indices.h"
+#include "core/render/pixel_map.h"
+#include "core/render/sample_weights.h"
 #include "core/sampling/preprocess.h"
 #include "core/util/cpu_features.h"
+#include "core/util/crc32c.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {
@@ -89,6 +93,40 @@ TEST_F(VectorState, FilesDecodingAndRenderingLeaveItClean) {
         image.add(header, read.positions(), camera);
         EXPECT_FALSE(upperVectorStateInUse()) << "after rendering a " << name << " cloud";
     }
+}
+
+// The render loops' vector entry points, each called alone (a merge's
+// memset would clean the state after them): block projection in both
+// precisions and projections, weight factors with each cue, and the
+// folded CRC of a long input.
+TEST_F(VectorState, RenderLoopsLeaveItClean) {
+    const auto volume = test::makeLumpyVolume(23, 19, 17, 5);
+    PreprocessOptions o;
+    o.samples = 4096;
+    const PointCloud cloud = preprocess(*volume, o);
+    const CloudHeader& header = cloud.header();
+    std::vector<uint32_t> index(4096);
+    std::vector<float> factors(4 * 4096);
+    for (bool perspective : {false, true}) {
+        ViewParams view;
+        view.azimuthDeg = 30;
+        view.perspective = perspective;
+        const Camera camera(header.volume, view, ImageSize{64, 48});
+        const PixelIndexer indexer(
+            PixelMap::forPositions(header, PositionEncoding::UNorm16, camera), camera.size());
+        indexer.project(cloud.unorm16().data(), 4096, index.data());
+        EXPECT_FALSE(upperVectorStateInUse()) << "after projecting, perspective " << perspective;
+        for (DepthCue cue : {DepthCue{}, DepthCue{DepthCueKind::Linear, 1.0},
+                             DepthCue{DepthCueKind::Exponential, 2.0}}) {
+            const SampleWeights weights(header, PositionEncoding::UNorm16, camera, cue);
+            weights.fill(cloud.unorm16().data(), index.data(), 4096, indexer.outside(), 4,
+                         factors.data());
+            EXPECT_FALSE(upperVectorStateInUse()) << "after weighting, " << depthCueName(cue.kind);
+        }
+    }
+    const std::vector<uint8_t> bytes(100000, 7);
+    crc32c(bytes);
+    EXPECT_FALSE(upperVectorStateInUse()) << "after a long CRC";
 }
 
 }  // namespace
