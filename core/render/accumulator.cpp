@@ -155,23 +155,28 @@ void Accumulator::addChunks(const ChunkDecoder& decoder, std::span<const ChunkBy
 void Accumulator::addChunkGroup(const ChunkDecoder& decoder, std::span<const ChunkBytes> chunks,
                                 const PixelIndexer& indexer) {
     // Every worker counts into its own image, merged only once all its
-    // chunks decoded, so that a bad chunk leaves counts_ untouched.
+    // chunks decoded, so that a bad chunk leaves counts_ untouched. Chunks
+    // differ in size and decode on cores that may be busy with other work:
+    // a worker that is done takes over chunks of the other (counts add the
+    // same whoever adds them).
     used_.assign(static_cast<size_t>(workerCount()), 0);
     if (scratch_.size() < used_.size()) scratch_.resize(used_.size());
     std::vector<uint64_t> added(used_.size(), 0);
     try {
-        parallelFor(0, int64_t(chunks.size()), 1, [&](int worker, int64_t begin, int64_t end) {
-            uint32_t* counts = workerCounts(worker, false, indexer.stride());
-            uint64_t samples = 0;
-            // Plain chunks come whole; set-coded ones in batches.
-            const auto project = [&](const PositionBlock& block) {
-                countBlock(block, 0, int64_t(block.count), indexer, counts);
-                samples += block.count;
-            };
-            for (int64_t c = begin; c < end; ++c)
-                decoder.visitPositions(chunks[size_t(c)].bytes, chunks[size_t(c)].index, project);
-            added[size_t(worker)] = samples;
-        });
+        parallelForBalanced(0, int64_t(chunks.size()), 1,
+                            [&](int worker, int64_t begin, int64_t end) {
+                                uint32_t* counts = workerCounts(worker, false, indexer.stride());
+                                uint64_t samples = 0;
+                                // Plain chunks come whole; set-coded ones in batches.
+                                const auto project = [&](const PositionBlock& block) {
+                                    countBlock(block, 0, int64_t(block.count), indexer, counts);
+                                    samples += block.count;
+                                };
+                                for (int64_t c = begin; c < end; ++c)
+                                    decoder.visitPositions(chunks[size_t(c)].bytes,
+                                                           chunks[size_t(c)].index, project);
+                                added[size_t(worker)] += samples;
+                            });
     } catch (...) {
         discardWorkers();
         throw;
