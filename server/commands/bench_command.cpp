@@ -104,9 +104,35 @@ struct Figure {
     double hz() const { return 1.0 / median(seconds); }
 };
 
-}  // namespace
+// The same samples set-coded at a quarter voxel in 64K chunks, decoded
+// straight into the image as a streaming client can: beside the render of
+// the 16-bit positions.
+struct SetCodedRender {
+    PointCloud cloud;
+    SetCodedChunks set;
+    ChunkDecoder decoder;
+    Accumulator image;
 
-int runBench(int argc, char** argv) {
+    SetCodedRender(SlabSource& volume, PreprocessOptions options, ImageSize size)
+        : cloud(preprocess(volume, withSetCoding(options))),
+          set(cloud),
+          decoder(cloud.header()),
+          image(size) {}
+
+    void operator()(const Camera& camera) {
+        image.reset();
+        image.addChunks(decoder, set.refs, camera);
+    }
+
+    double bytesPerSample() const { return double(set.bytes) / double(cloud.size()); }
+
+    static PreprocessOptions withSetCoding(PreprocessOptions options) {
+        options.coding = ChunkCoding::Set;
+        return options;
+    }
+};
+
+ArgParser benchArguments() {
     ArgParser args(
         "mcvr-server bench VOLUME [options]",
         "Reads the volume once, then reports medians over the repeats of in-memory\n"
@@ -120,179 +146,274 @@ int runBench(int argc, char** argv) {
     args.positional("VOLUME", "a volume (see preprocess --help)");
     args.option("samples", "N", "samples per cloud", "16M");
     addViewOptions(args, "512x512", "30", "20");
-    args.option("mode", "xray|shaded|depth",
-                "what to render (shaded: default lights, depth: linear cue)", "xray");
-    args.option("repeat", "N", "repetitions of each measurement", "15");
-    args.option("rounds", "N", "rounds of anchors then renders; medians over them", "1");
-    args.option("anchors", "DIR", "folder of the anchors' run.sh", "../shared/anchors");
-    args.option("anchor-repeat", "N", "repetitions the anchors take", "5");
+    args.options({
+        {"mode", "xray|shaded|depth", "what to render (shaded: default lights, depth: linear cue)",
+         "xray"},
+        {"repeat", "N", "repetitions of each measurement", "15"},
+        {"rounds", "N", "rounds of anchors then renders; medians over them", "1"},
+        {"anchors", "DIR", "folder of the anchors' run.sh", "../shared/anchors"},
+        {"anchor-repeat", "N", "repetitions the anchors take", "5"},
+    });
     args.flag("no-anchors", "do not run the anchors");
     args.flag("json", "print one JSON object instead of a table");
     addSamplingOptions(args);
     addVolumeOptions(args);
-    if (!args.parse(argc, argv)) return 0;
+    return args;
+}
 
-    const int repeat = int(parseInteger(args.get("repeat"), "--repeat", 1, 1000));
-    const int rounds = int(parseInteger(args.get("rounds"), "--rounds", 1, 100));
-    const int anchorRepeat =
-        int(parseInteger(args.get("anchor-repeat"), "--anchor-repeat", 1, 100));
-    const RenderMode mode = parseRenderMode(args.get("mode"));
-    const ImageSize size = sizeOption(args);
-    auto file = openVolume(args.positionalValue(0), volumeOptions(args));
-    auto volume = readAll(*file);
-    file.reset();
-    PreprocessOptions options = samplingOptions(args, parseCount(args.get("samples"), "--samples"));
-    options.slabBytes = size_t(volume->info().voxelCount()) * 16 + (size_t(1) << 20);
+// The other projection at the same scale in the plane of the origin, so
+// that both cover the same pixels.
+ViewParams otherProjection(const ViewParams& view) {
+    ViewParams other = view;
+    other.perspective = !view.perspective;
+    if (other.perspective) other.fovDeg = 2.0 * std::atan(1.0 / view.distance) * 180.0 / M_PI;
+    return other;
+}
 
-    std::optional<PointCloud> cloud;
-    const double preprocessSeconds = medianSeconds(repeat, [&] {
-        cloud.reset();
-        cloud.emplace(preprocess(*volume, options));
-    });
-    std::optional<ShadingTable> table;
-    if (mode == RenderMode::Shaded) {
-        addNormals(*cloud, *volume);
-        table.emplace(defaultScene(mode));
-    }
-    const ViewParams view = viewOptions(args);
-    const Camera camera(volume->info(), view, size);
-    // The other projection at the same scale in the plane of the origin, so
-    // that both cover the same pixels.
-    ViewParams otherView = view;
-    otherView.perspective = !view.perspective;
-    if (otherView.perspective)
-        otherView.fovDeg = 2.0 * std::atan(1.0 / view.distance) * 180.0 / M_PI;
-    const Camera other(volume->info(), otherView, size);
-    const auto render = renderOnce(*cloud, camera, mode, table ? &*table : nullptr);
-    const auto renderOther = renderOnce(*cloud, other, mode, table ? &*table : nullptr);
-    // The same samples set-coded at a quarter voxel in 64K chunks, decoded
-    // straight into the image as a streaming client can: beside the render
-    // of the 16-bit positions above.
-    std::optional<PointCloud> setCloud;
-    std::optional<SetCodedChunks> set;
-    std::optional<ChunkDecoder> decoder;
-    Accumulator setImage(size);
-    if (mode == RenderMode::XRay) {
-        PreprocessOptions setOptions = options;
-        setOptions.coding = ChunkCoding::Set;
-        setCloud.emplace(preprocess(*volume, setOptions));
-        set.emplace(*setCloud);
-        decoder.emplace(setCloud->header());
-    }
-    const bool bare =
-        mode == RenderMode::XRay && cloud->header().positions == PositionEncoding::UNorm16;
-    const PixelMap map = PixelMap::forPositions(cloud->header(), PositionEncoding::UNorm16, camera);
-    std::vector<uint32_t> bareImage;
-    BareProjectionLoop bareLoopRun;
+// The options of one run, read and checked.
+struct BenchSettings {
+    int repeat = 0, rounds = 0, anchorRepeat = 0;
+    RenderMode mode = RenderMode::XRay;
+    ImageSize size;
+    ViewParams view;
+    PreprocessOptions options;
+    // The anchors' script, and whether it runs.
+    std::filesystem::path script;
+    bool anchors = false;
+    std::string variant;
+    int anchorSide = 0;
+};
 
-    const std::filesystem::path script = std::filesystem::path(args.get("anchors")) / "run.sh";
-    const bool anchors = !args.has("no-anchors") && std::filesystem::exists(script);
-    const std::string variant = anchorVariant(mode);
+BenchSettings benchSettings(const ArgParser& args) {
+    BenchSettings s;
+    s.repeat = int(parseInteger(args.get("repeat"), "--repeat", 1, 1000));
+    s.rounds = int(parseInteger(args.get("rounds"), "--rounds", 1, 100));
+    s.anchorRepeat = int(parseInteger(args.get("anchor-repeat"), "--anchor-repeat", 1, 100));
+    s.mode = parseRenderMode(args.get("mode"));
+    s.size = sizeOption(args);
+    s.view = viewOptions(args);
+    s.options = samplingOptions(args, parseCount(args.get("samples"), "--samples"));
+    s.script = std::filesystem::path(args.get("anchors")) / "run.sh";
+    s.anchors = !args.has("no-anchors") && std::filesystem::exists(s.script);
+    s.variant = anchorVariant(s.mode);
     // The anchors time 256^2 and 512^2 only; other sizes are held to 512^2.
-    const int anchorSide = size.width == size.height && size.width <= 512 ? size.width : 512;
-    Figure main, alternate, setCoded, bareLoop;
+    s.anchorSide = s.size.width == s.size.height && s.size.width <= 512 ? s.size.width : 512;
+    return s;
+}
+
+// What each round times, in order; an empty one is not timed.
+struct BenchRenders {
+    std::function<void()> main, other, setCoded, bareLoop;
+};
+
+// The figures of every round, and the anchor's rate in each.
+struct BenchFigures {
+    Figure main, other, setCoded, bareLoop;
     std::vector<double> anchorHz;
-    for (int round = 0; round < rounds; ++round) {
-        double anchor = 0.0;
-        if (anchors)
-            if (auto f = findAnchor(runAnchors(script, anchorRepeat), variant, anchorSide,
-                                    workerCount()))
-                anchor = f->medianHz;
-        if (anchor > 0.0) anchorHz.push_back(anchor);
-        auto time = [&](Figure& figure, auto&& f) {
-            figure.seconds.push_back(medianSeconds(repeat, f));
+};
+
+// The anchor's rate for the variant at the side on as many threads as the
+// renders use, or 0 when the anchors printed none.
+double anchorRate(const std::filesystem::path& script, int repeat, const std::string& variant,
+                  int side) {
+    if (auto f = findAnchor(runAnchors(script, repeat), variant, side, workerCount()))
+        return f->medianHz;
+    return 0.0;
+}
+
+// Rounds of the anchors (when they run) then every render.
+BenchFigures timeRounds(const BenchRenders& renders, const BenchSettings& s) {
+    BenchFigures figures;
+    for (int round = 0; round < s.rounds; ++round) {
+        const double anchor =
+            s.anchors ? anchorRate(s.script, s.anchorRepeat, s.variant, s.anchorSide) : 0.0;
+        if (anchor > 0.0) figures.anchorHz.push_back(anchor);
+        auto time = [&](Figure& figure, const std::function<void()>& f) {
+            if (!f) return;
+            figure.seconds.push_back(medianSeconds(s.repeat, f));
             if (anchor > 0.0) figure.toAnchor.push_back(1.0 / figure.seconds.back() / anchor);
         };
-        time(main, render);
-        time(alternate, renderOther);
-        if (set)
-            time(setCoded, [&] {
-                setImage.reset();
-                setImage.addChunks(*decoder, set->refs, camera);
-            });
-        if (bare)
-            time(bareLoop, [&] {
-                bareLoopRun.run(cloud->positions().unorm16, cloud->size(), map, size, bareImage);
-            });
+        time(figures.main, renders.main);
+        time(figures.other, renders.other);
+        time(figures.setCoded, renders.setCoded);
+        time(figures.bareLoop, renders.bareLoop);
     }
+    return figures;
+}
 
-    nlohmann::json r;
-    r["volume"] = volume->info().name;
-    r["method"] = methodName(options.method);
-    r["kernel"] = kernelName(options.kernel);
-    r["mode"] = renderModeName(mode);
-    r["samples"] = cloud->size();
-    r["width"] = size.width;
-    r["height"] = size.height;
-    r["perspective"] = view.perspective;
-    r["repeat"] = repeat;
-    r["rounds"] = rounds;
-    r["threads"] = workerCount();
-    r["preprocess_s"] = preprocessSeconds;
-    r["render_s"] = median(main.seconds);
-    r["render_hz"] = main.hz();
-    r["other_projection_hz"] = alternate.hz();
-    r["other_to_render"] = alternate.hz() / main.hz();
-    if (set) {
-        r["set_decode_render_s"] = median(setCoded.seconds);
-        r["set_to_render"] = median(setCoded.seconds) / median(main.seconds);
-        r["set_bytes_per_sample"] = double(set->bytes) / double(setCloud->size());
+// The figures beside the anchor's, as fractions of it.
+void addAnchorFigures(nlohmann::json& r, const BenchFigures& f, const std::string& variant,
+                      int side) {
+    if (f.anchorHz.empty()) return;
+    r["anchor_variant"] = variant;
+    r["anchor_size"] = side;
+    r["anchor_hz"] = median(f.anchorHz);
+    r["render_to_anchor"] = median(f.main.toAnchor);
+    r["other_to_anchor"] = median(f.other.toAnchor);
+    if (!f.setCoded.seconds.empty()) r["set_to_anchor"] = median(f.setCoded.toAnchor);
+    if (!f.bareLoop.seconds.empty()) r["baseline_to_anchor"] = median(f.bareLoop.toAnchor);
+}
+
+// The render figures; `r` already holds the run's settings.
+void addRenderFigures(nlohmann::json& r, const BenchFigures& f,
+                      std::optional<double> setBytesPerSample) {
+    r["render_s"] = median(f.main.seconds);
+    r["render_hz"] = f.main.hz();
+    r["other_projection_hz"] = f.other.hz();
+    r["other_to_render"] = f.other.hz() / f.main.hz();
+    if (setBytesPerSample) {
+        r["set_decode_render_s"] = median(f.setCoded.seconds);
+        r["set_to_render"] = median(f.setCoded.seconds) / median(f.main.seconds);
+        r["set_bytes_per_sample"] = *setBytesPerSample;
     }
-    if (bare) {
-        r["baseline_hz"] = bareLoop.hz();
-        r["render_to_baseline"] = median(bareLoop.seconds) / median(main.seconds);
+    if (!f.bareLoop.seconds.empty()) {
+        r["baseline_hz"] = f.bareLoop.hz();
+        r["render_to_baseline"] = median(f.bareLoop.seconds) / median(f.main.seconds);
     }
-    if (!anchorHz.empty()) {
-        r["anchor_variant"] = variant;
-        r["anchor_size"] = anchorSide;
-        r["anchor_hz"] = median(anchorHz);
-        r["render_to_anchor"] = median(main.toAnchor);
-        r["other_to_anchor"] = median(alternate.toAnchor);
-        if (set) r["set_to_anchor"] = median(setCoded.toAnchor);
-        if (bare) r["baseline_to_anchor"] = median(bareLoop.toAnchor);
+}
+
+// The anchor's line of the table, or why there is none.
+void printAnchorFigures(const nlohmann::json& r, const char* otherName,
+                        const std::string& noAnchor) {
+    if (!r.contains("anchor_hz")) {
+        std::printf("anchor        %s\n", noAnchor.c_str());
+        return;
     }
-    r["peak_rss_mib"] = peakResidentMiB();
-    if (args.has("json")) {
-        std::printf("%s\n", r.dump().c_str());
-        return 0;
-    }
-    const char* otherName = view.perspective ? "orthographic" : "perspective";
+    const int side = r["anchor_size"].get<int>();
+    std::printf("anchor        %s, %dx%d, %d threads: %.1f Hz (median)\n",
+                r["anchor_variant"].get<std::string>().c_str(), side, side, r["threads"].get<int>(),
+                r["anchor_hz"].get<double>());
+    std::printf("              render at %.2f, %s at %.2f", r["render_to_anchor"].get<double>(),
+                otherName, r["other_to_anchor"].get<double>());
+    if (r.contains("set_to_anchor"))
+        std::printf(", set-coded at %.2f", r["set_to_anchor"].get<double>());
+    if (r.contains("baseline_to_anchor"))
+        std::printf(", bare loop at %.2f", r["baseline_to_anchor"].get<double>());
+    std::printf(" of it\n");
+}
+
+// The table a user reads: the JSON figures, with the rounds' median
+// seconds beside their rates.
+void printFigures(const nlohmann::json& r, const BenchFigures& f, const std::string& noAnchor) {
+    const bool perspective = r["perspective"].get<bool>();
     std::printf(
         "volume        %s, %llu samples (%s, %s), %dx%d, %s%s, %d repeats x %d rounds, "
         "%d threads\n",
-        volume->info().name.c_str(), (unsigned long long)cloud->size(),
-        methodName(options.method).c_str(), kernelName(options.kernel).c_str(), size.width,
-        size.height, renderModeName(mode).c_str(), view.perspective ? " perspective" : "", repeat,
-        rounds, workerCount());
-    std::printf("preprocess    %.4f s (median)\n", preprocessSeconds);
-    std::printf("render        %.4f s = %.1f Hz (median)\n", median(main.seconds), main.hz());
+        r["volume"].get<std::string>().c_str(), (unsigned long long)r["samples"].get<uint64_t>(),
+        r["method"].get<std::string>().c_str(), r["kernel"].get<std::string>().c_str(),
+        r["width"].get<int>(), r["height"].get<int>(), r["mode"].get<std::string>().c_str(),
+        perspective ? " perspective" : "", r["repeat"].get<int>(), r["rounds"].get<int>(),
+        r["threads"].get<int>());
+    std::printf("preprocess    %.4f s (median)\n", r["preprocess_s"].get<double>());
+    std::printf("render        %.4f s = %.1f Hz (median)\n", median(f.main.seconds), f.main.hz());
+    const char* otherName = perspective ? "orthographic" : "perspective";
     std::printf("%-13s %.4f s = %.1f Hz (median), %.2f x the render's rate\n", otherName,
-                median(alternate.seconds), alternate.hz(), alternate.hz() / main.hz());
-    if (set)
+                median(f.other.seconds), f.other.hz(), f.other.hz() / f.main.hz());
+    if (r.contains("set_bytes_per_sample"))
         std::printf(
             "set-coded     %.4f s = %.1f Hz decode + render (median), %.2f x the render time; "
             "%.2f bytes a sample\n",
-            median(setCoded.seconds), setCoded.hz(),
-            median(setCoded.seconds) / median(main.seconds),
-            double(set->bytes) / double(setCloud->size()));
-    if (bare)
+            median(f.setCoded.seconds), f.setCoded.hz(), r["set_to_render"].get<double>(),
+            r["set_bytes_per_sample"].get<double>());
+    if (r.contains("baseline_hz"))
         std::printf("bare loop     %.4f s = %.1f Hz; renderer at %.2f x the bare loop\n",
-                    median(bareLoop.seconds), bareLoop.hz(),
-                    median(bareLoop.seconds) / median(main.seconds));
-    if (!anchorHz.empty()) {
-        std::printf("anchor        %s, %dx%d, %d threads: %.1f Hz (median)\n", variant.c_str(),
-                    anchorSide, anchorSide, workerCount(), median(anchorHz));
-        std::printf("              render at %.2f, %s at %.2f", median(main.toAnchor), otherName,
-                    median(alternate.toAnchor));
-        if (set) std::printf(", set-coded at %.2f", median(setCoded.toAnchor));
-        if (bare) std::printf(", bare loop at %.2f", median(bareLoop.toAnchor));
-        std::printf(" of it\n");
-    } else {
-        std::printf("anchor        %s\n", args.has("no-anchors")
-                                              ? "not run (--no-anchors)"
-                                              : ("none: no " + script.string()).c_str());
+                    median(f.bareLoop.seconds), f.bareLoop.hz(),
+                    r["render_to_baseline"].get<double>());
+    printAnchorFigures(r, otherName, noAnchor);
+    std::printf("peak RSS      %.0f MiB\n", r["peak_rss_mib"].get<double>());
+}
+
+// Everything a round renders from: the cloud in the mode under both
+// projections, and in X-ray mode the same samples set-coded and the bare
+// loop's state. Its renders refer to it, so it stays where it was made.
+struct BenchScene {
+    std::optional<PointCloud> cloud;
+    double preprocessSeconds = 0.0;
+    std::optional<ShadingTable> table;
+    Camera camera, other;
+    std::optional<SetCodedRender> setCoded;
+    PixelMap map;
+    std::vector<uint32_t> bareImage;
+    BareProjectionLoop bareLoop;
+
+    BenchScene(InMemoryVolume& volume, const BenchSettings& s)
+        : camera(volume.info(), s.view, s.size),
+          other(volume.info(), otherProjection(s.view), s.size),
+          map(preprocessed(volume, s)) {
+        if (s.mode == RenderMode::Shaded) {
+            addNormals(*cloud, volume);
+            table.emplace(defaultScene(s.mode));
+        }
+        if (s.mode == RenderMode::XRay) setCoded.emplace(volume, s.options, s.size);
     }
-    std::printf("peak RSS      %.0f MiB\n", peakResidentMiB());
+    BenchScene(const BenchScene&) = delete;
+    BenchScene& operator=(const BenchScene&) = delete;
+
+    // Preprocesses the cloud (timed) and returns the bare loop's map of it.
+    PixelMap preprocessed(InMemoryVolume& volume, const BenchSettings& s) {
+        preprocessSeconds = medianSeconds(s.repeat, [&] {
+            cloud.reset();
+            cloud.emplace(preprocess(volume, s.options));
+        });
+        return PixelMap::forPositions(cloud->header(), PositionEncoding::UNorm16, camera);
+    }
+
+    BenchRenders renders(RenderMode mode) {
+        BenchRenders r;
+        r.main = renderOnce(*cloud, camera, mode, table ? &*table : nullptr);
+        r.other = renderOnce(*cloud, other, mode, table ? &*table : nullptr);
+        if (setCoded) r.setCoded = [this] { (*setCoded)(camera); };
+        if (mode == RenderMode::XRay && cloud->header().positions == PositionEncoding::UNorm16)
+            r.bareLoop = [this] {
+                bareLoop.run(cloud->positions().unorm16, cloud->size(), map, camera.size(),
+                             bareImage);
+            };
+        return r;
+    }
+};
+
+nlohmann::json benchJson(const VolumeInfo& volume, const BenchSettings& s, const BenchScene& scene,
+                         const BenchFigures& figures) {
+    nlohmann::json r;
+    r["volume"] = volume.name;
+    r["method"] = methodName(s.options.method);
+    r["kernel"] = kernelName(s.options.kernel);
+    r["mode"] = renderModeName(s.mode);
+    r["samples"] = scene.cloud->size();
+    r["width"] = s.size.width;
+    r["height"] = s.size.height;
+    r["perspective"] = s.view.perspective;
+    r["repeat"] = s.repeat;
+    r["rounds"] = s.rounds;
+    r["threads"] = workerCount();
+    r["preprocess_s"] = scene.preprocessSeconds;
+    addRenderFigures(
+        r, figures,
+        scene.setCoded ? std::optional(scene.setCoded->bytesPerSample()) : std::nullopt);
+    addAnchorFigures(r, figures, s.variant, s.anchorSide);
+    r["peak_rss_mib"] = peakResidentMiB();
+    return r;
+}
+
+}  // namespace
+
+int runBench(int argc, char** argv) {
+    ArgParser args = benchArguments();
+    if (!args.parse(argc, argv)) return 0;
+    BenchSettings settings = benchSettings(args);
+    auto file = openVolume(args.positionalValue(0), volumeOptions(args));
+    auto volume = readAll(*file);
+    file.reset();
+    settings.options.slabBytes = size_t(volume->info().voxelCount()) * 16 + (size_t(1) << 20);
+    BenchScene scene(*volume, settings);
+    const BenchFigures figures = timeRounds(scene.renders(settings.mode), settings);
+    const nlohmann::json r = benchJson(volume->info(), settings, scene, figures);
+    if (args.has("json"))
+        std::printf("%s\n", r.dump().c_str());
+    else
+        printFigures(r, figures,
+                     args.has("no-anchors") ? "not run (--no-anchors)"
+                                            : "none: no " + settings.script.string());
     return 0;
 }
 
