@@ -91,8 +91,10 @@ void scatterRange(const Stored* q, const uint8_t* normals, int64_t n, const Scat
 }
 
 /// Whole-image partial images beyond this (all workers together) would not
-/// stay in the caches: larger images are splatted band by band.
-constexpr int64_t kCachedImageBytes = int64_t(8) << 20;
+/// stay in the last-level cache beside the samples streaming through it:
+/// larger images are splatted band by band. Below it the whole-image way
+/// wins, as bucketing costs a second pass over every sample.
+constexpr int64_t kCachedImageBytes = int64_t(16) << 20;
 
 /// Projects samples [0, n) at q into the bands of their pixels.
 template <typename Stored>

@@ -107,8 +107,8 @@ TEST(WeightedAccumulator, MatchesTheObviousLoop) {
 }
 
 TEST(WeightedAccumulator, LargeImagesMatchTheObviousLoopToo) {
-    // 1024 x 768 pixels of float partial sums do not fit the caches: the
-    // samples are splatted band by band.
+    // 2048 x 1024 pixels of float partial sums do not fit the caches, even
+    // in one channel for one worker: the samples are splatted band by band.
     for (DepthCue cue : {DepthCue{}, DepthCue{DepthCueKind::Linear, 1.0}})
         for (int channels : {1, 3}) {
             SCOPED_TRACE(testing::Message() << depthCueName(cue.kind) << " " << channels);
@@ -116,7 +116,7 @@ TEST(WeightedAccumulator, LargeImagesMatchTheObviousLoopToo) {
             const auto p = test::randomPositions(h, 400000, 13, glm::dvec3(-1.0),
                                                  glm::dvec3(10.0, 20.0, 30.0));
             const auto normals = randomNormals(p.size(), 14, true);
-            const Camera camera(h.volume, {20.0, 10.0, 1.5}, {1024, 768});
+            const Camera camera(h.volume, {20.0, 10.0, 1.5}, {2048, 1024});
             ShadingScene scene = sceneWithAmbient();
             scene.depthCue = cue;
             const ShadingTable table(scene);
