@@ -1,7 +1,9 @@
 #include "core/cloud/gap_coder.h"
 
+#include <array>
 #include <bit>
 #include <cstring>
+#include <utility>
 
 #include <immintrin.h>
 
@@ -25,9 +27,30 @@ namespace {
 // Without escapes the unary codes of a block take at most 32 bits each.
 constexpr int kMaxUnaryWords = kGapBlock * kRiceEscape / 64;
 
+// The indices of the one bits of `bits` plus `offset`, lowest first, as
+// 16-bit lanes: the first 32 of them.
+MCVR_WIDE inline __m512i oneBitIndices(uint64_t bits, int offset) {
+    const __m512i byteIndex = _mm512_set_epi8(
+        63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
+        40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
+        17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512i ones = _mm512_maskz_compress_epi8(bits, byteIndex);
+    return _mm512_add_epi16(_mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones)),
+                            _mm512_set1_epi16(short(offset)));
+}
+
+// One past the block's last one bit in `bits`, after `found` ends before
+// it, by deposit on the scalar side: the next block waits for it, not for
+// the vector lanes.
+MCVR_WIDE inline uint64_t lastEnd(uint64_t bits, int found) {
+    return uint64_t(std::countr_zero(_pdep_u64(uint64_t(1) << (kGapBlock - 1 - found), bits))) + 1;
+}
+
 // The 64 bytes from byte `at` on, zero past `size`: a masked load touches
 // no byte it leaves out, so the end of the stream needs no copy.
 MCVR_WIDE inline __m512i bytesAt(const uint8_t* data, size_t size, uint64_t at) {
+    if (at + 64 <= size) [[likely]]
+        return _mm512_loadu_si512(data + at);
     if (at >= size) return _mm512_setzero_si512();
     const uint64_t left = size - at;
     const __mmask64 mask = left >= 64 ? ~__mmask64(0) : (__mmask64(1) << left) - 1;
@@ -55,46 +78,61 @@ MCVR_WIDE inline uint64_t bitsAt(const uint8_t* data, size_t size, uint64_t bit)
 // not end within kMaxUnaryWords words, which only an escape allows. The
 // lanes stay in registers: each further word's ends are expanded into the
 // lanes after those found.
-MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends,
-                                uint64_t& unaryBits) {
-    const __m512i byteIndex = _mm512_set_epi8(
-        63, 62, 61, 60, 59, 58, 57, 56, 55, 54, 53, 52, 51, 50, 49, 48, 47, 46, 45, 44, 43, 42, 41,
-        40, 39, 38, 37, 36, 35, 34, 33, 32, 31, 30, 29, 28, 27, 26, 25, 24, 23, 22, 21, 20, 19, 18,
-        17, 16, 15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
+MCVR_WIDE inline bool unaryEndsByWords(const uint8_t* data, size_t size, uint64_t start,
+                                       __m512i& ends, uint64_t& unaryBits) {
     int found = 0;
     for (int word = 0; found < kGapBlock; ++word) {
         if (word == kMaxUnaryWords) return false;
         const uint64_t bits = bitsAt(data, size, start + 64 * uint64_t(word));
-        // The indices of the word's one bits, lowest first, in its first
-        // popcount bytes; the first 32 of them widened.
-        const __m512i ones = _mm512_maskz_compress_epi8(bits, byteIndex);
-        const __m512i wide = _mm512_add_epi16(_mm512_cvtepu8_epi16(_mm512_castsi512_si256(ones)),
-                                              _mm512_set1_epi16(short(64 * word)));
+        const __m512i wide = oneBitIndices(bits, 64 * word);
         ends = found == 0 ? wide : _mm512_mask_expand_epi16(ends, ~__mmask32(0) << found, wide);
         const int count = std::popcount(bits);
-        // The block's last one, found by deposit on the scalar side: the
-        // next block waits for it, not for the vector lanes.
-        if (found + count >= kGapBlock)
-            unaryBits = 64 * uint64_t(word) +
-                        uint64_t(std::countr_zero(
-                            _pdep_u64(uint64_t(1) << (kGapBlock - 1 - found), bits))) +
-                        1;
+        if (found + count >= kGapBlock) unaryBits = 64 * uint64_t(word) + lastEnd(bits, found);
         found += count;
     }
     return true;
 }
+
+// The same for the blocks whose codes end within two words, nearly all:
+// both words at once, with no branch on how many ends the first holds.
+MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start, __m512i& ends,
+                                uint64_t& unaryBits) {
+    const uint64_t w0 = bitsAt(data, size, start), w1 = bitsAt(data, size, start + 64);
+    const int c0 = std::popcount(w0);
+    if (c0 + std::popcount(w1) < kGapBlock) [[unlikely]]
+        return unaryEndsByWords(data, size, start, ends, unaryBits);
+    const bool inFirst = c0 >= kGapBlock;
+    ends = _mm512_mask_expand_epi16(
+        oneBitIndices(w0, 0), inFirst ? __mmask32(0) : ~__mmask32(0) << c0, oneBitIndices(w1, 64));
+    unaryBits = inFirst ? lastEnd(w0, 0) : 64 + lastEnd(w1, c0);
+    return true;
+}
+
+// For each k, lane i's first remainder bit i k.
+constexpr std::array<int32_t, 16> laneBits(int k) {
+    std::array<int32_t, 16> bits{};
+    for (int i = 0; i < 16; ++i) bits[size_t(i)] = i * k;
+    return bits;
+}
+template <size_t... K>
+constexpr std::array<std::array<int32_t, 16>, sizeof...(K)> laneBitTable(
+    std::index_sequence<K...>) {
+    return {laneBits(int(K))...};
+}
+alignas(64) constexpr auto kLaneBits = laneBitTable(std::make_index_sequence<kMaxRiceK + 1>());
 
 // The 16 remainders of k bits from stream bit `bit` on, as 32-bit lanes:
 // each lane gathers the four bytes its bits lie in by one byte permute
 // (k <= 24 and a start within a byte keep them within four), then shifts.
 MCVR_WIDE inline __m512i remainders16(const uint8_t* data, size_t size, uint64_t bit, int k) {
     const __m512i window = bytesAt(data, size, bit >> 3);
-    const __m512i lane = _mm512_set_epi32(15, 14, 13, 12, 11, 10, 9, 8, 7, 6, 5, 4, 3, 2, 1, 0);
     const __m512i offset = _mm512_add_epi32(_mm512_set1_epi32(int(bit & 7)),
-                                            _mm512_mullo_epi32(lane, _mm512_set1_epi32(k)));
-    const __m512i index = _mm512_add_epi32(
-        _mm512_mullo_epi32(_mm512_srli_epi32(offset, 3), _mm512_set1_epi32(0x01010101)),
-        _mm512_set1_epi32(0x03020100));
+                                            _mm512_load_si512(kLaneBits[size_t(k)].data()));
+    // The lane's first byte in each of its four bytes (a byte shuffle within
+    // 128-bit lanes), plus 0, 1, 2, 3.
+    const __m512i first = _mm512_shuffle_epi8(
+        _mm512_srli_epi32(offset, 3), _mm512_set4_epi32(0x0C0C0C0C, 0x08080808, 0x04040404, 0));
+    const __m512i index = _mm512_add_epi32(first, _mm512_set1_epi32(0x03020100));
     const __m512i bytes = _mm512_permutexvar_epi8(index, window);
     const __m512i shifted =
         _mm512_srlv_epi32(bytes, _mm512_and_si512(offset, _mm512_set1_epi32(7)));
@@ -136,13 +174,12 @@ MCVR_WIDE bool wideBlock(const uint8_t* data, size_t size, uint64_t start, int k
 MCVR_WIDE int wideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k, uint64_t* gaps,
                          int blocks) {
     for (int b = 0; b < blocks; ++b, gaps += kGapBlock) {
+        // The k code without a branch: k changes from block to block.
         const uint64_t code = bitsAt(data, size, bit);
-        int next = k, codeBits = 1;
-        if ((code & 1) == 0) {
-            const bool small = (code & 2) != 0;
-            next = small ? k + ((code & 4) ? 1 : -1) : int((code >> 2) & 31);
-            codeBits = small ? 3 : 7;
-        }
+        const bool same = (code & 1) != 0, small = (code & 2) != 0;
+        const int stepped = k + 2 * int(code >> 2 & 1) - 1, coded = int(code >> 2 & 31);
+        const int next = same ? k : small ? stepped : coded;
+        const int codeBits = same ? 1 : small ? 3 : 7;
         uint64_t end = 0;
         if (next < 0 || next > kMaxRiceK ||
             !wideBlock(data, size, bit + uint64_t(codeBits), next, gaps, end))

@@ -2,13 +2,17 @@
 # and error estimate, image formats.
 target_sources(mcvr_core PRIVATE
   accumulator.cpp
+  band_splats.cpp
   bare_loop.cpp
   camera.cpp
   film.cpp
   image_format.cpp
   image_metrics.cpp
   image_quantization.cpp
+  pixel_indices.cpp
   pixel_map.cpp
+  sample_weights.cpp
+  scatter_anchors.cpp
   view.cpp
   view_budget.cpp)
 target_sources(mcvr_core PRIVATE weighted_accumulator.cpp)

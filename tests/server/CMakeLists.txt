@@ -51,3 +51,10 @@ mcvr_add_test(test_stream_session
   SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp test_stream_session.cpp
   LABELS server
   LIBS mcvr_stream)
+
+# `mcvr-server bench` run as a program, beside stand-in anchors.
+mcvr_add_test(test_bench_command
+  SOURCES test_bench_command.cpp
+  LABELS server bench)
+add_dependencies(test_bench_command mcvr-server)
+target_compile_definitions(test_bench_command PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")

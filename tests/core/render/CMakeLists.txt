@@ -8,7 +8,9 @@ mcvr_add_test(test_render
     camera_test.cpp
     image_metrics_test.cpp
     image_quantization_test.cpp
+    pixel_indices_test.cpp
     pixel_map_test.cpp
+    scatter_anchors_test.cpp
   LABELS core render)
 mcvr_add_test(test_image_io
   SOURCES image_io_test.cpp
