@@ -72,6 +72,7 @@ ChunkCoding parseCoding(const std::string& name) {
 }
 
 int requiredFormatVersion(const CloudHeader& h) {
+    if (h.residual) return 3;
     return h.chunkCoding == ChunkCoding::Set || !h.chunkSchedule.empty() ? 2 : 1;
 }
 
@@ -305,9 +306,9 @@ void readChunkLayout(const json& j, CloudHeader& h) {
 }
 
 constexpr std::string_view kKnownFields[] = {
-    "formatVersion", "volume",        "volumeHash",  "method",    "kernel",         "seed",
-    "sampleCount",   "totalMass",     "positions",   "frame",     "attributes",     "chunkSamples",
-    "contentHash",   "chunkSchedule", "chunkCoding", "precision", "samplerRevision"};
+    "formatVersion", "volume",        "volumeHash",  "method",    "kernel",          "seed",
+    "sampleCount",   "totalMass",     "positions",   "frame",     "attributes",      "chunkSamples",
+    "contentHash",   "chunkSchedule", "chunkCoding", "precision", "samplerRevision", "residual"};
 
 bool isKnownField(std::string_view key) {
     for (std::string_view known : kKnownFields)
@@ -344,6 +345,7 @@ std::string CloudHeader::contentHash() const {
         identity["chunkCoding"] = codingName(chunkCoding);
         if (chunkCoding == ChunkCoding::Set) identity["precision"] = precision;
     }
+    if (residual) identity["residual"] = residualJson(*residual);
     // Invalid UTF-8 (a volume hash from a careless caller) hashes as U+FFFD
     // rather than throwing.
     return hash128Hex(identity.dump(-1, ' ', false, json::error_handler_t::replace));
@@ -387,6 +389,7 @@ void to_json(json& j, const CloudHeader& h) {
         j["chunkCoding"] = codingName(h.chunkCoding);
         if (h.chunkCoding == ChunkCoding::Set) j["precision"] = h.precision;
     }
+    if (h.residual) j["residual"] = residualJson(*h.residual);
     j["contentHash"] = h.contentHash();
 }
 
@@ -419,6 +422,10 @@ void from_json(const json& j, CloudHeader& h) {
                                                         "chunkSamples", 1, uint64_t(1) << 24,
                                                         "an integer in [1, 2^24 = 16777216]"));
     readChunkLayout(j, r);
+    if (j.contains("residual") != (r.formatVersion >= 3))
+        badField("residual", j.value("residual", json()),
+                 "a residual object in format version 3 and in no other");
+    if (j.contains("residual")) r.residual = readResidualFields(j["residual"]);
     for (const auto& [key, value] : j.items())
         if (!isKnownField(key)) r.extra[key] = value.dump();
 

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <map>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -12,6 +13,7 @@
 #include <glm/vec3.hpp>
 #include <nlohmann/json_fwd.hpp>
 
+#include "core/cloud/residual_fields.h"
 #include "core/sampling/kernel.h"
 #include "core/volume/volume_info.h"
 
@@ -97,6 +99,9 @@ struct CloudHeader {
     ChunkCoding chunkCoding = ChunkCoding::Plain;  ///< Set needs version 2
     /// Set coding: the edge of a position cell in voxels, a power of two.
     double precision = kDefaultPrecision;
+    /// Version 3: the residual cloud's fields (residual_fields.h); absent
+    /// for a plain cloud.
+    std::optional<ResidualFields> residual;
     /// Unknown top-level fields: name -> the field's value as JSON text.
     std::map<std::string, std::string> extra;
 
@@ -106,8 +111,8 @@ struct CloudHeader {
     std::string contentHash() const;
 };
 
-/// The lowest format version that holds `h`: 2 with set coding or a chunk
-/// schedule, else 1 (which older builds read).
+/// The lowest format version that holds `h`: 3 for a residual cloud, 2 with
+/// set coding or a chunk schedule, else 1 (which older builds read).
 int requiredFormatVersion(const CloudHeader& h);
 
 /// Why the chunk fields of `h` cannot be used, or "" when they can:

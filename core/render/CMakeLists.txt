@@ -5,6 +5,7 @@ target_sources(mcvr_core PRIVATE
   bare_loop.cpp
   camera.cpp
   film.cpp
+  residual_film.cpp
   image_format.cpp
   image_metrics.cpp
   image_quantization.cpp

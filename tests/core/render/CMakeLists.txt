@@ -18,3 +18,6 @@ mcvr_add_test(test_film
   SOURCES film_test.cpp
   LABELS core render
   LIBS mcvr_image_io)
+mcvr_add_test(test_residual_film
+  SOURCES residual_film_test.cpp
+  LABELS core render)
