@@ -1,17 +1,20 @@
 #pragma once
-// The .mcpc point-cloud format, versions 1 and 2: the byte layout of a
+// The .mcpc point-cloud format, versions 1 to 3: the byte layout of a
 // cloud file and of the chunks a server streams, kept in one place so that
 // the writer, the reader, the server and the client cannot disagree about it.
 //
 // File (all integers little-endian):
 //   offset   bytes  field
 //   0        8      magic "MCPCLOUD"
-//   8        4      u32 format version (1 or 2, as the JSON's formatVersion)
+//   8        4      u32 format version (1 to 3, as the JSON's formatVersion)
 //   12       4      u32 JSON length L, at most kMaxHeaderJsonBytes
 //   16       L      header JSON, UTF-8: a CloudHeader (cloud_header.h)
 //   16 + L   4      u32 CRC-32C of the L JSON bytes
+//   version 3 (a residual cloud, residual_fields.h) only: the coarse grid
+//   section of coarse_section.h
 //   then chunkCount(header) chunks (chunk_schedule.h), in generation order,
-//   and nothing after the last one.
+//   and nothing after the last one; a residual cloud's chunks each hold
+//   samples of the sign residualChunkSigns gives them.
 //
 // Chunk (these exact bytes are also the body of a streamed chunk frame):
 //   0        4      magic "CHNK"

@@ -72,7 +72,7 @@ struct PositionFrame {
 /// that a tool rewriting a header does not drop what a newer tool added.
 struct CloudHeader {
     /// The newest format version this build reads and writes.
-    static constexpr int kFormatVersion = 2;
+    static constexpr int kFormatVersion = 3;
 
     /// 1 unless the header needs version 2 (see requiredFormatVersion).
     int formatVersion = 1;

@@ -9,6 +9,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/cloud/cloud_format.h"
+#include "core/cloud/coarse_section.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
 
@@ -128,6 +129,7 @@ void CloudReader::readHeader() {
     if (uint32_t(header_.formatVersion) != version)
         fail(": header JSON says format version " + std::to_string(header_.formatVersion) +
              " but the file header says " + std::to_string(version) + ": the file is corrupted");
+    if (header_.residual) coarse_ = readCoarseSection(*in_, header_, name_);
     decoder_.emplace(header_);
 }
 

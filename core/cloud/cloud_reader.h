@@ -16,6 +16,7 @@
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
+#include "core/sampling/coarse_grid.h"
 
 namespace mcvr {
 
@@ -32,6 +33,9 @@ class CloudReader {
 
     const CloudHeader& header() const { return header_; }
     const std::string& name() const { return name_; }
+    /// A residual cloud's coarse grid (read and checked with the header);
+    /// empty for a plain cloud.
+    const std::optional<CoarseGrid>& coarse() const { return coarse_; }
 
     /// The next chunk in generation order; nullopt after the last one, or
     /// at the end of a truncated input (see truncated()). Throws CloudError
@@ -67,6 +71,7 @@ class CloudReader {
     std::istream* in_ = nullptr;
     std::string name_;
     CloudHeader header_;
+    std::optional<CoarseGrid> coarse_;
     std::optional<ChunkDecoder> decoder_;
     std::vector<uint8_t> buffer_;
     uint64_t lastChunkBytes_ = 0;

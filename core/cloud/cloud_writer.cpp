@@ -16,6 +16,7 @@
 
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/cloud_format.h"
+#include "core/cloud/coarse_section.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
 
@@ -174,9 +175,14 @@ std::vector<uint8_t> encodeFileHeader(const CloudHeader& header) {
     return out;
 }
 
-void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress& progress) {
+void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress& progress,
+                const CoarseGrid* coarse) {
     const CloudHeader& header = cloud.header();
+    if (header.residual.has_value() != (coarse != nullptr))
+        throw CloudError(header.residual ? "cannot write a residual cloud without its coarse grid"
+                                         : "cannot write a coarse grid with a plain cloud");
     writeBytes(out, encodeFileHeader(header), "the header");
+    if (coarse) writeBytes(out, encodeCoarseSection(header, *coarse), "the coarse grid");
     const uint64_t chunks = chunkCount(header);
     uint64_t done = 0;
     for (uint64_t c = 0; c < chunks; ++c) {
@@ -190,12 +196,12 @@ void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress&
 }
 
 void saveCloud(const std::filesystem::path& path, const PointCloud& cloud,
-               const CloudProgress& progress) {
+               const CloudProgress& progress, const CoarseGrid* coarse) {
     TemporaryFile file(path);
     FdOutBuf buffer(file.fd());
     std::ostream out(&buffer);
     try {
-        writeCloud(out, cloud, progress);
+        writeCloud(out, cloud, progress, coarse);
     } catch (const CloudError& e) {
         if (buffer.error() != 0)
             throw CloudError("cannot save point cloud " + path.string() +

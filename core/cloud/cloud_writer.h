@@ -14,6 +14,8 @@
 
 namespace mcvr {
 
+struct CoarseGrid;
+
 /// Called after each chunk with the samples written so far and in all.
 using CloudProgress = std::function<void(uint64_t done, uint64_t total)>;
 
@@ -22,10 +24,13 @@ using CloudProgress = std::function<void(uint64_t done, uint64_t total)>;
 /// never written; throws CloudError naming the bad field.
 std::vector<uint8_t> encodeFileHeader(const CloudHeader& header);
 
-/// Writes the whole cloud to `out`: the file header, then its chunks in
-/// generation order. Throws CloudError if the header is invalid or the
-/// stream fails; exceptions from `progress` pass through.
-void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress& progress = {});
+/// Writes the whole cloud to `out`: the file header, for a residual cloud
+/// its coarse grid `coarse` (coarse_section.h), then its chunks in
+/// generation order. Throws CloudError if the header is invalid, a residual
+/// cloud comes without its grid or a plain one with a grid, or the stream
+/// fails; exceptions from `progress` pass through.
+void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress& progress = {},
+                const CoarseGrid* coarse = nullptr);
 
 /// Writes the cloud to `path` through a temporary file in the same folder
 /// ("NAME.tmp-XXXXXXXX"), flushed to disk and renamed onto `path` once
@@ -33,6 +38,6 @@ void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress&
 /// temporary file is removed and an existing file at `path` is untouched.
 /// Throws CloudError naming the file and the operating system's reason.
 void saveCloud(const std::filesystem::path& path, const PointCloud& cloud,
-               const CloudProgress& progress = {});
+               const CloudProgress& progress = {}, const CoarseGrid* coarse = nullptr);
 
 }  // namespace mcvr

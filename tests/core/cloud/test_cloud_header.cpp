@@ -209,7 +209,7 @@ std::vector<BadHeader> badHeaders() {
         {"no name", [](json& j) { j["volume"].erase("name"); }, {"\"volume.name\"", "missing"}},
         {"no frame.lo", [](json& j) { j["frame"].erase("lo"); }, {"\"frame.lo\"", "missing"}},
         {"no frame.hi", [](json& j) { j["frame"].erase("hi"); }, {"\"frame.hi\"", "missing"}},
-        {"future version", [](json& j) { j["formatVersion"] = 3; }, {"\"formatVersion\"", "3"}},
+        {"future version", [](json& j) { j["formatVersion"] = 4; }, {"\"formatVersion\"", "4"}},
         {"version 0", [](json& j) { j["formatVersion"] = 0; }, {"\"formatVersion\"", "0"}},
         {"volume not object", [](json& j) { j["volume"] = "engine"; }, {"\"volume\"", "engine"}},
         {"zero dim",

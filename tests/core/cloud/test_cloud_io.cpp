@@ -271,9 +271,9 @@ TEST_F(CloudFile, WrongFileMagic) {
 
 TEST_F(CloudFile, FutureAndZeroFormatVersions) {
     std::string bad = bytes;
-    test::putLE32(bad, 8, 3);
+    test::putLE32(bad, 8, 4);
     EXPECT_EQ(readMessage(bad),
-              "mem.mcpc has format version 3; this build reads versions 1..2: upgrade mcvr");
+              "mem.mcpc has format version 4; this build reads versions 1..3: upgrade mcvr");
     test::putLE32(bad, 8, 0);
     expectMentions(readMessage(bad), {"mem.mcpc has format version 0", "corrupted"});
 }
