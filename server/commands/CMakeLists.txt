@@ -7,6 +7,7 @@ add_library(mcvr_commands STATIC
   render_command.cpp
   render_serve_options.cpp
   serve_command.cpp
+  residual_render.cpp
   weighted_render.cpp)
 target_link_libraries(mcvr_commands PUBLIC mcvr_core mcvr_cli mcvr_image_io mcvr_eval
   PRIVATE mcvr_warnings mcvr_app ZLIB::ZLIB)

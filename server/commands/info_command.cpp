@@ -2,6 +2,7 @@
 // checking every chunk's CRC or scanning every sample on the way.
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <map>
@@ -12,6 +13,7 @@
 #include "cli/cloud_layout_options.h"
 #include "cli/command_options.h"
 #include "core/cloud/cloud_reader.h"
+#include "core/cloud/coarse_section.h"
 #include "core/render/image_quantization.h"
 #include "core/util/parse.h"
 #include "core/volume/volume_hash.h"
@@ -62,6 +64,22 @@ void printBytesPerSample(const std::vector<ChunkSize>& chunks) {
     }
 }
 
+// K, D/F and the coarse grid's section, and what one gray level at 512^2
+// takes (Eq. 17, and its residual analogue Eq. 17 (D/F)^2).
+void printResidual(const CloudHeader& h, const CoarseGrid& coarse) {
+    const ResidualFields& r = *h.residual;
+    const double share = r.residualMass() / r.densityMass;
+    std::printf("residual     K = %d (%s means), D/F = %.3f (D+ %.4g, D- %.4g, F %.4g)\n", r.factor,
+                r.fit.c_str(), share, r.positiveMass, r.negativeMass, r.densityMass);
+    std::printf("coarse grid  %lldx%lldx%lld knots, section %zu bytes\n", (long long)coarse.dims[0],
+                (long long)coarse.dims[1], (long long)coarse.dims[2],
+                encodeCoarseSection(h, coarse).size());
+    const uint64_t plain = samplesForOneGrayLevel({512, 512});
+    std::printf("one gray     at 512^2 needs %s residual samples (a plain cloud %s)\n",
+                formatCount(uint64_t(std::ceil(double(plain) * share * share))).c_str(),
+                formatCount(plain).c_str());
+}
+
 int cloudInfo(const std::string& path) {
     CloudReader reader{std::filesystem::path(path)};
     const CloudHeader& h = reader.header();
@@ -83,6 +101,7 @@ int cloudInfo(const std::string& path) {
     std::printf("attributes   %s\n", attributes.empty() ? "none" : attributes.c_str());
     std::printf("header       %s\n", nlohmann::json(h).dump().c_str());
     printChunkLayout(h);
+    if (h.residual) printResidual(h, *reader.coarse());
     std::vector<ChunkSize> chunks;
     DecodedChunk chunk;
     uint64_t smallest = UINT64_MAX, largest = 0;

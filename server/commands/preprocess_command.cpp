@@ -4,12 +4,15 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include "cli/cloud_layout_options.h"
 #include "cli/command_options.h"
 #include "cli/shading_options.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/render/view_budget.h"
+#include "core/sampling/residual_preprocess.h"
+#include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "core/util/resource_usage.h"
@@ -43,6 +46,32 @@ SampleChoice chooseSamples(const ArgParser& args) {
                        "; pass --samples " + formatCount(needed) + " for one gray level"};
 }
 
+// --residual K: a residual cloud (X-ray only, so none of the shading extras).
+std::optional<int> residualFactor(const ArgParser& args) {
+    const auto text = args.find("residual");
+    if (!text) return std::nullopt;
+    const ShadedSampling shading = shadedSamplingOptions(args);
+    if (shading.normals || shading.surfaceEnhance)
+        throw ArgumentError(
+            "--residual makes an X-ray cloud: it takes neither --normals nor "
+            "--surface-enhance; drop them, or drop --residual for a shaded cloud");
+    return int(parseInteger(*text, "--residual", 2, 8));
+}
+
+// The cloud and, for --residual, its coarse grid.
+struct Drawn {
+    PointCloud cloud;
+    std::optional<CoarseGrid> coarse;
+};
+
+Drawn draw(const ArgParser& args, SlabSource& volume, const PreprocessOptions& options) {
+    if (const auto factor = residualFactor(args)) {
+        ResidualCloud rc = preprocessResidual(volume, options, *factor);
+        return {std::move(rc.cloud), std::move(rc.coarse)};
+    }
+    return {preprocessForShading(volume, options, shadedSamplingOptions(args)), std::nullopt};
+}
+
 }  // namespace
 
 int runPreprocess(int argc, char** argv) {
@@ -58,6 +87,10 @@ int runPreprocess(int argc, char** argv) {
     args.options({
         {"samples", "N", "samples to draw (K, M, G are powers of two)", "16M"},
         {"slab-mb", "MB", "memory for volume data held at once", "160"},
+        {"residual", "K",
+         "draw a residual cloud (format version 3, X-ray, tent kernel): a coarse grid of every\n"
+         "K-th voxel (K = 2, 4 or 8) stored with the cloud, and samples of the signed\n"
+         "residual density - g, which need (D/F)^2 of the samples for the same error"},
     });
     addSamplingOptions(args);
     addVolumeOptions(args);
@@ -77,12 +110,16 @@ int runPreprocess(int argc, char** argv) {
         bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f, phase);
     };
     const auto start = std::chrono::steady_clock::now();
-    PointCloud cloud = preprocessForShading(*volume, options, shadedSamplingOptions(args));
+    Drawn drawn = draw(args, *volume, options);
+    const PointCloud& cloud = drawn.cloud;
     const double sampleSeconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    saveCloud(output, cloud, [&](uint64_t done, uint64_t total) {
-        bar.update(0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)), "write");
-    });
+    saveCloud(
+        output, cloud,
+        [&](uint64_t done, uint64_t total) {
+            bar.update(0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)), "write");
+        },
+        drawn.coarse ? &*drawn.coarse : nullptr);
     bar.finish();
 
     const auto bytes = std::filesystem::file_size(output);
@@ -98,6 +135,9 @@ int runPreprocess(int argc, char** argv) {
     std::printf("format       %s\n", describeCloudLayout(args, options).c_str());
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
                 double(bytes) / double(h.sampleCount));
+    if (h.residual)
+        std::printf("residual     K = %d (%s means), D/F = %.3f\n", h.residual->factor,
+                    h.residual->fit.c_str(), h.residual->residualMass() / h.residual->densityMass);
     std::printf("id           %s\n", h.contentHash().c_str());
     std::printf("peak memory  %.0f MiB resident (the cloud itself: %.0f MiB)\n", peakResidentMiB(),
                 double(h.sampleCount) * cloud.bytesPerSample() / 1048576.0);

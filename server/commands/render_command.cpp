@@ -20,6 +20,7 @@
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "server/commands/commands.h"
+#include "server/commands/residual_render.h"
 #include "server/commands/weighted_render.h"
 
 namespace mcvr {
@@ -153,6 +154,9 @@ int runRender(int argc, char** argv) {
     addShadingOptions(args);
     if (!args.parse(argc, argv)) return 0;
 
+    const std::string input = args.positionalValue(0);
+    if (isCloudPath(input) && CloudReader(std::filesystem::path(input)).header().residual)
+        return renderResidual(args);
     const ImageSize size = sizeOption(args);
     // Eq. 17 at the brightness asked for, else 1/16 in every mode.
     const uint64_t needed = samplesForOneGrayLevel(size, brightnessOption(args));

@@ -3,6 +3,7 @@
 // --chunk size, byte for byte what `--format v2` writes; v2's own options are
 // refused beside --format v1.
 
+#include <array>
 #include <filesystem>
 #include <string>
 #include <vector>
@@ -73,6 +74,44 @@ TEST_F(PreprocessCommand, RefusesTheOptionsOfVersionTwoBesideVersionOne) {
     }
     const test::ProgramRun help = test::runProgram(MCVR_SERVER_EXE, "preprocess --help");
     EXPECT_NE(help.output.find("(default v2)"), std::string::npos) << help.output;
+}
+
+TEST_F(PreprocessCommand, WritesAResidualCloudThatInfoAndRenderRead) {
+    const fs::path cloud = preprocess("r.mcpc", "--residual 4");
+    EXPECT_NE(output_.find("residual     K = 4 (block means), D/F = 0.24"), std::string::npos)
+        << output_;
+    CloudReader reader(cloud);
+    EXPECT_EQ(reader.header().formatVersion, 3);
+    EXPECT_EQ(reader.header().residual->factor, 4);
+    ASSERT_TRUE(reader.coarse().has_value());
+    EXPECT_EQ(reader.coarse()->dims, (std::array<int64_t, 3>{65, 65, 33}));
+
+    const test::ProgramRun info =
+        test::runProgram(MCVR_SERVER_EXE, "info '" + cloud.string() + "'");
+    EXPECT_EQ(info.exitCode, 0) << info.output;
+    EXPECT_NE(info.output.find("coarse grid  65x65x33 knots, section "), std::string::npos)
+        << info.output;
+    const test::ProgramRun render = test::runProgram(
+        MCVR_SERVER_EXE, "render '" + cloud.string() + "' --size 32x32 --samples auto -o '" +
+                             (dir_ / "r.png").string() + "'");
+    EXPECT_EQ(render.exitCode, 0) << render.output;
+    EXPECT_TRUE(fs::exists(dir_ / "r.png"));
+    const test::ProgramRun shaded =
+        test::runProgram(MCVR_SERVER_EXE, "render '" + cloud.string() + "' --mode shaded -o '" +
+                                              (dir_ / "s.png").string() + "'");
+    EXPECT_NE(shaded.exitCode, 0);
+    EXPECT_NE(shaded.output.find("X-ray images only"), std::string::npos) << shaded.output;
+}
+
+TEST_F(PreprocessCommand, RefusesResidualCloudsItCannotDraw) {
+    for (const std::string option :
+         {"--residual 3", "--residual 2 --normals", "--residual 2 --kernel box"}) {
+        const test::ProgramRun run = test::runProgram(
+            MCVR_SERVER_EXE, "preprocess " MCVR_SOURCE_DIR "/data/engine.nhdr -o '" +
+                                 (dir_ / "x.mcpc").string() + "' " + option);
+        EXPECT_EQ(run.exitCode, 2) << option << ": " << run.output;
+        EXPECT_FALSE(fs::exists(dir_ / "x.mcpc")) << option;
+    }
 }
 
 }  // namespace
