@@ -5,7 +5,7 @@
 #include <map>
 
 #include "core/util/error.h"
-#include "core/util/uninitialized.h"
+#include "core/volume/slab_walk.h"
 #include "core/volume/volume_hash.h"
 
 namespace mcvr {
@@ -159,27 +159,17 @@ Lerp lerpAt(int64_t i, int factor, int64_t knots) {
 
 }  // namespace
 
-CoarseGrid fitCoarseGrid(SlabSource& source, int factor, CoarseFit fit, size_t slabBytes,
-                         std::string* volumeHash) {
+CoarseGrid fitCoarseGrid(SlabSource& source, int factor, CoarseFit fit, std::string* volumeHash) {
     const VolumeInfo& info = source.info();
     CoarseGrid grid = CoarseGrid::zero(info.dims, factor);
     CoarseAccumulator sums(grid, fit);
     VolumeHasher hasher = VolumeHasher::forVolume(info);
-    const int64_t depth = std::clamp<int64_t>(
-        int64_t(slabBytes / sizeof(float)) / std::max<int64_t>(info.sliceVoxels(), 1), 1,
-        info.dims[2]);
-    UninitializedVector<float> buffer;
-    source.rewind();
-    for (int64_t z = 0; z < info.dims[2];) {
-        const std::span<const float> slab = readSlices(source, depth, buffer);
-        const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
-        if (got == 0)
-            throw VolumeError(info.path + ": the data ended after " + std::to_string(z) + " of " +
-                              std::to_string(info.dims[2]) + " slices");
+    const int64_t n = info.sliceVoxels();
+    forEachSlab(source, [&](std::span<const float> slab, int64_t first) {
         hasher.update(slab);
-        for (int64_t s = 0; s < got; ++s, ++z)
-            sums.addSlice(z, slab.data() + s * info.sliceVoxels());
-    }
+        for (int64_t s = 0; s < int64_t(slab.size()) / n; ++s)
+            sums.addSlice(first + s, slab.data() + s * n);
+    });
     sums.finishAll();
     if (volumeHash) *volumeHash = hasher.hex();
     return grid;

@@ -48,9 +48,9 @@ struct CoarseGrid {
 };
 
 /// Fits the knots to the volume in one pass from slice 0, slab by slab
-/// (`slabBytes` of fine samples at once), and hashes the samples on the way
-/// (hashVolume()'s value, into `volumeHash` when it is not null).
-CoarseGrid fitCoarseGrid(SlabSource& source, int factor, CoarseFit fit, size_t slabBytes,
+/// (forEachSlab), and hashes the samples on the way (hashVolume()'s value,
+/// into `volumeHash` when it is not null).
+CoarseGrid fitCoarseGrid(SlabSource& source, int factor, CoarseFit fit,
                          std::string* volumeHash = nullptr);
 
 /// g at the voxel centres of fine slice z: nx * ny values, x fastest, into

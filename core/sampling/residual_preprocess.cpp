@@ -81,8 +81,8 @@ ResidualCloud preprocessResidual(SlabSource& source, const PreprocessOptions& op
     const VolumeInfo& info = source.info();
     CloudHeader header = cloudHeaderFor(info, options);
     const CoarseFit fit = defaultCoarseFit(factor);
-    CoarseGrid grid = fitCoarseGrid(source, factor, fit, options.slabBytes, &header.volumeHash);
-    const ResidualMasses masses = measureResiduals(source, grid, options.slabBytes);
+    CoarseGrid grid = fitCoarseGrid(source, factor, fit, &header.volumeHash);
+    const ResidualMasses masses = measureResiduals(source, grid);
     if (!(masses.density > 0.0))
         throw VolumeError(info.path + ": every sample is zero: there is nothing to sample " +
                           "(check the file, or its type and byte order)");

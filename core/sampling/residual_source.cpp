@@ -3,7 +3,7 @@
 #include <algorithm>
 
 #include "core/util/error.h"
-#include "core/util/uninitialized.h"
+#include "core/volume/slab_walk.h"
 
 namespace mcvr {
 
@@ -33,23 +33,13 @@ void ResidualSource::rewind() {
     nextSlice_ = 0;
 }
 
-ResidualMasses measureResiduals(SlabSource& volume, const CoarseGrid& grid, size_t slabBytes) {
-    const VolumeInfo& info = volume.info();
-    const int64_t n = info.sliceVoxels();
-    const int64_t depth = std::clamp<int64_t>(
-        int64_t(slabBytes / sizeof(float)) / std::max<int64_t>(n, 1), 1, info.dims[2]);
-    UninitializedVector<float> buffer;
+ResidualMasses measureResiduals(SlabSource& volume, const CoarseGrid& grid) {
+    const int64_t n = volume.info().sliceVoxels();
     std::vector<float> predicted(static_cast<size_t>(n));
     ResidualMasses masses;
-    volume.rewind();
-    for (int64_t z = 0; z < info.dims[2];) {
-        const std::span<const float> slab = readSlices(volume, depth, buffer);
-        const int64_t got = int64_t(slab.size()) / n;
-        if (got == 0)
-            throw VolumeError(info.path + ": the data ended after " + std::to_string(z) + " of " +
-                              std::to_string(info.dims[2]) + " slices");
-        for (int64_t s = 0; s < got; ++s, ++z) {
-            predictSlice(grid, z, predicted);
+    forEachSlab(volume, [&](std::span<const float> slab, int64_t first) {
+        for (int64_t s = 0; s < int64_t(slab.size()) / n; ++s) {
+            predictSlice(grid, first + s, predicted);
             const float* p = slab.data() + s * n;
             for (int64_t v = 0; v < n; ++v) {
                 const float d = p[v] - predicted[size_t(v)];
@@ -57,7 +47,7 @@ ResidualMasses measureResiduals(SlabSource& volume, const CoarseGrid& grid, size
                 (d > 0.0f ? masses.positive : masses.negative) += std::abs(d);
             }
         }
-    }
+    });
     return masses;
 }
 

@@ -39,7 +39,7 @@ class ResidualSource final : public SlabSource {
     std::vector<float> predicted_;
 };
 
-/// One pass from slice 0 over `volume`: F and both parts of D.
-ResidualMasses measureResiduals(SlabSource& volume, const CoarseGrid& grid, size_t slabBytes);
+/// One pass from slice 0 over `volume` (forEachSlab): F and both parts of D.
+ResidualMasses measureResiduals(SlabSource& volume, const CoarseGrid& grid);
 
 }  // namespace mcvr

@@ -132,7 +132,10 @@ int runPreprocess(int argc, char** argv) {
                 (unsigned long long)h.seed);
     if (!samples.reason.empty()) std::printf("             %s\n", samples.reason.c_str());
     std::printf("sampling     %.3f s\n", sampleSeconds);
-    std::printf("format       %s\n", describeCloudLayout(args, options).c_str());
+    const std::string layout = describeCloudLayout(args, options);
+    std::printf(
+        "format       %s\n",
+        (h.residual ? "v3, a coarse grid section, then chunks as " + layout : layout).c_str());
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
                 double(bytes) / double(h.sampleCount));
     if (h.residual)

@@ -55,7 +55,7 @@ PreprocessOptions optionsFor(SamplingMethod method, uint64_t samples, uint64_t s
 TEST(ResidualCloud, CoarsePartIsTheTrilinearPredictionInsideTheGrid) {
     const auto volume = makeGrainyBlob();
     for (int k : {2, 4, 8}) {
-        const CoarseGrid grid = fitCoarseGrid(*volume, k, CoarseFit::TentMean, size_t(1) << 20);
+        const CoarseGrid grid = fitCoarseGrid(*volume, k, CoarseFit::TentMean);
         const ReconstructedDensity h(predictedVolume(grid, volume->info()), KernelType::Tent);
         std::mt19937_64 rng(k);
         std::uniform_real_distribution<double> ux(0, 23), uy(0, 19), uz(0, 17);

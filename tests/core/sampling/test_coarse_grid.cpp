@@ -14,8 +14,6 @@
 namespace mcvr {
 namespace {
 
-constexpr size_t kBigSlabs = size_t(64) << 20;
-
 TEST(CoarseGrid, KnotsReachTheLastVoxel) {
     EXPECT_EQ(coarseKnots(1, 2), 1);
     EXPECT_EQ(coarseKnots(2, 2), 2);
@@ -55,7 +53,7 @@ TEST(CoarseGrid, PredictionIsTheTrilinearInterpolantOfTheKnots) {
     const auto volume = test::makeLumpyVolume(13, 9, 11);
     for (CoarseFit fit : {CoarseFit::TentMean, CoarseFit::BlockMean})
         for (int k : {2, 4, 8}) {
-            const CoarseGrid grid = fitCoarseGrid(*volume, k, fit, kBigSlabs);
+            const CoarseGrid grid = fitCoarseGrid(*volume, k, fit);
             std::vector<float> slice(13 * 9);
             for (int64_t z = 0; z < 11; ++z) {
                 predictSlice(grid, z, slice);
@@ -68,24 +66,30 @@ TEST(CoarseGrid, PredictionIsTheTrilinearInterpolantOfTheKnots) {
         }
 }
 
-TEST(CoarseGrid, SlabsDoNotChangeTheFitAndTheHashIsTheVolumes) {
+TEST(CoarseGrid, FitsTheKnotsAndHashesTheVolumeInOnePass) {
     const auto volume = test::makeLumpyVolume(12, 7, 10);
     for (CoarseFit fit : {CoarseFit::TentMean, CoarseFit::BlockMean}) {
         std::string hash;
-        const CoarseGrid whole = fitCoarseGrid(*volume, 4, fit, kBigSlabs, &hash);
-        const CoarseGrid slices = fitCoarseGrid(*volume, 4, fit, 1);
-        EXPECT_EQ(whole.values, slices.values);
-        EXPECT_EQ(whole.dims, (std::array<int64_t, 3>{4, 3, 4}));
+        const CoarseGrid grid = fitCoarseGrid(*volume, 4, fit, &hash);
+        EXPECT_EQ(grid.dims, (std::array<int64_t, 3>{4, 3, 4}));
         EXPECT_EQ(hash, hashVolume(*volume));
+        EXPECT_EQ(fitCoarseGrid(*volume, 4, fit).values, grid.values);
     }
+    // Knot (1, 1, 1) sits at fine (4, 4, 4): its block is [2, 6) on each axis.
+    const CoarseGrid block = fitCoarseGrid(*volume, 4, CoarseFit::BlockMean);
+    double sum = 0.0;
+    for (int64_t k = 2; k < 6; ++k)
+        for (int64_t j = 2; j < 6; ++j)
+            for (int64_t i = 2; i < 6; ++i) sum += volume->at(i, j, k);
+    EXPECT_NEAR(block.at(1, 1, 1), sum / 64, 1e-4);
 }
 
 TEST(CoarseGrid, TentMeanOfAConstantIsThatConstant) {
     const auto volume = test::makeVolume(9, 6, 7, [](int64_t, int64_t, int64_t) { return 3.0f; });
     for (int k : {2, 4, 8}) {
-        const CoarseGrid grid = fitCoarseGrid(*volume, k, CoarseFit::TentMean, kBigSlabs);
+        const CoarseGrid grid = fitCoarseGrid(*volume, k, CoarseFit::TentMean);
         for (const float v : grid.values) EXPECT_FLOAT_EQ(v, 3.0f);
-        const ResidualMasses m = measureResiduals(*volume, grid, kBigSlabs);
+        const ResidualMasses m = measureResiduals(*volume, grid);
         EXPECT_EQ(m.residual(), 0.0);
         EXPECT_EQ(m.density, 9.0 * 6 * 7 * 3);
     }
@@ -93,8 +97,8 @@ TEST(CoarseGrid, TentMeanOfAConstantIsThatConstant) {
 
 TEST(CoarseGrid, ResidualPartsAddBackUpToTheDensity) {
     const auto volume = test::makeLumpyVolume(10, 11, 9, 7);
-    const CoarseGrid grid = fitCoarseGrid(*volume, 2, CoarseFit::TentMean, kBigSlabs);
-    const ResidualMasses m = measureResiduals(*volume, grid, kBigSlabs);
+    const CoarseGrid grid = fitCoarseGrid(*volume, 2, CoarseFit::TentMean);
+    const ResidualMasses m = measureResiduals(*volume, grid);
     double predicted = 0.0;
     for (int64_t z = 0; z < 9; ++z)
         for (int64_t y = 0; y < 11; ++y)
@@ -118,7 +122,7 @@ TEST(CoarseGrid, ResidualPartsAddBackUpToTheDensity) {
 TEST(CoarseGrid, ARefittedVolumeIsRefused) {
     const auto volume = test::makeLumpyVolume(6, 6, 6);
     const auto other = test::makeLumpyVolume(6, 6, 5);
-    const CoarseGrid grid = fitCoarseGrid(*volume, 2, CoarseFit::TentMean, kBigSlabs);
+    const CoarseGrid grid = fitCoarseGrid(*volume, 2, CoarseFit::TentMean);
     EXPECT_THROW(ResidualSource(*other, grid, 1), ArgumentError);
 }
 
