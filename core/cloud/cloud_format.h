@@ -10,8 +10,11 @@
 //   12       4      u32 JSON length L, at most kMaxHeaderJsonBytes
 //   16       L      header JSON, UTF-8: a CloudHeader (cloud_header.h)
 //   16 + L   4      u32 CRC-32C of the L JSON bytes
+//   version 3 (a residual cloud, residual_fields.h) only: the coarse grid
+//   section of coarse_section.h
 //   then chunkCount(header) chunks (chunk_schedule.h), in generation order,
-//   and nothing after the last one.
+//   and nothing after the last one; a residual cloud's chunks each hold
+//   samples of the sign residualChunkSigns gives them.
 //
 // Chunk (these exact bytes are also the body of a streamed chunk frame):
 //   0        4      magic "CHNK"

@@ -72,7 +72,7 @@ ChunkCoding parseCoding(const std::string& name) {
 }
 
 int requiredFormatVersion(const CloudHeader& h) {
-    if (!h.volume.density.isIdentity()) return 3;
+    if (!h.volume.density.isIdentity() || h.residual) return 3;
     return h.chunkCoding == ChunkCoding::Set || !h.chunkSchedule.empty() ? 2 : 1;
 }
 
@@ -329,9 +329,10 @@ void readChunkLayout(const json& j, CloudHeader& h) {
 }
 
 constexpr std::string_view kKnownFields[] = {
-    "formatVersion", "volume",        "volumeHash",  "method",    "kernel",          "seed",
-    "sampleCount",   "totalMass",     "positions",   "frame",     "attributes",      "chunkSamples",
-    "contentHash",   "chunkSchedule", "chunkCoding", "precision", "samplerRevision", "density"};
+    "formatVersion", "volume",          "volumeHash",  "method",        "kernel",
+    "seed",          "sampleCount",     "totalMass",   "positions",     "frame",
+    "attributes",    "chunkSamples",    "contentHash", "chunkSchedule", "chunkCoding",
+    "precision",     "samplerRevision", "density",     "residual"};
 
 bool isKnownField(std::string_view key) {
     for (std::string_view known : kKnownFields)
@@ -370,6 +371,7 @@ std::string CloudHeader::contentHash() const {
     }
     // The mapping's label names where it came from, not what it does.
     if (formatVersion >= 3) toJson(identity["density"], volume.density, false);
+    if (residual) identity["residual"] = residualJson(*residual);
     // Invalid UTF-8 (a volume hash from a careless caller) hashes as U+FFFD
     // rather than throwing.
     return hash128Hex(identity.dump(-1, ' ', false, json::error_handler_t::replace));
@@ -418,6 +420,7 @@ void to_json(json& j, const CloudHeader& h) {
         if (h.chunkCoding == ChunkCoding::Set) j["precision"] = h.precision;
     }
     if (h.formatVersion >= 3) toJson(j["density"], h.volume.density, true);
+    if (h.residual) j["residual"] = residualJson(*h.residual);
     j["contentHash"] = h.contentHash();
 }
 
@@ -451,6 +454,9 @@ void from_json(const json& j, CloudHeader& h) {
                                                         "an integer in [1, 2^24 = 16777216]"));
     readChunkLayout(j, r);
     readDensity(j, r);
+    if (j.contains("residual") && r.formatVersion < 3)
+        badField("residual", j["residual"], "no such field before format version 3");
+    if (j.contains("residual")) r.residual = readResidualFields(j["residual"]);
     for (const auto& [key, value] : j.items())
         if (!isKnownField(key)) r.extra[key] = value.dump();
 
