@@ -1,8 +1,10 @@
 #include "core/volume/header_fields.h"
 
+#include <algorithm>
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <optional>
 
 #include "core/util/error.h"
 
@@ -24,15 +26,29 @@ std::string_view withoutPlus(std::string_view s) {
     return (s.size() > 1 && s[0] == '+') ? s.substr(1) : s;
 }
 
-// printf's %d with an optional width and zero padding.
+// printf's %d with an optional width and zero padding. The magnitude is
+// taken in unsigned arithmetic, where INT64_MIN has one too.
 std::string formatIndex(int64_t i, size_t width, bool zeroPad) {
     const std::string sign = i < 0 ? "-" : "";
-    std::string digits = std::to_string(i < 0 ? -i : i);
+    const uint64_t magnitude = i < 0 ? 0 - static_cast<uint64_t>(i) : static_cast<uint64_t>(i);
+    std::string digits = std::to_string(magnitude);
     if (zeroPad && sign.size() + digits.size() < width)
         digits.insert(0, width - sign.size() - digits.size(), '0');
     std::string text = sign + digits;
     if (text.size() < width) text.insert(0, width - text.size(), ' ');
     return text;
+}
+
+// The steps from the first index of a pattern range to its last (one less
+// than its indices), counted in unsigned arithmetic, in which no range of
+// int64 overflows; none when the step does not lead from first to last.
+std::optional<uint64_t> patternSteps(int64_t first, int64_t last, int64_t step) {
+    if (step == 0 || (step > 0 ? last < first : last > first)) return std::nullopt;
+    const uint64_t span = step > 0 ? static_cast<uint64_t>(last) - static_cast<uint64_t>(first)
+                                   : static_cast<uint64_t>(first) - static_cast<uint64_t>(last);
+    const uint64_t stride =
+        step > 0 ? static_cast<uint64_t>(step) : 0 - static_cast<uint64_t>(step);
+    return span / stride;
 }
 
 }  // namespace
@@ -164,12 +180,28 @@ std::vector<std::string> patternNames(const std::string& file, const std::string
     const int64_t first = parseInt(file, field, w.at(1));
     const int64_t last = parseInt(file, field, w.at(2));
     const int64_t step = parseInt(file, field, w.at(3));
-    if (step == 0 || (last - first) / step < 0 || (last - first) / step >= kMaxDataFiles)
-        throw VolumeError(file + ": " + field + " pattern range " + w[1] + " " + w[2] + " " + w[3] +
+    const std::string range = w[1] + " " + w[2] + " " + w[3];
+    const std::optional<uint64_t> steps = patternSteps(first, last, step);
+    if (!steps)
+        throw VolumeError(file + ": " + field + " pattern range " + range +
                           " does not step from the first index to the last");
+    // Each name is about as long as the pattern, which a header line may
+    // make 64 KiB long: the cap is on the bytes of the names as well.
+    const uint64_t most =
+        std::min(uint64_t(kMaxDataFiles), kMaxDataFileNameBytes / (w[0].size() + 20));
+    if (*steps >= most)
+        throw VolumeError(file + ": " + field + " pattern range " + range + " gives " +
+                          (*steps == UINT64_MAX ? "2^64" : std::to_string(*steps + 1)) +
+                          " file names, more than the " + std::to_string(most) +
+                          " a header may list: check the first index, the last and the step");
+    const uint64_t count = *steps + 1;
     std::vector<std::string> names;
-    for (int64_t i = first; step > 0 ? i <= last : i >= last; i += step)
-        names.push_back(expandPattern(file, w[0], i));
+    names.reserve(count);
+    // Modular steps: every index lies in [first, last], so the sum is exact.
+    for (uint64_t k = 0; k < count; ++k)
+        names.push_back(expandPattern(
+            file, w[0],
+            static_cast<int64_t>(static_cast<uint64_t>(first) + k * static_cast<uint64_t>(step))));
     return names;
 }
 

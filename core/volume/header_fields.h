@@ -17,6 +17,8 @@ namespace mcvr::header {
 inline constexpr size_t kMaxLineBytes = size_t(1) << 16;
 /// Most data files a header may list.
 inline constexpr int64_t kMaxDataFiles = int64_t(1) << 20;
+/// Most bytes the names of a numbered file pattern may take in all.
+inline constexpr uint64_t kMaxDataFileNameBytes = uint64_t(1) << 26;
 
 std::string trim(std::string_view s);
 std::string lower(std::string_view s);
@@ -47,7 +49,8 @@ std::string expandPattern(const std::string& file, const std::string& pattern, i
 
 /// The names of a numbered file pattern "<pattern> <first> <last> <step>"
 /// (words w[0..3]), first to last inclusive. Throws VolumeError naming
-/// `field` on a range that does not step from first to last.
+/// `field` on a range that does not step from first to last, and on one of
+/// more than kMaxDataFiles names or kMaxDataFileNameBytes of them.
 std::vector<std::string> patternNames(const std::string& file, const std::string& field,
                                       const std::vector<std::string>& w);
 

@@ -1,6 +1,7 @@
 # tests for core/volume
 mcvr_add_test(test_volume
   SOURCES
+    test_hostile_volumes.cpp
     test_inflate_stream.cpp
     test_metaimage_reader.cpp
     test_nrrd_reader.cpp
