@@ -78,6 +78,43 @@ void checkRawSize(const DataLayout& layout, const DataSegment& s, int64_t start,
                           "header with a byte skip / header size");
 }
 
+// Deflate codes a run of 258 bytes in two bits at the least, so a stream
+// decompresses to at most 1032 times its size: a bound on what compressed
+// data can hold that needs no decompression.
+constexpr int64_t kMaxDeflateRatio = 1032;
+
+void checkCompressedSize(const DataLayout& layout, const DataSegment& s, int64_t start,
+                         int64_t size) {
+    const std::string& owner = layout.info.path;
+    const int64_t available = std::max<int64_t>(0, size - start);
+    const uint64_t needed = static_cast<uint64_t>(s.decodedSkip) + static_cast<uint64_t>(s.bytes);
+    if (needed <= static_cast<uint64_t>(available) * kMaxDeflateRatio) return;
+    const std::string skipped =
+        s.decodedSkip > 0 ? " after skipping " + std::to_string(s.decodedSkip) + " bytes" : "";
+    throw VolumeError(describeSource(owner, s.file) + ": " + layout.describedBy + " says " +
+                      describeLayout(layout.info) + segmentShare(layout, s) + skipped +
+                      ", but the compressed data hold " + std::to_string(available) +
+                      " bytes, which decompress to at most " +
+                      std::to_string(available * kMaxDeflateRatio) +
+                      ": the file is truncated, or the sizes, type or skip are wrong");
+}
+
+// The byte where a segment's data begin: after its offset, lines and skipped
+// bytes, or where the samples end the file for a skip of -1. A skip past the
+// end of the file is refused here, before any sum could overflow.
+int64_t segmentStart(const std::string& owner, const DataSegment& s, int64_t size) {
+    const int64_t afterLines = s.lineSkip > 0 ? skipLines(owner, s) : s.offset;
+    if (s.fileSkip == -1) return std::max(afterLines, size - s.bytes);
+    if (s.fileSkip > size - afterLines)
+        throw VolumeError(describeSource(owner, s.file) + ": the header skips " +
+                          std::to_string(s.fileSkip) +
+                          " bytes (byte skip / header size), past the end of the file, which "
+                          "holds " +
+                          std::to_string(size - afterLines) +
+                          " bytes there: check the skip, or whether this is the right data file");
+    return afterLines + s.fileSkip;
+}
+
 std::string numberText(double v) {
     std::ostringstream s;
     s.precision(12);
@@ -123,10 +160,9 @@ std::vector<ResolvedSegment> resolveSegments(const DataLayout& layout) {
     for (const DataSegment& s : layout.segments) {
         assert(s.fileSkip >= 0 || (s.fileSkip == -1 && layout.encoding == DataEncoding::Raw));
         const int64_t size = fileSizeOf(owner, s.file);
-        const int64_t afterLines = s.lineSkip > 0 ? skipLines(owner, s) : s.offset;
-        const int64_t start =
-            s.fileSkip == -1 ? std::max(afterLines, size - s.bytes) : afterLines + s.fileSkip;
+        const int64_t start = segmentStart(owner, s, size);
         if (layout.encoding == DataEncoding::Raw) checkRawSize(layout, s, start, size);
+        if (layout.encoding == DataEncoding::Deflate) checkCompressedSize(layout, s, start, size);
         resolved.push_back({s.file, start, s.decodedSkip, s.bytes});
         total += s.bytes;
     }

@@ -62,7 +62,11 @@ std::string describeLayout(const VolumeInfo& info);
 /// Checks the layout (geometry, segment sizes adding up to the samples) and
 /// resolves each segment's start. For raw data it checks each file's size
 /// against what the header says, so a short or long file fails before any
-/// read. Throws VolumeError naming the header and the data file.
+/// read; for compressed data, that the compressed bytes can decompress to
+/// that many (deflate expands at most 1032 times), so a truncated stream
+/// cannot make a reader allocate for a volume it does not hold. A skip past
+/// the end of a file is refused. Throws VolumeError naming the header and
+/// the data file.
 std::vector<ResolvedSegment> resolveSegments(const DataLayout& layout);
 
 }  // namespace mcvr

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cassert>
+#include <cstdio>
+#include <new>
 #include <string>
 
 #include "core/util/error.h"
@@ -45,14 +47,42 @@ std::span<const float> readSlices(SlabSource& source, int64_t slices,
                                   UninitializedVector<float>& buffer) {
     if (const std::span<const float> held = source.readInPlace(slices); !held.empty()) return held;
     const int64_t sliceVoxels = source.info().sliceVoxels();
-    if (buffer.size() < size_t(slices * sliceVoxels)) buffer.resize(size_t(slices * sliceVoxels));
+    if (buffer.size() < size_t(slices * sliceVoxels)) resizeSlab(buffer, slices, source.info());
     const int64_t got = source.read(slices, buffer);
     return std::span<const float>(buffer).first(size_t(got * sliceVoxels));
 }
 
+namespace {
+
+[[noreturn]] void failAllocation(const VolumeInfo& info, int64_t slices) {
+    const double mib = double(slices) * double(info.sliceVoxels()) * sizeof(float) / (1 << 20);
+    char size[32];
+    std::snprintf(size, sizeof size, "%.0f MiB", mib);
+    throw VolumeError(info.path + ": " + std::to_string(slices) + " slices of " +
+                      std::to_string(info.dims[0]) + "x" + std::to_string(info.dims[1]) +
+                      " samples need " + size +
+                      " of memory, which cannot be had: free memory, or check the sizes "
+                      "the header gives");
+}
+
+}  // namespace
+
+void resizeSlab(UninitializedVector<float>& buffer, int64_t slices, const VolumeInfo& info) {
+    try {
+        buffer.resize(static_cast<size_t>(slices * info.sliceVoxels()));
+    } catch (const std::bad_alloc&) {
+        failAllocation(info, slices);
+    }
+}
+
 std::unique_ptr<InMemoryVolume> readAll(SlabSource& source) {
     const VolumeInfo& info = source.info();
-    std::vector<float> samples(static_cast<size_t>(info.voxelCount()));
+    std::vector<float> samples;
+    try {
+        samples.resize(static_cast<size_t>(info.voxelCount()));
+    } catch (const std::bad_alloc&) {
+        failAllocation(info, info.dims[2]);
+    }
     source.rewind();
     int64_t done = 0;
     while (done < info.dims[2]) {

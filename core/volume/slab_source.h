@@ -65,13 +65,19 @@ class InMemoryVolume final : public SlabSource {
 
 /// The next `slices` z-slices of `source` (fewer at the end, none once it
 /// is exhausted): in place where the source holds them, else read into
-/// `buffer`, which grows to hold them. A pass over an in-memory volume then
-/// costs no copy of it.
+/// `buffer`, which grows to hold them (see resizeSlab). A pass over an
+/// in-memory volume then costs no copy of it.
 std::span<const float> readSlices(SlabSource& source, int64_t slices,
                                   UninitializedVector<float>& buffer);
 
 /// Reads every slice of `source` into memory (from its current position to
-/// the end, after a rewind).
+/// the end, after a rewind). Throws VolumeError naming the volume when the
+/// memory cannot be had.
 std::unique_ptr<InMemoryVolume> readAll(SlabSource& source);
+
+/// `buffer` resized to hold `slices` z-slices of `info`. Throws VolumeError
+/// naming the volume and the memory asked for when the allocation fails,
+/// where a bare std::bad_alloc would say neither.
+void resizeSlab(UninitializedVector<float>& buffer, int64_t slices, const VolumeInfo& info);
 
 }  // namespace mcvr

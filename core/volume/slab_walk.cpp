@@ -14,7 +14,8 @@ void forEachSlab(SlabSource& source,
     const int64_t sliceVoxels = info.sliceVoxels();
     const int64_t slabSlices = std::clamp<int64_t>(
         kWalkSlabFloats / std::max<int64_t>(1, sliceVoxels), 1, std::max<int64_t>(1, info.dims[2]));
-    std::vector<float> slab(static_cast<size_t>(slabSlices * sliceVoxels));
+    UninitializedVector<float> slab;
+    resizeSlab(slab, slabSlices, info);
     source.rewind();
     int64_t done = 0;
     while (done < info.dims[2]) {

@@ -2,6 +2,8 @@
 // each is refused with a VolumeError naming the file, what is wrong and what
 // to check, before anything is allocated from the sizes it claims.
 
+#include <sys/resource.h>
+
 #include <gtest/gtest.h>
 
 #include "core/volume/open_volume.h"
@@ -63,6 +65,29 @@ TEST(HostileVolumes, PatternsOfLongNamesAreCappedByTheirBytes) {
     const std::string p = (dir / "long.nhdr").string();
     test::expectVolumeError([&] { inspect(p); },
                             {p, "gives 5000 file names", "more than the 1118"});
+}
+
+TEST(HostileVolumes, TruncatedGzipCannotClaimAHugeSlice) {
+    const rusage before = [] {
+        rusage r{};
+        getrusage(RUSAGE_SELF, &r);
+        return r;
+    }();
+    expectRefused(
+        "huge_slice.nhdr",
+        {"data file", "truncated.raw.gz", "65536x65536x2 uint8 = 8589934592 bytes",
+         "compressed data hold 64 bytes", "decompress to at most 66048", "the file is truncated"});
+    expectRefused("huge_volume.nhdr", {"1048576x1048576x1 uint8", "compressed data hold 64 bytes"});
+    rusage after{};
+    getrusage(RUSAGE_SELF, &after);
+    EXPECT_LT(after.ru_maxrss - before.ru_maxrss, 256 << 10) << "kilobytes of peak memory";
+}
+
+TEST(HostileVolumes, ByteSkipPastTheEndIsRefusedBeforeItIsAdded) {
+    expectRefused("byte_skip_max.nrrd",
+                  {"skips 9223372036854775807 bytes", "past the end of the file", "holds 8 bytes"});
+    expectRefused("gzip_byte_skip_max.nhdr",
+                  {"after skipping 9223372036854775807 bytes", "decompress to at most 66048"});
 }
 
 }  // namespace
