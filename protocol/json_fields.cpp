@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "core/util/nested_json.h"
 #include "protocol/limits.h"
 
 namespace mcvr::protocol {
@@ -76,16 +77,11 @@ json parseJsonText(std::string_view text, uint32_t maxBytes, std::string_view wh
                                 " bytes exceeds the limit of " + std::to_string(maxBytes) +
                                 " bytes",
                             ErrorCode::LimitExceeded);
-    // The parser keeps its own stack, so depth costs no recursion; the cap
-    // only keeps messages shaped like messages.
-    const json::parser_callback_t depthGuard = [what](int depth, json::parse_event_t, json&) {
-        if (depth > kMaxJsonDepth)
-            throw ProtocolError(std::string(what) + " nests arrays and objects deeper than " +
-                                std::to_string(kMaxJsonDepth) + " levels");
-        return true;
-    };
     try {
-        return json::parse(text.begin(), text.end(), depthGuard);
+        return parseNestedJson(text, kMaxJsonDepth);
+    } catch (const JsonTooDeep&) {
+        throw ProtocolError(std::string(what) + " nests arrays and objects deeper than " +
+                            std::to_string(kMaxJsonDepth) + " levels");
     } catch (const json::exception& e) {
         throw ProtocolError(std::string(what) + " is not valid JSON: " + shownText(e.what(), 300));
     }

@@ -60,6 +60,10 @@ inline constexpr std::string_view kCloudMagic = "MCPCLOUD";
 inline constexpr uint32_t kChunkMagic = 0x4B4E4843u;
 /// Cap on the header JSON, checked before allocating for it.
 inline constexpr uint32_t kMaxHeaderJsonBytes = 1u << 20;
+/// Cap on how deeply the header JSON nests: its own fields are two levels
+/// deep, and the cap leaves extra fields room while a stream message that
+/// carries the header stays within the protocol's own cap.
+inline constexpr int kMaxHeaderJsonDepth = 16;
 /// Cap on header.chunkSamples, so that every chunk length fits in a u32.
 inline constexpr uint32_t kMaxChunkSamples = 1u << 24;
 

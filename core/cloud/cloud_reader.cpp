@@ -11,6 +11,7 @@
 #include "core/cloud/cloud_format.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
+#include "core/util/nested_json.h"
 
 namespace mcvr {
 namespace {
@@ -116,7 +117,10 @@ void CloudReader::readHeader() {
 
     nlohmann::json parsed;
     try {
-        parsed = nlohmann::json::parse(json.begin(), json.end());
+        parsed = parseNestedJson({reinterpret_cast<const char*>(json.data()), json.size()},
+                                 kMaxHeaderJsonDepth);
+    } catch (const JsonTooDeep& e) {
+        fail(": header JSON is malformed: " + std::string(e.what()) + ": the file is corrupted");
     } catch (const nlohmann::json::parse_error& e) {
         fail(": header JSON is malformed: " + std::string(e.what()));
     }

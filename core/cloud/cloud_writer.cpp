@@ -18,6 +18,7 @@
 #include "core/cloud/cloud_format.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
+#include "core/util/nested_json.h"
 
 namespace mcvr {
 namespace {
@@ -155,8 +156,8 @@ std::vector<uint8_t> encodeFileHeader(const CloudHeader& header) {
     const std::string text =
         nlohmann::json(header).dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
     try {
-        (void)nlohmann::json::parse(text).get<CloudHeader>();
-    } catch (const CloudError& e) {
+        (void)parseNestedJson(text, kMaxHeaderJsonDepth).get<CloudHeader>();
+    } catch (const Error& e) {
         throw CloudError(std::string("cannot write a point cloud with an invalid header: ") +
                          e.what());
     }
