@@ -15,7 +15,13 @@ CloudCursor::CloudCursor(std::unique_ptr<ChunkSource> chunks, const std::string&
                          uint64_t firstSample)
     : chunks_(std::move(chunks)), id_(protocol::CloudId::fromHex(hash)) {
     const CloudHeader& h = header();
-    if (firstSample > h.sampleCount || !protocol::isChunkBoundary(h, firstSample))
+    if (firstSample > h.sampleCount)
+        throw ProtocolError("first_sample " + std::to_string(firstSample) +
+                                " is past the end of the cloud " + hash + ", which holds " +
+                                std::to_string(h.sampleCount) +
+                                " samples: resume from at most that many",
+                            ErrorCode::BadRequest);
+    if (!protocol::isChunkBoundary(h, firstSample))
         throw ProtocolError("first_sample " + std::to_string(firstSample) +
                                 " is not a chunk boundary of cloud " + hash + " (" +
                                 std::to_string(h.sampleCount) + " samples in chunks of " +

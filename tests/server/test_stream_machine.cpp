@@ -353,8 +353,17 @@ TEST(StreamMachine, AFirstSampleOffAChunkBoundaryIsABadRequest) {
     expectError(d, ErrorCode::BadRequest,
                 "first_sample 300 is not a chunk boundary of cloud " + testCloud().hash +
                     " (200000 samples in chunks of 1024)");
+    expectOpen(d);
+    EXPECT_TRUE(d.frames().empty());
+}
+
+TEST(StreamMachine, AFirstSamplePastTheEndIsCalledSo) {
+    MachineDriver d;
+    d.greet();
     d.streamTestCloud(kTestCloudSamples + 1024);
-    expectError(d, ErrorCode::BadRequest, "is not a chunk boundary");
+    expectError(d, ErrorCode::BadRequest,
+                "first_sample 201024 is past the end of the cloud " + testCloud().hash +
+                    ", which holds 200000 samples");
     expectOpen(d);
     EXPECT_TRUE(d.frames().empty());
 }
