@@ -87,8 +87,8 @@ WeightedAccumulator ProgressiveView::weightedImage(const ViewParams& view) const
 void ProgressiveView::writeFinal() const {
     const std::optional<Film> image = onePass(settings_.view);
     const Film& shown = image ? *image : film_;
-    shown.writePixels((settings_.outDir / "final.png").string());
-    shown.writeIntensity((settings_.outDir / "final.exr").string());
+    shown.writeFiles((settings_.outDir / "final.png").string(),
+                     (settings_.outDir / "final.exr").string());
 }
 
 }  // namespace mcvr::client

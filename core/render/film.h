@@ -121,6 +121,9 @@ class Film {
     void writePixels(const std::string& path) const;
     /// intensity() as a float image file, meant for .exr.
     void writeIntensity(const std::string& path) const;
+    /// writePixels(image) and, when given, writeIntensity(intensity)
+    /// together: both files appear, or neither (image_io.h's ImageFileSet).
+    void writeFiles(const std::string& image, const std::optional<std::string>& intensity) const;
     /// The image in `format`: the float intensity for EXR, else pixels().
     std::string encode(ImageFormat format) const;
 

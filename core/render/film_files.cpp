@@ -15,6 +15,13 @@ void Film::writeIntensity(const std::string& path) const {
     writeImageFloat(path, intensity(), size(), channels());
 }
 
+void Film::writeFiles(const std::string& image, const std::optional<std::string>& intensity) const {
+    ImageFileSet files;
+    files.add8(image, pixels(), size(), channels());
+    if (intensity) files.addFloat(*intensity, this->intensity(), size(), channels());
+    files.commit();
+}
+
 std::string Film::encode(ImageFormat format) const {
     if (format == ImageFormat::Exr) return encodeImageFloat("exr", intensity(), size(), channels());
     return encodeImage8(formatExtension(format), pixels(), size(), channels());

@@ -40,8 +40,11 @@ void nameChannels(OIIO::ImageSpec& spec) {
     spec.alpha_channel = spec.nchannels == 4 ? 3 : -1;
 }
 
-void writePixels(const std::string& path, OIIO::TypeDesc type, const void* data, ImageSize size,
-                 int channels) {
+// Writes the image into a new temporary file beside `path` and returns its
+// name; on any failure the temporary file is removed, whether OpenImageIO
+// got as far as creating it or not.
+fs::path stagePixels(const std::string& path, OIIO::TypeDesc type, const void* data, ImageSize size,
+                     int channels) {
     auto out = OIIO::ImageOutput::create(path);
     if (!out)
         throw Error(path + ": cannot write this kind of image (" + OIIO::geterror() +
@@ -49,27 +52,22 @@ void writePixels(const std::string& path, OIIO::TypeDesc type, const void* data,
     OIIO::ImageSpec spec(size.width, size.height, channels, type);
     nameChannels(spec);
     const fs::path temp = temporaryBeside(path);
+    auto removeAndFail = [&](const std::string& why) {
+        std::error_code ignored;
+        fs::remove(temp, ignored);
+        throw Error(path + ": " + why);
+    };
     if (!out->open(temp.string(), spec))
-        throw Error(path + ": cannot create the image file: " + out->geterror() +
-                    " (does the folder exist and is it writable?)");
+        removeAndFail("cannot create the image file: " + out->geterror() +
+                      " (does the folder exist and is it writable, and does the format hold " +
+                      std::to_string(channels) + "-channel " + type.c_str() + " images?)");
     const bool written = out->write_image(type, data);
     const bool closed = out->close();
-    if (!written || !closed) {
-        const std::string why = out->geterror();
-        std::error_code ignored;
-        fs::remove(temp, ignored);
-        throw Error(path + ": writing the image failed: " + why);
-    }
-    std::error_code ec;
-    fs::rename(temp, path, ec);
-    if (ec) {
-        std::error_code ignored;
-        fs::remove(temp, ignored);
-        throw Error(path + ": cannot move the finished image into place: " + ec.message());
-    }
+    if (!written || !closed) removeAndFail("writing the image failed: " + out->geterror());
+    return temp;
 }
 
-// The same encoder writePixels() uses, writing into memory: a server's image
+// The same encoder stagePixels() uses, writing into memory: a server's image
 // is then byte for byte the file the offline renderer writes.
 std::string encodePixels(const std::string& format, OIIO::TypeDesc type, const void* data,
                          ImageSize size, int channels) {
@@ -84,8 +82,8 @@ std::string encodePixels(const std::string& format, OIIO::TypeDesc type, const v
     OIIO::Filesystem::IOVecOutput proxy(bytes);
     if (!out->set_ioproxy(&proxy) || !out->open(name, spec) || !out->write_image(type, data) ||
         !out->close())
-        throw Error("encoding a " + toString(size) + " ." + format + " image failed: " +
-                    out->geterror());
+        throw Error("encoding a " + toString(size) + " ." + format +
+                    " image failed: " + out->geterror());
     return std::string(bytes.begin(), bytes.end());
 }
 
@@ -114,20 +112,61 @@ ImageData<T> readPixels(const std::string& path, OIIO::TypeDesc type) {
 
 }  // namespace
 
+struct ImageFileSet::Staged {
+    std::string path;
+    fs::path temp;
+};
+
+ImageFileSet::ImageFileSet() = default;
+
+ImageFileSet::~ImageFileSet() {
+    for (const auto& s : staged_) {
+        std::error_code ignored;
+        fs::remove(s->temp, ignored);
+    }
+}
+
+void ImageFileSet::add8(const std::string& path, std::span<const uint8_t> pixels, ImageSize size,
+                        int channels) {
+    checkLayout(pixels.size(), size, channels, path);
+    const fs::path temp = stagePixels(path, OIIO::TypeDesc::UINT8, pixels.data(), size, channels);
+    staged_.push_back(std::make_unique<Staged>(Staged{path, temp}));
+}
+
+void ImageFileSet::addFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
+                            int channels) {
+    checkLayout(pixels.size(), size, channels, path);
+    const fs::path temp = stagePixels(path, OIIO::TypeDesc::FLOAT, pixels.data(), size, channels);
+    staged_.push_back(std::make_unique<Staged>(Staged{path, temp}));
+}
+
+void ImageFileSet::commit() {
+    while (!staged_.empty()) {
+        const Staged& s = *staged_.front();
+        std::error_code ec;
+        fs::rename(s.temp, s.path, ec);
+        if (ec)
+            throw Error(s.path + ": cannot move the finished image into place: " + ec.message());
+        staged_.erase(staged_.begin());
+    }
+}
+
 void writeImage8(const std::string& path, std::span<const uint8_t> pixels, ImageSize size,
                  int channels) {
-    checkLayout(pixels.size(), size, channels, path);
-    writePixels(path, OIIO::TypeDesc::UINT8, pixels.data(), size, channels);
+    ImageFileSet files;
+    files.add8(path, pixels, size, channels);
+    files.commit();
 }
 
 void writeImageFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
                      int channels) {
-    checkLayout(pixels.size(), size, channels, path);
-    writePixels(path, OIIO::TypeDesc::FLOAT, pixels.data(), size, channels);
+    ImageFileSet files;
+    files.addFloat(path, pixels, size, channels);
+    files.commit();
 }
 
-std::string encodeImage8(const std::string& format, std::span<const uint8_t> pixels,
-                         ImageSize size, int channels) {
+std::string encodeImage8(const std::string& format, std::span<const uint8_t> pixels, ImageSize size,
+                         int channels) {
     checkLayout(pixels.size(), size, channels, "a ." + format + " image");
     return encodePixels(format, OIIO::TypeDesc::UINT8, pixels.data(), size, channels);
 }

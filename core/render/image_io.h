@@ -4,6 +4,7 @@
 // 32-bit float OpenEXR. Row 0 is the top of the image in every file.
 
 #include <cstdint>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -26,12 +27,38 @@ void writeImage8(const std::string& path, std::span<const uint8_t> pixels, Image
 void writeImageFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
                      int channels = 1);
 
+/// Image files written together: each to a temporary file beside it, all
+/// renamed into place only once every one is written, so that a command
+/// that writes two (a display image and its float EXR) leaves both or
+/// neither. Files not committed are removed.
+class ImageFileSet {
+  public:
+    ImageFileSet();
+    ~ImageFileSet();
+    ImageFileSet(const ImageFileSet&) = delete;
+    ImageFileSet& operator=(const ImageFileSet&) = delete;
+
+    /// Writes what writeImage8 writes, into a temporary file; throws as it does.
+    void add8(const std::string& path, std::span<const uint8_t> pixels, ImageSize size,
+              int channels = 1);
+    /// Writes what writeImageFloat writes, into a temporary file.
+    void addFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
+                  int channels = 1);
+    /// Renames every file into place, in the order added. Throws Error
+    /// naming the file that could not be moved.
+    void commit();
+
+  private:
+    struct Staged;
+    std::vector<std::unique_ptr<Staged>> staged_;
+};
+
 /// The bytes writeImage8() would write to a file ending in "." + format
 /// (png, jpg, exr, ...), made in memory. Throws ArgumentError as writeImage8
 /// does and for a format OpenImageIO cannot write to memory, Error when
 /// encoding fails.
-std::string encodeImage8(const std::string& format, std::span<const uint8_t> pixels,
-                         ImageSize size, int channels = 1);
+std::string encodeImage8(const std::string& format, std::span<const uint8_t> pixels, ImageSize size,
+                         int channels = 1);
 /// The bytes writeImageFloat() would write, made in memory.
 std::string encodeImageFloat(const std::string& format, std::span<const float> pixels,
                              ImageSize size, int channels = 1);

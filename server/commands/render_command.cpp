@@ -173,8 +173,7 @@ int runRender(int argc, char** argv) {
         film.addSamples(cloud, 0, cloud.size(), camera);
     const double renderSeconds = secondsSince(renderStart);
     const std::string png = args.get("output");
-    film.writePixels(png);
-    if (auto exr = args.find("float")) film.writeIntensity(*exr);
+    film.writeFiles(png, args.find("float"));
 
     if (weighted) {
         printWeightedRender(png, request, film);

@@ -128,5 +128,32 @@ TEST_F(ImageIo, ErrorsNameTheFile) {
     EXPECT_EQ(files(), std::vector<std::string>{"junk.png"});
 }
 
+TEST_F(ImageIo, AFormatThatCannotHoldTheImageLeavesNoTemporary) {
+    // OpenImageIO creates the GIF file before it finds that it cannot write
+    // a single-channel image into it.
+    EXPECT_THROW(writeImage8(path("x.gif"), std::vector<uint8_t>(4, 9), {2, 2}), Error);
+    EXPECT_EQ(files(), std::vector<std::string>{});
+}
+
+TEST_F(ImageIo, AFileSetWritesEveryFileOrNone) {
+    const std::vector<uint8_t> pixels(4, 7);
+    const std::vector<float> intensity(4, 0.25f);
+    {
+        ImageFileSet files;
+        files.add8(path("q.png"), pixels, {2, 2});
+        EXPECT_THROW(files.addFloat(path("missing/q.exr"), intensity, {2, 2}), Error);
+    }
+    EXPECT_EQ(files(), std::vector<std::string>{});
+    ImageFileSet both;
+    both.add8(path("q.png"), pixels, {2, 2});
+    both.addFloat(path("q.exr"), intensity, {2, 2});
+    EXPECT_EQ(files().size(), 2u) << "two temporaries before the commit";
+    EXPECT_FALSE(fs::exists(path("q.png")));
+    both.commit();
+    EXPECT_EQ(files(), (std::vector<std::string>{"q.exr", "q.png"}));
+    EXPECT_EQ(readImage8(path("q.png")).data, pixels);
+    EXPECT_EQ(readImageFloat(path("q.exr")).data, intensity);
+}
+
 }  // namespace
 }  // namespace mcvr
