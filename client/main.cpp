@@ -8,6 +8,7 @@
 
 #include "client/view_command.h"
 #include "core/util/error.h"
+#include "core/util/interrupt_cleanup.h"
 
 namespace {
 
@@ -29,6 +30,7 @@ int main(int argc, char** argv) {
         usage(stderr);
         return 2;
     }
+    mcvr::removeTemporariesOnInterrupt();
     try {
         return mcvr::client::runView(argc - 1, argv + 1);
     } catch (const mcvr::Error& e) {

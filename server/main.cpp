@@ -9,6 +9,7 @@
 
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
+#include "core/util/interrupt_cleanup.h"
 #include "eval/eval_commands.h"
 #include "server/commands/commands.h"
 
@@ -52,6 +53,9 @@ void keepFreedMemory() {
 
 int main(int argc, char** argv) {
     keepFreedMemory();
+    // An interrupted command leaves no temporary file; serve takes SIGINT and
+    // SIGTERM for its graceful stop instead (serve_command.cpp).
+    mcvr::removeTemporariesOnInterrupt();
     if (argc < 2 || !std::strcmp(argv[1], "--help") || !std::strcmp(argv[1], "-h")) {
         usage(argc < 2 ? stderr : stdout);
         return argc < 2 ? 2 : 0;

@@ -7,6 +7,7 @@
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
+#include <optional>
 #include <random>
 #include <streambuf>
 #include <string>
@@ -18,6 +19,7 @@
 #include "core/cloud/cloud_format.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
+#include "core/util/interrupt_cleanup.h"
 #include "core/util/nested_json.h"
 
 namespace mcvr {
@@ -96,7 +98,10 @@ class TemporaryFile {
             path_ = target;
             path_ += suffix;
             fd_ = ::open(path_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
-            if (fd_ >= 0) return;
+            if (fd_ >= 0) {
+                cleanup_.emplace(path_);
+                return;
+            }
             if (errno != EEXIST) break;
         }
         const int error = errno;
@@ -123,6 +128,7 @@ class TemporaryFile {
         if (std::rename(path_.c_str(), target_.c_str()) != 0)
             fail(errno, "cannot rename the temporary file onto it");
         committed_ = true;
+        cleanup_.reset();
         syncDirectory();
     }
 
@@ -146,6 +152,7 @@ class TemporaryFile {
     std::filesystem::path path_;
     int fd_ = -1;
     bool committed_ = false;
+    std::optional<InterruptCleanup> cleanup_;
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <OpenImageIO/imageio.h>
 
 #include "core/util/error.h"
+#include "core/util/interrupt_cleanup.h"
 #include "core/util/text_file.h"
 
 namespace mcvr {
@@ -52,6 +53,7 @@ fs::path stagePixels(const std::string& path, OIIO::TypeDesc type, const void* d
     OIIO::ImageSpec spec(size.width, size.height, channels, type);
     nameChannels(spec);
     const fs::path temp = temporaryBeside(path);
+    const InterruptCleanup cleanup(temp);
     auto removeAndFail = [&](const std::string& why) {
         std::error_code ignored;
         fs::remove(temp, ignored);
@@ -113,8 +115,11 @@ ImageData<T> readPixels(const std::string& path, OIIO::TypeDesc type) {
 }  // namespace
 
 struct ImageFileSet::Staged {
+    Staged(std::string p, fs::path t) : path(std::move(p)), temp(std::move(t)), cleanup(temp) {}
+
     std::string path;
     fs::path temp;
+    InterruptCleanup cleanup;
 };
 
 ImageFileSet::ImageFileSet() = default;
@@ -130,14 +135,14 @@ void ImageFileSet::add8(const std::string& path, std::span<const uint8_t> pixels
                         int channels) {
     checkLayout(pixels.size(), size, channels, path);
     const fs::path temp = stagePixels(path, OIIO::TypeDesc::UINT8, pixels.data(), size, channels);
-    staged_.push_back(std::make_unique<Staged>(Staged{path, temp}));
+    staged_.push_back(std::make_unique<Staged>(path, temp));
 }
 
 void ImageFileSet::addFloat(const std::string& path, std::span<const float> pixels, ImageSize size,
                             int channels) {
     checkLayout(pixels.size(), size, channels, path);
     const fs::path temp = stagePixels(path, OIIO::TypeDesc::FLOAT, pixels.data(), size, channels);
-    staged_.push_back(std::make_unique<Staged>(Staged{path, temp}));
+    staged_.push_back(std::make_unique<Staged>(path, temp));
 }
 
 void ImageFileSet::commit() {

@@ -30,7 +30,8 @@ void writeImageFloat(const std::string& path, std::span<const float> pixels, Ima
 /// Image files written together: each to a temporary file beside it, all
 /// renamed into place only once every one is written, so that a command
 /// that writes two (a display image and its float EXR) leaves both or
-/// neither. Files not committed are removed.
+/// neither. Files not committed are removed, also when the process is
+/// interrupted (interrupt_cleanup.h).
 class ImageFileSet {
   public:
     ImageFileSet();

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "core/util/error.h"
+#include "core/util/interrupt_cleanup.h"
 
 namespace mcvr {
 namespace fs = std::filesystem;
@@ -22,6 +23,7 @@ fs::path temporaryBeside(const fs::path& path) {
 
 void writeTextFile(const fs::path& path, std::string_view text) {
     const fs::path temp = temporaryBeside(path);
+    const InterruptCleanup cleanup(temp);
     {
         std::ofstream out(temp, std::ios::binary | std::ios::trunc);
         out.write(text.data(), std::streamsize(text.size()));

@@ -3,8 +3,12 @@
 // --chunk size, byte for byte what `--format v2` writes; v2's own options are
 // refused beside --format v1.
 
+#include <signal.h>
+
+#include <chrono>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -73,6 +77,30 @@ TEST_F(PreprocessCommand, RefusesTheOptionsOfVersionTwoBesideVersionOne) {
     }
     const test::ProgramRun help = test::runProgram(MCVR_SERVER_EXE, "preprocess --help");
     EXPECT_NE(help.output.find("(default v2)"), std::string::npos) << help.output;
+}
+
+// Whether a file of `dir` is a temporary one (OUT.tmp-XXXX).
+bool holdsTemporary(const fs::path& dir) {
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().filename().string().find(".tmp-") != std::string::npos) return true;
+    return false;
+}
+
+TEST(PreprocessInterrupted, LeavesNoTemporaryFileBehind) {
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+        test::TempDir dir;
+        const test::Child child = test::startChild(
+            MCVR_SERVER_EXE, {"preprocess", MCVR_SOURCE_DIR "/data/engine.nhdr", "--samples", "32M",
+                              "-o", (dir / "out.mcpc").string()});
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+        while (!holdsTemporary(dir.path()) && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        ASSERT_TRUE(holdsTemporary(dir.path())) << "no temporary file appeared";
+        ::kill(child.pid, signal);
+        EXPECT_EQ(test::waitExit(child.pid, std::chrono::seconds(30)), -1) << signal;
+        std::fclose(child.err);
+        EXPECT_TRUE(fs::is_empty(dir.path())) << "signal " << signal;
+    }
 }
 
 }  // namespace
