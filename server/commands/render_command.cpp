@@ -158,6 +158,11 @@ int runRender(int argc, char** argv) {
     const uint64_t needed = samplesForOneGrayLevel(size, brightnessOption(args));
     const auto loadStart = Clock::now();
     const PointCloud cloud = loadInput(args, needed);
+    // No sample leaves every estimate 0/0: there is no image to report on.
+    if (cloud.size() == 0)
+        throw ArgumentError(args.positionalValue(0) +
+                            ": no samples to render (the cloud holds none, or --prefix or "
+                            "--samples asks for none); render a cloud of at least one sample");
     const double loadSeconds = secondsSince(loadStart);
     const ShadingRequest request = shadingOptions(args);
     const bool weighted = request.mode != RenderMode::XRay;

@@ -1,12 +1,14 @@
-// What `mcvr-server render` leaves on disk when it cannot write its images:
-// the display image and its float EXR together or not at all, and no
-// temporary file.
+// What `mcvr-server render` leaves on disk when it cannot render: no image
+// of an empty cloud (whose estimates would all be 0/0), and the display
+// image and its float EXR together or not at all.
 
 #include <filesystem>
 #include <string>
 
 #include <gtest/gtest.h>
 
+#include "core/cloud/cloud_writer.h"
+#include "tests/core/cloud/cloud_fixtures.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/child_process.h"
 
@@ -34,6 +36,17 @@ class RenderCommand : public testing::Test {
     static inline test::TempDir* cloudDir_ = nullptr;
     test::TempDir dir_;
 };
+
+TEST_F(RenderCommand, NoSamplesIsRefusedRatherThanReportedAsNotANumber) {
+    const fs::path empty = *cloudDir_ / "empty.mcpc";
+    saveCloud(empty, test::makeCloud(0));
+    const test::ProgramRun run = test::runProgram(
+        MCVR_SERVER_EXE, "render '" + empty.string() + "' -o '" + (dir_ / "q.png").string() + "'");
+    EXPECT_EQ(run.exitCode, 2) << run.output;
+    EXPECT_NE(run.output.find("no samples to render"), std::string::npos) << run.output;
+    EXPECT_EQ(run.output.find("nan"), std::string::npos) << run.output;
+    EXPECT_TRUE(fs::is_empty(dir_.path()));
+}
 
 TEST_F(RenderCommand, AFloatImageThatCannotBeWrittenKeepsTheDisplayImageOut) {
     const test::ProgramRun run =
