@@ -1,11 +1,14 @@
 #include "server/cache/cloud_cache.h"
 
+#include <algorithm>
+
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 #include "core/volume/open_volume.h"
 #include "server/cache/file_lock.h"
+#include "server/catalogue/folder_paths.h"
 #include "server/net/json_error.h"
 
 namespace mcvr::server {
@@ -70,6 +73,15 @@ CloudCache::CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& m
             throw Error("--cache " + options_.cacheDir.string() + ": cannot create " + sub +
                         "/: " + ec.message() + " (give a writable folder)");
     }
+    for (const fs::path& folder : {options_.cacheDir, options_.dataDir})
+        for (std::string& s : folderSpellings(folder)) privateFolders_.push_back(std::move(s));
+    // Longest first, so that a folder inside the other is taken out whole.
+    std::sort(privateFolders_.begin(), privateFolders_.end(),
+              [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+}
+
+std::string CloudCache::forClients(std::string_view message) const {
+    return relativeToFolders(message, privateFolders_);
 }
 
 CloudCache::~CloudCache() {
@@ -229,7 +241,7 @@ void CloudCache::finish(Job& job, bool ok, const std::string& error) {
     {
         std::lock_guard lock(mutex_);
         job.state = ok ? State::Ready : State::Failed;
-        job.error = error;
+        job.error = forClients(error);
         job.finished = Clock::now();
         seconds = std::chrono::duration<double>(job.finished - job.started).count();
         if (ok) job.progress = 1.0;

@@ -24,6 +24,7 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "server/cache/cache_metrics.h"
 #include "server/cache/cloud_identity.h"
@@ -84,6 +85,11 @@ class CloudCache {
     const std::filesystem::path& cacheDir() const { return options_.cacheDir; }
     std::filesystem::path cloudPath(const std::string& hash) const;
 
+    /// `message` with the paths under the cache and data folders shown
+    /// relative to them, for a client to read (folder_paths.h). The status
+    /// of a failed job says why in these words already.
+    std::string forClients(std::string_view message) const;
+
     /// 32 lower-case hex digits, what CloudHeader::contentHash() gives.
     static bool isHash(std::string_view text);
 
@@ -104,6 +110,7 @@ class CloudCache {
     void finish(Job& job, bool ok, const std::string& error);
 
     Options options_;
+    std::vector<std::string> privateFolders_;  ///< folderSpellings of both folders
     VolumeHashCache& hashes_;
     CacheMetrics& metrics_;
     ServerLog& log_;

@@ -3,6 +3,7 @@
 add_library(mcvr_catalogue STATIC
   catalogue_routes.cpp
   file_stamp.cpp
+  folder_paths.cpp
   volume_access.cpp
   volume_catalogue.cpp
   volume_hash_cache.cpp

@@ -196,7 +196,13 @@ std::shared_ptr<const PointCloud> RenderService::loadCloud(const std::string& ha
         gone.retryAfter = 1;
         throw gone;
     }
-    return loaded_.get(hash, file->path);
+    try {
+        return loaded_.get(hash, file->path);
+    } catch (const HttpError&) {
+        throw;
+    } catch (const Error& e) {
+        throw Error(clouds_.forClients(e.what()));
+    }
 }
 
 std::shared_ptr<const RenderedImage> RenderService::render(const std::string& hash,

@@ -1,5 +1,6 @@
 #include "server/stream/cache_clouds.h"
 
+#include "core/util/error.h"
 #include "protocol/protocol_error.h"
 #include "server/net/json_error.h"
 
@@ -12,6 +13,30 @@ protocol::ProtocolError protocolErrorOf(const HttpError& e) {
     return protocol::ProtocolError(
         e.what(), busy ? protocol::ErrorCode::Busy : protocol::ErrorCode::Internal);
 }
+
+// A cache file's chunks, whose read errors name the file as a client may
+// see it (CloudCache::forClients).
+class ClientNamedChunks final : public ChunkSource {
+  public:
+    ClientNamedChunks(std::unique_ptr<ChunkSource> chunks, const CloudCache& cache)
+        : chunks_(std::move(chunks)), cache_(cache) {}
+
+    const CloudHeader& header() const override { return chunks_->header(); }
+    uint64_t bytes(uint64_t first, uint64_t count) const override {
+        return chunks_->bytes(first, count);
+    }
+    std::vector<uint8_t> read(uint64_t first, uint64_t count) override {
+        try {
+            return chunks_->read(first, count);
+        } catch (const Error& e) {
+            throw Error(cache_.forClients(e.what()));
+        }
+    }
+
+  private:
+    std::unique_ptr<ChunkSource> chunks_;
+    const CloudCache& cache_;
+};
 
 }  // namespace
 
@@ -37,7 +62,11 @@ std::optional<std::filesystem::path> CacheClouds::find(const std::string& hash, 
 }
 
 std::unique_ptr<ChunkSource> CacheClouds::open(const std::filesystem::path& path) {
-    return openChunkFile(path);
+    try {
+        return std::make_unique<ClientNamedChunks>(openChunkFile(path), cache_);
+    } catch (const Error& e) {
+        throw Error(cache_.forClients(e.what()));
+    }
 }
 
 }  // namespace mcvr::server
