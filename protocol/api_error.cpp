@@ -31,6 +31,7 @@ constexpr std::pair<ApiError, Entry> kErrors[] = {
     {ApiError::HeaderTooLarge, {"header_too_large", 431}},
     {ApiError::BuildFailed, {"build_failed", 500}},
     {ApiError::Internal, {"internal", 500}},
+    {ApiError::NotImplemented, {"not_implemented", 501}},
     {ApiError::TooManyConnections, {"too_many_connections", 503}},
     {ApiError::NotReady, {"not_ready", 503}},
     {ApiError::Busy, {"busy", 503}},

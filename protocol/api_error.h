@@ -31,6 +31,7 @@ enum class ApiError {
     HeaderTooLarge,       ///< 431 "header_too_large"
     BuildFailed,          ///< 500 "build_failed": preprocessing the cloud failed
     Internal,             ///< 500 "internal": a bug or an I/O failure on the server
+    NotImplemented,       ///< 501 "not_implemented": a transfer coding the server does not read
     TooManyConnections,   ///< 503 "too_many_connections": the connection limit
     NotReady,             ///< 503 "not_ready": the cloud is being built or checked
     Busy,                 ///< 503 "busy": the queue is full

@@ -14,6 +14,7 @@ add_library(mcvr_net STATIC
   request_target.cpp
   router.cpp
   server_log.cpp
-  session_registry.cpp)
+  session_registry.cpp
+  transfer_coding.cpp)
 target_link_libraries(mcvr_net PUBLIC mcvr_core mcvr_protocol Boost::headers Threads::Threads
   nlohmann_json::nlohmann_json PRIVATE mcvr_warnings)

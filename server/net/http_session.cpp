@@ -10,6 +10,7 @@
 #include <boost/beast/http/write.hpp>
 
 #include "server/net/json_error.h"
+#include "server/net/transfer_coding.h"
 
 namespace mcvr::server {
 namespace beast = boost::beast;
@@ -131,6 +132,11 @@ void HttpSession::onRead(beast::error_code ec) {
     if (ec) return reject(ec);
     Request request = parser_->release();
     parser_.reset();
+    try {
+        checkTransferCoding(request);
+    } catch (const HttpError& e) {
+        return refuseRequest(e.code(), e.what());
+    }
     const auto start = Clock::now();
     Router::Result result = router_.dispatch(request);
     if (result.takeover) {
@@ -193,6 +199,10 @@ void HttpSession::reject(beast::error_code ec) {
         message = "the request body is larger than this server's limit of " +
                   std::to_string(context_.limits.bodyLimit) + " bytes";
     }
+    refuseRequest(code, message);
+}
+
+void HttpSession::refuseRequest(ApiError code, const std::string& message) {
     parser_.reset();
     buffer_.consume(buffer_.size());  // what follows a bad request cannot be trusted
     respond(errorResponse(code, message, 11, false), "malformed", true);

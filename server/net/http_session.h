@@ -21,6 +21,7 @@
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/http/parser.hpp>
 
+#include "protocol/api_error.h"
 #include "server/net/http_context.h"
 #include "server/net/router.h"
 
@@ -61,6 +62,9 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     /// comes back to this session's executor.
     void defer(Deferred work, Asked asked);
     void reject(boost::beast::error_code ec);
+    /// Answers `code` and closes: the bytes after a request refused
+    /// unread are not trusted to start the next one.
+    void refuseRequest(protocol::ApiError code, const std::string& message);
     void respond(Response&& response, const std::string& route, bool close);
     void writeSome();
     void onWrite(boost::beast::error_code ec, size_t bytes);

@@ -10,6 +10,7 @@ mcvr_add_test(test_server
     test_worker_count.cpp
     test_preprocess_command.cpp
     test_render_command.cpp
+    test_hostile_requests.cpp
     test_hostile_data.cpp
   LABELS server
   LIBS mcvr_app)
