@@ -15,6 +15,7 @@ add_library(mcvr_net STATIC
   router.cpp
   server_log.cpp
   session_registry.cpp
-  transfer_coding.cpp)
+  transfer_coding.cpp
+  websocket_key.cpp)
 target_link_libraries(mcvr_net PUBLIC mcvr_core mcvr_protocol Boost::headers Threads::Threads
   nlohmann_json::nlohmann_json PRIVATE mcvr_warnings)

@@ -2,7 +2,10 @@
 
 #include <optional>
 
+#include <boost/beast/websocket/rfc6455.hpp>
+
 #include "server/net/json_error.h"
+#include "server/net/websocket_key.h"
 
 namespace mcvr::server {
 namespace {
@@ -95,6 +98,7 @@ Response Router::call(const Route& route, const Request& request, const RequestT
     }
     auto answer = route.stream.start(routed);
     if (auto* refused = std::get_if<Response>(&answer)) return std::move(*refused);
+    if (boost::beast::websocket::is_upgrade(request)) checkWebSocketKey(request);
     if (method == beast_http::verb::get) *takeover = std::move(std::get<Takeover>(answer));
     // A HEAD learns what the stream would be without starting it.
     EmptyResponse head{beast_http::status::ok, request.version()};

@@ -1,7 +1,7 @@
 // Requests shaped to slip past the parser: transfer codings whose body's end
-// a proxy could read differently (request smuggling). Each is refused, and
-// the bytes behind a refused request are never answered as a request of
-// their own.
+// a proxy could read differently (request smuggling), and WebSocket upgrades
+// without a proper Sec-WebSocket-Key. Each is refused, and the bytes behind
+// a refused request are never answered as a request of their own.
 
 #include <string>
 
@@ -77,6 +77,34 @@ TEST_F(HostileRequests, ChunkedAloneIsStillRead) {
                  "Connection: close\r\n\r\n0\r\n\r\n",
                  &closed);
     EXPECT_EQ(statusLineCode(reply), 200) << reply;
+}
+
+std::string upgrade(const std::string& target, const std::string& keyField) {
+    return "GET " + target +
+           " HTTP/1.1\r\nHost: x\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n"
+           "Sec-WebSocket-Version: 13\r\n" +
+           keyField + "\r\n";
+}
+
+TEST_F(HostileRequests, AnUpgradeWithoutAProperKeyIs400) {
+    startServer();
+    const std::string good = "Sec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+    for (const std::string target :
+         {"/api/v1/volumes/blob/stream", "/api/v1/volumes/blob/render/ws"}) {
+        for (const std::string& key :
+             {std::string("Sec-WebSocket-Key: \r\n"), std::string(""),
+              std::string("Sec-WebSocket-Key: not base64 at all!!!!!!\r\n"),
+              std::string("Sec-WebSocket-Key: dGhlIHNhbXBsZQ==\r\n"), good + good}) {
+            bool closed = false;
+            const std::string reply = exchange(port, upgrade(target, key), &closed);
+            EXPECT_EQ(statusLineCode(reply), 400) << target << " " << key << reply;
+            EXPECT_NE(reply.find("Sec-WebSocket-Key"), std::string::npos) << reply;
+        }
+        RawConnection c(port);
+        c.send(upgrade(target, good));
+        const std::string reply = c.readUntilClosed(500ms);
+        EXPECT_EQ(statusLineCode(reply), 101) << target << reply;
+    }
 }
 
 }  // namespace
