@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "core/util/error.h"
+#include "protocol/canonical_text.h"
 #include "server/stream/progress_throttle.h"
 
 namespace mcvr::server {
@@ -321,7 +323,7 @@ std::optional<std::string> StreamMachine::readyHash() {
                                 " on this server: name it by volume and parameters to build it",
                             ErrorCode::NotFound);
     }
-    const CloudStatus s = clouds_->request(*active_->params);
+    const CloudStatus s = requestCloud(*active_->params);
     if (s.state == CloudStatus::State::Failed)
         throw ProtocolError("preprocessing " + volume_ + " (" + active_->params->canonical() +
                                 ") failed: " + s.error,
@@ -336,6 +338,25 @@ std::optional<std::string> StreamMachine::readyHash() {
                                 ": the volume changed on the server; start again from sample 0",
                             ErrorCode::NotFound);
     return s.hash;
+}
+
+// The cache's status for `params`. Parameters that no cloud can meet (an
+// image so large that its quarter pixels are finer than 16-bit positions
+// resolve) are the client's to change, not a failure of the server.
+CloudStatus StreamMachine::requestCloud(const protocol::CloudParams& params) {
+    try {
+        return clouds_->request(params);
+    } catch (const ArgumentError& e) {
+        if (const auto& image = params.image)
+            throw ProtocolError("no cloud serves the image " + std::to_string(image->width) + "x" +
+                                    std::to_string(image->height) + " at zoom " +
+                                    canonicalNumber(image->maxZoom) + " of " + volume_ + ": " +
+                                    e.what() + "; ask for a smaller image or a smaller max_zoom",
+                                ErrorCode::LimitExceeded);
+        throw ProtocolError("no cloud of " + volume_ + " has the parameters " + params.canonical() +
+                                ": " + e.what(),
+                            ErrorCode::BadRequest);
+    }
 }
 
 void StreamMachine::openCloud(const std::filesystem::path& path, const std::string& hash) {

@@ -108,6 +108,7 @@ class StreamMachine {
 
     void pollCloud();
     std::optional<std::string> readyHash();
+    CloudStatus requestCloud(const protocol::CloudParams& params);
     void openCloud(const std::filesystem::path& path, const std::string& hash);
     void setEnd();
     void pump();

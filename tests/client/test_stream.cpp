@@ -393,6 +393,25 @@ TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     EXPECT_EQ(uint8_t(frame[4]) | (uint8_t(frame[5]) << 8), kFrameVersion);
 }
 
+TEST_F(StreamTest, AnImageTooFineForAnyCloudIsALimitNotAnInternalError) {
+    startServer();
+    Stream st;
+    st.cloud.params = CloudParams{"blob", kCloudSamples};
+    st.cloud.params->image = ImageTarget{16384, 16384, 1.0};
+    st.stop = SampleCountStop{1};
+    RawStream s(port, "blob");
+    s.greet();
+    s.sendText(serialize(ClientMessage{st}));
+    const ServerMessage m = afterProgress(s);
+    ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+    const ErrorMessage& e = std::get<ErrorMessage>(m);
+    EXPECT_EQ(e.code, ErrorCode::LimitExceeded) << e.message;
+    EXPECT_NE(e.message.find("image 16384x16384"), std::string::npos) << e.message;
+    EXPECT_NE(e.message.find("a smaller image"), std::string::npos) << e.message;
+    ProgressiveView view(settings("after"));
+    EXPECT_EQ(run(request(SampleCountStop{kChunk}), view).samples, endFor(kChunk));
+}
+
 TEST_F(StreamTest, PauseHoldsFramesAndStopEndsTheStream) {
     startServer();
     RawStream s(port, "blob");
