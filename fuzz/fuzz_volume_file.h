@@ -26,8 +26,8 @@ using HeaderParser = std::function<DataLayout(std::istream&, const std::filesyst
 /// A folder for this process's inputs, removed when the process exits.
 inline const std::filesystem::path& scratchFolder() {
     static const std::filesystem::path folder = [] {
-        const auto p = std::filesystem::temp_directory_path() /
-                       ("mcvr-fuzz-" + std::to_string(::getpid()));
+        const auto p =
+            std::filesystem::temp_directory_path() / ("mcvr-fuzz-" + std::to_string(::getpid()));
         std::filesystem::create_directories(p);
         std::atexit([] {
             std::error_code ignored;

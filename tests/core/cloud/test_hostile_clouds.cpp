@@ -24,8 +24,8 @@ std::string readError(const std::string& file) {
 
 TEST(HostileClouds, HeaderOfNestedArraysIsRefusedNotDumped) {
     const std::string message = readError(test::cloudFileWithHeader(test::nestedArrays(100000)));
-    test::expectMentions(message, {"deep.mcpc", "header JSON", "deeper than 16 levels",
-                                   "the file is corrupted"});
+    test::expectMentions(
+        message, {"deep.mcpc", "header JSON", "deeper than 16 levels", "the file is corrupted"});
 }
 
 TEST(HostileClouds, DeepExtraFieldInAValidHeaderIsRefused) {
