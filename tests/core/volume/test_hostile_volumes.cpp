@@ -55,6 +55,16 @@ TEST(HostileVolumes, PatternUpToInt64MaxStopsThere) {
                             {header.string(), "f9223372036854775807.raw", "does not exist"});
 }
 
+TEST(HostileVolumes, PatternIndexInt64MinIsNamedWithoutNegatingIt) {
+    test::TempDir dir;
+    test::writeFile(dir / "min.nhdr",
+                    "NRRD0004\ntype: uint8\ndimension: 3\nsizes: 2 2 2\nencoding: raw\n"
+                    "data file: f%d.raw -9223372036854775808 -9223372036854775807 1 2\n");
+    const std::string p = (dir / "min.nhdr").string();
+    test::expectVolumeError([&] { inspect(p); },
+                            {p, "f-9223372036854775808.raw", "does not exist"});
+}
+
 TEST(HostileVolumes, PatternsOfLongNamesAreCappedByTheirBytes) {
     test::TempDir dir;
     const std::string pattern(60000, 'x');
