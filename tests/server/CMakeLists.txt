@@ -9,6 +9,9 @@ mcvr_add_test(test_server
     test_web_assets.cpp
     test_worker_count.cpp
     test_preprocess_command.cpp
+    test_render_command.cpp
+    test_hostile_requests.cpp
+    test_hostile_data.cpp
   LABELS server
   LIBS mcvr_app)
 add_dependencies(test_server mcvr-server)

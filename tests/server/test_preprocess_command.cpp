@@ -4,10 +4,14 @@
 // refused beside --format v1. A density mapping gives a v3 cloud that names
 // it, which `info` prints.
 
+#include <signal.h>
+
 #include <array>
+#include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <gtest/gtest.h>
@@ -180,6 +184,30 @@ TEST_F(PreprocessCommand, RefusesWhatADensityMappingCannotDo) {
                                      (dir_ / "x.mcpc").string() + "' " + option);
             EXPECT_EQ(run.exitCode, 2) << option << ": " << run.output;
             EXPECT_FALSE(fs::exists(dir_ / "x.mcpc")) << option;
+        }
+    }
+
+    // Whether a file of `dir` is a temporary one (OUT.tmp-XXXX).
+    bool holdsTemporary(const fs::path& dir) {
+        for (const auto& e : fs::directory_iterator(dir))
+            if (e.path().filename().string().find(".tmp-") != std::string::npos) return true;
+        return false;
+    }
+
+    TEST(PreprocessInterrupted, LeavesNoTemporaryFileBehind) {
+        for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+            test::TempDir dir;
+            const test::Child child = test::startChild(
+                MCVR_SERVER_EXE, {"preprocess", MCVR_SOURCE_DIR "/data/engine.nhdr", "--samples",
+                                  "32M", "-o", (dir / "out.mcpc").string()});
+            const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+            while (!holdsTemporary(dir.path()) && std::chrono::steady_clock::now() < deadline)
+                std::this_thread::sleep_for(std::chrono::milliseconds(5));
+            ASSERT_TRUE(holdsTemporary(dir.path())) << "no temporary file appeared";
+            ::kill(child.pid, signal);
+            EXPECT_EQ(test::waitExit(child.pid, std::chrono::seconds(30)), -1) << signal;
+            std::fclose(child.err);
+            EXPECT_TRUE(fs::is_empty(dir.path())) << "signal " << signal;
         }
     }
 

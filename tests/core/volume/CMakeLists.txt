@@ -2,6 +2,7 @@
 mcvr_add_test(test_volume
   SOURCES
     test_density_mapping.cpp
+    test_hostile_volumes.cpp
     test_inflate_stream.cpp
     test_mapped_volume.cpp
     test_metaimage_reader.cpp
