@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "server/net/metrics_text.h"
 #include "server/stream/progress_throttle.h"
 
 namespace mcvr::server {
@@ -195,7 +196,7 @@ void StreamMachine::handle(const Hello& m) {
     limits.idleTimeoutS = seconds(l.streamIdleTimeout);
     send(Welcome{m.protocol, kServerName, limits});
     protocol_ = m.protocol;
-    phase_ = Phase::Idle;
+    becomeIdle();
     shared_.log.event("stream_hello",
                       {{"remote", remote_}, {"volume", volume_}, {"client", m.client}});
 }
@@ -264,6 +265,7 @@ void StreamMachine::handle(const Ack& m) {
 
 void StreamMachine::handle(const Pause&) {
     requireStream("pause");
+    if (!paused_) idleSince_ = now_;
     paused_ = true;
 }
 
@@ -290,6 +292,12 @@ void StreamMachine::handle(const Stop&) {
     endStream(DoneReason::Stopped);
 }
 
+// The idle clock starts whenever no stream runs, and at a pause.
+void StreamMachine::becomeIdle() {
+    phase_ = Phase::Idle;
+    idleSince_ = now_;
+}
+
 // ---- resolving the cloud --------------------------------------------------
 
 void StreamMachine::pollCloud() {
@@ -302,10 +310,10 @@ void StreamMachine::pollCloud() {
             }
         }
     } catch (const ProtocolError& e) {
-        phase_ = Phase::Idle;
+        becomeIdle();
         sendError(e.code(), e.what());
     } catch (const std::exception& e) {
-        phase_ = Phase::Idle;
+        becomeIdle();
         sendError(ErrorCode::Internal, "cannot stream the cloud: " + std::string(e.what()));
     }
 }
@@ -386,7 +394,7 @@ void StreamMachine::sendFrame() {
     const uint64_t cap = frameCap();
     const uint64_t n = cursor_->frameChunks(cap, rate_->frameBytes().value_or(0.0));
     if (cursor_->nextChunkBytes() > cap) {
-        phase_ = Phase::Idle;
+        becomeIdle();
         return sendError(ErrorCode::LimitExceeded,
                          "chunk " + std::to_string(cursor_->nextChunk()) + " of cloud " +
                              active_->hash + " is " + std::to_string(cursor_->nextChunkBytes()) +
@@ -419,7 +427,7 @@ void StreamMachine::endStream(DoneReason reason) {
                                       {"bytes", active_->bytes},
                                       {"seconds", seconds(now_ - active_->start)},
                                       {"goodput_mbit_s", rate_ ? rate_->goodput() * 8e-6 : 0.0}});
-    phase_ = Phase::Idle;
+    becomeIdle();
     cursor_.reset();
 }
 
@@ -508,10 +516,26 @@ void StreamMachine::checkDeadlines() {
         return sendError(ErrorCode::Timeout, "no \"hello\" within " +
                                                  std::to_string(seconds(l.streamIdleTimeout)) +
                                                  " s of the upgrade");
-    if (nextSequence_ > ackedThrough_ && now_ - lastAck_ > l.streamIdleTimeout)
-        sendError(ErrorCode::Timeout, "no \"ack\" for " +
-                                          std::to_string(seconds(l.streamIdleTimeout)) +
-                                          " s while frames were unacknowledged");
+    if (unacked() && now_ - lastAck_ > l.streamIdleTimeout)
+        return sendError(ErrorCode::Timeout, "no \"ack\" for " +
+                                                 std::to_string(seconds(l.streamIdleTimeout)) +
+                                                 " s while frames were unacknowledged");
+    checkIdle();
+}
+
+// A connection with nothing to do holds a place under the connection limits
+// for nothing: no stream running (after hello, after done or an error that
+// ended one) or its stream paused with every frame acknowledged, for the
+// idle timeout, closes it. Pings and pongs keep only the transport alive,
+// and messages that start no stream do not count.
+void StreamMachine::checkIdle() {
+    const auto limit = shared_.limits.streamIdleTimeout;
+    const bool idle =
+        phase_ == Phase::Idle || (phase_ == Phase::Streaming && paused_ && !unacked());
+    if (!idle || queue_.writing() || !queue_.empty() || now_ - idleSince_ <= limit) return;
+    const std::string what = phase_ == Phase::Idle ? "no stream running" : "the stream paused";
+    sendError(ErrorCode::Timeout, what + " for " + metricNumber(seconds(limit)) +
+                                      " s: the connection is closed; connect again to stream");
 }
 
 }  // namespace mcvr::server

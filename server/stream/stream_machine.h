@@ -11,7 +11,8 @@
 // built), the first sample, frames sized by RateControl within the window
 // of unacknowledged frames, pause, resume, set_stop, stop and done, the send
 // queue's cap (a client that does not read its messages), the deadlines
-// (hello, ack, write), the graceful stop, and the metrics and log lines.
+// (hello, ack, write, and a connection with no stream running or its
+// stream paused), the graceful stop, and the metrics and log lines.
 // Whatever a client sends is answered in an `error` message when the
 // connection still works; the errors about the connection close it after
 // what is queued is written.
@@ -124,6 +125,9 @@ class StreamMachine {
     void finish(const std::string& reason, const std::string& detail);
     void fail(const TransportFailure& failure);
     void checkDeadlines();
+    void checkIdle();
+    void becomeIdle();
+    bool unacked() const { return nextSequence_ > ackedThrough_; }
 
     Shared shared_;
     std::unique_ptr<StreamClouds> clouds_;
@@ -142,6 +146,7 @@ class StreamMachine {
     uint64_t nextSequence_ = 0, ackedThrough_ = 0;  ///< frames sent; frames acknowledged
     Clock::time_point lastAck_{};                   ///< or the first send after a quiet spell
     bool paused_ = false;
+    Clock::time_point idleSince_{};  ///< when the stream ended or paused, or hello came
 
     SendQueue queue_;
     uint64_t framesWritten_ = 0;

@@ -633,12 +633,64 @@ TEST(StreamMachine, TheAckDeadlineStartsAtTheFirstFrameAfterAQuietSpell) {
     d.streamTestCloud();
     d.send(Pause{});
     d.ackFrames();
-    d.advance(10s);  // paused, nothing unacknowledged: no deadline runs
+    d.advance(1500ms);  // paused, nothing unacknowledged: no ack deadline runs
     d.send(Resume{});
     d.advance(2s);
     EXPECT_EQ(d.count<ErrorMessage>(), 0u);
     d.advance(1ms);
     expectError(d, ErrorCode::Timeout, "no \"ack\"");
+}
+
+TEST(StreamMachine, NoStreamAfterHelloForTheIdleTimeoutIsATimeout) {
+    StreamLimits l;
+    l.streamIdleTimeout = 2s;
+    MachineDriver d(l);
+    d.greet();
+    d.advance(2s);
+    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
+    d.advance(1ms);
+    expectError(d, ErrorCode::Timeout, "no stream running for 2 s");
+    expectClosed(d, "timeout");
+}
+
+TEST(StreamMachine, MessagesThatStartNoStreamDoNotPutTheIdleTimeoutOff) {
+    StreamLimits l;
+    l.streamIdleTimeout = 2s;
+    MachineDriver d(l);
+    d.greet();
+    d.advance(1500ms);
+    d.send(Hello{});  // answered with an error, and no activity
+    d.advance(501ms);
+    ASSERT_TRUE(d.error());
+    EXPECT_EQ(d.error()->code, ErrorCode::Timeout);
+}
+
+TEST(StreamMachine, TheIdleTimeoutStartsAgainWhenAStreamEnds) {
+    StreamLimits l;
+    l.streamIdleTimeout = 2s;
+    MachineDriver d(l);
+    d.greet();
+    d.advance(1500ms);
+    d.streamTestCloud(0, SampleCountStop{1});
+    d.ackFrames();
+    ASSERT_TRUE(d.last<Done>());
+    d.advance(1500ms);
+    EXPECT_EQ(d.count<ErrorMessage>(), 0u) << "the stream ended 1.5 s ago, not 3 s";
+    d.advance(501ms);
+    expectError(d, ErrorCode::Timeout, "no stream running for 2 s");
+}
+
+TEST(StreamMachine, AStreamPausedWithEverythingAcknowledgedTimesOut) {
+    StreamLimits l;
+    l.streamIdleTimeout = 2s;
+    MachineDriver d(l);
+    d.greet();
+    d.streamTestCloud();
+    d.send(Pause{});
+    d.ackFrames();
+    d.advance(2001ms);
+    expectError(d, ErrorCode::Timeout, "the stream paused for 2 s");
+    expectClosed(d, "timeout");
 }
 
 TEST(StreamMachine, AWriteThatDoesNotFinishInTheWriteTimeoutDropsTheConnection) {

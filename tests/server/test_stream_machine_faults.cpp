@@ -314,20 +314,27 @@ TEST(StreamMachineFaults, AJumpPastTheWriteAndAckDeadlinesDropsWithoutAnError) {
     EXPECT_EQ(d.count<ErrorMessage>(), 0u);
 }
 
-TEST(StreamMachineFaults, JumpsWithNoDeadlineRunningChangeNothing) {
+TEST(StreamMachineFaults, AJumpPastTheIdleTimeoutAfterHelloTimesOutOnce) {
+    MachineDriver d;
+    d.answersClose = false;
+    d.greet();
+    d.advance(24h);
+    d.advance(24h);
+    EXPECT_EQ(d.count<ErrorMessage>(), 1u);
+    EXPECT_EQ(d.error()->code, ErrorCode::Timeout);
+    EXPECT_TRUE(d.closeStarted);
+}
+
+TEST(StreamMachineFaults, AJumpPastTheIdleTimeoutAfterDoneTimesOut) {
     MachineDriver d;
     d.greet();
-    d.advance(24h);  // idle after hello
     d.streamTestCloud();
-    d.send(Pause{});
-    d.ackFrames();
-    d.advance(24h);  // paused, everything acknowledged
-    d.send(Resume{});
     d.streamToTheEnd();
-    d.advance(24h);  // done
-    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
-    EXPECT_FALSE(d.dropped);
     d.expectDone(DoneReason::EndOfCloud, kTestCloudSamples);
+    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
+    d.advance(24h);
+    ASSERT_TRUE(d.error());
+    EXPECT_EQ(d.error()->code, ErrorCode::Timeout);
 }
 
 TEST(StreamMachineFaults, AJumpDuringTheBuildTellsTheNextProgressAtOnce) {
