@@ -14,8 +14,11 @@ services:
       context: ..
       dockerfile: docker/Dockerfile
     image: mcvr
+    # Every client reaches a replica through nginx, with nginx's address:
+    # the per-client shares are nginx's to keep, not the replicas'.
     command: ["serve", "--data", "/usr/share/mcvr/data", "--cache", "/var/cache/mcvr",
-              "--bind", "0.0.0.0", "--port", "8080"]
+              "--bind", "0.0.0.0", "--port", "8080",
+              "--client-connections", "0", "--client-rate", "0"]
     volumes:
       - clouds:/var/cache/mcvr
     expose:

@@ -28,6 +28,7 @@ constexpr std::pair<ApiError, Entry> kErrors[] = {
     {ApiError::BodyTooLarge, {"body_too_large", 413}},
     {ApiError::RangeNotSatisfiable, {"range_not_satisfiable", 416}},
     {ApiError::UpgradeRequired, {"upgrade_required", 426}},
+    {ApiError::TooManyRequests, {"too_many_requests", 429}},
     {ApiError::HeaderTooLarge, {"header_too_large", 431}},
     {ApiError::BuildFailed, {"build_failed", 500}},
     {ApiError::Internal, {"internal", 500}},

@@ -28,6 +28,7 @@ enum class ApiError {
     BodyTooLarge,         ///< 413 "body_too_large"
     RangeNotSatisfiable,  ///< 416 "range_not_satisfiable": no byte of the range exists
     UpgradeRequired,      ///< 426 "upgrade_required": a WebSocket route without the upgrade
+    TooManyRequests,      ///< 429 "too_many_requests": the client's request rate share
     HeaderTooLarge,       ///< 431 "header_too_large"
     BuildFailed,          ///< 500 "build_failed": preprocessing the cloud failed
     Internal,             ///< 500 "internal": a bug or an I/O failure on the server

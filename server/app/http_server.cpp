@@ -39,7 +39,8 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       tokens_(config_.render.tokensFile.empty() ? VolumeTokens()
                                                 : VolumeTokens(config_.render.tokensFile)),
       access_(catalogue_, tokens_),
-      http_{config_.limits, log_, metrics_.http, sessions_},
+      shares_(config_.limits, metrics_.http),
+      http_{config_.limits, log_, metrics_.http, sessions_, shares_},
       streams_{http_, config_.limits, metrics_.stream, clouds_, config_.limits.maxSamples},
       renders_(config_.render, clouds_, metrics_.render),
       web_(config_.webDir),

@@ -25,8 +25,12 @@ Response metricsText(const ServerMetrics& metrics) {
 }  // namespace
 
 void addStatusRoutes(Router& router, const ServerMetrics& metrics) {
-    router.get("/healthz", health);
-    router.get("/metrics", [&metrics](const RouteRequest&) { return metricsText(metrics); });
+    // Exempt from the per-client shares: a client that has used its shares
+    // up (a proxy, a health checker beside heavy traffic) still gets these.
+    router.get("/healthz", health, ShareRule::Exempt);
+    router.get(
+        "/metrics", [&metrics](const RouteRequest&) { return metricsText(metrics); },
+        ShareRule::Exempt);
 }
 
 }  // namespace mcvr::server

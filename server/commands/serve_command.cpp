@@ -34,6 +34,16 @@ void addServeOptions(ArgParser& args) {
         {"threads", "N", "network threads", "2"},
         {"build-threads", "N", "cloud jobs run at once (each uses every core)", "1"},
         {"max-connections", "N", "open connections; more are answered 503", "256"},
+        {"client-connections", "N",
+         "open connections of one client address (0: no share; behind a proxy, let it share)",
+         "32"},
+        {"client-rate", "R", "requests a second of one client address, on average (0: no share)",
+         "50"},
+        {"client-burst", "N", "requests one client address may make at once beyond its rate",
+         "100"},
+        {"reserve-connections", "N",
+         "connections beyond the limit and the shares that may ask only /healthz and /metrics",
+         "16"},
         {"idle-timeout", "SEC", "keep-alive wait for the next request", "30"},
         {"read-timeout", "SEC", "time for a whole request once it has begun", "10"},
         {"write-timeout", "SEC", "time a response write may make no progress", "30"},
@@ -60,6 +70,16 @@ server::ServerConfig serveConfig(const ArgParser& args) {
     server::HttpServerLimits& l = c.limits;
     l.maxConnections =
         int(parseInteger(args.get("max-connections"), "--max-connections", 1, 1 << 20));
+    l.clientConnections =
+        int(parseInteger(args.get("client-connections"), "--client-connections", 0, 1 << 20));
+    l.clientRequestRate = parseNumber(args.get("client-rate"), "--client-rate");
+    if (!(l.clientRequestRate >= 0.0) || l.clientRequestRate > 1e6)
+        throw ArgumentError("--client-rate " + args.get("client-rate") +
+                            ": expected requests a second in [0, 1e6], 0 for no share");
+    l.clientRequestBurst =
+        double(parseInteger(args.get("client-burst"), "--client-burst", 1, 1 << 20));
+    l.reserveConnections =
+        int(parseInteger(args.get("reserve-connections"), "--reserve-connections", 0, 1 << 16));
     l.idleTimeout = secondsOption(args, "idle-timeout");
     l.readTimeout = secondsOption(args, "read-timeout");
     l.writeTimeout = secondsOption(args, "write-timeout");

@@ -4,6 +4,7 @@
 # streaming route gets its connection. It knows no feature of the server.
 add_library(mcvr_net STATIC
   byte_range.cpp
+  client_shares.cpp
   file_range_body.cpp
   http_message.cpp
   http_metrics.cpp

@@ -4,6 +4,7 @@
 // counters, and the registry through which a graceful shutdown stops them.
 // The server owns these; sessions hold the references.
 
+#include "server/net/client_shares.h"
 #include "server/net/http_limits.h"
 #include "server/net/http_metrics.h"
 #include "server/net/server_log.h"
@@ -16,6 +17,7 @@ struct HttpContext {
     ServerLog& log;
     HttpMetrics& metrics;
     SessionRegistry& sessions;  ///< every open connection, for a graceful shutdown
+    ClientShares& shares;       ///< each client's connections and request rate
 };
 
 }  // namespace mcvr::server

@@ -15,6 +15,19 @@ namespace mcvr::server {
 /// them is written (a queue limit of one, with reads paused while it is full).
 struct HttpLimits {
     int maxConnections = 256;  ///< open connections; more are answered 503 and closed
+    /// Per-client shares (ClientShares), 0 for none: open connections of one
+    /// client, and its requests a second with the burst it may spend at once.
+    /// Behind a reverse proxy every client has the proxy's address: turn them
+    /// off there and let the proxy share (nginx's limit_conn, limit_req).
+    int clientConnections = 32;
+    double clientRequestRate = 50.0;
+    double clientRequestBurst = 100.0;
+    /// Connections beyond the shares and the limit that may ask only the
+    /// exempt routes, in all and per client, and the time one may take to
+    /// send its one request.
+    int reserveConnections = 16;
+    int reservePerClient = 2;
+    std::chrono::milliseconds reserveTimeout{std::chrono::seconds(1)};
     /// Keep-alive wait for the first byte of the next request.
     std::chrono::milliseconds idleTimeout{std::chrono::seconds(30)};
     /// Time for a whole request (header and body) once its first byte came:

@@ -27,6 +27,19 @@ void HttpMetrics::text(std::string& out) const {
     metricHeader(out, "mcvr_http_bytes_sent_total", "counter",
                  "Response bytes written to sockets.");
     metricSample(out, "mcvr_http_bytes_sent_total", bytesSent.load());
+    labelledCounter(out, "mcvr_http_share_exceeded_total",
+                    "Connections moved to the reserve or refused, and requests refused, by the "
+                    "share they exceeded.",
+                    "share",
+                    {{"server_connections", overServerConnections.load()},
+                     {"client_connections", overClientConnections.load()},
+                     {"client_requests", overClientRequests.load()}});
+    metricHeader(out, "mcvr_http_reserve_connections_open", "gauge",
+                 "Connections in the reserve that may ask only /healthz and /metrics.");
+    metricSample(out, "mcvr_http_reserve_connections_open", reserveOpen.load());
+    metricHeader(out, "mcvr_http_clients_tracked", "gauge",
+                 "Clients (addresses) the per-client shares remember.");
+    metricSample(out, "mcvr_http_clients_tracked", clientsTracked.load());
 
     std::lock_guard lock(mutex_);
     labelledCounter(out, "mcvr_http_connections_closed_total", "Connections closed, by reason.",

@@ -23,6 +23,12 @@ class HttpMetrics {
     std::atomic<int64_t> connectionsOpen{0};
     std::atomic<uint64_t> connectionsTotal{0};
     std::atomic<uint64_t> bytesSent{0};
+    /// The per-client shares (ClientShares): connections moved to the
+    /// reserve or refused because the server's limit or the client's share
+    /// was reached, and requests refused by the client's rate (429).
+    std::atomic<uint64_t> overServerConnections{0}, overClientConnections{0}, overClientRequests{0};
+    std::atomic<int64_t> reserveOpen{0};     ///< connections in the reserve now
+    std::atomic<int64_t> clientsTracked{0};  ///< clients the shares remember now
 
     /// One closed connection and why: "client", "timeout", "limit", "error", "shutdown".
     void connectionClosed(std::string_view reason);

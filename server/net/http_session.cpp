@@ -1,5 +1,6 @@
 #include "server/net/http_session.h"
 
+#include <cmath>
 #include <sstream>
 
 #include <boost/asio/dispatch.hpp>
@@ -10,6 +11,7 @@
 #include <boost/beast/http/write.hpp>
 
 #include "server/net/json_error.h"
+#include "server/net/metrics_text.h"
 
 namespace mcvr::server {
 namespace beast = boost::beast;
@@ -58,14 +60,16 @@ std::string endpointText(const tcp::socket& socket) {
 
 }  // namespace
 
-HttpSession::HttpSession(tcp::socket&& socket, HttpContext& context, const Router& router)
+HttpSession::HttpSession(tcp::socket&& socket, HttpContext& context, const Router& router,
+                         ClientShares::Lease lease)
     : context_(context),
       router_(router),
       stream_(std::move(socket)),
       // The parser stops at its own limits first; this cap only bounds the
       // bytes of pipelined requests that may sit behind the current one.
       buffer_(context.limits.headerLimit + context.limits.bodyLimit + 8192),
-      remote_(endpointText(stream_.socket())) {
+      remote_(endpointText(stream_.socket())),
+      lease_(std::move(lease)) {
     ++context_.metrics.connectionsOpen;
     ++context_.metrics.connectionsTotal;
 }
@@ -91,7 +95,9 @@ void HttpSession::stop() {
 void HttpSession::refuse(tcp::socket& socket, HttpMetrics& metrics) {
     const StringResponse res =
         errorResponse(ApiError::TooManyConnections,
-                      "the server has reached its connection limit: try again shortly", 11, false);
+                      "the server has reached its connection limit, or this client its "
+                      "share of connections: close some or try again shortly",
+                      11, false);
     std::ostringstream text;
     text << res;
     beast::error_code ec;
@@ -106,8 +112,10 @@ void HttpSession::waitForRequest() {
     if (stopping_) return close("shutdown");
     if (buffer_.size() > 0) return readRequest();  // a pipelined request is already here
     // The idle timeout covers the wait for the first byte; the read timeout
-    // then covers the whole request.
-    stream_.expires_after(context_.limits.idleTimeout);
+    // then covers the whole request. A reserve connection has the reserve's
+    // short time for both.
+    stream_.expires_after(reserved() ? context_.limits.reserveTimeout
+                                     : context_.limits.idleTimeout);
     stream_.async_read_some(
         buffer_.prepare(std::min<size_t>(4096, buffer_.max_size() - buffer_.size())),
         [self = shared_from_this()](beast::error_code ec, size_t n) {
@@ -121,7 +129,7 @@ void HttpSession::readRequest() {
     parser_.emplace();
     parser_->header_limit(context_.limits.headerLimit);
     parser_->body_limit(context_.limits.bodyLimit);
-    stream_.expires_after(context_.limits.readTimeout);
+    if (!reserved()) stream_.expires_after(context_.limits.readTimeout);
     beast_http::async_read(
         stream_, buffer_, *parser_,
         [self = shared_from_this()](beast::error_code ec, size_t) { self->onRead(ec); });
@@ -132,6 +140,13 @@ void HttpSession::onRead(beast::error_code ec) {
     Request request = parser_->release();
     parser_.reset();
     const auto start = Clock::now();
+    const Router::Match match = router_.find(request.target());
+    Asked asked{match.route, std::string(request.method_string()), std::string(request.target()),
+                request.keep_alive() && !reserved(), start};
+    if (auto refused = refusal(request, match, start)) {
+        if (request.method() == beast_http::verb::head) refused = headOnly(std::move(*refused));
+        return answer(std::move(*refused), asked);
+    }
     Router::Result result = router_.dispatch(request);
     if (result.takeover) {
         if (stopping_) {
@@ -141,13 +156,33 @@ void HttpSession::onRead(beast::error_code ec) {
             // The connection is the route's from here: this session ends
             // without closing it (closed_ keeps close() from touching it).
             closed_ = true;
-            return result.takeover(std::move(stream_), remote_);
+            return result.takeover({std::move(stream_), remote_, std::move(lease_)});
         }
     }
-    Asked asked{result.route, std::string(request.method_string()), std::string(request.target()),
-                request.keep_alive(), start};
     if (result.deferred) return defer(std::move(result.deferred), std::move(asked));
     answer(std::move(result.response), asked);
+}
+
+std::optional<Response> HttpSession::refusal(const Request& request, const Router::Match& match,
+                                             Clock::time_point now) {
+    if (match.shares == ShareRule::Exempt) return std::nullopt;
+    if (reserved())
+        return errorResponse(ApiError::TooManyConnections,
+                             "the server's connection limit, or this client's share of " +
+                                 std::to_string(context_.limits.clientConnections) +
+                                 " connections, is reached: this connection answers only "
+                                 "/healthz and /metrics; close others or try again shortly",
+                             request.version(), false);
+    double wait = 0.0;
+    if (lease_.takeRequest(now, &wait)) return std::nullopt;
+    StringResponse res = errorResponse(
+        ApiError::TooManyRequests,
+        "more than this client's share of " + metricNumber(context_.limits.clientRequestRate) +
+            " requests a second (bursts of " + metricNumber(context_.limits.clientRequestBurst) +
+            "): slow down and retry after the Retry-After seconds",
+        request.version(), request.keep_alive());
+    res.set(beast_http::field::retry_after, std::to_string(std::max(1, int(std::ceil(wait)))));
+    return res;
 }
 
 void HttpSession::answer(Response&& response, const Asked& asked) {

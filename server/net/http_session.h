@@ -8,7 +8,10 @@
 // (a WebSocket upgrade, a progressive image stream) takes the connection
 // over through the Takeover it answers with, and a deferred route (a
 // render) answers later from another thread; the session waits for it
-// without holding a network thread, then writes it.
+// without holding a network thread, then writes it. A counted route's
+// request takes one of its client's request tokens first (429 without); a
+// connection in the reserve (ClientShares) gets one request, for an exempt
+// route only, and a short time to send it.
 
 #include <chrono>
 #include <memory>
@@ -28,7 +31,8 @@ namespace mcvr::server {
 
 class HttpSession : public StoppableSession, public std::enable_shared_from_this<HttpSession> {
   public:
-    HttpSession(boost::asio::ip::tcp::socket&& socket, HttpContext& context, const Router& router);
+    HttpSession(boost::asio::ip::tcp::socket&& socket, HttpContext& context, const Router& router,
+                ClientShares::Lease lease);
     ~HttpSession() override;
 
     void start();
@@ -46,6 +50,7 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
   private:
     using Clock = std::chrono::steady_clock;
 
+    bool reserved() const { return lease_.kind() == ClientShares::Kind::ExemptOnly; }
     void waitForRequest();
     void readRequest();
     void onRead(boost::beast::error_code ec);
@@ -60,6 +65,10 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     /// Starts `work` for a deferred route; its response is written when it
     /// comes back to this session's executor.
     void defer(Deferred work, Asked asked);
+    /// The answer to a request the shares refuse: a counted route on a
+    /// reserve connection (503), or past the client's request rate (429).
+    std::optional<Response> refusal(const Request& request, const Router::Match& match,
+                                    Clock::time_point now);
     void reject(boost::beast::error_code ec);
     void respond(Response&& response, const std::string& route, bool close);
     void writeSome();
@@ -74,6 +83,7 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> parser_;
     std::unique_ptr<Outgoing> out_;
     std::string remote_;
+    ClientShares::Lease lease_;
     /// Held while a deferred response is being made: the io_context must
     /// not run out of work before it comes back.
     std::optional<boost::asio::executor_work_guard<boost::beast::tcp_stream::executor_type>>

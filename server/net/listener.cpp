@@ -62,19 +62,40 @@ void Listener::onAccept(boost::beast::error_code ec, tcp::socket socket) {
             [self = shared_from_this()](boost::beast::error_code) { self->accept(); });
         return;
     }
-    if (context_.metrics.connectionsOpen.load() >= context_.limits.maxConnections) {
-        context_.log.event(
-            "connection",
-            {{"closed", "limit"},
-             {"why", "the connection limit of " + std::to_string(context_.limits.maxConnections) +
-                         " is reached"}});
-        HttpSession::refuse(socket, context_.metrics);
+    boost::beast::error_code gone;
+    const auto peer = socket.remote_endpoint(gone);
+    if (gone) {  // reset before it was accepted: nothing to answer
+        socket.close(gone);
+        return accept();
+    }
+    auto lease = context_.shares.admit(peer.address(), std::chrono::steady_clock::now());
+    if (!lease) {
+        refuse(socket, ClientShares::clientOf(peer.address()));
     } else {
-        auto session = std::make_shared<HttpSession>(std::move(socket), context_, router_);
+        auto session =
+            std::make_shared<HttpSession>(std::move(socket), context_, router_, std::move(*lease));
         context_.sessions.add(session);
         session->start();
     }
     accept();
+}
+
+void Listener::refuse(tcp::socket& socket, const std::string& client) {
+    HttpSession::refuse(socket, context_.metrics);
+    ++refusedSinceLog_;
+    const auto now = std::chrono::steady_clock::now();
+    if (now - lastRefusalLog_ < std::chrono::seconds(1)) return;
+    const HttpLimits& l = context_.limits;
+    context_.log.event(
+        "connection",
+        {{"closed", "limit"},
+         {"remote", client},
+         {"refused", refusedSinceLog_},
+         {"why", "the connection limit of " + std::to_string(l.maxConnections) +
+                     " or the client's share of " + std::to_string(l.clientConnections) +
+                     " is reached, and so is the reserve for /healthz and /metrics"}});
+    lastRefusalLog_ = now;
+    refusedSinceLog_ = 0;
 }
 
 }  // namespace mcvr::server

@@ -1,9 +1,15 @@
 #pragma once
 // Accepts connections and hands each to an HttpSession on its own strand
-// (registered for a graceful shutdown), up to the connection limit; a connection over it gets a 503
-// and is closed. Accept errors (out of descriptors) back off briefly instead of spinning.
+// (registered for a graceful shutdown) with the place ClientShares gives it:
+// within the client's share and the server's limit, or in the reserve for
+// the exempt routes. One that finds no place gets a 503 and is closed (and
+// is logged at most once a second, with the count since, so that a flood of
+// them cannot flood the log). Accept errors (out of descriptors) back off
+// briefly instead of spinning.
 
+#include <chrono>
 #include <memory>
+#include <string>
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
@@ -29,6 +35,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
   private:
     void accept();
     void onAccept(boost::beast::error_code ec, boost::asio::ip::tcp::socket socket);
+    void refuse(boost::asio::ip::tcp::socket& socket, const std::string& client);
 
     boost::asio::io_context& io_;
     boost::asio::ip::tcp::acceptor acceptor_;
@@ -36,6 +43,8 @@ class Listener : public std::enable_shared_from_this<Listener> {
     HttpContext& context_;
     const Router& router_;
     uint16_t port_ = 0;
+    std::chrono::steady_clock::time_point lastRefusalLog_{};
+    uint64_t refusedSinceLog_ = 0;
 };
 
 }  // namespace mcvr::server

@@ -62,16 +62,16 @@ Deferred finishing(Deferred work, const Request& request) {
 
 }  // namespace
 
-void Router::get(const std::string& pattern, RouteHandler handler) {
-    routes_.push_back({pattern, split(pattern), std::move(handler), {}, {}});
+void Router::get(const std::string& pattern, RouteHandler handler, ShareRule shares) {
+    routes_.push_back({pattern, split(pattern), std::move(handler), {}, {}, shares});
 }
 
 void Router::getStream(const std::string& pattern, StreamRoute route) {
-    routes_.push_back({pattern, split(pattern), {}, std::move(route), {}});
+    routes_.push_back({pattern, split(pattern), {}, std::move(route), {}, ShareRule::Counted});
 }
 
 void Router::getDeferred(const std::string& pattern, DeferredHandler handler) {
-    routes_.push_back({pattern, split(pattern), {}, {}, std::move(handler)});
+    routes_.push_back({pattern, split(pattern), {}, {}, std::move(handler), ShareRule::Counted});
 }
 
 Response Router::call(const Route& route, const Request& request, const RequestTarget& target,
@@ -102,13 +102,26 @@ Response Router::call(const Route& route, const Request& request, const RequestT
     return head;
 }
 
+const Router::Route* Router::route(const RequestTarget& target) const {
+    for (const Route& r : routes_)
+        if (match(r.segments, target.segments)) return &r;
+    return nullptr;
+}
+
+Router::Match Router::find(std::string_view target) const {
+    try {
+        if (const Route* r = route(parseTarget(target))) return {r->pattern, r->shares};
+    } catch (const std::exception&) {
+        // A target that cannot be decoded matches no route.
+    }
+    return {"unmatched", ShareRule::Counted};
+}
+
 Router::Result Router::dispatch(const Request& request) const {
     Result result{errorResponse(ApiError::Internal, ""), "unmatched", {}, {}};
     try {
         const RequestTarget target = parseTarget(request.target());
-        const Route* found = nullptr;
-        for (const Route& r : routes_)
-            if (!found && match(r.segments, target.segments)) found = &r;
+        const Route* found = route(target);
         if (!found)
             throw HttpError(ApiError::NotFound,
                             "no such resource: " + std::string(targetPath(request.target())));

@@ -10,6 +10,7 @@
 
 #include <boost/beast/core/tcp_stream.hpp>
 
+#include "server/net/client_shares.h"
 #include "server/net/http_message.h"
 #include "server/net/request_target.h"
 
@@ -25,10 +26,18 @@ struct RouteRequest {
 
 using RouteHandler = std::function<Response(const RouteRequest&)>;
 
+/// A connection a streaming route takes over: the socket, the peer's name
+/// for the log, and its place under the connection limits, which the
+/// route's session holds for as long as the connection is open.
+struct TakenConnection {
+    boost::beast::tcp_stream stream;
+    std::string remote;
+    ClientShares::Lease lease;
+};
 /// What a streaming route answers a GET with once its checks pass: a
 /// function that takes the connection over and writes a response of its own
-/// making (a multipart stream). `remote` names the peer for the log.
-using Takeover = std::function<void(boost::beast::tcp_stream&& stream, const std::string& remote)>;
+/// making (a multipart stream, a WebSocket).
+using Takeover = std::function<void(TakenConnection&& connection)>;
 /// A streaming route: throws HttpError or answers like any route for a
 /// request it refuses, else hands back the Takeover. A HEAD that passes the
 /// checks gets a 200 with `headContentType` and no body instead.
@@ -48,11 +57,17 @@ using Deferred = std::function<void(Responder)>;
 /// A GET route that answers at once (a refusal, a cached answer) or later.
 using DeferredHandler = std::function<std::variant<Response, Deferred>(const RouteRequest&)>;
 
+/// Whether a route's requests count against the per-client shares
+/// (ClientShares). Health checks and metrics are exempt: they are answered
+/// to a client that has used its shares up, and on the reserve's connections.
+enum class ShareRule { Counted, Exempt };
+
 class Router {
   public:
     /// A GET route (HEAD is answered from it). A pattern segment "{x}"
     /// matches any one segment; the others match literally.
-    void get(const std::string& pattern, RouteHandler handler);
+    void get(const std::string& pattern, RouteHandler handler,
+             ShareRule shares = ShareRule::Counted);
     /// A GET route whose answer is a stream the handler's Takeover writes.
     void getStream(const std::string& pattern, StreamRoute route);
     /// A GET route whose answer may be made off the network threads.
@@ -72,6 +87,13 @@ class Router {
     /// The response to `request`, with its version and keep-alive set.
     Result dispatch(const Request& request) const;
 
+    /// The route a target would be dispatched to, before anything runs.
+    struct Match {
+        std::string route;  ///< the pattern, or "unmatched" (a bad target too)
+        ShareRule shares = ShareRule::Counted;
+    };
+    Match find(std::string_view target) const;
+
   private:
     struct Route {
         std::string pattern;
@@ -79,7 +101,9 @@ class Router {
         RouteHandler handler;
         StreamRoute stream;        ///< used when `handler` and `deferred` are empty
         DeferredHandler deferred;  ///< used when `handler` is empty
+        ShareRule shares = ShareRule::Counted;
     };
+    const Route* route(const RequestTarget& target) const;
     Response call(const Route& route, const Request& request, const RequestTarget& target,
                   Takeover* takeover, Deferred* deferred) const;
 

@@ -33,9 +33,10 @@ std::string streamHeader(unsigned version) {
 
 }  // namespace
 
-ProgressiveSession::ProgressiveSession(beast::tcp_stream&& stream, HttpContext& context,
+ProgressiveSession::ProgressiveSession(TakenConnection&& connection, HttpContext& context,
                                        RenderService& renders, StreamRequest request)
-    : stream_(std::move(stream)),
+    : stream_(std::move(connection.stream)),
+      lease_(std::move(connection.lease)),
       context_(context),
       renders_(renders),
       request_(std::move(request)),

@@ -38,8 +38,9 @@ class ProgressiveSession : public StoppableSession,
         unsigned version = 11;
     };
 
-    ProgressiveSession(boost::beast::tcp_stream&& stream, HttpContext& context,
-                       RenderService& renders, StreamRequest request);
+    /// Takes over `connection` (its socket and its place under the limits).
+    ProgressiveSession(TakenConnection&& connection, HttpContext& context, RenderService& renders,
+                       StreamRequest request);
     ~ProgressiveSession() override;
 
     /// Queues the accumulation on a stream worker (503 busy when none is free).
@@ -61,6 +62,7 @@ class ProgressiveSession : public StoppableSession,
     void close(const std::string& reason, const std::string& detail = "");
 
     boost::beast::tcp_stream stream_;
+    ClientShares::Lease lease_;
     HttpContext& context_;
     RenderService& renders_;
     StreamRequest request_;

@@ -38,11 +38,10 @@ std::variant<Response, Takeover> renderStream(const VolumeAccess& access, HttpCo
     stream.method = std::string(r.request.method_string());
     stream.target = std::string(r.request.target());
     stream.version = r.request.version();
-    return Takeover([&c, &renders, stream](boost::beast::tcp_stream&& socket,
-                                           const std::string& remote) mutable {
-        stream.remote = remote;
-        auto session =
-            std::make_shared<ProgressiveSession>(std::move(socket), c, renders, std::move(stream));
+    return Takeover([&c, &renders, stream](TakenConnection&& connection) mutable {
+        stream.remote = connection.remote;
+        auto session = std::make_shared<ProgressiveSession>(std::move(connection), c, renders,
+                                                            std::move(stream));
         c.sessions.add(session);
         session->start();
     });
@@ -60,10 +59,9 @@ std::variant<Response, Takeover> renderSocket(const VolumeAccess& access, HttpCo
                         "/render/ws is a WebSocket: send the upgrade request (or use "
                         "/render/stream for a multipart stream)");
     const Request upgrade = r.request;
-    return Takeover([&c, &renders, idleTimeout, volume, upgrade](boost::beast::tcp_stream&& socket,
-                                                                 const std::string& remote) {
-        auto session = std::make_shared<RenderSocketSession>(std::move(socket), c, idleTimeout,
-                                                             renders, volume, remote);
+    return Takeover([&c, &renders, idleTimeout, volume, upgrade](TakenConnection&& connection) {
+        auto session = std::make_shared<RenderSocketSession>(std::move(connection), c, idleTimeout,
+                                                             renders, volume);
         c.sessions.add(session);
         session->start(upgrade);
     });

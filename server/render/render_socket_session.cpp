@@ -13,16 +13,16 @@ namespace beast = boost::beast;
 namespace net = boost::asio;
 namespace websocket = beast::websocket;
 
-RenderSocketSession::RenderSocketSession(beast::tcp_stream&& stream, HttpContext& context,
+RenderSocketSession::RenderSocketSession(TakenConnection&& connection, HttpContext& context,
                                          std::chrono::milliseconds idleTimeout,
-                                         RenderService& renders, CatalogueVolume volume,
-                                         std::string remote)
+                                         RenderService& renders, CatalogueVolume volume)
     : context_(context),
       idleTimeout_(idleTimeout),
       renders_(renders),
       volume_(std::move(volume)),
-      remote_(std::move(remote)),
-      ws_(std::move(stream)),
+      remote_(std::move(connection.remote)),
+      lease_(std::move(connection.lease)),
+      ws_(std::move(connection.stream)),
       rate_(double(renders.limits().frameInterval.count())) {
     ++context_.metrics.connectionsOpen;
 }

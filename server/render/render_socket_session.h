@@ -36,9 +36,9 @@ class RenderSocketSession : public StoppableSession,
   public:
     /// A peer that sends nothing (not even the pong to the server's ping)
     /// for `idleTimeout` is closed.
-    RenderSocketSession(boost::beast::tcp_stream&& stream, HttpContext& context,
+    RenderSocketSession(TakenConnection&& connection, HttpContext& context,
                         std::chrono::milliseconds idleTimeout, RenderService& renders,
-                        CatalogueVolume volume, std::string remote);
+                        CatalogueVolume volume);
     ~RenderSocketSession() override;
 
     /// Completes the upgrade `request` asked for, then reads views.
@@ -72,6 +72,7 @@ class RenderSocketSession : public StoppableSession,
     RenderService& renders_;
     CatalogueVolume volume_;
     std::string remote_;
+    ClientShares::Lease lease_;
     boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
     boost::beast::flat_buffer buffer_;
 

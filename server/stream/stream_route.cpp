@@ -30,12 +30,14 @@ std::variant<Response, Takeover> stream(const VolumeAccess& access, StreamContex
                                         const RouteRequest& r) {
     CatalogueVolume volume = access.open(r.params[0], r.request);
     if (!boost::beast::websocket::is_upgrade(r.request)) return upgradeRequired(r.params[0]);
-    return Takeover([&context, volume = std::move(volume), upgrade = r.request](
-                        boost::beast::tcp_stream&& socket, const std::string& remote) mutable {
+    return Takeover([&context, volume = std::move(volume),
+                     upgrade = r.request](TakenConnection&& connection) mutable {
         auto clouds = std::make_unique<CacheClouds>(context.clouds, volume);
-        auto machine = std::make_unique<StreamMachine>(
-            sharedOf(context), std::move(clouds), volume.name, remote, StreamMachine::Clock::now());
-        auto session = std::make_shared<StreamSession>(std::move(socket), std::move(machine));
+        auto machine =
+            std::make_unique<StreamMachine>(sharedOf(context), std::move(clouds), volume.name,
+                                            connection.remote, StreamMachine::Clock::now());
+        auto session = std::make_shared<StreamSession>(
+            std::move(connection.stream), std::move(machine), std::move(connection.lease));
         context.http.sessions.add(session);
         session->start(std::move(upgrade));
     });

@@ -26,6 +26,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <boost/beast/websocket/stream.hpp>
 
+#include "server/net/client_shares.h"
 #include "server/net/http_message.h"
 #include "server/net/session_registry.h"
 #include "server/stream/stream_machine.h"
@@ -41,9 +42,14 @@ class BasicStreamSession : public StoppableSession,
                            public std::enable_shared_from_this<BasicStreamSession<NextLayer>> {
   public:
     /// Takes over the connection of an HTTP session whose request is the
-    /// upgrade to the stream that `machine` serves.
-    BasicStreamSession(NextLayer&& next, std::unique_ptr<StreamMachine> machine)
-        : machine_(std::move(machine)), ws_(std::move(next)), timer_(ws_.get_executor()) {}
+    /// upgrade to the stream that `machine` serves, with its place under
+    /// the connection limits.
+    BasicStreamSession(NextLayer&& next, std::unique_ptr<StreamMachine> machine,
+                       ClientShares::Lease lease = {})
+        : lease_(std::move(lease)),
+          machine_(std::move(machine)),
+          ws_(std::move(next)),
+          timer_(ws_.get_executor()) {}
 
     /// Answers the upgrade request and starts the exchange.
     void start(Request request);
@@ -66,6 +72,7 @@ class BasicStreamSession : public StoppableSession,
     void perform(const CloseHandshake& action);
     void perform(const Disconnect& action);
 
+    ClientShares::Lease lease_;
     std::unique_ptr<StreamMachine> machine_;
     boost::beast::websocket::stream<NextLayer> ws_;
     boost::beast::flat_buffer buffer_;

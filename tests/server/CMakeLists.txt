@@ -6,6 +6,7 @@ mcvr_add_test(test_server
     test_http_routes.cpp
     test_cloud_cache.cpp
     test_http_robustness.cpp
+    test_client_shares.cpp
     test_web_assets.cpp
     test_worker_count.cpp
     test_preprocess_command.cpp

@@ -3,6 +3,8 @@
 // loopback socket), and a raw connection for sending bytes no well-behaved
 // client would send.
 
+#include <netinet/in.h>
+
 #include <chrono>
 #include <map>
 #include <string>
@@ -39,13 +41,28 @@ inline std::string lower(std::string s) {
     return s;
 }
 
-/// One request on a fresh connection.
+/// Connects `socket` to the server on loopback from `source`: Linux routes
+/// all of 127.0.0.0/8 to the loopback interface, so a test can be many
+/// clients, each with an address of its own.
+/// The port is chosen at connect, as for an unbound socket, so that
+/// thousands of connections do not run out of ports held in TIME_WAIT.
+inline void connectFrom(net::ip::tcp::socket& socket, const std::string& source, uint16_t port) {
+    if (!socket.is_open()) socket.open(net::ip::tcp::v4());
+    if (source != "127.0.0.1") {
+        socket.set_option(
+            net::detail::socket_option::boolean<IPPROTO_IP, IP_BIND_ADDRESS_NO_PORT>(true));
+        socket.bind({net::ip::make_address(source), 0});
+    }
+    socket.connect({net::ip::make_address("127.0.0.1"), port});
+}
+
+/// One request on a fresh connection from `source`.
 inline HttpReply httpRequest(uint16_t port, const std::string& target,
-                             const HeaderList& headers = {},
-                             bhttp::verb method = bhttp::verb::get) {
+                             const HeaderList& headers = {}, bhttp::verb method = bhttp::verb::get,
+                             const std::string& source = "127.0.0.1") {
     net::io_context io;
     net::ip::tcp::socket socket(io);
-    socket.connect({net::ip::make_address("127.0.0.1"), port});
+    connectFrom(socket, source, port);
     bhttp::request<bhttp::string_body> req{method, target, 11};
     req.set(bhttp::field::host, "127.0.0.1");
     for (const auto& [k, v] : headers) req.set(k, v);
@@ -76,6 +93,10 @@ class RawConnection {
     }
     /// With a receive buffer of `receiveBytes`, set before connecting so that
     /// the window the connection agrees on follows it.
+    /// From the loopback address `source` (connectFrom).
+    RawConnection(uint16_t port, const std::string& source) : socket_(io_) {
+        connectFrom(socket_, source, port);
+    }
     RawConnection(uint16_t port, int receiveBytes) : socket_(io_) {
         socket_.open(net::ip::tcp::v4());
         socket_.set_option(net::socket_base::receive_buffer_size(receiveBytes));

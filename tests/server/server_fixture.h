@@ -68,6 +68,9 @@ inline server::HttpServerLimits testLimits() {
     l.writeTimeout = std::chrono::milliseconds(2000);
     l.shutdownTimeout = std::chrono::milliseconds(5000);
     l.maxSamples = uint64_t(8) << 20;
+    // Every test client is 127.0.0.1 and polls faster than one client's
+    // request rate; the tests of the shares set their own.
+    l.clientRequestRate = 0;
     return l;
 }
 

@@ -121,6 +121,7 @@ TEST_F(Robustness, PipelinedRequestsAreAnsweredInOrder) {
 TEST_F(Robustness, ConnectionsOverTheLimitGet503) {
     server::HttpServerLimits limits = testLimits();
     limits.maxConnections = 3;
+    limits.reserveConnections = 0;  // test_client_shares has the reserve's tests
     startServer(limits);
     std::vector<std::unique_ptr<RawConnection>> held;
     for (int i = 0; i < 3; ++i) held.push_back(std::make_unique<RawConnection>(port));

@@ -82,6 +82,9 @@ TEST_F(LoadAndFaults, AbusiveConnectionsCostNeitherMemoryNorThroughput) {
     limits.idleTimeout = 6s;
     limits.readTimeout = 4s;
     limits.writeTimeout = 4s;
+    // Every connection here is 127.0.0.1's: this test is of the timeouts,
+    // test_connection_flood of the per-client shares.
+    limits.clientConnections = 0;
     startServer(limits);
     const nlohmann::json ready = waitForCloud(
         "/api/v1/volumes/blob/cloud?samples=4M&seed=9&coding=plain&chunks=64K");  // 24 MB
