@@ -6,6 +6,7 @@
 
 #include "protocol/parameter_error.h"
 #include "protocol/view_messages.h"
+#include "server/net/metrics_text.h"
 #include "server/render/render_params.h"
 
 namespace mcvr::server {
@@ -23,6 +24,7 @@ RenderSocketSession::RenderSocketSession(TakenConnection&& connection, HttpConte
       remote_(std::move(connection.remote)),
       lease_(std::move(connection.lease)),
       ws_(std::move(connection.stream)),
+      idleTimer_(ws_.get_executor()),
       rate_(double(renders.limits().frameInterval.count())) {
     ++context_.metrics.connectionsOpen;
 }
@@ -40,6 +42,7 @@ void RenderSocketSession::start(Request request) {
         if (ec) return self->close("bad_request");
         self->accepted_ = true;
         if (self->stopAfterAccept_) return self->close("shutdown");
+        self->watchIdle();
         self->read();
     });
 }
@@ -70,13 +73,15 @@ void RenderSocketSession::onRead(beast::error_code ec) {
         startView(message);
     else
         sendError(views_,
-                  HttpError(ApiError::BadMessage, "a view is a JSON text message, not binary"));
+                  HttpError(ApiError::BadMessage, "a view is a JSON text message, not binary"),
+                  false);
     read();
 }
 
 void RenderSocketSession::startView(const std::string& message) {
     const uint64_t view = ++views_;
     viewFrames_ = 0;
+    viewRunning_ = true;
     // The view before is over: its worker stops at its next block, and its
     // frames not yet begun are never written.
     if (producer_) producer_->cancel();
@@ -133,6 +138,7 @@ void RenderSocketSession::runView(std::shared_ptr<ProgressiveProducer> producer,
 void RenderSocketSession::enqueueFrame(uint64_t view, std::shared_ptr<const RenderedImage> frame,
                                        bool last) {
     if (closed_ || view != views_) return;  // a frame of a view replaced since
+    if (last) viewRunning_ = false;
     const protocol::ViewFrame message{
         view, ++viewFrames_,    frame->samples,     frame->estimatedRms,
         last, frame->mediaType, frame->bytes.size()};
@@ -140,8 +146,9 @@ void RenderSocketSession::enqueueFrame(uint64_t view, std::shared_ptr<const Rend
              view});
 }
 
-void RenderSocketSession::sendError(uint64_t view, const HttpError& error) {
+void RenderSocketSession::sendError(uint64_t view, const HttpError& error, bool endsView) {
     if (closed_ || view != views_) return;
+    if (endsView) viewRunning_ = false;
     const protocol::ViewError message{view, error.code(), error.what(), error.retryAfter};
     enqueue({std::make_shared<const std::string>(protocol::serialize(message)), nullptr, view});
 }
@@ -186,11 +193,33 @@ void RenderSocketSession::onWrite(beast::error_code ec, size_t) {
     }
     queue_.pop_front();
     writeNext();
+    watchIdle();
+}
+
+void RenderSocketSession::watchIdle() {
+    if (closed_ || viewRunning_ || writing_ || !queue_.empty()) return;
+    idleTimer_.expires_after(idleTimeout_);
+    idleTimer_.async_wait([self = shared_from_this()](beast::error_code ec) { self->onIdle(ec); });
+}
+
+// A view asked for since cancels nothing here: the timer only fires into a
+// session that is still idle, else it is set again once the session is.
+void RenderSocketSession::onIdle(beast::error_code ec) {
+    if (ec || closed_ || viewRunning_ || writing_ || !queue_.empty()) return;
+    const std::string why = "no view asked for within " +
+                            metricNumber(double(idleTimeout_.count()) / 1000.0) +
+                            " s: connect again to ask for one";
+    closed_ = true;
+    context_.metrics.connectionClosed("timeout");
+    context_.log.event("connection", {{"remote", remote_}, {"closed", "timeout"}, {"why", why}});
+    ws_.async_close(websocket::close_reason(websocket::close_code::normal, "idle timeout: " + why),
+                    [self = shared_from_this()](beast::error_code) {});
 }
 
 void RenderSocketSession::close(const std::string& reason) {
     if (closed_) return;
     closed_ = true;
+    idleTimer_.cancel();
     if (producer_) producer_->cancel();
     producer_.reset();
     // A write in flight still reads the front's buffers (a close waits for

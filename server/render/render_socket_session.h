@@ -10,7 +10,9 @@
 // view cancels the one before at once: its worker stops at its next block
 // and its frames not yet being written are dropped. A bad view gets
 // {"type": "error", "view", "code", "message", "retryAfter"} and the
-// connection stays open.
+// connection stays open. A connection with no view in progress and nothing
+// being sent for the idle timeout is closed (close code 1000, the reason
+// says why): answering pings keeps it from no more than that.
 
 #include <chrono>
 #include <cstdint>
@@ -18,6 +20,7 @@
 #include <memory>
 #include <string>
 
+#include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/websocket/stream.hpp>
@@ -35,7 +38,8 @@ class RenderSocketSession : public StoppableSession,
                             public std::enable_shared_from_this<RenderSocketSession> {
   public:
     /// A peer that sends nothing (not even the pong to the server's ping)
-    /// for `idleTimeout` is closed.
+    /// for `idleTimeout` is closed, and so is one with no view in progress
+    /// and nothing being sent for that long.
     RenderSocketSession(TakenConnection&& connection, HttpContext& context,
                         std::chrono::milliseconds idleTimeout, RenderService& renders,
                         CatalogueVolume volume);
@@ -61,11 +65,15 @@ class RenderSocketSession : public StoppableSession,
     void startView(const std::string& message);
     void runView(std::shared_ptr<ProgressiveProducer> producer, uint64_t view);
     void enqueueFrame(uint64_t view, std::shared_ptr<const RenderedImage> frame, bool last);
-    void sendError(uint64_t view, const HttpError& error);
+    /// An error for `view`; `endsView` when no more frames of it will come.
+    void sendError(uint64_t view, const HttpError& error, bool endsView = true);
     void enqueue(Outgoing out);
     void writeNext();
     void onWrite(boost::beast::error_code ec, size_t bytes);
     void close(const std::string& reason);
+    /// Starts the idle clock when nothing is in progress or being sent.
+    void watchIdle();
+    void onIdle(boost::beast::error_code ec);
 
     HttpContext& context_;
     const std::chrono::milliseconds idleTimeout_;
@@ -75,6 +83,7 @@ class RenderSocketSession : public StoppableSession,
     ClientShares::Lease lease_;
     boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
     boost::beast::flat_buffer buffer_;
+    boost::asio::steady_timer idleTimer_;
 
     // Strand only.
     std::deque<Outgoing> queue_;
@@ -83,6 +92,7 @@ class RenderSocketSession : public StoppableSession,
     uint64_t views_ = 0;
     uint64_t viewFrames_ = 0;                        ///< frames of the current view so far
     std::shared_ptr<ProgressiveProducer> producer_;  ///< of the current view
+    bool viewRunning_ = false;  ///< its last frame or its error is still to come
     RateControl rate_;
     uint64_t sent_ = 0;  ///< frames written, for the rate control
     bool closed_ = false;

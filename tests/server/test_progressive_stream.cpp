@@ -4,6 +4,8 @@
 // offline render of that prefix bit for bit, the network threads stay free
 // while a stream renders, and a client that goes away frees its worker.
 
+#include <functional>
+#include <optional>
 #include <regex>
 
 #include <boost/beast/core/buffers_to_string.hpp>
@@ -14,6 +16,8 @@
 
 namespace mcvr::test {
 namespace {
+
+using namespace std::chrono_literals;
 
 struct Part {
     std::map<std::string, std::string> headers;  ///< lower-case names
@@ -254,10 +258,66 @@ class RenderSocket {
         return {j, boost::beast::buffers_to_string(image.data())};
     }
 
+    /// Reads, answering the server's pings, until the server closes the
+    /// connection: its close reason, or nullopt if it is still open after
+    /// `limit`.
+    std::optional<std::string> closeReasonWithin(std::chrono::milliseconds limit) {
+        std::optional<std::string> reason;
+        boost::beast::flat_buffer b;
+        std::function<void(boost::beast::error_code, size_t)> onRead =
+            [&](boost::beast::error_code ec, size_t) {
+                if (ec == boost::beast::websocket::error::closed)
+                    reason = std::string(ws_.reason().reason.c_str());
+                else if (ec)
+                    reason = "error: " + ec.message();
+                else
+                    ws_.async_read(b, onRead);
+            };
+        ws_.async_read(b, onRead);
+        io_.restart();
+        io_.run_for(limit);
+        const bool open = !reason;
+        if (open) {
+            ws_.next_layer().cancel();
+            io_.restart();
+            io_.run();
+        }
+        return open ? std::nullopt : reason;
+    }
+
   private:
     net::io_context io_;
     boost::beast::websocket::stream<net::ip::tcp::socket> ws_;
 };
+
+TEST_F(Progressive, AWebSocketWithNoViewRunningIsClosedAfterTheIdleTimeout) {
+    server::HttpServerLimits limits = testLimits();
+    limits.streamIdleTimeout = 1500ms;
+    startServer(limits);
+    ASSERT_EQ(render("width=8&height=8&samples=1000").status, 200);
+    // One that never asks for a view; its reads answer the server's pings.
+    RenderSocket idle(port, "blob");
+    const auto opened = std::chrono::steady_clock::now();
+    const auto reason = idle.closeReasonWithin(10s);
+    ASSERT_TRUE(reason) << "an idle render WebSocket stayed open";
+    EXPECT_NE(reason->find("idle timeout: no view asked for within 1.5 s"), std::string::npos)
+        << *reason;
+    EXPECT_GE(std::chrono::steady_clock::now() - opened, 1400ms);
+    EXPECT_TRUE(logHas("\"closed\":\"timeout\""));
+
+    // One whose view ends: the clock starts at its last frame, not at the upgrade.
+    RenderSocket viewer(port, "blob");
+    std::this_thread::sleep_for(1000ms);
+    viewer.send({{"width", 16}, {"height", 16}, {"samples", 4000}});
+    for (;;) {
+        auto [j, image] = viewer.next();
+        ASSERT_EQ(j["type"], "frame") << j.dump();
+        if (j["last"].get<bool>()) break;
+    }
+    const auto lastFrame = std::chrono::steady_clock::now();
+    ASSERT_TRUE(viewer.closeReasonWithin(10s));
+    EXPECT_GE(std::chrono::steady_clock::now() - lastFrame, 1400ms);
+}
 
 TEST_F(Progressive, WebSocketFramesRefineAndANewViewCancelsTheOld) {
     renderLimits.frameInterval = std::chrono::milliseconds(1);
