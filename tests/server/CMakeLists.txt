@@ -29,9 +29,11 @@ if(TARGET mcvr_throttle)
     LIBS mcvr_app mcvr_throttle)
 endif()
 
-# 200 abusive connections beside a normal client (measures throughput: alone).
+# 200 abusive connections beside a normal client (measures throughput: alone),
+# and a flood of half-sent requests and idle WebSockets from a few addresses
+# beside a normal client (prints its latencies).
 mcvr_add_test(test_load_faults
-  SOURCES test_load_faults.cpp
+  SOURCES test_load_faults.cpp test_connection_flood.cpp
   LABELS server load
   LIBS mcvr_app
   SERIAL)
