@@ -15,10 +15,12 @@ services:
       dockerfile: docker/Dockerfile
     image: mcvr
     # Every client reaches a replica through nginx, with nginx's address:
-    # the per-client shares are nginx's to keep, not the replicas'.
+    # the per-client shares are nginx's to keep, not the replicas'. nginx
+    # asks for its upstream by the name "mcvr" (nginx.conf).
     command: ["serve", "--data", "/usr/share/mcvr/data", "--cache", "/var/cache/mcvr",
               "--bind", "0.0.0.0", "--port", "8080",
-              "--client-connections", "0", "--client-rate", "0"]
+              "--client-connections", "0", "--client-rate", "0",
+              "--allow-host", "mcvr"]
     volumes:
       - clouds:/var/cache/mcvr
     expose:

@@ -22,11 +22,13 @@ enum class ApiError {
     BadMessage,           ///< 400 "bad_message": a render WebSocket message that is not valid
     Unauthorized,         ///< 401 "unauthorized": a guarded volume without a token
     Forbidden,            ///< 403 "forbidden": a token that does not open the volume
+    ForbiddenOrigin,      ///< 403 "forbidden_origin": a WebSocket upgrade from another site's page
     NotFound,             ///< 404 "not_found": no such route, volume or cloud
     MethodNotAllowed,     ///< 405 "method_not_allowed": only GET and HEAD
     NotAcceptable,        ///< 406 "not_acceptable": an Accept header no format meets
     BodyTooLarge,         ///< 413 "body_too_large"
     RangeNotSatisfiable,  ///< 416 "range_not_satisfiable": no byte of the range exists
+    MisdirectedRequest,   ///< 421 "misdirected_request": a Host that names no name of this server
     UpgradeRequired,      ///< 426 "upgrade_required": a WebSocket route without the upgrade
     TooManyRequests,      ///< 429 "too_many_requests": the client's request rate share
     HeaderTooLarge,       ///< 431 "header_too_large"

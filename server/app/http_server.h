@@ -58,6 +58,7 @@ class HttpServer {
     SessionRegistry sessions_;
     VolumeTokens tokens_;
     VolumeAccess access_;
+    HostPolicy hosts_;
     ClientShares shares_;  ///< before io_: the sessions it destroys hold leases of it
     HttpContext http_;
     StreamContext streams_;

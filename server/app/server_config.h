@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <string>
+#include <vector>
 
 #include "server/net/http_limits.h"
 #include "server/render/render_limits.h"
@@ -27,9 +28,14 @@ struct ServerConfig {
     std::filesystem::path cacheDir;  ///< clouds/, locks/, volume-hashes.json
     std::filesystem::path webDir;    ///< the web viewer's files; empty serves no viewer
     std::string bind = "127.0.0.1";
-    uint16_t port = 8080;  ///< 0 picks a free port (tests)
-    int ioThreads = 2;     ///< threads running the network side
-    int buildThreads = 1;  ///< cloud jobs run at once (each uses every core)
+    /// The URL clients reach the server by ("https://name[/path]"): a name
+    /// requests may use, and the start of the ids IIIF gives; empty for none.
+    std::string publicUrl;
+    std::vector<std::string> allowHosts;    ///< more names requests may use (--allow-host)
+    std::vector<std::string> allowOrigins;  ///< other sites whose pages may open WebSockets
+    uint16_t port = 8080;                   ///< 0 picks a free port (tests)
+    int ioThreads = 2;                      ///< threads running the network side
+    int buildThreads = 1;                   ///< cloud jobs run at once (each uses every core)
     HttpServerLimits limits;
     RenderLimits render;  ///< the image endpoints
 };

@@ -31,6 +31,12 @@ void addServeOptions(ArgParser& args) {
         {"bind", "ADDR", "address to listen on; 0.0.0.0 or :: to serve other machines",
          "127.0.0.1"},
         {"port", "N", "TCP port (0 picks a free one)", "8080"},
+        {"public-url", "URL",
+         "the URL clients reach the server by (http[s]://name[/path]): a name requests may use, "
+         "and the start of IIIF ids"},
+        {"allow-host", "NAME", "another name requests may call the server by (repeatable)"},
+        {"allow-origin", "ORIGIN",
+         "a site (http[s]://host[:port]) whose pages may open the WebSockets (repeatable)"},
         {"threads", "N", "network threads", "2"},
         {"build-threads", "N", "cloud jobs run at once (each uses every core)", "1"},
         {"max-connections", "N", "open connections; more are answered 503", "256"},
@@ -64,6 +70,9 @@ server::ServerConfig serveConfig(const ArgParser& args) {
     c.dataDir = args.get("data");
     c.cacheDir = args.get("cache");
     c.bind = args.get("bind");
+    if (auto url = args.find("public-url")) c.publicUrl = *url;
+    c.allowHosts = args.all("allow-host");
+    c.allowOrigins = args.all("allow-origin");
     c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
     c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
     c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));

@@ -6,6 +6,7 @@ add_library(mcvr_net STATIC
   byte_range.cpp
   client_shares.cpp
   file_range_body.cpp
+  host_policy.cpp
   http_message.cpp
   http_metrics.cpp
   http_session.cpp

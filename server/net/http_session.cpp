@@ -9,6 +9,7 @@
 #include <boost/beast/http/error.hpp>
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/write.hpp>
+#include <boost/beast/websocket/rfc6455.hpp>
 
 #include "server/net/json_error.h"
 #include "server/net/metrics_text.h"
@@ -165,6 +166,14 @@ void HttpSession::onRead(beast::error_code ec) {
 
 std::optional<Response> HttpSession::refusal(const Request& request, const Router::Match& match,
                                              Clock::time_point now) {
+    try {
+        const auto host = request[beast_http::field::host];
+        context_.hosts.checkHost(host);
+        if (boost::beast::websocket::is_upgrade(request))
+            context_.hosts.checkOrigin(request[beast_http::field::origin], host);
+    } catch (const HttpError& e) {
+        return errorResponse(e, request.version(), request.keep_alive());
+    }
     if (match.shares == ShareRule::Exempt) return std::nullopt;
     if (reserved())
         return errorResponse(ApiError::TooManyConnections,

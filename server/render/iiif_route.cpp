@@ -17,11 +17,10 @@ Message& crossOrigin(Message& m) {
     return m;
 }
 
-std::string serviceId(const RouteRequest& r) {
-    const auto host = r.request.find(beast_http::field::host);
-    const std::string authority =
-        host == r.request.end() ? std::string("localhost") : std::string(host->value());
-    return "http://" + authority + kPrefix + r.params[0];
+// The session has checked the Host (HostPolicy): it is a name or an
+// address of this server and needs no escaping.
+std::string serviceId(const HostPolicy& hosts, const RouteRequest& r) {
+    return hosts.baseUrl(r.request[beast_http::field::host]) + kPrefix + r.params[0];
 }
 
 // The identifier's volume, if the caller may see it (VolumeAccess throws otherwise).
@@ -33,12 +32,13 @@ CatalogueVolume identified(const VolumeAccess& access, const RouteRequest& r,
     return access.open(id->volume, r.request);
 }
 
-Response info(const VolumeAccess& access, RenderService& renders, const RouteRequest& r) {
+Response info(const VolumeAccess& access, RenderService& renders, const HostPolicy& hosts,
+              const RouteRequest& r) {
     protocol::IiifIdentifier id;
     identified(access, r, &id);
-    StringResponse res = jsonResponse(beast_http::status::ok,
-                                      protocol::iiifInfo(serviceId(r), imageCaps(renders.limits())),
-                                      r.request.version());
+    StringResponse res = jsonResponse(
+        beast_http::status::ok,
+        protocol::iiifInfo(serviceId(hosts, r), imageCaps(renders.limits())), r.request.version());
     res.set(beast_http::field::content_type,
             "application/ld+json;profile=\"http://iiif.io/api/image/3/context.json\"");
     res.set(beast_http::field::cache_control, "public, max-age=3600");
@@ -68,20 +68,23 @@ std::variant<Response, Deferred> image(const VolumeAccess& access, RenderService
     });
 }
 
-Response base(const VolumeAccess& access, const RouteRequest& r) {
+Response base(const VolumeAccess& access, const HostPolicy& hosts, const RouteRequest& r) {
     protocol::IiifIdentifier id;
     identified(access, r, &id);
     EmptyResponse res{beast_http::status::see_other, r.request.version()};
-    res.set(beast_http::field::location, serviceId(r) + "/info.json");
+    res.set(beast_http::field::location, serviceId(hosts, r) + "/info.json");
     return crossOrigin(res);
 }
 
 }  // namespace
 
-void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& renders) {
-    router.get("/iiif/3/{id}", [&access](const RouteRequest& r) { return base(access, r); });
-    router.get("/iiif/3/{id}/info.json",
-               [&access, &renders](const RouteRequest& r) { return info(access, renders, r); });
+void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& renders,
+                   const HostPolicy& hosts) {
+    router.get("/iiif/3/{id}",
+               [&access, &hosts](const RouteRequest& r) { return base(access, hosts, r); });
+    router.get("/iiif/3/{id}/info.json", [&access, &renders, &hosts](const RouteRequest& r) {
+        return info(access, renders, hosts, r);
+    });
     router.getDeferred(
         "/iiif/3/{id}/{region}/{size}/{rotation}/{file}",
         [&access, &renders](const RouteRequest& r) { return image(access, renders, r); });

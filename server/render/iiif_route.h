@@ -7,11 +7,13 @@
 // cache, queue, deadline and tokens alike.
 
 #include "server/catalogue/volume_access.h"
+#include "server/net/host_policy.h"
 #include "server/net/router.h"
 #include "server/render/render_service.h"
 
 namespace mcvr::server {
 
-void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& renders);
+void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& renders,
+                   const HostPolicy& hosts);
 
 }  // namespace mcvr::server

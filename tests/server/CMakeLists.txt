@@ -7,6 +7,7 @@ mcvr_add_test(test_server
     test_cloud_cache.cpp
     test_http_robustness.cpp
     test_client_shares.cpp
+    test_host_policy.cpp
     test_web_assets.cpp
     test_worker_count.cpp
     test_preprocess_command.cpp

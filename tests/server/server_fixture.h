@@ -94,6 +94,7 @@ class ServerFixture : public ::testing::Test {
         config.limits = limits;
         config.render = renderLimits;
         config.webDir = webDir;
+        config.publicUrl = publicUrl;
         config.ioThreads = ioThreads;
         log = std::make_unique<server::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
@@ -152,6 +153,7 @@ class ServerFixture : public ::testing::Test {
 
     server::RenderLimits renderLimits;  ///< for the image endpoints
     std::filesystem::path webDir;       ///< the viewer's files; empty serves none
+    std::string publicUrl;              ///< --public-url
     int ioThreads = 2;
     TempDir data, cache;
     std::filesystem::path dataDir, cacheDir;

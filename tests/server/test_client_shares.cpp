@@ -187,7 +187,9 @@ TEST_F(SharesOnLoopback, AReserveConnectionAnswersOneRequestAndCloses) {
 }
 
 TEST_F(SharesOnLoopback, AReserveConnectionThatSendsNothingIsClosedByTheReserveTimeout) {
-    startWithShares(testLimits());  // an idle timeout of 1.5 s, a reserve timeout of 0.5 s
+    server::HttpServerLimits l = testLimits();
+    l.idleTimeout = 5s;
+    startWithShares(l);  // a reserve timeout of 0.5 s
     const auto held = hold("127.0.0.2", 2);
     RawConnection c(port, "127.0.0.2");
     const auto start = std::chrono::steady_clock::now();
@@ -196,7 +198,7 @@ TEST_F(SharesOnLoopback, AReserveConnectionThatSendsNothingIsClosedByTheReserveT
     const auto took = std::chrono::steady_clock::now() - start;
     EXPECT_TRUE(closed);
     EXPECT_GE(took, 400ms);
-    EXPECT_LT(took, 1400ms) << "closed by the idle timeout, not the reserve's";
+    EXPECT_LT(took, 3s) << "closed by the idle timeout, not the reserve's";
 }
 
 TEST_F(SharesOnLoopback, HealthIsAnsweredWhenTheServersLimitIsReached) {

@@ -31,7 +31,7 @@ TEST_F(Robustness, GarbageBytesGet400AndTheServerCarriesOn) {
     for (const std::string& garbage :
          {std::string("\x16\x03\x01\x02\x00\x01\x00\x01\xfc\x03\x03", 11) + "\r\n\r\n",
           std::string("NOT A REQUEST AT ALL\r\n\r\n"),
-          std::string("GET /healthz HTTP/1.1\r\nHost: x\r\nContent-Length: -5\r\n\r\n"),
+          std::string("GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: -5\r\n\r\n"),
           std::string("GET /healthz HTTP/1.1\r\nBad Header Line\r\n\r\n")}) {
         RawConnection c(port);
         c.send(garbage);
@@ -49,14 +49,14 @@ TEST_F(Robustness, OversizedHeaderGets431AndOversizedBody413) {
     startServer();
     {
         RawConnection c(port);
-        c.send("GET /healthz HTTP/1.1\r\nHost: x\r\nX-Big: " + std::string(20000, 'a') +
+        c.send("GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nX-Big: " + std::string(20000, 'a') +
                "\r\n\r\n");
         const std::string reply = c.readUntilClosed(3s);
         EXPECT_EQ(statusLineCode(reply), 431) << reply.substr(0, 200);
     }
     {
         RawConnection c(port);
-        c.send("POST /healthz HTTP/1.1\r\nHost: x\r\nContent-Length: 10000000\r\n\r\n");
+        c.send("POST /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: 10000000\r\n\r\n");
         const std::string reply = c.readUntilClosed(3s);
         EXPECT_EQ(statusLineCode(reply), 413) << reply;
         EXPECT_NE(reply.find("\"body_too_large\""), std::string::npos);
@@ -70,7 +70,7 @@ TEST_F(Robustness, SlowlorisPartialRequestIsClosedByTheReadTimeout) {
     startServer();
     RawConnection slow(port);
     const auto start = std::chrono::steady_clock::now();
-    slow.send("GET /healthz HTTP/1.1\r\nHost: x\r\n");
+    slow.send("GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n");
     // Trickle a header byte now and then, never finishing the request.
     bool closed = false;
     for (int i = 0; i < 20 && !closed; ++i) {
@@ -90,7 +90,7 @@ TEST_F(Robustness, SlowlorisPartialRequestIsClosedByTheReadTimeout) {
 TEST_F(Robustness, IdleConnectionIsClosedByTheIdleTimeout) {
     startServer();
     RawConnection idle(port);
-    idle.send("GET /healthz HTTP/1.1\r\nHost: x\r\n\r\n");  // one request, then silence
+    idle.send("GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");  // one request, then silence
     bool closed = false;
     const auto start = std::chrono::steady_clock::now();
     const std::string reply = idle.readUntilClosed(4s, &closed);
@@ -107,9 +107,10 @@ TEST_F(Robustness, PipelinedRequestsAreAnsweredInOrder) {
     startServer();
     RawConnection c(port);
     c.send(
-        "GET /healthz HTTP/1.1\r\nHost: x\r\n\r\nGET /api/v1/volumes/cube HTTP/1.1\r\nHost: "
-        "x\r\n\r\n"
-        "GET /nothing HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n");
+        "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\nGET /api/v1/volumes/cube "
+        "HTTP/1.1\r\nHost: "
+        "127.0.0.1\r\n\r\n"
+        "GET /nothing HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     const std::string reply = c.readUntilClosed(3s);
     const size_t a = reply.find("HTTP/1.1 200"), b = reply.find("\"cube\""),
                  d = reply.find("HTTP/1.1 404");
@@ -151,7 +152,7 @@ TEST_F(Robustness, ShutdownFinishesTheDownloadInFlight) {
     RawConnection reader(port);
     int small = 16384;
     setsockopt(reader.socket().native_handle(), SOL_SOCKET, SO_RCVBUF, &small, sizeof small);
-    reader.send("GET " + ready["url"].get<std::string>() + " HTTP/1.1\r\nHost: x\r\n\r\n");
+    reader.send("GET " + ready["url"].get<std::string>() + " HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n");
     std::this_thread::sleep_for(100ms);
     std::thread stopper([&] { server->stop(); });
     // New connections are refused at once while the download goes on.
