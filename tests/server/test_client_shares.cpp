@@ -150,10 +150,14 @@ class SharesOnLoopback : public ServerFixture {
     }
     /// `n` connections from `source`, each accepted by the server.
     std::vector<std::unique_ptr<RawConnection>> hold(const std::string& source, int n) {
+        const auto& open = server->metrics().http.connectionsOpen;
+        const int64_t before = open.load();
         std::vector<std::unique_ptr<RawConnection>> held;
         for (int i = 0; i < n; ++i) held.push_back(std::make_unique<RawConnection>(port, source));
-        // The kernel hands connections to accept() in the order they came.
-        std::this_thread::sleep_for(100ms);
+        const auto deadline = std::chrono::steady_clock::now() + 10s;
+        while (open.load() < before + n && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(5ms);
+        EXPECT_GE(open.load(), before + n) << "the server did not accept them";
         return held;
     }
 };
