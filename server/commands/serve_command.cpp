@@ -31,9 +31,25 @@ void addServeOptions(ArgParser& args) {
         {"bind", "ADDR", "address to listen on; 0.0.0.0 or :: to serve other machines",
          "127.0.0.1"},
         {"port", "N", "TCP port (0 picks a free one)", "8080"},
+        {"public-url", "URL",
+         "the URL clients reach the server by (http[s]://name[/path]): a name requests may use, "
+         "and the start of IIIF ids"},
+        {"allow-host", "NAME", "another name requests may call the server by (repeatable)"},
+        {"allow-origin", "ORIGIN",
+         "a site (http[s]://host[:port]) whose pages may open the WebSockets (repeatable)"},
         {"threads", "N", "network threads", "2"},
         {"build-threads", "N", "cloud jobs run at once (each uses every core)", "1"},
         {"max-connections", "N", "open connections; more are answered 503", "256"},
+        {"client-connections", "N",
+         "open connections of one client address (0: no share; behind a proxy, let it share)",
+         "32"},
+        {"client-rate", "R", "requests a second of one client address, on average (0: no share)",
+         "50"},
+        {"client-burst", "N", "requests one client address may make at once beyond its rate",
+         "100"},
+        {"reserve-connections", "N",
+         "connections beyond the limit and the shares that may ask only /healthz and /metrics",
+         "16"},
         {"idle-timeout", "SEC", "keep-alive wait for the next request", "30"},
         {"read-timeout", "SEC", "time for a whole request once it has begun", "10"},
         {"write-timeout", "SEC", "time a response write may make no progress", "30"},
@@ -54,12 +70,25 @@ server::ServerConfig serveConfig(const ArgParser& args) {
     c.dataDir = args.get("data");
     c.cacheDir = args.get("cache");
     c.bind = args.get("bind");
+    if (auto url = args.find("public-url")) c.publicUrl = *url;
+    c.allowHosts = args.all("allow-host");
+    c.allowOrigins = args.all("allow-origin");
     c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
     c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
     c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));
     server::HttpServerLimits& l = c.limits;
     l.maxConnections =
         int(parseInteger(args.get("max-connections"), "--max-connections", 1, 1 << 20));
+    l.clientConnections =
+        int(parseInteger(args.get("client-connections"), "--client-connections", 0, 1 << 20));
+    l.clientRequestRate = parseNumber(args.get("client-rate"), "--client-rate");
+    if (!(l.clientRequestRate >= 0.0) || l.clientRequestRate > 1e6)
+        throw ArgumentError("--client-rate " + args.get("client-rate") +
+                            ": expected requests a second in [0, 1e6], 0 for no share");
+    l.clientRequestBurst =
+        double(parseInteger(args.get("client-burst"), "--client-burst", 1, 1 << 20));
+    l.reserveConnections =
+        int(parseInteger(args.get("reserve-connections"), "--reserve-connections", 0, 1 << 16));
     l.idleTimeout = secondsOption(args, "idle-timeout");
     l.readTimeout = secondsOption(args, "read-timeout");
     l.writeTimeout = secondsOption(args, "write-timeout");

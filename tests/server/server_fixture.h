@@ -69,6 +69,9 @@ inline server::HttpServerLimits testLimits() {
     l.writeTimeout = std::chrono::milliseconds(2000);
     l.shutdownTimeout = std::chrono::milliseconds(5000);
     l.maxSamples = uint64_t(8) << 20;
+    // Every test client is 127.0.0.1 and polls faster than one client's
+    // request rate; the tests of the shares set their own.
+    l.clientRequestRate = 0;
     return l;
 }
 
@@ -92,6 +95,7 @@ class ServerFixture : public ::testing::Test {
         config.limits = limits;
         config.render = renderLimits;
         config.webDir = webDir;
+        config.publicUrl = publicUrl;
         config.ioThreads = ioThreads;
         log = std::make_unique<server::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
@@ -165,6 +169,7 @@ class ServerFixture : public ::testing::Test {
 
     server::RenderLimits renderLimits;  ///< for the image endpoints
     std::filesystem::path webDir;       ///< the viewer's files; empty serves none
+    std::string publicUrl;              ///< --public-url
     int ioThreads = 2;
     TempDir data, cache, settings;
     std::filesystem::path dataDir, cacheDir;
