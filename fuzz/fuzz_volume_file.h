@@ -55,7 +55,7 @@ inline void readVolumeFile(const uint8_t* data, size_t size, const std::string& 
         std::ifstream in(file, std::ios::binary);
         const DataLayout layout = parse(in, file);
         if (!samplesAreAttached(layout, file)) return;
-        StreamVolume volume(layout, true);
+        StreamVolume volume(layout, NegativeSamples::Clamp);
         (void)scanVolume(volume);
         (void)hashVolume(volume);
     } catch (const Error&) {

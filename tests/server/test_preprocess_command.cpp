@@ -148,68 +148,69 @@ TEST_F(PreprocessCommand, RefusesWhatADensityMappingCannotDo) {
     refused("--window bone --density hu", "give one of");
     refused("--window 3000,4000", "maps every sample to 0");
     refused("--mu-water 0.02", "parameters of --density hu");
+}
 
-    TEST_F(PreprocessCommand, WritesAResidualCloudThatInfoAndRenderRead) {
-        const fs::path cloud = preprocess("r.mcpc", "--residual 4");
-        EXPECT_NE(output_.find("residual     K = 4 (block means), D/F = 0.24"), std::string::npos)
-            << output_;
-        CloudReader reader(cloud);
-        EXPECT_EQ(reader.header().formatVersion, 3);
-        EXPECT_EQ(reader.header().residual->factor, 4);
-        ASSERT_TRUE(reader.coarse().has_value());
-        EXPECT_EQ(reader.coarse()->dims, (std::array<int64_t, 3>{65, 65, 33}));
+TEST_F(PreprocessCommand, WritesAResidualCloudThatInfoAndRenderRead) {
+    const fs::path cloud = preprocess("r.mcpc", "--residual 4");
+    EXPECT_NE(output_.find("residual     K = 4 (block means), D/F = 0.24"), std::string::npos)
+        << output_;
+    CloudReader reader(cloud);
+    EXPECT_EQ(reader.header().formatVersion, 3);
+    EXPECT_EQ(reader.header().residual->factor, 4);
+    ASSERT_TRUE(reader.coarse().has_value());
+    EXPECT_EQ(reader.coarse()->dims, (std::array<int64_t, 3>{65, 65, 33}));
 
-        const test::ProgramRun info =
-            test::runProgram(MCVR_SERVER_EXE, "info '" + cloud.string() + "'");
-        EXPECT_EQ(info.exitCode, 0) << info.output;
-        EXPECT_NE(info.output.find("coarse grid  65x65x33 knots, section "), std::string::npos)
-            << info.output;
-        const test::ProgramRun render = test::runProgram(
-            MCVR_SERVER_EXE, "render '" + cloud.string() + "' --size 32x32 --samples auto -o '" +
-                                 (dir_ / "r.png").string() + "'");
-        EXPECT_EQ(render.exitCode, 0) << render.output;
-        EXPECT_TRUE(fs::exists(dir_ / "r.png"));
-        const test::ProgramRun shaded =
-            test::runProgram(MCVR_SERVER_EXE, "render '" + cloud.string() + "' --mode shaded -o '" +
-                                                  (dir_ / "s.png").string() + "'");
-        EXPECT_NE(shaded.exitCode, 0);
-        EXPECT_NE(shaded.output.find("X-ray images only"), std::string::npos) << shaded.output;
+    const test::ProgramRun info =
+        test::runProgram(MCVR_SERVER_EXE, "info '" + cloud.string() + "'");
+    EXPECT_EQ(info.exitCode, 0) << info.output;
+    EXPECT_NE(info.output.find("coarse grid  65x65x33 knots, section "), std::string::npos)
+        << info.output;
+    const test::ProgramRun render = test::runProgram(
+        MCVR_SERVER_EXE, "render '" + cloud.string() + "' --size 32x32 --samples auto -o '" +
+                             (dir_ / "r.png").string() + "'");
+    EXPECT_EQ(render.exitCode, 0) << render.output;
+    EXPECT_TRUE(fs::exists(dir_ / "r.png"));
+    const test::ProgramRun shaded =
+        test::runProgram(MCVR_SERVER_EXE, "render '" + cloud.string() + "' --mode shaded -o '" +
+                                              (dir_ / "s.png").string() + "'");
+    EXPECT_NE(shaded.exitCode, 0);
+    EXPECT_NE(shaded.output.find("X-ray images only"), std::string::npos) << shaded.output;
+}
+
+TEST_F(PreprocessCommand, RefusesResidualCloudsItCannotDraw) {
+    for (const std::string option :
+         {"--residual 3", "--residual 2 --normals", "--residual 2 --kernel box"}) {
+        const test::ProgramRun run = test::runProgram(
+            MCVR_SERVER_EXE, "preprocess " MCVR_SOURCE_DIR "/data/engine.nhdr -o '" +
+                                 (dir_ / "x.mcpc").string() + "' " + option);
+        EXPECT_EQ(run.exitCode, 2) << option << ": " << run.output;
+        EXPECT_FALSE(fs::exists(dir_ / "x.mcpc")) << option;
     }
+}
 
-    TEST_F(PreprocessCommand, RefusesResidualCloudsItCannotDraw) {
-        for (const std::string option :
-             {"--residual 3", "--residual 2 --normals", "--residual 2 --kernel box"}) {
-            const test::ProgramRun run = test::runProgram(
-                MCVR_SERVER_EXE, "preprocess " MCVR_SOURCE_DIR "/data/engine.nhdr -o '" +
-                                     (dir_ / "x.mcpc").string() + "' " + option);
-            EXPECT_EQ(run.exitCode, 2) << option << ": " << run.output;
-            EXPECT_FALSE(fs::exists(dir_ / "x.mcpc")) << option;
-        }
-    }
+// Whether a file of `dir` is a temporary one (OUT.tmp-XXXX).
+bool holdsTemporary(const fs::path& dir) {
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().filename().string().find(".tmp-") != std::string::npos) return true;
+    return false;
+}
 
-    // Whether a file of `dir` is a temporary one (OUT.tmp-XXXX).
-    bool holdsTemporary(const fs::path& dir) {
-        for (const auto& e : fs::directory_iterator(dir))
-            if (e.path().filename().string().find(".tmp-") != std::string::npos) return true;
-        return false;
+TEST(PreprocessInterrupted, LeavesNoTemporaryFileBehind) {
+    for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
+        test::TempDir dir;
+        const test::Child child = test::startChild(
+            MCVR_SERVER_EXE, {"preprocess", MCVR_SOURCE_DIR "/data/engine.nhdr", "--samples", "32M",
+                              "-o", (dir / "out.mcpc").string()});
+        const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
+        while (!holdsTemporary(dir.path()) && std::chrono::steady_clock::now() < deadline)
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        ASSERT_TRUE(holdsTemporary(dir.path())) << "no temporary file appeared";
+        ::kill(child.pid, signal);
+        EXPECT_EQ(test::waitExit(child.pid, std::chrono::seconds(30)), -1) << signal;
+        std::fclose(child.err);
+        EXPECT_TRUE(fs::is_empty(dir.path())) << "signal " << signal;
     }
-
-    TEST(PreprocessInterrupted, LeavesNoTemporaryFileBehind) {
-        for (const int signal : {SIGINT, SIGTERM, SIGHUP}) {
-            test::TempDir dir;
-            const test::Child child = test::startChild(
-                MCVR_SERVER_EXE, {"preprocess", MCVR_SOURCE_DIR "/data/engine.nhdr", "--samples",
-                                  "32M", "-o", (dir / "out.mcpc").string()});
-            const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(120);
-            while (!holdsTemporary(dir.path()) && std::chrono::steady_clock::now() < deadline)
-                std::this_thread::sleep_for(std::chrono::milliseconds(5));
-            ASSERT_TRUE(holdsTemporary(dir.path())) << "no temporary file appeared";
-            ::kill(child.pid, signal);
-            EXPECT_EQ(test::waitExit(child.pid, std::chrono::seconds(30)), -1) << signal;
-            std::fclose(child.err);
-            EXPECT_TRUE(fs::is_empty(dir.path())) << "signal " << signal;
-        }
-    }
+}
 
 }  // namespace
 }  // namespace mcvr
