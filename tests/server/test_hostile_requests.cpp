@@ -32,7 +32,7 @@ std::string exchange(uint16_t port, const std::string& request, bool* closed) {
     return c.readUntilClosed(3s, closed);
 }
 
-const std::string kSmuggled = "GET /api/v1/volumes HTTP/1.1\r\nHost: x\r\n\r\n";
+const std::string kSmuggled = "GET /api/v1/volumes HTTP/1.1\r\nHost: 127.0.0.1\r\n\r\n";
 
 using HostileRequests = ServerFixture;
 
@@ -40,7 +40,7 @@ TEST_F(HostileRequests, AnUnknownTransferCodingIs501AndWhatFollowsIsNotARequest)
     startServer();
     bool closed = false;
     const std::string reply = exchange(
-        port, "GET /healthz HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: gzip\r\n\r\n" + kSmuggled,
+        port, "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: gzip\r\n\r\n" + kSmuggled,
         &closed);
     EXPECT_TRUE(closed);
     EXPECT_EQ(statusLineCode(reply), 501) << reply;
@@ -57,7 +57,7 @@ TEST_F(HostileRequests, ChunkedTwiceIs400AndWhatFollowsIsNotARequest) {
           std::string("Transfer-Encoding: chunked\r\nTransfer-Encoding: chunked\r\n")}) {
         bool closed = false;
         const std::string reply = exchange(
-            port, "GET /healthz HTTP/1.1\r\nHost: x\r\n" + fields + "\r\n0\r\n\r\n" + kSmuggled,
+            port, "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\n" + fields + "\r\n0\r\n\r\n" + kSmuggled,
             &closed);
         EXPECT_TRUE(closed);
         EXPECT_EQ(statusLineCode(reply), 400) << fields << reply;
@@ -73,7 +73,7 @@ TEST_F(HostileRequests, ChunkedAloneIsStillRead) {
     bool closed = false;
     const std::string reply =
         exchange(port,
-                 "GET /healthz HTTP/1.1\r\nHost: x\r\nTransfer-Encoding: Chunked\r\n"
+                 "GET /healthz HTTP/1.1\r\nHost: 127.0.0.1\r\nTransfer-Encoding: Chunked\r\n"
                  "Connection: close\r\n\r\n0\r\n\r\n",
                  &closed);
     EXPECT_EQ(statusLineCode(reply), 200) << reply;
@@ -81,7 +81,7 @@ TEST_F(HostileRequests, ChunkedAloneIsStillRead) {
 
 std::string upgrade(const std::string& target, const std::string& keyField) {
     return "GET " + target +
-           " HTTP/1.1\r\nHost: x\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n"
+           " HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: Upgrade\r\nUpgrade: websocket\r\n"
            "Sec-WebSocket-Version: 13\r\n" +
            keyField + "\r\n";
 }
