@@ -74,19 +74,23 @@ void printMapping(const VolumeInfo& v) {
 }
 
 // K, D/F and the coarse grid's section, and what one gray level at 512^2
-// takes (Eq. 17, and its residual analogue Eq. 17 (D/F)^2).
-void printResidual(const CloudHeader& h, const CoarseGrid& coarse) {
+// takes (Eq. 17, and its residual analogue Eq. 17 (D/F)^2) in samples and in
+// bytes, at the bytes a sample this cloud's chunks take.
+void printResidual(const CloudHeader& h, const CoarseGrid& coarse, double bytesPerSample) {
     const ResidualFields& r = *h.residual;
     const double share = r.residualMass() / r.densityMass;
+    const size_t section = encodeCoarseSection(h, coarse).size();
     std::printf("residual     K = %d (%s means), D/F = %.3f (D+ %.4g, D- %.4g, F %.4g)\n", r.factor,
                 r.fit.c_str(), share, r.positiveMass, r.negativeMass, r.densityMass);
     std::printf("coarse grid  %lldx%lldx%lld knots, section %zu bytes\n", (long long)coarse.dims[0],
-                (long long)coarse.dims[1], (long long)coarse.dims[2],
-                encodeCoarseSection(h, coarse).size());
+                (long long)coarse.dims[1], (long long)coarse.dims[2], section);
     const uint64_t plain = samplesForOneGrayLevel({512, 512});
-    std::printf("one gray     at 512^2 needs %s residual samples (a plain cloud %s)\n",
-                formatCount(uint64_t(std::ceil(double(plain) * share * share))).c_str(),
-                formatCount(plain).c_str());
+    const uint64_t residual = uint64_t(std::ceil(double(plain) * share * share));
+    std::printf(
+        "one gray     at 512^2 needs %s residual samples, %.1f MB with the coarse grid "
+        "(a plain cloud %s samples, %.1f MB)\n",
+        formatCount(residual).c_str(), (double(residual) * bytesPerSample + double(section)) / 1e6,
+        formatCount(plain).c_str(), double(plain) * bytesPerSample / 1e6);
 }
 
 int cloudInfo(const std::string& path) {
@@ -111,7 +115,6 @@ int cloudInfo(const std::string& path) {
     std::printf("attributes   %s\n", attributes.empty() ? "none" : attributes.c_str());
     std::printf("header       %s\n", nlohmann::json(h).dump().c_str());
     printChunkLayout(h);
-    if (h.residual) printResidual(h, *reader.coarse());
     std::vector<ChunkSize> chunks;
     DecodedChunk chunk;
     uint64_t smallest = UINT64_MAX, largest = 0;
@@ -121,6 +124,12 @@ int cloudInfo(const std::string& path) {
         chunks.push_back({chunk.count, reader.lastChunkBytes()});
     }
     const auto bytes = std::filesystem::file_size(path);
+    if (h.residual) {
+        uint64_t chunkBytes = 0;
+        for (const ChunkSize& c : chunks) chunkBytes += c.bytes;
+        printResidual(h, *reader.coarse(),
+                      double(chunkBytes) / double(std::max<uint64_t>(reader.samplesRead(), 1)));
+    }
     std::printf("chunks       %llu (%llu to %llu samples), every CRC valid\n",
                 (unsigned long long)reader.chunksRead(),
                 (unsigned long long)(reader.chunksRead() ? smallest : 0),
