@@ -129,6 +129,13 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
             ++metrics_.renderCacheHits;
             return imageResponse(*image, etag, request.version());
         }
+        // The cloud is ready and the image not cached: straight to a render.
+        return Deferred([this, hash = s.hash, samples, etag, cloud, params, deadline,
+                         version = request.version()](Responder done) {
+            if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
+            if (!admitImage()) return done(errorResponse(busy()));
+            submitRender(hash, samples, etag, {cloud, params, deadline, version, std::move(done)});
+        });
     }
     return Deferred(
         [this, volume, cloud, params, deadline, version = request.version()](Responder done) {
