@@ -6,6 +6,7 @@
 #include "core/render/image_quantization.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
+#include "core/volume/density_choice.h"
 
 namespace mcvr {
 namespace {
@@ -65,27 +66,19 @@ void addDensityOptions(ArgParser& args, const std::string& windowOption) {
 }
 
 DensityMapping densityOptions(const ArgParser& args, const std::string& windowOption) {
-    const int transfers = int(args.has("density") && args.get("density") != "values") +
-                          int(args.has(windowOption)) + int(args.has("tf"));
-    if (transfers > 1)
-        throw ArgumentError("give one of --density hu, --" + windowOption +
-                            " and --tf: each maps the values to densities on its own");
-    DensityMapping m;
-    if (args.has(windowOption)) m = parseWindow(args.get(windowOption), "--" + windowOption);
-    if (args.has("tf")) m = readTransferFunction(args.get("tf"));
-    m.transfer = args.has(windowOption) || args.has("tf")
-                     ? m.transfer
-                     : parseDensityName(args.get("density"), "--density");
-    const bool hu = m.transfer == DensityTransfer::Hounsfield;
-    if (!hu && (args.has("mu-water") || args.has("hu-floor")))
-        throw ArgumentError("--mu-water and --hu-floor are parameters of --density hu");
-    if (hu) {
-        m.muWater = parseNumber(args.get("mu-water"), "--mu-water");
-        m.huFloor = parseNumber(args.get("hu-floor"), "--hu-floor");
-    }
-    if (args.has("rescale")) m.rescale = parseRescale(args.get("rescale"), "--rescale");
-    if (const std::string why = m.problem(); !why.empty()) throw ArgumentError(why);
-    return m;
+    const auto given = [&](const std::string& name) {
+        return args.has(name) ? std::optional<std::string>(args.get(name)) : std::nullopt;
+    };
+    DensityChoice c;
+    c.density = given("density");
+    c.window = given(windowOption);
+    if (args.has("tf")) c.table = readTransferFunction(args.get("tf"));
+    c.rescale = given("rescale");
+    c.muWater = given("mu-water");
+    c.huFloor = given("hu-floor");
+    DensityNames names;
+    names.window = "--" + windowOption;
+    return chooseDensity(c, names);
 }
 
 VolumeOpenOptions volumeOptions(const ArgParser& args) {

@@ -30,6 +30,8 @@ namespace {
 void addOptions(ArgParser& args) {
     args.positional("URL", "the volume on a server: http://HOST:PORT/api/v1/volumes/NAME");
     addMethodOptions(args);
+    // The server maps the volume's values; --window is this client's display.
+    addDensityOptions(args, "density-window");
     addViewOptions(args);
     addBrightnessOption(args);
     args.options({
@@ -126,6 +128,7 @@ StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     r.cloud.kernel = o.kernel;
     r.cloud.seed = o.seed;
     r.cloud.samples = parseCount(args.get("cloud-samples"), "--cloud-samples");
+    r.cloud.density = densityOptions(args, "density-window");
     r.cloud.normals = view.mode == RenderMode::Shaded;
     // Positions no finer than this view needs (a quarter of its finest pixel).
     r.cloud.image = ImageTarget{view.size.width, view.size.height, std::max(1.0, view.view.zoom)};
@@ -173,6 +176,7 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                 {"height", v.size.height},
                                 {"brightness", v.brightness},
                                 {"mode", renderModeName(v.mode)}};
+    if (!r.cloud.density.isIdentity()) j["density"] = r.cloud.density.describe();
     // The window's view, which drags may have turned away from the one the
     // files are of, and what the drags drew.
     if (orbit)

@@ -13,6 +13,7 @@ add_library(mcvr_protocol STATIC
   cloud_id.cpp
   cloud_params.cpp
   cloud_query.cpp
+  density_query.cpp
   iiif_request.cpp
   image_query.cpp
   json_fields.cpp

@@ -72,6 +72,13 @@ CloudParams readCloudParams(ObjectReader& r) {
         image.finish();
         p.image = t;
     }
+    if (const json* density = r.optional("density")) {
+        try {
+            p.density = densityFromJson(*density, "field \"density\"");
+        } catch (const Error& e) {
+            r.fail(e.what());
+        }
+    }
     return p;
 }
 
@@ -155,6 +162,7 @@ void to_json(json& j, const CloudRequest& m) {
         if (m.params->normals) j["normals"] = true;
         if (const auto& t = m.params->image)
             j["image"] = {{"width", t->width}, {"height", t->height}, {"max_zoom", t->maxZoom}};
+        if (!m.params->density.isIdentity()) toJson(j["density"], m.params->density, true);
     }
 }
 

@@ -18,11 +18,13 @@ std::string CloudParams::canonical() const {
                        "&samples=" + std::to_string(samples) + "&seed=" + std::to_string(seed) +
                        (normals ? "&normals=1" : "") + "&chunks=" + chunks.toString() +
                        "&coding=" + codingName(coding);
-    if (coding != ChunkCoding::Set) return text;
-    if (image)
-        return text + "&size=" + std::to_string(image->width) + "x" +
-               std::to_string(image->height) + "&max_zoom=" + canonicalNumber(image->maxZoom);
-    return text + "&precision=" + canonicalNumber(precision);
+    if (coding == ChunkCoding::Set && image)
+        text += "&size=" + std::to_string(image->width) + "x" + std::to_string(image->height) +
+                "&max_zoom=" + canonicalNumber(image->maxZoom);
+    else if (coding == ChunkCoding::Set)
+        text += "&precision=" + canonicalNumber(precision);
+    if (!density.isIdentity()) text += "&density=" + identityText(density);
+    return text;
 }
 
 CloudParams rounded(CloudParams params) {

@@ -15,6 +15,7 @@
 #include "core/cloud/chunk_schedule.h"
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/image_target.h"
+#include "core/volume/density_mapping.h"
 
 namespace mcvr::protocol {
 
@@ -50,16 +51,22 @@ struct CloudParams {
     ChunkCoding coding = ChunkCoding::Set;
     /// Set coding: the cell edge in voxels, unless `image` is given.
     double precision = kDefaultPrecision;
+    /// How the volume's values become densities (stream protocol version 3);
+    /// the identity leaves them as they are.
+    DensityMapping density = {};
 
     /// Whether the parameters use a field stream protocol version 1 lacks.
     bool needsVersion2() const { return normals || image.has_value(); }
+    /// Whether they use a field stream protocol version 2 lacks.
+    bool needsVersion3() const { return !density.isIdentity(); }
     /// The per-sample attributes the cloud carries ({} or {"normal_oct16"}).
     std::vector<std::string> attributes() const;
     /// "method=mc&kernel=tent&samples=16777216&seed=20030101", then
     /// "&normals=1" for a cloud with normals, then the chunk layout
     /// ("&chunks=4K..16K&coding=set&precision=0.25", or
-    /// "&size=512x512&max_zoom=1" in place of the precision). The volume is
-    /// not part of it.
+    /// "&size=512x512&max_zoom=1" in place of the precision), then
+    /// "&density=" and the mapping's identity text when it is not the
+    /// identity. The volume is not part of it.
     std::string canonical() const;
     bool operator==(const CloudParams&) const = default;
 };

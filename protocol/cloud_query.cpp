@@ -6,7 +6,8 @@
 
 namespace mcvr::protocol {
 
-CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const std::string& ignored) {
+CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const TransferLookup& lookup,
+                            const std::string& ignored) {
     CloudParams p;
     for (const auto& [key, value] : query) {
         if (key == "method") {
@@ -40,12 +41,13 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const std::
                 badParameter(key, "'" + value + "'; expected a zoom from 1 to 65536");
             if (!p.image) p.image = ImageTarget{};
             p.image->maxZoom = zoom;
-        } else if (key != ignored) {
-            badParameter(key,
-                         "unknown; expected samples, method, kernel, seed, normals, chunks, "
-                         "coding, precision, size, max_zoom");
+        } else if (key != ignored && !isDensityParameter(key)) {
+            badParameter(key, std::string("unknown; expected samples, method, kernel, seed, "
+                                          "normals, chunks, coding, precision, size, max_zoom, ") +
+                                  densityParameterNames());
         }
     }
+    p.density = parseDensityQuery(query, lookup);
     if (query.count("max_zoom") && !query.count("size"))
         badParameter("max_zoom", "needs size=WxH, the images the zoom is of");
     if (query.count("precision") && query.count("size"))

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "protocol/cloud_params.h"
+#include "protocol/density_query.h"
 
 namespace mcvr::protocol {
 
@@ -16,11 +17,13 @@ using Query = std::map<std::string, std::string>;
 /// method (mc), kernel (tent), seed, normals (0 or 1), chunks (4K..16K, the
 /// forms of `preprocess --chunk-schedule`), coding (set or plain), precision
 /// (a power of two, 1/4 by default) or size (WxH) with max_zoom (1), the
-/// sample count rounded for the method. Throws ParameterError naming the
+/// density parameters (protocol/density_query.h, `tf` read through
+/// `lookup`), the sample count rounded for the method. Throws ParameterError naming the
 /// parameter for a bad value, a sample count above `maxSamples`, or a
 /// parameter it does not know. `ignored` names a parameter the route takes
 /// for itself (such as "build") that is accepted without being one of these.
 CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples,
+                            const TransferLookup& lookup = {},
                             const std::string& ignored = "build");
 
 /// The `build` parameter: 1, true (the default), 0 or false. Throws

@@ -90,8 +90,9 @@ void parseOne(ImageQuery& p, const std::string& key, const std::string& value) {
         p.brightness = positiveNumber(key, value);
     } else if (key == "format") {
         p.format = formatNamed(value);
-    } else {
-        badParameter(key, std::string("unknown; expected ") + kParameterNames);
+    } else if (!isDensityParameter(key)) {
+        badParameter(key, std::string("unknown; expected ") + kParameterNames + ", " +
+                              densityParameterNames());
     }
 }
 
@@ -138,9 +139,11 @@ void checkImageCaps(const ImageQuery& p, const ImageCaps& caps) {
                                     " cloud images are drawn from (--render-cloud-samples)");
 }
 
-ImageQuery parseImageQuery(const Query& query, const std::string& accept, const ImageCaps& caps) {
+ImageQuery parseImageQuery(const Query& query, const std::string& accept, const ImageCaps& caps,
+                           const TransferLookup& lookup) {
     ImageQuery p;
     for (const auto& [key, value] : query) parseOne(p, key, value);
+    p.density = parseDensityQuery(query, lookup);
     if (!query.count("format") && !trimmed(accept).empty()) {
         const auto format = formatForAccept(accept);
         if (!format)

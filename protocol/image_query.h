@@ -14,6 +14,7 @@
 #include "core/render/image_format.h"
 #include "core/render/view.h"
 #include "core/shading/render_mode.h"
+#include "protocol/density_query.h"
 
 namespace mcvr::protocol {
 
@@ -27,6 +28,9 @@ struct ImageQuery {
     SamplingMethod method = SamplingMethod::MonteCarlo;
     std::optional<double> brightness;  ///< none: the mode's default, as `render` has it
     ImageFormat format = ImageFormat::Png;
+    /// How the volume's values become densities for the cloud the image is
+    /// drawn from; the identity by default.
+    DensityMapping density = {};
 
     /// Samples asked for: the count, or for "auto" Eq. 17 at this size and
     /// the given brightness (1/16 when none is given, as `render --samples
@@ -43,13 +47,15 @@ struct ImageCaps {
 };
 
 /// The query's width, height, azimuth, elevation, zoom, perspective,
-/// distance, mode, samples, method, brightness, format. The format, when
+/// distance, mode, samples, method, brightness, format and the density
+/// parameters (protocol/density_query.h, `tf` read through `lookup`). The format, when
 /// absent, follows `accept` (the Accept header; PNG when it allows anything
 /// or is empty). Throws ParameterError naming the parameter for an unknown
 /// parameter, a malformed value, an image over caps.maxPixels or samples over
 /// caps.cloudSamples, and ApiFailure "not_acceptable" for an Accept header
 /// no format satisfies.
-ImageQuery parseImageQuery(const Query& query, const std::string& accept, const ImageCaps& caps);
+ImageQuery parseImageQuery(const Query& query, const std::string& accept, const ImageCaps& caps,
+                           const TransferLookup& lookup = {});
 
 /// Checks size and samples against `caps`; throws as parseImageQuery does.
 /// For requests built by other routes (IIIF).

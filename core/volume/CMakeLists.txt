@@ -3,6 +3,7 @@ target_sources(mcvr_core PRIVATE
   slab_source.cpp
   byte_stream.cpp
   data_layout.cpp
+  density_choice.cpp
   density_mapping.cpp
   header_fields.cpp
   inflate_stream.cpp

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/error.h"
+#include "core/util/nested_json.h"
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
 
@@ -303,7 +304,10 @@ DensityTransfer parseDensityName(std::string_view text, std::string_view option)
 DensityMapping parseTransferFunction(std::string_view text, const std::string& where) {
     json j;
     try {
-        j = json::parse(text);
+        // Points nest two levels deep: anything deeper is no transfer function.
+        j = parseNestedJson(text, 8);
+    } catch (const JsonTooDeep&) {
+        throw ArgumentError(where + ": not a transfer function: its JSON nests too deeply");
     } catch (const json::exception& e) {
         throw ArgumentError(where + ": not a JSON transfer function: " + e.what());
     }

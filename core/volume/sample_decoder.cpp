@@ -80,8 +80,9 @@ std::string valueText(float v) {
             "negative values to 0, not NaN or infinity)");
     throw VolumeError(where +
                       ": densities must be non-negative; map the values to densities "
-                      "(--density hu, --window or --tf for a CT in Hounsfield units) or use "
-                      "--clamp-negative to map negative values to 0");
+                      "(--density hu, --window or --tf for a CT in Hounsfield units; density=hu, "
+                      "window= or tf= in a server's queries) or use --clamp-negative to map "
+                      "negative values to 0");
 }
 
 }  // namespace

@@ -38,8 +38,8 @@ struct CloudCache::Job {
     std::string volumeHash;
     /// The slice masses of the pass that hashed the volume, when this job
     /// made it: the build then skips its own first pass over the volume.
-    /// They are the masses of the samples openVolume() gives; a build that
-    /// maps them (a density mapping) needs masses of its own.
+    /// That pass reads through the job's density mapping (openOptions), so
+    /// they are the masses of the densities the build samples.
     std::optional<SliceMasses> scan;
     std::string hash;
     State state = State::Building;
@@ -146,10 +146,10 @@ CloudStatus CloudCache::request(const CatalogueVolume& volume, const protocol::C
                                 bool build) {
     const std::optional<std::string> volumeHash = hashes_.find(volume);
     const PreprocessOptions options = preprocessOptions(params, volume.info);
-    const std::string hash =
-        volumeHash
-            ? cloudIdentity(volume.info, *volumeHash, options, params.attributes()).contentHash()
-            : "";
+    const std::string hash = volumeHash ? cloudIdentity(mappedInfo(volume.info, params),
+                                                        *volumeHash, options, params.attributes())
+                                              .contentHash()
+                                        : "";
     const std::string key =
         volume.files.front().string() + "|" + volume.stamp + "|" + params.canonical();
 
@@ -269,7 +269,7 @@ void CloudCache::finish(Job& job, bool ok, const std::string& error) {
 std::string CloudCache::hashVolume(Job& job) {
     setPhase(job, "hash", 0.0);
     const CatalogueVolume& v = *job.volume;
-    auto source = openVolume(v.header);
+    auto source = openVolume(v.header, openOptions(job.params));
     PreprocessOptions options;
     options.progress = [&](const std::string&, double f) {
         if (stopping_) throw Stopped{};
@@ -288,8 +288,9 @@ void CloudCache::build(Job& job) {
     if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
     const CatalogueVolume& v = *job.volume;
     PreprocessOptions options = preprocessOptions(job.params, v.info);
-    const std::string hash =
-        cloudIdentity(v.info, job.volumeHash, options, job.params.attributes()).contentHash();
+    const std::string hash = cloudIdentity(mappedInfo(v.info, job.params), job.volumeHash, options,
+                                           job.params.attributes())
+                                 .contentHash();
     {
         std::lock_guard lock(mutex_);
         job.hash = hash;
@@ -307,7 +308,7 @@ void CloudCache::build(Job& job) {
         const bool scan = phase == "scan";
         setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
     };
-    auto source = openVolume(v.header);
+    auto source = openVolume(v.header, openOptions(job.params));
     PointCloud cloud =
         job.scan ? preprocess(*source, options, *job.scan) : preprocess(*source, options);
     job.scan.reset();

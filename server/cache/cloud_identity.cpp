@@ -17,6 +17,18 @@ PreprocessOptions preprocessOptions(const protocol::CloudParams& params, const V
     return o;
 }
 
+VolumeOpenOptions openOptions(const protocol::CloudParams& params) {
+    VolumeOpenOptions o;
+    o.density = params.density;
+    return o;
+}
+
+VolumeInfo mappedInfo(const VolumeInfo& volume, const protocol::CloudParams& params) {
+    VolumeInfo info = volume;
+    info.density = params.density;
+    return info;
+}
+
 CloudHeader cloudIdentity(const VolumeInfo& volume, const std::string& volumeHash,
                           const PreprocessOptions& options,
                           const std::vector<std::string>& attributes) {

@@ -9,6 +9,7 @@
 
 #include "core/cloud/cloud_header.h"
 #include "core/sampling/preprocess.h"
+#include "core/volume/open_volume.h"
 #include "protocol/cloud_params.h"
 
 namespace mcvr::server {
@@ -18,6 +19,15 @@ namespace mcvr::server {
 /// 4K..16K`, whose precision is the same), so that clouds made ahead match
 /// requests.
 PreprocessOptions preprocessOptions(const protocol::CloudParams& params, const VolumeInfo& volume);
+
+/// How the cache opens the volume for a cloud of `params`: through the
+/// request's density mapping, so that every pass (the hash, the masses,
+/// the samples, the normals) reads the densities the cloud is drawn from.
+VolumeOpenOptions openOptions(const protocol::CloudParams& params);
+
+/// The volume as a cloud of `params` describes it: `volume` with the
+/// request's density mapping, as the source openOptions() opens reports it.
+VolumeInfo mappedInfo(const VolumeInfo& volume, const protocol::CloudParams& params);
 
 /// The header preprocess() writes for this volume and these options, then
 /// the normal pass when `attributes` names it, less the total mass (which

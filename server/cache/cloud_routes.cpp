@@ -4,6 +4,7 @@
 
 #include "protocol/cloud_query.h"
 #include "server/cache/cloud_download.h"
+#include "server/catalogue/transfer_files.h"
 #include "server/net/json_error.h"
 
 namespace mcvr::server {
@@ -25,6 +26,7 @@ json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const 
           {"coding", codingName(p.coding)},
           {"precision", p.coding == ChunkCoding::Set ? json(preprocessOptions(p, v.info).precision)
                                                      : json(nullptr)}}},
+        {"density", p.density.describe()},
         {"state", stateName(s.state)},
         {"progress", s.progress},
         {"hash", s.hash.empty() ? json(nullptr) : json(s.hash)}};
@@ -39,7 +41,8 @@ json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const 
 Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t maxSamples,
                       const RouteRequest& r) {
     const CatalogueVolume v = access.open(r.params[0], r.request);
-    const protocol::CloudParams params = protocol::parseCloudQuery(r.target.query, maxSamples);
+    const protocol::CloudParams params = protocol::parseCloudQuery(
+        r.target.query, maxSamples, TransferFiles(access.catalogue().root()).lookup());
     const CloudStatus s = clouds.request(v, params, protocol::parseBuildFlag(r.target.query));
     if (s.state == CloudStatus::State::Failed)
         throw HttpError(ApiError::BuildFailed, "preprocessing " + v.name + " (" +

@@ -3,6 +3,7 @@
 add_library(mcvr_catalogue STATIC
   catalogue_routes.cpp
   file_stamp.cpp
+  transfer_files.cpp
   folder_paths.cpp
   volume_access.cpp
   volume_catalogue.cpp

@@ -31,10 +31,19 @@ json budgets() {
     return b;
 }
 
+// The windows the `window` parameter takes by name, so that clients need
+// not know them.
+json windowPresetList() {
+    json list = json::array();
+    for (const WindowPreset& p : windowPresets())
+        list.push_back({{"name", p.name}, {"low", p.low()}, {"high", p.high()}});
+    return list;
+}
+
 Response listVolumes(const VolumeAccess& access, const RouteRequest& r) {
     json list = json::array();
     for (const CatalogueVolume& v : access.list(r.request)) list.push_back(volumeSummary(v));
-    return jsonResponse(status::ok, {{"volumes", list}});
+    return jsonResponse(status::ok, {{"volumes", list}, {"windowPresets", windowPresetList()}});
 }
 
 Response describeVolume(const VolumeAccess& access, VolumeHashCache& hashes,

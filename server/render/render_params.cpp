@@ -26,6 +26,7 @@ protocol::CloudParams RenderParams::cloud(const RenderLimits& limits) const {
     // set-coded clouds: images are drawn from 16-bit positions.
     c.coding = ChunkCoding::Plain;
     c.chunks = ChunkSizes::parse("64K", "chunks");
+    c.density = density;
     return c;
 }
 
@@ -48,8 +49,8 @@ protocol::ImageCaps imageCaps(const RenderLimits& limits) {
 }
 
 RenderParams parseRenderParams(const protocol::Query& query, const std::string& accept,
-                               const RenderLimits& limits) {
-    return {protocol::parseImageQuery(query, accept, imageCaps(limits))};
+                               const RenderLimits& limits, const protocol::TransferLookup& lookup) {
+    return {protocol::parseImageQuery(query, accept, imageCaps(limits), lookup)};
 }
 
 }  // namespace mcvr::server

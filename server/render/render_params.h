@@ -24,7 +24,8 @@ struct RenderParams : protocol::ImageQuery {
     /// which is 1 for X-ray (core/shading/display_brightness.h).
     double displayBrightness() const;
     /// The cloud the image is drawn from: `limits.cloudSamples` samples of
-    /// the method, with normals for shaded images.
+    /// the method, with normals for shaded images, through the density
+    /// mapping asked for.
     protocol::CloudParams cloud(const RenderLimits& limits) const;
     /// Every parameter, normalized, with the samples actually used.
     std::string canonical(uint64_t samplesUsed) const;
@@ -35,6 +36,7 @@ protocol::ImageCaps imageCaps(const RenderLimits& limits);
 
 /// The render route's query (protocol::parseImageQuery under `limits`).
 RenderParams parseRenderParams(const protocol::Query& query, const std::string& accept,
-                               const RenderLimits& limits);
+                               const RenderLimits& limits,
+                               const protocol::TransferLookup& lookup = {});
 
 }  // namespace mcvr::server

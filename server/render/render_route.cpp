@@ -2,12 +2,17 @@
 
 #include <boost/beast/websocket/rfc6455.hpp>
 
+#include "server/catalogue/transfer_files.h"
 #include "server/net/json_error.h"
 #include "server/render/progressive_session.h"
 #include "server/render/render_socket_session.h"
 
 namespace mcvr::server {
 namespace {
+
+protocol::TransferLookup transfersOf(const VolumeAccess& access) {
+    return TransferFiles(access.catalogue().root()).lookup();
+}
 
 std::string acceptOf(const Request& request) {
     const auto accept = request.find(beast_http::field::accept);
@@ -20,8 +25,10 @@ std::variant<Response, Deferred> renderImage(const VolumeAccess& access, RenderS
     // refused client learns nothing from the parameter errors either.
     const CatalogueVolume volume = access.open(r.params[0], r.request);
     const std::string acceptText = acceptOf(r.request);
-    return renders.answer(volume, parseRenderParams(r.target.query, acceptText, renders.limits()),
-                          r.request);
+    return renders.answer(
+        volume,
+        parseRenderParams(r.target.query, acceptText, renders.limits(), transfersOf(access)),
+        r.request);
 }
 
 constexpr const char* kStreamRoute = "/api/v1/volumes/{name}/render/stream";
@@ -32,7 +39,8 @@ std::variant<Response, Takeover> renderStream(const VolumeAccess& access, HttpCo
                                               RenderService& renders, const RouteRequest& r) {
     const CatalogueVolume volume = access.open(r.params[0], r.request);
     ProgressiveSession::StreamRequest stream;
-    stream.params = parseRenderParams(r.target.query, acceptOf(r.request), renders.limits());
+    stream.params = parseRenderParams(r.target.query, acceptOf(r.request), renders.limits(),
+                                      transfersOf(access));
     stream.start = renders.startProgressive(volume, stream.params);
     stream.route = kStreamRoute;
     stream.method = std::string(r.request.method_string());
@@ -59,9 +67,10 @@ std::variant<Response, Takeover> renderSocket(const VolumeAccess& access, HttpCo
                         "/render/ws is a WebSocket: send the upgrade request (or use "
                         "/render/stream for a multipart stream)");
     const Request upgrade = r.request;
-    return Takeover([&c, &renders, idleTimeout, volume, upgrade](TakenConnection&& connection) {
+    return Takeover([&c, &renders, idleTimeout, volume, upgrade,
+                     transfers = transfersOf(access)](TakenConnection&& connection) {
         auto session = std::make_shared<RenderSocketSession>(std::move(connection), c, idleTimeout,
-                                                             renders, volume);
+                                                             renders, volume, transfers);
         c.sessions.add(session);
         session->start(upgrade);
     });

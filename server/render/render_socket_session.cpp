@@ -16,11 +16,13 @@ namespace websocket = beast::websocket;
 
 RenderSocketSession::RenderSocketSession(TakenConnection&& connection, HttpContext& context,
                                          std::chrono::milliseconds idleTimeout,
-                                         RenderService& renders, CatalogueVolume volume)
+                                         RenderService& renders, CatalogueVolume volume,
+                                         protocol::TransferLookup transfers)
     : context_(context),
       idleTimeout_(idleTimeout),
       renders_(renders),
       volume_(std::move(volume)),
+      transfers_(std::move(transfers)),
       remote_(std::move(connection.remote)),
       lease_(std::move(connection.lease)),
       ws_(std::move(connection.stream)),
@@ -90,8 +92,8 @@ void RenderSocketSession::startView(const std::string& message) {
     for (auto it = queue_.begin(); it != queue_.end();)
         it = (it == queue_.begin() && frontBusy) ? std::next(it) : queue_.erase(it);
     try {
-        const RenderParams params =
-            parseRenderParams(protocol::parseViewMessage(message), "", renders_.limits());
+        const RenderParams params = parseRenderParams(protocol::parseViewMessage(message), "",
+                                                      renders_.limits(), transfers_);
         const ProgressiveStart start = renders_.startProgressive(volume_, params);
         std::weak_ptr<RenderSocketSession> weak = weak_from_this();
         producer_ = std::make_shared<ProgressiveProducer>(

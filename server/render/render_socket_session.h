@@ -25,6 +25,7 @@
 #include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/websocket/stream.hpp>
 
+#include "protocol/density_query.h"
 #include "server/catalogue/volume_catalogue.h"
 #include "server/net/http_context.h"
 #include "server/net/json_error.h"
@@ -42,7 +43,7 @@ class RenderSocketSession : public StoppableSession,
     /// and nothing being sent for that long.
     RenderSocketSession(TakenConnection&& connection, HttpContext& context,
                         std::chrono::milliseconds idleTimeout, RenderService& renders,
-                        CatalogueVolume volume);
+                        CatalogueVolume volume, protocol::TransferLookup transfers);
     ~RenderSocketSession() override;
 
     /// Completes the upgrade `request` asked for, then reads views.
@@ -79,6 +80,7 @@ class RenderSocketSession : public StoppableSession,
     const std::chrono::milliseconds idleTimeout_;
     RenderService& renders_;
     CatalogueVolume volume_;
+    protocol::TransferLookup transfers_;  ///< what a view's tf names
     std::string remote_;
     ClientShares::Lease lease_;
     boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;

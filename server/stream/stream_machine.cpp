@@ -239,6 +239,10 @@ void StreamMachine::checkCloudParams(const protocol::CloudParams& p) const {
             "\"normals\" and \"image\" are cloud fields of protocol version 2; this "
             "connection speaks " +
             std::to_string(protocol_));
+    if (p.needsVersion3() && protocol_ < 3)
+        throw ProtocolError(
+            "\"density\" is a cloud field of protocol version 3; this connection speaks " +
+            std::to_string(protocol_));
 }
 
 // The cloud a `stream` names by parameters as the cache is asked for it:

@@ -1,5 +1,6 @@
 // The mcvr web viewer. The view (volume, mode, azimuth, elevation, size,
-// samples) comes from the page's query string and the controls. While the
+// samples, and how the volume's values become densities: density and
+// window) comes from the page's query string and the controls. While the
 // image is dragged it shows quick low-sample renders (/render with
 // `preview` samples, one request at a time); once released it reads the
 // progressive stream (/render/stream), a multipart/x-mixed-replace
@@ -7,13 +8,26 @@
 // X-Estimated-RMSE as the image refines. A new view aborts the stream in
 // progress, which cancels the server's work for it.
 //
+// A shift-drag (or a right-button drag) sets a window instead of turning
+// the view: a new window is a new cloud on the server, so it is asked for
+// once, when the drag ends, not while it moves.
+//
 // The image element's data-state says where it is: "loading", "preview",
 // "refining", "done" (the last frame of the stream is shown) or "error";
-// data-azimuth, data-elevation and data-samples describe the image shown.
+// data-azimuth, data-elevation, data-samples and data-density (the density
+// parameters it was drawn with) describe the image shown.
 'use strict';
 
 const DEGREES_PER_PIXEL = 0.5;
 const PREVIEW_SAMPLES = 65536;
+// A window drag across the whole image changes the width by this factor
+// of itself, and the level by the width.
+const WINDOW_DRAG_PER_IMAGE = 2;
+// The window a drag starts from when none is chosen, by the volume's type.
+const TYPE_WINDOWS = {
+  uint8: [0, 255], int8: [-128, 127], uint16: [0, 4095], int16: [-1000, 2000],
+  uint32: [0, 65535], int32: [-1000, 2000], float: [0, 1], double: [0, 1],
+};
 
 const query = new URLSearchParams(location.search);
 const view = {
@@ -23,16 +37,30 @@ const view = {
   elevation: Number(query.get('elevation') || 20),
   size: Number(query.get('size') || 512),
   samples: query.get('samples') || 'auto',
+  // "values", "hu", a window preset's name or "window" (view.window); ''
+  // until init() chooses by the volume's type.
+  density: query.get('density') || '',
+  window: parseWindow(query.get('window')),
 };
+let presets = [];  // the server's window presets: {name, low, high}
+let volumes = [];  // the server's volumes
+
+function parseWindow(text) {
+  const parts = (text || '').split(',').map(Number);
+  return parts.length === 2 && parts.every(Number.isFinite) && parts[0] < parts[1]
+    ? { low: parts[0], high: parts[1] } : null;
+}
 
 const img = document.getElementById('view');
 const volumeSelect = document.getElementById('volume');
 const modeSelect = document.getElementById('mode');
+const densitySelect = document.getElementById('density');
 const text = {
   angles: document.getElementById('angles'),
   samples: document.getElementById('samples'),
   error: document.getElementById('error'),
   status: document.getElementById('status'),
+  window: document.getElementById('window'),
 };
 
 let stream = null;     // the AbortController of the stream being read
@@ -40,11 +68,20 @@ let retryTimer = null; // a stream waiting for the server's cloud
 let previewBusy = false;
 let previewAgain = false;
 
+// The density parameters of the view, as the server's queries take them.
+function densityParams() {
+  if (view.density === 'hu') return { density: 'hu' };
+  if (view.density === 'window' && view.window)
+    return { window: `${view.window.low},${view.window.high}` };
+  if (presets.some((p) => p.name === view.density)) return { window: view.density };
+  return {};
+}
+
 function imageQuery(samples) {
   const p = new URLSearchParams({
     width: view.size, height: view.size,
     azimuth: view.azimuth.toFixed(2), elevation: view.elevation.toFixed(2),
-    mode: view.mode, samples: String(samples), format: 'png',
+    mode: view.mode, samples: String(samples), format: 'png', ...densityParams(),
   });
   return `/api/v1/volumes/${encodeURIComponent(view.volume)}/render?${p}`;
 }
@@ -74,6 +111,7 @@ async function showImage(blob, samples, rmse, angles) {
   img.dataset.azimuth = angles.azimuth;
   img.dataset.elevation = angles.elevation;
   img.dataset.samples = samples;
+  img.dataset.density = angles.density;
   text.samples.textContent = `${Number(samples).toLocaleString('en')} samples`;
   text.error.textContent = `est. error ${Number(rmse).toFixed(2)} gray levels`;
 }
@@ -82,8 +120,34 @@ function updateAddress() {
   const p = new URLSearchParams({
     volume: view.volume, mode: view.mode, azimuth: view.azimuth.toFixed(2),
     elevation: view.elevation.toFixed(2), size: view.size, samples: view.samples,
+    density: view.density,
   });
+  if (view.density === 'window' && view.window) p.set('window', `${view.window.low},${view.window.high}`);
   history.replaceState(null, '', `?${p}`);
+}
+
+// What the image shown is of: its angles and its density parameters.
+function currentAngles() {
+  return {
+    azimuth: view.azimuth.toFixed(2), elevation: view.elevation.toFixed(2),
+    density: new URLSearchParams(densityParams()).toString(),
+  };
+}
+
+// The window the view uses now, or the one a drag starts from.
+function currentWindow() {
+  if (view.density === 'window' && view.window) return view.window;
+  const preset = presets.find((p) => p.name === view.density);
+  if (preset) return { low: preset.low, high: preset.high };
+  const volume = volumes.find((v) => v.name === view.volume);
+  const [low, high] = TYPE_WINDOWS[volume ? volume.type : ''] || [0, 1];
+  return { low, high };
+}
+
+function showWindow() {
+  const w = densityParams().window ? currentWindow() : null;
+  text.window.textContent = w
+    ? `· window ${w.low}..${w.high} (level ${(w.low + w.high) / 2}, width ${w.high - w.low})` : '';
 }
 
 function stopStream() {
@@ -151,7 +215,8 @@ async function startStream() {
   updateAddress();
   const controller = new AbortController();
   stream = controller;
-  const angles = { azimuth: view.azimuth.toFixed(2), elevation: view.elevation.toFixed(2) };
+  const angles = currentAngles();
+  showWindow();
   const url = imageQuery(view.samples).replace('/render?', '/render/stream?');
   setState('refining');
   try {
@@ -186,7 +251,7 @@ async function preview() {
     return;
   }
   previewBusy = true;
-  const angles = { azimuth: view.azimuth.toFixed(2), elevation: view.elevation.toFixed(2) };
+  const angles = currentAngles();
   try {
     const response = await fetch(imageQuery(PREVIEW_SAMPLES));
     if (response.ok && !stream) {
@@ -208,11 +273,32 @@ let drag = null;
 img.addEventListener('pointerdown', (e) => {
   stopStream();
   drag = { x: e.clientX, y: e.clientY, azimuth: view.azimuth, elevation: view.elevation };
+  if (e.shiftKey || e.button === 2) drag.window = currentWindow();
   img.setPointerCapture(e.pointerId);
   e.preventDefault();
 });
+img.addEventListener('contextmenu', (e) => e.preventDefault());
+
+// Across: the width grows or shrinks by a factor; down: the level rises by
+// the width. Whole numbers: every window is a cloud the server keeps.
+function draggedWindow(start, dx, dy) {
+  const width0 = start.high - start.low;
+  const width = Math.max(1e-6, width0 * Math.pow(WINDOW_DRAG_PER_IMAGE, dx / view.size));
+  const level = (start.low + start.high) / 2 + width0 * dy / view.size;
+  const round = width0 >= 10 ? Math.round : (v) => Number(v.toPrecision(3));
+  const low = round(level - width / 2);
+  return { low, high: Math.max(round(level + width / 2), low + (width0 >= 10 ? 1 : 1e-3)) };
+}
+
 img.addEventListener('pointermove', (e) => {
   if (!drag) return;
+  if (drag.window) {
+    view.window = draggedWindow(drag.window, e.clientX - drag.x, e.clientY - drag.y);
+    view.density = 'window';
+    densitySelect.value = 'window';
+    showWindow();
+    return;
+  }
   view.azimuth = drag.azimuth + DEGREES_PER_PIXEL * (e.clientX - drag.x);
   view.elevation = Math.max(-90, Math.min(90, drag.elevation + DEGREES_PER_PIXEL * (e.clientY - drag.y)));
   showAngles();
@@ -234,6 +320,11 @@ volumeSelect.addEventListener('change', () => {
   view.volume = volumeSelect.value;
   startStream();
 });
+densitySelect.addEventListener('change', () => {
+  view.density = densitySelect.value;
+  if (view.density === 'window' && !view.window) view.window = currentWindow();
+  startStream();
+});
 
 async function init() {
   img.width = view.size;
@@ -241,6 +332,8 @@ async function init() {
   modeSelect.value = view.mode;
   showAngles();
   const list = await (await fetch('/api/v1/volumes')).json();
+  volumes = list.volumes;
+  presets = list.windowPresets || [];
   for (const v of list.volumes) {
     const option = document.createElement('option');
     option.value = v.name;
@@ -250,6 +343,13 @@ async function init() {
   if (!view.volume && list.volumes.length) view.volume = list.volumes[0].name;
   volumeSelect.value = view.volume;
   if (!view.volume) return setState('error', 'the server offers no volume');
+  // Signed 16-bit volumes are CTs in Hounsfield units until told otherwise.
+  if (!view.density) {
+    const volume = volumes.find((v) => v.name === view.volume);
+    view.density = volume && volume.type === 'int16' ? 'hu' : 'values';
+  }
+  if (view.density === 'window' && !view.window) view.density = 'values';
+  densitySelect.value = view.density;
   startStream();
 }
 

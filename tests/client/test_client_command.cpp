@@ -87,6 +87,35 @@ TEST_F(ClientCommand, ViewWritesFramesFinalImagesAndTheSession) {
     EXPECT_NE(firstFrameFile(dir), "");
 }
 
+TEST_F(ClientCommand, ADensityMappingIsAskedOfTheServer) {
+    startServer();
+    writeFile(out.path() / "ramp.json", R"({"points": [[10, 0], [40, 2]]})");
+    const std::string quick = " --cloud-samples 64K --samples 10000 --size 16x16 --out ";
+    const ClientRun window =
+        runClient("view " + url() + " --density-window 5,40" + quick + (out.path() / "w").string());
+    ASSERT_EQ(window.exitCode, 0) << window.output;
+    const ClientRun tf =
+        runClient("view " + url() + " --tf " + (out.path() / "ramp.json").string() + quick +
+                  (out.path() / "t").string());
+    ASSERT_EQ(tf.exitCode, 0) << tf.output;
+    const nlohmann::json w = readJson(out.path() / "w" / "session.json");
+    const nlohmann::json t = readJson(out.path() / "t" / "session.json");
+    EXPECT_EQ(w["density"], "window 5 .. 40") << w.dump();
+    EXPECT_NE(t["density"].get<std::string>().find("ramp.json"), std::string::npos) << t.dump();
+    EXPECT_NE(w["cloud"], t["cloud"]);
+    const ClientRun plain = runClient("view " + url() + quick + (out.path() / "p").string());
+    ASSERT_EQ(plain.exitCode, 0) << plain.output;
+    EXPECT_NE(readJson(out.path() / "p" / "session.json")["cloud"], w["cloud"]);
+    EXPECT_FALSE(readJson(out.path() / "p" / "session.json").contains("density"));
+
+    const ClientRun two = runClient("view " + url() + " --density-window 5,40 --density hu" +
+                                    quick + (out.path() / "x").string());
+    EXPECT_NE(two.exitCode, 0);
+    EXPECT_NE(two.output.find("give one of --density hu, --density-window and --tf"),
+              std::string::npos)
+        << two.output;
+}
+
 TEST_F(ClientCommand, AGuardedVolumeTakesItsTokenFromAFileOrTheEnvironment) {
     useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();

@@ -210,7 +210,7 @@ TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
         boost::beast::flat_buffer buffer;
         ws.read(buffer);
         VersionMismatch reply{kProtocolVersion, kProtocolVersion + 1, kProtocolVersion + 1,
-                              "this server speaks protocol 3: upgrade the client"};
+                              "this server speaks protocol 4: upgrade the client"};
         ws.write(boost::asio::buffer(serialize(ServerMessage{reply})));
         boost::beast::error_code ec;
         ws.close(boost::beast::websocket::close_code::normal, ec);
@@ -226,7 +226,7 @@ TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
         ADD_FAILURE() << "not a ProtocolError: " << e.what();
     }
     fake.join();
-    EXPECT_NE(what.find("protocol 3..3"), std::string::npos) << what;
+    EXPECT_NE(what.find("protocol 4..4"), std::string::npos) << what;
     EXPECT_NE(what.find("upgrade the client"), std::string::npos) << what;
 }
 
@@ -391,6 +391,35 @@ TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     const std::string frame = s.readRaw(&binary);
     ASSERT_TRUE(binary);
     EXPECT_EQ(uint8_t(frame[4]) | (uint8_t(frame[5]) << 8), kFrameVersion);
+}
+
+TEST_F(StreamTest, ADensityMappingNeedsAVersionThreeConnection) {
+    startServer();
+    Stream st;
+    st.cloud.params = CloudParams{"blob", kCloudSamples};
+    st.cloud.params->density = parseWindow("5,40", "window");
+    st.stop = SampleCountStop{1};
+    {
+        RawStream s(port, "blob");
+        s.hello(2);
+        const ServerMessage w = s.readMessage();
+        ASSERT_TRUE(std::holds_alternative<Welcome>(w)) << messageType(w);
+        s.sendText(serialize(ClientMessage{st}));
+        const ServerMessage m = s.readMessage();
+        ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+        EXPECT_NE(std::get<ErrorMessage>(m).message.find("protocol version 3"), std::string::npos)
+            << std::get<ErrorMessage>(m).message;
+    }
+    RawStream s(port, "blob");
+    s.greet();
+    s.sendText(serialize(ClientMessage{st}));
+    const ServerMessage m = afterProgress(s);
+    ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
+    const CloudHeader& h = std::get<CloudDescription>(m).header;
+    EXPECT_EQ(h.formatVersion, 3);
+    EXPECT_EQ(h.volume.density.transfer, DensityTransfer::Window);
+    EXPECT_EQ(h.volume.density.low, 5.0);
+    EXPECT_EQ(h.volume.density.high, 40.0);
 }
 
 TEST_F(StreamTest, AnImageTooFineForAnyCloudIsALimitNotAnInternalError) {

@@ -33,10 +33,15 @@ inline std::vector<ClientMessage> everyClientMessage() {
     version2.image = ImageTarget{640, 480, 2.5};
     Stream byBoth{
         {id, version2}, 1u << 30, 60000.0, SampleCountStop{kMaxSamples}, kMinFramePayloadBytes};
+    CloudParams version3 = params;  // with the field version 3 added
+    version3.density = parseWindow("bone", "window");
+    version3.density.rescale = {1.0, -1024.0};
+    Stream mapped{{std::nullopt, version3}, 0, 250.0, SampleCountStop{1000}, 1u << 20};
     return {Hello{kProtocolVersion, "mcvr-client/0.1.0"},
             byParams,
             byId,
             byBoth,
+            mapped,
             Ack{0, 65536, 393284},
             Ack{UINT64_MAX, kMaxSamples, UINT64_MAX},
             Pause{},

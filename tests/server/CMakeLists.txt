@@ -45,6 +45,7 @@ mcvr_add_test(test_load_faults
 # Server-side rendering (the render route) against the offline renderer.
 mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
+    test_density_routes.cpp
     test_progressive_stream.cpp
   LABELS server
   LIBS mcvr_app mcvr_image_io)

@@ -4,7 +4,8 @@
 // screenshots the image element and compares it with the offline
 // `mcvr-server render` of the same cloud, view and samples; drags the image
 // and checks the new azimuth and image; switches to shaded and checks that
-// the image changes.
+// the image changes; shift-drags a window and compares the image with the
+// offline render of the server's cloud of that window.
 //
 // Usage: node viewer_test.mjs MCVR_SERVER DATA_DIR WORK_DIR
 import { spawn, execFileSync } from 'node:child_process';
@@ -109,14 +110,15 @@ function startServer() {
   });
 }
 
-async function cloudFile(base) {
+async function cloudFile(base, density = '') {
   // The cloud the image routes render from: 16-bit positions in 64K chunks.
-  const target = `${base}/api/v1/volumes/${VOLUME}/cloud?samples=${CLOUD}&coding=plain&chunks=64K`;
+  const target = `${base}/api/v1/volumes/${VOLUME}/cloud?samples=${CLOUD}&coding=plain&chunks=64K` +
+                 (density ? `&${density}` : '');
   for (let i = 0; i < 600; ++i) {
     const status = await (await fetch(target)).json();
     if (status.state === 'ready') {
       const bytes = Buffer.from(await (await fetch(base + status.url)).arrayBuffer());
-      const file = path.join(workDir, 'cloud.mcpc');
+      const file = path.join(workDir, density ? 'mapped.mcpc' : 'cloud.mcpc');
       writeFileSync(file, bytes);
       return file;
     }
@@ -127,7 +129,7 @@ async function cloudFile(base) {
 }
 
 function offlineGray(cloud, azimuth, elevation) {
-  const out = path.join(workDir, `offline_${azimuth}_${elevation}.png`);
+  const out = path.join(workDir, `offline_${path.basename(cloud)}_${azimuth}_${elevation}.png`);
   execFileSync(server, ['render', cloud, '--size', `${SIZE}x${SIZE}`, '--azimuth', String(azimuth),
     '--elevation', String(elevation), '--samples', String(SAMPLES), '-o', out], { stdio: 'pipe' });
   return grayOf(decodePng(readFileSync(out))).gray;
@@ -204,6 +206,33 @@ async function main() {
     console.log(`shaded: RMS change from the X-ray image ${change.toFixed(2)} gray levels`);
     if (neutral) fail('the shaded image is gray');
     if (change < 5) fail(`the shaded image differs from the X-ray one by only ${change}`);
+
+    // 4. Back to X-ray, then a shift-drag sets a window (across: wider,
+    // down: a higher level), drawn once the drag ends.
+    await page.selectOption('#mode', 'xray');
+    await finished(page, azimuth);
+    await page.keyboard.down('Shift');
+    await page.mouse.move(x, y);
+    await page.mouse.down();
+    await page.mouse.move(x + 60, y + 40, { steps: 6 });
+    await page.mouse.up();
+    await page.keyboard.up('Shift');
+    await page.waitForFunction(() => {
+      const img = document.getElementById('view');
+      return img.dataset.state === 'done' && (img.dataset.density || '').startsWith('window=');
+    }, null, { timeout: 60000 });
+    const windowed = await finished(page, azimuth);
+    const density = await page.locator('#view').getAttribute('data-density');
+    const address = new URL(page.url()).searchParams;
+    console.log(`window drag: ${density}`);
+    if (address.get('density') !== 'window' || `window=${encodeURIComponent(address.get('window'))}` !== density)
+      fail(`the address ${page.url()} does not hold the window ${density}`);
+    const readout = await page.locator('#window').textContent();
+    if (!readout.includes('level')) fail(`the readout shows no window: "${readout}"`);
+    const mapped = await cloudFile(base, density);
+    const windowedGray = compare(`window ${density}`, windowed.shot,
+                                 offlineGray(mapped, azimuth, 20));
+    if (rms(windowedGray, draggedGray) < 2) fail('the windowed image looks like the plain one');
   } finally {
     if (browser) await browser.close();
     child.kill('SIGTERM');

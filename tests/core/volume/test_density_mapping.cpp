@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/error.h"
+#include "core/volume/density_choice.h"
 #include "core/volume/density_mapping.h"
 #include "volume_test_files.h"
 
@@ -191,6 +192,49 @@ TEST(DensityMapping, TransferFunctionFiles) {
                    {"bad.json", "unknown field \"colour\""});
     expectMentions(argumentErrorOf([&] { readTransferFunction((dir / "none.json").string()); }),
                    {"none.json", "cannot open"});
+}
+
+TEST(DensityMapping, TransferFunctionFilesMayNotNestDeeply) {
+    test::TempDir dir;
+    test::writeFile(dir / "deep.json",
+                    "{\"points\": " + std::string(200000, '[') + std::string(200000, ']') + "}");
+    expectMentions(argumentErrorOf([&] { readTransferFunction((dir / "deep.json").string()); }),
+                   {"deep.json", "nests too deeply"});
+}
+
+TEST(DensityChoice, OneRuleForEverySpelling) {
+    EXPECT_TRUE(chooseDensity({}).isIdentity());
+    DensityChoice hu;
+    hu.density = "hu";
+    hu.muWater = "0.02";
+    EXPECT_EQ(chooseDensity(hu).transfer, DensityTransfer::Hounsfield);
+    EXPECT_EQ(chooseDensity(hu).muWater, 0.02);
+
+    DensityChoice window;
+    window.window = "lung";
+    window.density = "values";  // the default spelled out goes with a window
+    window.rescale = "2,-1024";
+    DensityMapping lung = parseWindow("lung", "--window");
+    lung.rescale = {2.0, -1024.0};
+    EXPECT_EQ(chooseDensity(window), lung);
+
+    const DensityNames query{"density", "mu_water", "hu_floor", "window", "tf", "rescale"};
+    DensityChoice both = window;
+    both.density = "hu";
+    expectMentions(argumentErrorOf([&] { chooseDensity(both, query); }),
+                   {"give one of density hu, window and tf"});
+    DensityChoice table;
+    table.table = parseTransferFunction(R"({"points": [[0, 0], [1, 1]]})", "t.json");
+    table.window = "bone";
+    expectMentions(argumentErrorOf([&] { chooseDensity(table); }), {"--window and --tf"});
+    DensityChoice floorAlone;
+    floorAlone.huFloor = "-900";
+    expectMentions(argumentErrorOf([&] { chooseDensity(floorAlone, query); }),
+                   {"mu_water and hu_floor are parameters of density hu"});
+    DensityChoice badName;
+    badName.density = "bone";
+    expectMentions(argumentErrorOf([&] { chooseDensity(badName, query); }),
+                   {"density: 'bone'", "expected hu"});
 }
 
 }  // namespace
