@@ -8,7 +8,11 @@ namespace mcvr::protocol {
 
 CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const std::string& ignored) {
     CloudParams p;
-    for (const auto& [key, value] : query) {
+    // Named references rather than a structured binding: clang before 16
+    // cannot capture a binding in the lambdas below.
+    for (const auto& entry : query) {
+        const std::string& key = entry.first;
+        const std::string& value = entry.second;
         if (key == "method") {
             p.method = parsedParameter(key, [&] { return parseMethod(value); });
         } else if (key == "kernel") {
