@@ -17,7 +17,8 @@ set(MCVR_FUZZ_TARGETS
   cloud_chunk
   cloud_file
   nrrd_header
-  metaimage_header)
+  metaimage_header
+  nifti_header)
 
 set(fuzz_libs_request_target mcvr_net)
 set(fuzz_libs_cloud_query mcvr_net)

@@ -1,8 +1,9 @@
 #pragma once
-// What the NRRD and MetaImage targets share: the input written as a volume
-// file in a folder of the process's own, parsed by the format's header
-// parser and, when its samples lie in that file itself (attached data, the
-// way a hostile upload would carry them), read whole as `info` reads it.
+// What the volume file targets (NRRD, MetaImage, NIfTI) share: the input
+// written as a volume file in a folder of the process's own, its layout read
+// by the format's reader and, when its samples lie in that file itself
+// (attached data, the way a hostile upload would carry them), read whole as
+// `info` reads it.
 
 #include <unistd.h>
 
@@ -22,6 +23,7 @@
 namespace mcvr::fuzz {
 
 using HeaderParser = std::function<DataLayout(std::istream&, const std::filesystem::path&)>;
+using LayoutReader = std::function<DataLayout(const std::filesystem::path&)>;
 
 /// A folder for this process's inputs, removed when the process exits.
 inline const std::filesystem::path& scratchFolder() {
@@ -45,21 +47,28 @@ inline bool samplesAreAttached(const DataLayout& layout, const std::filesystem::
 }
 
 inline void readVolumeFile(const uint8_t* data, size_t size, const std::string& name,
-                           const HeaderParser& parse) {
+                           const LayoutReader& read) {
     const std::filesystem::path file = scratchFolder() / name;
     {
         std::ofstream out(file, std::ios::binary | std::ios::trunc);
         out.write(reinterpret_cast<const char*>(data), std::streamsize(size));
     }
     try {
-        std::ifstream in(file, std::ios::binary);
-        const DataLayout layout = parse(in, file);
+        const DataLayout layout = read(file);
         if (!samplesAreAttached(layout, file)) return;
         StreamVolume volume(layout, NegativeSamples::Clamp);
         (void)scanVolume(volume);
         (void)hashVolume(volume);
     } catch (const Error&) {
     }
+}
+
+inline void readVolumeFile(const uint8_t* data, size_t size, const std::string& name,
+                           const HeaderParser& parse) {
+    readVolumeFile(data, size, name, [&](const std::filesystem::path& file) {
+        std::ifstream in(file, std::ios::binary);
+        return parse(in, file);
+    });
 }
 
 }  // namespace mcvr::fuzz
