@@ -122,7 +122,8 @@ void CloudReader::readHeader() {
                                  kMaxHeaderJsonDepth);
     } catch (const JsonTooDeep& e) {
         fail(": header JSON is malformed: " + std::string(e.what()) + ": the file is corrupted");
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
+        // parse_error, or out_of_range for a number beyond a double's range.
         fail(": header JSON is malformed: " + std::string(e.what()));
     }
     try {

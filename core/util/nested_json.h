@@ -20,8 +20,9 @@ class JsonTooDeep : public Error {
 };
 
 /// Parses `text`. Throws JsonTooDeep when arrays and objects nest deeper
-/// than `maxDepth` levels, and nlohmann::json's parse_error when it is not
-/// JSON.
+/// than `maxDepth` levels, nlohmann::json's parse_error when it is not
+/// JSON, and its out_of_range when a number lies beyond a double's range
+/// (1e400): catch nlohmann::json::exception for both.
 nlohmann::json parseNestedJson(std::string_view text, int maxDepth);
 
 }  // namespace mcvr

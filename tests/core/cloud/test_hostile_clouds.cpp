@@ -1,6 +1,7 @@
 // Cloud files made to crash a reader: header JSON nested far deeper than any
 // header, under a correct CRC, is refused as corrupt before anything dumps,
-// copies or compares it (each of which recurses once per level).
+// copies or compares it (each of which recurses once per level), and a
+// number no double holds is malformed JSON rather than an escaping exception.
 
 #include <sstream>
 
@@ -33,6 +34,13 @@ TEST(HostileClouds, DeepExtraFieldInAValidHeaderIsRefused) {
     json.insert(1, "\"deep\":" + test::nestedArrays(100000) + ",");
     const std::string message = readError(test::cloudFileWithHeader(json, 1));
     test::expectMentions(message, {"deep.mcpc", "deeper than 16 levels"});
+}
+
+TEST(HostileClouds, HeaderNumberBeyondADoubleIsMalformedJson) {
+    std::string json = nlohmann::json(test::makeHeader(20)).dump();
+    json.insert(1, "\"huge\":1e766,");
+    const std::string message = readError(test::cloudFileWithHeader(json, 1));
+    test::expectMentions(message, {"deep.mcpc", "header JSON is malformed", "1e766"});
 }
 
 TEST(HostileClouds, ExtraFieldsUpToTheCapStillRead) {
