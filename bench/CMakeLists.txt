@@ -1,6 +1,7 @@
 # Google Benchmark programs for the inner loops.
 add_executable(bench_render bench_render.cpp)
 target_link_libraries(bench_render PRIVATE mcvr_core mcvr_warnings benchmark::benchmark)
+target_compile_definitions(bench_render PRIVATE MCVR_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # Set-coded chunks: decode and decode + render speed, and `bench_chunks --table`
 # for bytes per sample against 16-bit positions, varints and the entropy bound.

@@ -4,12 +4,17 @@
 // into images of 256^2, 512^2 and 2048^2, orthographic and perspective
 // (at the same scale in the plane of the origin); and the block projection
 // alone. The ratio of Accumulator::add to the bare loop is what the
-// renderer pays for exact floors, perspective and overflow safety.
+// renderer pays for exact floors, perspective and overflow safety. And the
+// exact coarse projection of a residual cloud (coarse_projection.h) of the
+// embedded engine at 512^2, K = 2, 4, 8, orthographic and perspective.
 //
 //   bench_render --benchmark_min_time=0.1
+//   bench_render --benchmark_filter=Coarse --benchmark_repetitions=9
 
 #include <cmath>
 #include <cstdint>
+#include <filesystem>
+#include <map>
 #include <random>
 #include <vector>
 
@@ -20,9 +25,11 @@
 #include "core/render/accumulator.h"
 #include "core/render/bare_loop.h"
 #include "core/render/camera.h"
+#include "core/render/coarse_projection.h"
 #include "core/render/pixel_indices.h"
 #include "core/render/pixel_map.h"
 #include "core/util/parallel.h"
+#include "core/volume/open_volume.h"
 
 namespace mcvr {
 namespace {
@@ -126,6 +133,40 @@ void BM_PixelIndices(benchmark::State& state) {
     state.SetItemsProcessed(int64_t(state.iterations()) * kBlocks * kPixelBlock);
 }
 
+/// The engine's coarse grid at factor K and a residual header for it.
+struct CoarseScene {
+    CoarseGrid grid;
+    CloudHeader header;
+};
+
+const CoarseScene& coarseScene(int factor) {
+    static std::map<int, CoarseScene> scenes;
+    auto [it, fresh] = scenes.try_emplace(factor);
+    if (fresh) {
+        auto source = openVolume(std::filesystem::path(MCVR_SOURCE_DIR) / "data/engine.nhdr");
+        const auto volume = readAll(*source);
+        it->second.grid = fitCoarseGrid(*volume, factor, CoarseFit::TentMean);
+        it->second.header.volume = volume->info();
+        ResidualFields r;
+        r.factor = factor;
+        for (const float v : volume->samples()) r.densityMass += v;
+        it->second.header.residual = r;
+    }
+    return it->second;
+}
+
+// Arguments: K, then 1 for perspective.
+void BM_CoarseProjection(benchmark::State& state) {
+    const CoarseScene& s = coarseScene(int(state.range(0)));
+    ViewParams view;
+    view.azimuthDeg = 30;
+    view.elevationDeg = 20;
+    view.perspective = state.range(1) != 0;
+    const Camera camera(s.header.volume, view, {512, 512});
+    for (auto _ : state) benchmark::DoNotOptimize(coarseProjection(s.grid, s.header, camera));
+    state.counters["workers"] = workerCount();
+}
+
 void sides(benchmark::internal::Benchmark* b) {
     for (int64_t side : {256, 512, 2048}) b->Arg(side);
     b->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -141,6 +182,11 @@ void sidesAndProjections(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_BareLoop)->Apply(sides);
 BENCHMARK(BM_AccumulatorAdd)->Apply(sidesAndProjections);
 BENCHMARK(BM_PixelIndices)->Apply(sidesAndProjections)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_CoarseProjection)
+    ->ArgNames({"K", "perspective"})
+    ->ArgsProduct({{2, 4, 8}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 }  // namespace
 }  // namespace mcvr

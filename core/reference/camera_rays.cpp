@@ -8,11 +8,16 @@
 namespace mcvr {
 
 CameraRays::CameraRays(const Camera& camera, const ReconstructedDensity& density)
+    : CameraRays(camera, density.info(), density.cellShift(), density.supportLo(),
+                 density.supportHi()) {}
+
+CameraRays::CameraRays(const Camera& camera, const VolumeInfo& info, double cellShift,
+                       const glm::dvec3& lo, const glm::dvec3& hi)
     : camera_(camera),
-      lo_(density.supportLo()),
-      hi_(density.supportHi()),
-      cellPerWorld_(density.cellPerWorld()),
-      originCell_(density.toCell(glm::dvec3(0.0))) {
+      lo_(lo),
+      hi_(hi),
+      cellPerWorld_(1.0 / info.spacing),
+      originCell_(0.5 * info.extent() / info.spacing - 0.5 + cellShift) {
     // Camera::project scales perspective by H / (2 z tan(fov / 2)): one pixel
     // spans 2 tan(fov / 2) / H in the tangent plane.
     scale_ = camera.perspective() ? 2.0 * camera.tanHalfFov() / camera.size().height

@@ -29,6 +29,10 @@ struct CellRay {
 class CameraRays {
   public:
     CameraRays(const Camera& camera, const ReconstructedDensity& density);
+    /// The same for a density of `info`'s geometry whose cell coordinates are
+    /// voxel indices plus `cellShift` and whose support is [lo, hi).
+    CameraRays(const Camera& camera, const VolumeInfo& info, double cellShift, const glm::dvec3& lo,
+               const glm::dvec3& hi);
 
     /// The ray through continuous pixel coordinates `pixel` (x right, y down,
     /// pixel (u, v) covering [u, u+1) x [v, v+1)); false when it misses the support.

@@ -13,15 +13,13 @@ namespace mcvr {
 namespace {
 
 /// The mean of the ray integrals at the centres of an n x n grid over pixel (u, v).
-double midpointRule(const ReconstructedDensity& density, const CameraRays& rays, int u, int v,
-                    int n) {
-    uint64_t segments = 0;
+double midpointRule(const CameraRays& rays, const RayIntegral& integral, int u, int v, int n) {
     double sum = 0.0;
     CellRay ray;
     for (int b = 0; b < n; ++b)
         for (int a = 0; a < n; ++a) {
             const glm::dvec2 at(u + (a + 0.5) / n, v + (b + 0.5) / n);
-            if (rays.ray(at, &ray)) sum += integrateRay(density, ray, &segments);
+            if (rays.ray(at, &ray)) sum += integral(ray);
         }
     return sum / (double(n) * n);
 }
@@ -51,21 +49,31 @@ bool numericalImageExtrapolates(KernelType kernel, const Camera& camera,
     return options.extrapolate && extrapolationApplies(kernel, camera, options.subpixels);
 }
 
-std::vector<double> numericalImage(const ReconstructedDensity& density, const Camera& camera,
+std::vector<double> pixelRuleImage(const Camera& camera, const CameraRays& rays,
+                                   const RayIntegral& integral, KernelType kernel, double scale,
                                    const NumericalImageOptions& options) {
     const int n = options.subpixels;
     if (n < 1 || n > 1024)
         throw ArgumentError("numerical reference: " + std::to_string(n) +
                             " rays per pixel side given; expected 1 to 1024");
-    const CameraRays rays(camera, density);
-    const double scale = rays.pixelMeasure() / density.totalMass();
-    const bool extrapolate = numericalImageExtrapolates(density.kernel(), camera, options);
+    const bool extrapolate = numericalImageExtrapolates(kernel, camera, options);
     return forEachPixel(camera.size(), [&](int u, int v, int) {
-        const double fine = midpointRule(density, rays, u, v, n);
+        const double fine = midpointRule(rays, integral, u, v, n);
         if (!extrapolate) return fine * scale;
-        const double coarse = midpointRule(density, rays, u, v, n / 2);
+        const double coarse = midpointRule(rays, integral, u, v, n / 2);
         return (4.0 * fine - coarse) / 3.0 * scale;
     });
+}
+
+std::vector<double> numericalImage(const ReconstructedDensity& density, const Camera& camera,
+                                   const NumericalImageOptions& options) {
+    const CameraRays rays(camera, density);
+    const RayIntegral integral = [&density](const CellRay& ray) {
+        uint64_t segments = 0;
+        return integrateRay(density, ray, &segments);
+    };
+    return pixelRuleImage(camera, rays, integral, density.kernel(),
+                          rays.pixelMeasure() / density.totalMass(), options);
 }
 
 std::vector<double> numericalImage(const InMemoryVolume& volume, KernelType kernel,

@@ -21,8 +21,10 @@
 // (N = 4, extrapolated: 20 rays a pixel) is the cheapest setting that
 // reaches them.
 
+#include <functional>
 #include <vector>
 
+#include "core/reference/camera_rays.h"
 #include "core/reference/reconstructed_density.h"
 #include "core/render/camera.h"
 
@@ -39,6 +41,17 @@ struct NumericalImageOptions {
 /// Whether numericalImage extrapolates for this kernel, camera and options.
 bool numericalImageExtrapolates(KernelType kernel, const Camera& camera,
                                 const NumericalImageOptions& options);
+
+/// The exact integral along a ray of a density the rule integrates.
+using RayIntegral = std::function<double(const CellRay&)>;
+
+/// The pixel rule above over any exact ray integral, for densities that
+/// break where `kernel` does (the tent's rule for any piecewise trilinear
+/// one): W * H pixel means of the ray integrals times `scale`. Throws
+/// ArgumentError for subpixels outside [1, 1024]. Multithreaded over rows.
+std::vector<double> pixelRuleImage(const Camera& camera, const CameraRays& rays,
+                                   const RayIntegral& integral, KernelType kernel, double scale,
+                                   const NumericalImageOptions& options);
 
 /// W * H values, row 0 at the top, x fastest. Values sum to the share of the
 /// mass inside the pixels' prisms (or, in perspective, pyramids, which start

@@ -6,6 +6,7 @@ target_sources(mcvr_core PRIVATE
   bare_loop.cpp
   camera.cpp
   film.cpp
+  coarse_projection.cpp
   residual_film.cpp
   image_format.cpp
   image_metrics.cpp

@@ -8,6 +8,7 @@
 #include "cli/command_options.h"
 #include "cli/shading_options.h"
 #include "core/cloud/cloud_reader.h"
+#include "core/render/coarse_projection.h"
 #include "core/render/image_io.h"
 #include "core/render/image_quantization.h"
 #include "core/render/residual_film.h"
@@ -69,7 +70,7 @@ int renderResidual(const ArgParser& args) {
 
     const Camera camera(header.volume, viewOptions(args), size);
     const auto coarseStart = Clock::now();
-    std::vector<double> coarse = coarseImage(*reader.coarse(), header, camera);
+    std::vector<double> coarse = coarseProjection(*reader.coarse(), header, camera);
     const double coarseSeconds = secondsSince(coarseStart);
     FilmSettings settings;
     settings.size = size;

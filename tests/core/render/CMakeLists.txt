@@ -23,3 +23,6 @@ mcvr_add_test(test_film
 mcvr_add_test(test_residual_film
   SOURCES residual_film_test.cpp
   LABELS core render)
+mcvr_add_test(test_coarse_projection
+  SOURCES coarse_projection_test.cpp
+  LABELS core render)

@@ -1,0 +1,75 @@
+#pragma once
+// The exact X-ray image of a residual cloud's coarse part h, in milliseconds.
+// h is trilinear on the boxes of a rectilinear grid: the coarse cells inside
+// the volume and, over its one-voxel border, cells one voxel deep on whose
+// outer faces h is 0 (the fine tent reconstruction of g falls to zero there).
+// Along a ray h is therefore a cubic on each box, and Gauss-Legendre with two
+// nodes (three with the perspective weight t^2) integrates each piece
+// exactly; the pixel's area is integrated by the numerical reference's rule
+// (numerical_image.h) over those exact rays. The walk crosses K times fewer
+// cells than one through the fine reconstruction of g.
+
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "core/cloud/cloud_header.h"
+#include "core/reference/camera_rays.h"
+#include "core/reference/numerical_image.h"
+#include "core/render/camera.h"
+#include "core/sampling/coarse_grid.h"
+
+namespace mcvr {
+
+/// h on its rectilinear grid, in the tent's cell coordinates (voxel indices):
+/// nodes at -1, 0, K, 2K, ... below n - 1, then n - 1 and n along an axis of n
+/// voxels, h = g on the nodes inside the volume and 0 on the outer ones.
+class CoarseField {
+  public:
+    explicit CoarseField(const CoarseGrid& grid);
+
+    /// Node positions along an axis, increasing.
+    const std::vector<double>& nodes(int axis) const { return nodes_[size_t(axis)]; }
+    glm::dvec3 supportLo() const { return glm::dvec3(-1.0); }
+    glm::dvec3 supportHi() const;
+    /// h at node (a, b, c).
+    double at(int64_t a, int64_t b, int64_t c) const {
+        return values_[size_t((c * stride_[1] + b) * stride_[0] + a)];
+    }
+
+    /// The exact integral of h(c(t)) (times t^2 when ray.depthWeighted) over
+    /// [ray.tMin, ray.tMax], the ray in the cell coordinates above.
+    double integrate(const CellRay& ray) const;
+
+  private:
+    template <int Nodes, bool Depth>
+    double walk(const CellRay& ray) const;
+    /// The integral over [ta, tb], inside box `cell`.
+    template <int Nodes, bool Depth>
+    double segment(const int64_t cell[3], const CellRay& ray, double ta, double tb) const;
+
+    std::array<int64_t, 3> fine_{};
+    std::array<std::vector<double>, 3> nodes_, inverseWidths_;
+    std::array<int64_t, 2> stride_{};
+    std::vector<float> values_;
+};
+
+/// How coarseProjection integrates each pixel's area. One ray through the
+/// pixel's centre by default: h is smooth on the scale of a pixel (its kinks
+/// are the projections of cells K voxels wide, its border ramp a voxel wide),
+/// so the midpoint rule's error on the engine at 512^2 is about a hundredth
+/// of a gray level, a tenth of what the renders need.
+struct CoarseProjectionOptions {
+    NumericalImageOptions pixel{.subpixels = 1, .extrapolate = false};
+};
+
+/// I_h = (integral over the pixel of h) / F for every pixel, W * H values,
+/// row 0 at the top, orthographic or perspective; multithreaded over rows.
+/// `cloud` must be a residual cloud whose coarse grid is `grid` (else
+/// ArgumentError). With the same pixel rule it equals coarseImage to
+/// rounding.
+std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& cloud,
+                                     const Camera& camera,
+                                     const CoarseProjectionOptions& options = {});
+
+}  // namespace mcvr
