@@ -88,12 +88,39 @@ FrameHeader readFields(std::span<const uint8_t> b) {
     return h;
 }
 
+void checkPayloadCap(const FrameHeader& h, uint32_t payload, const DecodeLimits& limits) {
+    const uint32_t maxPayload = std::min(limits.maxPayloadBytes, kMaxFramePayloadBytes);
+    if (payload > maxPayload)
+        throw ProtocolError("chunk frame: " + std::to_string(h.sequence) + ": payload length " +
+                                std::to_string(payload) + " bytes exceeds the limit of " +
+                                std::to_string(maxPayload) + " bytes",
+                            ErrorCode::LimitExceeded);
+}
+
+// A coarse frame names no chunk and no sample, and carries at least the
+// section's magic, length and CRC.
+void checkCoarseCounts(const FrameHeader& h, uint32_t payload, const DecodeLimits& limits) {
+    if (h.firstSample != 0 || h.firstChunk != 0 || h.sampleCount != 0 || h.chunkCount != 0)
+        frameError(h.sequence, "a coarse frame with sample or chunk fields set (first sample " +
+                                   std::to_string(h.firstSample) + ", first chunk " +
+                                   std::to_string(h.firstChunk) + ", " +
+                                   std::to_string(h.sampleCount) + " samples, " +
+                                   std::to_string(h.chunkCount) + " chunks), expected all 0");
+    checkPayloadCap(h, payload, limits);
+    if (payload < kMinCoarseSectionBytes)
+        frameError(h.sequence, "payload length " + std::to_string(payload) +
+                                   " bytes is too short for a coarse section of at least " +
+                                   std::to_string(kMinCoarseSectionBytes));
+}
+
 void checkCounts(const FrameHeader& h, uint32_t payload, const DecodeLimits& limits) {
-    if (h.type != FrameType::Chunks)
+    if (h.type != FrameType::Chunks && h.type != FrameType::Coarse)
         frameError(h.sequence, "unknown frame type " + std::to_string(uint16_t(h.type)) +
                                    "; protocol " + supportedVersionsText() +
-                                   " knows 1 (chunks): the peer speaks a newer protocol");
+                                   " knows 1 (chunks) and 2 (coarse): the peer speaks a newer "
+                                   "protocol");
     if (h.flags != 0) frameError(h.sequence, "flags " + std::to_string(h.flags) + ", expected 0");
+    if (h.type == FrameType::Coarse) return checkCoarseCounts(h, payload, limits);
     const uint32_t maxChunks = std::min(limits.maxChunks, kMaxChunksPerFrame);
     if (h.chunkCount == 0 || h.chunkCount > maxChunks)
         frameError(h.sequence, "chunk count " + std::to_string(h.chunkCount) + ", expected 1 to " +
@@ -106,12 +133,7 @@ void checkCounts(const FrameHeader& h, uint32_t payload, const DecodeLimits& lim
         frameError(h.sequence, "first sample " + std::to_string(h.firstSample) +
                                    " or first chunk " + std::to_string(h.firstChunk) +
                                    " beyond any cloud (at most 2^48 samples)");
-    const uint32_t maxPayload = std::min(limits.maxPayloadBytes, kMaxFramePayloadBytes);
-    if (payload > maxPayload)
-        throw ProtocolError("chunk frame: " + std::to_string(h.sequence) + ": payload length " +
-                                std::to_string(payload) + " bytes exceeds the limit of " +
-                                std::to_string(maxPayload) + " bytes",
-                            ErrorCode::LimitExceeded);
+    checkPayloadCap(h, payload, limits);
     if (payload < uint64_t(h.chunkCount) * kMinChunkBytes)
         frameError(h.sequence, "payload length " + std::to_string(payload) + " bytes is too " +
                                    "short for " + std::to_string(h.chunkCount) +
@@ -122,7 +144,7 @@ void checkCounts(const FrameHeader& h, uint32_t payload, const DecodeLimits& lim
     frameError(h.sequence, "chunk " + std::to_string(chunk) + ": " + what);
 }
 
-void checkCloud(const CloudHeader& cloud, const FrameHeader& h) {
+void checkCloudIdentity(const CloudHeader& cloud, const FrameHeader& h) {
     const std::string id = cloud.contentHash();
     if (h.cloud.hex() != id)
         frameError(h.sequence, "cloud id " + h.cloud.hex() + ", but the stream's cloud is " + id);
@@ -132,6 +154,12 @@ void checkCloud(const CloudHeader& cloud, const FrameHeader& h) {
                                    std::to_string(h.layout.positionEncoding) + ", " +
                                    std::to_string(h.layout.attributeCount) +
                                    " attributes) is not the cloud header's");
+}
+
+void checkCloud(const CloudHeader& cloud, const FrameHeader& h) {
+    if (h.type != FrameType::Chunks)
+        frameError(h.sequence, "a coarse frame where chunks were expected");
+    checkCloudIdentity(cloud, h);
     const uint64_t chunks = chunkCount(cloud);
     if (h.firstChunk > chunks || h.chunkCount > chunks - h.firstChunk)
         frameError(h.sequence, "chunks [" + std::to_string(h.firstChunk) + ", " +
@@ -270,6 +298,16 @@ std::vector<FrameChunk> frameChunks(const CloudHeader& cloud, const FrameView& f
                                    " samples, but its header says " +
                                    std::to_string(h.sampleCount));
     return chunks;
+}
+
+std::span<const uint8_t> coarseSection(const CloudHeader& cloud, const FrameView& frame) {
+    const FrameHeader& h = frame.header;
+    if (h.type != FrameType::Coarse)
+        frameError(h.sequence, "chunks where the coarse frame of a residual cloud was expected");
+    if (!cloud.residual)
+        frameError(h.sequence, "a coarse frame on the stream of a plain cloud, which has none");
+    checkCloudIdentity(cloud, h);
+    return frame.payload;
 }
 
 }  // namespace mcvr::protocol

@@ -9,7 +9,7 @@
 //   offset  bytes  field
 //   0       4      magic "MCVF"
 //   4       2      u16 protocol version (1)
-//   6       2      u16 frame type: 1 = chunks (no other in version 1)
+//   6       2      u16 frame type: 1 = chunks, 2 = coarse (version 3)
 //   8       16     cloud id: the content hash, most significant byte first
 //   24      8      u64 sequence number: 0, 1, 2, ... per connection
 //   32      8      u64 index of the first sample
@@ -25,7 +25,10 @@
 //   68      4      u32 CRC-32C of bytes [0, 68) then the P payload bytes
 //   72      P      payload: c whole chunks, magic to CRC each
 // The chunks keep their own CRCs; the frame's CRC covers its header too,
-// so a frame is checked whole before any of it is trusted.
+// so a frame is checked whole before any of it is trusted. A coarse frame
+// (protocol version 3) carries a residual cloud's coarse section instead,
+// magic to CRC as the file holds it (core/cloud/coarse_section.h), with the
+// sample and chunk fields 0; the server sends it before the first chunk.
 
 #include <array>
 #include <cstdint>
@@ -43,7 +46,11 @@ inline constexpr size_t kFrameHeaderBytes = 72;
 /// What a frame carries; new meanings get new types (additive versions).
 enum class FrameType : uint16_t {
     Chunks = 1,
+    Coarse = 2,  ///< protocol version 3
 };
+
+/// The smallest coarse section: magic, length and CRC around no data.
+inline constexpr size_t kMinCoarseSectionBytes = 12;
 
 /// How the payload's chunks are laid out, repeated from the cloud header so
 /// that a frame of another cloud layout is refused before it is decoded.
@@ -125,5 +132,11 @@ struct FrameChunk {
 /// and the chunks filling the payload exactly. The chunks' own CRCs are
 /// left to decodeChunk. Throws ProtocolError naming the frame and chunk.
 std::vector<FrameChunk> frameChunks(const CloudHeader& cloud, const FrameView& frame);
+
+/// The coarse section a decoded coarse frame carries, checked against the
+/// residual cloud it claims to belong to (id and chunk layout); core's
+/// readCoarseSection checks the section itself. Throws ProtocolError for a
+/// chunk frame, a plain cloud or another cloud.
+std::span<const uint8_t> coarseSection(const CloudHeader& cloud, const FrameView& frame);
 
 }  // namespace mcvr::protocol

@@ -72,6 +72,11 @@ CloudParams readCloudParams(ObjectReader& r) {
         image.finish();
         p.image = t;
     }
+    if (r.optional("residual")) {
+        p.residual = int(r.count("residual", 2, 8));
+        if (const std::string problem = residualParamsProblem(p); !problem.empty())
+            r.fail("\"residual\": " + problem);
+    }
     return p;
 }
 
@@ -155,6 +160,7 @@ void to_json(json& j, const CloudRequest& m) {
         if (m.params->normals) j["normals"] = true;
         if (const auto& t = m.params->image)
             j["image"] = {{"width", t->width}, {"height", t->height}, {"max_zoom", t->maxZoom}};
+        if (m.params->residual) j["residual"] = m.params->residual;
     }
 }
 

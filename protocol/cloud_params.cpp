@@ -4,6 +4,7 @@
 
 #include "core/cloud/sample_attribute.h"
 #include "core/cloud/set_chunk.h"
+#include "core/sampling/coarse_grid.h"
 #include "protocol/canonical_text.h"
 
 namespace mcvr::protocol {
@@ -16,13 +17,24 @@ std::vector<std::string> CloudParams::attributes() const {
 std::string CloudParams::canonical() const {
     std::string text = "method=" + methodName(method) + "&kernel=" + kernelName(kernel) +
                        "&samples=" + std::to_string(samples) + "&seed=" + std::to_string(seed) +
-                       (normals ? "&normals=1" : "") + "&chunks=" + chunks.toString() +
-                       "&coding=" + codingName(coding);
+                       (normals ? "&normals=1" : "") +
+                       (residual ? "&residual=" + std::to_string(residual) : "") +
+                       "&chunks=" + chunks.toString() + "&coding=" + codingName(coding);
     if (coding != ChunkCoding::Set) return text;
     if (image)
         return text + "&size=" + std::to_string(image->width) + "x" +
                std::to_string(image->height) + "&max_zoom=" + canonicalNumber(image->maxZoom);
     return text + "&precision=" + canonicalNumber(precision);
+}
+
+std::string residualParamsProblem(const CloudParams& params) {
+    if (params.residual == 0) return "";
+    if (!isResidualFactor(params.residual))
+        return "a coarse factor of " + std::to_string(params.residual) + "; expected 2, 4 or 8";
+    if (params.kernel != KernelType::Tent)
+        return "a residual cloud needs the tent kernel, not " + kernelName(params.kernel);
+    if (params.normals) return "a residual cloud makes X-ray images only and has no normals";
+    return "";
 }
 
 CloudParams rounded(CloudParams params) {

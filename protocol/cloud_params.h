@@ -51,18 +51,30 @@ struct CloudParams {
     /// Set coding: the cell edge in voxels, unless `image` is given.
     double precision = kDefaultPrecision;
 
+    /// K of a residual cloud (2, 4 or 8: a coarse grid of every K-th voxel
+    /// and samples of the signed residuals, core/sampling/residual_preprocess.h),
+    /// 0 for a plain one (stream protocol version 3).
+    int residual = 0;
+
     /// Whether the parameters use a field stream protocol version 1 lacks.
     bool needsVersion2() const { return normals || image.has_value(); }
+    /// Whether they use one version 2 lacks.
+    bool needsVersion3() const { return residual != 0; }
     /// The per-sample attributes the cloud carries ({} or {"normal_oct16"}).
     std::vector<std::string> attributes() const;
     /// "method=mc&kernel=tent&samples=16777216&seed=20030101", then
-    /// "&normals=1" for a cloud with normals, then the chunk layout
+    /// "&normals=1" for a cloud with normals, "&residual=K" for a residual
+    /// one, then the chunk layout
     /// ("&chunks=4K..16K&coding=set&precision=0.25", or
     /// "&size=512x512&max_zoom=1" in place of the precision). The volume is
     /// not part of it.
     std::string canonical() const;
     bool operator==(const CloudParams&) const = default;
 };
+
+/// Why `params` cannot name a residual cloud, or "" when they can (or name
+/// a plain one): K of 2, 4 or 8, the tent kernel, no normals.
+std::string residualParamsProblem(const CloudParams& params);
 
 /// The parameters with the sample count rounded for the method
 /// (roundedSampleCount), so that equal clouds have equal parameters.

@@ -24,6 +24,9 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const std::
         } else if (key == "normals") {
             if (value != "0" && value != "1") badParameter(key, "'" + value + "'; expected 0 or 1");
             p.normals = value == "1";
+        } else if (key == "residual") {
+            p.residual =
+                int(parsedParameter(key, [&] { return parseInteger(value, "residual", 2, 8); }));
         } else if (key == "chunks") {
             p.chunks = parsedParameter(key, [&] { return ChunkSizes::parse(value, "chunks"); });
         } else if (key == "coding") {
@@ -42,8 +45,8 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const std::
             p.image->maxZoom = zoom;
         } else if (key != ignored) {
             badParameter(key,
-                         "unknown; expected samples, method, kernel, seed, normals, chunks, "
-                         "coding, precision, size, max_zoom");
+                         "unknown; expected samples, method, kernel, seed, normals, residual, "
+                         "chunks, coding, precision, size, max_zoom");
         }
     }
     if (query.count("max_zoom") && !query.count("size"))
@@ -53,6 +56,8 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const std::
     if (p.coding != ChunkCoding::Set && (query.count("precision") || query.count("size")))
         badParameter(query.count("size") ? "size" : "precision",
                      "a precision is that of set coding; drop it or ask for coding=set");
+    if (const std::string problem = residualParamsProblem(p); !problem.empty())
+        badParameter("residual", problem);
     if (const std::string problem = chunkParamsProblem(p); !problem.empty())
         badParameter(query.count("precision") ? "precision" : "chunks", problem);
     return rounded(p);

@@ -13,7 +13,8 @@ namespace mcvr::protocol {
 using Query = std::map<std::string, std::string>;
 
 /// The parameters of a query: samples (default 16M; K, M, G suffixes),
-/// method (mc), kernel (tent), seed, normals (0 or 1), chunks (4K..16K, the
+/// method (mc), kernel (tent), seed, normals (0 or 1), residual (K = 2, 4
+/// or 8, with the tent kernel and no normals), chunks (4K..16K, the
 /// forms of `preprocess --chunk-schedule`), coding (set or plain), precision
 /// (a power of two, 1/4 by default) or size (WxH) with max_zoom (1), the
 /// sample count rounded for the method. Throws ParameterError naming the

@@ -9,7 +9,9 @@
 
 namespace mcvr::protocol {
 
-uint64_t sampleBudget(const StopRule& rule) {
+namespace {
+
+uint64_t budgetOf(const StopRule& rule, double varianceShare) {
     if (const auto* count = std::get_if<SampleCountStop>(&rule))
         return std::min(count->samples, kMaxSamples);
     const auto& target = std::get<TargetErrorStop>(rule);
@@ -17,8 +19,21 @@ uint64_t sampleBudget(const StopRule& rule) {
     // the one-gray-level budget.
     const double oneLevel =
         double(samplesForOneGrayLevel({target.width, target.height}, target.brightness));
-    const double budget = std::ceil(oneLevel / (target.grayLevels * target.grayLevels));
+    const double budget =
+        std::ceil(oneLevel * varianceShare / (target.grayLevels * target.grayLevels));
     return budget >= double(kMaxSamples) ? kMaxSamples : uint64_t(budget);
+}
+
+}  // namespace
+
+uint64_t sampleBudget(const StopRule& rule) {
+    return budgetOf(rule, 1.0);
+}
+
+uint64_t sampleBudget(const StopRule& rule, const CloudHeader& cloud) {
+    if (!cloud.residual || !(cloud.residual->densityMass > 0.0)) return budgetOf(rule, 1.0);
+    const double share = cloud.residual->residualMass() / cloud.residual->densityMass;
+    return budgetOf(rule, share * share);
 }
 
 void to_json(json& j, const StopRule& rule) {

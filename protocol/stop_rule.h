@@ -9,6 +9,8 @@
 
 #include <nlohmann/json_fwd.hpp>
 
+#include "core/cloud/cloud_header.h"
+
 namespace mcvr::protocol {
 
 class ObjectReader;
@@ -36,6 +38,11 @@ using StopRule = std::variant<SampleCountStop, TargetErrorStop>;
 /// Samples the rule asks for: `samples`, or ceil(Eq. 17 / grayLevels^2),
 /// at most kMaxSamples. The stream still ends at the end of the cloud.
 uint64_t sampleBudget(const StopRule& rule);
+
+/// The same for the stream of `cloud`: a residual cloud's target error
+/// takes (D/F)^2 of the samples (its variance is the residual's), a plain
+/// cloud's what sampleBudget(rule) says.
+uint64_t sampleBudget(const StopRule& rule, const CloudHeader& cloud);
 
 /// {"samples": N} or {"target_error": E, "width": W, "height": H, "brightness": B}.
 void to_json(nlohmann::json& j, const StopRule& rule);

@@ -16,8 +16,9 @@ namespace mcvr::protocol {
 /// Versions are additive: version N + 1 may add message types, frame types,
 /// fields and enumeration values, never change what version N meant, and a
 /// peer never sends anything the connection's version lacks.
-/// Version 2 adds the cloud parameters "normals" and "image" of `stream`.
-inline constexpr int kProtocolVersion = 2;
+/// Version 2 adds the cloud parameters "normals" and "image" of `stream`;
+/// version 3 the parameter "residual" and the coarse frame (chunk_frame.h).
+inline constexpr int kProtocolVersion = 3;
 inline constexpr int kMinProtocolVersion = 1;
 /// The version binary frames carry: their layout has not changed since
 /// version 1, so they say 1 and peers of every version read them.

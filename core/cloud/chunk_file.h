@@ -28,12 +28,18 @@ class ChunkFile {
     /// Those bytes, read from the file. Throws Error naming the file when
     /// the read fails (the file was changed under the server).
     std::vector<uint8_t> read(uint64_t first, uint64_t count);
+    /// A residual cloud's coarse section, magic to CRC, as the file holds it
+    /// (coarse_section.h); empty for a plain cloud. Throws as read() does.
+    std::vector<uint8_t> readCoarseSection();
 
   private:
+    bool readAt(uint64_t offset, std::vector<uint8_t>& out);
+
     std::filesystem::path path_;
     std::ifstream in_;
     CloudHeader header_;
     std::vector<uint64_t> offsets_;  ///< of each chunk, then of the end of the last
+    uint64_t coarseOffset_ = 0;      ///< of the coarse section, which ends at offsets_[0]
 };
 
 }  // namespace mcvr

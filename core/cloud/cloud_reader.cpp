@@ -133,7 +133,10 @@ void CloudReader::readHeader() {
     if (uint32_t(header_.formatVersion) != version)
         fail(": header JSON says format version " + std::to_string(header_.formatVersion) +
              " but the file header says " + std::to_string(version) + ": the file is corrupted");
-    if (header_.residual) coarse_ = readCoarseSection(*in_, header_, name_);
+    if (header_.residual) {
+        coarseOffset_ = uint64_t(std::max<std::streamoff>(in_->tellg(), 0));
+        coarse_ = readCoarseSection(*in_, header_, name_);
+    }
     decoder_.emplace(header_);
 }
 

@@ -36,6 +36,9 @@ class CloudReader {
     /// A residual cloud's coarse grid (read and checked with the header);
     /// empty for a plain cloud.
     const std::optional<CoarseGrid>& coarse() const { return coarse_; }
+    /// Where the coarse section starts in the input (coarse_section.h), for
+    /// a reader that sends its bytes as they are; 0 for a plain cloud.
+    uint64_t coarseOffset() const { return coarseOffset_; }
 
     /// The next chunk in generation order; nullopt after the last one, or
     /// at the end of a truncated input (see truncated()). Throws CloudError
@@ -72,6 +75,7 @@ class CloudReader {
     std::string name_;
     CloudHeader header_;
     std::optional<CoarseGrid> coarse_;
+    uint64_t coarseOffset_ = 0;
     std::optional<ChunkDecoder> decoder_;
     std::vector<uint8_t> buffer_;
     uint64_t lastChunkBytes_ = 0;

@@ -77,6 +77,10 @@ void copySamples(const PointCloud& from, uint64_t first, PointCloud& to, uint64_
 }  // namespace
 
 ResidualCloud preprocessResidual(SlabSource& source, const PreprocessOptions& options, int factor) {
+    return drawResidual(source, options, planResidual(source, options, factor));
+}
+
+ResidualPlan planResidual(SlabSource& source, const PreprocessOptions& options, int factor) {
     checkResidualOptions(options, factor);
     const VolumeInfo& info = source.info();
     CloudHeader header = cloudHeaderFor(info, options);
@@ -91,7 +95,13 @@ ResidualCloud preprocessResidual(SlabSource& source, const PreprocessOptions& op
                                      masses.negative};
     if (masses.residual() == 0.0) header.sampleCount = 0;
     header.formatVersion = requiredFormatVersion(header);
+    return {std::move(header), std::move(grid)};
+}
 
+ResidualCloud drawResidual(SlabSource& source, const PreprocessOptions& options,
+                           ResidualPlan plan) {
+    const CloudHeader& header = plan.header;
+    const CoarseGrid& grid = plan.coarse;
     const std::vector<int> signs = residualChunkSigns(header);
     const SignedCounts counts = residualPrefixCounts(header, header.sampleCount);
     PointCloud cloud(header, PointCloud::Unwritten{});
@@ -109,7 +119,7 @@ ResidualCloud preprocessResidual(SlabSource& source, const PreprocessOptions& op
         }
     }
     if (cloud.header().chunkCoding == ChunkCoding::Set) snapToCells(cloud);
-    return {std::move(cloud), std::move(grid)};
+    return {std::move(cloud), std::move(plan.coarse)};
 }
 
 }  // namespace mcvr

@@ -29,4 +29,17 @@ struct ResidualCloud {
 /// neither adds up to the density with the coarse image), and attributes.
 ResidualCloud preprocessResidual(SlabSource& source, const PreprocessOptions& options, int factor);
 
+/// The first two of those passes alone: the cloud's coarse grid and its
+/// header, whose content hash is then the cloud's before a sample is drawn
+/// (what a cache keys on). Throws as preprocessResidual does.
+struct ResidualPlan {
+    CloudHeader header;
+    CoarseGrid coarse;
+};
+ResidualPlan planResidual(SlabSource& source, const PreprocessOptions& options, int factor);
+
+/// The other three: the samples of the cloud `plan` describes, drawn with
+/// the `options` it was planned with.
+ResidualCloud drawResidual(SlabSource& source, const PreprocessOptions& options, ResidualPlan plan);
+
 }  // namespace mcvr

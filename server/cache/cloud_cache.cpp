@@ -5,6 +5,7 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/sampling/preprocess.h"
+#include "core/sampling/residual_preprocess.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 #include "core/volume/open_volume.h"
@@ -146,14 +147,16 @@ CloudStatus CloudCache::request(const CatalogueVolume& volume, const protocol::C
                                 bool build) {
     const std::optional<std::string> volumeHash = hashes_.find(volume);
     const PreprocessOptions options = preprocessOptions(params, volume.info);
-    const std::string hash =
-        volumeHash
+    std::string hash =
+        volumeHash && !params.residual
             ? cloudIdentity(volume.info, *volumeHash, options, params.attributes()).contentHash()
             : "";
     const std::string key =
         volume.files.front().string() + "|" + volume.stamp + "|" + params.canonical();
 
     std::lock_guard lock(mutex_);
+    if (auto known = residualHashes_.find(key); known != residualHashes_.end())
+        hash = known->second;
     if (!hash.empty()) {
         if (auto file = verifiedLocked(hash)) {
             CloudStatus ready{State::Ready, "", 1.0, hash, "", file->stamp.size};
@@ -284,12 +287,33 @@ std::string CloudCache::hashVolume(Job& job) {
     return job.scan->volumeHash;
 }
 
+// A residual cloud's identity holds the masses of its residuals, which a
+// fit of the coarse grid and a pass over the volume give (the plan); the
+// hash is remembered by request key, so that later requests find the file.
+std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
+                                 std::optional<ResidualPlan>& plan) {
+    const CatalogueVolume& v = *job.volume;
+    if (!job.params.residual) {
+        if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
+        return cloudIdentity(v.info, job.volumeHash, options, job.params.attributes())
+            .contentHash();
+    }
+    setPhase(job, "fit", 0.0);
+    auto source = openVolume(v.header);
+    plan = planResidual(*source, options, job.params.residual);
+    if (stampsOf(v.files) != v.stamp)
+        throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
+                    "ask for the cloud again");
+    std::lock_guard lock(mutex_);
+    residualHashes_[job.key] = plan->header.contentHash();
+    return plan->header.contentHash();
+}
+
 void CloudCache::build(Job& job) {
-    if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
     const CatalogueVolume& v = *job.volume;
     PreprocessOptions options = preprocessOptions(job.params, v.info);
-    const std::string hash =
-        cloudIdentity(v.info, job.volumeHash, options, job.params.attributes()).contentHash();
+    std::optional<ResidualPlan> plan;
+    const std::string hash = identify(job, options, plan);
     {
         std::lock_guard lock(mutex_);
         job.hash = hash;
@@ -308,6 +332,7 @@ void CloudCache::build(Job& job) {
         setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
     };
     auto source = openVolume(v.header);
+    if (plan) return saveBuilt(job, drawResidual(*source, options, std::move(*plan)));
     PointCloud cloud =
         job.scan ? preprocess(*source, options, *job.scan) : preprocess(*source, options);
     job.scan.reset();
@@ -319,15 +344,21 @@ void CloudCache::build(Job& job) {
         };
         addNormals(cloud, *source, pass);
     }
-    if (cloud.header().contentHash() != hash)
-        throw Error("internal error: the cloud drawn from " + v.header.string() +
-                    " has content hash " + cloud.header().contentHash() + ", not the " + hash +
-                    " its parameters give");
+    saveBuilt(job, {std::move(cloud), std::nullopt});
+}
+
+void CloudCache::saveBuilt(Job& job, const BuiltCloud& built) {
+    const std::string& hash = job.hash;
+    if (built.cloud.header().contentHash() != hash)
+        throw Error("internal error: the cloud drawn from " + job.volume->header.string() +
+                    " has content hash " + built.cloud.header().contentHash() + ", not the " +
+                    hash + " its parameters give");
     const fs::path path = cloudPath(hash);
-    saveCloud(path, cloud, [&](uint64_t done, uint64_t total) {
+    const auto progress = [&](uint64_t done, uint64_t total) {
         if (stopping_) throw Stopped{};
         setPhase(job, "write", 0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)));
-    });
+    };
+    saveCloud(path, built.cloud, progress, built.coarse ? &*built.coarse : nullptr);
     const auto stamp = stampOf(path);
     if (!stamp) throw Error(path.string() + ": written but cannot be read back");
     std::lock_guard lock(mutex_);

@@ -26,6 +26,7 @@
 #include <string_view>
 #include <vector>
 
+#include "core/sampling/residual_preprocess.h"
 #include "server/cache/cache_metrics.h"
 #include "server/cache/cloud_identity.h"
 #include "server/cache/job_queue.h"
@@ -101,7 +102,19 @@ class CloudCache {
     std::optional<CloudFile> verifiedLocked(const std::string& hash);
     std::shared_ptr<Job> submitLocked(std::shared_ptr<Job> job);
     void run(const std::shared_ptr<Job>& job);
+    /// A cloud drawn and, for a residual one, its coarse grid.
+    struct BuiltCloud {
+        PointCloud cloud;
+        std::optional<CoarseGrid> coarse;
+        BuiltCloud(PointCloud c, std::optional<CoarseGrid> g)
+            : cloud(std::move(c)), coarse(std::move(g)) {}
+        BuiltCloud(ResidualCloud r) : cloud(std::move(r.cloud)), coarse(std::move(r.coarse)) {}
+    };
+
     void build(Job& job);
+    std::string identify(Job& job, const PreprocessOptions& options,
+                         std::optional<ResidualPlan>& plan);
+    void saveBuilt(Job& job, const BuiltCloud& built);
     std::string hashVolume(Job& job);
     bool useExisting(Job& job);
     bool check(Job& job, const std::filesystem::path& path);
@@ -120,6 +133,7 @@ class CloudCache {
     std::map<std::string, std::shared_ptr<Job>> jobs_;        ///< by request key
     std::map<std::string, std::shared_ptr<Job>> jobsByHash_;  ///< once the hash is known
     std::map<std::string, CloudFile> verified_;               ///< by hash
+    std::map<std::string, std::string> residualHashes_;       ///< by request key, once fitted
     struct Premade {
         FileStamp stamp;
         std::string hash;  ///< empty when the header could not be read

@@ -32,6 +32,13 @@ class ClientNamedChunks final : public ChunkSource {
             throw Error(cache_.forClients(e.what()));
         }
     }
+    std::vector<uint8_t> readCoarseSection() override {
+        try {
+            return chunks_->readCoarseSection();
+        } catch (const Error& e) {
+            throw Error(cache_.forClients(e.what()));
+        }
+    }
 
   private:
     std::unique_ptr<ChunkSource> chunks_;

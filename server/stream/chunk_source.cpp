@@ -16,6 +16,7 @@ class FileChunks final : public ChunkSource {
     std::vector<uint8_t> read(uint64_t first, uint64_t count) override {
         return file_.read(first, count);
     }
+    std::vector<uint8_t> readCoarseSection() override { return file_.readCoarseSection(); }
 
   private:
     ChunkFile file_;

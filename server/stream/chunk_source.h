@@ -22,6 +22,9 @@ class ChunkSource {
     virtual uint64_t bytes(uint64_t first, uint64_t count) const = 0;
     /// Those bytes. Throws Error when they cannot be read.
     virtual std::vector<uint8_t> read(uint64_t first, uint64_t count) = 0;
+    /// A residual cloud's coarse section, magic to CRC; empty for a plain
+    /// cloud. Throws Error when it cannot be read.
+    virtual std::vector<uint8_t> readCoarseSection() { return {}; }
 };
 
 /// The chunks of the cloud file at `path`. Throws CloudError naming the file

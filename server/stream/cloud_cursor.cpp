@@ -59,6 +59,19 @@ uint64_t CloudCursor::frameChunks(uint64_t capBytes, double targetBytes) const {
     return n;
 }
 
+OutgoingMessage CloudCursor::takeCoarseFrame(uint64_t sequence) {
+    protocol::FrameHeader fh;
+    fh.type = protocol::FrameType::Coarse;
+    fh.cloud = id_;
+    fh.sequence = sequence;
+    fh.layout = protocol::ChunkLayout::of(header());
+    OutgoingMessage out;
+    out.frame = true;
+    out.payload = chunks_->readCoarseSection();
+    out.head = protocol::encodeFrameHeader(fh, out.payload);
+    return out;
+}
+
 OutgoingMessage CloudCursor::takeFrame(uint64_t sequence, uint64_t count) {
     const CloudHeader& h = header();
     protocol::FrameHeader fh;

@@ -42,6 +42,9 @@ class CloudCursor {
     /// `sequence`, read from the chunks; the cursor moves past them. Throws
     /// Error when the chunks cannot be read.
     OutgoingMessage takeFrame(uint64_t sequence, uint64_t count);
+    /// The coarse frame of a residual cloud (protocol version 3), read from
+    /// the chunks; the cursor stays. Throws Error when it cannot be read.
+    OutgoingMessage takeCoarseFrame(uint64_t sequence);
 
   private:
     std::unique_ptr<ChunkSource> chunks_;

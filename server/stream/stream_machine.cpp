@@ -51,6 +51,7 @@ struct StreamMachine::ActiveStream {
     Stream request;
     std::optional<protocol::CloudParams> params;  ///< request.cloud.params, the samples rounded
     std::string hash;                             ///< once resolved
+    bool coarsePending = false;                   ///< a residual cloud's coarse frame, not sent yet
     ProgressThrottle progress;
     Clock::time_point start;
     uint64_t frames = 0, bytes = 0;
@@ -239,6 +240,10 @@ void StreamMachine::checkCloudParams(const protocol::CloudParams& p) const {
             "\"normals\" and \"image\" are cloud fields of protocol version 2; this "
             "connection speaks " +
             std::to_string(protocol_));
+    if (p.needsVersion3() && protocol_ < 3)
+        throw ProtocolError(
+            "\"residual\" is a cloud field of protocol version 3; this connection speaks " +
+            std::to_string(protocol_));
 }
 
 // The cloud a `stream` names by parameters as the cache is asked for it:
@@ -373,7 +378,16 @@ void StreamMachine::openCloud(const std::filesystem::path& path, const std::stri
         throw ProtocolError("the cache file " + path.filename().string() + " holds cloud " +
                                 chunks->header().contentHash() + ", not " + hash,
                             ErrorCode::Internal);
+    if (chunks->header().residual && protocol_ < 3)
+        throw ProtocolError("cloud " + hash +
+                                " is a residual cloud, which protocol version 3 streams (its "
+                                "coarse grid comes in a frame of its own); this connection "
+                                "speaks " +
+                                std::to_string(protocol_) + ": upgrade the client",
+                            ErrorCode::BadRequest);
     const uint64_t first = active_->request.firstSample;
+    // A resuming client holds the coarse grid that came before its samples.
+    active_->coarsePending = chunks->header().residual && first == 0;
     cursor_ = std::make_unique<CloudCursor>(std::move(chunks), hash, first);
     active_->hash = hash;
     rate_.emplace(active_->request.targetIntervalMs);
@@ -390,7 +404,7 @@ void StreamMachine::openCloud(const std::filesystem::path& path, const std::stri
 }
 
 void StreamMachine::setEnd() {
-    cursor_->endAt(sampleBudget(active_->request.stop));
+    cursor_->endAt(sampleBudget(active_->request.stop, cursor_->header()));
 }
 
 // ---- sending frames -------------------------------------------------------
@@ -398,11 +412,12 @@ void StreamMachine::setEnd() {
 void StreamMachine::pump() {
     if (phase_ != Phase::Streaming || closing_) return;
     const uint64_t window = shared_.limits.streamMaxUnackedFrames;
-    while (!paused_ && !cursor_->atEnd() && nextSequence_ - ackedThrough_ < window &&
-           phase_ == Phase::Streaming)
-        sendFrame();
-    if (phase_ != Phase::Streaming || !cursor_->atEnd()) return;
-    const bool wholeCloud = sampleBudget(active_->request.stop) >= cursor_->header().sampleCount;
+    while (!paused_ && (active_->coarsePending || !cursor_->atEnd()) &&
+           nextSequence_ - ackedThrough_ < window && phase_ == Phase::Streaming)
+        active_->coarsePending ? sendCoarseFrame() : sendFrame();
+    if (phase_ != Phase::Streaming || active_->coarsePending || !cursor_->atEnd()) return;
+    const bool wholeCloud =
+        sampleBudget(active_->request.stop, cursor_->header()) >= cursor_->header().sampleCount;
     endStream(wholeCloud ? DoneReason::EndOfCloud : DoneReason::StopRuleMet);
 }
 
@@ -421,7 +436,24 @@ void StreamMachine::sendFrame() {
                              active_->hash + " is " + std::to_string(cursor_->nextChunkBytes()) +
                              " bytes, more than the frame payload cap of " + std::to_string(cap));
     }
-    auto frame = std::make_shared<const OutgoingMessage>(cursor_->takeFrame(nextSequence_, n));
+    queueFrame(std::make_shared<const OutgoingMessage>(cursor_->takeFrame(nextSequence_, n)));
+}
+
+void StreamMachine::sendCoarseFrame() {
+    auto frame = std::make_shared<const OutgoingMessage>(cursor_->takeCoarseFrame(nextSequence_));
+    active_->coarsePending = false;
+    if (frame->payload.size() > frameCap()) {
+        becomeIdle();
+        return sendError(ErrorCode::LimitExceeded,
+                         "the coarse section of cloud " + active_->hash + " is " +
+                             std::to_string(frame->payload.size()) +
+                             " bytes, more than the frame payload cap of " +
+                             std::to_string(frameCap()));
+    }
+    queueFrame(std::move(frame));
+}
+
+void StreamMachine::queueFrame(std::shared_ptr<const OutgoingMessage> frame) {
     const uint64_t bytes = frame->frameBytes();
     if (nextSequence_ == ackedThrough_) lastAck_ = now_;  // the ack deadline starts here
     rate_->sent(nextSequence_, bytes, now_);

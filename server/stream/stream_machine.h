@@ -115,6 +115,9 @@ class StreamMachine {
     void pump();
     uint64_t frameCap() const;
     void sendFrame();
+    void sendCoarseFrame();
+    /// Sends a frame cut for the next sequence number, under rate control.
+    void queueFrame(std::shared_ptr<const OutgoingMessage> frame);
     void endStream(protocol::DoneReason reason);
 
     void send(const protocol::ServerMessage& message);

@@ -148,15 +148,15 @@ TEST(ChunkFrames, ImpossibleCountsAreErrors) {
 TEST(ChunkFrames, UnknownTypesVersionsFlagsAndMagicsAreClearErrors) {
     const auto f = makeFrame();
     auto typed = f.frame;
-    typed[6] = 2;
+    typed[6] = 3;
     reseal(typed);
     expectProtocolError([&] { decodeFrame(typed); },
-                        "unknown frame type 2; protocol 1..2 knows 1 (chunks)");
+                        "unknown frame type 3; protocol 1..3 knows 1 (chunks) and 2 (coarse)");
     auto versioned = f.frame;
-    versioned[4] = 3;
+    versioned[4] = 4;
     reseal(versioned);
     expectProtocolError([&] { decodeFrame(versioned); },
-                        "protocol version 3, but this build speaks 1..2");
+                        "protocol version 4, but this build speaks 1..3");
     auto flagged = f.frame;
     flagged[63] = 0x80;
     reseal(flagged);

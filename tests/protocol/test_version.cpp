@@ -20,7 +20,7 @@ TEST(ProtocolVersion, SpeaksItsOwnRangeOnly) {
     EXPECT_TRUE(isSupportedVersion(kMinProtocolVersion));
     EXPECT_FALSE(isSupportedVersion(kMinProtocolVersion - 1));
     EXPECT_FALSE(isSupportedVersion(kProtocolVersion + 1));
-    EXPECT_EQ(supportedVersionsText(), "1..2");
+    EXPECT_EQ(supportedVersionsText(), "1..3");
 }
 
 TEST(ProtocolVersion, FrameMagicIsItsBytesReadLittleEndian) {
@@ -29,13 +29,13 @@ TEST(ProtocolVersion, FrameMagicIsItsBytesReadLittleEndian) {
 }
 
 TEST(ProtocolVersion, HelloFromANewerClientParsesWhateverItsOtherFields) {
-    // A version-3 hello may carry fields version 2 never heard of; the
+    // A version-4 hello may carry fields version 3 never heard of; the
     // server must still read its version to answer version_mismatch.
     const std::string text =
-        R"({"type":"hello","magic":"mcvr-stream","protocol":3,"client":"future/9",)"
+        R"({"type":"hello","magic":"mcvr-stream","protocol":4,"client":"future/9",)"
         R"("codecs":["setcode"],"window":{"w":1}})";
     const auto hello = std::get<Hello>(parseClientMessage(text));
-    EXPECT_EQ(hello.protocol, 3);
+    EXPECT_EQ(hello.protocol, 4);
     EXPECT_EQ(hello.client, "future/9");
     EXPECT_FALSE(isSupportedVersion(hello.protocol));
 }
@@ -54,11 +54,11 @@ TEST(ProtocolVersion, HelloWithoutTheMagicIsNoMcvrClient) {
 }
 
 TEST(ProtocolVersion, MismatchReplyNamesBothSidesAndWhatToUpgrade) {
-    const VersionMismatch newer = VersionMismatch::forClient(3);
-    EXPECT_EQ(newer.clientProtocol, 3);
+    const VersionMismatch newer = VersionMismatch::forClient(4);
+    EXPECT_EQ(newer.clientProtocol, 4);
     EXPECT_EQ(newer.minProtocol, kMinProtocolVersion);
     EXPECT_EQ(newer.maxProtocol, kProtocolVersion);
-    EXPECT_NE(newer.message.find("protocol 3"), std::string::npos) << newer.message;
+    EXPECT_NE(newer.message.find("protocol 4"), std::string::npos) << newer.message;
     EXPECT_NE(newer.message.find("upgrade the server"), std::string::npos) << newer.message;
     const VersionMismatch older = VersionMismatch::forClient(0);
     EXPECT_NE(older.message.find("upgrade the client"), std::string::npos) << older.message;
@@ -79,9 +79,9 @@ TEST(ProtocolVersion, MismatchReplyHasItsFrozenShape) {
 
 TEST(ProtocolVersion, WelcomeInAVersionThisBuildDoesNotSpeakIsRefused) {
     nlohmann::json j = nlohmann::json::parse(serialize(Welcome{1, "s", {}}));
-    j["protocol"] = 3;
+    j["protocol"] = 4;
     expectProtocolError([&] { parseServerMessage(j.dump()); },
-                        "the server chose protocol 3, which this build (1..2) does not speak");
+                        "the server chose protocol 4, which this build (1..3) does not speak");
 }
 
 }  // namespace

@@ -56,6 +56,7 @@ target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_F
 # its Beast adapter over Beast's test stream, failing at every step.
 mcvr_add_test(test_stream_session
   SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp test_stream_session.cpp
+    test_residual_stream.cpp
   LABELS server
   LIBS mcvr_stream)
 

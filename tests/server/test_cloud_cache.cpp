@@ -9,6 +9,7 @@
 
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
+#include "core/sampling/residual_preprocess.h"
 #include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
 #include "protocol/cloud_query.h"
@@ -83,6 +84,30 @@ TEST_F(CloudCacheTest, FirstRequestBuildsThenServesTheCloud) {
     EXPECT_EQ(getJson(url + "&build=0", 200)["state"], "ready");
     EXPECT_EQ(getJson("/api/v1/volumes/blob/cloud?samples=20000&seed=4&build=0", 200)["state"],
               "missing");
+}
+
+TEST_F(CloudCacheTest, AResidualCloudIsBuiltWithItsCoarseGridAndFoundAgain) {
+    startServer();
+    const std::string url = "/api/v1/volumes/blob/cloud?samples=20000&seed=3&residual=2";
+    const json ready = waitForCloud(url);
+    ASSERT_EQ(ready["state"], "ready") << ready.dump();
+    EXPECT_EQ(ready["params"]["residual"], 2);
+    auto volume = openVolume(dataDir / "blob.nhdr");
+    const protocol::CloudParams p =
+        protocol::parseCloudQuery({{"samples", "20000"}, {"seed", "3"}}, uint64_t(1) << 30);
+    const ResidualPlan plan =
+        planResidual(*volume, server::preprocessOptions(p, volume->info()), 2);
+    EXPECT_EQ(ready["hash"], plan.header.contentHash());
+    const HttpReply r = get(ready["url"]);
+    ASSERT_EQ(r.status, 200);
+    std::istringstream in(r.body);
+    CloudReader reader(in);
+    ASSERT_TRUE(reader.coarse());
+    EXPECT_EQ(reader.coarse()->values, plan.coarse.values);
+    EXPECT_EQ(checkedHash(r.body), plan.header.contentHash());
+    // Known by its parameters now: ready at once, not built again.
+    EXPECT_EQ(getJson(url, 200)["hash"], plan.header.contentHash());
+    EXPECT_EQ(getJson("/api/v1/volumes/blob/cloud?samples=20000&seed=3", 202)["state"], "building");
 }
 
 TEST_F(CloudCacheTest, RangesEtagsAndHead) {
