@@ -7,13 +7,14 @@ namespace {
 
 constexpr auto kMinInterval = std::chrono::milliseconds(200);
 
-// The cache's phases in the protocol's words: hashing and checking read the
-// volume or the file like a scan; waiting for another replica's lock is
-// waiting in a queue.
+// The cache's phases in the protocol's words: hashing, checking and a
+// residual cloud's fit read the volume or the file like a scan; waiting for
+// another replica's lock is waiting in a queue.
 std::optional<protocol::ProgressPhase> protocolPhase(const std::string& phase) {
     using protocol::ProgressPhase;
     if (phase == "queued" || phase == "lock") return ProgressPhase::Queued;
-    if (phase == "hash" || phase == "verify" || phase == "scan") return ProgressPhase::Scan;
+    if (phase == "hash" || phase == "verify" || phase == "scan" || phase == "fit")
+        return ProgressPhase::Scan;
     if (phase == "sample") return ProgressPhase::Sample;
     if (phase == "write") return ProgressPhase::Write;
     return std::nullopt;

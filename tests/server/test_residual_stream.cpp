@@ -1,6 +1,7 @@
 // A residual cloud's stream (protocol version 3): the coarse frame first,
 // counted like every frame, then the chunks; a resume without it; older
-// connections told to upgrade; a target error met at the residual's budget.
+// connections told to upgrade; a cloud by parameters whose fit is a scan;
+// a target error met at the residual's budget.
 
 #include <gtest/gtest.h>
 
@@ -119,6 +120,21 @@ TEST(ResidualStream, AVersionTwoConnectionIsToldToUpgrade) {
     EXPECT_EQ(p->code, ErrorCode::BadMessage);
     EXPECT_NE(p->message.find("cloud field of protocol version 3"), std::string::npos);
     EXPECT_TRUE(byParams.clouds->requested.empty());
+}
+
+TEST(ResidualStream, ACloudByParametersIsAskedForAndItsFitReportedAsAScan) {
+    MachineDriver d;
+    d.clouds->statuses = {building("fit", 0.0)};
+    d.greet();
+    Stream s;
+    s.cloud.params = CloudParams{"lumpy", 1000};
+    s.cloud.params->residual = 4;
+    d.send(s);
+    const auto p = d.last<Progress>();
+    ASSERT_TRUE(p);
+    EXPECT_EQ(p->phase, ProgressPhase::Scan);
+    ASSERT_FALSE(d.clouds->requested.empty());
+    EXPECT_EQ(d.clouds->requested.front().residual, 4);
 }
 
 TEST(ResidualStream, ATargetErrorEndsAtTheResidualsBudget) {
