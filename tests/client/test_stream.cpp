@@ -210,7 +210,7 @@ TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
         boost::beast::flat_buffer buffer;
         ws.read(buffer);
         VersionMismatch reply{kProtocolVersion, kProtocolVersion + 1, kProtocolVersion + 1,
-                              "this server speaks protocol 3: upgrade the client"};
+                              "this server speaks a newer protocol: upgrade the client"};
         ws.write(boost::asio::buffer(serialize(ServerMessage{reply})));
         boost::beast::error_code ec;
         ws.close(boost::beast::websocket::close_code::normal, ec);
@@ -226,7 +226,8 @@ TEST_F(StreamTest, ClientReportsAServerOfAnotherVersionClearly) {
         ADD_FAILURE() << "not a ProtocolError: " << e.what();
     }
     fake.join();
-    EXPECT_NE(what.find("protocol 3..3"), std::string::npos) << what;
+    const std::string newer = std::to_string(kProtocolVersion + 1);
+    EXPECT_NE(what.find("protocol " + newer + ".." + newer), std::string::npos) << what;
     EXPECT_NE(what.find("upgrade the client"), std::string::npos) << what;
 }
 
