@@ -79,6 +79,11 @@ CloudParams readCloudParams(ObjectReader& r) {
             r.fail(e.what());
         }
     }
+    if (r.optional("residual")) {
+        p.residual = int(r.count("residual", 2, 8));
+        if (const std::string problem = residualParamsProblem(p); !problem.empty())
+            r.fail("\"residual\": " + problem);
+    }
     return p;
 }
 
@@ -163,6 +168,7 @@ void to_json(json& j, const CloudRequest& m) {
         if (const auto& t = m.params->image)
             j["image"] = {{"width", t->width}, {"height", t->height}, {"max_zoom", t->maxZoom}};
         if (!m.params->density.isIdentity()) toJson(j["density"], m.params->density, true);
+        if (m.params->residual) j["residual"] = m.params->residual;
     }
 }
 

@@ -29,6 +29,9 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const Trans
         } else if (key == "normals") {
             if (value != "0" && value != "1") badParameter(key, "'" + value + "'; expected 0 or 1");
             p.normals = value == "1";
+        } else if (key == "residual") {
+            p.residual =
+                int(parsedParameter(key, [&] { return parseInteger(value, "residual", 2, 8); }));
         } else if (key == "chunks") {
             p.chunks = parsedParameter(key, [&] { return ChunkSizes::parse(value, "chunks"); });
         } else if (key == "coding") {
@@ -47,7 +50,8 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const Trans
             p.image->maxZoom = zoom;
         } else if (key != ignored && !isDensityParameter(key)) {
             badParameter(key, std::string("unknown; expected samples, method, kernel, seed, "
-                                          "normals, chunks, coding, precision, size, max_zoom, ") +
+                                          "normals, residual, chunks, coding, precision, size, "
+                                          "max_zoom, ") +
                                   densityParameterNames());
         }
     }
@@ -59,6 +63,8 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const Trans
     if (p.coding != ChunkCoding::Set && (query.count("precision") || query.count("size")))
         badParameter(query.count("size") ? "size" : "precision",
                      "a precision is that of set coding; drop it or ask for coding=set");
+    if (const std::string problem = residualParamsProblem(p); !problem.empty())
+        badParameter("residual", problem);
     if (const std::string problem = chunkParamsProblem(p); !problem.empty())
         badParameter(query.count("precision") ? "precision" : "chunks", problem);
     return rounded(p);

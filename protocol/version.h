@@ -18,7 +18,7 @@ namespace mcvr::protocol {
 /// peer never sends anything the connection's version lacks.
 /// Version 2 adds the cloud parameters "normals" and "image" of `stream`;
 /// version 3 adds "density", the mapping from the volume's values to
-/// densities.
+/// densities, "residual" and the coarse frame (chunk_frame.h).
 inline constexpr int kProtocolVersion = 3;
 inline constexpr int kMinProtocolVersion = 1;
 /// The version binary frames carry: their layout has not changed since

@@ -148,10 +148,10 @@ TEST(ChunkFrames, ImpossibleCountsAreErrors) {
 TEST(ChunkFrames, UnknownTypesVersionsFlagsAndMagicsAreClearErrors) {
     const auto f = makeFrame();
     auto typed = f.frame;
-    typed[6] = 2;
+    typed[6] = 3;
     reseal(typed);
     expectProtocolError([&] { decodeFrame(typed); },
-                        "unknown frame type 2; protocol 1..3 knows 1 (chunks)");
+                        "unknown frame type 3; protocol 1..3 knows 1 (chunks) and 2 (coarse)");
     auto versioned = f.frame;
     versioned[4] = 4;
     reseal(versioned);
