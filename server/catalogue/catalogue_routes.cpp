@@ -1,5 +1,7 @@
 #include "server/catalogue/catalogue_routes.h"
 
+#include <memory>
+#include <mutex>
 #include <nlohmann/json.hpp>
 
 #include "core/render/image_quantization.h"
@@ -31,11 +33,36 @@ json budgets() {
     return b;
 }
 
-Response listVolumes(const VolumeAccess& access, const RouteRequest& r) {
+StringResponse volumeList(const VolumeAccess& access, const RouteRequest& r) {
     json list = json::array();
     for (const CatalogueVolume& v : access.list(r.request)) list.push_back(volumeSummary(v));
     return jsonResponse(status::ok, {{"volumes", list}});
 }
+
+// The list as a request without a token sees it (the volumes no token
+// guards), kept with the listing it was made from: with thousands of
+// volumes its JSON costs far more than a copy.
+class OpenList {
+  public:
+    Response get(const VolumeAccess& access, const RouteRequest& r) {
+        if (r.request.count(beast_http::field::authorization)) return volumeList(access, r);
+        const uint64_t generation = access.catalogue().generation();
+        {
+            std::lock_guard lock(mutex_);
+            if (response_ && generation_ == generation) return *response_;
+        }
+        auto response = std::make_shared<const StringResponse>(volumeList(access, r));
+        std::lock_guard lock(mutex_);
+        generation_ = generation;
+        response_ = response;
+        return *response;
+    }
+
+  private:
+    std::mutex mutex_;
+    uint64_t generation_ = 0;
+    std::shared_ptr<const StringResponse> response_;
+};
 
 Response describeVolume(const VolumeAccess& access, VolumeHashCache& hashes,
                         const RouteRequest& r) {
@@ -54,8 +81,9 @@ Response describeVolume(const VolumeAccess& access, VolumeHashCache& hashes,
 }  // namespace
 
 void addCatalogueRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes) {
+    auto open = std::make_shared<OpenList>();
     router.get("/api/v1/volumes",
-               [&access](const RouteRequest& r) { return listVolumes(access, r); });
+               [&access, open](const RouteRequest& r) { return open->get(access, r); });
     router.get("/api/v1/volumes/{name}", [&access, &hashes](const RouteRequest& r) {
         return describeVolume(access, hashes, r);
     });

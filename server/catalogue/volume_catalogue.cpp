@@ -1,5 +1,7 @@
 #include "server/catalogue/volume_catalogue.h"
 
+#include <sys/stat.h>
+
 #include <fstream>
 #include <set>
 
@@ -38,6 +40,17 @@ VolumeCatalogue::VolumeCatalogue(const fs::path& dataDir) {
     if (ec || !fs::is_directory(root_))
         throw Error("--data " + dataDir.string() + ": not a readable folder (" +
                     (ec ? ec.message() : "not a directory") + ")");
+    scan();
+    refresher_ = std::thread([this] { refreshLoop(); });
+}
+
+VolumeCatalogue::~VolumeCatalogue() {
+    {
+        std::lock_guard lock(mutex_);
+        stopping_ = true;
+    }
+    wake_.notify_one();
+    refresher_.join();
 }
 
 bool VolumeCatalogue::isSafeName(std::string_view name) {
@@ -95,7 +108,7 @@ VolumeCatalogue::Parsed VolumeCatalogue::parse(const fs::path& header,
     return p;
 }
 
-void VolumeCatalogue::rescan() {
+VolumeCatalogue::Listing VolumeCatalogue::rescan() {
     std::map<fs::path, Parsed> parsed;
     std::error_code ec;
     // Symlinked folders are not followed: a link to '/' must not put the
@@ -113,53 +126,110 @@ void VolumeCatalogue::rescan() {
                                                                            : parse(path, *stamp);
     }
     parsed_ = std::move(parsed);
-    volumes_.clear();
-    skipped_.clear();
+    Listing found;
     for (auto& [path, p] : parsed_) {  // sorted by path: the first of equal names wins
         if (!p.volume) {
-            skipped_[path] = p.problem;
+            found.skipped[path] = p.problem;
             continue;
         }
         CatalogueVolume v = *p.volume;
         const auto stamp = stampsOf(v.files, &v.fileBytes);
         if (stamp) v.stamp = *stamp;
         if (!stamp) {
-            skipped_[path] = "one of its files cannot be read";
-        } else if (volumes_.count(v.name)) {
-            skipped_[path] = "another file already has the name '" + v.name +
-                             "': " + volumes_[v.name].header.string();
+            found.skipped[path] = "one of its files cannot be read";
+        } else if (auto same = found.volumes.find(v.name); same != found.volumes.end()) {
+            found.skipped[path] = "another file already has the name '" + v.name +
+                                  "': " + same->second.header.string();
         } else {
-            volumes_[v.name] = std::move(v);
+            found.volumes[v.name] = std::move(v);
         }
     }
-    lastScan_ = std::chrono::steady_clock::now();
+    return found;
+}
+
+int64_t VolumeCatalogue::rootMtime() const {
+    struct stat st {};
+    if (::stat(root_.c_str(), &st) != 0) return 0;
+    return int64_t(st.st_mtim.tv_sec) * 1000000000 + int64_t(st.st_mtim.tv_nsec);
+}
+
+void VolumeCatalogue::scan() {
+    std::lock_guard serial(scanMutex_);
+    const auto start = Clock::now();
+    const int64_t mtime = rootMtime();  // before: a change during the scan is seen next time
+    Listing found = rescan();
+    found.generation = ++scans_;
+    auto listing = std::make_shared<const Listing>(std::move(found));
+    std::lock_guard lock(mutex_);
+    listing_ = std::move(listing);
+    lastScan_ = start;
+    lastScanTook_ = Clock::now() - start;
+    scannedMtime_ = mtime;
+    scanning_ = false;
+}
+
+// The listing, scanned again first when it is older than `maxAge` or the
+// folder changed since; a scan that took long goes to the refresher thread
+// and the listing before it is answered meanwhile.
+std::shared_ptr<const VolumeCatalogue::Listing> VolumeCatalogue::current(Clock::duration maxAge) {
+    // A scan this fast costs a request less than the answer's own JSON.
+    constexpr auto kInlineScan = std::chrono::milliseconds(20);
+    const int64_t mtime = rootMtime();
+    {
+        std::lock_guard lock(mutex_);
+        const bool stale = Clock::now() - lastScan_ > maxAge || mtime != scannedMtime_;
+        if (!stale || scanning_) return listing_;
+        scanning_ = true;
+        if (lastScanTook_ > kInlineScan) {
+            refreshWanted_ = true;
+            wake_.notify_one();
+            return listing_;
+        }
+    }
+    scan();
+    std::lock_guard lock(mutex_);
+    return listing_;
+}
+
+void VolumeCatalogue::refreshLoop() {
+    std::unique_lock lock(mutex_);
+    while (true) {
+        wake_.wait(lock, [this] { return refreshWanted_ || stopping_; });
+        if (stopping_) return;
+        refreshWanted_ = false;
+        lock.unlock();
+        scan();
+        lock.lock();
+    }
+}
+
+uint64_t VolumeCatalogue::generation() {
+    return current(std::chrono::seconds(1))->generation;
 }
 
 std::vector<CatalogueVolume> VolumeCatalogue::list() {
-    std::lock_guard lock(mutex_);
-    rescan();
+    const auto listing = current(std::chrono::seconds(1));
     std::vector<CatalogueVolume> all;
-    for (const auto& [name, v] : volumes_) all.push_back(v);
+    all.reserve(listing->volumes.size());
+    for (const auto& [name, v] : listing->volumes) all.push_back(v);
     return all;
 }
 
 std::optional<CatalogueVolume> VolumeCatalogue::find(const std::string& name) {
-    std::lock_guard lock(mutex_);
-    // Unknown names rescan too, but not more often than ten times a second,
-    // so that requests for names that do not exist cannot keep the folder busy.
-    const auto age = std::chrono::steady_clock::now() - lastScan_;
-    if (age > std::chrono::seconds(1) ||
-        (!volumes_.count(name) && age > std::chrono::milliseconds(100)))
-        rescan();
-    auto it = volumes_.find(name);
-    if (it == volumes_.end()) return std::nullopt;
+    auto listing = current(std::chrono::seconds(1));
+    // Unknown names look again, but not more often than ten times a
+    // second, so that requests for names that do not exist cannot keep the
+    // folder busy.
+    if (!listing->volumes.count(name)) listing = current(std::chrono::milliseconds(100));
+    auto it = listing->volumes.find(name);
+    if (it == listing->volumes.end()) return std::nullopt;
     return it->second;
 }
 
 std::map<fs::path, std::string> VolumeCatalogue::skipped() {
+    scan();
     std::lock_guard lock(mutex_);
-    rescan();
-    return skipped_;
+    return listing_->skipped;
 }
 
 }  // namespace mcvr::server
