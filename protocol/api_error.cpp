@@ -23,6 +23,7 @@ constexpr std::pair<ApiError, Entry> kErrors[] = {
     {ApiError::Unauthorized, {"unauthorized", 401}},
     {ApiError::Forbidden, {"forbidden", 403}},
     {ApiError::ForbiddenOrigin, {"forbidden_origin", 403}},
+    {ApiError::TooManyClouds, {"too_many_clouds", 403}},
     {ApiError::NotFound, {"not_found", 404}},
     {ApiError::MethodNotAllowed, {"method_not_allowed", 405}},
     {ApiError::NotAcceptable, {"not_acceptable", 406}},
@@ -40,6 +41,7 @@ constexpr std::pair<ApiError, Entry> kErrors[] = {
     {ApiError::Busy, {"busy", 503}},
     {ApiError::DeadlineExceeded, {"deadline_exceeded", 503}},
     {ApiError::ShuttingDown, {"shutting_down", 503}},
+    {ApiError::CacheFull, {"cache_full", 507}},
 };
 
 const Entry& entryOf(ApiError code) {

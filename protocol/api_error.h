@@ -23,6 +23,7 @@ enum class ApiError {
     Unauthorized,         ///< 401 "unauthorized": a guarded volume without a token
     Forbidden,            ///< 403 "forbidden": a token that does not open the volume
     ForbiddenOrigin,      ///< 403 "forbidden_origin": a WebSocket upgrade from another site's page
+    TooManyClouds,        ///< 403 "too_many_clouds": a volume's clouds built on request
     NotFound,             ///< 404 "not_found": no such route, volume or cloud
     MethodNotAllowed,     ///< 405 "method_not_allowed": only GET and HEAD
     NotAcceptable,        ///< 406 "not_acceptable": an Accept header no format meets
@@ -40,6 +41,7 @@ enum class ApiError {
     Busy,                 ///< 503 "busy": the queue is full
     DeadlineExceeded,     ///< 503 "deadline_exceeded": the render deadline passed
     ShuttingDown,         ///< 503 "shutting_down": the server is stopping
+    CacheFull,            ///< 507 "cache_full": no room for the cloud in the cache's disk budget
 };
 
 /// A request the API refuses, with the code to answer it with. The server

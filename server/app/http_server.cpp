@@ -7,6 +7,7 @@
 #include "server/cache/cloud_routes.h"
 #include "server/catalogue/catalogue_routes.h"
 #include "server/render/iiif_route.h"
+#include "server/render/render_params.h"
 #include "server/render/render_route.h"
 #include "server/stream/stream_route.h"
 
@@ -25,7 +26,13 @@ net::ip::tcp::endpoint endpointOf(const ServerConfig& config) {
 }
 
 CloudCache::Options cacheOptions(const ServerConfig& config, const VolumeCatalogue& catalogue) {
-    return {config.cacheDir, catalogue.root(), config.buildThreads, config.limits.jobQueueLimit};
+    return {config.cacheDir,
+            catalogue.root(),
+            config.buildThreads,
+            config.limits.jobQueueLimit,
+            config.limits.cacheMaxBytes,
+            config.limits.maxCloudsPerVolume,
+            imageClouds(config.render)};
 }
 
 }  // namespace

@@ -18,8 +18,10 @@ namespace mcvr::server {
 /// what a request may ask the cloud cache to build. (protocol::ServerLimits
 /// is what a stream's welcome tells the client of them.)
 struct HttpServerLimits : HttpLimits, StreamLimits {
-    size_t jobQueueLimit = 16;                 ///< cloud jobs waiting for a worker; more get 503
-    uint64_t maxSamples = uint64_t(64) << 20;  ///< largest cloud a request may ask for
+    size_t jobQueueLimit = 16;                    ///< cloud jobs waiting for a worker; more get 503
+    uint64_t maxSamples = uint64_t(64) << 20;     ///< largest cloud a request may ask for
+    uint64_t cacheMaxBytes = uint64_t(20) << 30;  ///< disk budget of built clouds; 0 for none
+    size_t maxCloudsPerVolume = 8;  ///< clouds clients may have built per volume; 0 for no limit
 };
 
 /// Where the server finds its volumes and keeps its clouds, and where it listens.

@@ -1,6 +1,7 @@
 # mcvr_cache: the cloud cache (content-named clouds, single-flight build
 # jobs, lock files shared between replicas) and its routes.
 add_library(mcvr_cache STATIC
+  cache_budget.cpp
   cache_metrics.cpp
   cloud_cache.cpp
   cloud_download.cpp

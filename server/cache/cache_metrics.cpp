@@ -21,6 +21,20 @@ void CacheMetrics::text(std::string& out) const {
     metricHeader(out, "mcvr_cloud_cache_corrupt_total", "counter",
                  "Cache entries that failed their checksums and were set aside.");
     metricSample(out, "mcvr_cloud_cache_corrupt_total", cacheCorrupt.load());
+    metricHeader(out, "mcvr_cloud_cache_bytes", "gauge",
+                 "Bytes of the clouds the server built (CACHE/clouds), at the last count.");
+    metricSample(out, "mcvr_cloud_cache_bytes", cacheBytes.load());
+    metricHeader(out, "mcvr_cloud_cache_budget_bytes", "gauge",
+                 "The disk budget of those clouds (--cache-max-gb); 0 for none.");
+    metricSample(out, "mcvr_cloud_cache_budget_bytes", cacheBudgetBytes.load());
+    metricHeader(out, "mcvr_cloud_evictions_total", "counter",
+                 "Clouds removed, least recently used first, to make room within the budget.");
+    metricSample(out, "mcvr_cloud_evictions_total", evictions.load());
+    metricHeader(out, "mcvr_cloud_builds_refused_total", "counter",
+                 "Cloud builds refused by a limit: budget (cache_full), clouds_per_volume.");
+    metricSample(out, "mcvr_cloud_builds_refused_total{limit=\"budget\"}", refusedBudget.load());
+    metricSample(out, "mcvr_cloud_builds_refused_total{limit=\"clouds_per_volume\"}",
+                 refusedCloudLimit.load());
 }
 
 }  // namespace mcvr::server

@@ -1,6 +1,8 @@
 #include "server/cache/cloud_cache.h"
 
 #include <algorithm>
+#include <set>
+#include <utility>
 
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
@@ -47,6 +49,8 @@ struct CloudCache::Job {
     double progress = 0.0;
     std::string error;
     bool queued = true;
+    bool counted = false;   ///< against --max-clouds-per-volume
+    uint64_t reserved = 0;  ///< bytes of the budget held for its file
     Clock::time_point started = Clock::now();
     Clock::time_point finished{};
 };
@@ -71,6 +75,7 @@ CloudCache::CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& m
       hashes_(hashes),
       metrics_(metrics),
       log_(log),
+      budget_(options_.cacheDir, options_.maxBytes, metrics, log),
       queue_(options_.workers, options_.queueLimit) {
     std::error_code ec;
     for (const char* sub : {"clouds", "locks"}) {
@@ -84,6 +89,10 @@ CloudCache::CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& m
     // Longest first, so that a folder inside the other is taken out whole.
     std::sort(privateFolders_.begin(), privateFolders_.end(),
               [](const std::string& a, const std::string& b) { return a.size() > b.size(); });
+    for (protocol::CloudParams& p : options_.serverClouds) p = protocol::rounded(p);
+    options_.serverClouds.push_back(protocol::rounded(protocol::CloudParams{}));
+    std::lock_guard lock(mutex_);
+    budget_.makeRoom(budget_.scan(), 0);  // a budget lowered since the last run
 }
 
 std::string CloudCache::forClients(std::string_view message) const {
@@ -142,8 +151,78 @@ std::shared_ptr<CloudCache::Job> CloudCache::submitLocked(std::shared_ptr<Job> j
     return job;
 }
 
+namespace {
+
+// The header of the cloud `params` names, or none for parameters that no
+// cloud of the volume can have (its build then fails and says why).
+std::optional<CloudHeader> identityOf(const CatalogueVolume& volume, const std::string& volumeHash,
+                                      const protocol::CloudParams& params) {
+    try {
+        return cloudIdentity(volume.info, volumeHash, preprocessOptions(params, volume.info),
+                             params.attributes());
+    } catch (const Error&) {
+        return std::nullopt;
+    }
+}
+
+}  // namespace
+
+bool CloudCache::isServerCloud(const protocol::CloudParams& params) const {
+    const std::string canonical = protocol::rounded(params).canonical();
+    for (const protocol::CloudParams& p : options_.serverClouds)
+        if (p.canonical() == canonical) return true;
+    return false;
+}
+
+// The volume's clouds in the folder that are not the server's own, and the
+// counted builds of it under way.
+size_t CloudCache::countedCloudsLocked(const CatalogueVolume& volume,
+                                       const std::optional<std::string>& volumeHash,
+                                       const std::vector<CachedCloud>& clouds) const {
+    size_t n = 0;
+    if (volumeHash) {
+        std::set<std::string> own;
+        for (const protocol::CloudParams& p : options_.serverClouds)
+            if (auto identity = identityOf(volume, *volumeHash, p))
+                own.insert(identity->contentHash());
+        for (const CachedCloud& c : clouds)
+            if (c.volumeHash == *volumeHash && !own.count(c.hash)) ++n;
+    }
+    for (const auto& [key, job] : jobs_)
+        if (job->counted && job->state == State::Building && job->volume->header == volume.header)
+            ++n;
+    return n;
+}
+
+// Checks a new build against the limits, evicting to make room for it;
+// the bytes to reserve for it. Throws HttpError when it cannot be built.
+uint64_t CloudCache::admitLocked(const CatalogueVolume& volume, const protocol::CloudParams& params,
+                                 const std::optional<std::string>& volumeHash, CloudQuota quota) {
+    const std::vector<CachedCloud> clouds = budget_.scan();
+    const size_t limit = options_.maxCloudsPerVolume;
+    if (quota == CloudQuota::Counted && limit > 0 && !isServerCloud(params) &&
+        countedCloudsLocked(volume, volumeHash, clouds) >= limit) {
+        ++metrics_.refusedCloudLimit;
+        throw HttpError(ApiError::TooManyClouds,
+                        "the volume '" + volume.name + "' already has " + std::to_string(limit) +
+                            " clouds built on request, the most --max-clouds-per-volume allows: "
+                            "ask for one of them or for the default parameters");
+    }
+    const auto identity = identityOf(volume, volumeHash.value_or(""), params);
+    const uint64_t bytes = identity ? estimatedCloudBytes(*identity) : 0;
+    if (!budget_.makeRoom(clouds, reservedBytes_ + bytes)) {
+        ++metrics_.refusedBudget;
+        throw HttpError(ApiError::CacheFull,
+                        "the cloud (about " + std::to_string(bytes >> 20) +
+                            " MiB) does not fit the cache's disk budget (--cache-max-gb, " +
+                            std::to_string(budget_.maxBytes() >> 20) +
+                            " MiB) beside the clouds in use and being built: try again later");
+    }
+    return bytes;
+}
+
 CloudStatus CloudCache::request(const CatalogueVolume& volume, const protocol::CloudParams& params,
-                                bool build) {
+                                bool build, CloudQuota quota) {
     const std::optional<std::string> volumeHash = hashes_.find(volume);
     const PreprocessOptions options = preprocessOptions(params, volume.info);
     const std::string hash =
@@ -175,13 +254,36 @@ CloudStatus CloudCache::request(const CatalogueVolume& volume, const protocol::C
     job->params = params;
     job->volumeHash = volumeHash.value_or("");
     job->hash = hash;
-    return statusOf(*submitLocked(job));
+    const uint64_t bytes = admitLocked(volume, params, volumeHash, quota);
+    job->counted = quota == CloudQuota::Counted && !isServerCloud(params);
+    submitLocked(job);
+    job->reserved = bytes;
+    reservedBytes_ += bytes;
+    return statusOf(*job);
+}
+
+// The verified file of `hash` with its lease, unless an eviction or
+// another replica's build holds its lock (then it is being checked).
+std::optional<CloudFile> CloudCache::leasedLocked(const std::string& hash) {
+    if (!verified_.count(hash)) return std::nullopt;
+    auto lease = FileLock::tryShare(options_.cacheDir / "locks" / (hash + ".lock"));
+    if (!lease) return std::nullopt;
+    auto file = verifiedLocked(hash);  // after the lease: it may have gone before
+    if (!file) return std::nullopt;
+    file->lease = std::make_shared<const FileLock>(std::move(*lease));
+    budget_.touch(hash);
+    return file;
 }
 
 std::optional<CloudFile> CloudCache::find(const std::string& hash, bool* checking) {
     if (checking) *checking = false;
     std::lock_guard lock(mutex_);
-    if (auto file = verifiedLocked(hash)) return file;
+    const bool known = verified_.count(hash) != 0;
+    if (auto file = leasedLocked(hash)) return file;
+    if (known && verified_.count(hash)) {  // its lock is held: an eviction, a build elsewhere
+        if (checking) *checking = true;
+        return std::nullopt;
+    }
     if (jobsByHash_.count(hash)) {
         if (checking) *checking = true;
         return std::nullopt;
@@ -258,6 +360,9 @@ void CloudCache::finish(Job& job, bool ok, const std::string& error) {
         auto byKey = jobs_.find(job.key);
         if ((ok || job.checkOnly) && byKey != jobs_.end() && byKey->second.get() == &job)
             jobs_.erase(byKey);
+        reservedBytes_ -= std::exchange(job.reserved, 0);
+        // Replicas sharing the folder may each have admitted a build.
+        if (ok && !job.checkOnly) budget_.makeRoom(budget_.scan(), reservedBytes_);
     }
     ++(ok ? metrics_.jobsDone : metrics_.jobsFailed);
     if (ok)
@@ -331,7 +436,7 @@ void CloudCache::build(Job& job) {
     const auto stamp = stampOf(path);
     if (!stamp) throw Error(path.string() + ": written but cannot be read back");
     std::lock_guard lock(mutex_);
-    verified_[hash] = {path, *stamp};
+    verified_[hash] = {path, *stamp, nullptr};
     ++metrics_.cloudsBuilt;
 }
 
@@ -378,7 +483,7 @@ bool CloudCache::check(Job& job, const fs::path& path) {
     }
     if (stampOf(path) != before) return false;  // rewritten while it was read
     std::lock_guard lock(mutex_);
-    verified_[job.hash] = {path, *before};
+    verified_[job.hash] = {path, *before, nullptr};
     return true;
 }
 

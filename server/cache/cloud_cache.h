@@ -10,6 +10,9 @@
 //   sample count and content hash) before it is offered, and again whenever
 //   its size or modification time changes. A file that fails is removed
 //   (or, outside CACHE/clouds, ignored) and the cloud is built anew.
+// - Bounded: the clouds it builds fit a disk budget, the least recently
+//   used evicted first (CacheBudget), and a client may have only so many
+//   parameter sets of one volume built besides the server's own.
 // - Clouds made ahead with `mcvr-server preprocess` are used when they lie
 //   at the top of the cache folder or anywhere under the data folder, under
 //   any name ending in .mcpc: they are found by the content hash in their
@@ -26,8 +29,10 @@
 #include <string_view>
 #include <vector>
 
+#include "server/cache/cache_budget.h"
 #include "server/cache/cache_metrics.h"
 #include "server/cache/cloud_identity.h"
+#include "server/cache/file_lock.h"
 #include "server/cache/job_queue.h"
 #include "server/catalogue/file_stamp.h"
 #include "server/catalogue/volume_catalogue.h"
@@ -53,7 +58,15 @@ std::string stateName(CloudStatus::State state);  ///< "missing", "building", "r
 struct CloudFile {
     std::filesystem::path path;
     FileStamp stamp;
+    /// The cloud's lock file held shared: while any copy lives, no replica
+    /// evicts the cloud (open the file before letting the last one go).
+    std::shared_ptr<const FileLock> lease;
 };
+
+/// Whether a build counts against --max-clouds-per-volume: a client's
+/// request does, the server's own clouds (images) and a guarded volume's
+/// token holders do not.
+enum class CloudQuota { Counted, Exempt };
 
 class CloudCache {
   public:
@@ -62,6 +75,11 @@ class CloudCache {
         std::filesystem::path dataDir;   ///< canonical; searched for clouds made ahead
         int workers = 1;
         size_t queueLimit = 16;
+        uint64_t maxBytes = 0;          ///< disk budget of CACHE/clouds; 0 for none
+        size_t maxCloudsPerVolume = 0;  ///< counted clouds of one volume; 0 for no limit
+        /// Parameters the server itself builds (the routes' default, the
+        /// images'): never counted, and always allowed.
+        std::vector<protocol::CloudParams> serverClouds;
     };
 
     /// Creates CACHE/clouds and CACHE/locks; throws Error when it cannot.
@@ -70,12 +88,15 @@ class CloudCache {
 
     /// Describes the cloud of `volume` with `params`; when it is not ready
     /// and `build` is set, starts its job or joins the one running. Throws
-    /// HttpError 503 when the job queue is full.
+    /// HttpError 503 when the job queue is full, 403 too_many_clouds past
+    /// the volume's count (a Counted request), 507 cache_full when the
+    /// cloud cannot fit the disk budget.
     CloudStatus request(const CatalogueVolume& volume, const protocol::CloudParams& params,
-                        bool build);
+                        bool build, CloudQuota quota);
 
-    /// The checked file of the cloud `hash`, if there is one. An unchecked
-    /// file found for it starts a check and gives `*checking` = true.
+    /// The checked file of the cloud `hash`, if there is one, held against
+    /// eviction, and its use noted. An unchecked file found for it starts a
+    /// check and gives `*checking` = true, and so does one being evicted.
     std::optional<CloudFile> find(const std::string& hash, bool* checking = nullptr);
 
     /// Ends the jobs: running ones stop at their next progress report,
@@ -100,6 +121,13 @@ class CloudCache {
     CloudStatus statusOf(const Job& job) const;
     std::optional<CloudFile> verifiedLocked(const std::string& hash);
     std::shared_ptr<Job> submitLocked(std::shared_ptr<Job> job);
+    uint64_t admitLocked(const CatalogueVolume& volume, const protocol::CloudParams& params,
+                         const std::optional<std::string>& volumeHash, CloudQuota quota);
+    bool isServerCloud(const protocol::CloudParams& params) const;
+    size_t countedCloudsLocked(const CatalogueVolume& volume,
+                               const std::optional<std::string>& volumeHash,
+                               const std::vector<CachedCloud>& clouds) const;
+    std::optional<CloudFile> leasedLocked(const std::string& hash);
     void run(const std::shared_ptr<Job>& job);
     void build(Job& job);
     std::string hashVolume(Job& job);
@@ -127,6 +155,8 @@ class CloudCache {
     };
     std::map<std::filesystem::path, Premade> premade_;  ///< by path
     std::chrono::steady_clock::time_point lastIndex_{};
+    CacheBudget budget_;
+    uint64_t reservedBytes_ = 0;  ///< estimated bytes of the builds under way
 
     JobQueue queue_;  ///< last: its workers stop before the members above go
 };

@@ -40,7 +40,11 @@ Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t m
                       const RouteRequest& r) {
     const CatalogueVolume v = access.open(r.params[0], r.request);
     const protocol::CloudParams params = protocol::parseCloudQuery(r.target.query, maxSamples);
-    const CloudStatus s = clouds.request(v, params, protocol::parseBuildFlag(r.target.query));
+    // A guarded volume's token holders are trusted with its budget alone.
+    const CloudQuota quota =
+        access.tokens().guards(v.name) ? CloudQuota::Exempt : CloudQuota::Counted;
+    const CloudStatus s =
+        clouds.request(v, params, protocol::parseBuildFlag(r.target.query), quota);
     if (s.state == CloudStatus::State::Failed)
         throw HttpError(ApiError::BuildFailed, "preprocessing " + v.name + " (" +
                                                    params.canonical() + ") failed: " + s.error);

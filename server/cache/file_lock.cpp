@@ -13,13 +13,21 @@
 namespace mcvr::server {
 
 std::optional<FileLock> FileLock::tryLock(const std::filesystem::path& path) {
+    return tryFlock(path, LOCK_EX);
+}
+
+std::optional<FileLock> FileLock::tryShare(const std::filesystem::path& path) {
+    return tryFlock(path, LOCK_SH);
+}
+
+std::optional<FileLock> FileLock::tryFlock(const std::filesystem::path& path, int operation) {
     const int fd = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
     if (fd < 0)
         throw Error(path.string() + ": cannot open the lock file: " + std::strerror(errno) +
                     " (is the cache folder writable?)");
     int rc;
     do {
-        rc = ::flock(fd, LOCK_EX | LOCK_NB);
+        rc = ::flock(fd, operation | LOCK_NB);
     } while (rc != 0 && errno == EINTR);
     if (rc == 0) return FileLock(fd);
     const int error = errno;

@@ -57,11 +57,29 @@ void addServeOptions(ArgParser& args) {
         {"body-limit", "BYTES", "largest request body (413 beyond)", "16384"},
         {"job-queue", "N", "cloud jobs waiting for a worker (503 beyond)", "16"},
         {"max-samples", "N", "largest cloud a request may ask for", "64M"},
+        {"cache-max-gb", "G",
+         "disk budget of the clouds built in the cache, in GiB (least recently used evicted; "
+         "0: none)",
+         "20"},
+        {"max-clouds-per-volume", "N",
+         "clouds clients may have built of one volume besides the server's own (0: no limit)", "8"},
         {"shutdown-timeout", "SEC", "wait for in-flight responses on shutdown", "10"},
         {"web", "DIR",
          "the web viewer's files (default: web/ next to the executable, else "
          "../share/mcvr/web)"},
     });
+}
+
+// What a request may make the cloud cache build and keep.
+void cacheLimits(const ArgParser& args, server::HttpServerLimits& l) {
+    l.maxSamples = parseCount(args.get("max-samples"), "--max-samples");
+    const double gib = parseNumber(args.get("cache-max-gb"), "--cache-max-gb");
+    if (!(gib >= 0.0 && gib <= double(1 << 24)))
+        throw ArgumentError("--cache-max-gb " + args.get("cache-max-gb") +
+                            ": expected GiB in [0, 16777216], 0 for no budget");
+    l.cacheMaxBytes = uint64_t(gib * double(uint64_t(1) << 30));
+    l.maxCloudsPerVolume = size_t(
+        parseInteger(args.get("max-clouds-per-volume"), "--max-clouds-per-volume", 0, 1 << 20));
 }
 
 server::ServerConfig serveConfig(const ArgParser& args) {
@@ -96,7 +114,7 @@ server::ServerConfig serveConfig(const ArgParser& args) {
         uint32_t(parseInteger(args.get("header-limit"), "--header-limit", 256, 1 << 20));
     l.bodyLimit = uint64_t(parseInteger(args.get("body-limit"), "--body-limit", 0, 1 << 26));
     l.jobQueueLimit = size_t(parseInteger(args.get("job-queue"), "--job-queue", 1, 1 << 16));
-    l.maxSamples = parseCount(args.get("max-samples"), "--max-samples");
+    cacheLimits(args, l);
     l.shutdownTimeout = secondsOption(args, "shutdown-timeout");
     c.render = renderServeOptions(args);
     if (auto web = args.find("web")) {

@@ -29,6 +29,19 @@ protocol::CloudParams RenderParams::cloud(const RenderLimits& limits) const {
     return c;
 }
 
+std::vector<protocol::CloudParams> imageClouds(const RenderLimits& limits) {
+    std::vector<protocol::CloudParams> clouds;
+    for (SamplingMethod method :
+         {SamplingMethod::MonteCarlo, SamplingMethod::QuasiMonteCarlo, SamplingMethod::Hybrid})
+        for (RenderMode mode : {RenderMode::XRay, RenderMode::Shaded}) {
+            RenderParams p;
+            p.method = method;
+            p.mode = mode;
+            clouds.push_back(p.cloud(limits));
+        }
+    return clouds;
+}
+
 std::string RenderParams::canonical(uint64_t samplesUsed) const {
     std::string s = "size=" + toString(size) + "&azimuth=" + canonicalNumber(view.azimuthDeg) +
                     "&elevation=" + canonicalNumber(view.elevationDeg) +

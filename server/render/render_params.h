@@ -30,6 +30,10 @@ struct RenderParams : protocol::ImageQuery {
     std::string canonical(uint64_t samplesUsed) const;
 };
 
+/// Every cloud an image may be drawn from (each method, with and without
+/// normals): the server's own, which no request is refused for building.
+std::vector<protocol::CloudParams> imageClouds(const RenderLimits& limits);
+
 /// What the server's limits let an image request ask for.
 protocol::ImageCaps imageCaps(const RenderLimits& limits);
 

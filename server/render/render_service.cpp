@@ -102,7 +102,7 @@ HttpError RenderService::notReady(const CatalogueVolume& volume, const protocol:
 
 std::string RenderService::readyCloud(const CatalogueVolume& volume,
                                       const protocol::CloudParams& cloud) {
-    const CloudStatus s = clouds_.request(volume, cloud, true);
+    const CloudStatus s = clouds_.request(volume, cloud, true, CloudQuota::Exempt);
     if (s.state == CloudStatus::State::Ready) return s.hash;
     if (s.state == CloudStatus::State::Failed) throw buildFailed(volume, cloud, s);
     throw notReady(volume, cloud, s, "");
@@ -113,7 +113,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
                                                        const Request& request) {
     const auto deadline = Clock::now() + limits_.deadline;
     const protocol::CloudParams cloud = params.cloud(limits_);
-    const CloudStatus s = clouds_.request(volume, cloud, true);
+    const CloudStatus s = clouds_.request(volume, cloud, true, CloudQuota::Exempt);
     if (s.state == CloudStatus::State::Failed) throw buildFailed(volume, cloud, s);
     if (s.state == CloudStatus::State::Ready) {
         const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
@@ -149,7 +149,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
 bool RenderService::settle(const CatalogueVolume& volume, const ImageJob& job) {
     CloudStatus s;
     try {
-        s = clouds_.request(volume, job.cloud, true);
+        s = clouds_.request(volume, job.cloud, true, CloudQuota::Exempt);
     } catch (...) {  // the build's queue is full, or the volume's file went away
         --admittedImages_;
         job.done(errorResponseOf(std::current_exception()));
@@ -184,7 +184,7 @@ void RenderService::waitForBuild(const CatalogueVolume& volume, const ImageJob& 
             ++metrics_.renderDeadline;
             CloudStatus s;
             try {
-                s = clouds_.request(volume, job.cloud, false);
+                s = clouds_.request(volume, job.cloud, false, CloudQuota::Exempt);
             } catch (...) {
                 return job.done(errorResponseOf(std::current_exception()));
             }

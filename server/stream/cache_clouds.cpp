@@ -7,11 +7,14 @@
 namespace mcvr::server {
 namespace {
 
-// The cache refuses with HttpErrors: 503 when its job queue is full.
+// The cache refuses with HttpErrors: 503 when its job queue is full, 403
+// and 507 past a limit on what may be built.
 protocol::ProtocolError protocolErrorOf(const HttpError& e) {
+    using protocol::ErrorCode;
+    if (e.code() == ApiError::TooManyClouds || e.code() == ApiError::CacheFull)
+        return protocol::ProtocolError(e.what(), ErrorCode::LimitExceeded);
     const bool busy = e.status() == beast_http::status::service_unavailable;
-    return protocol::ProtocolError(
-        e.what(), busy ? protocol::ErrorCode::Busy : protocol::ErrorCode::Internal);
+    return protocol::ProtocolError(e.what(), busy ? ErrorCode::Busy : ErrorCode::Internal);
 }
 
 // A cache file's chunks, whose read errors name the file as a client may
@@ -40,12 +43,12 @@ class ClientNamedChunks final : public ChunkSource {
 
 }  // namespace
 
-CacheClouds::CacheClouds(CloudCache& cache, CatalogueVolume volume)
-    : cache_(cache), volume_(std::move(volume)) {}
+CacheClouds::CacheClouds(CloudCache& cache, CatalogueVolume volume, CloudQuota quota)
+    : cache_(cache), volume_(std::move(volume)), quota_(quota) {}
 
 CloudStatus CacheClouds::request(const protocol::CloudParams& params) {
     try {
-        return cache_.request(volume_, params, true);
+        return cache_.request(volume_, params, true, quota_);
     } catch (const HttpError& e) {
         throw protocolErrorOf(e);
     }
@@ -55,6 +58,7 @@ std::optional<std::filesystem::path> CacheClouds::find(const std::string& hash, 
     try {
         const auto file = cache_.find(hash, checking);
         if (!file) return std::nullopt;
+        lease_ = file->lease;
         return file->path;
     } catch (const HttpError& e) {
         throw protocolErrorOf(e);

@@ -1,7 +1,8 @@
 #pragma once
 // The clouds of one volume in the server's cloud cache, as a stream asks
 // for them (StreamClouds): the cache's refusals become the protocol's error
-// codes, and files open through openChunkFile.
+// codes, files open through openChunkFile, and the cloud being sent is held
+// against eviction.
 
 #include "server/cache/cloud_cache.h"
 #include "server/catalogue/volume_catalogue.h"
@@ -11,7 +12,8 @@ namespace mcvr::server {
 
 class CacheClouds final : public StreamClouds {
   public:
-    CacheClouds(CloudCache& cache, CatalogueVolume volume);
+    /// `quota`: whether the stream's builds count against the volume's limit.
+    CacheClouds(CloudCache& cache, CatalogueVolume volume, CloudQuota quota);
 
     CloudStatus request(const protocol::CloudParams& params) override;
     std::optional<std::filesystem::path> find(const std::string& hash, bool* checking) override;
@@ -20,6 +22,10 @@ class CacheClouds final : public StreamClouds {
   private:
     CloudCache& cache_;
     const CatalogueVolume volume_;
+    const CloudQuota quota_;
+    /// The lease of the cloud last found: held for the stream's life, so
+    /// the cloud it sends is not evicted meanwhile.
+    std::shared_ptr<const FileLock> lease_;
 };
 
 }  // namespace mcvr::server

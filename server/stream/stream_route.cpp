@@ -30,9 +30,12 @@ std::variant<Response, Takeover> stream(const VolumeAccess& access, StreamContex
                                         const RouteRequest& r) {
     CatalogueVolume volume = access.open(r.params[0], r.request);
     if (!boost::beast::websocket::is_upgrade(r.request)) return upgradeRequired(r.params[0]);
-    return Takeover([&context, volume = std::move(volume),
+    // A guarded volume's token holders are trusted with its budget alone.
+    const CloudQuota quota =
+        access.tokens().guards(volume.name) ? CloudQuota::Exempt : CloudQuota::Counted;
+    return Takeover([&context, volume = std::move(volume), quota,
                      upgrade = r.request](TakenConnection&& connection) mutable {
-        auto clouds = std::make_unique<CacheClouds>(context.clouds, volume);
+        auto clouds = std::make_unique<CacheClouds>(context.clouds, volume, quota);
         auto machine =
             std::make_unique<StreamMachine>(sharedOf(context), std::move(clouds), volume.name,
                                             connection.remote, StreamMachine::Clock::now());
