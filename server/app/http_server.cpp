@@ -39,9 +39,11 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       tokens_(config_.render.tokensFile.empty() ? VolumeTokens()
                                                 : VolumeTokens(config_.render.tokensFile)),
       access_(catalogue_, tokens_),
-      hosts_({config_.bind, config_.publicUrl, config_.allowHosts, config_.allowOrigins}),
+      hosts_({config_.bind, config_.publicUrl, config_.allowHosts, config_.allowOrigins,
+              config_.trustProxy}),
+      cors_(config_.corsOrigins),
       shares_(config_.limits, metrics_.http),
-      http_{config_.limits, log_, metrics_.http, sessions_, shares_, hosts_},
+      http_{config_.limits, log_, metrics_.http, sessions_, shares_, hosts_, cors_},
       streams_{http_, config_.limits, metrics_.stream, clouds_, config_.limits.maxSamples},
       renders_(config_.render, clouds_, metrics_.render),
       web_(config_.webDir),
@@ -52,7 +54,7 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
     addStreamRoutes(router_, access_, streams_);
     // The render WebSocket follows the streams' idle timeout.
     addRenderRoutes(router_, access_, http_, renders_, config_.limits.streamIdleTimeout);
-    addIiifRoutes(router_, access_, renders_, hosts_);
+    addIiifRoutes(router_, access_, renders_, http_);
     if (!config_.webDir.empty()) addWebRoutes(router_, web_);
     listener_ = std::make_shared<Listener>(io_, endpointOf(config_), http_, router_);
 }

@@ -59,6 +59,7 @@ class HttpServer {
     VolumeTokens tokens_;
     VolumeAccess access_;
     HostPolicy hosts_;
+    CorsPolicy cors_;
     ClientShares shares_;  ///< before io_: the sessions it destroys hold leases of it
     HttpContext http_;
     StreamContext streams_;

@@ -33,9 +33,11 @@ struct ServerConfig {
     std::string publicUrl;
     std::vector<std::string> allowHosts;    ///< more names requests may use (--allow-host)
     std::vector<std::string> allowOrigins;  ///< other sites whose pages may open WebSockets
-    uint16_t port = 8080;                   ///< 0 picks a free port (tests)
-    int ioThreads = 2;                      ///< threads running the network side
-    int buildThreads = 1;                   ///< cloud jobs run at once (each uses every core)
+    std::vector<std::string> corsOrigins;   ///< other sites whose pages may read images, or "*"
+    bool trustProxy = false;  ///< IIIF ids from the proxy's Forwarded, X-Forwarded-Proto/-Host
+    uint16_t port = 8080;     ///< 0 picks a free port (tests)
+    int ioThreads = 2;        ///< threads running the network side
+    int buildThreads = 1;     ///< cloud jobs run at once (each uses every core)
     HttpServerLimits limits;
     RenderLimits render;  ///< the image endpoints
 };

@@ -37,6 +37,9 @@ void addServeOptions(ArgParser& args) {
         {"allow-host", "NAME", "another name requests may call the server by (repeatable)"},
         {"allow-origin", "ORIGIN",
          "a site (http[s]://host[:port]) whose pages may open the WebSockets (repeatable)"},
+        {"cors-origin", "ORIGIN",
+         "a site (http[s]://host[:port]) whose pages may read the image API's answers, or * for "
+         "every site (unguarded volumes only) (repeatable)"},
         {"threads", "N", "network threads", "2"},
         {"build-threads", "N", "cloud jobs run at once (each uses every core)", "1"},
         {"max-connections", "N", "open connections; more are answered 503", "256"},
@@ -62,6 +65,9 @@ void addServeOptions(ArgParser& args) {
          "the web viewer's files (default: web/ next to the executable, else "
          "../share/mcvr/web)"},
     });
+    args.flag(
+        "trust-proxy",
+        "IIIF ids from the proxy's Forwarded or X-Forwarded-Proto/-Host (behind a proxy only)");
 }
 
 server::ServerConfig serveConfig(const ArgParser& args) {
@@ -73,6 +79,8 @@ server::ServerConfig serveConfig(const ArgParser& args) {
     if (auto url = args.find("public-url")) c.publicUrl = *url;
     c.allowHosts = args.all("allow-host");
     c.allowOrigins = args.all("allow-origin");
+    c.corsOrigins = args.all("cors-origin");
+    c.trustProxy = args.has("trust-proxy");
     c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
     c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
     c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));

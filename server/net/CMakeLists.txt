@@ -5,7 +5,9 @@
 add_library(mcvr_net STATIC
   byte_range.cpp
   client_shares.cpp
+  cors_policy.cpp
   file_range_body.cpp
+  forwarded.cpp
   host_policy.cpp
   http_message.cpp
   http_metrics.cpp

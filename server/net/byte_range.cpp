@@ -2,14 +2,10 @@
 
 #include <charconv>
 
+#include "server/net/http_message.h"
+
 namespace mcvr::server {
 namespace {
-
-std::string_view trimmed(std::string_view s) {
-    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
-    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
-    return s;
-}
 
 std::optional<uint64_t> number(std::string_view s) {
     uint64_t v = 0;
@@ -23,14 +19,15 @@ std::optional<uint64_t> number(std::string_view s) {
 
 RangeRequest parseRange(std::string_view header, uint64_t size) {
     using Kind = RangeRequest::Kind;
-    header = trimmed(header);
+    header = trimWhitespace(header);
     constexpr std::string_view unit = "bytes=";
     if (header.substr(0, unit.size()) != unit) return {};
-    const std::string_view spec = trimmed(header.substr(unit.size()));
+    const std::string_view spec = trimWhitespace(header.substr(unit.size()));
     if (spec.find(',') != std::string_view::npos) return {};
     const size_t dash = spec.find('-');
     if (dash == std::string_view::npos) return {};
-    const std::string_view a = trimmed(spec.substr(0, dash)), b = trimmed(spec.substr(dash + 1));
+    const std::string_view a = trimWhitespace(spec.substr(0, dash)),
+                           b = trimWhitespace(spec.substr(dash + 1));
     if (a.empty()) {  // suffix: the last N bytes
         const auto n = number(b);
         if (!n) return {};

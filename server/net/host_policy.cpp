@@ -7,6 +7,7 @@
 #include <boost/asio/ip/address.hpp>
 
 #include "core/util/error.h"
+#include "server/net/forwarded.h"
 #include "server/net/json_error.h"
 
 namespace mcvr::server {
@@ -101,11 +102,11 @@ HostPolicy::HostPolicy(Options options)
         options_.publicUrl = url->origin + url->path;
     }
     for (std::string& origin : options_.allowOrigins) {
-        const auto url = parseUrl(origin);
-        if (!url || !url->path.empty())
+        const auto page = webOrigin(origin);
+        if (!page)
             throw ArgumentError("--allow-origin " + origin +
                                 ": expected http[s]://host[:port], a web page's origin");
-        origin = url->origin;
+        origin = *page;
     }
     for (std::string& host : options_.allowHosts) {
         const auto name = hostOf(host);
@@ -125,39 +126,66 @@ bool HostPolicy::nameAllowed(std::string_view name) const {
            options_.allowHosts.end();
 }
 
-void HostPolicy::checkHost(std::string_view host) const {
-    if (host.empty()) return;
-    const auto name = hostOf(host);
-    if (!name) throw HttpError(ApiError::BadRequest, "the Host header is not host[:port]");
+void HostPolicy::checkName(std::string_view authority, const std::string& header) const {
+    const auto name = hostOf(authority);
+    if (!name) throw HttpError(ApiError::BadRequest, "the " + header + " is not host[:port]");
     if (!nameAllowed(*name))
         throw HttpError(ApiError::MisdirectedRequest,
-                        "the Host header names '" + *name +
+                        "the " + header + " names '" + *name +
                             "', which is not a name of this server (a page of another site may "
                             "have been given this server's address): use its address, or start "
                             "it with --allow-host NAME or --public-url URL");
 }
 
+void HostPolicy::checkHost(std::string_view host) const {
+    if (!host.empty()) checkName(host, "Host header");
+}
+
 void HostPolicy::checkOrigin(std::string_view origin, std::string_view host) const {
     if (origin.empty()) return;
-    const auto url = parseUrl(origin);
-    if (url && url->path.empty()) {
-        const std::string own = url->origin.substr(url->origin.find("://") + 3);
+    const auto page = webOrigin(origin);
+    if (page) {
+        const std::string own = page->substr(page->find("://") + 3);
         if (!host.empty() && own == lower(host)) return;
-        if (url->origin == publicOrigin_) return;
-        if (std::find(options_.allowOrigins.begin(), options_.allowOrigins.end(), url->origin) !=
+        if (*page == publicOrigin_) return;
+        if (std::find(options_.allowOrigins.begin(), options_.allowOrigins.end(), *page) !=
             options_.allowOrigins.end())
             return;
     }
     throw HttpError(ApiError::ForbiddenOrigin,
                     "a WebSocket from a page of another site (Origin " +
-                        std::string(url ? url->origin : "not a URL") +
+                        (page ? *page : std::string("not a URL")) +
                         ") may not use this server: start it with --allow-origin ORIGIN to "
                         "allow that site");
 }
 
-std::string HostPolicy::baseUrl(std::string_view host) const {
+std::string HostPolicy::baseUrl(const Request& request, bool secure) const {
     if (!options_.publicUrl.empty()) return options_.publicUrl;
-    return "http://" + (host.empty() ? std::string("localhost") : std::string(host));
+    std::string scheme = secure ? "https" : "http";
+    std::string host(request[beast_http::field::host]);
+    if (host.empty()) host = "localhost";
+    if (options_.trustProxy) {
+        const ForwardedOrigin proxy = forwardedOrigin(request);
+        if (!proxy.proto.empty()) {
+            scheme = lower(proxy.proto);
+            if (scheme != "http" && scheme != "https")
+                throw HttpError(ApiError::BadRequest,
+                                std::string("the proxy's ") + proxy.protoHeader +
+                                    " says the scheme is neither http nor https: fix the proxy, "
+                                    "or start the server without --trust-proxy");
+        }
+        if (!proxy.host.empty()) {
+            checkName(proxy.host, std::string("proxy's ") + proxy.hostHeader);
+            host = proxy.host;
+        }
+    }
+    return scheme + "://" + host;
+}
+
+std::optional<std::string> webOrigin(std::string_view text) {
+    const auto url = parseUrl(text);
+    if (!url || !url->path.empty()) return std::nullopt;
+    return url->origin;
 }
 
 }  // namespace mcvr::server

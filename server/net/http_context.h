@@ -5,6 +5,7 @@
 // The server owns these; sessions hold the references.
 
 #include "server/net/client_shares.h"
+#include "server/net/cors_policy.h"
 #include "server/net/host_policy.h"
 #include "server/net/http_limits.h"
 #include "server/net/http_metrics.h"
@@ -20,6 +21,7 @@ struct HttpContext {
     SessionRegistry& sessions;  ///< every open connection, for a graceful shutdown
     ClientShares& shares;       ///< each client's connections and request rate
     const HostPolicy& hosts;    ///< the names and origins requests may come with
+    const CorsPolicy& cors;     ///< which other sites' pages may read the image answers
 };
 
 }  // namespace mcvr::server

@@ -4,6 +4,12 @@
 
 namespace mcvr::server {
 
+std::string_view trimWhitespace(std::string_view s) {
+    while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+    while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+    return s;
+}
+
 beast_http::status responseStatus(const Response& response) {
     return std::visit([](const auto& r) { return r.result(); }, response);
 }

@@ -3,6 +3,7 @@
 // A route answers with one of three bodies: text (JSON, metrics), a byte
 // range of a cloud file, or nothing (HEAD, 304).
 
+#include <string_view>
 #include <variant>
 
 #include <boost/beast/http/empty_body.hpp>
@@ -20,6 +21,10 @@ using StringResponse = beast_http::response<beast_http::string_body>;
 using FileResponse = beast_http::response<FileRangeBody>;
 using EmptyResponse = beast_http::response<beast_http::empty_body>;
 using Response = std::variant<StringResponse, FileResponse, EmptyResponse>;
+
+/// `s` without the spaces and tabs at its ends (HTTP's optional
+/// whitespace around a field value or a list element).
+std::string_view trimWhitespace(std::string_view s);
 
 /// The status of any of the three.
 beast_http::status responseStatus(const Response& response);

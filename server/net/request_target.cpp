@@ -59,6 +59,26 @@ std::string percentDecode(std::string_view text, bool plusIsSpace) {
     return out;
 }
 
+std::string percentEncodeSegment(std::string_view text) {
+    static constexpr std::string_view kPlain = "-._~!$&'()*+,;=:";
+    static constexpr char kHex[] = "0123456789ABCDEF";
+    std::string out;
+    out.reserve(text.size());
+    for (const char c : text) {
+        const auto byte = static_cast<unsigned char>(c);
+        const bool alnum =
+            (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9');
+        if (alnum || kPlain.find(c) != std::string_view::npos) {
+            out += c;
+        } else {
+            out += '%';
+            out += kHex[byte >> 4];
+            out += kHex[byte & 15];
+        }
+    }
+    return out;
+}
+
 std::string_view targetPath(std::string_view target) {
     return target.substr(0, target.find('?'));
 }

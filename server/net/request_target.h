@@ -20,6 +20,12 @@ struct RequestTarget {
 /// HttpError 400 for a malformed escape.
 std::string percentDecode(std::string_view text, bool plusIsSpace);
 
+/// `text` as one path segment: every byte other than letters, digits and
+/// `-._~!$&'()*+,;=:` escaped as %XX, so that the segment is valid in any
+/// URL (IIIF asks for '@' escaped too) and parseTarget reads it back to
+/// `text` (a '/', '\\' or NUL in it aside, which no segment may hold).
+std::string percentEncodeSegment(std::string_view text);
+
 /// Splits an origin-form target ("/path?query"). Throws HttpError 400 for
 /// any other form ("*", absolute URLs), malformed escapes, a repeated query
 /// parameter, and path segments that are ".", "..", or decode to text with

@@ -1,6 +1,7 @@
 #include "server/net/router.h"
 
 #include <optional>
+#include <stdexcept>
 
 #include <boost/beast/websocket/rfc6455.hpp>
 
@@ -49,14 +50,33 @@ void setConnection(Response& response, unsigned version, bool keepAlive) {
         response);
 }
 
+// The CORS headers of a route's answer, added to those it set itself (a
+// Vary of its own keeps its names).
+void addCrossOrigin(Response& response, const beast_http::fields& headers) {
+    std::visit(
+        [&](auto& r) {
+            for (const auto& field : headers) {
+                const auto own = r.find(field.name());
+                if (field.name() == beast_http::field::vary && own != r.end())
+                    r.set(field.name(),
+                          std::string(own->value()) + ", " + std::string(field.value()));
+                else
+                    r.set(field.name_string(), field.value());
+            }
+        },
+        response);
+}
+
 // The deferred work's response, finished as dispatch() finishes the others.
-Deferred finishing(Deferred work, const Request& request) {
+Deferred finishing(Deferred work, const Request& request, beast_http::fields crossOrigin) {
     const bool head = request.method() == beast_http::verb::head;
     const unsigned version = request.version();
     const bool keepAlive = request.keep_alive();
-    return [work = std::move(work), head, version, keepAlive](Responder done) {
-        work([done = std::move(done), head, version, keepAlive](Response&& response) {
+    return [work = std::move(work), head, version, keepAlive,
+            crossOrigin = std::move(crossOrigin)](Responder done) {
+        work([done = std::move(done), head, version, keepAlive, crossOrigin](Response&& response) {
             if (head) response = headOnly(std::move(response));
+            addCrossOrigin(response, crossOrigin);
             setConnection(response, version, keepAlive);
             done(std::move(response));
         });
@@ -66,29 +86,39 @@ Deferred finishing(Deferred work, const Request& request) {
 }  // namespace
 
 void Router::get(const std::string& pattern, RouteHandler handler, ShareRule shares) {
-    routes_.push_back({pattern, split(pattern), std::move(handler), {}, {}, shares});
+    routes_.push_back({pattern, split(pattern), std::move(handler), {}, {}, shares, {}});
 }
 
 void Router::getStream(const std::string& pattern, StreamRoute route) {
-    routes_.push_back({pattern, split(pattern), {}, std::move(route), {}, ShareRule::Counted});
+    routes_.push_back({pattern, split(pattern), {}, std::move(route), {}, ShareRule::Counted, {}});
 }
 
 void Router::getDeferred(const std::string& pattern, DeferredHandler handler) {
-    routes_.push_back({pattern, split(pattern), {}, {}, std::move(handler), ShareRule::Counted});
+    routes_.push_back(
+        {pattern, split(pattern), {}, {}, std::move(handler), ShareRule::Counted, {}});
 }
 
-Response Router::call(const Route& route, const Request& request, const RequestTarget& target,
-                      Takeover* takeover, Deferred* deferred) const {
+void Router::shareCrossOrigin(const std::string& pattern, CrossOriginRoute rule) {
+    for (Route& r : routes_)
+        if (r.pattern == pattern) {
+            r.cors = std::move(rule);
+            return;
+        }
+    throw std::logic_error("shareCrossOrigin: no route " + pattern);
+}
+
+Response Router::call(const Route& route, const RouteRequest& routed, Takeover* takeover,
+                      Deferred* deferred) const {
+    const Request& request = routed.request;
     const auto method = request.method();
     if (method != beast_http::verb::get && method != beast_http::verb::head) {
         StringResponse r =
             errorResponse(ApiError::MethodNotAllowed,
                           "method " + std::string(request.method_string()) + " is not allowed on " +
                               route.pattern + ": use GET or HEAD");
-        r.set(beast_http::field::allow, "GET, HEAD");
+        r.set(beast_http::field::allow, route.cors ? CorsPolicy::kAllow : "GET, HEAD");
         return r;
     }
-    RouteRequest routed{request, target, *match(route.segments, target.segments)};
     if (route.handler) return route.handler(routed);
     if (route.deferred) {
         auto answer = route.deferred(routed);
@@ -121,8 +151,9 @@ Router::Match Router::find(std::string_view target) const {
     return {"unmatched", ShareRule::Counted};
 }
 
-Router::Result Router::dispatch(const Request& request) const {
+Router::Result Router::dispatch(const Request& request, bool secure) const {
     Result result{errorResponse(ApiError::Internal, ""), "unmatched", {}, {}};
+    beast_http::fields crossOrigin;
     try {
         const RequestTarget target = parseTarget(request.target());
         const Route* found = route(target);
@@ -130,13 +161,29 @@ Router::Result Router::dispatch(const Request& request) const {
             throw HttpError(ApiError::NotFound,
                             "no such resource: " + std::string(targetPath(request.target())));
         result.route = found->pattern;
-        result.response = call(*found, request, target, &result.takeover, &result.deferred);
-        if (result.deferred) result.deferred = finishing(std::move(result.deferred), request);
+        RouteRequest routed{request, target, *match(found->segments, target.segments), secure, {}};
+        if (found->cors) {
+            const CrossOriginRoute& cors = *found->cors;
+            const CorsPolicy::Rule rule{cors.audience(routed), cors.fallback, cors.exposeHeaders};
+            // A preflight is answered here: it runs no handler and carries
+            // only the preflight's own headers.
+            if (request.method() == beast_http::verb::options) {
+                result.response = cors.policy->preflight(request, rule);
+                setConnection(result.response, request.version(), request.keep_alive());
+                return result;
+            }
+            crossOrigin = routed.crossOrigin =
+                cors.policy->headers(request[beast_http::field::origin], rule);
+        }
+        result.response = call(*found, routed, &result.takeover, &result.deferred);
+        if (result.deferred)
+            result.deferred = finishing(std::move(result.deferred), request, crossOrigin);
     } catch (...) {
         result.response = errorResponseOf(std::current_exception());
     }
     if (request.method() == beast_http::verb::head)
         result.response = headOnly(std::move(result.response));
+    addCrossOrigin(result.response, crossOrigin);
     setConnection(result.response, request.version(), request.keep_alive());
     return result;
 }

@@ -3,14 +3,19 @@
 // functions from a request to a response. dispatch() never throws: a bad
 // target is a 400, an unknown path a 404, a method other than GET or HEAD a
 // 405, and an exception from a handler its JSON error (HttpError) or a 500.
+// A route that shares its answers with pages of other sites (CORS) also
+// answers OPTIONS preflights, and every answer it makes, errors included,
+// carries the CORS headers its request earns.
 
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include <boost/beast/core/tcp_stream.hpp>
 
 #include "server/net/client_shares.h"
+#include "server/net/cors_policy.h"
 #include "server/net/http_message.h"
 #include "server/net/request_target.h"
 
@@ -22,6 +27,11 @@ struct RouteRequest {
     const Request& request;
     const RequestTarget& target;
     std::vector<std::string> params;
+    bool secure = false;  ///< whether the connection is encrypted (TLS)
+    /// The CORS headers of this request's answers (none for a route without
+    /// a CORS rule); the router adds them to the responses it writes, a
+    /// streaming route to the header it writes itself.
+    beast_http::fields crossOrigin;
 };
 
 using RouteHandler = std::function<Response(const RouteRequest&)>;
@@ -57,6 +67,16 @@ using Deferred = std::function<void(Responder)>;
 /// A GET route that answers at once (a refusal, a cached answer) or later.
 using DeferredHandler = std::function<std::variant<Response, Deferred>(const RouteRequest&)>;
 
+/// How a route shares its answers with pages of other sites: the policy,
+/// the rule for one request (which may depend on the volume it names), and
+/// the response headers a page's script may read.
+struct CrossOriginRoute {
+    const CorsPolicy* policy = nullptr;
+    std::function<CorsPolicy::Audience(const RouteRequest&)> audience;
+    CorsPolicy::Fallback fallback = CorsPolicy::Fallback::None;
+    std::string exposeHeaders;
+};
+
 /// Whether a route's requests count against the per-client shares
 /// (ClientShares). Health checks and metrics are exempt: they are answered
 /// to a client that has used its shares up, and on the reserve's connections.
@@ -72,6 +92,10 @@ class Router {
     void getStream(const std::string& pattern, StreamRoute route);
     /// A GET route whose answer may be made off the network threads.
     void getDeferred(const std::string& pattern, DeferredHandler handler);
+    /// Shares the answers of the route registered as `pattern` with pages
+    /// of other sites, as `rule` says. Throws std::logic_error for a pattern
+    /// not registered.
+    void shareCrossOrigin(const std::string& pattern, CrossOriginRoute rule);
 
     struct Result {
         Response response;
@@ -84,8 +108,9 @@ class Router {
         /// its version and keep-alive set (and no body for a HEAD).
         Deferred deferred;
     };
-    /// The response to `request`, with its version and keep-alive set.
-    Result dispatch(const Request& request) const;
+    /// The response to `request`, with its version and keep-alive set;
+    /// `secure` says whether its connection is encrypted.
+    Result dispatch(const Request& request, bool secure = false) const;
 
     /// The route a target would be dispatched to, before anything runs.
     struct Match {
@@ -102,10 +127,11 @@ class Router {
         StreamRoute stream;        ///< used when `handler` and `deferred` are empty
         DeferredHandler deferred;  ///< used when `handler` is empty
         ShareRule shares = ShareRule::Counted;
+        std::optional<CrossOriginRoute> cors;
     };
     const Route* route(const RequestTarget& target) const;
-    Response call(const Route& route, const Request& request, const RequestTarget& target,
-                  Takeover* takeover, Deferred* deferred) const;
+    Response call(const Route& route, const RouteRequest& routed, Takeover* takeover,
+                  Deferred* deferred) const;
 
     std::vector<Route> routes_;
 };

@@ -4,6 +4,7 @@ add_library(mcvr_render STATIC
   build_waits.cpp
   iiif_route.cpp
   image_cache.cpp
+  image_cross_origin.cpp
   loaded_clouds.cpp
   progressive_image.cpp
   progressive_producer.cpp

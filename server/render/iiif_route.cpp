@@ -4,23 +4,17 @@
 
 #include "protocol/iiif_request.h"
 #include "server/net/json_error.h"
+#include "server/render/image_cross_origin.h"
 
 namespace mcvr::server {
 namespace {
 
 const std::string kPrefix = "/iiif/3/";
 
-// IIIF viewers load services from other origins.
-template <class Message>
-Message& crossOrigin(Message& m) {
-    m.set(beast_http::field::access_control_allow_origin, "*");
-    return m;
-}
-
-// The session has checked the Host (HostPolicy): it is a name or an
-// address of this server and needs no escaping.
+// The identifier is escaped as IIIF asks, so that a client reading the id
+// back names the same view; the base is checked (HostPolicy::baseUrl).
 std::string serviceId(const HostPolicy& hosts, const RouteRequest& r) {
-    return hosts.baseUrl(r.request[beast_http::field::host]) + kPrefix + r.params[0];
+    return hosts.baseUrl(r.request, r.secure) + kPrefix + percentEncodeSegment(r.params[0]);
 }
 
 // The identifier's volume, if the caller may see it (VolumeAccess throws otherwise).
@@ -30,6 +24,16 @@ CatalogueVolume identified(const VolumeAccess& access, const RouteRequest& r,
         throw HttpError(ApiError::BadParameter, "IIIF image requests take no query parameters");
     *id = protocol::parseIiifIdentifier(r.params[0]);
     return access.open(id->volume, r.request);
+}
+
+// The volume a CORS rule looks at; a malformed identifier names none, and
+// its request gets its 400 as any other.
+std::string volumeOf(const RouteRequest& r) {
+    try {
+        return protocol::parseIiifIdentifier(r.params[0]).volume;
+    } catch (const std::exception&) {
+        return "";
+    }
 }
 
 Response info(const VolumeAccess& access, RenderService& renders, const HostPolicy& hosts,
@@ -42,11 +46,7 @@ Response info(const VolumeAccess& access, RenderService& renders, const HostPoli
     res.set(beast_http::field::content_type,
             "application/ld+json;profile=\"http://iiif.io/api/image/3/context.json\"");
     res.set(beast_http::field::cache_control, "public, max-age=3600");
-    return crossOrigin(res);
-}
-
-void crossOriginAny(Response& response) {
-    std::visit([](auto& m) { crossOrigin(m); }, response);
+    return res;
 }
 
 std::variant<Response, Deferred> image(const VolumeAccess& access, RenderService& renders,
@@ -55,17 +55,7 @@ std::variant<Response, Deferred> image(const VolumeAccess& access, RenderService
     const CatalogueVolume volume = identified(access, r, &id);
     const RenderParams params{protocol::iiifImageQuery(id, r.params[1], r.params[2], r.params[3],
                                                        r.params[4], imageCaps(renders.limits()))};
-    auto answer = renders.answer(volume, params, r.request);
-    if (auto* now = std::get_if<Response>(&answer)) {
-        crossOriginAny(*now);
-        return std::move(*now);
-    }
-    return Deferred([render = std::move(std::get<Deferred>(answer))](Responder done) {
-        render([done = std::move(done)](Response&& response) {
-            crossOriginAny(response);
-            done(std::move(response));
-        });
-    });
+    return renders.answer(volume, params, r.request);
 }
 
 Response base(const VolumeAccess& access, const HostPolicy& hosts, const RouteRequest& r) {
@@ -73,21 +63,28 @@ Response base(const VolumeAccess& access, const HostPolicy& hosts, const RouteRe
     identified(access, r, &id);
     EmptyResponse res{beast_http::status::see_other, r.request.version()};
     res.set(beast_http::field::location, serviceId(hosts, r) + "/info.json");
-    return crossOrigin(res);
+    return res;
 }
 
 }  // namespace
 
 void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& renders,
-                   const HostPolicy& hosts) {
-    router.get("/iiif/3/{id}",
+                   const HttpContext& http) {
+    const HostPolicy& hosts = http.hosts;
+    router.get(kPrefix + "{id}",
                [&access, &hosts](const RouteRequest& r) { return base(access, hosts, r); });
-    router.get("/iiif/3/{id}/info.json", [&access, &renders, &hosts](const RouteRequest& r) {
+    router.get(kPrefix + "{id}/info.json", [&access, &renders, &hosts](const RouteRequest& r) {
         return info(access, renders, hosts, r);
     });
     router.getDeferred(
-        "/iiif/3/{id}/{region}/{size}/{rotation}/{file}",
+        kPrefix + "{id}/{region}/{size}/{rotation}/{file}",
         [&access, &renders](const RouteRequest& r) { return image(access, renders, r); });
+    // IIIF viewers load services from other origins: public views are
+    // every site's unless --cors-origin says otherwise.
+    for (const char* tail : {"{id}", "{id}/info.json", "{id}/{region}/{size}/{rotation}/{file}"})
+        router.shareCrossOrigin(kPrefix + tail,
+                                imageCrossOrigin(http.cors, access.tokens(), volumeOf,
+                                                 CorsPolicy::Fallback::AnyOrigin));
 }
 
 }  // namespace mcvr::server

@@ -16,9 +16,11 @@ using tcp = net::ip::tcp;
 
 namespace {
 
-std::string streamHeader(unsigned version) {
+std::string streamHeader(unsigned version, const beast_http::fields& crossOrigin) {
     std::string h = version == 10 ? "HTTP/1.0 200 OK\r\n" : "HTTP/1.1 200 OK\r\n";
     h += "Server: mcvr-server\r\n";
+    for (const auto& field : crossOrigin)
+        h.append(field.name_string()).append(": ").append(field.value()).append("\r\n");
     h +=
         std::string("Content-Type: multipart/x-mixed-replace; boundary=") + kFrameBoundary + "\r\n";
     // Every frame is new: nothing may be cached, and proxies must not hold
@@ -49,7 +51,7 @@ ProgressiveSession::ProgressiveSession(TakenConnection&& connection, HttpContext
                          samples = frame->samples, last] { self->write(bytes, samples, last); });
                 }),
       rate_(double(renders.limits().frameInterval.count())),
-      header_(streamHeader(request_.version)) {
+      header_(streamHeader(request_.version, request_.crossOrigin)) {
     ++context_.metrics.connectionsOpen;
 }
 
@@ -139,8 +141,10 @@ void ProgressiveSession::fail(const HttpError& error) {
     if (headerSent_) return close("error", error.what());
     // Nothing of the stream went out yet: the client gets the error as a
     // plain response, as the render route would answer it.
+    StringResponse refusal = errorResponse(error, request_.version, false);
+    for (const auto& field : request_.crossOrigin) refusal.set(field.name_string(), field.value());
     std::ostringstream text;
-    text << errorResponse(error, request_.version, false);
+    text << refusal;
     status_ = int(error.status());
     headerSent_ = true;
     write(std::make_shared<const std::string>(text.str()), 0, true);

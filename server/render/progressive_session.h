@@ -36,6 +36,7 @@ class ProgressiveSession : public StoppableSession,
         ProgressiveStart start;  ///< the cloud and the budget
         std::string route, method, target, remote;
         unsigned version = 11;
+        beast_http::fields crossOrigin;  ///< CORS headers for the stream's header or its refusal
     };
 
     /// Takes over `connection` (its socket and its place under the limits).

@@ -3,6 +3,7 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 
 #include "server/net/json_error.h"
+#include "server/render/image_cross_origin.h"
 #include "server/render/progressive_session.h"
 #include "server/render/render_socket_session.h"
 
@@ -24,6 +25,7 @@ std::variant<Response, Deferred> renderImage(const VolumeAccess& access, RenderS
                           r.request);
 }
 
+constexpr const char* kImageRoute = "/api/v1/volumes/{name}/render";
 constexpr const char* kStreamRoute = "/api/v1/volumes/{name}/render/stream";
 
 // The same checks as the image, in the same order; then the connection
@@ -38,6 +40,7 @@ std::variant<Response, Takeover> renderStream(const VolumeAccess& access, HttpCo
     stream.method = std::string(r.request.method_string());
     stream.target = std::string(r.request.target());
     stream.version = r.request.version();
+    stream.crossOrigin = r.crossOrigin;
     return Takeover([&c, &renders, stream](TakenConnection&& connection) mutable {
         stream.remote = connection.remote;
         auto session = std::make_shared<ProgressiveSession>(std::move(connection), c, renders,
@@ -71,7 +74,7 @@ std::variant<Response, Takeover> renderSocket(const VolumeAccess& access, HttpCo
 
 void addRenderRoutes(Router& router, const VolumeAccess& access, HttpContext& http,
                      RenderService& renders, std::chrono::milliseconds socketIdleTimeout) {
-    router.getDeferred("/api/v1/volumes/{name}/render", [&access, &renders](const RouteRequest& r) {
+    router.getDeferred(kImageRoute, [&access, &renders](const RouteRequest& r) {
         return renderImage(access, renders, r);
     });
     router.getStream(kStreamRoute,
@@ -84,6 +87,12 @@ void addRenderRoutes(Router& router, const VolumeAccess& access, HttpContext& ht
                           return renderSocket(access, http, renders, socketIdleTimeout, r);
                       },
                       "application/json"});
+    // The WebSocket is no fetch: pages of other sites open it as HostPolicy says.
+    for (const char* pattern : {kImageRoute, kStreamRoute})
+        router.shareCrossOrigin(pattern, imageCrossOrigin(
+                                             http.cors, access.tokens(),
+                                             [](const RouteRequest& r) { return r.params[0]; },
+                                             CorsPolicy::Fallback::None));
 }
 
 }  // namespace mcvr::server

@@ -45,7 +45,7 @@ mcvr_add_test(test_load_faults
 # Server-side rendering (the render route) against the offline renderer.
 mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
-    test_progressive_stream.cpp
+    test_progressive_stream.cpp test_cross_origin.cpp
   LABELS server
   LIBS mcvr_app mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)

@@ -96,6 +96,9 @@ class ServerFixture : public ::testing::Test {
         config.render = renderLimits;
         config.webDir = webDir;
         config.publicUrl = publicUrl;
+        config.allowHosts = allowHosts;
+        config.corsOrigins = corsOrigins;
+        config.trustProxy = trustProxy;
         config.ioThreads = ioThreads;
         log = std::make_unique<server::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
@@ -167,9 +170,12 @@ class ServerFixture : public ::testing::Test {
         return false;
     }
 
-    server::RenderLimits renderLimits;  ///< for the image endpoints
-    std::filesystem::path webDir;       ///< the viewer's files; empty serves none
-    std::string publicUrl;              ///< --public-url
+    server::RenderLimits renderLimits;     ///< for the image endpoints
+    std::filesystem::path webDir;          ///< the viewer's files; empty serves none
+    std::string publicUrl;                 ///< --public-url
+    std::vector<std::string> allowHosts;   ///< --allow-host
+    std::vector<std::string> corsOrigins;  ///< --cors-origin
+    bool trustProxy = false;               ///< --trust-proxy
     int ioThreads = 2;
     TempDir data, cache, settings;
     std::filesystem::path dataDir, cacheDir;

@@ -35,6 +35,12 @@ int originStatus(const HostPolicy& p, const std::string& origin, const std::stri
     }
 }
 
+server::Request hostRequest(const std::string& host) {
+    server::Request r{server::beast_http::verb::get, "/", 11};
+    if (!host.empty()) r.set(server::beast_http::field::host, host);
+    return r;
+}
+
 TEST(HostPolicy, ALoopbackServerTakesAddressesAndLocalhostAndNoOtherName) {
     const HostPolicy p;
     for (const char* host : {"127.0.0.1", "127.0.0.1:8080", "localhost", "LocalHost:80",
@@ -58,9 +64,9 @@ TEST(HostPolicy, NamesComeFromAllowHostAndThePublicUrl) {
     EXPECT_EQ(hostStatus(p, "images.example"), 200);
     EXPECT_EQ(hostStatus(p, "localhost"), 421) << "not a loopback or wildcard bind";
     EXPECT_EQ(hostStatus(p, "10.0.0.5:8080"), 200);
-    EXPECT_EQ(p.baseUrl("mcvr:8080"), "https://images.example/mcvr");
-    EXPECT_EQ(HostPolicy().baseUrl("127.0.0.1:9"), "http://127.0.0.1:9");
-    EXPECT_EQ(HostPolicy().baseUrl(""), "http://localhost");
+    EXPECT_EQ(p.baseUrl(hostRequest("mcvr:8080"), false), "https://images.example/mcvr");
+    EXPECT_EQ(HostPolicy().baseUrl(hostRequest("127.0.0.1:9"), false), "http://127.0.0.1:9");
+    EXPECT_EQ(HostPolicy().baseUrl(hostRequest(""), false), "http://localhost");
 }
 
 TEST(HostPolicy, BadOptionsAreRefusedWithTheOptionsName) {
