@@ -7,11 +7,12 @@
 // the image changes.
 //
 // Usage: node viewer_test.mjs MCVR_SERVER DATA_DIR WORK_DIR
-import { spawn, execFileSync } from 'node:child_process';
+import { execFileSync } from 'node:child_process';
 import { mkdirSync, readFileSync, rmSync, writeFileSync } from 'node:fs';
 import { inflateSync } from 'node:zlib';
 import path from 'node:path';
 import { chromium } from 'playwright-core';
+import { startServer } from './mcvr_server.mjs';
 
 const [server, dataDir, workDir] = process.argv.slice(2);
 const CHROMIUM = '/usr/bin/chromium';
@@ -95,18 +96,9 @@ function rms(a, b) {
 }
 
 // ---- the server ----
-function startServer() {
-  const child = spawn(server, ['serve', '--data', dataDir, '--cache', path.join(workDir, 'cache'),
-    '--port', '0', '--render-cloud-samples', String(CLOUD)], { stdio: ['ignore', 'ignore', 'pipe'] });
-  return new Promise((resolve, reject) => {
-    let text = '';
-    child.stderr.on('data', (bytes) => {
-      text += bytes;
-      const m = text.match(/"event":"listening"[^\n]*"port":(\d+)/);
-      if (m) resolve({ child, port: Number(m[1]) });
-    });
-    child.on('exit', (code) => reject(new Error(`mcvr-server exited (${code}):\n${text}`)));
-  });
+function startViewerServer() {
+  return startServer(server, ['--data', dataDir, '--cache', path.join(workDir, 'cache'),
+    '--render-cloud-samples', String(CLOUD)]);
 }
 
 async function cloudFile(base) {
@@ -163,7 +155,7 @@ async function main() {
   const started = Date.now();
   rmSync(workDir, { recursive: true, force: true });
   mkdirSync(workDir, { recursive: true });
-  const { child, port } = await startServer();
+  const { child, port } = await startViewerServer();
   const base = `http://127.0.0.1:${port}`;
   let browser;
   try {

@@ -1,11 +1,13 @@
 #!/usr/bin/env bash
-# Runs viewer_test.mjs for ctest: installs playwright-core with `npm ci`
-# into the build folder (once per package-lock.json), then the test. Exits
-# 77 (ctest's skip) with the reason printed when node, npm or Debian's
-# chromium is missing; every other problem is a failure.
-# Usage: run_viewer_test.sh SOURCE_DIR WORK_DIR MCVR_SERVER DATA_DIR
+# Runs one of the browser tests (an .mjs file of this folder) for ctest:
+# installs playwright-core with `npm ci` into the build folder (once per
+# package-lock.json), then runs the test with ARGS and a work folder of its
+# own. Exits 77 (ctest's skip) with the reason printed when node, npm or
+# Debian's chromium is missing; every other problem is a failure.
+# Usage: run_browser_test.sh SOURCE_DIR WORK_DIR SCRIPT.mjs [ARGS...]
 set -euo pipefail
-src=$1 work=$2 server=$3 data=$4
+src=$1 work=$2 script=$3
+shift 3
 
 for tool in node npm; do
   if ! command -v "$tool" >/dev/null; then
@@ -23,6 +25,6 @@ if ! cmp -s "$src/package-lock.json" "$work/package-lock.json" || [ ! -d "$work/
   cp "$src/package.json" "$src/package-lock.json" "$work/"
   (cd "$work" && npm ci --no-audit --no-fund --loglevel=error)
 fi
-cp "$src/viewer_test.mjs" "$work/"
+cp "$src"/*.mjs "$work/"
 cd "$work"
-exec node viewer_test.mjs "$server" "$data" "$work/run"
+exec node "$script" "$@" "$work/${script%.mjs}-run"
