@@ -6,6 +6,7 @@
 #include "core/render/camera.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
+#include "core/volume/patient_axes.h"
 
 namespace mcvr {
 namespace {
@@ -61,6 +62,10 @@ void applyCloudLayoutOptions(const ArgParser& args, const VolumeInfo& volume,
             throw ArgumentError(
                 "a density mapping is part of the cloud's identity, which format v1 cannot "
                 "hold: drop --format v1 (the cloud is written as v3) or the mapping");
+        if (!isIndexAligned(volume.axes))
+            throw ArgumentError("the volume's patient axes (" + describeAxes(volume.axes) +
+                                ") turn its images, which format v1 cannot hold: drop --format "
+                                "v1 (the cloud is written as v3)");
         if (namesVersionTwoOption(args))
             throw ArgumentError(
                 "--precision, --for-size and --chunk-schedule are options of format v2: drop "

@@ -4,6 +4,9 @@ find_package(ZLIB REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.81 REQUIRED CONFIG)
+# DICOM series (libgdcm-dev): gdcmMSFF reads images and decodes their
+# transfer syntaxes; GDCMConfig.cmake defines it and what it needs.
+find_package(GDCM 3.0 REQUIRED CONFIG)
 
 # Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4, which is
 # absent unless OpenCV is installed; its pkg-config file has no such problem.

@@ -4,7 +4,7 @@ add_library(mcvr_core STATIC)
 target_include_directories(mcvr_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mcvr_core
   PUBLIC glm::glm nlohmann_json::nlohmann_json Threads::Threads
-  PRIVATE mcvr_warnings ZLIB::ZLIB)
+  PRIVATE mcvr_warnings ZLIB::ZLIB gdcmMSFF)
 
 # Image files through OpenImageIO, apart from the core: OpenImageIO pulls in
 # some 260 shared libraries, which every process that links it pays for at

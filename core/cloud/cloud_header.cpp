@@ -1,6 +1,7 @@
 #include "core/cloud/cloud_header.h"
 
 #include <algorithm>
+#include <array>
 #include <bit>
 #include <cmath>
 #include <cstdio>
@@ -8,12 +9,14 @@
 #include <set>
 #include <string_view>
 
+#include <glm/geometric.hpp>
 #include <nlohmann/json.hpp>
 
 #include "core/cloud/chunk_schedule.h"
 #include "core/cloud/position_grid.h"
 #include "core/cloud/sample_attribute.h"
 #include "core/util/error.h"
+#include "core/volume/patient_axes.h"
 
 namespace mcvr {
 
@@ -72,7 +75,7 @@ ChunkCoding parseCoding(const std::string& name) {
 }
 
 int requiredFormatVersion(const CloudHeader& h) {
-    if (!h.volume.density.isIdentity() || h.residual) return 3;
+    if (!h.volume.density.isIdentity() || h.residual || !isIndexAligned(h.volume.axes)) return 3;
     return h.chunkCoding == ChunkCoding::Set || !h.chunkSchedule.empty() ? 2 : 1;
 }
 
@@ -227,6 +230,28 @@ Rescale readRescale(const json& r) {
     return rescale;
 }
 
+// The columns of the axes: the LPS directions of i, j and k.
+json axesJson(const glm::dmat3& axes) {
+    return json::array({vec3Json(axes[0]), vec3Json(axes[1]), vec3Json(axes[2])});
+}
+
+// Kept as written, so that the content hash of a header read back is the
+// one it was written with; patientAxes only checks them.
+glm::dmat3 readAxes(const json& v) {
+    const std::string expected = "three perpendicular unit vectors, the LPS directions of i, j, k";
+    if (!v.is_array() || v.size() != 3) badField("volume.axes", v, expected);
+    std::array<glm::dvec3, 3> columns;
+    for (size_t a = 0; a < 3; ++a) columns[a] = readVec3(v[a], "volume.axes");
+    try {
+        patientAxes(columns, "cloud header");
+    } catch (const VolumeError&) {
+        badField("volume.axes", v, expected);
+    }
+    for (const glm::dvec3& c : columns)
+        if (std::abs(glm::length(c) - 1.0) > 1e-9) badField("volume.axes", v, expected);
+    return glm::dmat3(columns[0], columns[1], columns[2]);
+}
+
 VolumeInfo readVolume(const json& j) {
     const json& v = requireObject(j, "volume");
     const std::string dimsText = "three positive integers with at most 2^48 voxels in all";
@@ -252,6 +277,7 @@ VolumeInfo readVolume(const json& j) {
     }
     info.name = readString(require(v, "name", "volume.name"), "volume.name");
     if (v.contains("rescale")) info.rescale = readRescale(v["rescale"]);
+    if (v.contains("axes")) info.axes = readAxes(v["axes"]);
     return info;
 }
 
@@ -371,6 +397,8 @@ std::string CloudHeader::contentHash() const {
     }
     // The mapping's label names where it came from, not what it does.
     if (formatVersion >= 3) toJson(identity["density"], volume.density, false);
+    // The axes turn every image; index-aligned ones keep the ids they had.
+    if (!isIndexAligned(volume.axes)) identity["volumeAxes"] = axesJson(volume.axes);
     if (residual) identity["residual"] = residualJson(*residual);
     // Invalid UTF-8 (a volume hash from a careless caller) hashes as U+FFFD
     // rather than throwing.
@@ -382,6 +410,7 @@ void to_json(json& j, const CloudHeader& h) {
         throw CloudError("cloud header: format version " + std::to_string(h.formatVersion) +
                          " cannot hold " +
                          (!h.volume.density.isIdentity()      ? "a density mapping"
+                          : !isIndexAligned(h.volume.axes)    ? "patient axes"
                           : h.chunkCoding == ChunkCoding::Set ? "set-coded chunks"
                                                               : "a chunk schedule") +
                          "; set formatVersion to requiredFormatVersion(header) = " +
@@ -403,6 +432,7 @@ void to_json(json& j, const CloudHeader& h) {
                    {"name", h.volume.name}};
     if (!h.volume.rescale.isIdentity())
         j["volume"]["rescale"] = {h.volume.rescale.slope, h.volume.rescale.intercept};
+    if (!isIndexAligned(h.volume.axes)) j["volume"]["axes"] = axesJson(h.volume.axes);
     j["volumeHash"] = h.volumeHash;
     j["method"] = methodName(h.method);
     j["kernel"] = kernelName(h.kernel);
@@ -433,6 +463,8 @@ void from_json(const json& j, CloudHeader& h) {
         require(j, "formatVersion", "formatVersion"), "formatVersion", 1,
         CloudHeader::kFormatVersion, versionText + " (a newer one needs a newer mcvr)"));
     r.volume = readVolume(j);
+    if (r.formatVersion < 3 && !isIndexAligned(r.volume.axes))
+        badField("volume.axes", j["volume"]["axes"], "no such field before format version 3");
     r.volumeHash = readString(require(j, "volumeHash", "volumeHash"), "volumeHash");
     r.method = readName(j, "method", parseMethod, "\"mc\", \"qmc\" or \"hybrid\"");
     r.kernel = readName(j, "kernel", parseKernel, "\"box\", \"tent\" or \"bspline\"");

@@ -6,8 +6,10 @@
 #include <numbers>
 
 #include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
 
 #include "core/util/error.h"
+#include "core/volume/patient_axes.h"
 
 namespace mcvr {
 
@@ -38,6 +40,15 @@ Camera::Camera(const VolumeInfo& volume, ViewParams view, ImageSize size)
     forward_ = {az.x * el.y, -el.x, az.y * el.y};
     right_ = {az.y, 0.0, -az.x};
     up_ = glm::cross(forward_, right_);
+    // Samples sit in the index-aligned frame; the view is given in the
+    // patient's: the camera's frame, not every sample, is turned by the
+    // volume's axes. Exact for axis-aligned axes, whose products are 0 or +-1.
+    if (!isIndexAligned(volume.axes)) {
+        const glm::dmat3 toIndex = glm::transpose(volume.axes);
+        forward_ = toIndex * forward_;
+        right_ = toIndex * right_;
+        up_ = toIndex * up_;
+    }
     pixelSize_ = 2.0 * radius() / std::min(size_.width, size_.height);
     tanHalfFov_ = std::tan(view_.fovDeg * std::numbers::pi / 360.0) / view_.zoom;
     // The pan in pixels: R0 / p each way orthographic; tan(fov / 2) k with

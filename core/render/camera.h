@@ -30,8 +30,10 @@ class Camera {
     ImageSize size() const { return size_; }
     bool perspective() const { return view_.perspective; }
 
-    /// Unit view direction, image right and image up (a right-handed frame:
-    /// up = cross(forward, right)).
+    /// Unit view direction, image right and image up in the volume's
+    /// index-aligned frame, where indexToWorld places samples: the view's
+    /// patient-space frame (a right-handed one, up = cross(forward, right))
+    /// turned by the transpose of the volume's axes (VolumeInfo::axes).
     const glm::dvec3& forward() const { return forward_; }
     const glm::dvec3& right() const { return right_; }
     const glm::dvec3& up() const { return up_; }

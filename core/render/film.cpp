@@ -58,7 +58,7 @@ Film::Film(const CloudHeader& cloud, const FilmSettings& settings, std::string_v
     if (settings_.mode == RenderMode::Shaded) {
         normals_ = attributeIndex(cloud_, kNormalAttribute);
         if (!normals_) missingNormals(cloud_, normalsRemedy);
-        table_.emplace(settings_.scene);
+        table_.emplace(sceneInIndexFrame(settings_.scene, cloud_.volume.axes));
     }
     weights_.emplace(settings_.size, channels());
 }

@@ -227,8 +227,8 @@ WeightedReference shadedAxisImage(const InMemoryVolume& volume, KernelType kerne
                                   const Camera& camera, const ShadingScene& unchecked, int channels,
                                   int nodes) {
     checkArguments(camera, channels, nodes);
-    const ShadingScene scene = validatedScene(unchecked);
     const VolumeInfo& info = volume.info();
+    const ShadingScene scene = sceneInIndexFrame(validatedScene(unchecked), info.axes);
     const double total = massOf(volume);
     const std::vector<AxisNodes> axes = quadratureAxes(info, camera, kernel, gaussLegendre(nodes));
     const Field field(volume);

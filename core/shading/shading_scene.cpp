@@ -4,6 +4,7 @@
 #include <string>
 
 #include <glm/geometric.hpp>
+#include <glm/matrix.hpp>
 
 #include "core/util/error.h"
 
@@ -47,6 +48,12 @@ ShadingScene validatedScene(ShadingScene scene) {
         throw ArgumentError("ambient term (" + text(scene.ambient) +
                             "): expected three finite numbers >= 0");
     validateDepthCue(scene.depthCue);
+    return scene;
+}
+
+ShadingScene sceneInIndexFrame(ShadingScene scene, const glm::dmat3& axes) {
+    const glm::dmat3 toIndex = glm::transpose(axes);
+    for (Light& light : scene.lights) light.direction = toIndex * light.direction;
     return scene;
 }
 

@@ -6,6 +6,7 @@
 
 #include <vector>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include "core/shading/depth_cue.h"
@@ -36,5 +37,11 @@ std::vector<Light> defaultLights();
 /// zero or non-finite direction, a negative or non-finite colour or ambient
 /// term, or a bad depth cue.
 ShadingScene validatedScene(ShadingScene scene);
+
+/// The scene with its light directions, given in the patient's world,
+/// turned into the index-aligned frame of a volume with patient axes
+/// `axes` (VolumeInfo::axes), where its normals are: n . w is the same in
+/// both frames. The scene itself for index-aligned axes.
+ShadingScene sceneInIndexFrame(ShadingScene scene, const glm::dmat3& axes);
 
 }  // namespace mcvr

@@ -4,6 +4,8 @@ target_sources(mcvr_core PRIVATE
   byte_stream.cpp
   data_layout.cpp
   density_mapping.cpp
+  dicom_series.cpp
+  dicom_volume.cpp
   header_fields.cpp
   inflate_stream.cpp
   mapped_volume.cpp
@@ -11,6 +13,7 @@ target_sources(mcvr_core PRIVATE
   nifti_reader.cpp
   nrrd_reader.cpp
   open_volume.cpp
+  patient_axes.cpp
   raw_reader.cpp
   sample_decoder.cpp
   segment_stream.cpp

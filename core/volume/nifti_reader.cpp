@@ -11,6 +11,7 @@
 #include "core/util/parse.h"
 #include "core/volume/byte_stream.h"
 #include "core/volume/inflate_stream.h"
+#include "core/volume/patient_axes.h"
 #include "core/volume/stream_volume.h"
 #include "core/volume/volume_name.h"
 
@@ -50,6 +51,7 @@ class Header {
     bool wide() const { return f_.version == 2; }
     const Fields& fields() const { return f_; }
     bool swapped() const { return swap_; }
+    const std::string& path() const { return path_; }
 
     [[noreturn]] void fail(const std::string& field, const std::string& problem) const {
         throw VolumeError(path_ + ": NIfTI-" + std::to_string(f_.version) + " field " + field +
@@ -205,30 +207,59 @@ Rescale rescale(const Header& h) {
     return {slope, intercept};
 }
 
-void checkOrientation(const Header& h) {
+// The sform's 3x3 part, rows x, y, z (RAS); fails unless it is invertible.
+glm::dmat3 sformAxes(const Header& h) {
     const Fields& f = h.fields();
-    if (h.code(f.sformCode) > 0) {
-        double m[3][3];
-        for (int r = 0; r < 3; ++r)
-            for (int c = 0; c < 3; ++c) m[r][c] = h.real(f.srow, 4 * r + c);
-        const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
-                           m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
-                           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
-        if (!std::isfinite(det) || det == 0.0)
-            h.fail("srow_x/y/z", "give a non-invertible sform affine (determinant " +
-                                     formatNumber(det) +
-                                     "): fix the affine, or set sform_code to 0");
+    double m[3][3];
+    for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) m[r][c] = h.real(f.srow, 4 * r + c);
+    const double det = m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) -
+                       m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+                       m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    if (!std::isfinite(det) || det == 0.0)
+        h.fail("srow_x/y/z", "give a non-invertible sform affine (determinant " +
+                                 formatNumber(det) + "): fix the affine, or set sform_code to 0");
+    glm::dmat3 axes;
+    for (int c = 0; c < 3; ++c) axes[c] = rasToLps({m[0][c], m[1][c], m[2][c]});
+    return axes;
+}
+
+// The qform's rotation (nifti1.h: quatern_b/c/d, a from the unit norm) with
+// the third column flipped when qfac = pixdim[0] is negative.
+glm::dmat3 qformAxes(const Header& h) {
+    const Fields& f = h.fields();
+    const double b = h.real(f.quatern), c = h.real(f.quatern, 1), d = h.real(f.quatern, 2);
+    const double norm = b * b + c * c + d * d;
+    if (!std::isfinite(norm) || norm > 1.0 + 1e-6) {
+        const std::string q = formatNumber(b) + ", " + formatNumber(c) + ", " + formatNumber(d);
+        h.fail("quatern_b/c/d", "are " + q +
+                                    ", no rotation (b^2 + c^2 + d^2 > 1): fix the qform, or "
+                                    "set qform_code to 0");
     }
-    if (h.code(f.qformCode) > 0) {
-        const double b = h.real(f.quatern), c = h.real(f.quatern, 1), d = h.real(f.quatern, 2);
-        const double norm = b * b + c * c + d * d;
-        if (!std::isfinite(norm) || norm > 1.0 + 1e-6) {
-            const std::string q = formatNumber(b) + ", " + formatNumber(c) + ", " + formatNumber(d);
-            h.fail("quatern_b/c/d", "are " + q +
-                                        ", no rotation (b^2 + c^2 + d^2 > 1): fix the qform, or "
-                                        "set qform_code to 0");
-        }
-    }
+    const double a = std::sqrt(std::max(0.0, 1.0 - norm));
+    const double qfac = h.real(f.pixdim) < 0.0 ? -1.0 : 1.0;
+    const double r[3][3] = {
+        {a * a + b * b - c * c - d * d, 2 * (b * c - a * d), 2 * (b * d + a * c)},
+        {2 * (b * c + a * d), a * a + c * c - b * b - d * d, 2 * (c * d - a * b)},
+        {2 * (b * d - a * c), 2 * (c * d + a * b), a * a + d * d - c * c - b * b}};
+    glm::dmat3 axes;
+    for (int col = 0; col < 3; ++col)
+        axes[col] = rasToLps({r[0][col], r[1][col], r[2][col]}) * (col == 2 ? qfac : 1.0);
+    return axes;
+}
+
+// The sform where there is one (sform_code > 0), else the qform (qform_code
+// > 0), else none: the index-aligned world. Both are checked when present.
+glm::dmat3 patientAxesOf(const Header& h) {
+    const Fields& f = h.fields();
+    const bool sform = h.code(f.sformCode) > 0, qform = h.code(f.qformCode) > 0;
+    const glm::dmat3 s = sform ? sformAxes(h) : glm::dmat3(1.0);
+    const glm::dmat3 q = qform ? qformAxes(h) : glm::dmat3(1.0);
+    const glm::dmat3 chosen = sform ? s : q;
+    if (!sform && !qform) return chosen;
+    return patientAxes({chosen[0], chosen[1], chosen[2]},
+                       h.path() + ": NIfTI-" + std::to_string(f.version) +
+                           (sform ? " sform (srow_x/y/z)" : " qform"));
 }
 
 }  // namespace
@@ -243,7 +274,7 @@ DataLayout parseNiftiHeader(std::span<const std::byte> header, const std::filesy
     layout.info.dims = dimensions(h);
     layout.info.spacing = spacing(h, layout.info.dims);
     layout.info.rescale = rescale(h);
-    checkOrientation(h);
+    layout.info.axes = patientAxesOf(h);
     checkGeometry(layout.info);
     layout.bigEndian = h.swapped() == (std::endian::native == std::endian::little);
     layout.encoding = gzip ? DataEncoding::Deflate : DataEncoding::Raw;

@@ -9,9 +9,9 @@
 // for every slab. The header is 348 or 540 bytes at fixed offsets, and the
 // samples follow it raw, which the existing slab path already reads.
 //
-// The file's scl_slope and scl_inter become VolumeInfo::rescale. Its
-// orientation (qform, sform) is checked for invertibility but not applied:
-// the world stays index-aligned (CONVENTIONS.md).
+// The file's scl_slope and scl_inter become VolumeInfo::rescale, and its
+// orientation (the sform, else the qform; RAS in the file) VolumeInfo::axes
+// in LPS. A file with neither keeps the index-aligned world (CONVENTIONS.md).
 
 #include <cstddef>
 #include <filesystem>

@@ -3,10 +3,12 @@
 #include <cmath>
 #include <fstream>
 #include <map>
+#include <optional>
 #include <vector>
 
 #include "core/util/error.h"
 #include "core/volume/header_fields.h"
+#include "core/volume/patient_axes.h"
 #include "core/volume/stream_volume.h"
 #include "core/volume/volume_name.h"
 
@@ -135,41 +137,78 @@ bool bigEndianOf(const NrrdFields& f, ScalarType type) {
     throw VolumeError(f.file + ": endian is '" + quote(e) + "', expected little or big");
 }
 
-// Per axis: a vector in parentheses ("(0.5,0,0)", spaces allowed inside) or
-// "none". The spacing is the vector's length, so rotated axes keep their
-// sample distance; the rotation itself is not part of the volume's geometry.
-std::vector<double> directionLengths(const NrrdFields& f, size_t dim) {
+// Per axis: a vector in parentheses ("(0.5,0,0)", spaces allowed inside),
+// or empty for "none".
+std::vector<std::vector<double>> directionVectors(const NrrdFields& f, size_t dim) {
     const std::string& text = f.get("spacedirections");
-    std::vector<double> lengths;
+    std::vector<std::vector<double>> vectors;
     size_t p = 0;
     while (p < text.size()) {
         if (std::isspace(static_cast<unsigned char>(text[p]))) {
             ++p;
         } else if (lower(text.substr(p, 4)) == "none") {
-            lengths.push_back(NAN);
+            vectors.emplace_back();
             p += 4;
         } else if (text[p] == '(') {
             const size_t close = text.find(')', p);
             if (close == std::string::npos) break;
-            double sum = 0;
+            std::vector<double>& v = vectors.emplace_back();
             std::string inner = text.substr(p + 1, close - p - 1);
             for (size_t c = 0; c <= inner.size();) {
                 const size_t comma = std::min(inner.find(',', c), inner.size());
-                const double v =
-                    parseDouble(f.file, "space directions", inner.substr(c, comma - c));
-                sum += v * v;
+                v.push_back(parseDouble(f.file, "space directions", inner.substr(c, comma - c)));
                 c = comma + 1;
             }
-            lengths.push_back(std::sqrt(sum));
             p = close + 1;
         } else {
             break;
         }
     }
-    if (p < text.size() || lengths.size() != dim)
+    if (p < text.size() || vectors.size() != dim)
         throw VolumeError(f.file + ": space directions '" + quote(text) + "': expected " +
                           std::to_string(dim) + " vectors like (1,0,0) or 'none'");
+    return vectors;
+}
+
+// The spacing of an axis is its direction's length, so rotated axes keep
+// their sample distance; NaN for "none".
+std::vector<double> directionLengths(const NrrdFields& f, size_t dim) {
+    std::vector<double> lengths;
+    for (const std::vector<double>& v : directionVectors(f, dim)) {
+        double sum = 0;
+        for (const double c : v) sum += c * c;
+        lengths.push_back(v.empty() ? NAN : std::sqrt(sum));
+    }
     return lengths;
+}
+
+// The patient space a "space:" field names, as the signs that take its
+// vectors to LPS; none for a space of no patient (scanner-xyz,
+// 3D-right-handed), whose volumes keep the index-aligned world.
+std::optional<glm::dvec3> toLpsSigns(const NrrdFields& f) {
+    if (!f.has("space")) return std::nullopt;
+    const std::string space = lower(f.get("space"));
+    if (space == "left-posterior-superior" || space == "lps") return glm::dvec3(1, 1, 1);
+    if (space == "left-anterior-superior" || space == "las") return glm::dvec3(1, -1, 1);
+    if (space == "right-anterior-superior" || space == "ras") return glm::dvec3(-1, -1, 1);
+    return std::nullopt;
+}
+
+// The patient axes of a 3-D volume whose header gives a patient space and
+// a direction for every axis; the identity otherwise.
+glm::dmat3 axesOf(const NrrdFields& f, size_t dim) {
+    const std::optional<glm::dvec3> signs = toLpsSigns(f);
+    if (!signs || dim != 3 || !f.has("spacedirections")) return glm::dmat3(1.0);
+    const std::vector<std::vector<double>> vectors = directionVectors(f, dim);
+    std::array<glm::dvec3, 3> directions;
+    for (size_t a = 0; a < 3; ++a) {
+        if (vectors[a].size() != 3)
+            throw VolumeError(f.file + ": space directions '" + quote(f.get("spacedirections")) +
+                              "': a 3-D space (" + f.get("space") +
+                              ") needs three vectors of three components");
+        directions[a] = glm::dvec3(vectors[a][0], vectors[a][1], vectors[a][2]) * *signs;
+    }
+    return patientAxes(directions, f.file + ": space directions");
 }
 
 // NaN (NRRD's "unknown") and 'none' leave the spacing at 1, as CONVENTIONS.md
@@ -289,6 +328,7 @@ DataLayout parseNrrdHeader(std::istream& in, const std::filesystem::path& header
     const std::vector<int64_t> sizes = parseInts(file, "sizes", f.get("sizes"), size_t(dim));
     for (int a = 0; a < 3; ++a) layout.info.dims[a] = a < dim ? sizes[size_t(a)] : 1;
     layout.info.spacing = spacingOf(f, size_t(dim));
+    layout.info.axes = axesOf(f, size_t(dim));
     checkGeometry(layout.info);
     layout.encoding = encodingOf(f);
     layout.bigEndian = bigEndianOf(f, layout.info.type);

@@ -2,6 +2,8 @@
 // Reader of NRRD volumes (NRRD0001 to NRRD0005, teem's format): attached
 // headers (.nrrd, data after the blank line) and detached ones (.nhdr naming
 // one data file, a LIST of them, or a numbered pattern), raw or gzip data.
+// "space directions" give the spacing by their lengths and, in a patient
+// space (LPS, RAS or LAS), the volume's axes (VolumeInfo::axes, in LPS).
 
 #include <filesystem>
 #include <istream>

@@ -3,6 +3,7 @@
 #include <system_error>
 
 #include "core/util/error.h"
+#include "core/volume/dicom_volume.h"
 #include "core/volume/mapped_volume.h"
 #include "core/volume/metaimage_reader.h"
 #include "core/volume/nifti_reader.h"
@@ -28,8 +29,15 @@ void checkReadable(const std::filesystem::path& path) {
 
 std::unique_ptr<SlabSource> openFile(const std::filesystem::path& path,
                                      const VolumeOpenOptions& options, NegativeSamples negatives) {
+    std::error_code ec;
+    if (std::filesystem::is_directory(path, ec)) return openDicomSeries(path, negatives);
     checkReadable(path);
     const std::string ext = volumeExtension(path);
+    if (ext == ".dcm")
+        throw VolumeError(path.string() +
+                          ": one DICOM slice; a DICOM volume is the folder of its series' "
+                          "slice files: give the folder " +
+                          path.parent_path().string());
     if (ext == ".nrrd" || ext == ".nhdr") return openNrrd(path, negatives);
     if (ext == ".mhd" || ext == ".mha") return openMetaImage(path, negatives);
     if (ext == ".nii" || ext == ".nii.gz") return openNifti(path, negatives);

@@ -1,7 +1,8 @@
 #pragma once
 // The one entry point that opens any volume file the project reads, chosen
-// by its extension: NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) and
-// headerless raw (.raw, .bin, .raw.gz, .gz) with a layout from the caller.
+// by its extension: NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha), NIfTI
+// (.nii, .nii.gz), a folder of DICOM slices (one series) and headerless raw
+// (.raw, .bin, .raw.gz, .gz) with a layout from the caller.
 
 #include <filesystem>
 #include <memory>
@@ -24,7 +25,8 @@ struct VolumeOpenOptions {
 };
 
 /// Opens `path` for slab reading. VolumeInfo::name is the file name without
-/// its extensions and VolumeInfo::path the path as given. Throws VolumeError
+/// its extensions (a DICOM folder's name) and VolumeInfo::path the path as
+/// given. Throws VolumeError
 /// for a missing or unreadable file, an unknown extension, or a raw file
 /// without options.raw, and ArgumentError for a density mapping that cannot
 /// be used.

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <string>
 
+#include <glm/mat3x3.hpp>
 #include <glm/vec3.hpp>
 
 #include "core/volume/density_mapping.h"
@@ -40,6 +41,11 @@ struct VolumeInfo {
     /// How the source turns its values into densities (openVolume's
     /// mapping); the identity when the values are the densities.
     DensityMapping density;
+    /// The patient's LPS directions of the index axes i, j, k (columns;
+    /// patient_axes.h), from the file's orientation; the identity where it
+    /// gives none. World positions stay index-aligned (indexToWorld); the
+    /// camera turns its view by these axes.
+    glm::dmat3 axes{1.0};
 
     int64_t voxelCount() const { return dims[0] * dims[1] * dims[2]; }
     int64_t sliceVoxels() const { return dims[0] * dims[1]; }

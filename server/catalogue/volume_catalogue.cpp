@@ -4,6 +4,7 @@
 #include <set>
 
 #include "core/util/error.h"
+#include "core/volume/dicom_series.h"
 #include "core/volume/metaimage_reader.h"
 #include "core/volume/nifti_reader.h"
 #include "core/volume/nrrd_reader.h"
@@ -15,13 +16,28 @@ namespace fs = std::filesystem;
 namespace {
 
 // Headerless raw files are not offered: they do not say their own layout.
+// A folder of DICOM slices is one volume, named after the folder.
 bool isVolumeHeader(const fs::path& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return isDicomFolder(path);
     const std::string ext = volumeExtension(path);
     return ext == ".nrrd" || ext == ".nhdr" || ext == ".mhd" || ext == ".mha" || ext == ".nii" ||
            ext == ".nii.gz";
 }
 
+// A DICOM series as a layout of its slice files: the catalogue only lists
+// the files; openVolume reads them.
+DataLayout dicomLayout(const fs::path& folder) {
+    const DicomSeries series = scanDicomSeries(folder);
+    DataLayout layout;
+    layout.info = series.info;
+    for (const fs::path& file : series.files) layout.segments.push_back({.file = file});
+    return layout;
+}
+
 DataLayout parseHeader(const fs::path& path) {
+    std::error_code ec;
+    if (fs::is_directory(path, ec)) return dicomLayout(path);
     const std::string ext = volumeExtension(path);
     if (ext == ".nii" || ext == ".nii.gz") return readNiftiLayout(path);
     std::ifstream in(path, std::ios::binary);
@@ -61,7 +77,9 @@ bool VolumeCatalogue::isInside(const fs::path& root, const fs::path& path) {
 VolumeCatalogue::Parsed VolumeCatalogue::parse(const fs::path& header,
                                                const FileStamp& stamp) const {
     Parsed p{stamp, std::nullopt, {}};
-    const std::string name = volumeName(header);
+    std::error_code ec;
+    const std::string name =
+        fs::is_directory(header, ec) ? header.filename().string() : volumeName(header);
     if (!isSafeName(name)) {
         p.problem = "the name '" + name + "' has characters a URL name may not hold";
         return p;

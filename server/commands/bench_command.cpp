@@ -342,7 +342,7 @@ struct BenchScene {
           map(preprocessed(volume, s)) {
         if (s.mode == RenderMode::Shaded) {
             addNormals(*cloud, volume);
-            table.emplace(defaultScene(s.mode));
+            table.emplace(sceneInIndexFrame(defaultScene(s.mode), volume.info().axes));
         }
         if (s.mode == RenderMode::XRay) setCoded.emplace(volume, s.options, s.size);
     }

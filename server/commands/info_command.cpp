@@ -16,6 +16,7 @@
 #include "core/cloud/coarse_section.h"
 #include "core/render/image_quantization.h"
 #include "core/util/parse.h"
+#include "core/volume/patient_axes.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
 #include "server/commands/commands.h"
@@ -64,6 +65,14 @@ void printBytesPerSample(const std::vector<ChunkSize>& chunks) {
     }
 }
 
+// The patient axes where the file gives them.
+void printAxes(const VolumeInfo& v) {
+    if (isIndexAligned(v.axes))
+        std::printf("axes         index-aligned (no orientation, or i, j, k along L, P, S)\n");
+    else
+        std::printf("axes         %s (patient LPS)\n", describeAxes(v.axes).c_str());
+}
+
 // The file's own rescale and the density mapping, where there are any.
 void printMapping(const VolumeInfo& v) {
     if (!v.rescale.isIdentity())
@@ -102,6 +111,7 @@ int cloudInfo(const std::string& path) {
     std::printf("volume       %s, %lldx%lldx%lld, spacing %g %g %g, hash %s\n", v.name.c_str(),
                 (long long)v.dims[0], (long long)v.dims[1], (long long)v.dims[2], v.spacing.x,
                 v.spacing.y, v.spacing.z, h.volumeHash.c_str());
+    printAxes(v);
     printMapping(v);
     std::printf("sampling     %s, %s kernel, seed %llu, sampler revision %u%s\n",
                 methodName(h.method).c_str(), kernelName(h.kernel).c_str(),
@@ -154,6 +164,7 @@ int volumeInfo(const std::string& path, const VolumeOpenOptions& options) {
                 (long long)v.dims[1], (long long)v.dims[2], (long long)v.voxelCount());
     std::printf("spacing      %g %g %g\n", v.spacing.x, v.spacing.y, v.spacing.z);
     std::printf("type         %s\n", scalarName(v.type).c_str());
+    printAxes(v);
     printMapping(v);
     if (!v.density.isIdentity())
         std::printf("values       %g .. %g, mean %.3f\n", double(values.min), double(values.max),

@@ -81,7 +81,12 @@ int runPreprocess(int argc, char** argv) {
                    "unbiased cloud. The volume is read slab by slab, never whole.");
     args.positional(
         "VOLUME",
-        "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha) or raw (.raw[.gz] with --dims, --type)");
+        "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha), NIfTI (.nii, .nii.gz),\n"
+        "a DICOM series (the folder of its slice files) or raw (.raw[.gz]\n"
+        "with --dims, --type). Where the file gives an orientation (DICOM\n"
+        "Image Orientation/Position, NIfTI sform or qform, NRRD space\n"
+        "directions in a patient space), azimuth and elevation turn the\n"
+        "view in the patient's LPS axes ('info' prints them)");
     args.option("output", "CLOUD.mcpc", "the point-cloud file to write");
     args.alias('o', "output");
     args.options({

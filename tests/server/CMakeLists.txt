@@ -15,7 +15,7 @@ mcvr_add_test(test_server
     test_hostile_requests.cpp
     test_hostile_data.cpp
   LABELS server
-  LIBS mcvr_app)
+  LIBS mcvr_app gdcmMSFF)
 add_dependencies(test_server mcvr-server)
 target_compile_definitions(test_server PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
 

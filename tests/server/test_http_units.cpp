@@ -19,6 +19,7 @@
 #include "server/net/byte_range.h"
 #include "server/net/json_error.h"
 #include "server/net/request_target.h"
+#include "tests/core/volume/dicom_test_slice.h"
 #include "tests/core/volume/nifti_test_file.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/test_volumes.h"
@@ -213,6 +214,26 @@ TEST(VolumeCatalogue, OffersNiftiFiles) {
     const auto skipped = catalogue.skipped();
     ASSERT_EQ(skipped.size(), 1u);
     EXPECT_NE(skipped.begin()->second.find("dim[4]"), std::string::npos) << skipped.begin()->second;
+}
+
+TEST(VolumeCatalogue, OffersADicomFolderAsOneVolume) {
+    test::TempDir dir;
+    const auto folder = dir / "chest_ct";
+    std::filesystem::create_directories(folder);
+    for (int k = 0; k < 3; ++k) {
+        test::DicomSlice s;
+        s.position.z = 1.5 * k;
+        s.pixels = std::string(size_t(s.rows * s.columns * 2), '\1');
+        writeDicomSlice(folder / ("s" + std::to_string(k) + ".dcm"), s, k);
+    }
+    VolumeCatalogue catalogue(dir.path());
+    const std::vector<CatalogueVolume> volumes = catalogue.list();
+    ASSERT_EQ(volumes.size(), 1u);
+    EXPECT_EQ(volumes[0].name, "chest_ct");
+    EXPECT_EQ(volumes[0].info.dims, (std::array<int64_t, 3>{5, 4, 3}));
+    EXPECT_EQ(volumes[0].info.spacing.z, 1.5);
+    EXPECT_EQ(volumes[0].files.size(), 4u);  // the folder and its slices
+    EXPECT_TRUE(catalogue.skipped().empty());
 }
 
 TEST(ServerMetrics, PrometheusTextWithCumulativeHistogram) {

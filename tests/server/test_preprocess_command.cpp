@@ -2,7 +2,7 @@
 // chunks at a quarter of a voxel, 4K samples first and doubling up to the
 // --chunk size, byte for byte what `--format v2` writes; v2's own options are
 // refused beside --format v1. A density mapping gives a v3 cloud that names
-// it, which `info` prints.
+// it, which `info` prints; so does a DICOM series' folder with its axes.
 
 #include <signal.h>
 
@@ -17,6 +17,7 @@
 #include <gtest/gtest.h>
 
 #include "core/cloud/cloud_reader.h"
+#include "tests/core/volume/dicom_test_slice.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/child_process.h"
 
@@ -175,6 +176,41 @@ TEST_F(PreprocessCommand, WritesAResidualCloudThatInfoAndRenderRead) {
                                               (dir_ / "s.png").string() + "'");
     EXPECT_NE(shaded.exitCode, 0);
     EXPECT_NE(shaded.output.find("X-ray images only"), std::string::npos) << shaded.output;
+}
+
+TEST_F(PreprocessCommand, ReadsADicomFolderWhoseAxesInfoPrints) {
+    // A sagittal series: rows toward posterior, columns toward superior,
+    // slices stacked toward the left.
+    const fs::path folder = dir_ / "sagittal";
+    fs::create_directories(folder);
+    for (int k = 0; k < 4; ++k) {
+        test::DicomSlice s;
+        s.orientation = {0, 1, 0, 0, 0, 1};
+        s.position = {1.25 * k, 0, 0};
+        s.pixelRepresentation = 0;
+        s.pixels = std::string(size_t(s.rows * s.columns * 2), '\3');
+        writeDicomSlice(folder / (std::to_string(k) + ".dcm"), s, k);
+    }
+    const fs::path cloud = dir_ / "sagittal.mcpc";
+    const test::ProgramRun run =
+        test::runProgram(MCVR_SERVER_EXE, "preprocess '" + folder.string() + "' --samples 4K -o '" +
+                                              cloud.string() + "'");
+    ASSERT_EQ(run.exitCode, 0) << run.output;
+    const CloudHeader h = CloudReader(cloud).header();
+    EXPECT_EQ(h.formatVersion, 3);
+    EXPECT_EQ(h.volume.spacing, glm::dvec3(0.5, 0.75, 1.25));
+    for (const fs::path& path : {folder, cloud}) {
+        const test::ProgramRun info =
+            test::runProgram(MCVR_SERVER_EXE, "info '" + path.string() + "'");
+        EXPECT_EQ(info.exitCode, 0) << info.output;
+        EXPECT_NE(info.output.find("axes         i->P j->S k->L (patient LPS)"), std::string::npos)
+            << info.output;
+    }
+    const test::ProgramRun v1 = test::runProgram(
+        MCVR_SERVER_EXE, "preprocess '" + folder.string() + "' --samples 4K --format v1 -o '" +
+                             (dir_ / "v1.mcpc").string() + "'");
+    EXPECT_NE(v1.exitCode, 0);
+    EXPECT_NE(v1.output.find("patient axes (i->P j->S k->L)"), std::string::npos) << v1.output;
 }
 
 TEST_F(PreprocessCommand, RefusesResidualCloudsItCannotDraw) {

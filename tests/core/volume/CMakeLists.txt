@@ -15,3 +15,11 @@ mcvr_add_test(test_volume
     test_volume_stats.cpp
   LABELS core volume
   LIBS ZLIB::ZLIB)
+
+# The DICOM series reader and patient axes, with series written by GDCM.
+mcvr_add_test(test_dicom
+  SOURCES
+    test_dicom_series.cpp
+    test_patient_axes.cpp
+  LABELS core volume
+  LIBS ZLIB::ZLIB gdcmMSFF)

@@ -139,7 +139,7 @@ TEST(OpenVolume, MissingFileAndUnknownFormat) {
     const std::string vtk = (dir / "v.vtk").string();
     test::expectVolumeError([&] { openVolume(vtk); }, {vtk, "unknown volume format '.vtk'"});
     test::expectVolumeError([&] { openVolume(dir.path()); },
-                            {dir.path().string(), "not a regular file"});
+                            {dir.path().string(), "no DICOM image file"});
 }
 
 }  // namespace
