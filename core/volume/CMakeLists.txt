@@ -5,6 +5,8 @@ target_sources(mcvr_core PRIVATE
   data_layout.cpp
   density_choice.cpp
   density_mapping.cpp
+  dicom_series.cpp
+  dicom_volume.cpp
   header_fields.cpp
   inflate_stream.cpp
   mapped_volume.cpp
@@ -12,6 +14,7 @@ target_sources(mcvr_core PRIVATE
   nifti_reader.cpp
   nrrd_reader.cpp
   open_volume.cpp
+  patient_axes.cpp
   raw_reader.cpp
   sample_decoder.cpp
   segment_stream.cpp
