@@ -4,6 +4,8 @@ find_package(ZLIB REQUIRED)
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(Boost 1.81 REQUIRED CONFIG)
+# TLS for the server and the client (libssl-dev).
+find_package(OpenSSL REQUIRED)
 
 # Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4, which is
 # absent unless OpenCV is installed; its pkg-config file has no such problem.

@@ -12,7 +12,7 @@ RUN MCVR_BUILD_DIR=/build scripts/build.sh -DMCVR_BUILD_TESTS=OFF -DMCVR_BUILD_B
 
 FROM debian:12-slim AS runtime
 RUN apt-get update -qq \
- && apt-get install -y -qq --no-install-recommends libopenimageio2.4 zlib1g libzstd1 libfftw3-double3 \
+ && apt-get install -y -qq --no-install-recommends libopenimageio2.4 zlib1g libzstd1 libfftw3-double3 libssl3 \
  && rm -rf /var/lib/apt/lists/*
 COPY --from=build /build/server/mcvr-server /usr/local/bin/mcvr-server
 COPY --from=build /build/client/mcvr-client /usr/local/bin/mcvr-client

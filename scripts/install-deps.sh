@@ -7,7 +7,7 @@ packages=(
   build-essential cmake pkg-config git ca-certificates
   libboost1.81-dev libglm-dev libopenimageio-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libbenchmark-dev
-  libzstd-dev libfftw3-dev
+  libzstd-dev libfftw3-dev libssl-dev openssl
   nginx wrk
   libglfw3-dev libgl-dev xvfb xauth xdotool
   python3-matplotlib plastimatch

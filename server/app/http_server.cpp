@@ -6,6 +6,7 @@
 #include "server/app/status_routes.h"
 #include "server/cache/cloud_routes.h"
 #include "server/catalogue/catalogue_routes.h"
+#include "server/net/tls_context.h"
 #include "server/render/iiif_route.h"
 #include "server/render/render_route.h"
 #include "server/stream/stream_route.h"
@@ -22,6 +23,13 @@ net::ip::tcp::endpoint endpointOf(const ServerConfig& config) {
         throw ArgumentError("--bind " + config.bind +
                             ": not an IP address (use 127.0.0.1, ::1, or 0.0.0.0 for all)");
     return {address, config.port};
+}
+
+std::unique_ptr<net::ssl::context> tlsOf(const ServerConfig& config) {
+    if (config.tlsCert.empty() && config.tlsKey.empty()) return nullptr;
+    if (config.tlsCert.empty() || config.tlsKey.empty())
+        throw ArgumentError("TLS needs both --tls-cert FILE and --tls-key FILE");
+    return makeServerTlsContext(config.tlsCert, config.tlsKey);
 }
 
 CloudCache::Options cacheOptions(const ServerConfig& config, const VolumeCatalogue& catalogue) {
@@ -45,6 +53,7 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       streams_{http_, config_.limits, metrics_.stream, clouds_, config_.limits.maxSamples},
       renders_(config_.render, clouds_, metrics_.render),
       web_(config_.webDir),
+      tls_(tlsOf(config_)),
       io_(std::max(1, config_.ioThreads)) {
     addStatusRoutes(router_, metrics_);
     addCatalogueRoutes(router_, access_, hashes_);
@@ -54,7 +63,7 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
     addRenderRoutes(router_, access_, http_, renders_, config_.limits.streamIdleTimeout);
     addIiifRoutes(router_, access_, renders_, hosts_);
     if (!config_.webDir.empty()) addWebRoutes(router_, web_);
-    listener_ = std::make_shared<Listener>(io_, endpointOf(config_), http_, router_);
+    listener_ = std::make_shared<Listener>(io_, endpointOf(config_), http_, router_, tls_.get());
 }
 
 HttpServer::~HttpServer() {

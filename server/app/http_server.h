@@ -10,6 +10,7 @@
 #include <vector>
 
 #include <boost/asio/io_context.hpp>
+#include <boost/asio/ssl/context.hpp>
 
 #include "server/app/server_config.h"
 #include "server/app/server_metrics.h"
@@ -27,16 +28,19 @@ namespace mcvr::server {
 
 class HttpServer {
   public:
-    /// Opens the catalogue and the cache and binds the listening socket
-    /// (nothing is served before start()). Throws Error for a data folder
-    /// that cannot be read, a cache folder that cannot be written, or an
-    /// address that cannot be bound.
+    /// Opens the catalogue and the cache, reads the TLS certificate and key
+    /// when given, and binds the listening socket (nothing is served before
+    /// start()). Throws Error for a data folder that cannot be read, a cache
+    /// folder that cannot be written, a certificate or key that cannot be
+    /// used, or an address that cannot be bound.
     HttpServer(ServerConfig config, ServerLog& log);
     ~HttpServer();  ///< stop()
     HttpServer(const HttpServer&) = delete;
     HttpServer& operator=(const HttpServer&) = delete;
 
     uint16_t port() const { return listener_->port(); }
+    /// Whether it speaks HTTPS and WSS.
+    bool secure() const { return tls_ != nullptr; }
     ServerMetrics& metrics() { return metrics_; }
     VolumeCatalogue& catalogue() { return catalogue_; }
 
@@ -65,6 +69,7 @@ class HttpServer {
     RenderService renders_;
     WebAssets web_;
     Router router_;
+    std::unique_ptr<boost::asio::ssl::context> tls_;  ///< before io_: its sessions use it
     boost::asio::io_context io_;
     std::shared_ptr<Listener> listener_;
     std::vector<std::thread> threads_;

@@ -36,6 +36,9 @@ struct ServerConfig {
     uint16_t port = 8080;                   ///< 0 picks a free port (tests)
     int ioThreads = 2;                      ///< threads running the network side
     int buildThreads = 1;                   ///< cloud jobs run at once (each uses every core)
+    /// HTTPS and WSS instead of HTTP and WS on the same port and routes:
+    /// the certificate chain and its key (PEM), both or neither.
+    std::filesystem::path tlsCert, tlsKey;
     HttpServerLimits limits;
     RenderLimits render;  ///< the image endpoints
 };

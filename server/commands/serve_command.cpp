@@ -37,6 +37,9 @@ void addServeOptions(ArgParser& args) {
         {"allow-host", "NAME", "another name requests may call the server by (repeatable)"},
         {"allow-origin", "ORIGIN",
          "a site (http[s]://host[:port]) whose pages may open the WebSockets (repeatable)"},
+        {"tls-cert", "FILE",
+         "certificate chain (PEM): serve HTTPS and WSS instead of HTTP and WS (with --tls-key)"},
+        {"tls-key", "FILE", "the certificate's private key (PEM)"},
         {"threads", "N", "network threads", "2"},
         {"build-threads", "N", "cloud jobs run at once (each uses every core)", "1"},
         {"max-connections", "N", "open connections; more are answered 503", "256"},
@@ -64,6 +67,17 @@ void addServeOptions(ArgParser& args) {
     });
 }
 
+void tlsOptions(const ArgParser& args, server::ServerConfig& c) {
+    const auto cert = args.find("tls-cert");
+    const auto key = args.find("tls-key");
+    if (cert.has_value() != key.has_value())
+        throw ArgumentError(cert ? "--tls-cert needs --tls-key FILE, the certificate's key"
+                                 : "--tls-key needs --tls-cert FILE, the certificate chain");
+    if (!cert) return;
+    c.tlsCert = *cert;
+    c.tlsKey = *key;
+}
+
 server::ServerConfig serveConfig(const ArgParser& args) {
     server::ServerConfig c;
     if (!args.has("data")) throw ArgumentError("serve needs --data DIR, the folder of volumes");
@@ -73,6 +87,7 @@ server::ServerConfig serveConfig(const ArgParser& args) {
     if (auto url = args.find("public-url")) c.publicUrl = *url;
     c.allowHosts = args.all("allow-host");
     c.allowOrigins = args.all("allow-origin");
+    tlsOptions(args, c);
     c.port = uint16_t(parseInteger(args.get("port"), "--port", 0, 65535));
     c.ioThreads = int(parseInteger(args.get("threads"), "--threads", 1, 64));
     c.buildThreads = int(parseInteger(args.get("build-threads"), "--build-threads", 1, 64));
@@ -116,11 +131,12 @@ server::ServerConfig serveConfig(const ArgParser& args) {
 }  // namespace
 
 int runServe(int argc, char** argv) {
-    ArgParser args("mcvr-server serve --data DIR [--cache DIR] [--bind 127.0.0.1] [--port 8080]",
-                   "Serves every volume under DIR over HTTP: metadata, clouds preprocessed on\n"
-                   "first request into the cache (or made ahead with `preprocess`), cloud bytes\n"
-                   "with Range and ETag support, and Prometheus metrics. One JSON log line per\n"
-                   "request on standard error. Stops gracefully on SIGINT or SIGTERM.");
+    ArgParser args(
+        "mcvr-server serve --data DIR [--cache DIR] [--bind 127.0.0.1] [--port 8080]",
+        "Serves every volume under DIR over HTTP (or HTTPS): metadata, clouds preprocessed on\n"
+        "first request into the cache (or made ahead with `preprocess`), cloud bytes\n"
+        "with Range and ETag support, and Prometheus metrics. One JSON log line per\n"
+        "request on standard error. Stops gracefully on SIGINT or SIGTERM.");
     addServeOptions(args);
     addRenderServeOptions(args);
     if (!args.parse(argc, argv)) return 0;
@@ -141,6 +157,7 @@ int runServe(int argc, char** argv) {
     server.start();
     log.event("listening",
               {{"address", config.bind},
+               {"scheme", server.secure() ? "https" : "http"},
                {"web", config.webDir.empty() ? std::string("none") : config.webDir.string()},
                {"port", server.port()},
                {"data", server.catalogue().root().string()},

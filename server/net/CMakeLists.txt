@@ -1,7 +1,8 @@
 # mcvr_net: the HTTP/1.1 transport of the server (Boost.Beast): listener,
-# sessions, router, request targets and queries, byte ranges, file bodies,
-# limits and timeouts, and the one takeover through which every WebSocket and
-# streaming route gets its connection. It knows no feature of the server.
+# sessions (plain or TLS, through OpenSSL), router, request targets and
+# queries, byte ranges, file bodies, limits and timeouts, and the one takeover
+# through which every WebSocket and streaming route gets its connection. It
+# knows no feature of the server.
 add_library(mcvr_net STATIC
   byte_range.cpp
   client_shares.cpp
@@ -17,7 +18,8 @@ add_library(mcvr_net STATIC
   router.cpp
   server_log.cpp
   session_registry.cpp
+  tls_context.cpp
   transfer_coding.cpp
   websocket_key.cpp)
 target_link_libraries(mcvr_net PUBLIC mcvr_core mcvr_protocol Boost::headers Threads::Threads
-  nlohmann_json::nlohmann_json PRIVATE mcvr_warnings)
+  nlohmann_json::nlohmann_json OpenSSL::SSL OpenSSL::Crypto PRIVATE mcvr_warnings)

@@ -6,6 +6,7 @@
 #include <boost/asio/dispatch.hpp>
 #include <boost/asio/write.hpp>
 #include <boost/beast/core/bind_handler.hpp>
+#include <boost/beast/core/detect_ssl.hpp>
 #include <boost/beast/http/error.hpp>
 #include <boost/beast/http/read.hpp>
 #include <boost/beast/http/write.hpp>
@@ -23,7 +24,7 @@ using tcp = net::ip::tcp;
 /// A response being written, with what its log line and metrics need.
 struct HttpSession::Outgoing {
     virtual ~Outgoing() = default;
-    virtual void writeSome(beast::tcp_stream& stream,
+    virtual void writeSome(ConnectionStream& stream,
                            std::function<void(beast::error_code, size_t)> done) = 0;
     virtual bool done() const = 0;
 
@@ -44,7 +45,7 @@ struct OutgoingMessage final : HttpSession::Outgoing {
     explicit OutgoingMessage(beast_http::response<Body>&& m)
         : message(std::move(m)), serializer(message) {}
 
-    void writeSome(beast::tcp_stream& stream,
+    void writeSome(ConnectionStream& stream,
                    std::function<void(beast::error_code, size_t)> done) override {
         beast_http::async_write_some(stream, serializer, std::move(done));
     }
@@ -60,13 +61,23 @@ std::string endpointText(const tcp::socket& socket) {
     return ec ? "unknown" : ep.address().to_string() + ":" + std::to_string(ep.port());
 }
 
+/// Writes `response` without waiting, for a connection about to be closed:
+/// a client that does not read it loses it.
+void writeNow(tcp::socket& socket, const StringResponse& response) {
+    std::ostringstream text;
+    text << response;
+    beast::error_code ec;
+    socket.non_blocking(true, ec);
+    net::write(socket, net::buffer(text.str()), ec);
+}
+
 }  // namespace
 
-HttpSession::HttpSession(tcp::socket&& socket, HttpContext& context, const Router& router,
+HttpSession::HttpSession(ConnectionStream&& stream, HttpContext& context, const Router& router,
                          ClientShares::Lease lease)
     : context_(context),
       router_(router),
-      stream_(std::move(socket)),
+      stream_(std::move(stream)),
       // The parser stops at its own limits first; this cap only bounds the
       // bytes of pipelined requests that may sit behind the current one.
       buffer_(context.limits.headerLimit + context.limits.bodyLimit + 8192),
@@ -82,7 +93,9 @@ HttpSession::~HttpSession() {
 
 void HttpSession::start() {
     net::dispatch(stream_.get_executor(),
-                  beast::bind_front_handler(&HttpSession::waitForRequest, shared_from_this()));
+                  beast::bind_front_handler(
+                      stream_.secure() ? &HttpSession::handshake : &HttpSession::waitForRequest,
+                      shared_from_this()));
 }
 
 void HttpSession::stop() {
@@ -94,20 +107,55 @@ void HttpSession::stop() {
     });
 }
 
-void HttpSession::refuse(tcp::socket& socket, HttpMetrics& metrics) {
-    const StringResponse res =
-        errorResponse(ApiError::TooManyConnections,
-                      "the server has reached its connection limit, or this client its "
-                      "share of connections: close some or try again shortly",
-                      11, false);
-    std::ostringstream text;
-    text << res;
+void HttpSession::refuse(tcp::socket& socket, HttpMetrics& metrics, bool tls) {
+    if (!tls)
+        writeNow(socket, errorResponse(ApiError::TooManyConnections,
+                                       "the server has reached its connection limit, or this "
+                                       "client its share of connections: close some or try "
+                                       "again shortly",
+                                       11, false));
     beast::error_code ec;
-    socket.non_blocking(true, ec);
-    net::write(socket, net::buffer(text.str()), ec);
     socket.shutdown(tcp::socket::shutdown_both, ec);
     socket.close(ec);
     metrics.connectionClosed("limit");
+}
+
+void HttpSession::handshake() {
+    if (stopping_) return close("shutdown");
+    stream_.expires_after(reserved() ? context_.limits.reserveTimeout
+                                     : context_.limits.readTimeout);
+    // The first bytes say whether the client speaks TLS at all; they stay
+    // in the buffer for the handshake to read.
+    beast::async_detect_ssl(stream_.next_layer(), buffer_,
+                            [self = shared_from_this()](beast::error_code ec, bool tls) {
+                                if (ec) return self->onHandshake(ec, 0);
+                                if (!tls) return self->refusePlain();
+                                self->stream_.tls().async_handshake(
+                                    net::ssl::stream_base::server, self->buffer_.data(),
+                                    beast::bind_front_handler(&HttpSession::onHandshake, self));
+                            });
+}
+
+void HttpSession::onHandshake(beast::error_code ec, size_t used) {
+    if (!ec) {
+        buffer_.consume(used);
+        return waitForRequest();
+    }
+    if (ec == net::error::eof || ec == net::error::connection_reset) return close("client");
+    if (ec == net::error::operation_aborted) return close("shutdown");
+    if (ec == beast::error::timeout)
+        return close("timeout", "the TLS handshake did not finish within the read timeout");
+    close("tls_handshake", "the TLS handshake failed: " + ec.message());
+}
+
+void HttpSession::refusePlain() {
+    writeNow(stream_.socket(),
+             errorResponse(ApiError::BadRequest,
+                           "this port speaks HTTPS only: ask for the same URL with https:// "
+                           "(or wss:// for a WebSocket)",
+                           11, false));
+    buffer_.consume(buffer_.size());
+    close("tls_required", "a plain HTTP request came to the HTTPS port");
 }
 
 void HttpSession::waitForRequest() {
@@ -154,7 +202,7 @@ void HttpSession::onRead(beast::error_code ec) {
         if (request.method() == beast_http::verb::head) refused = headOnly(std::move(*refused));
         return answer(std::move(*refused), asked);
     }
-    Router::Result result = router_.dispatch(request);
+    Router::Result result = router_.dispatch(request, stream_.secure());
     if (result.takeover) {
         if (stopping_) {
             result.response = errorResponse(ApiError::ShuttingDown, "the server is shutting down",

@@ -11,7 +11,9 @@
 // without holding a network thread, then writes it. A counted route's
 // request takes one of its client's request tokens first (429 without); a
 // connection in the reserve (ClientShares) gets one request, for an exempt
-// route only, and a short time to send it.
+// route only, and a short time to send it. On a TLS connection the
+// handshake comes first, within the read timeout; a client that speaks
+// plain HTTP to it is told so in plain HTTP and closed.
 
 #include <chrono>
 #include <memory>
@@ -21,10 +23,10 @@
 #include <boost/asio/executor_work_guard.hpp>
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
-#include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/http/parser.hpp>
 
 #include "protocol/api_error.h"
+#include "server/net/connection_stream.h"
 #include "server/net/http_context.h"
 #include "server/net/router.h"
 
@@ -32,7 +34,8 @@ namespace mcvr::server {
 
 class HttpSession : public StoppableSession, public std::enable_shared_from_this<HttpSession> {
   public:
-    HttpSession(boost::asio::ip::tcp::socket&& socket, HttpContext& context, const Router& router,
+    /// Serves `stream`, plain or TLS (its handshake still to be made).
+    HttpSession(ConnectionStream&& stream, HttpContext& context, const Router& router,
                 ClientShares::Lease lease);
     ~HttpSession() override;
 
@@ -42,8 +45,10 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     void stop() override;
 
     /// The 503 a connection over the limit gets before it is closed,
-    /// written without waiting (a client that does not read it loses it).
-    static void refuse(boost::asio::ip::tcp::socket& socket, HttpMetrics& metrics);
+    /// written without waiting (a client that does not read it loses it);
+    /// a TLS connection, which cannot be answered before its handshake, is
+    /// only closed.
+    static void refuse(boost::asio::ip::tcp::socket& socket, HttpMetrics& metrics, bool tls);
 
     /// A response being written (defined in the .cpp file).
     struct Outgoing;
@@ -52,6 +57,11 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     using Clock = std::chrono::steady_clock;
 
     bool reserved() const { return lease_.kind() == ClientShares::Kind::ExemptOnly; }
+    /// The TLS handshake of a secure connection, within the read timeout.
+    void handshake();
+    void onHandshake(boost::beast::error_code ec, size_t used);
+    /// Answers a plain HTTP request on a TLS connection, in plain HTTP, and closes.
+    void refusePlain();
     void waitForRequest();
     void readRequest();
     void onRead(boost::beast::error_code ec);
@@ -82,7 +92,7 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
 
     HttpContext& context_;
     const Router& router_;
-    boost::beast::tcp_stream stream_;
+    ConnectionStream stream_;
     boost::beast::flat_buffer buffer_;
     std::optional<boost::beast::http::request_parser<boost::beast::http::string_body>> parser_;
     std::unique_ptr<Outgoing> out_;
@@ -90,8 +100,7 @@ class HttpSession : public StoppableSession, public std::enable_shared_from_this
     ClientShares::Lease lease_;
     /// Held while a deferred response is being made: the io_context must
     /// not run out of work before it comes back.
-    std::optional<boost::asio::executor_work_guard<boost::beast::tcp_stream::executor_type>>
-        awaiting_;
+    std::optional<boost::asio::executor_work_guard<ConnectionStream::executor_type>> awaiting_;
     bool stopping_ = false;
     bool closed_ = false;
 };

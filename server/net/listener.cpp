@@ -11,12 +11,13 @@ namespace net = boost::asio;
 using tcp = net::ip::tcp;
 
 Listener::Listener(net::io_context& io, const tcp::endpoint& endpoint, HttpContext& context,
-                   const Router& router)
+                   const Router& router, net::ssl::context* tls)
     : io_(io),
       acceptor_(net::make_strand(io)),
       backoff_(acceptor_.get_executor()),
       context_(context),
-      router_(router) {
+      router_(router),
+      tls_(tls) {
     boost::beast::error_code ec;
     const std::string where =
         endpoint.address().to_string() + ":" + std::to_string(endpoint.port());
@@ -72,8 +73,10 @@ void Listener::onAccept(boost::beast::error_code ec, tcp::socket socket) {
     if (!lease) {
         refuse(socket, ClientShares::clientOf(peer.address()));
     } else {
-        auto session =
-            std::make_shared<HttpSession>(std::move(socket), context_, router_, std::move(*lease));
+        boost::beast::tcp_stream plain(std::move(socket));
+        auto session = std::make_shared<HttpSession>(
+            tls_ ? ConnectionStream(std::move(plain), *tls_) : ConnectionStream(std::move(plain)),
+            context_, router_, std::move(*lease));
         context_.sessions.add(session);
         session->start();
     }
@@ -81,7 +84,7 @@ void Listener::onAccept(boost::beast::error_code ec, tcp::socket socket) {
 }
 
 void Listener::refuse(tcp::socket& socket, const std::string& client) {
-    HttpSession::refuse(socket, context_.metrics);
+    HttpSession::refuse(socket, context_.metrics, tls_ != nullptr);
     ++refusedSinceLog_;
     const auto now = std::chrono::steady_clock::now();
     if (now - lastRefusalLog_ < std::chrono::seconds(1)) return;

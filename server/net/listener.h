@@ -5,7 +5,8 @@
 // the exempt routes. One that finds no place gets a 503 and is closed (and
 // is logged at most once a second, with the count since, so that a flood of
 // them cannot flood the log). Accept errors (out of descriptors) back off
-// briefly instead of spinning.
+// briefly instead of spinning. With a TLS context every connection is TLS:
+// its place under the limits is taken before its handshake.
 
 #include <chrono>
 #include <memory>
@@ -13,6 +14,7 @@
 
 #include <boost/asio/io_context.hpp>
 #include <boost/asio/ip/tcp.hpp>
+#include <boost/asio/ssl/context.hpp>
 #include <boost/asio/steady_timer.hpp>
 
 #include "server/net/http_session.h"
@@ -22,9 +24,10 @@ namespace mcvr::server {
 class Listener : public std::enable_shared_from_this<Listener> {
   public:
     /// Binds and listens on `endpoint`; throws Error naming the address
-    /// and the reason when it cannot.
+    /// and the reason when it cannot. Connections are TLS with `tls`
+    /// (which must outlive the listener and its sessions), else plain.
     Listener(boost::asio::io_context& io, const boost::asio::ip::tcp::endpoint& endpoint,
-             HttpContext& context, const Router& router);
+             HttpContext& context, const Router& router, boost::asio::ssl::context* tls = nullptr);
 
     /// The port bound (the one picked when the endpoint asked for port 0).
     uint16_t port() const { return port_; }
@@ -42,6 +45,7 @@ class Listener : public std::enable_shared_from_this<Listener> {
     boost::asio::steady_timer backoff_;
     HttpContext& context_;
     const Router& router_;
+    boost::asio::ssl::context* tls_;
     uint16_t port_ = 0;
     std::chrono::steady_clock::time_point lastRefusalLog_{};
     uint64_t refusedSinceLog_ = 0;

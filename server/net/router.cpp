@@ -77,8 +77,9 @@ void Router::getDeferred(const std::string& pattern, DeferredHandler handler) {
     routes_.push_back({pattern, split(pattern), {}, {}, std::move(handler), ShareRule::Counted});
 }
 
-Response Router::call(const Route& route, const Request& request, const RequestTarget& target,
-                      Takeover* takeover, Deferred* deferred) const {
+Response Router::call(const Route& route, const RouteRequest& routed, Takeover* takeover,
+                      Deferred* deferred) const {
+    const Request& request = routed.request;
     const auto method = request.method();
     if (method != beast_http::verb::get && method != beast_http::verb::head) {
         StringResponse r =
@@ -88,7 +89,6 @@ Response Router::call(const Route& route, const Request& request, const RequestT
         r.set(beast_http::field::allow, "GET, HEAD");
         return r;
     }
-    RouteRequest routed{request, target, *match(route.segments, target.segments)};
     if (route.handler) return route.handler(routed);
     if (route.deferred) {
         auto answer = route.deferred(routed);
@@ -121,7 +121,7 @@ Router::Match Router::find(std::string_view target) const {
     return {"unmatched", ShareRule::Counted};
 }
 
-Router::Result Router::dispatch(const Request& request) const {
+Router::Result Router::dispatch(const Request& request, bool secure) const {
     Result result{errorResponse(ApiError::Internal, ""), "unmatched", {}, {}};
     try {
         const RequestTarget target = parseTarget(request.target());
@@ -130,7 +130,9 @@ Router::Result Router::dispatch(const Request& request) const {
             throw HttpError(ApiError::NotFound,
                             "no such resource: " + std::string(targetPath(request.target())));
         result.route = found->pattern;
-        result.response = call(*found, request, target, &result.takeover, &result.deferred);
+        const RouteRequest routed{request, target, *match(found->segments, target.segments),
+                                  secure};
+        result.response = call(*found, routed, &result.takeover, &result.deferred);
         if (result.deferred) result.deferred = finishing(std::move(result.deferred), request);
     } catch (...) {
         result.response = errorResponseOf(std::current_exception());

@@ -8,29 +8,31 @@
 #include <string>
 #include <vector>
 
-#include <boost/beast/core/tcp_stream.hpp>
-
 #include "server/net/client_shares.h"
+#include "server/net/connection_stream.h"
 #include "server/net/http_message.h"
 #include "server/net/request_target.h"
 
 namespace mcvr::server {
 
-/// What a handler is given: the request, its decoded target, and the
-/// values of the pattern's {placeholders} in order.
+/// What a handler is given: the request, its decoded target, the values
+/// of the pattern's {placeholders} in order, and whether it came over TLS
+/// (HTTPS or WSS), for the URLs an answer names.
 struct RouteRequest {
     const Request& request;
     const RequestTarget& target;
     std::vector<std::string> params;
+    bool secure = false;
 };
 
 using RouteHandler = std::function<Response(const RouteRequest&)>;
 
-/// A connection a streaming route takes over: the socket, the peer's name
+/// A connection a streaming route takes over: the stream (plain or TLS, its
+/// handshake made), the peer's name
 /// for the log, and its place under the connection limits, which the
 /// route's session holds for as long as the connection is open.
 struct TakenConnection {
-    boost::beast::tcp_stream stream;
+    ConnectionStream stream;
     std::string remote;
     ClientShares::Lease lease;
 };
@@ -84,8 +86,9 @@ class Router {
         /// its version and keep-alive set (and no body for a HEAD).
         Deferred deferred;
     };
-    /// The response to `request`, with its version and keep-alive set.
-    Result dispatch(const Request& request) const;
+    /// The response to `request`, with its version and keep-alive set;
+    /// `secure` when it came over TLS.
+    Result dispatch(const Request& request, bool secure = false) const;
 
     /// The route a target would be dispatched to, before anything runs.
     struct Match {
@@ -104,8 +107,8 @@ class Router {
         ShareRule shares = ShareRule::Counted;
     };
     const Route* route(const RequestTarget& target) const;
-    Response call(const Route& route, const Request& request, const RequestTarget& target,
-                  Takeover* takeover, Deferred* deferred) const;
+    Response call(const Route& route, const RouteRequest& routed, Takeover* takeover,
+                  Deferred* deferred) const;
 
     std::vector<Route> routes_;
 };

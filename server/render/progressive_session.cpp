@@ -149,7 +149,8 @@ void ProgressiveSession::fail(const HttpError& error) {
 // A pending wait on the socket notices the client closing (or resetting)
 // the connection at once, even while no part is being written: the worker
 // is cancelled then, not at the next write. Bytes the client sends are read
-// and ignored: the connection ends with the stream.
+// and ignored (over TLS, records the stream's writes do not depend on, as
+// renegotiation is off): the connection ends with the stream.
 void ProgressiveSession::watchPeer() {
     stream_.socket().async_wait(
         tcp::socket::wait_read, [self = shared_from_this()](beast::error_code ec) {

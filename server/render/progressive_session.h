@@ -14,8 +14,7 @@
 #include <memory>
 #include <string>
 
-#include <boost/beast/core/tcp_stream.hpp>
-
+#include "server/net/connection_stream.h"
 #include "server/net/http_context.h"
 #include "server/net/json_error.h"
 #include "server/render/progressive_producer.h"
@@ -61,7 +60,7 @@ class ProgressiveSession : public StoppableSession,
     void watchPeer();
     void close(const std::string& reason, const std::string& detail = "");
 
-    boost::beast::tcp_stream stream_;
+    ConnectionStream stream_;
     ClientShares::Lease lease_;
     HttpContext& context_;
     RenderService& renders_;

@@ -22,10 +22,10 @@
 
 #include <boost/asio/steady_timer.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
-#include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/websocket/stream.hpp>
 
 #include "server/catalogue/volume_catalogue.h"
+#include "server/net/connection_stream.h"
 #include "server/net/http_context.h"
 #include "server/net/json_error.h"
 #include "server/render/progressive_producer.h"
@@ -81,7 +81,7 @@ class RenderSocketSession : public StoppableSession,
     CatalogueVolume volume_;
     std::string remote_;
     ClientShares::Lease lease_;
-    boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
+    boost::beast::websocket::stream<ConnectionStream> ws_;
     boost::beast::flat_buffer buffer_;
     boost::asio::steady_timer idleTimer_;
 

@@ -7,8 +7,8 @@
 // the machine's.
 //
 // Everything runs on the connection's executor (one strand per
-// connection). NextLayer is beast::tcp_stream on the server and
-// beast::test::stream in the tests, which inject failures at every step.
+// connection). NextLayer is ConnectionStream (plain or TLS) on the server
+// and beast::test::stream in the tests, which inject failures at every step.
 
 #include <array>
 #include <chrono>
@@ -22,11 +22,11 @@
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/core/flat_buffer.hpp>
 #include <boost/beast/core/stream_traits.hpp>
-#include <boost/beast/core/tcp_stream.hpp>
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <boost/beast/websocket/stream.hpp>
 
 #include "server/net/client_shares.h"
+#include "server/net/connection_stream.h"
 #include "server/net/http_message.h"
 #include "server/net/session_registry.h"
 #include "server/stream/stream_machine.h"
@@ -82,7 +82,7 @@ class BasicStreamSession : public StoppableSession,
     std::shared_ptr<const OutgoingMessage> writing_;
 };
 
-using StreamSession = BasicStreamSession<boost::beast::tcp_stream>;
+using StreamSession = BasicStreamSession<ConnectionStream>;
 
 template <class NextLayer>
 void BasicStreamSession<NextLayer>::start(Request request) {
