@@ -7,10 +7,12 @@ add_library(mcvr_client STATIC
   received_chunks.cpp
   stream_connection.cpp
   stream_url.cpp
+  tls_verification.cpp
   view_command.cpp
   view_session.cpp)
 target_link_libraries(mcvr_client
   PUBLIC mcvr_core mcvr_protocol mcvr_cli mcvr_image_io Boost::headers Threads::Threads
+  OpenSSL::SSL OpenSSL::Crypto
   PRIVATE mcvr_warnings)
 target_compile_definitions(mcvr_client PRIVATE MCVR_VERSION_STRING="${PROJECT_VERSION}")
 

@@ -1,5 +1,7 @@
 #include "client/stream_connection.h"
 
+#include "client/tls_verification.h"
+
 #include <boost/asio/ip/tcp.hpp>
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/websocket/error.hpp>
@@ -39,42 +41,81 @@ beast::error_code StreamConnection::run(Start&& start) {
 }
 
 StreamConnection::StreamConnection(const StreamUrl& url, uint64_t maxMessageBytes,
-                                   std::chrono::milliseconds timeout, const std::string& token)
-    : where_(url.authority()), ws_(io_) {
+                                   std::chrono::milliseconds timeout, const std::string& token,
+                                   const std::string& caFile)
+    : where_(url.authority()),
+      tls_(clientTlsContext(url.secure ? caFile : "")),
+      ws_(url.secure
+              ? std::variant<PlainSocket, TlsSocket>(std::in_place_type<TlsSocket>, io_, tls_)
+              : std::variant<PlainSocket, TlsSocket>(std::in_place_type<PlainSocket>, io_)) {
+    connect(url, timeout);
+    if (url.secure) secureHandshake(url, timeout);
+    upgrade(url, maxMessageBytes, timeout, token);
+    open_ = true;
+}
+
+void StreamConnection::connect(const StreamUrl& url, std::chrono::milliseconds timeout) {
     tcp::resolver resolver(io_);
     beast::error_code ec;
     const auto endpoints = resolver.resolve(url.host, std::to_string(url.port), ec);
     if (ec) throw ConnectFailed("cannot resolve " + url.host + ": " + ec.message());
-    auto& tcpStream = beast::get_lowest_layer(ws_);
+    auto& tcpStream = withSocket([](auto& ws) -> auto& { return beast::get_lowest_layer(ws); });
     tcpStream.expires_after(timeout);
     ec = run([&](auto h) { tcpStream.async_connect(endpoints, h); });
     if (ec)
         throw ConnectFailed("cannot connect to " + where_ + ": " + ec.message() +
                             " (is `mcvr-server serve` running there?)");
     tcpStream.expires_never();
-    ws_.set_option(websocket::stream_base::timeout{timeout, timeout, true});
-    ws_.set_option(websocket::stream_base::decorator([token](websocket::request_type& req) {
-        req.set(beast::http::field::user_agent, "mcvr-client");
-        if (!token.empty()) req.set(beast::http::field::authorization, "Bearer " + token);
-    }));
-    ws_.read_message_max(maxMessageBytes);
+}
+
+// The handshake fails unless the certificate chains to a trusted CA and
+// names the host: an https:// URL is never served over plain instead.
+void StreamConnection::secureHandshake(const StreamUrl& url, std::chrono::milliseconds timeout) {
+    auto& tls = std::get<TlsSocket>(ws_).next_layer();
+    expectServerName(tls.native_handle(), url.host);
+    beast::get_lowest_layer(tls).expires_after(timeout);
+    const beast::error_code ec =
+        run([&](auto h) { tls.async_handshake(net::ssl::stream_base::client, h); });
+    beast::get_lowest_layer(tls).expires_never();
+    if (!ec) return;
+    const std::string refused = certificateFailure(tls.native_handle());
+    if (!refused.empty())
+        throw ConnectFailed("the TLS certificate of " + where_ + " is not trusted: " + refused +
+                            " (for a server with its own CA, give that CA with --ca-file FILE; "
+                            "the certificate must name " +
+                            url.host + ")");
+    throw ConnectFailed("the TLS handshake with " + where_ + " failed: " + ec.message() +
+                        " (does the server speak TLS? `serve --tls-cert` does; use http:// "
+                        "for one that does not)");
+}
+
+void StreamConnection::upgrade(const StreamUrl& url, uint64_t maxMessageBytes,
+                               std::chrono::milliseconds timeout, const std::string& token) {
     websocket::response_type res;
-    ec = run([&](auto h) { ws_.async_handshake(res, url.authority(), url.streamTarget(), h); });
+    const beast::error_code ec = withSocket([&](auto& ws) {
+        ws.set_option(websocket::stream_base::timeout{timeout, timeout, true});
+        ws.set_option(websocket::stream_base::decorator([token](websocket::request_type& req) {
+            req.set(beast::http::field::user_agent, "mcvr-client");
+            if (!token.empty()) req.set(beast::http::field::authorization, "Bearer " + token);
+        }));
+        ws.read_message_max(maxMessageBytes);
+        return run(
+            [&](auto h) { ws.async_handshake(res, url.authority(), url.streamTarget(), h); });
+    });
     if (ec == websocket::error::upgrade_declined)
-        throw ConnectFailed("http://" + where_ + url.streamTarget() + " answered " +
+        throw ConnectFailed(url.origin() + url.streamTarget() + " answered " +
                             std::to_string(res.result_int()) + " instead of a WebSocket stream" +
                             (res.body().empty() ? "" : ": " + res.body().substr(0, 512)) +
                             credentialHint(res.result_int(), !token.empty()));
     if (ec)
         throw ConnectFailed("the WebSocket upgrade at " + where_ + " failed: " + ec.message() +
                             " (is it an mcvr server?)");
-    open_ = true;
 }
 
 StreamConnection::~StreamConnection() {
     if (!open_) return;
     beast::error_code ec;
-    beast::get_lowest_layer(ws_).socket().close(ec);
+    withSocket([&](auto& ws) { beast::get_lowest_layer(ws).socket().close(ec); });
 }
 
 void StreamConnection::lost(beast::error_code ec, const char* what) const {
@@ -83,16 +124,19 @@ void StreamConnection::lost(beast::error_code ec, const char* what) const {
 }
 
 void StreamConnection::send(const std::string& text) {
-    ws_.text(true);
-    const beast::error_code ec = run([&](auto h) { ws_.async_write(net::buffer(text), h); });
+    const beast::error_code ec = withSocket([&](auto& ws) {
+        ws.text(true);
+        return run([&](auto h) { ws.async_write(net::buffer(text), h); });
+    });
     if (ec) lost(ec, "sending");
 }
 
 StreamConnection::Message StreamConnection::read() {
     buffer_.clear();
-    const beast::error_code ec = run([&](auto h) { ws_.async_read(buffer_, h); });
+    const beast::error_code ec =
+        withSocket([&](auto& ws) { return run([&](auto h) { ws.async_read(buffer_, h); }); });
     if (ec == websocket::error::closed) {
-        const auto reason = ws_.reason();
+        const auto reason = withSocket([](auto& ws) { return ws.reason(); });
         throw ConnectionLost(
             "the server at " + where_ + " closed the stream (code " + std::to_string(reason.code) +
             (reason.reason.empty()
@@ -102,7 +146,7 @@ StreamConnection::Message StreamConnection::read() {
     }
     if (ec) lost(ec, "reading");
     Message m;
-    m.binary = ws_.got_binary();
+    m.binary = withSocket([](auto& ws) { return ws.got_binary(); });
     const auto data = buffer_.cdata();
     const auto* p = static_cast<const uint8_t*>(data.data());
     m.bytes.assign(p, p + data.size());
@@ -111,7 +155,8 @@ StreamConnection::Message StreamConnection::read() {
 
 void StreamConnection::close() {
     if (!open_) return;
-    run([&](auto h) { ws_.async_close(websocket::close_code::normal, h); });
+    withSocket(
+        [&](auto& ws) { run([&](auto h) { ws.async_close(websocket::close_code::normal, h); }); });
     open_ = false;
 }
 

@@ -7,24 +7,41 @@
 namespace mcvr::client {
 namespace {
 
-constexpr std::string_view kScheme = "http://";
 constexpr std::string_view kVolumes = "/api/v1/volumes/";
 
 [[noreturn]] void bad(std::string_view url, const std::string& why) {
     throw ArgumentError("'" + std::string(url) + "' is not a volume URL: " + why +
-                        "; expected http://HOST:PORT/api/v1/volumes/NAME");
+                        "; expected http[s]://HOST:PORT/api/v1/volumes/NAME");
+}
+
+/// The length of the URL's scheme and "://", and whether it is TLS; 0 for
+/// a scheme the client does not speak.
+size_t schemeOf(std::string_view url, bool* secure) {
+    struct Scheme {
+        std::string_view prefix;
+        bool secure;
+    };
+    for (const Scheme s : {Scheme{"http://", false}, Scheme{"ws://", false},
+                           Scheme{"https://", true}, Scheme{"wss://", true}}) {
+        if (url.substr(0, s.prefix.size()) != s.prefix) continue;
+        *secure = s.secure;
+        return s.prefix.size();
+    }
+    return 0;
 }
 
 }  // namespace
 
 StreamUrl StreamUrl::parse(std::string_view url) {
-    if (url.substr(0, kScheme.size()) != kScheme) bad(url, "it does not start with http://");
-    const std::string_view rest = url.substr(kScheme.size());
+    StreamUrl u;
+    const size_t scheme = schemeOf(url, &u.secure);
+    if (scheme == 0) bad(url, "it does not start with http://, https://, ws:// or wss://");
+    if (u.secure) u.port = 443;
+    const std::string_view rest = url.substr(scheme);
     const size_t slash = rest.find('/');
     if (slash == std::string_view::npos) bad(url, "it has no path");
     std::string_view hostPort = rest.substr(0, slash);
     const std::string_view path = rest.substr(slash);
-    StreamUrl u;
     // A port follows the last colon, unless that colon is inside an IPv6
     // address, which a URL puts in brackets ([::1]:8080).
     const size_t colon = hostPort.rfind(':');
@@ -57,6 +74,10 @@ std::string StreamUrl::streamTarget() const {
 std::string StreamUrl::authority() const {
     const bool v6 = host.find(':') != std::string::npos;
     return (v6 ? "[" + host + "]" : host) + ":" + std::to_string(port);
+}
+
+std::string StreamUrl::origin() const {
+    return (secure ? "https://" : "http://") + authority();
 }
 
 }  // namespace mcvr::client

@@ -28,7 +28,9 @@ namespace mcvr::client {
 namespace {
 
 void addOptions(ArgParser& args) {
-    args.positional("URL", "the volume on a server: http://HOST:PORT/api/v1/volumes/NAME");
+    args.positional("URL",
+                    "the volume on a server: http[s]://HOST:PORT/api/v1/volumes/NAME (https:// "
+                    "or wss:// over TLS)");
     addMethodOptions(args);
     addViewOptions(args);
     addBrightnessOption(args);
@@ -51,6 +53,9 @@ void addOptions(ArgParser& args) {
         {"token-file", "FILE",
          "a file holding the bearer token of a volume the server guards (serve --tokens); "
          "without it, the MCVR_TOKEN environment variable is used when set"},
+        {"ca-file", "FILE",
+         "for an https:// URL: the CA certificates (PEM) the server's certificate must chain "
+         "to, instead of the system's store"},
     });
     args.flag("window",
               "show the image in a window as it refines (title: samples and estimated error); "
@@ -119,6 +124,12 @@ StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     StreamRequest r;
     r.url = StreamUrl::parse(args.positionalValue(0));
     r.token = bearerToken(args);
+    if (auto ca = args.find("ca-file")) {
+        if (!r.url.secure)
+            throw ArgumentError("--ca-file is for https:// and wss:// URLs; " +
+                                args.positionalValue(0) + " is plain");
+        r.caFile = *ca;
+    }
     PreprocessOptions o;
     methodOptions(args, o);
     r.cloud.volume = r.url.volume;

@@ -39,7 +39,7 @@ SessionResult ViewSession::run() {
             status("connecting");
             StreamConnection connection(request_.url,
                                         uint64_t(request_.maxFrameBytes) + kFrameHeaderBytes,
-                                        request_.timeout, request_.token);
+                                        request_.timeout, request_.token, request_.caFile);
             connectedOnce = true;
             if (streamOnce(connection)) {
                 connection.close();

@@ -28,6 +28,9 @@ struct StreamRequest {
     /// The bearer token of a volume the server guards (`serve --tokens`),
     /// sent with the WebSocket upgrade; empty for an unguarded volume.
     std::string token;
+    /// For a secure URL: the CA certificates (PEM) the server's must chain
+    /// to; empty for the system's store.
+    std::string caFile;
     protocol::CloudParams cloud;  ///< volume and preprocessing parameters
     protocol::StopRule stop = protocol::SampleCountStop{protocol::kMaxSamples};
     /// When set, the client also stops on its own once its image's

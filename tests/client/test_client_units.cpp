@@ -25,8 +25,23 @@ TEST(StreamUrl, ParsesHostPortAndVolume) {
     EXPECT_EQ(v6.authority(), "[::1]:9000");
 }
 
+TEST(StreamUrl, HttpsAndWssAreTlsWithPort443ByDefault) {
+    const StreamUrl s = StreamUrl::parse("https://example.org/api/v1/volumes/engine");
+    EXPECT_TRUE(s.secure);
+    EXPECT_EQ(s.port, 443);
+    EXPECT_EQ(s.origin(), "https://example.org:443");
+    const StreamUrl w = StreamUrl::parse("wss://[::1]:9443/api/v1/volumes/x");
+    EXPECT_TRUE(w.secure);
+    EXPECT_EQ(w.port, 9443);
+    EXPECT_EQ(w.host, "::1");
+    const StreamUrl p = StreamUrl::parse("ws://h/api/v1/volumes/x");
+    EXPECT_FALSE(p.secure);
+    EXPECT_EQ(p.port, 80);
+    EXPECT_FALSE(StreamUrl::parse("http://h/api/v1/volumes/x").secure);
+}
+
 TEST(StreamUrl, RefusesWhatIsNotAVolumeUrl) {
-    for (const char* bad : {"https://h/api/v1/volumes/x", "http://h", "http://h:0/api/v1/volumes/x",
+    for (const char* bad : {"ftp://h/api/v1/volumes/x", "http://h", "http://h:0/api/v1/volumes/x",
                             "http://h:99999/api/v1/volumes/x", "http://h/api/v2/volumes/x",
                             "http://h/api/v1/volumes/", "http://h/api/v1/volumes/.hidden",
                             "http:///api/v1/volumes/x"})
