@@ -6,6 +6,7 @@ mcvr_add_test(test_client
     test_stream_load.cpp
     test_client_units.cpp
     test_orbit_view.cpp
+    test_tls.cpp
   LABELS client:server
   LIBS mcvr_client mcvr_app)
 

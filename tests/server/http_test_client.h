@@ -56,6 +56,28 @@ inline void connectFrom(net::ip::tcp::socket& socket, const std::string& source,
     socket.connect({net::ip::make_address("127.0.0.1"), port});
 }
 
+/// Writes one request on `stream` (Connection: close) and reads its reply.
+template <class SyncStream>
+HttpReply exchange(SyncStream& stream, const std::string& target, const HeaderList& headers,
+                   bhttp::verb method) {
+    bhttp::request<bhttp::string_body> req{method, target, 11};
+    req.set(bhttp::field::host, "127.0.0.1");
+    for (const auto& [k, v] : headers) req.set(k, v);
+    req.keep_alive(false);
+    bhttp::write(stream, req);
+    boost::beast::flat_buffer buffer;
+    bhttp::response_parser<bhttp::string_body> parser;
+    parser.body_limit(boost::none);
+    parser.skip(method == bhttp::verb::head);
+    bhttp::read(stream, buffer, parser);
+    HttpReply reply;
+    reply.status = int(parser.get().result_int());
+    for (const auto& f : parser.get())
+        reply.headers[lower(std::string(f.name_string()))] = f.value();
+    reply.body = parser.get().body();
+    return reply;
+}
+
 /// One request on a fresh connection from `source`.
 inline HttpReply httpRequest(uint16_t port, const std::string& target,
                              const HeaderList& headers = {}, bhttp::verb method = bhttp::verb::get,
@@ -63,22 +85,7 @@ inline HttpReply httpRequest(uint16_t port, const std::string& target,
     net::io_context io;
     net::ip::tcp::socket socket(io);
     connectFrom(socket, source, port);
-    bhttp::request<bhttp::string_body> req{method, target, 11};
-    req.set(bhttp::field::host, "127.0.0.1");
-    for (const auto& [k, v] : headers) req.set(k, v);
-    req.keep_alive(false);
-    bhttp::write(socket, req);
-    boost::beast::flat_buffer buffer;
-    bhttp::response_parser<bhttp::string_body> parser;
-    parser.body_limit(boost::none);
-    parser.skip(method == bhttp::verb::head);
-    bhttp::read(socket, buffer, parser);
-    HttpReply reply;
-    reply.status = int(parser.get().result_int());
-    for (const auto& f : parser.get())
-        reply.headers[lower(std::string(f.name_string()))] = f.value();
-    reply.body = parser.get().body();
-    return reply;
+    return exchange(socket, target, headers, method);
 }
 
 inline HttpReply httpGet(uint16_t port, const std::string& target, const HeaderList& headers = {}) {

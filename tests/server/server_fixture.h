@@ -1,7 +1,8 @@
 #pragma once
 // A real mcvr HTTP server on an ephemeral loopback port, over a temporary
 // data folder of small NRRD volumes and a temporary cache folder, with its
-// log lines kept for the tests to read.
+// log lines kept for the tests to read; with `tls` set, an HTTPS server
+// (TestCertificates) that get() asks over HTTPS.
 
 #include <algorithm>
 #include <chrono>
@@ -19,7 +20,8 @@
 #include "server/app/http_server.h"
 #include "server/cache/cloud_identity.h"
 #include "tests/core/volume/volume_test_files.h"
-#include "tests/server/http_test_client.h"
+#include "tests/server/https_test_client.h"
+#include "tests/support/test_certificates.h"
 
 namespace mcvr::test {
 
@@ -61,6 +63,13 @@ inline std::string firstFrameFile(const std::filesystem::path& dir) {
     return "";
 }
 
+/// The transports a parametrised suite runs over: HTTP and WS, or HTTPS and WSS.
+enum class Transport { Plain, Tls };
+
+inline std::string transportName(const ::testing::TestParamInfo<Transport>& info) {
+    return info.param == Transport::Tls ? "tls" : "plain";
+}
+
 /// Server limits short enough for tests of timeouts to run quickly.
 inline server::HttpServerLimits testLimits() {
     server::HttpServerLimits l;
@@ -97,6 +106,10 @@ class ServerFixture : public ::testing::Test {
         config.webDir = webDir;
         config.publicUrl = publicUrl;
         config.ioThreads = ioThreads;
+        if (tls) {
+            config.tlsCert = TestCertificates::shared().cert;
+            config.tlsKey = TestCertificates::shared().key;
+        }
         log = std::make_unique<server::ServerLog>([this](const std::string& line) {
             std::lock_guard lock(logMutex);
             logLines.push_back(line);
@@ -106,8 +119,14 @@ class ServerFixture : public ::testing::Test {
         port = server->port();
     }
 
+    /// One request over HTTP, or HTTPS when the server is TLS.
+    HttpReply request(const std::string& target, const HeaderList& headers = {},
+                      bhttp::verb method = bhttp::verb::get) {
+        if (!tls) return httpRequest(port, target, headers, method);
+        return httpsRequest(port, target, TestCertificates::shared().ca.string(), headers, method);
+    }
     HttpReply get(const std::string& target, const HeaderList& headers = {}) {
-        return httpGet(port, target, headers);
+        return request(target, headers);
     }
     nlohmann::json getJson(const std::string& target, int expectedStatus) {
         const HttpReply r = get(target);
@@ -171,6 +190,7 @@ class ServerFixture : public ::testing::Test {
     std::filesystem::path webDir;       ///< the viewer's files; empty serves none
     std::string publicUrl;              ///< --public-url
     int ioThreads = 2;
+    bool tls = false;  ///< serve HTTPS and WSS (--tls-cert, --tls-key)
     TempDir data, cache, settings;
     std::filesystem::path dataDir, cacheDir;
     std::unique_ptr<server::ServerLog> log;

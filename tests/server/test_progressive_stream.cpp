@@ -2,7 +2,8 @@
 // loopback: the response parses as multipart/x-mixed-replace, the frames
 // refine (X-Samples strictly grows to the budget), the last frame equals the
 // offline render of that prefix bit for bit, the network threads stay free
-// while a stream renders, and a client that goes away frees its worker.
+// while a stream renders, and a client that goes away frees its worker;
+// and both streams over HTTPS and WSS.
 
 #include <functional>
 #include <optional>
@@ -393,6 +394,56 @@ TEST_F(Progressive, StoppingWhileAWebSocketFrameIsBeingWrittenIsClean) {
         server->metrics().text().find("mcvr_http_connections_closed_total{reason=\"shutdown\"} 1"),
         std::string::npos)
         << server->metrics().text();
+}
+
+/// Everything a TLS connection reads until the server closes it (a close
+/// without TLS's close_notify reads as stream_truncated: the end, too).
+std::string readAllTls(TlsSocket& stream) {
+    std::string all;
+    char buffer[65536];
+    boost::beast::error_code ec;
+    while (!ec) all.append(buffer, stream.read_some(net::buffer(buffer), ec));
+    return all;
+}
+
+TEST_F(Progressive, BothStreamsOverHttpsAndWssEqualTheStillRender) {
+    tls = true;
+    renderLimits.frameInterval = std::chrono::milliseconds(1);
+    startServer();
+    const std::string view = "width=64&height=48&azimuth=30&samples=200000";
+    const HttpReply still = render(view);
+    ASSERT_EQ(still.status, 200);
+
+    net::io_context io;
+    ssl::context trust = testClientTls(TestCertificates::shared().ca.string());
+    TlsSocket https(io, trust);
+    connectTls(https, port);
+    net::write(https, net::buffer(request(view)));
+    const Multipart m = parseMultipart(readAllTls(https), "mcvr-frame");
+    ASSERT_TRUE(m.closed);
+    ASSERT_GE(m.parts.size(), 1u);
+    EXPECT_EQ(m.parts.back().headers.at("x-samples"), "200000");
+    EXPECT_EQ(m.parts.back().body, still.body);
+
+    boost::beast::websocket::stream<TlsSocket> wss(io, trust);
+    connectTls(wss.next_layer(), port);
+    wss.handshake("127.0.0.1", "/api/v1/volumes/blob/render/ws");
+    wss.text(true);
+    wss.write(net::buffer(
+        nlohmann::json{{"width", 64}, {"height", 48}, {"azimuth", 30}, {"samples", "200000"}}
+            .dump()));
+    for (;;) {
+        boost::beast::flat_buffer text, image;
+        wss.read(text);
+        const auto j = nlohmann::json::parse(boost::beast::buffers_to_string(text.data()));
+        ASSERT_EQ(j["type"], "frame") << j.dump();
+        wss.read(image);
+        if (!j["last"].get<bool>()) continue;
+        EXPECT_EQ(j["samples"], 200000);
+        EXPECT_EQ(boost::beast::buffers_to_string(image.data()), still.body);
+        break;
+    }
+    wss.close(boost::beast::websocket::close_code::normal);
 }
 
 }  // namespace

@@ -17,17 +17,23 @@ namespace {
 
 using nlohmann::json;
 
-class Render : public RenderFixture {
+// Every case runs over HTTP and over HTTPS.
+class Render : public RenderFixture, public ::testing::WithParamInterface<Transport> {
   protected:
+    void SetUp() override {
+        RenderFixture::SetUp();
+        tls = GetParam() == Transport::Tls;
+    }
+
     // Slow renders: large float images, each a new view.
     std::vector<std::future<HttpReply>> slowRenders(int n) {
         std::vector<std::future<HttpReply>> replies;
         for (int i = 0; i < n; ++i)
             replies.push_back(std::async(std::launch::async, [this, i] {
-                return httpGet(port,
-                               "/api/v1/volumes/blob/render?width=2048&height=2048&mode=shaded"
-                               "&format=exr&samples=1M&azimuth=" +
-                                   std::to_string(10 + i));
+                return get(
+                    "/api/v1/volumes/blob/render?width=2048&height=2048&mode=shaded"
+                    "&format=exr&samples=1M&azimuth=" +
+                    std::to_string(10 + i));
             }));
         return replies;
     }
@@ -69,7 +75,7 @@ struct Case {
     bool normals;
 };
 
-TEST_F(Render, ImagesEqualTheOfflineRenderOfTheSameCloudAndPrefix) {
+TEST_P(Render, ImagesEqualTheOfflineRenderOfTheSameCloudAndPrefix) {
     startServer();
     const std::vector<Case> cases = {
         {"width=64&height=48&azimuth=30&elevation=10&samples=200000",
@@ -114,7 +120,7 @@ TEST_F(Render, ImagesEqualTheOfflineRenderOfTheSameCloudAndPrefix) {
     }
 }
 
-TEST_F(Render, AutoUsesEquation17AndTheCloudBoundsIt) {
+TEST_P(Render, AutoUsesEquation17AndTheCloudBoundsIt) {
     startServer();
     const HttpReply small = render("width=16&height=16&samples=auto");
     ASSERT_EQ(small.status, 200) << small.body;
@@ -128,7 +134,7 @@ TEST_F(Render, AutoUsesEquation17AndTheCloudBoundsIt) {
     EXPECT_GT(std::stod(big.header("x-estimated-rmse")), 1.0);  // and says so
 }
 
-TEST_F(Render, StrongEtagRevalidationAndTheImageCache) {
+TEST_P(Render, StrongEtagRevalidationAndTheImageCache) {
     startServer();
     const std::string q = "width=32&height=32&azimuth=10&samples=50000";
     const HttpReply first = render(q);
@@ -159,7 +165,7 @@ TEST_F(Render, StrongEtagRevalidationAndTheImageCache) {
     EXPECT_GT(metric("mcvr_render_seconds_count"), 0);
 }
 
-TEST_F(Render, TheImageCacheIsBoundedByBytes) {
+TEST_P(Render, TheImageCacheIsBoundedByBytes) {
     const std::string a = "width=32&height=32&azimuth=1&samples=20000";
     const std::string b = "width=32&height=32&azimuth=2&samples=20000";
     startServer();
@@ -180,7 +186,7 @@ TEST_F(Render, TheImageCacheIsBoundedByBytes) {
     EXPECT_EQ(metric("mcvr_renders_total{outcome=\"cache_hit\"}"), 1);
 }
 
-TEST_F(Render, FormatFollowsAcceptWhenNotGiven) {
+TEST_P(Render, FormatFollowsAcceptWhenNotGiven) {
     startServer();
     const std::string q = "width=16&height=16&samples=10000";
     EXPECT_EQ(render(q, {{"Accept", "image/x-exr"}}).header("content-type"), "image/x-exr");
@@ -195,7 +201,7 @@ TEST_F(Render, FormatFollowsAcceptWhenNotGiven) {
     EXPECT_EQ(readImage8(saved(jpeg, "served.jpg").string()).width, 16);
 }
 
-TEST_F(Render, BadParametersAreNamed) {
+TEST_P(Render, BadParametersAreNamed) {
     renderLimits.maxPixels = 512 * 512;  // the default size
     startServer();
     const std::vector<std::pair<std::string, std::string>> bad = {
@@ -222,7 +228,7 @@ TEST_F(Render, BadParametersAreNamed) {
     expectError(render("width=8", {}, "nosuch"), 404, "not_found", "nosuch");
 }
 
-TEST_F(Render, NoPathOutsideTheDataFolderIsReachable) {
+TEST_P(Render, NoPathOutsideTheDataFolderIsReachable) {
     TempDir outside;
     writeNrrdVolume(outside.path(), "secret", 4);
     std::filesystem::create_symlink(outside / "secret.nhdr", dataDir / "linked.nhdr");
@@ -238,7 +244,7 @@ TEST_F(Render, NoPathOutsideTheDataFolderIsReachable) {
     expectError(render("width=8&height=8", {}, "secret"), 404, "not_found");
 }
 
-TEST_F(Render, AFullRenderQueueAnswers503WithRetryAfter) {
+TEST_P(Render, AFullRenderQueueAnswers503WithRetryAfter) {
     renderLimits.concurrency = 1;
     renderLimits.queueLimit = 0;
     ioThreads = 8;
@@ -263,7 +269,7 @@ TEST_F(Render, AFullRenderQueueAnswers503WithRetryAfter) {
     EXPECT_EQ(metric("mcvr_renders_total{outcome=\"rejected\"}"), busy);
 }
 
-TEST_F(Render, RendersNeverHoldANetworkThread) {
+TEST_P(Render, RendersNeverHoldANetworkThread) {
     // One network thread, one render at a time: if a render ran on the
     // network thread, /metrics could not be answered while it ran.
     ioThreads = 1;
@@ -284,7 +290,7 @@ TEST_F(Render, RendersNeverHoldANetworkThread) {
     EXPECT_EQ(metric("mcvr_renders{state=\"queued\"}"), 0);
 }
 
-TEST_F(Render, StoppingFinishesTheRunningRenderAndRefusesTheQueuedOnes) {
+TEST_P(Render, StoppingFinishesTheRunningRenderAndRefusesTheQueuedOnes) {
     renderLimits.concurrency = 1;
     renderLimits.queueLimit = 8;
     renderLimits.deadline = std::chrono::minutes(5);
@@ -310,7 +316,7 @@ TEST_F(Render, StoppingFinishesTheRunningRenderAndRefusesTheQueuedOnes) {
     EXPECT_EQ(ok + refused, 3);
 }
 
-TEST_F(Render, APassedDeadlineAnswers503) {
+TEST_P(Render, APassedDeadlineAnswers503) {
     renderLimits.deadline = std::chrono::milliseconds(1);
     startServer();
     // Loading the cloud alone takes longer than the deadline.
@@ -320,7 +326,7 @@ TEST_F(Render, APassedDeadlineAnswers503) {
     EXPECT_GE(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
 }
 
-TEST_F(Render, TheFirstRequestForAnUnbuiltCloudWaitsForTheBuildAndGetsTheImage) {
+TEST_P(Render, TheFirstRequestForAnUnbuiltCloudWaitsForTheBuildAndGetsTheImage) {
     startServer();
     const HttpReply r = get("/api/v1/volumes/blob/render?width=32&height=32&samples=64K");
     EXPECT_EQ(r.status, 200) << r.body;
@@ -328,21 +334,21 @@ TEST_F(Render, TheFirstRequestForAnUnbuiltCloudWaitsForTheBuildAndGetsTheImage) 
     EXPECT_EQ(metric("mcvr_render_build_waits_total"), 1);
 }
 
-TEST_F(Render, RequestsWaitingForOneCloudShareItsBuild) {
+TEST_P(Render, RequestsWaitingForOneCloudShareItsBuild) {
     startServer();
     std::vector<std::future<HttpReply>> replies;
     for (int i = 0; i < 4; ++i)
         replies.push_back(std::async(std::launch::async, [this, i] {
-            return httpGet(port,
-                           "/api/v1/volumes/blob/render?width=32&height=32&samples=64K"
-                           "&azimuth=" +
-                               std::to_string(10 * i));
+            return get(
+                "/api/v1/volumes/blob/render?width=32&height=32&samples=64K"
+                "&azimuth=" +
+                std::to_string(10 * i));
         }));
     for (auto& f : replies) EXPECT_EQ(f.get().status, 200);
     EXPECT_EQ(logCount("\"event\":\"job_start\""), 1u);
 }
 
-TEST_F(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
+TEST_P(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
     renderLimits.cloudSamples = uint64_t(8) << 20;  // a build of seconds, not milliseconds
     renderLimits.deadline = std::chrono::milliseconds(30);
     startServer();
@@ -352,7 +358,7 @@ TEST_F(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
     EXPECT_EQ(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
 }
 
-TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
+TEST_P(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
     useTokens(R"({"volumes": {"blob": ["s3cret", "other"]}})");
     startServer();
     const std::string q = "width=8&height=8&samples=1000";
@@ -371,7 +377,7 @@ TEST_F(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
 
 // Not only the images: a guarded volume's metadata, cloud and stream routes
 // refuse as /render does, and the list shows it only with a token.
-TEST_F(Render, BearerTokensGuardEveryRouteOfTheVolume) {
+TEST_P(Render, BearerTokensGuardEveryRouteOfTheVolume) {
     useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();
     const HeaderList right = {{"Authorization", "Bearer s3cret"}};
@@ -409,10 +415,13 @@ TEST_F(Render, BearerTokensGuardEveryRouteOfTheVolume) {
     EXPECT_EQ(get("/api/v1/volumes/blob/stream", rightUpgrade).status, 101);
 }
 
-TEST_F(Render, AMalformedTokensFileStopsTheServer) {
+TEST_P(Render, AMalformedTokensFileStopsTheServer) {
     useTokens(R"({"volumes": {"blob": "s3cret"}})");
     EXPECT_THROW(startServer(), Error);
 }
+
+INSTANTIATE_TEST_SUITE_P(Transports, Render, ::testing::Values(Transport::Plain, Transport::Tls),
+                         transportName);
 
 }  // namespace
 }  // namespace mcvr::test
