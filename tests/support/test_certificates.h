@@ -32,7 +32,12 @@ struct TestCertificates {
         if (r.exitCode != 0) throw std::runtime_error("openssl " + args + " failed:\n" + r.output);
     }
 
-    static std::string quoted(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+    static std::string quoted(const std::filesystem::path& p) {
+        std::string q = "'";
+        q += p.string();
+        q += '\'';
+        return q;
+    }
 
     /// A self-signed CA certificate `name`.pem with its key `name`.key.
     void makeCa(const std::string& name) {
