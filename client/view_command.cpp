@@ -32,6 +32,8 @@ void addOptions(ArgParser& args) {
                     "the volume on a server: http[s]://HOST:PORT/api/v1/volumes/NAME (https:// "
                     "or wss:// over TLS)");
     addMethodOptions(args);
+    // The server maps the volume's values; --window is this client's display.
+    addDensityOptions(args, "density-window");
     addViewOptions(args);
     addBrightnessOption(args);
     args.options({
@@ -137,6 +139,7 @@ StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     r.cloud.kernel = o.kernel;
     r.cloud.seed = o.seed;
     r.cloud.samples = parseCount(args.get("cloud-samples"), "--cloud-samples");
+    r.cloud.density = densityOptions(args, "density-window");
     r.cloud.normals = view.mode == RenderMode::Shaded;
     // Positions no finer than this view needs (a quarter of its finest pixel).
     r.cloud.image = ImageTarget{view.size.width, view.size.height, std::max(1.0, view.view.zoom)};
@@ -184,6 +187,7 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                 {"height", v.size.height},
                                 {"brightness", v.brightness},
                                 {"mode", renderModeName(v.mode)}};
+    if (!r.cloud.density.isIdentity()) j["density"] = r.cloud.density.describe();
     // The window's view, which drags may have turned away from the one the
     // files are of, and what the drags drew.
     if (orbit)

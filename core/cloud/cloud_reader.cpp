@@ -122,7 +122,8 @@ void CloudReader::readHeader() {
                                  kMaxHeaderJsonDepth);
     } catch (const JsonTooDeep& e) {
         fail(": header JSON is malformed: " + std::string(e.what()) + ": the file is corrupted");
-    } catch (const nlohmann::json::parse_error& e) {
+    } catch (const nlohmann::json::exception& e) {
+        // parse_error, or out_of_range for a number beyond a double's range.
         fail(": header JSON is malformed: " + std::string(e.what()));
     }
     try {
@@ -133,7 +134,10 @@ void CloudReader::readHeader() {
     if (uint32_t(header_.formatVersion) != version)
         fail(": header JSON says format version " + std::to_string(header_.formatVersion) +
              " but the file header says " + std::to_string(version) + ": the file is corrupted");
-    if (header_.residual) coarse_ = readCoarseSection(*in_, header_, name_);
+    if (header_.residual) {
+        coarseOffset_ = uint64_t(std::max<std::streamoff>(in_->tellg(), 0));
+        coarse_ = readCoarseSection(*in_, header_, name_);
+    }
     decoder_.emplace(header_);
 }
 

@@ -45,6 +45,7 @@ mcvr_add_test(test_load_faults
 # Server-side rendering (the render route) against the offline renderer.
 mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
+    test_density_routes.cpp
     test_progressive_stream.cpp
   LABELS server
   LIBS mcvr_app mcvr_image_io)
@@ -56,6 +57,7 @@ target_compile_definitions(test_render_route PRIVATE MCVR_SERVER_EXE="$<TARGET_F
 # its Beast adapter over Beast's test stream, failing at every step.
 mcvr_add_test(test_stream_session
   SOURCES test_stream_machine.cpp test_stream_machine_faults.cpp test_stream_session.cpp
+    test_residual_stream.cpp
   LABELS server
   LIBS mcvr_stream)
 
