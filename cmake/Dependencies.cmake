@@ -7,6 +7,8 @@ find_package(Boost 1.81 REQUIRED CONFIG)
 # DICOM series (libgdcm-dev): gdcmMSFF reads images and decodes their
 # transfer syntaxes; GDCMConfig.cmake defines it and what it needs.
 find_package(GDCM 3.0 REQUIRED CONFIG)
+# TLS for the server and the client (libssl-dev).
+find_package(OpenSSL REQUIRED)
 
 # Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4, which is
 # absent unless OpenCV is installed; its pkg-config file has no such problem.

@@ -12,17 +12,17 @@
 #include <string>
 #include <vector>
 
-#include <boost/beast/core/tcp_stream.hpp>
-
 #include "server/net/client_shares.h"
 #include "server/net/cors_policy.h"
+#include "server/net/connection_stream.h"
 #include "server/net/http_message.h"
 #include "server/net/request_target.h"
 
 namespace mcvr::server {
 
-/// What a handler is given: the request, its decoded target, and the
-/// values of the pattern's {placeholders} in order.
+/// What a handler is given: the request, its decoded target, the values
+/// of the pattern's {placeholders} in order, and whether it came over TLS
+/// (HTTPS or WSS), for the URLs an answer names.
 struct RouteRequest {
     const Request& request;
     const RequestTarget& target;
@@ -36,11 +36,12 @@ struct RouteRequest {
 
 using RouteHandler = std::function<Response(const RouteRequest&)>;
 
-/// A connection a streaming route takes over: the socket, the peer's name
+/// A connection a streaming route takes over: the stream (plain or TLS, its
+/// handshake made), the peer's name
 /// for the log, and its place under the connection limits, which the
 /// route's session holds for as long as the connection is open.
 struct TakenConnection {
-    boost::beast::tcp_stream stream;
+    ConnectionStream stream;
     std::string remote;
     ClientShares::Lease lease;
 };
