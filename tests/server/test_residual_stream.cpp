@@ -118,7 +118,8 @@ TEST(ResidualStream, AVersionTwoConnectionIsToldToUpgrade) {
     const auto p = byParams.error();
     ASSERT_TRUE(p);
     EXPECT_EQ(p->code, ErrorCode::BadMessage);
-    EXPECT_NE(p->message.find("cloud field of protocol version 3"), std::string::npos);
+    EXPECT_NE(p->message.find("cloud fields of protocol version 3"), std::string::npos)
+        << p->message;
     EXPECT_TRUE(byParams.clouds->requested.empty());
 }
 
