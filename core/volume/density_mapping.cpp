@@ -327,15 +327,16 @@ DensityMapping parseTransferFunction(std::string_view text, const std::string& w
     return m;
 }
 
-DensityMapping readTransferFunction(const std::string& path) {
+DensityMapping readTransferFunction(const std::string& path, const std::string& shownAs) {
+    const std::string where = shownAs.empty() ? path : shownAs;
     std::ifstream in(path, std::ios::binary);
-    if (!in) throw ArgumentError(path + ": cannot open the transfer function file");
+    if (!in) throw ArgumentError(where + ": cannot open the transfer function file");
     std::string text(kMaxTransferFileBytes + 1, '\0');
     in.read(text.data(), std::streamsize(text.size()));
     text.resize(size_t(in.gcount()));
     if (text.size() > kMaxTransferFileBytes)
-        throw ArgumentError(path + ": a transfer function file holds at most 1 MiB");
-    DensityMapping m = parseTransferFunction(text, path);
+        throw ArgumentError(where + ": a transfer function file holds at most 1 MiB");
+    DensityMapping m = parseTransferFunction(text, where);
     const size_t slash = path.find_last_of('/');
     m.label = slash == std::string::npos ? path : path.substr(slash + 1);
     return m;

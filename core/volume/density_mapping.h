@@ -118,7 +118,8 @@ DensityTransfer parseDensityName(std::string_view text, std::string_view option)
 /// Throws ArgumentError naming `where` (the file) and what is wrong.
 DensityMapping parseTransferFunction(std::string_view text, const std::string& where);
 /// Reads and parses a transfer function file (at most 1 MiB), labelled with
-/// its file name. Throws ArgumentError naming the file.
-DensityMapping readTransferFunction(const std::string& path);
+/// its file name. Throws ArgumentError naming the file as `shownAs` (its
+/// path when empty: a server names its files without its folders).
+DensityMapping readTransferFunction(const std::string& path, const std::string& shownAs = "");
 
 }  // namespace mcvr

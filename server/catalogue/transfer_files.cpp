@@ -14,18 +14,9 @@ DensityMapping TransferFiles::read(const std::string& name) const {
     if (!VolumeCatalogue::isInside(root_, path))
         throw Error("no transfer function '" + name + "' on this server (a file " + fileName(name) +
                     " in its data folder)");
-    try {
-        DensityMapping m = readTransferFunction(path.string());
-        m.label = name;
-        return m;
-    } catch (const Error& e) {
-        // The reader names the file by its path: say the name instead.
-        std::string text = e.what();
-        const std::string spelled = path.string();
-        for (size_t at; (at = text.find(spelled)) != std::string::npos;)
-            text.replace(at, spelled.size(), fileName(name));
-        throw Error(text);
-    }
+    DensityMapping m = readTransferFunction(path.string(), fileName(name));
+    m.label = name;
+    return m;
 }
 
 }  // namespace mcvr::server

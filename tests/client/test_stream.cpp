@@ -360,6 +360,23 @@ TEST_F(StreamTest, AClientThatDoesNotReadIsClosedWhileAWriteIsInFlight) {
     EXPECT_EQ(r.samples, endFor(kChunk));
 }
 
+// A `stream` with cloud fields of a later version, sent on a connection
+// of `version`: welcomed in that version, then refused naming the version
+// the fields need.
+void expectRefusedBelowItsVersion(uint16_t port, const Stream& st, int version,
+                                  const std::string& needs) {
+    RawStream s(port, "blob");
+    s.hello(version);
+    const ServerMessage w = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<Welcome>(w)) << messageType(w);
+    EXPECT_EQ(std::get<Welcome>(w).protocol, version);
+    s.sendText(serialize(ClientMessage{st}));
+    const ServerMessage m = s.readMessage();
+    ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
+    EXPECT_NE(std::get<ErrorMessage>(m).message.find(needs), std::string::npos)
+        << std::get<ErrorMessage>(m).message;
+}
+
 TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     startServer();
     Stream st;
@@ -367,17 +384,7 @@ TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     st.cloud.params->normals = true;
     st.cloud.params->image = ImageTarget{256, 256, 1.0};
     st.stop = SampleCountStop{1};
-    {
-        RawStream s(port, "blob");
-        s.hello(1);
-        const ServerMessage w = s.readMessage();
-        ASSERT_TRUE(std::holds_alternative<Welcome>(w)) << messageType(w);
-        EXPECT_EQ(std::get<Welcome>(w).protocol, 1);
-        s.sendText(serialize(ClientMessage{st}));
-        const ServerMessage m = s.readMessage();
-        ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
-        EXPECT_NE(std::get<ErrorMessage>(m).message.find("protocol version 2"), std::string::npos);
-    }
+    expectRefusedBelowItsVersion(port, st, 1, "protocol version 2");
     RawStream s(port, "blob");
     s.greet();
     s.sendText(serialize(ClientMessage{st}));
@@ -400,17 +407,7 @@ TEST_F(StreamTest, ADensityMappingNeedsAVersionThreeConnection) {
     st.cloud.params = CloudParams{"blob", kCloudSamples};
     st.cloud.params->density = parseWindow("5,40", "window");
     st.stop = SampleCountStop{1};
-    {
-        RawStream s(port, "blob");
-        s.hello(2);
-        const ServerMessage w = s.readMessage();
-        ASSERT_TRUE(std::holds_alternative<Welcome>(w)) << messageType(w);
-        s.sendText(serialize(ClientMessage{st}));
-        const ServerMessage m = s.readMessage();
-        ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
-        EXPECT_NE(std::get<ErrorMessage>(m).message.find("protocol version 3"), std::string::npos)
-            << std::get<ErrorMessage>(m).message;
-    }
+    expectRefusedBelowItsVersion(port, st, 2, "protocol version 3");
     RawStream s(port, "blob");
     s.greet();
     s.sendText(serialize(ClientMessage{st}));
