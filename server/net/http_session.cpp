@@ -350,14 +350,14 @@ void HttpSession::finishResponse() {
 void HttpSession::close(const std::string& reason, const std::string& detail) {
     if (closed_) return;
     closed_ = true;
-    // Counted before the client can see the connection end.
+    // Counted and logged before the client can see the connection end.
     context_.metrics.connectionClosed(reason);
-    beast::error_code ec;
-    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
-    stream_.close();
     if (!detail.empty())
         context_.log.event("connection",
                            {{"remote", remote_}, {"closed", reason}, {"why", detail}});
+    beast::error_code ec;
+    stream_.socket().shutdown(tcp::socket::shutdown_send, ec);
+    stream_.close();
 }
 
 }  // namespace mcvr::server

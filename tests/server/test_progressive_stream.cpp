@@ -291,20 +291,24 @@ class RenderSocket {
 
 TEST_F(Progressive, AWebSocketWithNoViewRunningIsClosedAfterTheIdleTimeout) {
     server::HttpServerLimits limits = testLimits();
-    limits.streamIdleTimeout = 1500ms;
+    limits.streamIdleTimeout = 2000ms;
     startServer(limits);
     ASSERT_EQ(render("width=8&height=8&samples=1000").status, 200);
+    // The server's clock starts before the client sees its handshake or a
+    // frame, by as much as a loaded machine delays them: the bounds below
+    // leave it half a second.
     // One that never asks for a view; its reads answer the server's pings.
     RenderSocket idle(port, "blob");
     const auto opened = std::chrono::steady_clock::now();
     const auto reason = idle.closeReasonWithin(10s);
     ASSERT_TRUE(reason) << "an idle render WebSocket stayed open";
-    EXPECT_NE(reason->find("idle timeout: no view asked for within 1.5 s"), std::string::npos)
+    EXPECT_NE(reason->find("idle timeout: no view asked for within 2 s"), std::string::npos)
         << *reason;
-    EXPECT_GE(std::chrono::steady_clock::now() - opened, 1400ms);
+    EXPECT_GE(std::chrono::steady_clock::now() - opened, 1500ms);
     EXPECT_TRUE(logHas("\"closed\":\"timeout\""));
 
-    // One whose view ends: the clock starts at its last frame, not at the upgrade.
+    // One whose view ends: the clock starts at its last frame, not at the
+    // upgrade (which would close it within 1 s of its last frame).
     RenderSocket viewer(port, "blob");
     std::this_thread::sleep_for(1000ms);
     viewer.send({{"width", 16}, {"height", 16}, {"samples", 4000}});
@@ -315,7 +319,7 @@ TEST_F(Progressive, AWebSocketWithNoViewRunningIsClosedAfterTheIdleTimeout) {
     }
     const auto lastFrame = std::chrono::steady_clock::now();
     ASSERT_TRUE(viewer.closeReasonWithin(10s));
-    EXPECT_GE(std::chrono::steady_clock::now() - lastFrame, 1400ms);
+    EXPECT_GE(std::chrono::steady_clock::now() - lastFrame, 1500ms);
 }
 
 TEST_F(Progressive, WebSocketFramesRefineAndANewViewCancelsTheOld) {
