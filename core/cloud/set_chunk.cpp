@@ -4,6 +4,7 @@
 #include <array>
 #include <bit>
 #include <cassert>
+#include <cmath>
 #include <cstring>
 #include <string>
 #include <type_traits>
@@ -470,6 +471,15 @@ size_t maxSetPayloadBytes(const CloudHeader& header, uint32_t count) {
     constexpr size_t kWorstGapBits = kRiceEscape + 6 + 63;
     const size_t blocks = (size_t(count) + kGapBlock - 1) / kGapBlock;
     return minSetPayloadBytes(header, count) + (kWorstGapBits * count + 7 * blocks + 7) / 8;
+}
+
+double uniformSetBytesPerSample(const CloudHeader& header) {
+    const uint32_t n = header.chunkSamples;
+    double cells = 1.0;
+    for (int a = 0; a < 3; ++a)
+        cells *= double(header.volume.dims[size_t(a)] + 2) / header.precision;
+    const double gapBits = std::log2(std::max(cells / double(n), 1.0)) + 2.0;
+    return (double(minSetPayloadBytes(header, n)) + gapBits * n / 8.0) / double(n);
 }
 
 void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const PointCloud& cloud,

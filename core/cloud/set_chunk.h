@@ -50,6 +50,14 @@ class CellJitter {
 size_t minSetPayloadBytes(const CloudHeader& header, uint32_t count);
 size_t maxSetPayloadBytes(const CloudHeader& header, uint32_t count);
 
+/// The bytes a sample of `header`'s full chunks would take were its density
+/// uniform over the volume's support: gaps all equal to the cells of the
+/// support over the chunk's samples, Rice-coded in at most two bits more
+/// than their logarithm. A denser density takes fewer (the engine's 16M
+/// cloud: 1.64 against 1.88), so this serves to compare the bytes of two
+/// densities of one volume, never as a file's size.
+double uniformSetBytesPerSample(const CloudHeader& header);
+
 /// Appends the payload of samples [first, first + count) of `cloud`.
 void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const PointCloud& cloud,
                       uint64_t first, uint32_t count, std::vector<uint8_t>& out);

@@ -10,8 +10,10 @@
 #include "cli/command_options.h"
 #include "cli/shading_options.h"
 #include "core/cloud/cloud_writer.h"
+#include "core/cloud/set_chunk.h"
+#include "core/render/image_quantization.h"
 #include "core/render/view_budget.h"
-#include "core/sampling/residual_preprocess.h"
+#include "core/sampling/residual_choice.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
@@ -46,7 +48,8 @@ SampleChoice chooseSamples(const ArgParser& args) {
                        "; pass --samples " + formatCount(needed) + " for one gray level"};
 }
 
-// --residual K: a residual cloud (X-ray only, so none of the shading extras).
+// --residual K|auto: a residual cloud (X-ray only, so none of the shading
+// extras); 0 for auto.
 std::optional<int> residualFactor(const ArgParser& args) {
     const auto text = args.find("residual");
     if (!text) return std::nullopt;
@@ -55,21 +58,58 @@ std::optional<int> residualFactor(const ArgParser& args) {
         throw ArgumentError(
             "--residual makes an X-ray cloud: it takes neither --normals nor "
             "--surface-enhance; drop them, or drop --residual for a shaded cloud");
+    if (*text == "auto") return 0;
     return int(parseInteger(*text, "--residual", 2, 8));
 }
 
-// The cloud and, for --residual, its coarse grid.
+// The cloud, for a residual one its coarse grid, and for --residual auto
+// what each candidate would cost.
 struct Drawn {
     PointCloud cloud;
     std::optional<CoarseGrid> coarse;
+    std::vector<ResidualCandidate> candidates;
 };
 
+// What --residual auto compares: one gray level at --for-size (at its
+// deepest zoom), else at 512^2, at the bytes a sample of this layout.
+ResidualChoice chooseFor(const ArgParser& args, SlabSource& volume,
+                         const PreprocessOptions& options) {
+    const auto target = imageTargetOption(args);
+    const uint64_t plain =
+        target ? samplesForZoomedImage({target->width, target->height}, target->maxZoom)
+               : samplesForOneGrayLevel({512, 512});
+    const CloudHeader header = cloudHeaderFor(volume.info(), options);
+    const double bytes = header.chunkCoding == ChunkCoding::Set
+                             ? uniformSetBytesPerSample(header)
+                             : double(positionBytes(header.positions));
+    return chooseResidual(volume, options, plain, bytes);
+}
+
 Drawn draw(const ArgParser& args, SlabSource& volume, const PreprocessOptions& options) {
-    if (const auto factor = residualFactor(args)) {
+    const auto factor = residualFactor(args);
+    if (factor && *factor > 0) {
         ResidualCloud rc = preprocessResidual(volume, options, *factor);
-        return {std::move(rc.cloud), std::move(rc.coarse)};
+        return {std::move(rc.cloud), std::move(rc.coarse), {}};
     }
-    return {preprocessForShading(volume, options, shadedSamplingOptions(args)), std::nullopt};
+    std::vector<ResidualCandidate> candidates;
+    if (factor) {
+        ResidualChoice choice = chooseFor(args, volume, options);
+        candidates = choice.candidates;
+        if (choice.plan) {
+            ResidualCloud rc = drawResidual(volume, options, std::move(*choice.plan));
+            return {std::move(rc.cloud), std::move(rc.coarse), std::move(candidates)};
+        }
+    }
+    return {preprocessForShading(volume, options, shadedSamplingOptions(args)), std::nullopt,
+            std::move(candidates)};
+}
+
+// The table --residual auto chose from.
+void printCandidates(const Drawn& drawn) {
+    const int chosen = drawn.cloud.header().residual ? drawn.cloud.header().residual->factor : 0;
+    for (const ResidualCandidate& c : drawn.candidates)
+        std::printf("%s %s%s\n", &c == &drawn.candidates.front() ? "auto        " : "            ",
+                    describeCandidate(c).c_str(), c.factor == chosen ? "  <- chosen" : "");
 }
 
 }  // namespace
@@ -79,23 +119,24 @@ int runPreprocess(int argc, char** argv) {
                    "Draws samples with density proportional to the volume's reconstructed density\n"
                    "and stores them in generation order: every prefix of the file is itself an\n"
                    "unbiased cloud. The volume is read slab by slab, never whole.");
-    args.positional(
-        "VOLUME",
-        "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha), NIfTI (.nii, .nii.gz),\n"
-        "a DICOM series (the folder of its slice files) or raw (.raw[.gz]\n"
-        "with --dims, --type). Where the file gives an orientation (DICOM\n"
-        "Image Orientation/Position, NIfTI sform or qform, NRRD space\n"
-        "directions in a patient space), azimuth and elevation turn the\n"
-        "view in the patient's LPS axes ('info' prints them)");
+    args.positional("VOLUME",
+                    "NRRD (.nrrd, .nhdr), MetaImage (.mhd, .mha), NIfTI (.nii, .nii.gz),\n"
+                    "a DICOM series (the folder of its slice files) or raw (.raw[.gz]\n"
+                    "with --dims, --type). Where the file gives an orientation (DICOM\n"
+                    "Image Orientation/Position, NIfTI sform or qform, NRRD space\n"
+                    "directions in a patient space), azimuth and elevation turn the\n"
+                    "view in the patient's LPS axes ('info' prints them)");
     args.option("output", "CLOUD.mcpc", "the point-cloud file to write");
     args.alias('o', "output");
     args.options({
         {"samples", "N", "samples to draw (K, M, G are powers of two)", "16M"},
         {"slab-mb", "MB", "memory for volume data held at once", "160"},
-        {"residual", "K",
+        {"residual", "K|auto",
          "draw a residual cloud (format version 3, X-ray, tent kernel): a coarse grid of every\n"
          "K-th voxel (K = 2, 4 or 8) stored with the cloud, and samples of the signed\n"
-         "residual density - g, which need (D/F)^2 of the samples for the same error"},
+         "residual density - g, which need (D/F)^2 of the samples for the same error;\n"
+         "auto measures D for each K and draws whichever of them or the plain cloud needs\n"
+         "the fewest bytes for one gray level at --for-size (else 512x512)"},
     });
     addSamplingOptions(args);
     addVolumeOptions(args);
@@ -111,8 +152,12 @@ int runPreprocess(int argc, char** argv) {
     applyCloudLayoutOptions(args, volume->info(), options);
 
     ProgressBar bar("preprocess");
+    // --residual auto's passes take the first third.
+    const double choosing = args.find("residual") == std::optional<std::string>("auto") ? 0.3 : 0.0;
     options.progress = [&](const std::string& phase, double f) {
-        bar.update(phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f, phase);
+        if (phase == "choose") return bar.update(choosing * f, phase);
+        const double rest = 1.0 - choosing;
+        bar.update(choosing + rest * (phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f), phase);
     };
     const auto start = std::chrono::steady_clock::now();
     Drawn drawn = draw(args, *volume, options);
@@ -142,6 +187,7 @@ int runPreprocess(int argc, char** argv) {
                 (h.residual ? layout + ", after a coarse grid section" : layout).c_str());
     std::printf("file         %.1f MB, %.2f bytes per sample\n", double(bytes) / 1e6,
                 double(bytes) / double(h.sampleCount));
+    printCandidates(drawn);
     if (h.residual)
         std::printf("residual     K = %d (%s means), D/F = %.3f\n", h.residual->factor,
                     h.residual->fit.c_str(), h.residual->residualMass() / h.residual->densityMass);

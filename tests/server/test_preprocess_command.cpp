@@ -3,6 +3,7 @@
 // --chunk size, byte for byte what `--format v2` writes; v2's own options are
 // refused beside --format v1. A density mapping gives a v3 cloud that names
 // it, which `info` prints; so does a DICOM series' folder with its axes.
+// --residual auto draws the cloud of the candidate it prints as cheapest.
 
 #include <signal.h>
 
@@ -17,6 +18,7 @@
 #include <gtest/gtest.h>
 
 #include "core/cloud/cloud_reader.h"
+#include "core/cloud/set_chunk.h"
 #include "tests/core/volume/dicom_test_slice.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/child_process.h"
@@ -176,6 +178,63 @@ TEST_F(PreprocessCommand, WritesAResidualCloudThatInfoAndRenderRead) {
                                               (dir_ / "s.png").string() + "'");
     EXPECT_NE(shaded.exitCode, 0);
     EXPECT_NE(shaded.output.find("X-ray images only"), std::string::npos) << shaded.output;
+}
+
+TEST_F(PreprocessCommand, ResidualAutoDrawsTheCandidateOfFewestBytes) {
+    const fs::path cloud = preprocess("auto.mcpc", "--residual auto");
+    EXPECT_NE(output_.find("auto         plain  D/F 1.000, 67108608 samples"), std::string::npos)
+        << output_;
+    EXPECT_NE(output_.find("K = 2  D/F 0.09"), std::string::npos) << output_;
+    EXPECT_NE(output_.find("  <- chosen\n             K = 4"), std::string::npos) << output_;
+    EXPECT_EQ(CloudReader(cloud).header().residual->factor, 2);
+    // The plan it chose draws the cloud --residual 2 draws, byte for byte.
+    EXPECT_EQ(test::fileContents(cloud),
+              test::fileContents(preprocess("two.mcpc", "--residual 2")));
+}
+
+TEST_F(PreprocessCommand, ResidualAutoKeepsThePlainCloudOfIsolatedSpikes) {
+    // A coarse fit only smears a spike: D > F for every K.
+    std::string voxels(32 * 32 * 32, '\0');
+    for (size_t k = 3; k < 32; k += 7)
+        for (size_t j = 5; j < 32; j += 11)
+            for (size_t i = 4; i < 32; i += 9) voxels[(k * 32 + j) * 32 + i] = char(200);
+    const fs::path raw = dir_ / "spikes.raw";
+    test::writeFile(raw, voxels);
+    const std::string volume =
+        "preprocess '" + raw.string() + "' --dims 32x32x32 --type uint8 --samples 64K ";
+    const test::ProgramRun run = test::runProgram(
+        MCVR_SERVER_EXE, volume + "--residual auto -o '" + (dir_ / "a.mcpc").string() + "'");
+    ASSERT_EQ(run.exitCode, 0) << run.output;
+    EXPECT_NE(run.output.find("auto         plain  D/F 1.000, 67108608 samples, "),
+              std::string::npos)
+        << run.output;
+    EXPECT_NE(run.output.find("<- chosen\n             K = 2  D/F 1."), std::string::npos)
+        << run.output;
+    EXPECT_FALSE(CloudReader(dir_ / "a.mcpc").header().residual.has_value());
+    const test::ProgramRun plain =
+        test::runProgram(MCVR_SERVER_EXE, volume + "-o '" + (dir_ / "p.mcpc").string() + "'");
+    ASSERT_EQ(plain.exitCode, 0) << plain.output;
+    EXPECT_EQ(test::fileContents(dir_ / "a.mcpc"), test::fileContents(dir_ / "p.mcpc"));
+}
+
+// The bytes a sample auto compares with are those of a uniform density: the
+// engine's denser ones, plain and residual, take less, and not much less.
+TEST_F(PreprocessCommand, TheUniformBytesASampleBoundTheEnginesChunks) {
+    for (const std::string option : {"", "--residual 2"}) {
+        CloudReader reader(preprocess("b.mcpc", "--samples 1M " + option));
+        const double bound = uniformSetBytesPerSample(reader.header());
+        DecodedChunk chunk;
+        uint64_t samples = 0, bytes = 0;
+        while (reader.next(chunk))
+            if (chunk.count == reader.header().chunkSamples) {
+                samples += chunk.count;
+                bytes += reader.lastChunkBytes();
+            }
+        ASSERT_GT(samples, 0u) << option;
+        const double perSample = double(bytes) / double(samples);
+        EXPECT_LT(perSample, bound) << option;
+        EXPECT_GT(perSample, 0.75 * bound) << option;
+    }
 }
 
 TEST_F(PreprocessCommand, ReadsADicomFolderWhoseAxesInfoPrints) {
