@@ -64,4 +64,9 @@ std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
                                           options.density, options.clampNegative);
 }
 
+std::unique_ptr<SlabSource> openVolumeValues(const std::filesystem::path& path,
+                                             const VolumeOpenOptions& options) {
+    return openFile(path, options, NegativeSamples::Keep);
+}
+
 }  // namespace mcvr

@@ -33,4 +33,9 @@ struct VolumeOpenOptions {
 std::unique_ptr<SlabSource> openVolume(const std::filesystem::path& path,
                                        const VolumeOpenOptions& options = {});
 
+/// The file's values as openVolume reads them before a density mapping,
+/// negative ones kept: what a server holds in memory to map again and again.
+std::unique_ptr<SlabSource> openVolumeValues(const std::filesystem::path& path,
+                                             const VolumeOpenOptions& options = {});
+
 }  // namespace mcvr

@@ -12,10 +12,14 @@
 namespace mcvr {
 
 InMemoryVolume::InMemoryVolume(VolumeInfo info, std::vector<float> samples)
+    : InMemoryVolume(std::move(info),
+                     std::make_shared<const std::vector<float>>(std::move(samples))) {}
+
+InMemoryVolume::InMemoryVolume(VolumeInfo info, std::shared_ptr<const std::vector<float>> samples)
     : info_(std::move(info)), samples_(std::move(samples)) {
-    if (static_cast<int64_t>(samples_.size()) != info_.voxelCount())
+    if (static_cast<int64_t>(samples_->size()) != info_.voxelCount())
         throw ArgumentError("in-memory volume '" + info_.name + "' has " +
-                            std::to_string(samples_.size()) + " samples but its dimensions need " +
+                            std::to_string(samples_->size()) + " samples but its dimensions need " +
                             std::to_string(info_.voxelCount()));
 }
 
@@ -24,7 +28,7 @@ int64_t InMemoryVolume::read(int64_t slices, std::span<float> out) {
     if (n <= 0) return 0;
     const size_t count = static_cast<size_t>(n * info_.sliceVoxels());
     assert(out.size() >= count);
-    const float* first = samples_.data() + nextSlice_ * info_.sliceVoxels();
+    const float* first = samples_->data() + nextSlice_ * info_.sliceVoxels();
     // A large read is split over the cores: one core copies at well under
     // the memory's rate, and preprocessing waits for the copy.
     constexpr int64_t kSplitCopy = int64_t(1) << 20;  // floats
@@ -37,7 +41,7 @@ int64_t InMemoryVolume::read(int64_t slices, std::span<float> out) {
 
 std::span<const float> InMemoryVolume::readInPlace(int64_t slices) {
     const int64_t n = std::clamp<int64_t>(slices, 0, info_.dims[2] - nextSlice_);
-    const std::span<const float> out = std::span<const float>(samples_).subspan(
+    const std::span<const float> out = std::span<const float>(*samples_).subspan(
         size_t(nextSlice_ * info_.sliceVoxels()), size_t(n * info_.sliceVoxels()));
     nextSlice_ += n;
     return out;

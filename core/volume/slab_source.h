@@ -54,25 +54,29 @@ class SlabSource {
     }
 };
 
-/// A volume held in memory: phantoms, tests, and the bench command, which
-/// reads a file once and preprocesses it many times.
+/// A volume held in memory: phantoms, tests, the bench command, which
+/// reads a file once and preprocesses it many times, and the server's held
+/// volumes, whose samples every build reading them shares.
 class InMemoryVolume final : public SlabSource {
   public:
     InMemoryVolume(VolumeInfo info, std::vector<float> samples);
+    InMemoryVolume(VolumeInfo info, std::shared_ptr<const std::vector<float>> samples);
 
     const VolumeInfo& info() const override { return info_; }
     int64_t read(int64_t slices, std::span<float> out) override;
     std::span<const float> readInPlace(int64_t slices) override;
     void rewind() override { nextSlice_ = 0; }
 
-    std::span<const float> samples() const { return samples_; }
+    std::span<const float> samples() const { return *samples_; }
+    /// The samples, for another InMemoryVolume to share.
+    const std::shared_ptr<const std::vector<float>>& shared() const { return samples_; }
     float at(int64_t i, int64_t j, int64_t k) const {
-        return samples_[static_cast<size_t>((k * info_.dims[1] + j) * info_.dims[0] + i)];
+        return (*samples_)[static_cast<size_t>((k * info_.dims[1] + j) * info_.dims[0] + i)];
     }
 
   private:
     VolumeInfo info_;
-    std::vector<float> samples_;
+    std::shared_ptr<const std::vector<float>> samples_;
     int64_t nextSlice_ = 0;
 };
 

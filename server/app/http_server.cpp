@@ -40,6 +40,7 @@ CloudCache::Options cacheOptions(const ServerConfig& config, const VolumeCatalog
             config.limits.jobQueueLimit,
             config.limits.cacheMaxBytes,
             config.limits.maxCloudsPerVolume,
+            config.limits.volumeMemoryBytes,
             imageClouds(config.render)};
 }
 

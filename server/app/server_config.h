@@ -21,6 +21,7 @@ struct HttpServerLimits : HttpLimits, StreamLimits {
     size_t jobQueueLimit = 16;                    ///< cloud jobs waiting for a worker; more get 503
     uint64_t maxSamples = uint64_t(64) << 20;     ///< largest cloud a request may ask for
     uint64_t cacheMaxBytes = uint64_t(20) << 30;  ///< disk budget of built clouds; 0 for none
+    uint64_t volumeMemoryBytes = uint64_t(1) << 30;  ///< volumes held for builds; 0 for none
     size_t maxCloudsPerVolume = 8;  ///< clouds clients may have built per volume; 0 for no limit
 };
 

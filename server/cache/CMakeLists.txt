@@ -8,6 +8,7 @@ add_library(mcvr_cache STATIC
   cloud_identity.cpp
   cloud_routes.cpp
   file_lock.cpp
-  job_queue.cpp)
+  job_queue.cpp
+  volume_memory.cpp)
 target_link_libraries(mcvr_cache PUBLIC mcvr_catalogue mcvr_net mcvr_protocol mcvr_core
   PRIVATE mcvr_warnings)

@@ -35,6 +35,17 @@ void CacheMetrics::text(std::string& out) const {
     metricSample(out, "mcvr_cloud_builds_refused_total{limit=\"budget\"}", refusedBudget.load());
     metricSample(out, "mcvr_cloud_builds_refused_total{limit=\"clouds_per_volume\"}",
                  refusedCloudLimit.load());
+    metricHeader(out, "mcvr_volume_memory_bytes", "gauge",
+                 "Bytes of volume values held in memory for builds, and their budget "
+                 "(--volume-memory-mb).");
+    metricSample(out, "mcvr_volume_memory_bytes{kind=\"held\"}", volumeMemoryBytes.load());
+    metricSample(out, "mcvr_volume_memory_bytes{kind=\"budget\"}", volumeMemoryBudget.load());
+    metricHeader(out, "mcvr_volume_memory_volumes", "gauge", "Volumes held in memory.");
+    metricSample(out, "mcvr_volume_memory_volumes", volumeMemoryVolumes.load());
+    metricHeader(out, "mcvr_volume_memory_total", "counter",
+                 "Volumes read into memory (read), and build passes that read a held one (hit).");
+    metricSample(out, "mcvr_volume_memory_total{event=\"read\"}", volumeMemoryReads.load());
+    metricSample(out, "mcvr_volume_memory_total{event=\"hit\"}", volumeMemoryHits.load());
 }
 
 }  // namespace mcvr::server

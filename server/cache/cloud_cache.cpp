@@ -77,6 +77,7 @@ CloudCache::CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& m
       metrics_(metrics),
       log_(log),
       budget_(options_.cacheDir, options_.maxBytes, metrics, log),
+      volumes_(options_.volumeMemoryBytes, metrics),
       queue_(options_.workers, options_.queueLimit) {
     std::error_code ec;
     for (const char* sub : {"clouds", "locks"}) {
@@ -382,7 +383,7 @@ void CloudCache::finish(Job& job, bool ok, const std::string& error) {
 std::string CloudCache::hashVolume(Job& job) {
     setPhase(job, "hash", 0.0);
     const CatalogueVolume& v = *job.volume;
-    auto source = openVolume(v.header, openOptions(job.params));
+    auto source = volumes_.open(v, openOptions(job.params));
     PreprocessOptions options;
     options.progress = [&](const std::string&, double f) {
         if (stopping_) throw Stopped{};
@@ -410,7 +411,7 @@ std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
             .contentHash();
     }
     setPhase(job, "fit", 0.0);
-    auto source = openVolume(v.header, openOptions(job.params));
+    auto source = volumes_.open(v, openOptions(job.params));
     plan = planResidual(*source, options, job.params.residual);
     if (stampsOf(v.files) != v.stamp)
         throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
@@ -442,7 +443,7 @@ void CloudCache::build(Job& job) {
         const bool scan = phase == "scan";
         setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
     };
-    auto source = openVolume(v.header, openOptions(job.params));
+    auto source = volumes_.open(v, openOptions(job.params));
     if (plan) return saveBuilt(job, drawResidual(*source, options, std::move(*plan)));
     PointCloud cloud =
         job.scan ? preprocess(*source, options, *job.scan) : preprocess(*source, options);

@@ -35,6 +35,7 @@
 #include "server/cache/cloud_identity.h"
 #include "server/cache/file_lock.h"
 #include "server/cache/job_queue.h"
+#include "server/cache/volume_memory.h"
 #include "server/catalogue/file_stamp.h"
 #include "server/catalogue/volume_catalogue.h"
 #include "server/catalogue/volume_hash_cache.h"
@@ -76,8 +77,9 @@ class CloudCache {
         std::filesystem::path dataDir;   ///< canonical; searched for clouds made ahead
         int workers = 1;
         size_t queueLimit = 16;
-        uint64_t maxBytes = 0;          ///< disk budget of CACHE/clouds; 0 for none
-        size_t maxCloudsPerVolume = 0;  ///< counted clouds of one volume; 0 for no limit
+        uint64_t maxBytes = 0;           ///< disk budget of CACHE/clouds; 0 for none
+        size_t maxCloudsPerVolume = 0;   ///< counted clouds of one volume; 0 for no limit
+        uint64_t volumeMemoryBytes = 0;  ///< volumes held in memory for builds; 0 for none
         /// Parameters the server itself builds (the routes' default, the
         /// images'): never counted, and always allowed.
         std::vector<protocol::CloudParams> serverClouds;
@@ -171,6 +173,7 @@ class CloudCache {
     std::chrono::steady_clock::time_point lastIndex_{};
     CacheBudget budget_;
     uint64_t reservedBytes_ = 0;  ///< estimated bytes of the builds under way
+    VolumeMemory volumes_;        ///< what builds read the volumes through
 
     JobQueue queue_;  ///< last: its workers stop before the members above go
 };

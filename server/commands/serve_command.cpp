@@ -69,6 +69,10 @@ void addServeOptions(ArgParser& args) {
          "20"},
         {"max-clouds-per-volume", "N",
          "clouds clients may have built of one volume besides the server's own (0: no limit)", "8"},
+        {"volume-memory-mb", "MB",
+         "memory for volumes held for builds, so that a new density mapping of one is\n"
+         "sampled without reading its files (0: none)",
+         "1024"},
         {"shutdown-timeout", "SEC", "wait for in-flight responses on shutdown", "10"},
         {"web", "DIR",
          "the web viewer's files (default: web/ next to the executable, else "
@@ -89,6 +93,9 @@ void cacheLimits(const ArgParser& args, server::HttpServerLimits& l) {
     l.cacheMaxBytes = uint64_t(gib * double(uint64_t(1) << 30));
     l.maxCloudsPerVolume = size_t(
         parseInteger(args.get("max-clouds-per-volume"), "--max-clouds-per-volume", 0, 1 << 20));
+    l.volumeMemoryBytes =
+        uint64_t(parseInteger(args.get("volume-memory-mb"), "--volume-memory-mb", 0, 1 << 30))
+        << 20;
 }
 
 void tlsOptions(const ArgParser& args, server::ServerConfig& c) {

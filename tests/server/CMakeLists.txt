@@ -6,6 +6,7 @@ mcvr_add_test(test_server
     test_http_routes.cpp
     test_cloud_cache.cpp
     test_cache_budget.cpp
+    test_volume_memory.cpp
     test_catalogue_listing.cpp
     test_http_robustness.cpp
     test_client_shares.cpp
