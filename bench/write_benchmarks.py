@@ -20,6 +20,9 @@ session so that every ratio compares figures measured side by side:
   stream    bench/stream_bench.py: the stream through a throttled link
   http      the image endpoint under wrk (bench/http/*.lua), with /healthz
             asked beside the renders
+  remap     a new window of the engine, one after another: the cloud's build
+            and the 256x256 image's arrival, with the volume held in memory
+            (--volume-memory-mb) and without
   large     bench/large_volume.py: a 2048^3 uint16 phantom (16 GiB; 512^3 with
             --quick) from a cold page cache through serve, stream and client
   tests     the figures the accuracy and stability tests print (ctest -V)
@@ -54,8 +57,8 @@ import urllib.request
 from datetime import datetime, timezone
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "stream", "http", "large",
-            "tests")
+SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "stream", "http", "remap",
+            "large", "tests")
 BEGIN = "<!-- headline-figures:begin -->"
 END = "<!-- headline-figures:end -->"
 SHARED = os.path.join(ROOT, "..", "shared")
@@ -280,11 +283,11 @@ def run_stream(cfg):
 class Server:
     """mcvr-server serve on a free loopback port, for the HTTP figures."""
 
-    def __init__(self, cfg, cache, name):
+    def __init__(self, cfg, cache, name, extra=()):
         self.log = open(os.path.join(cache, name + ".log"), "w+")
         self.proc = subprocess.Popen(
             [cfg.server, "serve", "--data", os.path.join(ROOT, "data"), "--cache", cache,
-             "--port", "0", "--threads", "2", "--render-queue", "32"], stderr=self.log)
+             "--port", "0", "--threads", "2", "--render-queue", "32", *extra], stderr=self.log)
         self.port = None
         for _ in range(400):
             self.log.seek(0)
@@ -372,6 +375,41 @@ def run_http(cfg, work):
     spent = float(after["mcvr_render_seconds_sum"]) - float(before["mcvr_render_seconds_sum"])
     return {"cached": cached, "distinct": distinct, "healthz": healthz,
             "render_mean_ms": 1000 * spent / renders if renders else None}
+
+
+WINDOWS = ("40,200", "60,220", "30,150", "80,250", "50,180", "20,120", "70,240")
+
+
+def job_seconds(log, window):
+    """The build time the server logged for the cloud of `window`."""
+    log.seek(0)
+    for line in log:
+        if '"job_done"' in line and '{\\"window\\":[%s.0,%s.0]}' % tuple(window.split(",")) in line:
+            return json.loads(line)["seconds"]
+    return None
+
+
+def run_remap(cfg, work):
+    rows = []
+    for memory in ("1024", "0"):
+        cache = os.path.join(work, "remap-cache-" + memory)
+        os.makedirs(cache, exist_ok=True)
+        server = Server(cfg, cache, "remap", ["--volume-memory-mb", memory])
+        try:
+            note("new windows, --volume-memory-mb %s" % memory)
+            server.wait_for(RENDER)  # the default cloud: the volume is read once
+            builds, images = [], []
+            for window in WINDOWS[:4 if cfg.quick else len(WINDOWS)]:
+                start = time.time()
+                server.wait_for(RENDER + "&window=" + window)
+                images.append(time.time() - start)
+                builds.append(job_seconds(server.log, window))
+        finally:
+            server.stop()
+        rows.append({"memory_mb": int(memory), "windows": len(images),
+                     "build_s": median([b for b in builds if b is not None]),
+                     "image_s": median(images)})
+    return {"rows": rows}
 
 
 # ---- Figures the tests print ----------------------------------------------------------------
@@ -713,6 +751,22 @@ def http_section(h):
             table(("requests", "requests/s", "p50 ms", "p99 ms"), body))
 
 
+def remap_section(m):
+    if m is None:
+        return None
+    body = [("%d MB" % x["memory_mb"] if x["memory_mb"] else "0 (read from the files)",
+             x["windows"], fmt(x["build_s"], "%.2f"), fmt(x["image_s"], "%.2f"))
+            for x in m["rows"]]
+    return ("## A new window\n\nThe engine through windows it was not seen through before, "
+            "one after another, each a new 16M-sample cloud (`window=LOW,HIGH`), from "
+            "`mcvr-server serve --threads 2` with the volume's values held in memory "
+            "(`--volume-memory-mb`) and without. The build is the server's `job_done` time; "
+            "the image is a 256² `samples=auto` render's arrival from the request, which "
+            "waits for the build. Targets: the cloud within 0.5 s, the image within 1 s.\n\n"
+            + table(("--volume-memory-mb", "windows", "build s, median",
+                     "first image s, median"), body))
+
+
 def tests_section(t):
     if t is None:
         return None
@@ -742,6 +796,7 @@ def document(r, cfg):
              chunks_section(r.get("chunks")),
              stream_section(r.get("stream")),
              http_section(r.get("http")),
+             remap_section(r.get("remap")),
              large_section(r.get("large")),
              tests_section(r.get("tests"))]
     failed = r.get("failed", {})
@@ -772,7 +827,8 @@ def measure(cfg):
     steps = {"anchors": lambda w: run_anchors(cfg), "bench": lambda w: run_bench(cfg),
              "gbench": lambda w: run_gbench(cfg), "shaded": lambda w: run_shaded(cfg, w),
              "chunks": lambda w: run_chunks_table(cfg), "stream": lambda w: run_stream(cfg),
-             "http": lambda w: run_http(cfg, w), "large": lambda w: run_large(cfg, w),
+             "http": lambda w: run_http(cfg, w), "remap": lambda w: run_remap(cfg, w),
+             "large": lambda w: run_large(cfg, w),
              "tests": lambda w: run_tests(cfg)}
     r = {"failed": {}}
     with tempfile.TemporaryDirectory(prefix="mcvr_benchmarks_") as work:
