@@ -79,8 +79,17 @@ CloudParams readCloudParams(ObjectReader& r) {
             r.fail(e.what());
         }
     }
-    if (r.optional("residual")) {
-        p.residual = int(r.count("residual", 2, 8));
+    if (const json* residual = r.optional("residual")) {
+        if (residual->is_string())
+            p.residual = r.name(
+                "residual",
+                [](const std::string& s) {
+                    if (s != "auto") throw ArgumentError(s);
+                    return CloudParams::kAutoResidual;
+                },
+                "2, 4, 8 or \"auto\"");
+        else
+            p.residual = int(r.count("residual", 2, 8));
         if (const std::string problem = residualParamsProblem(p); !problem.empty())
             r.fail("\"residual\": " + problem);
     }
@@ -168,7 +177,10 @@ void to_json(json& j, const CloudRequest& m) {
         if (const auto& t = m.params->image)
             j["image"] = {{"width", t->width}, {"height", t->height}, {"max_zoom", t->maxZoom}};
         if (!m.params->density.isIdentity()) toJson(j["density"], m.params->density, true);
-        if (m.params->residual) j["residual"] = m.params->residual;
+        if (m.params->residual == CloudParams::kAutoResidual)
+            j["residual"] = "auto";
+        else if (m.params->residual)
+            j["residual"] = m.params->residual;
     }
 }
 

@@ -5,6 +5,8 @@
 #include "core/cloud/sample_attribute.h"
 #include "core/cloud/set_chunk.h"
 #include "core/sampling/coarse_grid.h"
+#include "core/util/error.h"
+#include "core/util/parse.h"
 #include "protocol/canonical_text.h"
 
 namespace mcvr::protocol {
@@ -18,7 +20,7 @@ std::string CloudParams::canonical() const {
     std::string text = "method=" + methodName(method) + "&kernel=" + kernelName(kernel) +
                        "&samples=" + std::to_string(samples) + "&seed=" + std::to_string(seed) +
                        (normals ? "&normals=1" : "") +
-                       (residual ? "&residual=" + std::to_string(residual) : "") +
+                       (residual ? "&residual=" + residualText(residual) : "") +
                        "&chunks=" + chunks.toString() + "&coding=" + codingName(coding);
     if (coding == ChunkCoding::Set && image)
         text += "&size=" + std::to_string(image->width) + "x" + std::to_string(image->height) +
@@ -29,9 +31,21 @@ std::string CloudParams::canonical() const {
     return text;
 }
 
+std::string residualText(int residual) {
+    return residual == CloudParams::kAutoResidual ? "auto" : std::to_string(residual);
+}
+
+int parseResidual(const std::string& text, const std::string& what) {
+    if (text == "auto") return CloudParams::kAutoResidual;
+    const int64_t k = parseInteger(text, what, 2, 8);
+    if (!isResidualFactor(int(k)))
+        throw ArgumentError(what + " " + text + ": expected a coarse factor of 2, 4 or 8, or auto");
+    return int(k);
+}
+
 std::string residualParamsProblem(const CloudParams& params) {
     if (params.residual == 0) return "";
-    if (!isResidualFactor(params.residual))
+    if (params.residual != CloudParams::kAutoResidual && !isResidualFactor(params.residual))
         return "a coarse factor of " + std::to_string(params.residual) + "; expected 2, 4 or 8";
     if (params.kernel != KernelType::Tent)
         return "a residual cloud needs the tent kernel, not " + kernelName(params.kernel);

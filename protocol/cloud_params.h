@@ -57,8 +57,11 @@ struct CloudParams {
 
     /// K of a residual cloud (2, 4 or 8: a coarse grid of every K-th voxel
     /// and samples of the signed residuals, core/sampling/residual_preprocess.h),
-    /// 0 for a plain one (stream protocol version 3).
+    /// 0 for a plain one, kAutoResidual for whichever of them the server
+    /// measures to need the fewest bytes (core/sampling/residual_choice.h)
+    /// (stream protocol version 3).
     int residual = 0;
+    static constexpr int kAutoResidual = -1;
 
     /// Whether the parameters use a field stream protocol version 1 lacks.
     bool needsVersion2() const { return normals || image.has_value(); }
@@ -67,8 +70,8 @@ struct CloudParams {
     /// The per-sample attributes the cloud carries ({} or {"normal_oct16"}).
     std::vector<std::string> attributes() const;
     /// "method=mc&kernel=tent&samples=16777216&seed=20030101", then
-    /// "&normals=1" for a cloud with normals, "&residual=K" for a residual
-    /// one, then the chunk layout
+    /// "&normals=1" for a cloud with normals, "&residual=K" (or
+    /// "&residual=auto") for a residual one, then the chunk layout
     /// ("&chunks=4K..16K&coding=set&precision=0.25", or
     /// "&size=512x512&max_zoom=1" in place of the precision), then
     /// "&density=" and the mapping's identity text when it is not the
@@ -78,8 +81,14 @@ struct CloudParams {
 };
 
 /// Why `params` cannot name a residual cloud, or "" when they can (or name
-/// a plain one): K of 2, 4 or 8, the tent kernel, no normals.
+/// a plain one): K of 2, 4 or 8 or auto, the tent kernel, no normals.
 std::string residualParamsProblem(const CloudParams& params);
+
+/// "auto" or the factor, as the query and the stream spell `residual`.
+std::string residualText(int residual);
+/// K from "2", "4", "8", or kAutoResidual from "auto"; throws ArgumentError
+/// naming `what` otherwise.
+int parseResidual(const std::string& text, const std::string& what);
 
 /// The parameters with the sample count rounded for the method
 /// (roundedSampleCount), so that equal clouds have equal parameters.

@@ -30,8 +30,7 @@ CloudParams parseCloudQuery(const Query& query, uint64_t maxSamples, const Trans
             if (value != "0" && value != "1") badParameter(key, "'" + value + "'; expected 0 or 1");
             p.normals = value == "1";
         } else if (key == "residual") {
-            p.residual =
-                int(parsedParameter(key, [&] { return parseInteger(value, "residual", 2, 8); }));
+            p.residual = parsedParameter(key, [&] { return parseResidual(value, "residual"); });
         } else if (key == "chunks") {
             p.chunks = parsedParameter(key, [&] { return ChunkSizes::parse(value, "chunks"); });
         } else if (key == "coding") {

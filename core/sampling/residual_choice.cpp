@@ -4,6 +4,9 @@
 #include <cstdio>
 
 #include "core/cloud/coarse_section.h"
+#include "core/cloud/set_chunk.h"
+#include "core/render/image_quantization.h"
+#include "core/render/view_budget.h"
 #include "core/util/parse.h"
 
 namespace mcvr {
@@ -25,12 +28,25 @@ ResidualChoice chooseResidual(SlabSource& source, const PreprocessOptions& optio
         c.bytes = double(c.samples) * bytesPerSample + double(c.coarseBytes);
         if (c.bytes < choice.best().bytes) choice.chosen = choice.candidates.size();
         choice.candidates.push_back(c);
+        choice.volumeHash = plan.header.volumeHash;
         plans.push_back(std::move(plan));
         if (options.progress)
             options.progress("choose", double(plans.size()) / double(factors.size()));
     }
     if (choice.chosen > 0) choice.plan = std::move(plans[choice.chosen - 1]);
     return choice;
+}
+
+ResidualChoice chooseResidualFor(SlabSource& source, const PreprocessOptions& options,
+                                 const std::optional<ImageTarget>& target) {
+    const uint64_t plain =
+        target ? samplesForZoomedImage({target->width, target->height}, target->maxZoom)
+               : samplesForOneGrayLevel({512, 512});
+    const CloudHeader header = cloudHeaderFor(source.info(), options);
+    const double bytes = header.chunkCoding == ChunkCoding::Set
+                             ? uniformSetBytesPerSample(header)
+                             : double(positionBytes(header.positions));
+    return chooseResidual(source, options, plain, bytes);
 }
 
 std::string describeCandidate(const ResidualCandidate& c) {

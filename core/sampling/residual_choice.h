@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "core/cloud/image_target.h"
 #include "core/sampling/residual_preprocess.h"
 
 namespace mcvr {
@@ -30,6 +31,7 @@ struct ResidualChoice {
     std::vector<ResidualCandidate> candidates;  ///< plain first, then K = 2, 4, 8
     size_t chosen = 0;                          ///< the candidate of fewest bytes
     std::optional<ResidualPlan> plan;           ///< the chosen one's, unless plain
+    std::string volumeHash;                     ///< hashVolume()'s, which the plans compute
 
     const ResidualCandidate& best() const { return candidates[chosen]; }
 };
@@ -41,6 +43,12 @@ struct ResidualChoice {
 /// options.progress as the phase "choose". Throws as planResidual does.
 ResidualChoice chooseResidual(SlabSource& source, const PreprocessOptions& options,
                               uint64_t plainSamples, double bytesPerSample);
+
+/// chooseResidual for one gray level at `target` (at its deepest zoom),
+/// else at 512^2, at the bytes a sample of the layout `options` give (a
+/// uniform density's for set coding, uniformSetBytesPerSample).
+ResidualChoice chooseResidualFor(SlabSource& source, const PreprocessOptions& options,
+                                 const std::optional<ImageTarget>& target);
 
 /// "plain" or "K = 4", then D/F, samples and bytes: one line of a table.
 std::string describeCandidate(const ResidualCandidate& c);

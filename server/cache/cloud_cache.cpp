@@ -7,6 +7,7 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/sampling/preprocess.h"
+#include "core/sampling/residual_choice.h"
 #include "core/sampling/residual_preprocess.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
@@ -401,6 +402,8 @@ std::string CloudCache::hashVolume(Job& job) {
 // A residual cloud's identity holds the masses of its residuals, which a
 // fit of the coarse grid and a pass over the volume give (the plan); the
 // hash is remembered by request key, so that later requests find the file.
+// residual=auto plans each K and keeps the plan of fewest bytes, or none
+// for the plain cloud, which the build then draws as any plain one.
 std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
                                  std::optional<ResidualPlan>& plan) {
     const CatalogueVolume& v = *job.volume;
@@ -412,13 +415,27 @@ std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
     }
     setPhase(job, "fit", 0.0);
     auto source = volumes_.open(v, openOptions(job.params));
-    plan = planResidual(*source, options, job.params.residual);
+    std::string hash;
+    if (job.params.residual == protocol::CloudParams::kAutoResidual) {
+        ResidualChoice choice = chooseResidualFor(*source, options, job.params.image);
+        plan = std::move(choice.plan);
+        hash = plan ? plan->header.contentHash()
+                    : cloudIdentity(mappedInfo(v.info, job.params), choice.volumeHash, options,
+                                    job.params.attributes())
+                          .contentHash();
+        log_.event("residual_chosen", {{"job", job.key},
+                                       {"residual", plan ? plan->header.residual->factor : 0},
+                                       {"bytes", choice.best().bytes}});
+    } else {
+        plan = planResidual(*source, options, job.params.residual);
+        hash = plan->header.contentHash();
+    }
     if (stampsOf(v.files) != v.stamp)
         throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
                     "ask for the cloud again");
     std::lock_guard lock(mutex_);
-    residualHashes_[job.key] = plan->header.contentHash();
-    return plan->header.contentHash();
+    residualHashes_[job.key] = hash;
+    return hash;
 }
 
 void CloudCache::build(Job& job) {

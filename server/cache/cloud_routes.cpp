@@ -30,7 +30,10 @@ json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const 
         {"state", stateName(s.state)},
         {"progress", s.progress},
         {"hash", s.hash.empty() ? json(nullptr) : json(s.hash)}};
-    if (p.residual) body["params"]["residual"] = p.residual;
+    if (p.residual == protocol::CloudParams::kAutoResidual)
+        body["params"]["residual"] = "auto";
+    else if (p.residual)
+        body["params"]["residual"] = p.residual;
     if (s.state == CloudStatus::State::Building) body["phase"] = s.phase;
     if (s.state == CloudStatus::State::Ready) {
         body["url"] = "/api/v1/clouds/" + s.hash;

@@ -10,8 +10,6 @@
 #include "cli/command_options.h"
 #include "cli/shading_options.h"
 #include "core/cloud/cloud_writer.h"
-#include "core/cloud/set_chunk.h"
-#include "core/render/image_quantization.h"
 #include "core/render/view_budget.h"
 #include "core/sampling/residual_choice.h"
 #include "core/util/error.h"
@@ -70,21 +68,6 @@ struct Drawn {
     std::vector<ResidualCandidate> candidates;
 };
 
-// What --residual auto compares: one gray level at --for-size (at its
-// deepest zoom), else at 512^2, at the bytes a sample of this layout.
-ResidualChoice chooseFor(const ArgParser& args, SlabSource& volume,
-                         const PreprocessOptions& options) {
-    const auto target = imageTargetOption(args);
-    const uint64_t plain =
-        target ? samplesForZoomedImage({target->width, target->height}, target->maxZoom)
-               : samplesForOneGrayLevel({512, 512});
-    const CloudHeader header = cloudHeaderFor(volume.info(), options);
-    const double bytes = header.chunkCoding == ChunkCoding::Set
-                             ? uniformSetBytesPerSample(header)
-                             : double(positionBytes(header.positions));
-    return chooseResidual(volume, options, plain, bytes);
-}
-
 Drawn draw(const ArgParser& args, SlabSource& volume, const PreprocessOptions& options) {
     const auto factor = residualFactor(args);
     if (factor && *factor > 0) {
@@ -93,7 +76,7 @@ Drawn draw(const ArgParser& args, SlabSource& volume, const PreprocessOptions& o
     }
     std::vector<ResidualCandidate> candidates;
     if (factor) {
-        ResidualChoice choice = chooseFor(args, volume, options);
+        ResidualChoice choice = chooseResidualFor(volume, options, imageTargetOption(args));
         candidates = choice.candidates;
         if (choice.plan) {
             ResidualCloud rc = drawResidual(volume, options, std::move(*choice.plan));

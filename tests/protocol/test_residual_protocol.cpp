@@ -61,9 +61,30 @@ TEST(ResidualProtocol, TheCloudQueryTakesResidualAndItIsPartOfTheIdentity) {
     EXPECT_EQ(parseCloudQuery({{"samples", "64K"}}, 1 << 30).canonical().find("residual"),
               std::string::npos);
     EXPECT_THROW(parseCloudQuery({{"residual", "3"}}, 1 << 30), ParameterError);
-    EXPECT_THROW(parseCloudQuery({{"residual", "auto"}}, 1 << 30), ParameterError);
+    EXPECT_THROW(parseCloudQuery({{"residual", "Auto"}}, 1 << 30), ParameterError);
     EXPECT_THROW(parseCloudQuery({{"residual", "2"}, {"kernel", "box"}}, 1 << 30), ParameterError);
     EXPECT_THROW(parseCloudQuery({{"residual", "2"}, {"normals", "1"}}, 1 << 30), ParameterError);
+}
+
+TEST(ResidualProtocol, AutoLeavesTheFactorToTheServerInTheQueryAndTheStream) {
+    const CloudParams p = parseCloudQuery({{"residual", "auto"}}, 1 << 30);
+    EXPECT_EQ(p.residual, CloudParams::kAutoResidual);
+    EXPECT_TRUE(p.needsVersion3());
+    EXPECT_NE(p.canonical().find("&residual=auto&"), std::string::npos) << p.canonical();
+    EXPECT_THROW(parseCloudQuery({{"residual", "auto"}, {"kernel", "box"}}, 1 << 30),
+                 ParameterError);
+    const Stream s = parsedStream(R"("kernel":"tent","residual":"auto")");
+    EXPECT_EQ(s.cloud.params->residual, CloudParams::kAutoResidual);
+    const std::string wire = serialize(ClientMessage{s});
+    EXPECT_NE(wire.find(R"("residual":"auto")"), std::string::npos) << wire;
+    EXPECT_EQ(std::get<Stream>(parseClientMessage(wire)), s);
+    expectRefused([] { parsedStream(R"("kernel":"tent","residual":"four")"); },
+                  ErrorCode::BadMessage, "\"auto\"");
+    expectRefused([] { parsedStream(R"("kernel":"tent","residual":-1)"); }, ErrorCode::BadMessage,
+                  "residual");
+    EXPECT_EQ(parseResidual("4", "--residual"), 4);
+    EXPECT_EQ(residualText(CloudParams::kAutoResidual), "auto");
+    EXPECT_THROW(parseResidual("3", "--residual"), ArgumentError);
 }
 
 CloudHeader residualHeader() {

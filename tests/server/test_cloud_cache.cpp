@@ -9,6 +9,7 @@
 
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
+#include "core/sampling/residual_choice.h"
 #include "core/sampling/residual_preprocess.h"
 #include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
@@ -108,6 +109,53 @@ TEST_F(CloudCacheTest, AResidualCloudIsBuiltWithItsCoarseGridAndFoundAgain) {
     // Known by its parameters now: ready at once, not built again.
     EXPECT_EQ(getJson(url, 200)["hash"], plan.header.contentHash());
     EXPECT_EQ(getJson("/api/v1/volumes/blob/cloud?samples=20000&seed=3", 202)["state"], "building");
+}
+
+// residual=auto builds what chooseResidualFor chooses on the same volume:
+// a residual cloud of a smooth volume, the plain cloud (the very cloud a
+// request without residual gets) of one of isolated spikes.
+TEST_F(CloudCacheTest, ResidualAutoBuildsTheCloudItMeasuresCheapest) {
+    std::vector<double> smooth, spikes;
+    for (int k = 0; k < 16; ++k)
+        for (int j = 0; j < 16; ++j)
+            for (int i = 0; i < 16; ++i) {
+                smooth.push_back(100.0 + 60.0 * std::sin(0.3 * i) * std::cos(0.2 * j) + 2.0 * k);
+                spikes.push_back(i % 5 == 2 && j % 7 == 3 && k % 6 == 1 ? 250.0 : 0.0);
+            }
+    for (const auto& [name, values] : {std::pair{"smooth", smooth}, std::pair{"spikes", spikes}}) {
+        writeFile(dataDir / (std::string(name) + ".raw"), encodeSamples(values, ScalarType::UInt8));
+        writeFile(dataDir / (std::string(name) + ".nhdr"),
+                  std::string("NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\n"
+                              "encoding: raw\ndata file: ") +
+                      name + ".raw\n");
+    }
+    startServer();
+    for (const std::string name : {"smooth", "spikes"}) {
+        const std::string url = "/api/v1/volumes/" + name + "/cloud?samples=20000&residual=auto";
+        const json ready = waitForCloud(url);
+        ASSERT_EQ(ready["state"], "ready") << ready.dump();
+        EXPECT_EQ(ready["params"]["residual"], "auto");
+        auto volume = openVolume(dataDir / (name + ".nhdr"));
+        const protocol::CloudParams p =
+            protocol::parseCloudQuery({{"samples", "20000"}}, uint64_t(1) << 30);
+        const ResidualChoice choice =
+            chooseResidualFor(*volume, server::preprocessOptions(p, volume->info()), std::nullopt);
+        std::istringstream in(get(ready["url"]).body);
+        CloudReader reader(in);
+        if (name == "smooth") {
+            ASSERT_TRUE(choice.plan) << describeCandidate(choice.best());
+            EXPECT_EQ(ready["hash"], choice.plan->header.contentHash());
+            ASSERT_TRUE(reader.header().residual);
+            EXPECT_EQ(reader.header().residual->factor, choice.best().factor);
+        } else {
+            EXPECT_FALSE(choice.plan) << describeCandidate(choice.best());
+            EXPECT_FALSE(reader.header().residual);
+            EXPECT_EQ(waitForCloud("/api/v1/volumes/spikes/cloud?samples=20000")["hash"],
+                      ready["hash"]);
+        }
+        EXPECT_EQ(getJson(url, 200)["hash"], ready["hash"]);  // known by its parameters now
+    }
+    EXPECT_TRUE(logHas("\"event\":\"residual_chosen\""));
 }
 
 TEST_F(CloudCacheTest, RangesEtagsAndHead) {
