@@ -11,6 +11,7 @@ target_sources(mcvr_core PRIVATE
   image_format.cpp
   image_metrics.cpp
   image_quantization.cpp
+  lattice_resampling.cpp
   pixel_indices.cpp
   pixel_map.cpp
   sample_weights.cpp

@@ -4,8 +4,12 @@
 #include <cmath>
 #include <limits>
 
+#include <glm/geometric.hpp>
+
 #include "core/reference/gauss_legendre.h"
+#include "core/render/lattice_resampling.h"
 #include "core/util/error.h"
+#include "core/util/parallel.h"
 
 namespace mcvr {
 
@@ -54,18 +58,29 @@ CoarseField::CoarseField(const CoarseGrid& grid) : fine_(grid.fine) {
             weights[a].push_back(axisWeights(p, grid.fine[a], grid.factor, grid.dims[a]));
     }
     stride_ = {int64_t(nodes_[0].size()), int64_t(nodes_[1].size())};
-    values_.reserve(nodes_[0].size() * nodes_[1].size() * nodes_[2].size());
-    for (const AxisWeights& z : weights[2])
-        for (const AxisWeights& y : weights[1])
-            for (const AxisWeights& x : weights[0]) {
-                const auto row = [&](int64_t j, int64_t k) {
-                    return x.w0 * grid.at(x.knot, j, k) + x.w1 * grid.at(x.next, j, k);
-                };
-                const auto plane = [&](int64_t k) {
-                    return y.w0 * row(y.knot, k) + y.w1 * row(y.next, k);
-                };
-                values_.push_back(float(z.w0 * plane(z.knot) + z.w1 * plane(z.next)));
-            }
+    values_.resize(nodes_[0].size() * nodes_[1].size() * nodes_[2].size());
+    parallelFor(0, int64_t(nodes_[2].size()), 4, [&](int, int64_t begin, int64_t end) {
+        float* out = &values_[size_t(begin * stride_[0] * stride_[1])];
+        for (int64_t c = begin; c < end; ++c) {
+            const AxisWeights& z = weights[2][size_t(c)];
+            for (const AxisWeights& y : weights[1])
+                for (const AxisWeights& x : weights[0]) {
+                    const auto row = [&](int64_t j, int64_t k) {
+                        return x.w0 * grid.at(x.knot, j, k) + x.w1 * grid.at(x.next, j, k);
+                    };
+                    const auto plane = [&](int64_t k) {
+                        return y.w0 * row(y.knot, k) + y.w1 * row(y.next, k);
+                    };
+                    *out++ = float(z.w0 * plane(z.knot) + z.w1 * plane(z.next));
+                }
+        }
+    });
+    // Every node is a whole voxel index, so each unit interval [p, p + 1)
+    // lies in one box: a ray's first box is a table look-up.
+    for (size_t a = 0; a < 3; ++a)
+        for (size_t box = 0; box + 1 < nodes_[a].size(); ++box)
+            for (double p = nodes_[a][box]; p < nodes_[a][box + 1]; p += 1.0)
+                boxOfUnit_[a].push_back(int64_t(box));
 }
 
 glm::dvec3 CoarseField::supportHi() const {
@@ -76,66 +91,140 @@ double CoarseField::integrate(const CellRay& ray) const {
     return ray.depthWeighted ? walk<3, true>(ray) : walk<2, false>(ray);
 }
 
+namespace {
+
+/// A box's corner values and where the ray is in it: the fractions along
+/// each axis of its nodes, f(t) = (origin + t direction - lo) * scale.
+struct BoxPiece {
+    const float* corner = nullptr;
+    int64_t sy = 0, sz = 0;
+    double lo[3] = {}, scale[3] = {};
+};
+
+/// The integral over [ta, tb] of h (times t^2 for Depth) inside one box,
+/// by the Gauss-Legendre rule gx, gw on [0, 1], exact for its degree.
 template <int Nodes, bool Depth>
-double CoarseField::segment(const int64_t cell[3], const CellRay& ray, double ta, double tb) const {
-    static const QuadratureRule rule = gaussLegendre(Nodes);
-    static const std::array<double, Nodes> gx = ruleArray<Nodes>(rule.x),
-                                           gw = ruleArray<Nodes>(rule.w);
-    const int64_t sy = stride_[0], sz = stride_[0] * stride_[1];
-    const float* c = &values_[size_t(cell[2] * sz + cell[1] * sy + cell[0])];
+double boxIntegral(const BoxPiece& box, const CellRay& ray, double ta, double tb,
+                   const std::array<double, Nodes>& gx, const std::array<double, Nodes>& gw) {
+    const float* c = box.corner;
+    const int64_t sy = box.sy, sz = box.sz;
     const double c000 = c[0], c100 = c[1], c010 = c[sy], c110 = c[sy + 1];
     const double c001 = c[sz], c101 = c[sz + 1], c011 = c[sz + sy], c111 = c[sz + sy + 1];
-    double lo[3], scale[3];
-    for (size_t k = 0; k < 3; ++k) {
-        lo[k] = nodes_[k][size_t(cell[k])];
-        scale[k] = inverseWidths_[k][size_t(cell[k])];
+    double fa[3], fd[3];
+    for (int k = 0; k < 3; ++k) {
+        fa[k] = (ray.origin[k] + ta * ray.direction[k] - box.lo[k]) * box.scale[k];
+        fd[k] = (tb - ta) * ray.direction[k] * box.scale[k];
     }
     double sum = 0.0;
     for (size_t n = 0; n < size_t(Nodes); ++n) {
-        const double t = ta + (tb - ta) * gx[n];
-        double f[3];
-        for (int k = 0; k < 3; ++k)
-            f[k] = (ray.origin[k] + t * ray.direction[k] - lo[k]) * scale[k];
-        const double x00 = c000 + f[0] * (c100 - c000), x10 = c010 + f[0] * (c110 - c010);
-        const double x01 = c001 + f[0] * (c101 - c001), x11 = c011 + f[0] * (c111 - c011);
-        const double y0 = x00 + f[1] * (x10 - x00), y1 = x01 + f[1] * (x11 - x01);
-        const double v = y0 + f[2] * (y1 - y0);
-        sum += gw[n] * (Depth ? v * t * t : v);
+        const double f0 = fa[0] + gx[n] * fd[0], f1 = fa[1] + gx[n] * fd[1],
+                     f2 = fa[2] + gx[n] * fd[2];
+        const double x00 = c000 + f0 * (c100 - c000), x10 = c010 + f0 * (c110 - c010);
+        const double x01 = c001 + f0 * (c101 - c001), x11 = c011 + f0 * (c111 - c011);
+        const double y0 = x00 + f1 * (x10 - x00), y1 = x01 + f1 * (x11 - x01);
+        const double v = y0 + f2 * (y1 - y0);
+        if constexpr (Depth) {
+            const double t = ta + (tb - ta) * gx[n];
+            sum += gw[n] * v * t * t;
+        } else {
+            sum += gw[n] * v;
+        }
     }
     return sum * (tb - ta);
 }
 
+}  // namespace
+
+// The walk keeps each axis's box, its next boundary and the box's corner
+// offset up to date by one step at a time; the axis to step is chosen by
+// comparisons that compile to conditional moves, since which face a ray
+// leaves by follows no pattern a branch predictor could learn.
 template <int Nodes, bool Depth>
 double CoarseField::walk(const CellRay& ray) const {
-    int64_t cell[3], last[3];
-    double next[3];
+    static const QuadratureRule rule = gaussLegendre(Nodes);
+    static const std::array<double, Nodes> gx = ruleArray<Nodes>(rule.x),
+                                           gw = ruleArray<Nodes>(rule.w);
     const glm::dvec3 start = ray.origin + ray.tMin * ray.direction;
-    const auto boundary = [&](int a) {
-        const double d = ray.direction[a];
-        const std::vector<double>& p = nodes_[size_t(a)];
-        return d > 0.0   ? (p[size_t(cell[a] + 1)] - ray.origin[a]) / d
-               : d < 0.0 ? (p[size_t(cell[a])] - ray.origin[a]) / d
-                         : std::numeric_limits<double>::infinity();
-    };
+    const int64_t stride[3] = {1, stride_[0], stride_[0] * stride_[1]};
+    BoxPiece box{nullptr, stride[1], stride[2]};
+    int64_t cell[3], last[3], offset = 0, dir[3], ahead[3];
+    double next[3], inverse[3];
     for (int a = 0; a < 3; ++a) {
         const std::vector<double>& p = nodes_[size_t(a)];
         last[a] = int64_t(p.size()) - 2;
-        const int64_t above = std::upper_bound(p.begin(), p.end(), start[a]) - p.begin();
-        cell[a] = std::clamp<int64_t>(above - 1, 0, last[a]);
-        next[a] = boundary(a);
+        const std::vector<int64_t>& boxes = boxOfUnit_[size_t(a)];
+        const double unit = std::clamp(std::floor(start[a]) + 1.0, 0.0, double(boxes.size() - 1));
+        cell[a] = boxes[size_t(unit)];
+        offset += cell[a] * stride[a];
+        const double d = ray.direction[a];
+        dir[a] = d > 0.0 ? 1 : d < 0.0 ? -1 : 0;
+        ahead[a] = d > 0.0 ? 1 : 0;
+        inverse[a] = d != 0.0 ? 1.0 / d : 0.0;
+        next[a] = d != 0.0 ? (p[size_t(cell[a] + ahead[a])] - ray.origin[a]) * inverse[a]
+                           : std::numeric_limits<double>::infinity();
+        box.lo[a] = p[size_t(cell[a])];
+        box.scale[a] = inverseWidths_[size_t(a)][size_t(cell[a])];
     }
     double t = ray.tMin, sum = 0.0;
     for (;;) {
-        const int a = next[0] < next[1] ? (next[0] < next[2] ? 0 : 2) : (next[1] < next[2] ? 1 : 2);
+        int a = next[1] < next[0] ? 1 : 0;
+        a = next[2] < next[a] ? 2 : a;
         const double tb = std::min(next[a], ray.tMax);
-        if (tb > t) sum += segment<Nodes, Depth>(cell, ray, t, tb);
+        box.corner = values_.data() + offset;
+        if (tb > t) sum += boxIntegral<Nodes, Depth>(box, ray, t, tb, gx, gw);
         if (next[a] >= ray.tMax) break;
         t = tb;
-        cell[a] += ray.direction[a] > 0.0 ? 1 : -1;
+        cell[a] += dir[a];
         if (cell[a] < 0 || cell[a] > last[a]) break;
-        next[a] = boundary(a);
+        offset += dir[a] * stride[a];
+        const double* p = nodes_[size_t(a)].data();
+        box.lo[a] = p[cell[a]];
+        box.scale[a] = inverseWidths_[size_t(a)][size_t(cell[a])];
+        next[a] = (p[cell[a] + ahead[a]] - ray.origin[a]) * inverse[a];
     }
     return sum;
+}
+
+namespace {
+
+/// Projected cells per lattice step at factor K: what keeps the lattice's
+/// interpolant within a tenth of a gray level of the exact image on the CT
+/// volumes (coarse_projection_test). A coarser grid needs relatively more
+/// rays: its h follows fewer, larger cells whose kinks are sharper.
+double cellsPerStep(int factor) {
+    return 1.25 * std::pow(0.5 * factor, 0.4);
+}
+
+/// Below this view-direction component along some axis (in voxel
+/// coordinates, normalized) the kinks of h at that axis's faces project to
+/// nearly straight lines of the image, which interpolation smears: the
+/// lattice then shrinks in proportion.
+constexpr double kObliqueAxis = 0.34;
+constexpr int kMaxLatticeStep = 8;
+
+/// World size of a pixel at the volume's centre; in perspective no nearer
+/// than a bounding-sphere radius from the eye, so that a camera inside or
+/// close to the volume sizes the lattice by the cells a radius away.
+double centrePixelSize(const Camera& camera) {
+    if (!camera.perspective()) return camera.pixelSize();
+    const double depth = std::max(camera.view().distance, 1.0) * camera.baseRadius();
+    return depth * 2.0 * camera.tanHalfFov() / camera.size().height;
+}
+
+/// The smallest component of the view axis in voxel coordinates.
+double leastAxisComponent(const Camera& camera, const VolumeInfo& volume) {
+    const glm::dvec3 d = glm::normalize(camera.forward() / volume.spacing);
+    return std::min({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
+}
+
+}  // namespace
+
+int coarseLatticeStep(const Camera& camera, const VolumeInfo& volume, int factor) {
+    const glm::dvec3 s = volume.spacing;
+    const double cell = factor * std::min({s.x, s.y, s.z}) / centrePixelSize(camera);
+    const double oblique = std::min(1.0, leastAxisComponent(camera, volume) / kObliqueAxis);
+    const double step = std::floor(cell * oblique / cellsPerStep(factor));
+    return int(std::clamp(step, 1.0, double(kMaxLatticeStep)));
 }
 
 std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& cloud,
@@ -148,9 +237,19 @@ std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& 
     const glm::dvec3 s = cloud.volume.spacing;
     const double mass = cloud.residual->densityMass * s.x * s.y * s.z;
     if (!(mass > 0.0)) return std::vector<double>(size_t(camera.size().pixels()), 0.0);
+    const double scale = rays.pixelMeasure() / mass;
+    const int step = options.latticeStep > 0 ? options.latticeStep
+                                             : coarseLatticeStep(camera, cloud.volume, grid.factor);
+    if (options.rule == CoarseRule::Lattice && step >= 2) {
+        PixelLattice lattice(camera.size(), step);
+        fillLattice(lattice, [&](double x, double y) {
+            CellRay ray;
+            return rays.ray({x, y}, &ray) ? field.integrate(ray) * scale : 0.0;
+        });
+        return latticePixelMeans(lattice, camera.size());
+    }
     const RayIntegral integral = [&field](const CellRay& ray) { return field.integrate(ray); };
-    return pixelRuleImage(camera, rays, integral, KernelType::Tent, rays.pixelMeasure() / mass,
-                          options.pixel);
+    return pixelRuleImage(camera, rays, integral, KernelType::Tent, scale, options.pixel);
 }
 
 }  // namespace mcvr

@@ -44,24 +44,44 @@ class CoarseField {
   private:
     template <int Nodes, bool Depth>
     double walk(const CellRay& ray) const;
-    /// The integral over [ta, tb], inside box `cell`.
-    template <int Nodes, bool Depth>
-    double segment(const int64_t cell[3], const CellRay& ray, double ta, double tb) const;
 
     std::array<int64_t, 3> fine_{};
     std::array<std::vector<double>, 3> nodes_, inverseWidths_;
+    /// Per axis, the box holding [p, p + 1) at index p + 1, p = -1 ... n - 1.
+    std::array<std::vector<int64_t>, 3> boxOfUnit_;
     std::array<int64_t, 2> stride_{};
     std::vector<float> values_;
 };
 
-/// How coarseProjection integrates each pixel's area. One ray through the
-/// pixel's centre by default: h is smooth on the scale of a pixel (its kinks
-/// are the projections of cells K voxels wide, its border ramp a voxel wide),
-/// so the midpoint rule's error on the engine at 512^2 is about a hundredth
-/// of a gray level, a tenth of what the renders need.
+/// How coarseProjection integrates each pixel's area.
+enum class CoarseRule {
+    /// Exact rays on a lattice of pixel corners `step` pixels apart, the step
+    /// chosen from the projected cells (coarseLatticeStep), and pixel means of
+    /// their cubic interpolant (lattice_resampling.h); every pixel by `pixel`
+    /// where the cells project too small for a lattice of step 2.
+    Lattice,
+    /// Every pixel by `pixel`: the exact rule, for tests and references.
+    PixelRule,
+};
+
+/// One ray through the pixel's centre by default: h is smooth on the scale
+/// of a pixel (its kinks are the projections of cells K voxels wide, its
+/// border ramp a voxel wide), so the midpoint rule's error on the engine at
+/// 512^2 is about a hundredth of a gray level, a tenth of what the renders
+/// need.
 struct CoarseProjectionOptions {
     NumericalImageOptions pixel{.subpixels = 1, .extrapolate = false};
+    CoarseRule rule = CoarseRule::Lattice;
+    /// The lattice's step in pixels; 0 chooses it from the view.
+    int latticeStep = 0;
 };
+
+/// The lattice step CoarseRule::Lattice uses for `camera` on a coarse grid
+/// of factor K over a volume of `volume`'s geometry, from 1 (the pixel rule
+/// instead) to 8: the projected size in pixels of a cell at the volume's
+/// centre over a number of cells per step that grows with K, less where
+/// the view axis runs nearly along a face of the cells.
+int coarseLatticeStep(const Camera& camera, const VolumeInfo& volume, int factor);
 
 /// I_h = (integral over the pixel of h) / F for every pixel, W * H values,
 /// row 0 at the top, orthographic or perspective; multithreaded over rows.

@@ -50,7 +50,8 @@ void expectSameAsSlow(InMemoryVolume& volume, int factor, const ViewParams& view
     const CoarseGrid grid = fitCoarseGrid(volume, factor, CoarseFit::TentMean);
     const CloudHeader header = residualHeader(volume, grid);
     const Camera camera(volume.info(), view, size);
-    const CoarseProjectionOptions same{.pixel = NumericalImageOptions{}};
+    const CoarseProjectionOptions same{.pixel = NumericalImageOptions{},
+                                       .rule = CoarseRule::PixelRule};
     const std::vector<double> slow = coarseImage(grid, header, camera);
     const std::vector<double> fast = coarseProjection(grid, header, camera, same);
     double peak = 0.0;
@@ -105,7 +106,8 @@ TEST(CoarseProjection, WithinATenthOfAGrayOfTheReferenceOnTheEngineAt512) {
         const Camera camera(volume->info(), view, size);
         // In perspective the reference's own rule through the coarse cells,
         // which equals it to rounding (above), at a sixth of its time.
-        const CoarseProjectionOptions referenceRule{.pixel = NumericalImageOptions{}};
+        const CoarseProjectionOptions referenceRule{.pixel = NumericalImageOptions{},
+                                                    .rule = CoarseRule::PixelRule};
         const std::vector<double> reference =
             perspective ? coarseProjection(grid, header, camera, referenceRule)
                         : coarseImage(grid, header, camera);
