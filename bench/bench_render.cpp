@@ -5,8 +5,10 @@
 // (at the same scale in the plane of the origin); and the block projection
 // alone. The ratio of Accumulator::add to the bare loop is what the
 // renderer pays for exact floors, perspective and overflow safety. And the
-// exact coarse projection of a residual cloud (coarse_projection.h) of the
-// embedded engine at 512^2, K = 2, 4, 8, orthographic and perspective.
+// coarse projection of a residual cloud (coarse_projection.h) of the
+// embedded engine at 512^2, azimuth 30, elevation 20: its default lattice
+// at K = 2, 4, 8, orthographic and perspective, and at K = 4 the exact ray
+// through every pixel it falls back to.
 //
 //   bench_render --benchmark_min_time=0.1
 //   bench_render --benchmark_filter=Coarse --benchmark_repetitions=9
@@ -156,15 +158,27 @@ const CoarseScene& coarseScene(int factor) {
 }
 
 // Arguments: K, then 1 for perspective.
-void BM_CoarseProjection(benchmark::State& state) {
+void timeCoarseProjection(benchmark::State& state, const CoarseProjectionOptions& options) {
     const CoarseScene& s = coarseScene(int(state.range(0)));
     ViewParams view;
     view.azimuthDeg = 30;
     view.elevationDeg = 20;
     view.perspective = state.range(1) != 0;
     const Camera camera(s.header.volume, view, {512, 512});
-    for (auto _ : state) benchmark::DoNotOptimize(coarseProjection(s.grid, s.header, camera));
+    for (auto _ : state)
+        benchmark::DoNotOptimize(coarseProjection(s.grid, s.header, camera, options));
     state.counters["workers"] = workerCount();
+    state.counters["step"] = options.rule == CoarseRule::PixelRule
+                                 ? 1
+                                 : coarseLatticeStep(camera, s.header.volume, s.grid.factor);
+}
+
+void BM_CoarseProjection(benchmark::State& state) {
+    timeCoarseProjection(state, {});
+}
+
+void BM_CoarseProjectionRayAPixel(benchmark::State& state) {
+    timeCoarseProjection(state, {.rule = CoarseRule::PixelRule});
 }
 
 void sides(benchmark::internal::Benchmark* b) {
@@ -185,6 +199,11 @@ BENCHMARK(BM_PixelIndices)->Apply(sidesAndProjections)->Unit(benchmark::kMicrose
 BENCHMARK(BM_CoarseProjection)
     ->ArgNames({"K", "perspective"})
     ->ArgsProduct({{2, 4, 8}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_CoarseProjectionRayAPixel)
+    ->ArgNames({"K", "perspective"})
+    ->ArgsProduct({{4}, {0, 1}})
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

@@ -187,12 +187,13 @@ double CoarseField::walk(const CellRay& ray) const {
 
 namespace {
 
-/// Projected cells per lattice step at factor K: what keeps the lattice's
-/// interpolant within a tenth of a gray level of the exact image on the CT
-/// volumes (coarse_projection_test). A coarser grid needs relatively more
-/// rays: its h follows fewer, larger cells whose kinks are sharper.
+/// Projected cells per lattice step at factor K = 2, 4, 8: what keeps the
+/// lattice's interpolant within a tenth of a gray level RMS of the exact
+/// image, and every pixel within 2, on the CT volumes (coarse_projection_test).
+/// A coarser grid needs relatively more rays: its h follows fewer, larger
+/// cells whose kinks are sharper.
 double cellsPerStep(int factor) {
-    return 1.25 * std::pow(0.5 * factor, 0.4);
+    return factor <= 2 ? 1.25 : factor <= 4 ? 1.65 : 2.6;
 }
 
 /// Below this view-direction component along some axis (in voxel

@@ -5,9 +5,15 @@
 // outer faces h is 0 (the fine tent reconstruction of g falls to zero there).
 // Along a ray h is therefore a cubic on each box, and Gauss-Legendre with two
 // nodes (three with the perspective weight t^2) integrates each piece
-// exactly; the pixel's area is integrated by the numerical reference's rule
-// (numerical_image.h) over those exact rays. The walk crosses K times fewer
-// cells than one through the fine reconstruction of g.
+// exactly; the walk crosses K times fewer cells than one through the fine
+// reconstruction of g. Across rays the integral is smooth on the scale of
+// the projected cells, so by default exact rays are cast on a lattice of
+// pixel corners a few pixels apart and each pixel is the mean over its
+// square of their cubic interpolant (lattice_resampling.h): within a tenth
+// of a gray level of the exact image at a ninth of the rays. Views that
+// would break that (a view axis along a cell face, cells projecting to
+// about a pixel) take one exact ray per pixel, by the numerical reference's
+// pixel rule (numerical_image.h).
 
 #include <array>
 #include <cstdint>
@@ -58,18 +64,18 @@ enum class CoarseRule {
     /// Exact rays on a lattice of pixel corners `step` pixels apart, the step
     /// chosen from the projected cells (coarseLatticeStep), and pixel means of
     /// their cubic interpolant (lattice_resampling.h); every pixel by `pixel`
-    /// where the cells project too small for a lattice of step 2.
+    /// where the step comes out 1.
     Lattice,
     /// Every pixel by `pixel`: the exact rule, for tests and references.
     PixelRule,
 };
 
-/// One ray through the pixel's centre by default: h is smooth on the scale
-/// of a pixel (its kinks are the projections of cells K voxels wide, its
-/// border ramp a voxel wide), so the midpoint rule's error on the engine at
-/// 512^2 is about a hundredth of a gray level, a tenth of what the renders
-/// need.
 struct CoarseProjectionOptions {
+    /// The per-pixel rule: one ray through the pixel's centre by default. h
+    /// is smooth on the scale of a pixel (its kinks are the projections of
+    /// cells K voxels wide, its border ramp a voxel wide), so the midpoint
+    /// rule's error on the engine at 512^2 is about a hundredth of a gray
+    /// level, a tenth of what the renders need.
     NumericalImageOptions pixel{.subpixels = 1, .extrapolate = false};
     CoarseRule rule = CoarseRule::Lattice;
     /// The lattice's step in pixels; 0 chooses it from the view.
@@ -86,8 +92,9 @@ int coarseLatticeStep(const Camera& camera, const VolumeInfo& volume, int factor
 /// I_h = (integral over the pixel of h) / F for every pixel, W * H values,
 /// row 0 at the top, orthographic or perspective; multithreaded over rows.
 /// `cloud` must be a residual cloud whose coarse grid is `grid` (else
-/// ArgumentError). With the same pixel rule it equals coarseImage to
-/// rounding.
+/// ArgumentError). With CoarseRule::PixelRule and the reference's pixel
+/// rule it equals coarseImage to rounding; by default it is within 0.1 gray
+/// RMS of that at 512^2 (coarse_projection_test).
 std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& cloud,
                                      const Camera& camera,
                                      const CoarseProjectionOptions& options = {});

@@ -3,7 +3,8 @@
 // whole cloud (X-ray, shaded or depth-cued, orthographic and perspective)
 // are each repeated and their medians reported, beside the bare projection
 // loop on the same points and the shared anchors' bare scatter loops when
-// they are there, so that the ratios between them are visible (a shared
+// they are there, and in X-ray mode the coarse projection of a residual
+// cloud, so that the ratios between them are visible (a shared
 // machine is noisy; ratios measured in one run are not). Rounds alternate
 // the anchors and the renders.
 
@@ -20,9 +21,11 @@
 #include "core/cloud/chunk_codec.h"
 #include "core/render/accumulator.h"
 #include "core/render/bare_loop.h"
+#include "core/render/coarse_projection.h"
 #include "core/render/pixel_map.h"
 #include "core/render/scatter_anchors.h"
 #include "core/render/weighted_accumulator.h"
+#include "core/sampling/coarse_grid.h"
 #include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/render_mode.h"
@@ -139,7 +142,8 @@ ArgParser benchArguments() {
         "preprocessing time and of rendering the whole cloud in the mode, orthographic and\n"
         "perspective (at the same scale in the plane of the origin); in X-ray mode also of\n"
         "decoding the same samples set-coded (1/4 voxel, 64K chunks) straight into the image\n"
-        "and of the bare loop that projects the same 6-byte points into a 32-bit image. Where\n"
+        "and of the bare loop that projects the same 6-byte points into a 32-bit image, and of\n"
+        "the coarse projection of a residual cloud at K = 4 (both projections). Where\n"
         "the shared anchors are (../shared/anchors from the working directory, or --anchors),\n"
         "each round runs them first and the figures are given as fractions of their bare\n"
         "scatter loop on as many threads.");
@@ -320,6 +324,11 @@ void printFigures(const nlohmann::json& r, const BenchFigures& f, const std::str
                     median(f.bareLoop.seconds), f.bareLoop.hz(),
                     r["render_to_baseline"].get<double>());
     printAnchorFigures(r, otherName, noAnchor);
+    if (r.contains("coarse_s"))
+        std::printf("coarse K=%d   %.4f s, %s %.4f s (median; lattice step %d, %d)\n",
+                    r["coarse_factor"].get<int>(), r["coarse_s"].get<double>(), otherName,
+                    r["coarse_other_s"].get<double>(), r["coarse_step"].get<int>(),
+                    r["coarse_other_step"].get<int>());
     std::printf("peak RSS      %.0f MiB\n", r["peak_rss_mib"].get<double>());
 }
 
@@ -395,6 +404,30 @@ nlohmann::json benchJson(const VolumeInfo& volume, const BenchSettings& s, const
     return r;
 }
 
+// The coarse projection of a residual cloud of the volume at K = 4
+// (coarse_projection.h), both projections: what a residual render pays
+// before its samples. Its grid is fitted here; the projection reads only
+// the factor and F of the header.
+void addCoarseFigures(nlohmann::json& r, InMemoryVolume& volume, const BenchScene& scene,
+                      int repeat) {
+    constexpr int kFactor = 4;
+    CloudHeader header;
+    header.volume = volume.info();
+    ResidualFields fields;
+    fields.factor = kFactor;
+    for (const float v : volume.samples()) fields.densityMass += v;
+    header.residual = fields;
+    const CoarseGrid grid = fitCoarseGrid(volume, kFactor, CoarseFit::TentMean);
+    const auto seconds = [&](const Camera& camera) {
+        return medianSeconds(repeat, [&] { coarseProjection(grid, header, camera); });
+    };
+    r["coarse_factor"] = kFactor;
+    r["coarse_s"] = seconds(scene.camera);
+    r["coarse_other_s"] = seconds(scene.other);
+    r["coarse_step"] = coarseLatticeStep(scene.camera, volume.info(), kFactor);
+    r["coarse_other_step"] = coarseLatticeStep(scene.other, volume.info(), kFactor);
+}
+
 }  // namespace
 
 int runBench(int argc, char** argv) {
@@ -407,7 +440,8 @@ int runBench(int argc, char** argv) {
     settings.options.slabBytes = size_t(volume->info().voxelCount()) * 16 + (size_t(1) << 20);
     BenchScene scene(*volume, settings);
     const BenchFigures figures = timeRounds(scene.renders(settings.mode), settings);
-    const nlohmann::json r = benchJson(volume->info(), settings, scene, figures);
+    nlohmann::json r = benchJson(volume->info(), settings, scene, figures);
+    if (settings.mode == RenderMode::XRay) addCoarseFigures(r, *volume, scene, settings.repeat);
     if (args.has("json"))
         std::printf("%s\n", r.dump().c_str());
     else

@@ -25,4 +25,7 @@ mcvr_add_test(test_residual_film
   LABELS core render)
 mcvr_add_test(test_coarse_projection
   SOURCES coarse_projection_test.cpp
+  LABELS core render accuracy)
+mcvr_add_test(test_lattice_resampling
+  SOURCES lattice_resampling_test.cpp
   LABELS core render)

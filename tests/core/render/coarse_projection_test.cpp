@@ -1,11 +1,15 @@
 // The fast coarse projection against the slow exact one (the numerical
 // reference through the fine reconstruction of g): to rounding with the same
 // pixel rule on small volumes, every factor, orthographic and perspective, a
-// camera inside the volume and zoom 8; and with its default rule within 0.1
-// gray of the reference at 512^2 on the engine at K = 4.
+// camera inside the volume and zoom 8. Its default (the lattice) within 0.1
+// gray RMS of the exact image at 512^2 on the engine, the foot and the CT
+// head at K = 2, 4, 8, orthographic and perspective, zoomed, from inside
+// and off axis; and back to a ray a pixel where a lattice would fail.
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 
 #include "core/render/coarse_projection.h"
@@ -92,29 +96,131 @@ TEST(CoarseProjection, AVolumeOneVoxelThickSmallerThanAFactorOrAnisotropic) {
     }
 }
 
+std::unique_ptr<InMemoryVolume> readVolume(const std::filesystem::path& file) {
+    auto source = openVolume(file);
+    return readAll(*source);
+}
+
+std::unique_ptr<InMemoryVolume> engine() {
+    return readVolume(std::filesystem::path(MCVR_SOURCE_DIR) / "data/engine.nhdr");
+}
+
+ViewParams obliqueView(bool perspective) {
+    ViewParams view;
+    view.azimuthDeg = 30;
+    view.elevationDeg = 20;
+    view.perspective = perspective;
+    return view;
+}
+
+/// The exact rule: the reference's 20 rays a pixel through the coarse cells,
+/// which equals the reference integrator to rounding (above).
+const CoarseProjectionOptions kReferenceRule{.pixel = NumericalImageOptions{},
+                                             .rule = CoarseRule::PixelRule};
+
+/// RMS and largest difference in gray levels between `image` and `reference`.
+struct GrayError {
+    double rms = 0.0, max = 0.0;
+};
+
+GrayError grayError(const std::vector<double>& image, const std::vector<double>& reference,
+                    ImageSize size) {
+    GrayError e{rmsDifferenceGray(toFloat(image), reference, size), 0.0};
+    const double gray = grayScale(size);
+    for (size_t i = 0; i < image.size(); ++i)
+        e.max = std::max(e.max, std::abs(image[i] - reference[i]) * gray);
+    return e;
+}
+
+/// The default (lattice) projection at 512^2 within 0.1 gray RMS of the
+/// exact one, and no pixel more than 2 gray levels off (the lattice's worst
+/// pixels sit on the sharpest kinks of h; measured at most 1 gray).
+void expectWithinATenthOfAGray(InMemoryVolume& volume, int factor, const ViewParams& view) {
+    const CoarseGrid grid = fitCoarseGrid(volume, factor, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(volume, grid);
+    const Camera camera(volume.info(), view, {512, 512});
+    const std::vector<double> reference = coarseProjection(grid, header, camera, kReferenceRule);
+    const GrayError e = grayError(coarseProjection(grid, header, camera), reference, camera.size());
+    const int step = coarseLatticeStep(camera, volume.info(), factor);
+    EXPECT_LT(e.rms, 0.1) << volume.info().name << " K=" << factor << " step " << step;
+    EXPECT_LT(e.max, 2.0) << volume.info().name << " K=" << factor << " step " << step;
+}
+
 TEST(CoarseProjection, WithinATenthOfAGrayOfTheReferenceOnTheEngineAt512) {
-    auto source = openVolume(std::filesystem::path(MCVR_SOURCE_DIR) / "data/engine.nhdr");
-    const auto volume = readAll(*source);
+    const auto volume = engine();
     const CoarseGrid grid = fitCoarseGrid(*volume, 4, CoarseFit::TentMean);
     const CloudHeader header = residualHeader(*volume, grid);
-    const ImageSize size{512, 512};
-    for (bool perspective : {false, true}) {
-        ViewParams view;
-        view.azimuthDeg = 30;
-        view.elevationDeg = 20;
-        view.perspective = perspective;
-        const Camera camera(volume->info(), view, size);
-        // In perspective the reference's own rule through the coarse cells,
-        // which equals it to rounding (above), at a sixth of its time.
-        const CoarseProjectionOptions referenceRule{.pixel = NumericalImageOptions{},
-                                                    .rule = CoarseRule::PixelRule};
-        const std::vector<double> reference =
-            perspective ? coarseProjection(grid, header, camera, referenceRule)
-                        : coarseImage(grid, header, camera);
-        const std::vector<double> fast = coarseProjection(grid, header, camera);
-        EXPECT_LT(rmsDifferenceGray(toFloat(fast), reference, size), 0.1)
-            << "perspective " << perspective;
+    const Camera camera(volume->info(), obliqueView(false), {512, 512});
+    ASSERT_EQ(coarseLatticeStep(camera, volume->info(), 4), 3);
+    const std::vector<double> reference = coarseImage(grid, header, camera);
+    const GrayError e = grayError(coarseProjection(grid, header, camera), reference, camera.size());
+    EXPECT_LT(e.rms, 0.1);
+    EXPECT_LT(e.max, 2.0);
+}
+
+TEST(CoarseProjection, WithinATenthOfAGrayOnTheEngineForEveryFactorAndProjection) {
+    const auto volume = engine();
+    for (int k : {2, 4, 8})
+        for (bool perspective : {false, true})
+            expectWithinATenthOfAGray(*volume, k, obliqueView(perspective));
+}
+
+TEST(CoarseProjection, WithinATenthOfAGrayZoomedInsideAndOffAxis) {
+    const auto volume = engine();
+    ViewParams zoom2 = obliqueView(false), zoom8 = zoom2;
+    zoom2.zoom = 2;
+    zoom8.zoom = 8;
+    ViewParams inside = obliqueView(true);
+    inside.distance = 0.3;
+    inside.fovDeg = 90;
+    ViewParams offAxis = obliqueView(true);
+    offAxis.distance = 2;
+    offAxis.fovDeg = 20;
+    offAxis.panX = 0.3;
+    for (const ViewParams& view : {zoom2, zoom8, inside, offAxis})
+        expectWithinATenthOfAGray(*volume, 4, view);
+}
+
+void expectWithinATenthOnSharedVolume(const char* name) {
+    const auto file = std::filesystem::path(MCVR_SHARED_DATA) / name;
+    if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " is absent";
+    const auto volume = readVolume(file);
+    for (int k : {2, 4, 8})
+        for (bool perspective : {false, true})
+            expectWithinATenthOfAGray(*volume, k, obliqueView(perspective));
+}
+
+TEST(CoarseProjection, WithinATenthOfAGrayOnTheFoot) {
+    expectWithinATenthOnSharedVolume("foot.nhdr");
+}
+
+TEST(CoarseProjection, WithinATenthOfAGrayOnTheCtHead) {
+    expectWithinATenthOnSharedVolume("cthead.nhdr");
+}
+
+// Where the view axis runs along a cell face the kinks of h project to
+// straight lines that a lattice smears (0.3 gray at step 2 on the engine's
+// axis view): the default falls back to a ray through every pixel.
+TEST(CoarseProjection, FallsBackToARayAPixelWhereTheViewRunsAlongAFace) {
+    const auto volume = engine();
+    const CoarseGrid grid = fitCoarseGrid(*volume, 4, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(*volume, grid);
+    ViewParams axis, grazing = obliqueView(false);
+    grazing.elevationDeg = 5;
+    for (const ViewParams& view : {axis, grazing}) {
+        const Camera camera(volume->info(), view, {512, 512});
+        EXPECT_EQ(coarseLatticeStep(camera, volume->info(), 4), 1);
     }
+    const Camera camera(volume->info(), axis, {512, 512});
+    const std::vector<double> reference = coarseProjection(grid, header, camera, kReferenceRule);
+    const std::vector<double> fallback = coarseProjection(grid, header, camera);
+    EXPECT_EQ(fallback, coarseProjection(grid, header, camera,
+                                         {.rule = CoarseRule::PixelRule, .latticeStep = 0}));
+    EXPECT_LT(grayError(fallback, reference, camera.size()).rms, 0.1);
+    const CoarseProjectionOptions forced{.latticeStep = 2};
+    EXPECT_GT(
+        grayError(coarseProjection(grid, header, camera, forced), reference, camera.size()).rms,
+        0.2);
 }
 
 TEST(CoarseProjection, RefusesACloudThatIsNotResidualOrAnotherGrid) {
