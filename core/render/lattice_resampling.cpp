@@ -4,7 +4,6 @@
 #include <cmath>
 #include <string>
 
-#include "core/reference/pixel_loop.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 
@@ -56,10 +55,11 @@ PixelLattice::PixelLattice(ImageSize size, int step_) : step(step_) {
 }
 
 void fillLattice(PixelLattice& lattice, const std::function<double(double x, double y)>& value) {
-    const std::vector<double> filled =
-        forEachPixel({lattice.columns, lattice.rows},
-                     [&](int i, int j, int) { return value(lattice.x(i), lattice.y(j)); });
-    lattice.values = filled;
+    parallelForBalanced(0, lattice.rows, 2, [&](int, int64_t begin, int64_t end) {
+        for (int64_t j = begin; j < end; ++j)
+            for (int i = 0; i < lattice.columns; ++i)
+                lattice.at(i, int(j)) = value(lattice.x(i), lattice.y(int(j)));
+    });
 }
 
 std::vector<double> latticePixelMeans(const PixelLattice& lattice, ImageSize size) {

@@ -30,8 +30,9 @@ struct PixelLattice {
     double at(int i, int j) const { return values[size_t(j) * size_t(columns) + size_t(i)]; }
 };
 
-/// Fills every point of `lattice` with value(x, y), the rows dealt out to
-/// the workers in turn (pixel_loop.h's rule).
+/// Fills every point of `lattice` with value(x, y), a few rows at a time to
+/// whichever worker is free: rows through the middle of a volume cost more,
+/// and on a shared machine one core may be slower than the other.
 void fillLattice(PixelLattice& lattice, const std::function<double(double x, double y)>& value);
 
 /// W * H pixel means of the lattice's interpolant, row 0 at the top.
