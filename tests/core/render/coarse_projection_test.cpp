@@ -117,6 +117,12 @@ ViewParams obliqueView(bool perspective) {
 /// which equals the reference integrator to rounding (above).
 const CoarseProjectionOptions kReferenceRule{.pixel = NumericalImageOptions{},
                                              .rule = CoarseRule::PixelRule};
+/// The same rule on a 2 x 2 grid, extrapolated from its centre ray: a
+/// quarter of the rays, within a few thousandths of a gray of the 20 on the
+/// engine (checked below), so that the many views cost the tests little.
+const CoarseProjectionOptions kQuickReferenceRule{
+    .pixel = NumericalImageOptions{.subpixels = 2, .extrapolate = true},
+    .rule = CoarseRule::PixelRule};
 
 /// RMS and largest difference in gray levels between `image` and `reference`.
 struct GrayError {
@@ -139,7 +145,8 @@ void expectWithinATenthOfAGray(InMemoryVolume& volume, int factor, const ViewPar
     const CoarseGrid grid = fitCoarseGrid(volume, factor, CoarseFit::TentMean);
     const CloudHeader header = residualHeader(volume, grid);
     const Camera camera(volume.info(), view, {512, 512});
-    const std::vector<double> reference = coarseProjection(grid, header, camera, kReferenceRule);
+    const std::vector<double> reference =
+        coarseProjection(grid, header, camera, kQuickReferenceRule);
     const GrayError e = grayError(coarseProjection(grid, header, camera), reference, camera.size());
     const int step = coarseLatticeStep(camera, volume.info(), factor);
     EXPECT_LT(e.rms, 0.1) << volume.info().name << " K=" << factor << " step " << step;
@@ -156,6 +163,19 @@ TEST(CoarseProjection, WithinATenthOfAGrayOfTheReferenceOnTheEngineAt512) {
     const GrayError e = grayError(coarseProjection(grid, header, camera), reference, camera.size());
     EXPECT_LT(e.rms, 0.1);
     EXPECT_LT(e.max, 2.0);
+}
+
+TEST(CoarseProjection, TheQuickReferenceIsWithinAHundredthOfAGrayOfTheReference) {
+    const auto volume = engine();
+    const CoarseGrid grid = fitCoarseGrid(*volume, 4, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(*volume, grid);
+    for (bool perspective : {false, true}) {
+        const Camera camera(volume->info(), obliqueView(perspective), {512, 512});
+        const GrayError e =
+            grayError(coarseProjection(grid, header, camera, kQuickReferenceRule),
+                      coarseProjection(grid, header, camera, kReferenceRule), camera.size());
+        EXPECT_LT(e.rms, 0.01) << (perspective ? "perspective" : "orthographic");
+    }
 }
 
 TEST(CoarseProjection, WithinATenthOfAGrayOnTheEngineForEveryFactorAndProjection) {
