@@ -19,6 +19,7 @@
 #include "core/sampling/residual_source.h"
 #include "core/util/error.h"
 #include "core/volume/open_volume.h"
+#include "tests/support/block_bias.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {
@@ -115,20 +116,8 @@ void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samp
     film.addSamples(rc.cloud, 0, rc.cloud.size(), camera);
     const std::vector<float> image = film.intensity();
     const std::vector<double> se = film.standardErrors();
-    for (int by = 0; by < size.height; by += 16)
-        for (int bx = 0; bx < size.width; bx += 16) {
-            double bias = 0.0, var = 0.0;
-            for (int y = by; y < by + 16; ++y)
-                for (int x = bx; x < bx + 16; ++x) {
-                    const size_t i = size_t(y * size.width + x);
-                    bias += image[i] - exact[i];
-                    var += se[i] * se[i];
-                }
-            if (var > 0.0) {
-                EXPECT_LT(std::abs(bias) / std::sqrt(var), 4.0)
-                    << methodName(method) << " block " << bx << "," << by;
-            }
-        }
+    for (const test::BlockZ& b : test::blockZScores(image, exact, se, size))
+        EXPECT_LT(std::abs(b.z), 4.0) << methodName(method) << " block " << b.x << "," << b.y;
     const double measured = rmsDifferenceGray(image, exact, size);
     const double estimated = film.estimatedRmsGray();
     if (method == SamplingMethod::MonteCarlo)
