@@ -2,6 +2,7 @@
 
 #include <cstdio>
 
+#include "core/render/image_io.h"
 #include "core/util/error.h"
 
 namespace mcvr {
@@ -15,11 +16,20 @@ ProgressiveFrames::ProgressiveFrames(const std::filesystem::path& dir, uint64_t 
 }
 
 double ProgressiveFrames::write(const Film& film) {
-    const uint64_t samples = film.samples();
-    const double rms = film.estimatedRmsGray();
+    return record(film.samples(), film.estimatedRmsGray(),
+                  [&](const std::string& path) { film.writePixels(path); });
+}
+
+double ProgressiveFrames::write(const ResidualFilm& film) {
+    return record(film.samples(), film.estimatedRmsGray(),
+                  [&](const std::string& path) { writeImage8(path, film.pixels(), film.size()); });
+}
+
+double ProgressiveFrames::record(uint64_t samples, double rms,
+                                 const std::function<void(const std::string&)>& writePng) {
     char name[64];
     std::snprintf(name, sizeof name, "frame_%02d_%llu.png", frame_, (unsigned long long)samples);
-    film.writePixels((dir_ / name).string());
+    writePng((dir_ / name).string());
     csv_ << frame_ << ',' << samples << ',' << rms << ',' << name << '\n' << std::flush;
     ++frame_;
     while (next_ <= samples) next_ *= 2;

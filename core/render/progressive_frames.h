@@ -8,7 +8,11 @@
 #include <filesystem>
 #include <fstream>
 
+#include <functional>
+#include <string>
+
 #include "core/render/film.h"
+#include "core/render/residual_film.h"
 
 namespace mcvr {
 
@@ -23,11 +27,17 @@ class ProgressiveFrames {
     /// brightness); the next one is due at the first doubling past its
     /// count. Returns the frame's estimated RMS error in gray levels.
     double write(const Film& film);
+    /// The same for a residual cloud's image: coarse image plus the
+    /// residual estimate, its first frame the coarse image alone.
+    double write(const ResidualFilm& film);
     /// Whether a frame is due at `samples`.
     bool due(uint64_t samples) const { return samples >= next_; }
     int frames() const { return frame_; }
 
   private:
+    double record(uint64_t samples, double rms,
+                  const std::function<void(const std::string&)>& writePng);
+
     std::filesystem::path dir_;
     std::ofstream csv_;
     uint64_t next_;

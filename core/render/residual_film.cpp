@@ -68,6 +68,21 @@ void ResidualFilm::addSamples(const PointCloud& cloud, uint64_t first, uint64_t 
     }
 }
 
+Film& ResidualFilm::filmOf(uint64_t chunk) {
+    if (chunk >= signs_.size())
+        throw ArgumentError("chunk " + std::to_string(chunk) + " of cloud " + cloud_.contentHash() +
+                            ", which has " + std::to_string(signs_.size()) + " chunks");
+    return signs_[chunk] > 0 ? positive_ : negative_;
+}
+
+void ResidualFilm::add(const DecodedChunk& chunk, uint64_t index, const Camera& camera) {
+    filmOf(index).add(chunk, camera);
+}
+
+void ResidualFilm::addChunks(std::span<const ChunkBytes> chunks, const Camera& camera) {
+    for (const ChunkBytes& c : chunks) filmOf(c.index).addChunks(std::span(&c, 1), camera);
+}
+
 double ResidualFilm::weight(int sign) const {
     const ResidualFields& r = *cloud_.residual;
     return (sign > 0 ? r.positiveMass : r.negativeMass) / r.densityMass;

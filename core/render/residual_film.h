@@ -7,6 +7,7 @@
 // its variance per pixel is (D+/F)^2 I+(1 - I+)/m+ + (D-/F)^2 I-(1 - I-)/m-.
 
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "core/reference/numerical_image.h"
@@ -36,7 +37,15 @@ class ResidualFilm {
     /// Samples [first, end) of `cloud` (the film's, in memory), each to the
     /// film of its chunk's sign.
     void addSamples(const PointCloud& cloud, uint64_t first, uint64_t end, const Camera& camera);
+    /// Every sample of decoded chunk `index` of the film's cloud, to the
+    /// film of its sign (a stream's chunks, as they arrive). Throws
+    /// ArgumentError for an index past the cloud's chunks.
+    void add(const DecodedChunk& chunk, uint64_t index, const Camera& camera);
+    /// Every sample of whole chunks (framed bytes), each to the film of its
+    /// sign. Throws as Film::addChunks does, and as add() for an index.
+    void addChunks(std::span<const ChunkBytes> chunks, const Camera& camera);
 
+    ImageSize size() const { return settings_.size; }
     uint64_t samples() const { return positive_.samples() + negative_.samples(); }
     std::vector<float> intensity() const;
     std::vector<double> standardErrors() const;
@@ -46,6 +55,7 @@ class ResidualFilm {
 
   private:
     double weight(int sign) const;
+    Film& filmOf(uint64_t chunk);
 
     CloudHeader cloud_;
     FilmSettings settings_;
