@@ -1,6 +1,8 @@
 #include "client/progressive_view.h"
 
 #include "core/cloud/cloud_reader.h"
+#include "core/render/coarse_projection.h"
+#include "core/render/image_io.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 
@@ -32,6 +34,12 @@ void ProgressiveView::setCloud(const CloudHeader& header) {
                                 " where the view holds samples of " + cloud_->contentHash());
         return;
     }
+    if (header.residual && settings_.mode != RenderMode::XRay)
+        throw ArgumentError("cloud " + header.contentHash() +
+                            " is a residual cloud, which makes X-ray images only (its coarse "
+                            "part would need the " +
+                            renderModeName(settings_.mode) +
+                            " weights applied exactly): ask for a plain cloud, without --residual");
     film_ = Film(header, settings_.film(), kViewNormalsRemedy);
     camera_ = std::make_unique<Camera>(header.volume, settings_.view, settings_.size);
     cloud_ = header;
@@ -41,7 +49,16 @@ void ProgressiveView::setCloud(const CloudHeader& header) {
     held_.emplace(std::move(empty));
 }
 
+void ProgressiveView::setCoarse(const CoarseGrid& grid) {
+    if (!cloud_ || !cloud_->residual)
+        throw ArgumentError("a coarse grid for a view whose cloud is not residual");
+    if (residual_) return;
+    residual_.emplace(*cloud_, settings_.film(), coarseProjection(grid, *cloud_, *camera_));
+    frames_.write(*residual_);
+}
+
 void ProgressiveView::add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk) {
+    if (cloud_ && cloud_->residual) return addResidual(chunks, firstChunk);
     for (size_t i = 0; i < chunks.size(); ++i) {
         DecodedChunk& c = chunks[i];
         if (held_) {
@@ -58,7 +75,19 @@ void ProgressiveView::add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk
     frames_.write(image ? *image : film_);
 }
 
+void ProgressiveView::addResidual(const std::vector<DecodedChunk>& chunks, uint64_t firstChunk) {
+    if (!residual_)
+        throw ArgumentError("chunks of residual cloud " + cloud_->contentHash() +
+                            " came before its coarse grid");
+    for (size_t i = 0; i < chunks.size(); ++i) residual_->add(chunks[i], firstChunk + i, *camera_);
+    if (frames_.due(samples())) frames_.write(*residual_);
+}
+
 const Accumulator& ProgressiveView::accumulator() const {
+    if (residual_)
+        throw ArgumentError(
+            "a residual view's image is its coarse image plus signed counts; it has no X-ray "
+            "counts of its own");
     if (!film_.counts())
         throw ArgumentError("a " + renderModeName(settings_.mode) +
                             " view sums weights; it has no X-ray counts");
@@ -85,6 +114,13 @@ WeightedAccumulator ProgressiveView::weightedImage(const ViewParams& view) const
 }
 
 void ProgressiveView::writeFinal() const {
+    if (residual_) {
+        ImageFileSet files;
+        files.add8((settings_.outDir / "final.png").string(), residual_->pixels(), settings_.size);
+        files.addFloat((settings_.outDir / "final.exr").string(), residual_->intensity(),
+                       settings_.size);
+        return files.commit();
+    }
     const std::optional<Film> image = onePass(settings_.view);
     const Film& shown = image ? *image : film_;
     shown.writeFiles((settings_.outDir / "final.png").string(),

@@ -10,6 +10,11 @@
 // therefore keeps the prefix it received (as readCloud would load it) and
 // renders every written image in one pass over it, as `render` does, while
 // the running film serves the error estimate (film.h).
+//
+// A residual cloud's view (X-ray only) waits for the coarse grid: its first
+// frame is the exact coarse image, noise-free and blurred, and every chunk
+// after it adds the signed residual estimate to the film of its sign
+// (residual_film.h), so the image refines from there.
 
 #include <filesystem>
 #include <memory>
@@ -24,7 +29,9 @@
 #include "core/render/camera.h"
 #include "core/render/film.h"
 #include "core/render/progressive_frames.h"
+#include "core/render/residual_film.h"
 #include "core/render/weighted_accumulator.h"
+#include "core/sampling/coarse_grid.h"
 #include "core/shading/render_mode.h"
 #include "core/shading/shading_scene.h"
 
@@ -54,24 +61,38 @@ class ProgressiveView {
     /// Sets up the camera for the cloud's volume. A resumed stream passes
     /// the same cloud again; another cloud is an ArgumentError (its samples
     /// cannot be mixed with those already held), and so is a cloud without
-    /// normals for a shaded view.
+    /// normals for a shaded view, and a residual cloud for any view but
+    /// X-ray.
     void setCloud(const CloudHeader& header);
     const std::optional<CloudHeader>& cloud() const { return cloud_; }
 
+    /// The coarse grid of the residual cloud given to setCloud: projects it
+    /// at the view and writes the first frame, the coarse image. A resumed
+    /// stream may send it again; the view keeps the one it has.
+    void setCoarse(const CoarseGrid& grid);
+    /// Whether the view's cloud is residual and its coarse grid in.
+    bool hasCoarse() const { return residual_.has_value(); }
+    /// The image of a residual cloud's view once its coarse grid is in, else null.
+    const ResidualFilm* residualFilm() const { return residual_ ? &*residual_ : nullptr; }
+
     /// Adds decoded chunks firstChunk, firstChunk + 1, ... of the cloud
     /// given to setCloud, then writes a frame if a doubling of the sample
-    /// count was crossed.
+    /// count was crossed. Throws ArgumentError for the chunks of a residual
+    /// cloud before its coarse grid.
     void add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk);
 
-    /// The X-ray counts; an ArgumentError in the other modes.
+    /// The X-ray counts; an ArgumentError in the other modes and for a
+    /// residual cloud (whose image is the coarse one plus signed counts).
     const Accumulator& accumulator() const;
     /// Shaded and depth-cued views: the image of every sample held, in one
     /// pass, equal to `render --mode ... --prefix samples()`.
     WeightedAccumulator weightedImage() const;
     /// The same at another view (a window's turned one).
     WeightedAccumulator weightedImage(const ViewParams& view) const;
-    uint64_t samples() const { return film_.samples(); }
-    double estimatedRmsGray() const { return film_.estimatedRmsGray(); }
+    uint64_t samples() const { return residual_ ? residual_->samples() : film_.samples(); }
+    double estimatedRmsGray() const {
+        return residual_ ? residual_->estimatedRmsGray() : film_.estimatedRmsGray();
+    }
     int channels() const { return film_.channels(); }
 
     /// DIR/final.png (Eq. 15) and DIR/final.exr (I, one float channel; three
@@ -80,6 +101,7 @@ class ProgressiveView {
 
   private:
     std::optional<Film> onePass(const ViewParams& view) const;
+    void addResidual(const std::vector<DecodedChunk>& chunks, uint64_t firstChunk);
 
     ViewSettings settings_;
     ProgressiveFrames frames_;
@@ -89,6 +111,7 @@ class ProgressiveView {
     // Shaded and depth-cued views only: the prefix received, for the
     // one-pass images.
     std::optional<PointCloud> held_;
+    std::optional<ResidualFilm> residual_;  ///< residual clouds, once the coarse grid is in
 };
 
 }  // namespace mcvr::client

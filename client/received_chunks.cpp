@@ -16,6 +16,16 @@ std::optional<CloudHeader> ReceivedChunks::cloud() const {
     return cloud_;
 }
 
+void ReceivedChunks::setCoarse(const CoarseGrid& grid) {
+    std::lock_guard lock(mutex_);
+    if (!coarse_) coarse_ = grid;
+}
+
+std::optional<CoarseGrid> ReceivedChunks::coarse() const {
+    std::lock_guard lock(mutex_);
+    return coarse_;
+}
+
 void ReceivedChunks::add(std::span<const protocol::FrameChunk> chunks) {
     std::lock_guard lock(mutex_);
     for (const protocol::FrameChunk& c : chunks) {

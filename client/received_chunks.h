@@ -5,7 +5,9 @@
 // the image of any other view can be drawn again from any whole-chunk
 // prefix with Film::addChunks. The stream adds to it on its thread while a
 // window draws from it on another: every member is safe to call from any
-// thread, and the bytes of a chunk never move once added.
+// thread, and the bytes of a chunk never move once added. A residual
+// cloud's coarse grid is kept beside its chunks, for the coarse image of
+// every view.
 
 #include <cstdint>
 #include <deque>
@@ -16,6 +18,7 @@
 
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/cloud_header.h"
+#include "core/sampling/coarse_grid.h"
 #include "protocol/protocol.h"
 
 namespace mcvr::client {
@@ -25,6 +28,10 @@ class ReceivedChunks {
     /// The cloud the chunks are of; a resumed stream passes the same cloud again.
     void setCloud(const CloudHeader& header);
     std::optional<CloudHeader> cloud() const;
+    /// A residual cloud's coarse grid; one sent again is the same and kept once.
+    void setCoarse(const CoarseGrid& grid);
+    /// The coarse grid, once it came (residual clouds only).
+    std::optional<CoarseGrid> coarse() const;
 
     /// Keeps a copy of `chunks`, which continue the chunks held (a frame's
     /// chunks, checked by frameChunks). Throws ArgumentError for a gap.
@@ -43,6 +50,7 @@ class ReceivedChunks {
   private:
     mutable std::mutex mutex_;
     std::optional<CloudHeader> cloud_;
+    std::optional<CoarseGrid> coarse_;
     std::deque<std::vector<uint8_t>> bytes_;  ///< one element a chunk; a deque never moves them
     std::vector<uint64_t> ends_;              ///< samples in chunks [0, i]
 };

@@ -51,6 +51,10 @@ void addOptions(ArgParser& args) {
          "size of the cloud to stream from (the server's default cloud, shared by every "
          "client, unless told otherwise)",
          "16M"},
+        {"residual", "K",
+         "stream the residual cloud of coarse factor K (2, 4 or 8; X-ray, tent kernel): the "
+         "coarse grid first, whose exact image is the first frame, then signed samples of "
+         "the rest, which need (D/F)^2 of the samples for the same error"},
         {"interval", "MS", "aim for one frame this often", "250"},
         {"token-file", "FILE",
          "a file holding the bearer token of a volume the server guards (serve --tokens); "
@@ -122,6 +126,22 @@ std::string bearerToken(const ArgParser& args) {
     return token;
 }
 
+// --residual K, in the words the server's cloud query uses for it.
+int residualFactor(const ArgParser& args, const protocol::CloudParams& cloud, RenderMode mode) {
+    const auto text = args.find("residual");
+    if (!text) return 0;
+    if (mode != RenderMode::XRay)
+        throw ArgumentError("--residual makes X-ray images only (its coarse part would need the " +
+                            renderModeName(mode) +
+                            " weights applied exactly): drop --residual for --mode " +
+                            args.get("mode"));
+    protocol::CloudParams residual = cloud;
+    residual.residual = int(parseInteger(*text, "--residual", 2, 8));
+    if (const std::string problem = protocol::residualParamsProblem(residual); !problem.empty())
+        throw ArgumentError("--residual " + *text + ": " + problem);
+    return residual.residual;
+}
+
 StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     StreamRequest r;
     r.url = StreamUrl::parse(args.positionalValue(0));
@@ -143,6 +163,7 @@ StreamRequest streamRequest(const ArgParser& args, const ViewSettings& view) {
     r.cloud.normals = view.mode == RenderMode::Shaded;
     // Positions no finer than this view needs (a quarter of its finest pixel).
     r.cloud.image = ImageTarget{view.size.width, view.size.height, std::max(1.0, view.view.zoom)};
+    r.cloud.residual = residualFactor(args, r.cloud, view.mode);
     r.stop = stopRule(args, view);
     if (args.has("target-error"))
         r.targetErrorGray = std::get<protocol::TargetErrorStop>(r.stop).grayLevels;
@@ -166,6 +187,12 @@ std::string progressNote(const StreamStatus& s) {
     return text;
 }
 
+// The samples the stopping rule asks of the cloud streamed: a residual
+// cloud's budget is its residual's (protocol's sampleBudget).
+uint64_t streamBudget(const StreamRequest& r, const SessionResult& s) {
+    return s.header ? protocol::sampleBudget(r.stop, *s.header) : protocol::sampleBudget(r.stop);
+}
+
 void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSettings& v,
                   const SessionResult& s, double rms, const OrbitWindow* orbit) {
     nlohmann::ordered_json j = {{"cloud", s.cloud},
@@ -177,7 +204,7 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                 {"reason", protocol::reasonName(s.reason)},
                                 {"estimated_rms_gray", rms},
                                 {"first_frame_seconds", s.firstFrameSeconds},
-                                {"budget", protocol::sampleBudget(r.stop)},
+                                {"budget", streamBudget(r, s)},
                                 {"url", args.positionalValue(0)},
                                 {"volume", r.cloud.volume},
                                 {"method", methodName(r.cloud.method)},
@@ -188,6 +215,10 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                 {"brightness", v.brightness},
                                 {"mode", renderModeName(v.mode)}};
     if (!r.cloud.density.isIdentity()) j["density"] = r.cloud.density.describe();
+    if (r.cloud.residual) {
+        j["residual"] = r.cloud.residual;
+        j["coarse_bytes"] = s.coarseBytes;
+    }
     // The window's view, which drags may have turned away from the one the
     // files are of, and what the drags drew.
     if (orbit)
@@ -263,8 +294,12 @@ void printResult(const SessionResult& result, const StreamRequest& request, doub
                 result.bytes / 1e6, result.seconds,
                 result.seconds > 0 ? result.bytes / result.seconds / 1e6 : 0.0,
                 (unsigned long long)result.frames, result.reconnects);
+    if (const auto& h = result.header; h && h->residual)
+        std::printf("residual     K = %d, D/F = %.3f, coarse grid %.2f MB of the bytes received\n",
+                    h->residual->factor, h->residual->residualMass() / h->residual->densityMass,
+                    result.coarseBytes / 1e6);
     std::printf("images       %s/final.png, final.exr, frame_*.png\n", outDir.c_str());
-    const uint64_t budget = protocol::sampleBudget(request.stop);
+    const uint64_t budget = streamBudget(request, result);
     if (result.reason == protocol::DoneReason::EndOfCloud && result.samples < budget)
         std::fprintf(stderr,
                      "warning: the cloud ended at %llu samples, fewer than the %llu the stopping "

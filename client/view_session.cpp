@@ -1,6 +1,9 @@
 #include "client/view_session.h"
 
+#include <sstream>
 #include <thread>
+
+#include "core/cloud/coarse_section.h"
 
 namespace mcvr::client {
 using namespace protocol;
@@ -138,6 +141,7 @@ void ViewSession::onCloud(const CloudDescription& cloud) {
                             std::to_string(cloud.firstSample) + ", but the client holds " +
                             std::to_string(view_.samples()));
     result_.cloud = cloud.header.contentHash();
+    result_.header = cloud.header;
     endSample_ = cloud.endSample;
     status("streaming");
 }
@@ -147,6 +151,40 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     DecodeLimits limits;
     limits.maxPayloadBytes = request_.maxFrameBytes;
     const FrameView frame = decodeFrame(bytes, limits);
+    if (frame.header.type == FrameType::Coarse) {
+        onCoarse(frame);
+        result_.coarseBytes += bytes.size();
+    } else {
+        onChunks(frame);
+    }
+    connectionBytes_ += bytes.size();
+    result_.bytes += bytes.size();
+    const auto now = Clock::now();
+    if (result_.frames++ == 0)
+        result_.firstFrameSeconds = std::chrono::duration<double>(now - *firstStreamSent_).count();
+    result_.arrivals.push_back(
+        {std::chrono::duration<double>(now - start_).count(), view_.samples(), result_.bytes});
+    connection.send(
+        serialize(ClientMessage{Ack{frame.header.sequence, view_.samples(), connectionBytes_}}));
+    status("streaming");
+    checkTarget(connection);
+}
+
+// The coarse section is checked twice: the frame's claim to belong to the
+// cloud (protocol), then the section's own framing, CRC and size (core).
+void ViewSession::onCoarse(const FrameView& frame) {
+    const std::span<const uint8_t> section = coarseSection(*view_.cloud(), frame);
+    std::istringstream in(std::string(section.begin(), section.end()));
+    const CoarseGrid grid = readCoarseSection(in, *view_.cloud(), "the coarse frame");
+    view_.setCoarse(grid);
+    if (received_) received_->setCoarse(grid);
+}
+
+void ViewSession::onChunks(const FrameView& frame) {
+    if (view_.cloud()->residual && !view_.hasCoarse())
+        throw ProtocolError("frame " + std::to_string(frame.header.sequence) +
+                            " carries chunks of residual cloud " + view_.cloud()->contentHash() +
+                            " before its coarse frame");
     if (frame.header.firstSample != view_.samples())
         throw ProtocolError("frame " + std::to_string(frame.header.sequence) +
                             " starts at sample " + std::to_string(frame.header.firstSample) +
@@ -159,24 +197,17 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
         decoder_->decode(chunks[i].bytes, chunks[i].index, decoded[i]);
     view_.add(decoded, chunks.empty() ? 0 : chunks.front().index);
     if (received_) received_->add(chunks);
-    connectionBytes_ += bytes.size();
-    result_.bytes += bytes.size();
-    const auto now = Clock::now();
-    if (result_.frames++ == 0)
-        result_.firstFrameSeconds = std::chrono::duration<double>(now - *firstStreamSent_).count();
-    result_.arrivals.push_back(
-        {std::chrono::duration<double>(now - start_).count(), view_.samples(), result_.bytes});
-    connection.send(
-        serialize(ClientMessage{Ack{frame.header.sequence, view_.samples(), connectionBytes_}}));
-    status("streaming");
-    if (request_.targetErrorGray && !stopSent_ && view_.samples() < endSample_ &&
-        view_.estimatedRmsGray() <= *request_.targetErrorGray) {
-        stopSent_ = true;
-        connection.send(serialize(ClientMessage{protocol::Stop{}}));
-        if (onNote_)
-            onNote_("the image's estimated error is within the target at " +
-                    std::to_string(view_.samples()) + " samples: stopping");
-    }
+}
+
+void ViewSession::checkTarget(StreamConnection& connection) {
+    if (!request_.targetErrorGray || stopSent_ || view_.samples() >= endSample_ ||
+        !(view_.estimatedRmsGray() <= *request_.targetErrorGray))
+        return;
+    stopSent_ = true;
+    connection.send(serialize(ClientMessage{protocol::Stop{}}));
+    if (onNote_)
+        onNote_("the image's estimated error is within the target at " +
+                std::to_string(view_.samples()) + " samples: stopping");
 }
 
 void ViewSession::status(const std::string& phase, double fraction) {

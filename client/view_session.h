@@ -4,7 +4,9 @@
 // ProgressiveView and acknowledged, until `done`. A dropped connection is
 // resumed: the client reconnects and asks for the cloud (by id and by
 // parameters) from the first sample it does not hold, so that no sample is
-// counted twice and none is missed. A server that cannot be reached, speaks
+// counted twice and none is missed. A residual cloud's coarse frame comes
+// before its first chunk; a stream resumed at sample 0 may bring it again,
+// which is counted and otherwise changes nothing. A server that cannot be reached, speaks
 // another protocol version or reports an error ends the session with an
 // Error that says so.
 
@@ -64,10 +66,14 @@ struct FrameArrival {
 struct SessionResult {
     std::string cloud;  ///< the content hash
     uint64_t samples = 0;
-    uint64_t bytes = 0;
+    uint64_t bytes = 0;  ///< every frame's, the coarse frames' too
     double seconds = 0.0;
     uint64_t frames = 0;
     int reconnects = 0;
+    /// The whole cloud's header once the stream has named it.
+    std::optional<CloudHeader> header;
+    /// Bytes of the coarse frames received (a residual cloud's), in `bytes` too.
+    uint64_t coarseBytes = 0;
     protocol::DoneReason reason = protocol::DoneReason::EndOfCloud;
     /// From the first `stream` request sent to the first frame received:
     /// a round trip plus the frame's transfer once the cloud exists.
@@ -101,6 +107,9 @@ class ViewSession {
     bool onText(const std::string& text);
     void onCloud(const protocol::CloudDescription& cloud);
     void onFrame(StreamConnection& connection, const std::vector<uint8_t>& bytes);
+    void onCoarse(const protocol::FrameView& frame);
+    void onChunks(const protocol::FrameView& frame);
+    void checkTarget(StreamConnection& connection);
     void retryAfter(const std::string& why);
     void status(const std::string& phase, double fraction = 0.0);
 

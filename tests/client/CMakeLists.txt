@@ -4,6 +4,7 @@ mcvr_add_test(test_client
   SOURCES
     test_stream.cpp
     test_stream_load.cpp
+    test_residual_view.cpp
     test_client_units.cpp
     test_orbit_view.cpp
     test_tls.cpp

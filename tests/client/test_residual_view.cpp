@@ -1,0 +1,274 @@
+// A residual cloud's stream into the client: a real server on loopback,
+// the real client library. The first image is the exact coarse projection,
+// the final one is the offline residual image of the same prefix and
+// unbiased against the exact reference, the target error stops the stream
+// at the residual's budget, and resumes keep the coarse grid.
+
+#include <fstream>
+
+#include <gtest/gtest.h>
+
+#include "client/view_session.h"
+#include "core/cloud/chunk_file.h"
+#include "core/cloud/cloud_reader.h"
+#include "core/reference/reference_image.h"
+#include "core/render/coarse_projection.h"
+#include "core/render/image_io.h"
+#include "core/render/image_metrics.h"
+#include "core/render/image_quantization.h"
+#include "core/render/residual_film.h"
+#include "core/volume/open_volume.h"
+#include "tests/server/server_fixture.h"
+#include "tests/support/block_bias.h"
+
+namespace mcvr::test {
+namespace {
+
+using namespace protocol;
+using client::ProgressiveView;
+using client::SessionResult;
+using client::StreamRequest;
+using client::ViewSession;
+using client::ViewSettings;
+
+constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
+
+// A smooth blob with grain on it, zero near the border: both residual signs
+// have mass, and the coarse part has no ramp at the border for the coarse
+// projection's one ray a pixel to miss.
+void writeGrainyBlob(const std::filesystem::path& dir) {
+    std::vector<double> v;
+    for (int k = 0; k < 18; ++k)
+        for (int j = 0; j < 20; ++j)
+            for (int i = 0; i < 24; ++i) {
+                const double x = (i - 11.5) / 9, y = (j - 9.5) / 8, z = (k - 8.5) / 7;
+                const double r2 = x * x + y * y + z * z;
+                const uint32_t h =
+                    uint32_t(i * 73856093) ^ uint32_t(j * 19349663) ^ uint32_t(k * 83492791);
+                v.push_back(r2 < 1.0 ? std::floor(100 * (1 - r2)) + double(h % 17) : 0.0);
+            }
+    writeFile(dir / "grain.raw", encodeSamples(v, ScalarType::UInt8));
+    writeFile(dir / "grain.nhdr",
+              "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 24 20 18\nspacings: 1 1 1\n"
+              "encoding: raw\ndata file: grain.raw\n");
+}
+
+class ResidualView : public ServerFixture {
+  protected:
+    void SetUp() override {
+        ServerFixture::SetUp();
+        writeGrainyBlob(dataDir);
+    }
+
+    ViewSettings settings(const std::string& dir, bool perspective = false) {
+        ViewSettings v;
+        v.size = {64, 48};
+        v.view.azimuthDeg = 30.0;
+        v.view.elevationDeg = 20.0;
+        if (perspective) {
+            v.view.perspective = true;
+            v.view.fovDeg = 40.0;
+        }
+        v.outDir = out.path() / dir;
+        return v;
+    }
+
+    StreamRequest request(StopRule stop, int factor = 2) {
+        StreamRequest r;
+        r.url = client::StreamUrl::parse("http://127.0.0.1:" + std::to_string(port) +
+                                         "/api/v1/volumes/grain");
+        r.cloud.volume = "grain";
+        r.cloud.samples = kCloudSamples;
+        r.cloud.residual = factor;
+        r.stop = stop;
+        r.targetIntervalMs = 20;
+        r.timeout = std::chrono::seconds(20);
+        return r;
+    }
+
+    std::filesystem::path cloudFile(const std::string& hash) const {
+        return cacheDir / "clouds" / (hash + ".mcpc");
+    }
+
+    /// The offline residual image of the first `samples` of the cached cloud.
+    ResidualFilm offline(const std::string& hash, uint64_t samples, const ViewSettings& v) {
+        CloudReader reader(cloudFile(hash));
+        const PointCloud cloud = readCloud(reader, samples);
+        const Camera camera(reader.header().volume, v.view, v.size);
+        ResidualFilm film(reader.header(), v.film(),
+                          coarseProjection(*reader.coarse(), reader.header(), camera));
+        film.addSamples(cloud, 0, cloud.size(), camera);
+        return film;
+    }
+
+    std::vector<double> exactImage(const ViewSettings& v) {
+        auto source = openVolume(dataDir / "grain.nhdr");
+        const auto volume = readAll(*source);
+        return referenceImage(*volume, KernelType::Tent, Camera(volume->info(), v.view, v.size))
+            .intensity;
+    }
+
+    TempDir out;
+};
+
+TEST_F(ResidualView, TheFirstImageIsTheCoarseProjection) {
+    startServer();
+    for (bool perspective : {false, true}) {
+        SCOPED_TRACE(perspective ? "perspective" : "orthographic");
+        const ViewSettings v = settings(perspective ? "p" : "o", perspective);
+        ProgressiveView view(v);
+        std::vector<float> first;
+        ViewSession session(request(SampleCountStop{20000}), view, [&](const auto&) {
+            if (first.empty() && view.hasCoarse() && view.samples() == 0)
+                first = view.residualFilm()->intensity();
+        });
+        const SessionResult r = session.run();
+        ASSERT_FALSE(first.empty()) << "no image of the coarse grid alone";
+        CloudReader reader(cloudFile(r.cloud));
+        const std::vector<double> coarse = coarseProjection(
+            *reader.coarse(), reader.header(), Camera(reader.header().volume, v.view, v.size));
+        ASSERT_EQ(first.size(), coarse.size());
+        for (size_t i = 0; i < coarse.size(); ++i)
+            ASSERT_NEAR(first[i], coarse[i], 1e-6 * (1.0 + std::abs(coarse[i]))) << i;
+        // Written as the first frame, at no samples.
+        EXPECT_EQ(firstFrameFile(v.outDir), "frame_00_0.png");
+        const ImageData<uint8_t> png = readImage8((v.outDir / "frame_00_0.png").string());
+        EXPECT_EQ(png.data, quantize(first, v.size, v.brightness));
+        EXPECT_GT(r.coarseBytes, kFrameHeaderBytes);
+        EXPECT_EQ(r.frames, r.arrivals.size());
+        EXPECT_EQ(r.arrivals.front().samples, 0u);
+        EXPECT_EQ(r.arrivals.front().bytes, r.coarseBytes);
+    }
+}
+
+TEST_F(ResidualView, TheFinalImageIsTheOfflineOneAndUnbiased) {
+    startServer();
+    const ViewSettings v = settings("final");
+    ProgressiveView view(v);
+    const SessionResult r = ViewSession(request(SampleCountStop{kMaxSamples}), view).run();
+    EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
+    EXPECT_EQ(r.samples, kCloudSamples);
+    ASSERT_TRUE(view.hasCoarse());
+    const std::vector<float> image = view.residualFilm()->intensity();
+    EXPECT_EQ(image, offline(r.cloud, r.samples, v).intensity());
+
+    // The residual estimate against the exact residual image: the reference
+    // less the coarse part integrated by the reference's own rule. The
+    // coarse projection's one ray a pixel differs from that rule by its own
+    // error, which is deterministic and tested where it is made.
+    CloudReader reader(cloudFile(r.cloud));
+    const Camera camera(reader.header().volume, v.view, v.size);
+    const std::vector<double> coarse = coarseProjection(*reader.coarse(), reader.header(), camera);
+    const std::vector<double> exactCoarse = coarseImage(*reader.coarse(), reader.header(), camera);
+    const std::vector<double> exact = exactImage(v);
+    std::vector<float> estimate(image.size());
+    std::vector<double> exactResidual(image.size());
+    for (size_t i = 0; i < image.size(); ++i) {
+        estimate[i] = float(double(image[i]) - coarse[i]);
+        exactResidual[i] = exact[i] - exactCoarse[i];
+    }
+    const std::vector<double> se = view.residualFilm()->standardErrors();
+    const auto blocks = blockZScores(estimate, exactResidual, se, v.size);
+    ASSERT_GE(blocks.size(), 6u);
+    for (const BlockZ& b : blocks) EXPECT_LT(std::abs(b.z), 4.0) << b.x << "," << b.y;
+    const double measured = rmsDifferenceGray(estimate, exactResidual, v.size, v.brightness);
+    const double estimated = view.estimatedRmsGray();
+    EXPECT_NEAR(measured / estimated, 1.0, 0.1) << measured << " measured, " << estimated;
+    // The whole image: that error and the coarse rule's together.
+    std::vector<float> coarseFloat(coarse.begin(), coarse.end());
+    const double rule = rmsDifferenceGray(coarseFloat, exactCoarse, v.size, v.brightness);
+    EXPECT_LT(rmsDifferenceGray(image, exact, v.size, v.brightness),
+              1.1 * std::hypot(estimated, rule));
+
+    // final.exr is that image, value for value.
+    view.writeFinal();
+    EXPECT_EQ(readImageFloat((v.outDir / "final.exr").string()).data, image);
+    // Every byte the server sent, the coarse frame's too.
+    EXPECT_EQ(metric("mcvr_stream_bytes_sent_total"), double(r.bytes));
+}
+
+TEST_F(ResidualView, TheTargetErrorStopsAtTheResidualsBudget) {
+    startServer();
+    const ViewSettings v = settings("target");
+    const double gray = 0.5;
+    const TargetErrorStop stop{gray, v.size.width, v.size.height, v.brightness};
+    ProgressiveView view(v);
+    StreamRequest req = request(stop);
+    req.targetErrorGray = gray;
+    const SessionResult r = ViewSession(req, view).run();
+    ASSERT_TRUE(r.header);
+    const uint64_t budget = sampleBudget(stop, *r.header);
+    // The residual needs (D/F)^2 of a plain cloud's samples.
+    ASSERT_LT(budget, sampleBudget(stop) / 2);
+    ASSERT_LT(budget, kCloudSamples / 2);
+    EXPECT_LE(r.samples, wholeChunkEnd(kCloudSamples, budget));
+    EXPECT_LE(view.estimatedRmsGray(), gray * 1.05);
+    EXPECT_GT(view.estimatedRmsGray(), 0.0);
+    EXPECT_TRUE(r.reason == DoneReason::StopRuleMet || r.reason == DoneReason::Stopped)
+        << reasonName(r.reason);
+}
+
+TEST_F(ResidualView, AResumedStreamKeepsItsCoarseGridAndEverySample) {
+    server::HttpServerLimits limits = testLimits();
+    limits.dropStreamAfterFrames = 2;
+    startServer(limits);
+    const ViewSettings v = settings("resume");
+    ProgressiveView view(v);
+    StreamRequest req = request(SampleCountStop{kMaxSamples});
+    req.maxReconnects = 3;
+    const SessionResult r = ViewSession(req, view).run();
+    EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
+    EXPECT_EQ(r.samples, kCloudSamples);
+    EXPECT_GE(r.reconnects, 1);
+    // One coarse frame: the resumed connections sent chunks only.
+    ChunkFile file(cloudFile(r.cloud));
+    EXPECT_EQ(r.coarseBytes, kFrameHeaderBytes + file.readCoarseSection().size());
+    EXPECT_EQ(view.residualFilm()->intensity(), offline(r.cloud, r.samples, v).intensity());
+}
+
+TEST_F(ResidualView, ACoarseFrameSentAgainIsCountedAndChangesNothing) {
+    // Every connection ends after its coarse frame: each resume from
+    // sample 0 brings it again, until the client gives up.
+    server::HttpServerLimits limits = testLimits();
+    limits.dropStreamAfterFrames = 1;
+    startServer(limits);
+    const ViewSettings v = settings("again");
+    ProgressiveView view(v);
+    StreamRequest req = request(SampleCountStop{kMaxSamples});
+    req.maxReconnects = 2;
+    std::string what;
+    try {
+        ViewSession(req, view).run();
+    } catch (const ProtocolError& e) {
+        ADD_FAILURE() << "a coarse frame sent again was refused: " << e.what();
+    } catch (const Error& e) {
+        what = e.what();
+    }
+    EXPECT_NE(what.find("gave up after 2 attempts"), std::string::npos) << what;
+    EXPECT_TRUE(view.hasCoarse());
+    EXPECT_EQ(view.samples(), 0u);
+    // One first frame, however often the coarse grid came.
+    EXPECT_EQ(firstFrameFile(v.outDir), "frame_00_0.png");
+    std::ifstream csv(v.outDir / "frames.csv");
+    int lines = 0;
+    for (std::string line; std::getline(csv, line);) ++lines;
+    EXPECT_EQ(lines, 2);
+}
+
+TEST_F(ResidualView, AShadedOrDepthViewOfAResidualCloudIsRefused) {
+    ViewSettings v = settings("shaded");
+    v.mode = RenderMode::Depth;
+    ProgressiveView view(v);
+    CloudHeader h;
+    h.formatVersion = 3;
+    h.residual = ResidualFields{};
+    try {
+        view.setCloud(h);
+        ADD_FAILURE() << "a depth-cued view took a residual cloud";
+    } catch (const ArgumentError& e) {
+        EXPECT_NE(std::string(e.what()).find("without --residual"), std::string::npos) << e.what();
+    }
+}
+
+}  // namespace
+}  // namespace mcvr::test
