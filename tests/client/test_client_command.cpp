@@ -116,6 +116,41 @@ TEST_F(ClientCommand, ADensityMappingIsAskedOfTheServer) {
         << two.output;
 }
 
+TEST_F(ClientCommand, AResidualViewCountsTheCoarseFrameInItsSession) {
+    startServer();
+    const auto dir = out.path() / "residual";
+    const ClientRun r = runClient("view " + url() +
+                                  " --residual 2 --cloud-samples 256K --size 64x48 --azimuth 30 "
+                                  "--elevation 20 --out " +
+                                  dir.string());
+    ASSERT_EQ(r.exitCode, 0) << r.output;
+    EXPECT_NE(r.output.find("residual     K = 2"), std::string::npos) << r.output;
+    const nlohmann::json s = readJson(dir / "session.json");
+    EXPECT_EQ(s["residual"], 2);
+    const uint64_t coarse = s["coarse_bytes"].get<uint64_t>();
+    EXPECT_GT(coarse, 72u);
+    EXPECT_GT(s["bytes"].get<uint64_t>(), coarse);
+    // Every byte the server says it sent, the coarse frame's too.
+    EXPECT_EQ(double(s["bytes"].get<uint64_t>()), metric("mcvr_stream_bytes_sent_total"));
+    EXPECT_EQ(firstFrameFile(dir), "frame_00_0.png");
+    EXPECT_EQ(s["reason"], "stop_rule");
+
+    const std::string quick =
+        " --cloud-samples 64K --size 16x16 --out " + (out.path() / "x").string();
+    const ClientRun three = runClient("view " + url() + " --residual 3" + quick);
+    EXPECT_NE(three.exitCode, 0);
+    EXPECT_NE(three.output.find("--residual 3: a coarse factor of 3; expected 2, 4 or 8"),
+              std::string::npos)
+        << three.output;
+    const ClientRun box = runClient("view " + url() + " --residual 2 --kernel box" + quick);
+    EXPECT_NE(box.exitCode, 0);
+    EXPECT_NE(box.output.find("needs the tent kernel"), std::string::npos) << box.output;
+    const ClientRun shaded = runClient("view " + url() + " --residual 2 --mode shaded" + quick);
+    EXPECT_NE(shaded.exitCode, 0);
+    EXPECT_NE(shaded.output.find("drop --residual for --mode shaded"), std::string::npos)
+        << shaded.output;
+}
+
 TEST_F(ClientCommand, AGuardedVolumeTakesItsTokenFromAFileOrTheEnvironment) {
     useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();
