@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 
+#include "core/render/coarse_projection.h"
 #include "core/util/error.h"
 
 namespace mcvr::client {
@@ -13,7 +14,20 @@ OrbitView::OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks,
       chunks_(chunks),
       settings_(settings),
       budget_(frameBudgetSeconds),
-      film_(cloud, settings.film(), kViewNormalsRemedy) {}
+      film_(cloud, settings.film(), kViewNormalsRemedy) {
+    if (!cloud.residual) return;
+    coarse_ = chunks.coarse();
+    if (!coarse_)
+        throw ArgumentError("residual cloud " + cloud.contentHash() +
+                            ": its coarse grid has not come yet");
+    startResidual();
+}
+
+// The exact coarse image of the current view, with no samples on it yet.
+void OrbitView::startResidual() {
+    const Camera camera(cloud_.volume, settings_.view, settings_.size);
+    residual_.emplace(cloud_, settings_.film(), coarseProjection(*coarse_, cloud_, camera));
+}
 
 OrbitView::~OrbitView() = default;
 
@@ -31,10 +45,15 @@ void OrbitView::setOnePass(OnePassImage onePass) {
 }
 
 double OrbitView::estimatedRmsGray() const {
-    return samples() == 0 ? 0.0 : film_.estimatedRmsGray();
+    if (samples() == 0) return 0.0;
+    return residual_ ? residual_->estimatedRmsGray() : film_.estimatedRmsGray();
 }
 
 const Accumulator& OrbitView::image() const {
+    if (residual_)
+        throw ArgumentError(
+            "a residual view's image is its coarse image plus signed counts; it "
+            "has no X-ray counts of its own");
     if (!film_.counts())
         throw ArgumentError("a " + renderModeName(settings_.mode) +
                             " view sums weights; it has no X-ray counts");
@@ -50,6 +69,7 @@ size_t OrbitView::chunksForBudget() const {
 
 void OrbitView::reset() {
     film_.reset();
+    if (residual_) startResidual();
     drawn_ = 0;
     onePassShown_ = false;
 }
@@ -59,7 +79,7 @@ void OrbitView::draw(size_t end) {
     const uint64_t before = samples();
     const Camera camera(cloud_.volume, settings_.view, settings_.size);
     const std::vector<ChunkBytes> chunks = chunks_.range(drawn_, end);
-    film_.addChunks(chunks, camera);
+    residual_ ? residual_->addChunks(chunks, camera) : film_.addChunks(chunks, camera);
     drawn_ = end;
     const double seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -11,7 +11,10 @@
 // bits depend on how the samples were split, so once the stream has ended
 // and the still image holds every sample, it is replaced by the one-pass
 // image (weighted_image.h), which equals `render --mode M --prefix N` bit
-// for bit.
+// for bit. A residual cloud's view starts from the exact coarse image of
+// the view it is turned to (coarse_projection.h, from the coarse grid the
+// chunks came with) and adds the signed chunks to it, as the stream's view
+// does (residual_film.h).
 
 #include <cstdint>
 #include <functional>
@@ -24,6 +27,7 @@
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
 #include "core/render/film.h"
+#include "core/render/residual_film.h"
 #include "core/render/weighted_accumulator.h"
 
 namespace mcvr::client {
@@ -47,7 +51,8 @@ class OrbitView {
     static constexpr double kDegreesPerPixel = 0.5;
 
     /// A view of `settings` (size, starting view, brightness, mode, scene).
-    /// Throws ArgumentError for a shaded view of a cloud without normals.
+    /// Throws ArgumentError for a shaded view of a cloud without normals,
+    /// and for a residual cloud whose coarse grid `chunks` does not hold yet.
     OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks, const ViewSettings& settings,
               double frameBudgetSeconds);
     ~OrbitView();
@@ -64,14 +69,17 @@ class OrbitView {
     void setOnePass(OnePassImage onePass);
 
     /// Samples in the image (M), including those outside it.
-    uint64_t samples() const { return film_.samples(); }
+    uint64_t samples() const { return residual_ ? residual_->samples() : film_.samples(); }
     /// Eq. 15 of the image at the settings' brightness, W*H*channels() bytes.
-    std::vector<uint8_t> pixels() const { return film_.pixels(); }
+    std::vector<uint8_t> pixels() const { return residual_ ? residual_->pixels() : film_.pixels(); }
     int channels() const { return film_.channels(); }
     /// The image's own estimate of its RMS error in gray levels (0 while empty).
     double estimatedRmsGray() const;
-    /// The X-ray counts; an ArgumentError in the other modes.
+    /// The X-ray counts; an ArgumentError in the other modes and for a
+    /// residual cloud.
     const Accumulator& image() const;
+    /// A residual cloud's image (coarse plus signed counts), else null.
+    const ResidualFilm* residualImage() const { return residual_ ? &*residual_ : nullptr; }
     /// The weighted sums of shaded and depth-cued views (null for X-ray).
     const WeightedAccumulator* weightedImage() const { return film_.weights(); }
     const ViewParams& view() const { return settings_.view; }
@@ -81,13 +89,16 @@ class OrbitView {
     size_t chunksForBudget() const;
     void reset();
     void draw(size_t end);
+    void startResidual();
 
     CloudHeader cloud_;
     const ReceivedChunks& chunks_;
     ViewSettings settings_;
     double budget_;
     Film film_;
-    OnePassImage onePass_;  ///< shaded and depth-cued views only
+    std::optional<CoarseGrid> coarse_;      ///< residual clouds only
+    std::optional<ResidualFilm> residual_;  ///< residual clouds: the image instead of film_
+    OnePassImage onePass_;                  ///< shaded and depth-cued views only
     bool onePassShown_ = false;
 
     size_t drawn_ = 0;  ///< chunks in the image

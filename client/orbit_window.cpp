@@ -67,12 +67,14 @@ void OrbitWindow::show() {
     window_.show(orbit_->pixels(), orbit_->channels(), title);
 }
 
-// The view is made once the stream has named its cloud.
+// The view is made once the stream has named its cloud (and, for a
+// residual cloud, sent its coarse grid).
 bool OrbitWindow::haveCloud() {
     if (orbit_) return true;
     const auto cloud = chunks_.cloud();
-    if (cloud) orbit_.emplace(*cloud, chunks_, settings_, budget_);
-    return cloud.has_value();
+    if (!cloud || (cloud->residual && !chunks_.coarse())) return false;
+    orbit_.emplace(*cloud, chunks_, settings_, budget_);
+    return true;
 }
 
 void OrbitWindow::complete(OnePassImage onePass) {

@@ -8,6 +8,8 @@
 
 #include <gtest/gtest.h>
 
+#include "client/orbit_view.h"
+#include "client/received_chunks.h"
 #include "client/view_session.h"
 #include "core/cloud/chunk_file.h"
 #include "core/cloud/cloud_reader.h"
@@ -253,6 +255,28 @@ TEST_F(ResidualView, ACoarseFrameSentAgainIsCountedAndChangesNothing) {
     int lines = 0;
     for (std::string line; std::getline(csv, line);) ++lines;
     EXPECT_EQ(lines, 2);
+}
+
+TEST_F(ResidualView, TheTurnedWindowDrawsCoarseAndResidualAtItsNewView) {
+    startServer();
+    const ViewSettings v = settings("orbit");
+    ProgressiveView view(v);
+    client::ReceivedChunks received;
+    ViewSession session(request(SampleCountStop{200000}), view);
+    session.keepChunks(received);
+    const SessionResult r = session.run();
+    ASSERT_TRUE(received.coarse());
+    client::OrbitView orbit(*r.header, received, v, 10.0);
+    orbit.drag(40, -20);  // 20 degrees of azimuth, -10 of elevation
+    while (orbit.update()) {
+    }
+    EXPECT_EQ(orbit.samples(), r.samples);
+    ViewSettings turned = v;
+    turned.view = orbit.view();
+    EXPECT_EQ(turned.view.azimuthDeg, 50.0);
+    ASSERT_NE(orbit.residualImage(), nullptr);
+    EXPECT_EQ(orbit.residualImage()->intensity(), offline(r.cloud, r.samples, turned).intensity());
+    EXPECT_THROW(orbit.image(), ArgumentError);
 }
 
 TEST_F(ResidualView, AShadedOrDepthViewOfAResidualCloudIsRefused) {
