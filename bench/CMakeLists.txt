@@ -42,3 +42,8 @@ target_link_libraries(throttle-proxy PRIVATE mcvr_throttle mcvr_core mcvr_warnin
 # phantom of any size slab by slab and its exact image.
 add_executable(mcvr-phantom phantom_main.cpp)
 target_link_libraries(mcvr-phantom PRIVATE mcvr_cli mcvr_image_io mcvr_warnings)
+
+# Bytes on the wire to a measured error (the exact reference) for a residual
+# cloud and the plain one, streamed by an in-process server on loopback.
+add_executable(bench_residual_bytes residual_bytes.cpp)
+target_link_libraries(bench_residual_bytes PRIVATE mcvr_client mcvr_app mcvr_warnings)
