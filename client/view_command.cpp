@@ -43,7 +43,9 @@ void addOptions(ArgParser& args) {
          "xray"},
         {"out", "DIR", "folder for the frames, final.png, final.exr and session.json", "view"},
         {"samples", "N|auto",
-         "stop after N samples; auto = Eq. 17's count for one gray level at this size", "auto"},
+         "stop after N samples; auto = Eq. 17's count for one gray level at this size ((D/F)^2 "
+         "of it for a residual cloud)",
+         "auto"},
         {"target-error", "GRAY",
          "stop once the image's RMS error is at most GRAY gray levels (Eq. 17 scaled, and "
          "the image's own estimate)"},

@@ -110,6 +110,8 @@ class ResidualView : public ServerFixture {
             .intensity;
     }
 
+    void expectUnbiased(const ProgressiveView& view, const std::string& hash);
+
     TempDir out;
 };
 
@@ -143,22 +145,15 @@ TEST_F(ResidualView, TheFirstImageIsTheCoarseProjection) {
     }
 }
 
-TEST_F(ResidualView, TheFinalImageIsTheOfflineOneAndUnbiased) {
-    startServer();
-    const ViewSettings v = settings("final");
-    ProgressiveView view(v);
-    const SessionResult r = ViewSession(request(SampleCountStop{kMaxSamples}), view).run();
-    EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
-    EXPECT_EQ(r.samples, kCloudSamples);
-    ASSERT_TRUE(view.hasCoarse());
+// The residual estimate of `image` against the exact residual image: the
+// reference less the coarse part integrated by the reference's own rule.
+// The coarse projection's one ray a pixel differs from that rule by its own
+// error, which is deterministic and tested where it is made; the whole
+// image is checked against the reference within both errors together.
+void ResidualView::expectUnbiased(const ProgressiveView& view, const std::string& hash) {
+    const ViewSettings& v = view.settings();
     const std::vector<float> image = view.residualFilm()->intensity();
-    EXPECT_EQ(image, offline(r.cloud, r.samples, v).intensity());
-
-    // The residual estimate against the exact residual image: the reference
-    // less the coarse part integrated by the reference's own rule. The
-    // coarse projection's one ray a pixel differs from that rule by its own
-    // error, which is deterministic and tested where it is made.
-    CloudReader reader(cloudFile(r.cloud));
+    CloudReader reader(cloudFile(hash));
     const Camera camera(reader.header().volume, v.view, v.size);
     const std::vector<double> coarse = coarseProjection(*reader.coarse(), reader.header(), camera);
     const std::vector<double> exactCoarse = coarseImage(*reader.coarse(), reader.header(), camera);
@@ -176,17 +171,36 @@ TEST_F(ResidualView, TheFinalImageIsTheOfflineOneAndUnbiased) {
     const double measured = rmsDifferenceGray(estimate, exactResidual, v.size, v.brightness);
     const double estimated = view.estimatedRmsGray();
     EXPECT_NEAR(measured / estimated, 1.0, 0.1) << measured << " measured, " << estimated;
-    // The whole image: that error and the coarse rule's together.
     std::vector<float> coarseFloat(coarse.begin(), coarse.end());
     const double rule = rmsDifferenceGray(coarseFloat, exactCoarse, v.size, v.brightness);
     EXPECT_LT(rmsDifferenceGray(image, exact, v.size, v.brightness),
               1.1 * std::hypot(estimated, rule));
+}
 
-    // final.exr is that image, value for value.
-    view.writeFinal();
-    EXPECT_EQ(readImageFloat((v.outDir / "final.exr").string()).data, image);
-    // Every byte the server sent, the coarse frame's too.
-    EXPECT_EQ(metric("mcvr_stream_bytes_sent_total"), double(r.bytes));
+TEST_F(ResidualView, TheFinalImageIsTheOfflineOneAndUnbiased) {
+    startServer();
+    uint64_t bytes = 0;
+    // Three counts orthographic, the whole cloud in perspective.
+    for (const auto& [samples, perspective] :
+         {std::pair{uint64_t(150000), false}, std::pair{uint64_t(400000), false},
+          std::pair{kMaxSamples, false}, std::pair{kMaxSamples, true}}) {
+        SCOPED_TRACE(std::to_string(samples) + (perspective ? " perspective" : ""));
+        const ViewSettings v =
+            settings("final" + std::to_string(samples) + (perspective ? "p" : ""), perspective);
+        ProgressiveView view(v);
+        const SessionResult r = ViewSession(request(SampleCountStop{samples}), view).run();
+        EXPECT_EQ(r.samples, wholeChunkEnd(kCloudSamples, samples));
+        bytes += r.bytes;
+        ASSERT_TRUE(view.hasCoarse());
+        const std::vector<float> image = view.residualFilm()->intensity();
+        EXPECT_EQ(image, offline(r.cloud, r.samples, v).intensity());
+        expectUnbiased(view, r.cloud);
+        // final.exr is that image, value for value.
+        view.writeFinal();
+        EXPECT_EQ(readImageFloat((v.outDir / "final.exr").string()).data, image);
+    }
+    // Every byte the server sent, the coarse frames' too.
+    EXPECT_EQ(metric("mcvr_stream_bytes_sent_total"), double(bytes));
 }
 
 TEST_F(ResidualView, TheTargetErrorStopsAtTheResidualsBudget) {
