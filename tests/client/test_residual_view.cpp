@@ -242,7 +242,7 @@ TEST_F(ResidualView, AResumedStreamKeepsItsCoarseGridAndEverySample) {
     EXPECT_EQ(view.residualFilm()->intensity(), offline(r.cloud, r.samples, v).intensity());
 }
 
-TEST_F(ResidualView, ACoarseFrameSentAgainIsCountedAndChangesNothing) {
+TEST_F(ResidualView, ACoarseFrameSentAgainIsAcceptedAndChangesNothing) {
     // Every connection ends after its coarse frame: each resume from
     // sample 0 brings it again, until the client gives up.
     server::HttpServerLimits limits = testLimits();
