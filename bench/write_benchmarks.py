@@ -17,6 +17,9 @@ session so that every ratio compares figures measured side by side:
   shaded    mcvr-server render --mode shaded of a 16M cloud with normals at
             512x512, repeated; the median of the render time it prints
   chunks    bench_chunks --table: bytes a sample of set-coded chunks
+  residual  bench_residual_bytes: bytes on the wire to 1 gray level measured
+            against the exact reference, the engine's residual cloud (K = 2)
+            against its plain cloud, streamed on loopback
   stream    bench/stream_bench.py: the stream through a throttled link
   http      the image endpoint under wrk (bench/http/*.lua), with /healthz
             asked beside the renders
@@ -54,8 +57,8 @@ import urllib.request
 from datetime import datetime, timezone
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "stream", "http", "large",
-            "tests")
+SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "residual", "stream", "http",
+            "large", "tests")
 BEGIN = "<!-- headline-figures:begin -->"
 END = "<!-- headline-figures:end -->"
 SHARED = os.path.join(ROOT, "..", "shared")
@@ -254,6 +257,15 @@ def run_chunks_table(cfg):
     args = [exe, "--table"] + ([os.path.join(ROOT, "data", "engine.nhdr")] if cfg.quick else [])
     note("bench_chunks --table")
     return scrub(run(args, timeout=1200).rstrip())
+
+
+def run_residual(cfg, work):
+    exe = os.path.join(cfg.build, "bench", "bench_residual_bytes")
+    if not os.access(exe, os.X_OK):
+        return None
+    note("bench_residual_bytes")
+    return scrub(run([exe, "--data", os.path.join(ROOT, "data"), "--cache",
+                      os.path.join(work, "residual-cache")], timeout=1800).rstrip())
 
 
 # ---- The stream through a throttled link ----------------------------------------------------
@@ -679,6 +691,17 @@ def chunks_section(text):
             "entropy bound.\n\n```\n%s\n```" % text)
 
 
+def residual_section(text):
+    if text is None:
+        return None
+    return ("## Bytes to one gray level: residual against plain\n\n`bench_residual_bytes`: the "
+            "engine at 512², azimuth 30, elevation 20, streamed by a server on loopback to the "
+            "client library; the image's RMS error is measured against the exact reference "
+            "after each frame (plain) or at each prefix (residual, whose coarse frame comes "
+            "first), and the bytes are every frame's, the coarse frame's included.\n\n"
+            "```\n%s\n```" % text)
+
+
 def stream_section(s):
     if s is None:
         return None
@@ -740,6 +763,7 @@ def document(r, cfg):
              gbench_section(r.get("gbench")),
              shaded_section(r.get("shaded"), r.get("anchors")),
              chunks_section(r.get("chunks")),
+             residual_section(r.get("residual")),
              stream_section(r.get("stream")),
              http_section(r.get("http")),
              large_section(r.get("large")),
@@ -771,7 +795,8 @@ def update_readme(path, rows):
 def measure(cfg):
     steps = {"anchors": lambda w: run_anchors(cfg), "bench": lambda w: run_bench(cfg),
              "gbench": lambda w: run_gbench(cfg), "shaded": lambda w: run_shaded(cfg, w),
-             "chunks": lambda w: run_chunks_table(cfg), "stream": lambda w: run_stream(cfg),
+             "chunks": lambda w: run_chunks_table(cfg), "residual": lambda w: run_residual(cfg, w),
+             "stream": lambda w: run_stream(cfg),
              "http": lambda w: run_http(cfg, w), "large": lambda w: run_large(cfg, w),
              "tests": lambda w: run_tests(cfg)}
     r = {"failed": {}}
