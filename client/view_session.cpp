@@ -151,8 +151,9 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     DecodeLimits limits;
     limits.maxPayloadBytes = request_.maxFrameBytes;
     const FrameView frame = decodeFrame(bytes, limits);
+    std::optional<CoarseGrid> coarse;
     if (frame.header.type == FrameType::Coarse) {
-        onCoarse(frame);
+        coarse = readCoarse(frame);
         result_.coarseBytes += bytes.size();
     } else {
         onChunks(frame);
@@ -166,18 +167,22 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
         {std::chrono::duration<double>(now - start_).count(), view_.samples(), result_.bytes});
     connection.send(
         serialize(ClientMessage{Ack{frame.header.sequence, view_.samples(), connectionBytes_}}));
+    // Projected after the ack, so that the server's rate control times the
+    // link rather than the client's projection of the coarse grid.
+    if (coarse) {
+        view_.setCoarse(*coarse);
+        if (received_) received_->setCoarse(*coarse);
+    }
     status("streaming");
     checkTarget(connection);
 }
 
 // The coarse section is checked twice: the frame's claim to belong to the
 // cloud (protocol), then the section's own framing, CRC and size (core).
-void ViewSession::onCoarse(const FrameView& frame) {
+CoarseGrid ViewSession::readCoarse(const FrameView& frame) const {
     const std::span<const uint8_t> section = coarseSection(*view_.cloud(), frame);
     std::istringstream in(std::string(section.begin(), section.end()));
-    const CoarseGrid grid = readCoarseSection(in, *view_.cloud(), "the coarse frame");
-    view_.setCoarse(grid);
-    if (received_) received_->setCoarse(grid);
+    return readCoarseSection(in, *view_.cloud(), "the coarse frame");
 }
 
 void ViewSession::onChunks(const FrameView& frame) {

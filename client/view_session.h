@@ -21,6 +21,7 @@
 #include "client/received_chunks.h"
 #include "client/stream_connection.h"
 #include "client/stream_url.h"
+#include "core/sampling/coarse_grid.h"
 #include "protocol/protocol.h"
 
 namespace mcvr::client {
@@ -107,7 +108,7 @@ class ViewSession {
     bool onText(const std::string& text);
     void onCloud(const protocol::CloudDescription& cloud);
     void onFrame(StreamConnection& connection, const std::vector<uint8_t>& bytes);
-    void onCoarse(const protocol::FrameView& frame);
+    CoarseGrid readCoarse(const protocol::FrameView& frame) const;
     void onChunks(const protocol::FrameView& frame);
     void checkTarget(StreamConnection& connection);
     void retryAfter(const std::string& why);
