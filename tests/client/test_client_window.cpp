@@ -1,10 +1,10 @@
 // mcvr-client --window under Xvfb (Mesa's software OpenGL): the client
 // streams from a real loopback server into a real window, reads the
 // window's pixels back from its framebuffer once the stream is done, and
-// those pixels must be final.png's; and xdotool drags the real pointer
-// across the window while a slow link streams, after which the pixels must
-// be the offline render of the same prefix at the view the drag turned to,
-// X-ray and shaded.
+// those pixels must be final.png's (a residual view's too); and xdotool
+// drags the real pointer across the window while a slow link streams, after
+// which the pixels must be the offline render of the same prefix at the
+// view the drag turned to, X-ray and shaded.
 // Skipped, saying why, where the build has no window support or xvfb-run
 // (or, for the drag, xdotool or the throttling proxy) is missing.
 
@@ -56,16 +56,22 @@ TEST_F(ClientWindow, ScreenshotOfTheWindowIsTheFinalImage) {
         GTEST_SKIP() << "mcvr-client was built without GLFW (-DMCVR_WINDOW=OFF or no libglfw3-dev)";
     if (!onPath("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb)";
     startServer();
-    for (const char* mode : {"xray", "shaded", "depth"}) {
-        SCOPED_TRACE(mode);
-        const auto dir = out.path() / mode;
-        const auto shot = out.path() / (std::string(mode) + "-window.png");
-        const ProgramRun r = runProgram(
-            kWindowEnvironment + std::string(MCVR_CLIENT_EXE),
-            "view http://127.0.0.1:" + std::to_string(port) +
-                "/api/v1/volumes/blob --cloud-samples 256K --samples 60000 --size 72x56 "
-                "--azimuth 40 --mode " +
-                mode + " --out " + dir.string() + " --window --window-screenshot " + shot.string());
+    // The residual view's image is its coarse image plus the signed chunks.
+    const std::pair<const char*, const char*> views[] = {{"xray", "--mode xray"},
+                                                         {"shaded", "--mode shaded"},
+                                                         {"depth", "--mode depth"},
+                                                         {"residual", "--residual 2"}};
+    for (const auto& [name, options] : views) {
+        SCOPED_TRACE(name);
+        const auto dir = out.path() / name;
+        const auto shot = out.path() / (std::string(name) + "-window.png");
+        const ProgramRun r =
+            runProgram(kWindowEnvironment + std::string(MCVR_CLIENT_EXE),
+                       "view http://127.0.0.1:" + std::to_string(port) +
+                           "/api/v1/volumes/blob --cloud-samples 256K --samples 60000 --size 72x56 "
+                           "--azimuth 40 " +
+                           options + " --out " + dir.string() + " --window --window-screenshot " +
+                           shot.string());
         ASSERT_EQ(r.exitCode, 0) << r.output;
         const ImageData<uint8_t> window = readImage8(shot.string());
         const ImageData<uint8_t> final = readImage8((dir / "final.png").string());
