@@ -7,6 +7,7 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/sampling/preprocess.h"
+#include "core/sampling/residual_choice.h"
 #include "core/sampling/residual_preprocess.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
@@ -77,6 +78,7 @@ CloudCache::CloudCache(Options options, VolumeHashCache& hashes, CacheMetrics& m
       metrics_(metrics),
       log_(log),
       budget_(options_.cacheDir, options_.maxBytes, metrics, log),
+      volumes_(options_.volumeMemoryBytes, metrics),
       queue_(options_.workers, options_.queueLimit) {
     std::error_code ec;
     for (const char* sub : {"clouds", "locks"}) {
@@ -382,7 +384,7 @@ void CloudCache::finish(Job& job, bool ok, const std::string& error) {
 std::string CloudCache::hashVolume(Job& job) {
     setPhase(job, "hash", 0.0);
     const CatalogueVolume& v = *job.volume;
-    auto source = openVolume(v.header, openOptions(job.params));
+    auto source = volumes_.open(v, openOptions(job.params));
     PreprocessOptions options;
     options.progress = [&](const std::string&, double f) {
         if (stopping_) throw Stopped{};
@@ -400,6 +402,8 @@ std::string CloudCache::hashVolume(Job& job) {
 // A residual cloud's identity holds the masses of its residuals, which a
 // fit of the coarse grid and a pass over the volume give (the plan); the
 // hash is remembered by request key, so that later requests find the file.
+// residual=auto plans each K and keeps the plan of fewest bytes, or none
+// for the plain cloud, which the build then draws as any plain one.
 std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
                                  std::optional<ResidualPlan>& plan) {
     const CatalogueVolume& v = *job.volume;
@@ -410,14 +414,28 @@ std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
             .contentHash();
     }
     setPhase(job, "fit", 0.0);
-    auto source = openVolume(v.header, openOptions(job.params));
-    plan = planResidual(*source, options, job.params.residual);
+    auto source = volumes_.open(v, openOptions(job.params));
+    std::string hash;
+    if (job.params.residual == protocol::CloudParams::kAutoResidual) {
+        ResidualChoice choice = chooseResidualFor(*source, options, job.params.image);
+        plan = std::move(choice.plan);
+        hash = plan ? plan->header.contentHash()
+                    : cloudIdentity(mappedInfo(v.info, job.params), choice.volumeHash, options,
+                                    job.params.attributes())
+                          .contentHash();
+        log_.event("residual_chosen", {{"job", job.key},
+                                       {"residual", plan ? plan->header.residual->factor : 0},
+                                       {"bytes", choice.best().bytes}});
+    } else {
+        plan = planResidual(*source, options, job.params.residual);
+        hash = plan->header.contentHash();
+    }
     if (stampsOf(v.files) != v.stamp)
         throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
                     "ask for the cloud again");
     std::lock_guard lock(mutex_);
-    residualHashes_[job.key] = plan->header.contentHash();
-    return plan->header.contentHash();
+    residualHashes_[job.key] = hash;
+    return hash;
 }
 
 void CloudCache::build(Job& job) {
@@ -442,7 +460,7 @@ void CloudCache::build(Job& job) {
         const bool scan = phase == "scan";
         setPhase(job, scan ? "scan" : "sample", scan ? 0.1 + 0.2 * f : 0.3 + 0.6 * f);
     };
-    auto source = openVolume(v.header, openOptions(job.params));
+    auto source = volumes_.open(v, openOptions(job.params));
     if (plan) return saveBuilt(job, drawResidual(*source, options, std::move(*plan)));
     PointCloud cloud =
         job.scan ? preprocess(*source, options, *job.scan) : preprocess(*source, options);
