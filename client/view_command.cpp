@@ -53,10 +53,11 @@ void addOptions(ArgParser& args) {
          "size of the cloud to stream from (the server's default cloud, shared by every "
          "client, unless told otherwise)",
          "16M"},
-        {"residual", "K",
+        {"residual", "K|auto",
          "stream the residual cloud of coarse factor K (2, 4 or 8; X-ray, tent kernel): the "
          "coarse grid first, whose exact image is the first frame, then signed samples of "
-         "the rest, which need (D/F)^2 of the samples for the same error"},
+         "the rest, which need (D/F)^2 of the samples for the same error; auto: whichever "
+         "K or the plain cloud the server measures to need the fewest bytes for --size"},
         {"interval", "MS", "aim for one frame this often", "250"},
         {"token-file", "FILE",
          "a file holding the bearer token of a volume the server guards (serve --tokens); "
@@ -128,7 +129,7 @@ std::string bearerToken(const ArgParser& args) {
     return token;
 }
 
-// --residual K, in the words the server's cloud query uses for it.
+// --residual K|auto, in the words the server's cloud query uses for it.
 int residualFactor(const ArgParser& args, const protocol::CloudParams& cloud, RenderMode mode) {
     const auto text = args.find("residual");
     if (!text) return 0;
@@ -138,7 +139,7 @@ int residualFactor(const ArgParser& args, const protocol::CloudParams& cloud, Re
                             " weights applied exactly): drop --residual for --mode " +
                             args.get("mode"));
     protocol::CloudParams residual = cloud;
-    residual.residual = int(parseInteger(*text, "--residual", 2, 8));
+    residual.residual = protocol::parseResidual(*text, "--residual");
     if (const std::string problem = protocol::residualParamsProblem(residual); !problem.empty())
         throw ArgumentError("--residual " + *text + ": " + problem);
     return residual.residual;
@@ -218,7 +219,10 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
                                 {"mode", renderModeName(v.mode)}};
     if (!r.cloud.density.isIdentity()) j["density"] = r.cloud.density.describe();
     if (r.cloud.residual) {
-        j["residual"] = r.cloud.residual;
+        // The factor the server sent, 0 when residual=auto chose a plain cloud.
+        const auto& h = s.header;
+        j["residual"] = h && h->residual ? h->residual->factor : 0;
+        if (r.cloud.residual == protocol::CloudParams::kAutoResidual) j["residual_asked"] = "auto";
         j["coarse_bytes"] = s.coarseBytes;
     }
     // The window's view, which drags may have turned away from the one the

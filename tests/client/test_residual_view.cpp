@@ -19,7 +19,9 @@
 #include "core/render/image_metrics.h"
 #include "core/render/image_quantization.h"
 #include "core/render/residual_film.h"
+#include "core/sampling/residual_choice.h"
 #include "core/volume/open_volume.h"
+#include "server/cache/cloud_identity.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/block_bias.h"
 
@@ -201,6 +203,39 @@ TEST_F(ResidualView, TheFinalImageIsTheOfflineOneAndUnbiased) {
     }
     // Every byte the server sent, the coarse frames' too.
     EXPECT_EQ(metric("mcvr_stream_bytes_sent_total"), double(bytes));
+}
+
+// residual=auto streams what the server measures cheapest, as
+// chooseResidualFor measures it: a residual cloud of the grainy blob, the
+// plain cloud of isolated spikes; the view follows the cloud it gets.
+TEST_F(ResidualView, AutoStreamsTheCloudTheServerChooses) {
+    std::vector<double> spikes(16 * 16 * 16, 0.0);
+    for (size_t i = 37; i < spikes.size(); i += 293) spikes[i] = 240.0;
+    writeFile(dataDir / "spikes.raw", encodeSamples(spikes, ScalarType::UInt8));
+    writeFile(dataDir / "spikes.nhdr",
+              "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 16 16 16\nencoding: raw\n"
+              "data file: spikes.raw\n");
+    startServer();
+    for (const std::string name : {"grain", "spikes"}) {
+        const ViewSettings v = settings("auto-" + name);
+        ProgressiveView view(v);
+        StreamRequest req = request(SampleCountStop{20000}, CloudParams::kAutoResidual);
+        req.url = client::StreamUrl::parse("http://127.0.0.1:" + std::to_string(port) +
+                                           "/api/v1/volumes/" + name);
+        req.cloud.volume = name;
+        const SessionResult r = ViewSession(req, view).run();
+        ASSERT_TRUE(r.header) << name;
+        auto volume = openVolume(dataDir / (name + ".nhdr"));
+        CloudParams plain = req.cloud;
+        plain.residual = 0;
+        const ResidualChoice choice = chooseResidualFor(
+            *volume, server::preprocessOptions(rounded(plain), volume->info()), plain.image);
+        EXPECT_EQ(r.header->residual ? r.header->residual->factor : 0, choice.best().factor)
+            << name << ": " << describeCandidate(choice.best());
+        EXPECT_EQ(name == "grain", r.header->residual.has_value()) << name;
+        EXPECT_EQ(r.coarseBytes > 0, r.header->residual.has_value()) << name;
+        EXPECT_GT(view.estimatedRmsGray(), 0.0) << name;
+    }
 }
 
 TEST_F(ResidualView, TheTargetErrorStopsAtTheResidualsBudget) {
