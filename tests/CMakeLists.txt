@@ -27,8 +27,10 @@ function(mcvr_add_test name)
   if(T_SERIAL)
     set(serial TRUE)
   endif()
+  # A case that hangs fails after five minutes rather than holding the
+  # suite for ctest's default 25; none takes more than a minute.
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
-    PROPERTIES LABELS "${joined}" RUN_SERIAL ${serial})
+    PROPERTIES LABELS "${joined}" RUN_SERIAL ${serial} TIMEOUT 300)
 endfunction()
 
 add_subdirectory(core)
