@@ -139,7 +139,7 @@ TEST_F(ClientCommand, AResidualViewCountsTheCoarseFrameInItsSession) {
         " --cloud-samples 64K --size 16x16 --out " + (out.path() / "x").string();
     const ClientRun three = runClient("view " + url() + " --residual 3" + quick);
     EXPECT_NE(three.exitCode, 0);
-    EXPECT_NE(three.output.find("--residual 3: a coarse factor of 3; expected 2, 4 or 8"),
+    EXPECT_NE(three.output.find("--residual 3: expected a coarse factor of 2, 4 or 8, or auto"),
               std::string::npos)
         << three.output;
     const ClientRun box = runClient("view " + url() + " --residual 2 --kernel box" + quick);
