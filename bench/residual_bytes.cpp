@@ -22,6 +22,7 @@
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/volume/open_volume.h"
+#include "protocol/cloud_params.h"
 #include "server/app/http_server.h"
 
 namespace mcvr {
@@ -174,7 +175,9 @@ int run(int argc, char** argv) {
     server.start();
     b.url = "http://127.0.0.1:" + std::to_string(server.port()) + "/api/v1/volumes/" +
             args.get("volume");
-    const int k = int(parseInteger(args.get("residual"), "--residual", 2, 8));
+    const int k = protocol::parseResidual(args.get("residual"), "--residual");
+    if (k == protocol::CloudParams::kAutoResidual)
+        throw ArgumentError("--residual auto: give the factor K to measure (2, 4 or 8)");
     print(("K = " + std::to_string(k)).c_str(), searchResidual(b, k), b.target);
     print("plain", streamPlain(b), b.target);
     server.stop();

@@ -16,6 +16,7 @@
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "core/util/resource_usage.h"
+#include "protocol/cloud_params.h"
 #include "server/commands/commands.h"
 
 namespace mcvr {
@@ -47,7 +48,7 @@ SampleChoice chooseSamples(const ArgParser& args) {
 }
 
 // --residual K|auto: a residual cloud (X-ray only, so none of the shading
-// extras); 0 for auto.
+// extras), in the words of the cloud query.
 std::optional<int> residualFactor(const ArgParser& args) {
     const auto text = args.find("residual");
     if (!text) return std::nullopt;
@@ -56,8 +57,7 @@ std::optional<int> residualFactor(const ArgParser& args) {
         throw ArgumentError(
             "--residual makes an X-ray cloud: it takes neither --normals nor "
             "--surface-enhance; drop them, or drop --residual for a shaded cloud");
-    if (*text == "auto") return 0;
-    return int(parseInteger(*text, "--residual", 2, 8));
+    return protocol::parseResidual(*text, "--residual");
 }
 
 // The cloud, for a residual one its coarse grid, and for --residual auto
@@ -70,7 +70,7 @@ struct Drawn {
 
 Drawn draw(const ArgParser& args, SlabSource& volume, const PreprocessOptions& options) {
     const auto factor = residualFactor(args);
-    if (factor && *factor > 0) {
+    if (factor && *factor != protocol::CloudParams::kAutoResidual) {
         ResidualCloud rc = preprocessResidual(volume, options, *factor);
         return {std::move(rc.cloud), std::move(rc.coarse), {}};
     }

@@ -4,9 +4,6 @@
 // refusal when a cloud cannot fit, and a count of the parameter sets
 // clients may have built of one volume, over HTTP and the stream.
 
-#include <fstream>
-#include <sstream>
-
 #include "server/cache/file_lock.h"
 #include "tests/client/ws_test_client.h"
 #include "tests/server/server_fixture.h"
@@ -25,13 +22,6 @@ std::string cloudQuery(int seed, uint64_t samples = 20000) {
 void expectError(const HttpReply& r, int status, const std::string& code) {
     EXPECT_EQ(r.status, status) << r.body;
     EXPECT_EQ(json::parse(r.body)["error"]["code"], code) << r.body;
-}
-
-std::string fileBytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 class CacheBudgetTest : public ServerFixture {
@@ -122,7 +112,7 @@ TEST_F(CacheBudgetTest, ADownloadUnderWayOutlivesTheEvictionOfItsCloud) {
     startServer();
     const uint64_t samples = uint64_t(4) << 20;  // 24 MiB plain: more than the socket buffers
     const std::string a = build(1, samples);
-    const std::string whole = fileBytes(cloudFile(a));
+    const std::string whole = fileContents(cloudFile(a));
     server::HttpServerLimits limits = testLimits();
     limits.cacheMaxBytes = whole.size() * 3 / 2;
     restart(limits);

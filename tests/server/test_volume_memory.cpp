@@ -5,9 +5,6 @@
 // its files each time, a rewritten one is read again, and negative values
 // without a mapping are refused as the files' reader refuses them.
 
-#include <fstream>
-#include <sstream>
-
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
@@ -19,13 +16,6 @@ namespace fs = std::filesystem;
 std::string cloudQuery(const std::string& volume, const std::string& mapping) {
     return "/api/v1/volumes/" + volume + "/cloud?samples=20000&coding=plain" +
            (mapping.empty() ? "" : "&" + mapping);
-}
-
-std::string fileBytes(const fs::path& path) {
-    std::ifstream in(path, std::ios::binary);
-    std::ostringstream s;
-    s << in.rdbuf();
-    return s.str();
 }
 
 const std::vector<std::string> kMappings{"", "window=5,40", "window=10,30", "window=1,50"};
@@ -41,7 +31,7 @@ class VolumeMemoryTest : public ServerFixture {
     std::string build(const std::string& mapping, const std::string& volume = "blob") {
         const json j = waitForCloud(cloudQuery(volume, mapping));
         EXPECT_EQ(j.value("state", ""), "ready") << mapping << ": " << j.dump();
-        return fileBytes(cacheDir / "clouds" / (j.value("hash", "") + ".mcpc"));
+        return fileContents(cacheDir / "clouds" / (j.value("hash", "") + ".mcpc"));
     }
     double reads() { return metric("mcvr_volume_memory_total{event=\"read\"}"); }
     double hits() { return metric("mcvr_volume_memory_total{event=\"hit\"}"); }
