@@ -155,6 +155,9 @@ int run(int argc, char** argv) {
     b.view.view.elevationDeg = parseNumber(args.get("elevation"), "--elevation");
     b.target = parseNumber(args.get("target"), "--target");
     b.cloudSamples = parseCount(args.get("cloud-samples"), "--cloud-samples");
+    const int k = protocol::parseResidual(args.get("residual"), "--residual");
+    if (k == protocol::CloudParams::kAutoResidual)
+        throw ArgumentError("--residual auto: give the factor K to measure (2, 4 or 8)");
     const std::filesystem::path cache = args.get("cache");
     b.scratch = cache / "views";
 
@@ -175,9 +178,6 @@ int run(int argc, char** argv) {
     server.start();
     b.url = "http://127.0.0.1:" + std::to_string(server.port()) + "/api/v1/volumes/" +
             args.get("volume");
-    const int k = protocol::parseResidual(args.get("residual"), "--residual");
-    if (k == protocol::CloudParams::kAutoResidual)
-        throw ArgumentError("--residual auto: give the factor K to measure (2, 4 or 8)");
     print(("K = " + std::to_string(k)).c_str(), searchResidual(b, k), b.target);
     print("plain", streamPlain(b), b.target);
     server.stop();
