@@ -43,6 +43,17 @@ int parseResidual(const std::string& text, const std::string& what) {
     return int(k);
 }
 
+int parseResidualOrPlain(const std::string& text, const std::string& what) {
+    if (text == "0") return 0;
+    try {
+        return parseResidual(text, what);
+    } catch (const ArgumentError&) {
+        throw ArgumentError(what + " " + text +
+                            ": expected 0 (the plain cloud), 2, 4 or 8 (the residual cloud of "
+                            "that coarse factor) or auto");
+    }
+}
+
 std::string residualParamsProblem(const CloudParams& params) {
     if (params.residual == 0) return "";
     if (params.residual != CloudParams::kAutoResidual && !isResidualFactor(params.residual))

@@ -89,6 +89,9 @@ std::string residualText(int residual);
 /// K from "2", "4", "8", or kAutoResidual from "auto"; throws ArgumentError
 /// naming `what` otherwise.
 int parseResidual(const std::string& text, const std::string& what);
+/// The same with "0" for the plain cloud, as the image routes take it
+/// (their default may be a residual cloud, so plain must be nameable).
+int parseResidualOrPlain(const std::string& text, const std::string& what);
 
 /// The parameters with the sample count rounded for the method
 /// (roundedSampleCount), so that equal clouds have equal parameters.

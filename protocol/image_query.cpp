@@ -5,6 +5,7 @@
 #include "core/render/image_quantization.h"
 #include "core/util/parse.h"
 #include "protocol/api_error.h"
+#include "protocol/cloud_params.h"
 #include "protocol/parameter_error.h"
 
 namespace mcvr::protocol {
@@ -12,7 +13,7 @@ namespace {
 
 const char* const kParameterNames =
     "width, height, azimuth, elevation, zoom, perspective, distance, mode, samples, method, "
-    "brightness, format";
+    "brightness, format, residual";
 
 double finiteNumber(const std::string& name, const std::string& value) {
     const double v = parsedParameter(name, [&] { return parseNumber(value, name); });
@@ -90,6 +91,8 @@ void parseOne(ImageQuery& p, const std::string& key, const std::string& value) {
         p.brightness = positiveNumber(key, value);
     } else if (key == "format") {
         p.format = formatNamed(value);
+    } else if (key == "residual") {
+        p.residual = parsedParameter(key, [&] { return parseResidualOrPlain(value, "residual"); });
     } else if (!isDensityParameter(key)) {
         badParameter(key, std::string("unknown; expected ") + kParameterNames + ", " +
                               densityParameterNames());

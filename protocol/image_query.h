@@ -31,6 +31,11 @@ struct ImageQuery {
     /// How the volume's values become densities for the cloud the image is
     /// drawn from; the identity by default.
     DensityMapping density = {};
+    /// The cloud the image is drawn from: 0 the plain one, K = 2, 4, 8 the
+    /// residual cloud of that coarse factor, CloudParams::kAutoResidual
+    /// whichever of them the server measures to be cheaper; none for the
+    /// server's default.
+    std::optional<int> residual;
 
     /// Samples asked for: the count, or for "auto" Eq. 17 at this size and
     /// the given brightness (1/16 when none is given, as `render --samples
@@ -47,7 +52,8 @@ struct ImageCaps {
 };
 
 /// The query's width, height, azimuth, elevation, zoom, perspective,
-/// distance, mode, samples, method, brightness, format and the density
+/// distance, mode, samples, method, brightness, format, residual (0, 2, 4,
+/// 8 or auto, as the cloud query spells it, 0 for the plain cloud) and the density
 /// parameters (protocol/density_query.h, `tf` read through `lookup`). The format, when
 /// absent, follows `accept` (the Accept header; PNG when it allows anything
 /// or is empty). Throws ParameterError naming the parameter for an unknown

@@ -4,6 +4,7 @@
 
 #include "core/util/error.h"
 #include "core/util/parse.h"
+#include "protocol/cloud_params.h"
 
 namespace mcvr {
 
@@ -17,6 +18,10 @@ void addRenderServeOptions(ArgParser& args) {
         {"render-deadline", "SEC", "time a render request may take (503 beyond)", "10"},
         {"render-frame-interval", "MS", "time between the frames of a progressive stream, at least",
          "250"},
+        {"render-residual", "K|auto|0",
+         "the cloud of X-ray images that name none (IIIF's too): a residual cloud of coarse "
+         "factor K, auto (residual or plain, whichever is cheaper), or 0 (plain)",
+         "0"},
         {"image-cache", "BYTES", "memory for rendered images kept for identical requests", "64M"},
         {"tokens", "FILE.json", "bearer tokens per volume (server/README.md)"},
     });
@@ -38,6 +43,7 @@ server::RenderLimits renderServeOptions(const ArgParser& args) {
     r.deadline = std::chrono::milliseconds(int64_t(std::ceil(deadline * 1000.0)));
     r.frameInterval = std::chrono::milliseconds(
         parseInteger(args.get("render-frame-interval"), "--render-frame-interval", 1, 60000));
+    r.residual = protocol::parseResidualOrPlain(args.get("render-residual"), "--render-residual");
     r.imageCacheBytes = size_t(parseCount(args.get("image-cache"), "--image-cache"));
     if (auto tokens = args.find("tokens")) r.tokensFile = *tokens;
     return r;

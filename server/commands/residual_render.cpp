@@ -14,14 +14,15 @@
 #include "core/render/residual_film.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
+#include "protocol/stop_rule.h"
 
 namespace mcvr {
 
 uint64_t residualSamplesForOneGrayLevel(const CloudHeader& header, ImageSize size,
                                         double brightness) {
-    const ResidualFields& r = header.residual.value();
-    const double share = r.residualMass() / r.densityMass;
-    return uint64_t(std::ceil(double(samplesForOneGrayLevel(size, brightness)) * share * share));
+    // The stream's stop rule and the server's images take the same count.
+    return protocol::sampleBudget(
+        protocol::TargetErrorStop{1.0, size.width, size.height, brightness}, header);
 }
 
 namespace {

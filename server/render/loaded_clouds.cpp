@@ -4,8 +4,18 @@
 
 namespace mcvr::server {
 
-std::shared_ptr<const PointCloud> LoadedClouds::get(const std::string& hash,
-                                                    const std::filesystem::path& path) {
+namespace {
+
+LoadedCloud readLoaded(const std::filesystem::path& path) {
+    CloudReader reader(path);
+    PointCloud cloud = readCloud(reader);
+    return {std::move(cloud), reader.coarse()};
+}
+
+}  // namespace
+
+std::shared_ptr<const LoadedCloud> LoadedClouds::get(const std::string& hash,
+                                                     const std::filesystem::path& path) {
     std::shared_ptr<Entry> entry;
     {
         std::lock_guard lock(mutex_);
@@ -24,7 +34,7 @@ std::shared_ptr<const PointCloud> LoadedClouds::get(const std::string& hash,
         }
     }
     std::lock_guard loading(entry->loading);
-    if (!entry->cloud) entry->cloud = std::make_shared<const PointCloud>(readCloud(path));
+    if (!entry->cloud) entry->cloud = std::make_shared<const LoadedCloud>(readLoaded(path));
     return entry->cloud;
 }
 

@@ -9,11 +9,20 @@
 #include <list>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "core/cloud/point_cloud.h"
+#include "core/sampling/coarse_grid.h"
 
 namespace mcvr::server {
+
+/// A cloud as images are drawn from it: its samples and, for a residual
+/// cloud, the coarse grid whose projection they refine.
+struct LoadedCloud {
+    PointCloud cloud;
+    std::optional<CoarseGrid> coarse;
+};
 
 class LoadedClouds {
   public:
@@ -21,14 +30,14 @@ class LoadedClouds {
 
     /// The cloud `hash`, read from `path` unless it is held. Throws what
     /// readCloud throws (CloudError for a damaged file).
-    std::shared_ptr<const PointCloud> get(const std::string& hash,
-                                          const std::filesystem::path& path);
+    std::shared_ptr<const LoadedCloud> get(const std::string& hash,
+                                           const std::filesystem::path& path);
 
   private:
     struct Entry {
         std::string hash;
         std::mutex loading;  ///< held while the file is read
-        std::shared_ptr<const PointCloud> cloud;
+        std::shared_ptr<const LoadedCloud> cloud;
     };
 
     size_t maxClouds_;

@@ -17,14 +17,17 @@ void ProgressiveProducer::run(Clock::time_point slotDeadline) {
     const RenderQueue::Slot slot = renders_.admit(slotDeadline);
     if (cancelled()) return;
     const auto cloud = renders_.loadCloud(start_.hash);
-    const uint64_t budget = std::min(start_.samples, cloud->size());
     ProgressiveImage image(cloud, params_);
-    image.advance(std::min(budget, kFirstFrameSamples));
+    const uint64_t budget = std::min(start_.samples, image.budget());
+    // A residual image's first frame is its coarse projection alone.
+    if (!cloud->coarse) image.advance(std::min(budget, kFirstFrameSamples));
     Clock::time_point lastFrame{};
     uint64_t lastSamples = 0;
+    bool first = true;
     while (!cancelled()) {
         const bool last = image.samples() >= budget;
-        if (last || (image.samples() > lastSamples && frameDue(lastFrame))) {
+        if (last || first || (image.samples() > lastSamples && frameDue(lastFrame))) {
+            first = false;
             auto frame = std::make_shared<const RenderedImage>(image.encode());
             if (!waitForWriter()) return;
             lastFrame = Clock::now();

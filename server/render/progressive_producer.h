@@ -31,7 +31,8 @@ class ProgressiveProducer {
     /// budget. The session writes it and then calls written().
     using Deliver = std::function<void(std::shared_ptr<const RenderedImage> frame, bool last)>;
 
-    /// The first frame comes after this many samples (an image at once).
+    /// The first frame comes after this many samples (an image at once); a
+    /// residual image's comes at once, its coarse projection alone.
     static constexpr uint64_t kFirstFrameSamples = uint64_t(1) << 16;
     /// Samples added between two looks at the clock and the cancel flag.
     static constexpr uint64_t kBlockSamples = uint64_t(1) << 16;

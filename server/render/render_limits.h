@@ -29,6 +29,10 @@ struct RenderLimits {
     /// takes longer to deliver one frame gets frames that far apart.
     std::chrono::milliseconds frameInterval{250};
     int iiifSize = 1024;  ///< width and height of the full image of an IIIF view (info.json)
+    /// The cloud of X-ray images that name none (`residual=` absent, IIIF):
+    /// 0 the plain cloud, K = 2, 4, 8 or protocol::CloudParams::kAutoResidual
+    /// a residual one (--render-residual).
+    int residual = 0;
 };
 
 }  // namespace mcvr::server

@@ -1,8 +1,14 @@
 #include "server/render/render_params.h"
 
+#include <algorithm>
+
+#include "core/cloud/chunk_schedule.h"
+#include "core/cloud/residual_fields.h"
 #include "core/render/image_quantization.h"
 #include "core/shading/display_brightness.h"
 #include "protocol/canonical_text.h"
+#include "protocol/parameter_error.h"
+#include "protocol/stop_rule.h"
 
 namespace mcvr::server {
 
@@ -27,23 +33,55 @@ protocol::CloudParams RenderParams::cloud(const RenderLimits& limits) const {
     c.coding = ChunkCoding::Plain;
     c.chunks = ChunkSizes::parse("64K", "chunks");
     c.density = density;
+    if (mode == RenderMode::XRay) c.residual = residual.value_or(limits.residual);
     return c;
+}
+
+std::optional<uint64_t> RenderParams::knownSamples(const protocol::CloudParams& cloud) const {
+    if (cloud.residual != 0 && !samples) return std::nullopt;
+    return std::min(samplesWanted(), cloud.samples);
+}
+
+namespace {
+
+// The samples a residual cloud's image needs before it is unbiased: up to
+// the first sample of the first chunk of the other sign (residual_film.h),
+// or none when one sign holds all of the residual's mass.
+uint64_t bothSigns(const CloudHeader& header) {
+    if (!header.residual) return 0;
+    const std::vector<int> signs = residualChunkSigns(header);
+    for (size_t c = 1; c < signs.size(); ++c)
+        if (signs[c] != signs[0]) return firstSampleOfChunk(header, c) + 1;
+    return 0;
+}
+
+}  // namespace
+
+uint64_t RenderParams::samplesFor(const CloudHeader& header) const {
+    if (samples) return std::min(*samples, header.sampleCount);
+    const protocol::TargetErrorStop oneLevel{1.0, size.width, size.height,
+                                             brightness.value_or(kDefaultBrightness)};
+    const uint64_t budget = std::max(protocol::sampleBudget(oneLevel, header), bothSigns(header));
+    return std::min(budget, header.sampleCount);
 }
 
 std::vector<protocol::CloudParams> imageClouds(const RenderLimits& limits) {
     std::vector<protocol::CloudParams> clouds;
     for (SamplingMethod method :
-         {SamplingMethod::MonteCarlo, SamplingMethod::QuasiMonteCarlo, SamplingMethod::Hybrid})
-        for (RenderMode mode : {RenderMode::XRay, RenderMode::Shaded}) {
-            RenderParams p;
-            p.method = method;
-            p.mode = mode;
+         {SamplingMethod::MonteCarlo, SamplingMethod::QuasiMonteCarlo, SamplingMethod::Hybrid}) {
+        RenderParams p;
+        p.method = method;
+        for (int residual : {0, 2, 4, 8, protocol::CloudParams::kAutoResidual}) {
+            p.residual = residual;
             clouds.push_back(p.cloud(limits));
         }
+        p.mode = RenderMode::Shaded;
+        clouds.push_back(p.cloud(limits));
+    }
     return clouds;
 }
 
-std::string RenderParams::canonical(uint64_t samplesUsed) const {
+std::string RenderParams::canonical(std::optional<uint64_t> samplesUsed) const {
     std::string s = "size=" + toString(size) + "&azimuth=" + canonicalNumber(view.azimuthDeg) +
                     "&elevation=" + canonicalNumber(view.elevationDeg) +
                     "&zoom=" + canonicalNumber(view.zoom);
@@ -52,7 +90,8 @@ std::string RenderParams::canonical(uint64_t samplesUsed) const {
     if (view.perspective)
         s += "&perspective=" + canonicalNumber(view.fovDeg) +
              "&distance=" + canonicalNumber(view.distance);
-    return s + "&mode=" + renderModeName(mode) + "&samples=" + std::to_string(samplesUsed) +
+    return s + "&mode=" + renderModeName(mode) +
+           "&samples=" + (samplesUsed ? std::to_string(*samplesUsed) : "auto") +
            "&method=" + methodName(method) + "&brightness=" + canonicalNumber(displayBrightness()) +
            "&format=" + formatExtension(format);
 }
@@ -63,7 +102,15 @@ protocol::ImageCaps imageCaps(const RenderLimits& limits) {
 
 RenderParams parseRenderParams(const protocol::Query& query, const std::string& accept,
                                const RenderLimits& limits, const protocol::TransferLookup& lookup) {
-    return {protocol::parseImageQuery(query, accept, imageCaps(limits), lookup)};
+    RenderParams p{protocol::parseImageQuery(query, accept, imageCaps(limits), lookup)};
+    if (p.mode != RenderMode::XRay && p.residual.value_or(0) != 0)
+        protocol::badParameter(
+            "residual", protocol::residualText(*p.residual) +
+                            " with mode=" + renderModeName(p.mode) +
+                            ": a residual cloud makes X-ray images only (its coarse part would "
+                            "need the mode's weights applied exactly); drop residual or ask for "
+                            "residual=0 for this mode");
+    return p;
 }
 
 }  // namespace mcvr::server

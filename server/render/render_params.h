@@ -7,6 +7,7 @@
 // in the ETag and in the image cache.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "core/shading/shading_scene.h"
@@ -25,20 +26,36 @@ struct RenderParams : protocol::ImageQuery {
     double displayBrightness() const;
     /// The cloud the image is drawn from: `limits.cloudSamples` samples of
     /// the method, with normals for shaded images, through the density
-    /// mapping asked for.
+    /// mapping asked for; residual as asked, else for X-ray images the
+    /// server's default (limits.residual), else plain.
     protocol::CloudParams cloud(const RenderLimits& limits) const;
-    /// Every parameter, normalized, with the samples actually used.
-    std::string canonical(uint64_t samplesUsed) const;
+    /// The samples the image takes from `cloud`, known before the cloud's
+    /// header is: the count asked for, or Eq. 17, within the cloud; none for
+    /// `samples=auto` of a residual (or auto) cloud, which takes
+    /// samplesFor(header).
+    std::optional<uint64_t> knownSamples(const protocol::CloudParams& cloud) const;
+    /// The samples the image takes from the cloud `header` describes: the
+    /// count asked for, or one gray level by Eq. 17 (by its residual
+    /// analogue, (D/F)^2 of it, for a residual cloud, and at least into the
+    /// first chunk of each sign, without which the image is biased), at most
+    /// the cloud's.
+    uint64_t samplesFor(const CloudHeader& header) const;
+    /// Every parameter, normalized, with the samples actually used
+    /// ("auto" when they are not known yet: knownSamples()).
+    std::string canonical(std::optional<uint64_t> samplesUsed) const;
 };
 
-/// Every cloud an image may be drawn from (each method, with and without
-/// normals): the server's own, which no request is refused for building.
+/// Every cloud an image may be drawn from (each method: plain, residual of
+/// each factor and auto, and with normals): the server's own, which no
+/// request is refused for building.
 std::vector<protocol::CloudParams> imageClouds(const RenderLimits& limits);
 
 /// What the server's limits let an image request ask for.
 protocol::ImageCaps imageCaps(const RenderLimits& limits);
 
 /// The render route's query (protocol::parseImageQuery under `limits`).
+/// Throws ParameterError for a residual cloud asked for an image other
+/// than X-ray.
 RenderParams parseRenderParams(const protocol::Query& query, const std::string& accept,
                                const RenderLimits& limits,
                                const protocol::TransferLookup& lookup = {});

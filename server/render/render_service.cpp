@@ -56,15 +56,18 @@ void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* i
 // Split-invariant (X-ray) images are added block by block with the
 // deadline checked between blocks. Shaded and depth images are added in one
 // go, as the offline renderer adds them: their float sums depend on the
-// split, so splitting here would change the last bits.
-RenderedImage renderImage(std::shared_ptr<const PointCloud> cloud, const RenderParams& p,
-                          uint64_t samples, std::chrono::steady_clock::time_point deadline,
+// split, so splitting here would change the last bits. `samples` none takes
+// what the params ask of the cloud (a residual cloud's auto count).
+RenderedImage renderImage(std::shared_ptr<const LoadedCloud> cloud, const RenderParams& p,
+                          std::optional<uint64_t> samples,
+                          std::chrono::steady_clock::time_point deadline,
                           const RenderLimits& limits) {
     ProgressiveImage image(std::move(cloud), p);
-    const uint64_t block = image.splitInvariant() ? kDeadlineBlock : samples;
-    while (image.samples() < samples) {
+    const uint64_t total = samples.value_or(image.budget());
+    const uint64_t block = image.splitInvariant() ? kDeadlineBlock : total;
+    while (image.samples() < total) {
         if (std::chrono::steady_clock::now() > deadline) deadlinePassed(limits);
-        image.advance(std::min(samples, image.samples() + block));
+        image.advance(std::min(total, image.samples() + block));
     }
     return image.encode();
 }
@@ -116,7 +119,7 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
     const CloudStatus s = clouds_.request(volume, cloud, true, CloudQuota::Exempt);
     if (s.state == CloudStatus::State::Failed) throw buildFailed(volume, cloud, s);
     if (s.state == CloudStatus::State::Ready) {
-        const uint64_t samples = std::min(params.samplesWanted(), cloud.samples);
+        const std::optional<uint64_t> samples = params.knownSamples(cloud);
         const std::string etag = quoted(hash128Hex(s.hash + "|" + params.canonical(samples)));
         if (auto inm = request.find(beast_http::field::if_none_match);
             inm != request.end() && noneMatchHits(inm->value(), etag)) {
@@ -162,7 +165,7 @@ bool RenderService::settle(const CatalogueVolume& volume, const ImageJob& job) {
         job.done(errorResponse(buildFailed(volume, job.cloud, s)));
         return true;
     }
-    const uint64_t samples = std::min(job.params.samplesWanted(), job.cloud.samples);
+    const std::optional<uint64_t> samples = job.params.knownSamples(job.cloud);
     const std::string etag = quoted(hash128Hex(s.hash + "|" + job.params.canonical(samples)));
     if (auto image = images_.find(etag)) {
         ++metrics_.renderCacheHits;
@@ -193,8 +196,8 @@ void RenderService::waitForBuild(const CatalogueVolume& volume, const ImageJob& 
         });
 }
 
-void RenderService::submitRender(const std::string& hash, uint64_t samples, const std::string& etag,
-                                 const ImageJob& job) {
+void RenderService::submitRender(const std::string& hash, std::optional<uint64_t> samples,
+                                 const std::string& etag, const ImageJob& job) {
     auto run = [this, hash, samples, etag, job] {
         --metrics_.rendersQueued;
         Response response;
@@ -260,7 +263,7 @@ RenderQueue::Slot RenderService::admit(Clock::time_point deadline) {
     return slot;
 }
 
-std::shared_ptr<const PointCloud> RenderService::loadCloud(const std::string& hash) {
+std::shared_ptr<const LoadedCloud> RenderService::loadCloud(const std::string& hash) {
     const auto file = clouds_.find(hash);
     if (!file) {
         HttpError gone(ApiError::NotReady,
@@ -279,7 +282,7 @@ std::shared_ptr<const PointCloud> RenderService::loadCloud(const std::string& ha
 
 std::shared_ptr<const RenderedImage> RenderService::render(const std::string& hash,
                                                            const RenderParams& params,
-                                                           uint64_t samples,
+                                                           std::optional<uint64_t> samples,
                                                            Clock::time_point deadline) {
     // The wait for an image worker counts against the deadline as well.
     if (Clock::now() > deadline) {
@@ -312,7 +315,7 @@ ProgressiveStart RenderService::startProgressive(const CatalogueVolume& volume,
     const protocol::CloudParams cloud = params.cloud(limits_);
     ProgressiveStart start;
     start.hash = readyCloud(volume, cloud);
-    start.samples = std::min(params.samplesWanted(), cloud.samples);
+    start.samples = params.knownSamples(cloud).value_or(cloud.samples);
     return start;
 }
 

@@ -21,6 +21,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "server/cache/cloud_cache.h"
@@ -40,7 +41,9 @@
 namespace mcvr::server {
 
 /// What a progressive stream renders: the cloud by hash and the samples of
-/// its last frame (the stopping rule's budget, at most the cloud).
+/// its last frame (the stopping rule's budget, at most the cloud; for a
+/// residual cloud's auto count, at most what the cloud's header gives,
+/// ProgressiveImage::budget()).
 struct ProgressiveStart {
     std::string hash;
     uint64_t samples = 0;
@@ -77,7 +80,7 @@ class RenderService {
     RenderQueue::Slot admit(Clock::time_point deadline);
     /// The checked cloud `hash` in memory; throws 503 not_ready while its
     /// file is being checked again.
-    std::shared_ptr<const PointCloud> loadCloud(const std::string& hash);
+    std::shared_ptr<const LoadedCloud> loadCloud(const std::string& hash);
     /// Refuses renders still waiting for a slot, answers the queued image
     /// requests with 503 shutting_down, discards waiting streams and joins
     /// the workers (the streams' sessions must have been told to stop).
@@ -96,8 +99,8 @@ class RenderService {
     /// or build_failed) and returns true; false while it is still building.
     bool settle(const CatalogueVolume& volume, const ImageJob& job);
     void waitForBuild(const CatalogueVolume& volume, const ImageJob& job);
-    void submitRender(const std::string& hash, uint64_t samples, const std::string& etag,
-                      const ImageJob& job);
+    void submitRender(const std::string& hash, std::optional<uint64_t> samples,
+                      const std::string& etag, const ImageJob& job);
     static HttpError buildFailed(const CatalogueVolume& volume, const protocol::CloudParams& cloud,
                                  const CloudStatus& s);
     /// 503 not_ready; `when` is appended to the message's description of the build.
@@ -114,7 +117,8 @@ class RenderService {
     static HttpError shuttingDown();
     std::string readyCloud(const CatalogueVolume& volume, const protocol::CloudParams& cloud);
     std::shared_ptr<const RenderedImage> render(const std::string& hash, const RenderParams& params,
-                                                uint64_t samples, Clock::time_point deadline);
+                                                std::optional<uint64_t> samples,
+                                                Clock::time_point deadline);
 
     RenderLimits limits_;
     CloudCache& clouds_;

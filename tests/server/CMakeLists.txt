@@ -49,7 +49,7 @@ mcvr_add_test(test_load_faults
 mcvr_add_test(test_render_route
   SOURCES test_render_route.cpp test_render_units.cpp test_iiif_route.cpp
     test_density_routes.cpp
-    test_progressive_stream.cpp test_cross_origin.cpp
+    test_progressive_stream.cpp test_cross_origin.cpp test_residual_render.cpp
   LABELS server
   LIBS mcvr_app mcvr_image_io)
 add_dependencies(test_render_route mcvr-server)

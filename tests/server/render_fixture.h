@@ -39,15 +39,14 @@ class RenderFixture : public ServerFixture {
 
     /// The cloud the server renders from, downloaded into a file.
     std::filesystem::path cloudFile(bool normals) {
-        // The render routes' own cloud: 16-bit positions in 64K chunks.
-        const std::string query = "?samples=" + std::to_string(kCloudSamples) +
-                                  "&coding=plain&chunks=64K" + (normals ? "&normals=1" : "");
-        const nlohmann::json status = waitForCloud("/api/v1/volumes/blob/cloud" + query);
-        const HttpReply bytes = get(status["url"].get<std::string>());
-        EXPECT_EQ(bytes.status, 200);
-        const auto path = scratch.path() / (normals ? "normals.mcpc" : "plain.mcpc");
-        writeFile(path, bytes.body);
-        return path;
+        return downloadedCloud(normals ? "&normals=1" : "", normals ? "normals" : "plain");
+    }
+
+    /// The residual cloud of `residual=` (2, 4, 8 or auto) the server
+    /// renders X-ray images from, downloaded into a file.
+    std::filesystem::path residualCloudFile(const std::string& residual,
+                                            const std::string& volume = "blob") {
+        return downloadedCloud("&residual=" + residual, volume + "-residual" + residual, volume);
     }
 
     /// `mcvr-server render ARGS`: its standard output; fails the test on a
@@ -70,6 +69,20 @@ class RenderFixture : public ServerFixture {
     }
 
     TempDir scratch;
+
+  private:
+    std::filesystem::path downloadedCloud(const std::string& params, const std::string& name,
+                                          const std::string& volume = "blob") {
+        // The render routes' own cloud: 16-bit positions in 64K chunks.
+        const std::string query =
+            "?samples=" + std::to_string(kCloudSamples) + "&coding=plain&chunks=64K" + params;
+        const nlohmann::json status = waitForCloud("/api/v1/volumes/" + volume + "/cloud" + query);
+        const HttpReply bytes = get(status["url"].get<std::string>());
+        EXPECT_EQ(bytes.status, 200);
+        const auto path = scratch.path() / (name + ".mcpc");
+        writeFile(path, bytes.body);
+        return path;
+    }
 };
 
 }  // namespace mcvr::test

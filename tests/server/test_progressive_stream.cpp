@@ -12,7 +12,10 @@
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "core/cloud/cloud_reader.h"
+#include "core/render/coarse_projection.h"
 #include "core/render/image_io.h"
+#include "core/render/residual_film.h"
 #include "tests/server/render_fixture.h"
 
 namespace mcvr::test {
@@ -158,6 +161,52 @@ TEST_F(Progressive, FramesRefineAndTheLastEqualsTheOfflineRenderOfItsPrefix) {
                       readImageFloat(offlineFile.string()).data);  // bit for bit
         }
     }
+}
+
+// A residual image's first frame is its coarse projection, of no samples
+// and no error estimate yet; the signed samples refine it up to the
+// residual's budget for one gray level (at least into the first chunk of
+// each sign), and the last frame is the offline render of the same cloud.
+TEST_F(Progressive, AResidualStreamStartsWithTheCoarseImageAndEndsAtTheResidualBudget) {
+    renderLimits.frameInterval = std::chrono::milliseconds(1);
+    startServer();
+    ASSERT_EQ(render("width=8&height=8&samples=1000&residual=2").status, 200);
+    const auto cloud = residualCloudFile("2");
+    const Multipart m = stream("width=40&height=32&azimuth=30&elevation=10&residual=2&format=exr");
+    ASSERT_TRUE(m.closed);
+    ASSERT_GE(m.parts.size(), 2u);
+    EXPECT_EQ(m.parts.front().headers.at("x-samples"), "0");
+    EXPECT_EQ(m.parts.front().headers.at("x-estimated-rmse"), "inf");
+    uint64_t previous = 0;
+    for (size_t i = 1; i < m.parts.size(); ++i) {
+        const uint64_t samples = std::stoull(m.parts[i].headers.at("x-samples"));
+        EXPECT_GT(samples, previous);
+        previous = samples;
+    }
+    const auto frame = [&](const Part& p) {
+        writeFile(scratch.path() / "frame.exr", p.body);
+        return readImageFloat((scratch.path() / "frame.exr").string()).data;
+    };
+    const std::string out = offline(
+        cloud.string() + " --size 40x32 --azimuth 30 --elevation 10 --samples " +
+        m.parts.back().headers.at("x-samples") + " -o " + (scratch.path() / "o.png").string() +
+        " --float " + (scratch.path() / "o.exr").string());
+    EXPECT_EQ(frame(m.parts.back()), readImageFloat((scratch.path() / "o.exr").string()).data);
+    std::smatch asks;
+    ASSERT_TRUE(std::regex_search(out, asks, std::regex("asks ([0-9]+)\\)"))) << out;
+    // The second 64K chunk holds the first negative samples.
+    EXPECT_EQ(previous, std::max<uint64_t>(std::stoull(asks[1].str()), 65536 + 1));
+
+    const CloudReader reader(cloud);
+    ViewParams view;
+    view.azimuthDeg = 30;
+    view.elevationDeg = 10;
+    const Camera camera(reader.header().volume, view, {40, 32});
+    FilmSettings film;
+    film.size = {40, 32};
+    const ResidualFilm coarse(reader.header(), film,
+                              coarseProjection(*reader.coarse(), reader.header(), camera));
+    EXPECT_EQ(frame(m.parts.front()), coarse.intensity());
 }
 
 TEST_F(Progressive, HeadAndErrorsAreOrdinaryResponses) {

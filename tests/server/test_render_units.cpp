@@ -1,6 +1,7 @@
 // The parts of server-side rendering that need no server: the image cache's
 // byte bound and recency, the render queue's admission, the waits for a
-// cloud's build, the Accept header.
+// cloud's build, the Accept header, which cloud and how many of its samples
+// an image takes.
 
 #include <gtest/gtest.h>
 
@@ -8,6 +9,8 @@
 #include <future>
 #include <thread>
 
+#include "core/render/image_quantization.h"
+#include "protocol/parameter_error.h"
 #include "server/render/build_waits.h"
 #include "server/render/image_cache.h"
 #include "server/render/render_params.h"
@@ -164,6 +167,56 @@ TEST(RenderParams, CanonicalFormIgnoresSpellingButNotValues) {
     EXPECT_EQ(a.canonical(100), b.canonical(100));
     EXPECT_NE(a.canonical(100), c.canonical(100));
     EXPECT_NE(a.canonical(100), a.canonical(101));
+}
+
+TEST(RenderParams, ResidualAsAskedElseTheServersDefaultForXRayOnly) {
+    RenderLimits limits;
+    const auto cloudOf = [&](const protocol::Query& q) {
+        return parseRenderParams(q, "", limits).cloud(limits).residual;
+    };
+    constexpr int kAuto = protocol::CloudParams::kAutoResidual;
+    EXPECT_EQ(cloudOf({}), 0);
+    EXPECT_EQ(cloudOf({{"residual", "4"}}), 4);
+    EXPECT_EQ(cloudOf({{"residual", "auto"}}), kAuto);
+    limits.residual = kAuto;
+    EXPECT_EQ(cloudOf({}), kAuto);
+    EXPECT_EQ(cloudOf({{"residual", "0"}}), 0);
+    EXPECT_EQ(cloudOf({{"mode", "shaded"}}), 0);  // the default falls back to plain
+    EXPECT_EQ(cloudOf({{"mode", "depth"}}), 0);
+    EXPECT_THROW(cloudOf({{"mode", "depth"}, {"residual", "2"}}), protocol::ParameterError);
+    EXPECT_THROW(cloudOf({{"residual", "1"}}), protocol::ParameterError);
+    EXPECT_THROW(cloudOf({{"residual", "plain"}}), protocol::ParameterError);
+}
+
+TEST(RenderParams, AResidualAutoCountIsKnownFromTheHeaderAlone) {
+    const RenderLimits limits;
+    const auto plain = parseRenderParams({{"width", "64"}, {"height", "64"}}, "", limits);
+    const auto residual =
+        parseRenderParams({{"width", "128"}, {"height", "128"}, {"residual", "2"}}, "", limits);
+    const auto small =
+        parseRenderParams({{"width", "64"}, {"height", "64"}, {"residual", "2"}}, "", limits);
+    const auto counted = parseRenderParams({{"samples", "1000"}, {"residual", "2"}}, "", limits);
+    EXPECT_EQ(plain.knownSamples(plain.cloud(limits)), samplesForOneGrayLevel({64, 64}));
+    EXPECT_EQ(residual.knownSamples(residual.cloud(limits)), std::nullopt);
+    EXPECT_EQ(counted.knownSamples(counted.cloud(limits)), 1000u);
+    EXPECT_NE(residual.canonical(std::nullopt), residual.canonical(1000));
+
+    CloudHeader header;
+    header.sampleCount = 1u << 24;
+    EXPECT_EQ(plain.samplesFor(header), samplesForOneGrayLevel({64, 64}));
+    header.residual = ResidualFields{};
+    header.residual->factor = 2;
+    header.residual->densityMass = 10.0;
+    header.residual->positiveMass = 1.5;
+    header.residual->negativeMass = 0.5;
+    EXPECT_NEAR(double(residual.samplesFor(header)),
+                std::ceil(double(samplesForOneGrayLevel({128, 128})) * 0.04), 1.0);
+    // 64^2 asks for fewer than the first chunk, which holds one sign only.
+    ASSERT_LT(double(samplesForOneGrayLevel({64, 64})) * 0.04, double(header.chunkSamples));
+    EXPECT_EQ(small.samplesFor(header), uint64_t(header.chunkSamples) + 1);
+    header.sampleCount = 100;
+    EXPECT_EQ(residual.samplesFor(header), 100u);
+    EXPECT_EQ(counted.samplesFor(header), 100u);
 }
 
 }  // namespace
