@@ -369,24 +369,35 @@ def run_http(cfg, work):
         cached = parse_wrk(run(wrk(cfg.wrk_seconds, server.url(RENDER + "&azimuth=30"))))
     finally:
         server.stop()
-    # A fresh server on the same cache: its cloud is on disk, its image cache empty.
-    server = Server(cfg, cache, "distinct")
+    distinct, healthz, mean_ms = run_distinct(cfg, cache, "distinct", RENDER)
+    # The same views drawn from the cloud residual=auto chooses.
+    residual, _, residual_ms = run_distinct(cfg, cache, "distinct-residual",
+                                            RENDER + "&residual=auto")
+    residual["render_mean_ms"] = residual_ms
+    return {"cached": cached, "distinct": distinct, "healthz": healthz,
+            "render_mean_ms": mean_ms, "residual": residual}
+
+
+def run_distinct(cfg, cache, name, render):
+    """wrk with a new view each request against a fresh server (its image
+    cache empty) on `cache`, /healthz beside: both results and the mean
+    render time in ms."""
+    server = Server(cfg, cache, name)
     try:
-        note("wrk: a new view each request, with /healthz beside")
-        server.wait_for(RENDER + "&azimuth=0.5")
+        note("wrk: a new view each request, with /healthz beside (%s)" % name)
+        server.wait_for(render + "&azimuth=0.5")
         before = server.metrics()
         health = subprocess.Popen(wrk(cfg.wrk_seconds, server.url("/healthz"), 1, 1),
                                   stdout=subprocess.PIPE, text=True)
         lua = os.path.join(ROOT, "bench", "http", "render_distinct_views.lua")
-        distinct = parse_wrk(run(wrk(cfg.wrk_seconds, server.url(RENDER), script=lua)))
+        distinct = parse_wrk(run(wrk(cfg.wrk_seconds, server.url(render), script=lua)))
         healthz = parse_wrk(health.communicate(timeout=120)[0])
         after = server.metrics()
     finally:
         server.stop()
     renders = float(after["mcvr_render_seconds_count"]) - float(before["mcvr_render_seconds_count"])
     spent = float(after["mcvr_render_seconds_sum"]) - float(before["mcvr_render_seconds_sum"])
-    return {"cached": cached, "distinct": distinct, "healthz": healthz,
-            "render_mean_ms": 1000 * spent / renders if renders else None}
+    return distinct, healthz, 1000 * spent / renders if renders else None
 
 
 WINDOWS = ("40,200", "60,220", "30,150", "80,250", "50,180", "20,120", "70,240")
@@ -576,6 +587,9 @@ def http_rows(r):
         ("256² images over HTTP, a new view each request (16M samples each)",
          fmt(distinct.get("requests_s"), "%.1f requests/s"),
          fmt(h.get("render_mean_ms"), "%.0f ms a render, two at once")),
+        ("the same from the residual cloud (`residual=auto`)",
+         fmt(h.get("residual", {}).get("requests_s"), "%.1f requests/s"),
+         fmt(h.get("residual", {}).get("render_mean_ms"), "%.1f ms a render, two at once")),
         ("`/healthz` while every render slot is busy",
          fmt(health.get("p99_ms"), "p99 %.2f ms"),
          fmt(health.get("requests_s"), "%.0f requests/s")),
@@ -766,11 +780,15 @@ def http_section(h):
     body = [row("one URL, served from the image cache", h["cached"]),
             row("a new azimuth each request (`bench/http/render_distinct_views.lua`, fresh "
                 "server)", h["distinct"]),
+            row("the same, `residual=auto` (coarse projection plus residual samples)",
+                h.get("residual", {})),
             row("`/healthz` (`wrk -t1 -c1`) beside those renders", h["healthz"])]
     return ("## The image endpoint\n\n256² `samples=auto` X-ray renders of the engine (its "
             "16M cloud) from `mcvr-server serve --threads 2 --render-queue 32`, under `wrk -t2 "
             "-c16 --latency` on loopback. A render took %s on average (`mcvr_render_seconds`, "
-            "two at once).\n\n" % fmt(h.get("render_mean_ms"), "%.0f ms") +
+            "two at once); from the residual cloud `residual=auto` chooses, %s.\n\n"
+            % (fmt(h.get("render_mean_ms"), "%.0f ms"),
+               fmt(h.get("residual", {}).get("render_mean_ms"), "%.1f ms")) +
             table(("requests", "requests/s", "p50 ms", "p99 ms"), body))
 
 
