@@ -32,7 +32,7 @@
 #include "core/render/camera.h"
 #include "core/sampling/preprocess.h"
 #include "core/util/parallel.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 namespace {

@@ -32,8 +32,8 @@
 #include "core/util/error.h"
 #include "core/util/huge_pages.h"
 #include "core/util/uninitialized.h"
-#include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 namespace {

@@ -22,6 +22,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/uniform_points.h"
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
 #include "core/render/accumulator.h"
@@ -31,7 +32,7 @@
 #include "core/render/pixel_indices.h"
 #include "core/render/pixel_map.h"
 #include "core/util/parallel.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 namespace {
@@ -44,18 +45,9 @@ struct Scene {
     CloudHeader header;
     std::vector<uint16_t> points;
 
-    Scene() {
-        header.volume.dims = {256, 256, 256};
-        header.volume.name = "bench";
-        header.frame.lo = glm::dvec3(-1.0);
-        header.frame.hi = glm::dvec3(256.0);
-        points.resize(3 * size_t(kPoints));
+    Scene() : header(bench::uniformPointsHeader()) {
         std::mt19937_64 rng(1);
-        for (size_t i = 0; i < points.size(); i += 4) {
-            const uint64_t r = rng();
-            for (size_t j = 0; j < 4 && i + j < points.size(); ++j)
-                points[i + j] = uint16_t(r >> (16 * j));
-        }
+        points = bench::uniformPositions(kPoints, rng);
     }
 
     PositionBlock block() const {

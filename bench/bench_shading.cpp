@@ -17,13 +17,14 @@
 
 #include <benchmark/benchmark.h>
 
+#include "bench/uniform_points.h"
 #include "core/render/pixel_map.h"
 #include "core/render/weighted_accumulator.h"
 #include "core/sampling/preprocess.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/shading_table.h"
 #include "core/util/parallel.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 namespace {
@@ -38,19 +39,10 @@ struct Points {
     std::vector<uint16_t> positions;
     std::vector<uint8_t> normals;
 
-    Points() {
-        header.volume.dims = {256, 256, 256};
-        header.volume.name = "bench";
-        header.frame.lo = glm::dvec3(-1.0);
-        header.frame.hi = glm::dvec3(256.0);
-        positions.resize(3 * size_t(kMaxPoints));
-        normals.resize(2 * size_t(kMaxPoints));
+    Points() : header(bench::uniformPointsHeader()) {
         std::mt19937_64 rng(1);
-        for (size_t i = 0; i < positions.size(); i += 4) {
-            const uint64_t r = rng();
-            for (size_t j = 0; j < 4 && i + j < positions.size(); ++j)
-                positions[i + j] = uint16_t(r >> (16 * j));
-        }
+        positions = bench::uniformPositions(kMaxPoints, rng);
+        normals.resize(2 * size_t(kMaxPoints));
         for (size_t i = 0; i < normals.size(); ++i) normals[i] = uint8_t(rng() % 255);
     }
 

@@ -21,9 +21,9 @@
 #include <nlohmann/json.hpp>
 
 #include "cli/command_options.h"
+#include "core/image/image_io.h"
+#include "core/image/image_metrics.h"
 #include "core/reference/ball_phantom.h"
-#include "core/render/image_io.h"
-#include "core/render/image_metrics.h"
 #include "core/util/arg_parser.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"

@@ -79,6 +79,18 @@ def fitted_slope(xs, ys):
     return sum((x - mx) * (y - my) for x, y in zip(lx, ly)) / sxx if sxx > 0 else float("nan")
 
 
+def finish_error_axes(ax, xlabel, title):
+    """Log-log axes of RMS error in gray levels, with the one-gray line."""
+    ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("RMS error (gray levels, Eq. 15)")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8, loc="best")
+
+
 def plot_time(ax, rows, view):
     mine = [r for r in rows if r["view"] == view and r["render_s"] > 0 and r["rms_gray"] > 0]
     families = defaultdict(list)
@@ -100,14 +112,8 @@ def plot_time(ax, rows, view):
             r = group[0]
             ax.plot([r["render_s"]], [r["rms_gray"]], MARKERS.get(parameter, "o"),
                     color=COLOURS.get(method), markersize=8, label=f"{method} {parameter}")
-    ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("render time per image (s, median)")
-    ax.set_ylabel("RMS error (gray levels, Eq. 15)")
-    ax.set_title(f"error against render time, {view}")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    finish_error_axes(ax, "render time per image (s, median)",
+                      f"error against render time, {view}")
 
 
 def plot_samples(ax, rows, view):
@@ -136,14 +142,7 @@ def plot_samples(ax, rows, view):
             ax.plot(xs, [anchor[1] * (x / anchor[0]) ** exponent for x in xs], style,
                     color="black", linewidth=0.8,
                     label=f"slope {'-1/2' if exponent == -0.5 else '-2/3'}")
-    ax.axhline(1.0, color="black", linewidth=0.8, linestyle=":")
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    ax.set_xlabel("samples M")
-    ax.set_ylabel("RMS error (gray levels, Eq. 15)")
-    ax.set_title(f"error against samples, {view}")
-    ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8, loc="best")
+    finish_error_axes(ax, "samples M", f"error against samples, {view}")
 
 
 def main():

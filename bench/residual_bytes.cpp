@@ -16,12 +16,12 @@
 #include <optional>
 
 #include "client/view_session.h"
+#include "core/image/image_metrics.h"
 #include "core/reference/reference_image.h"
-#include "core/render/image_metrics.h"
 #include "core/util/arg_parser.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "protocol/cloud_params.h"
 #include "server/app/http_server.h"
 

@@ -6,7 +6,7 @@
 #include "core/render/camera.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
-#include "core/volume/patient_axes.h"
+#include "core/volume_io/patient_axes.h"
 
 namespace mcvr {
 namespace {

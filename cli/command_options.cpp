@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <sstream>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/volume/density_choice.h"

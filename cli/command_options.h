@@ -9,7 +9,7 @@
 #include "core/render/camera.h"
 #include "core/sampling/preprocess.h"
 #include "core/util/arg_parser.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 
@@ -38,7 +38,8 @@ PreprocessOptions samplingOptions(const ArgParser& args, uint64_t samples);
 
 /// --size, --azimuth, --elevation, --zoom, --perspective, --distance, --pan.
 void addViewOptions(ArgParser& args, const std::string& defaultSize = "512x512",
-                    const std::string& defaultAzimuth = "0", const std::string& defaultElevation = "0");
+                    const std::string& defaultAzimuth = "0",
+                    const std::string& defaultElevation = "0");
 ViewParams viewOptions(const ArgParser& args);
 ImageSize sizeOption(const ArgParser& args);
 

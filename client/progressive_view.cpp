@@ -1,8 +1,8 @@
 #include "client/progressive_view.h"
 
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_io.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_io.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 

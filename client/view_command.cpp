@@ -15,14 +15,14 @@
 #include "client/orbit_window.h"
 #include "client/received_chunks.h"
 #include "client/view_session.h"
-#include "core/render/image_io.h"
-#include "core/render/image_quantization.h"
+#include "core/image/image_io.h"
+#include "core/image/image_quantization.h"
 #include "core/shading/display_brightness.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
 #include "core/util/text_file.h"
-#include "core/volume/header_fields.h"
+#include "core/volume_io/header_fields.h"
 
 namespace mcvr::client {
 namespace {

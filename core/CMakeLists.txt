@@ -10,14 +10,16 @@ target_link_libraries(mcvr_core
 # some 260 shared libraries, which every process that links it pays for at
 # start-up; programs that write no image files stay free of it. The Film's
 # files are here too (render/film_files.cpp); the rest of it is in the core.
-add_library(mcvr_image_io STATIC render/film_files.cpp render/image_io.cpp
-  render/progressive_frames.cpp)
+add_library(mcvr_image_io STATIC render/film_files.cpp image/image_io.cpp
+  image/progressive_frames.cpp)
 target_link_libraries(mcvr_image_io PUBLIC mcvr_core PRIVATE mcvr_warnings PkgConfig::OpenImageIO)
 
 add_subdirectory(util)
 add_subdirectory(volume)
+add_subdirectory(volume_io)
 add_subdirectory(sampling)
 add_subdirectory(cloud)
 add_subdirectory(render)
+add_subdirectory(image)
 add_subdirectory(reference)
 add_subdirectory(shading)

@@ -15,10 +15,10 @@
 #include <string>
 
 #include "core/util/error.h"
-#include "core/volume/data_layout.h"
-#include "core/volume/stream_volume.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
+#include "core/volume_io/data_layout.h"
+#include "core/volume_io/stream_volume.h"
 
 namespace mcvr::fuzz {
 

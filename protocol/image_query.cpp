@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/util/parse.h"
 #include "protocol/api_error.h"
 #include "protocol/parameter_error.h"

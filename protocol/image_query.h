@@ -11,7 +11,7 @@
 #include <string>
 
 #include "core/cloud/cloud_header.h"
-#include "core/render/image_format.h"
+#include "core/image/image_format.h"
 #include "core/render/view.h"
 #include "core/shading/render_mode.h"
 #include "protocol/density_query.h"

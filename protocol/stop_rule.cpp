@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "protocol/json_fields.h"
 #include "protocol/limits.h"
 

@@ -16,7 +16,7 @@
 #include "core/cloud/position_grid.h"
 #include "core/cloud/sample_attribute.h"
 #include "core/util/error.h"
-#include "core/volume/patient_axes.h"
+#include "core/volume_io/patient_axes.h"
 
 namespace mcvr {
 

@@ -79,7 +79,7 @@ size_t CloudReader::readUpTo(uint8_t* dst, size_t n) {
     return got;
 }
 
-void CloudReader::readHeader() {
+uint32_t CloudReader::readFixedHeader(uint32_t& jsonBytes) {
     uint8_t prefix[kFileHeaderPrefixBytes];
     const size_t got = readUpTo(prefix, sizeof prefix);
     const size_t magicBytes = std::min(got, kCloudMagic.size());
@@ -100,22 +100,14 @@ void CloudReader::readHeader() {
         fail(" has format version 0; this build reads versions " + supported +
              ": the file is corrupted");
 
-    const uint32_t jsonBytes = loadLE32(prefix + 12);
+    jsonBytes = loadLE32(prefix + 12);
     if (jsonBytes > kMaxHeaderJsonBytes)
         fail(": header JSON length " + std::to_string(jsonBytes) + " bytes exceeds the limit of " +
              std::to_string(kMaxHeaderJsonBytes) + ": the file is corrupted");
-    buffer_.resize(jsonBytes + kCrcBytes);
-    const size_t jsonGot = readUpTo(buffer_.data(), buffer_.size());
-    if (jsonGot < buffer_.size())
-        fail(" is truncated inside its header (" + std::to_string(sizeof prefix + jsonGot) +
-             " bytes; the header is " + std::to_string(sizeof prefix + buffer_.size()) + ")");
-    const std::span<const uint8_t> json(buffer_.data(), jsonBytes);
-    const uint32_t stored = loadLE32(buffer_.data() + jsonBytes);
-    const uint32_t computed = crc32c(json);
-    if (stored != computed)
-        fail(": header CRC32C mismatch (stored " + hex32(stored) + ", computed " + hex32(computed) +
-             "): the header is corrupted");
+    return version;
+}
 
+CloudHeader CloudReader::parseHeaderJson(std::span<const uint8_t> json, uint32_t version) const {
     nlohmann::json parsed;
     try {
         parsed = parseNestedJson({reinterpret_cast<const char*>(json.data()), json.size()},
@@ -126,14 +118,34 @@ void CloudReader::readHeader() {
         // parse_error, or out_of_range for a number beyond a double's range.
         fail(": header JSON is malformed: " + std::string(e.what()));
     }
+    CloudHeader header;
     try {
-        header_ = parsed.get<CloudHeader>();
+        header = parsed.get<CloudHeader>();
     } catch (const CloudError& e) {
         fail(": " + std::string(e.what()));
     }
-    if (uint32_t(header_.formatVersion) != version)
-        fail(": header JSON says format version " + std::to_string(header_.formatVersion) +
+    if (uint32_t(header.formatVersion) != version)
+        fail(": header JSON says format version " + std::to_string(header.formatVersion) +
              " but the file header says " + std::to_string(version) + ": the file is corrupted");
+    return header;
+}
+
+void CloudReader::readHeader() {
+    uint32_t jsonBytes = 0;
+    const uint32_t version = readFixedHeader(jsonBytes);
+    buffer_.resize(jsonBytes + kCrcBytes);
+    const size_t jsonGot = readUpTo(buffer_.data(), buffer_.size());
+    if (jsonGot < buffer_.size())
+        fail(" is truncated inside its header (" +
+             std::to_string(kFileHeaderPrefixBytes + jsonGot) + " bytes; the header is " +
+             std::to_string(kFileHeaderPrefixBytes + buffer_.size()) + ")");
+    const std::span<const uint8_t> json(buffer_.data(), jsonBytes);
+    const uint32_t stored = loadLE32(buffer_.data() + jsonBytes);
+    const uint32_t computed = crc32c(json);
+    if (stored != computed)
+        fail(": header CRC32C mismatch (stored " + hex32(stored) + ", computed " + hex32(computed) +
+             "): the header is corrupted");
+    header_ = parseHeaderJson(json, version);
     if (header_.residual) {
         coarseOffset_ = uint64_t(std::max<std::streamoff>(in_->tellg(), 0));
         coarse_ = readCoarseSection(*in_, header_, name_);

@@ -10,6 +10,7 @@
 #include <limits>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -66,6 +67,9 @@ class CloudReader {
 
   private:
     void readHeader();
+    /// The fixed 16 bytes: magic, version (returned) and the JSON's length.
+    uint32_t readFixedHeader(uint32_t& jsonBytes);
+    CloudHeader parseHeaderJson(std::span<const uint8_t> json, uint32_t version) const;
     size_t readUpTo(uint8_t* dst, size_t n);
     [[noreturn]] void fail(const std::string& what) const;
     [[noreturn]] void failChunk(const std::string& what) const;

@@ -81,4 +81,13 @@ void PointCloud::reserve(uint64_t n) {
         attributes_[i].reserve(count * static_cast<size_t>(strides_[i]));
 }
 
+void checkPositionBlock(const PositionBlock& block) {
+    if (block.count == 0) return;
+    const bool unorm = block.encoding == PositionEncoding::UNorm16;
+    if ((unorm ? static_cast<const void*>(block.unorm16) : block.float32) == nullptr)
+        throw ArgumentError("position block of " + std::to_string(block.count) + " " +
+                            encodingName(block.encoding) +
+                            " samples has no data for that encoding");
+}
+
 }  // namespace mcvr

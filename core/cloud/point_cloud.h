@@ -37,6 +37,10 @@ struct PositionBlock {
     }
 };
 
+/// Throws ArgumentError when `block` holds samples but no data for its
+/// encoding: a renderer's check of what a caller hands it.
+void checkPositionBlock(const PositionBlock& block);
+
 class PointCloud {
   public:
     /// Storage for header.sampleCount samples (zero positions, zero

@@ -1,5 +1,5 @@
-# Camera, accumulators, the film that turns samples into images, quantization
-# and error estimate, image formats.
+# Camera, accumulators, the film that turns samples into images, the
+# renderers of plain and residual clouds.
 target_sources(mcvr_core PRIVATE
   accumulator.cpp
   band_splats.cpp
@@ -8,9 +8,6 @@ target_sources(mcvr_core PRIVATE
   film.cpp
   coarse_projection.cpp
   residual_film.cpp
-  image_format.cpp
-  image_metrics.cpp
-  image_quantization.cpp
   lattice_resampling.cpp
   pixel_indices.cpp
   pixel_map.cpp

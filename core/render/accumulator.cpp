@@ -5,6 +5,7 @@
 #include <numeric>
 #include <string>
 
+#include "core/image/image_quantization.h"
 #include "core/render/pixel_indices.h"
 #include "core/render/pixel_map.h"
 #include "core/util/error.h"
@@ -70,15 +71,6 @@ bool mergeRow(uint32_t* c, uint32_t* s, int64_t n, bool plain) {
     return wrappedAny;
 }
 
-void checkBlock(const PositionBlock& block) {
-    if (block.count == 0) return;
-    const bool unorm = block.encoding == PositionEncoding::UNorm16;
-    if ((unorm ? static_cast<const void*>(block.unorm16) : block.float32) == nullptr)
-        throw ArgumentError("position block of " + std::to_string(block.count) + " " +
-                            encodingName(block.encoding) +
-                            " samples has no data for that encoding");
-}
-
 }  // namespace
 
 Accumulator::Accumulator(ImageSize size) : size_(size) {
@@ -111,7 +103,7 @@ void Accumulator::add(const CloudHeader& header, const PositionBlock& block, con
     if (camera.size() != size_)
         throw ArgumentError("camera renders " + toString(camera.size()) +
                             " pixels but the accumulator holds a " + toString(size_) + " image");
-    checkBlock(block);
+    checkPositionBlock(block);
     // A worker's own count image cannot wrap within a piece of < 2^32 samples.
     for (uint64_t first = 0; first < block.count; first += kMaxCount) {
         const uint64_t n = std::min<uint64_t>(kMaxCount, block.count - first);
@@ -223,11 +215,7 @@ void Accumulator::discardWorkers() {
 }
 
 std::vector<float> Accumulator::intensity() const {
-    std::vector<float> out(counts().size(), 0.0f);
-    if (total_ == 0) return out;
-    const double m = static_cast<double>(total_);
-    for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(counts_[i] / m);
-    return out;
+    return intensityOf(counts(), total_);
 }
 
 void Accumulator::reset() {

@@ -9,7 +9,7 @@
 #include <glm/matrix.hpp>
 
 #include "core/util/error.h"
-#include "core/volume/patient_axes.h"
+#include "core/volume_io/patient_axes.h"
 
 namespace mcvr {
 

@@ -2,8 +2,8 @@
 // so they are built into mcvr_image_io with the writers they call, and a
 // program that writes no images can use a Film without linking it.
 
+#include "core/image/image_io.h"
 #include "core/render/film.h"
-#include "core/render/image_io.h"
 
 namespace mcvr {
 

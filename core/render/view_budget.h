@@ -6,8 +6,8 @@
 
 #include <cstdint>
 
+#include "core/image/image_quantization.h"
 #include "core/render/camera.h"
-#include "core/render/image_quantization.h"
 #include "core/volume/volume_info.h"
 
 namespace mcvr {

@@ -149,12 +149,8 @@ void checkInputs(const PositionBlock& block, std::span<const uint8_t> normals, i
     if (channels == 1 && weighting.shading)
         throw ArgumentError("a one-channel image is depth-cued only: the weighting shades");
     validateDepthCue(weighting.depthCue);
+    checkPositionBlock(block);
     if (block.count == 0) return;
-    const bool unorm = block.encoding == PositionEncoding::UNorm16;
-    if ((unorm ? static_cast<const void*>(block.unorm16) : block.float32) == nullptr)
-        throw ArgumentError("position block of " + std::to_string(block.count) + " " +
-                            encodingName(block.encoding) +
-                            " samples has no data for that encoding");
     if (channels == 3 && normals.size() < 2 * block.count)
         throw ArgumentError("shading " + std::to_string(block.count) + " samples needs " +
                             std::to_string(2 * block.count) + " bytes of normals, got " +
@@ -268,11 +264,7 @@ void WeightedAccumulator::mergeWorkers() {
 }
 
 std::vector<float> WeightedAccumulator::intensity() const {
-    std::vector<float> out(sums_.size(), 0.0f);
-    if (total_ == 0) return out;
-    const double m = static_cast<double>(total_);
-    for (size_t i = 0; i < out.size(); ++i) out[i] = static_cast<float>(sums_[i] / m);
-    return out;
+    return intensityOf(sums(), total_);
 }
 
 void WeightedAccumulator::reset() {

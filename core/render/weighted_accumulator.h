@@ -24,8 +24,8 @@
 
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
+#include "core/image/image_quantization.h"
 #include "core/render/camera.h"
-#include "core/render/image_quantization.h"
 #include "core/shading/depth_cue.h"
 
 namespace mcvr {

@@ -5,7 +5,7 @@
 
 #include "core/cloud/coarse_section.h"
 #include "core/cloud/set_chunk.h"
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/render/view_budget.h"
 #include "core/util/parse.h"
 

@@ -5,7 +5,7 @@
 // The offline renderer and the server's image endpoint share it, so their
 // default images agree.
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/shading/render_mode.h"
 #include "core/shading/shading_scene.h"
 

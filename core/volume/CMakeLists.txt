@@ -1,25 +1,10 @@
+# Volumes as the samplers see them: slabs of float densities, the density
+# mappings (HU, windows, transfer functions), statistics and content hashes.
 target_sources(mcvr_core PRIVATE
-  volume_info.cpp
-  slab_source.cpp
-  byte_stream.cpp
-  data_layout.cpp
   density_choice.cpp
   density_mapping.cpp
-  dicom_series.cpp
-  dicom_volume.cpp
-  header_fields.cpp
-  inflate_stream.cpp
-  mapped_volume.cpp
-  metaimage_reader.cpp
-  nifti_reader.cpp
-  nrrd_reader.cpp
-  open_volume.cpp
-  patient_axes.cpp
-  raw_reader.cpp
-  sample_decoder.cpp
-  segment_stream.cpp
+  slab_source.cpp
   slab_walk.cpp
-  stream_volume.cpp
   volume_hash.cpp
-  volume_name.cpp
+  volume_info.cpp
   volume_stats.cpp)

@@ -11,7 +11,7 @@
 #include "core/sampling/residual_preprocess.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "server/cache/file_lock.h"
 #include "server/catalogue/folder_paths.h"
 #include "server/net/json_error.h"

@@ -9,7 +9,7 @@
 
 #include "core/cloud/cloud_header.h"
 #include "core/sampling/preprocess.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "protocol/cloud_params.h"
 
 namespace mcvr::server {

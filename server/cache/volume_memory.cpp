@@ -2,7 +2,7 @@
 
 #include <algorithm>
 
-#include "core/volume/mapped_volume.h"
+#include "core/volume_io/mapped_volume.h"
 
 namespace mcvr::server {
 

@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "server/cache/cache_metrics.h"
 #include "server/catalogue/volume_catalogue.h"
 

@@ -4,7 +4,7 @@
 #include <mutex>
 #include <nlohmann/json.hpp>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "server/net/json_error.h"
 
 namespace mcvr::server {

@@ -6,11 +6,11 @@
 #include <set>
 
 #include "core/util/error.h"
-#include "core/volume/dicom_series.h"
-#include "core/volume/metaimage_reader.h"
-#include "core/volume/nifti_reader.h"
-#include "core/volume/nrrd_reader.h"
-#include "core/volume/volume_name.h"
+#include "core/volume_io/dicom_series.h"
+#include "core/volume_io/metaimage_reader.h"
+#include "core/volume_io/nifti_reader.h"
+#include "core/volume_io/nrrd_reader.h"
+#include "core/volume_io/volume_name.h"
 
 namespace mcvr::server {
 namespace fs = std::filesystem;

@@ -14,11 +14,11 @@
 #include "cli/command_options.h"
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/coarse_section.h"
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/util/parse.h"
-#include "core/volume/patient_axes.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
+#include "core/volume_io/patient_axes.h"
 #include "server/commands/commands.h"
 
 namespace mcvr {

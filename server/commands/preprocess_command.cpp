@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <optional>
 
 #include "cli/cloud_layout_options.h"
@@ -95,9 +96,8 @@ void printCandidates(const Drawn& drawn) {
                     describeCandidate(c).c_str(), c.factor == chosen ? "  <- chosen" : "");
 }
 
-}  // namespace
-
-int runPreprocess(int argc, char** argv) {
+// The command line: what preprocess reads, draws and writes.
+ArgParser preprocessArguments() {
     ArgParser args("mcvr-server preprocess VOLUME -o CLOUD.mcpc [options]",
                    "Draws samples with density proportional to the volume's reconstructed density\n"
                    "and stores them in generation order: every prefix of the file is itself an\n"
@@ -125,37 +125,25 @@ int runPreprocess(int argc, char** argv) {
     addVolumeOptions(args);
     addCloudLayoutOptions(args);
     addShadedSamplingOptions(args);
-    if (!args.parse(argc, argv)) return 0;
+    return args;
+}
 
-    const std::string input = args.positionalValue(0), output = args.get("output");
-    const SampleChoice samples = chooseSamples(args);
-    PreprocessOptions options = samplingOptions(args, samples.count);
-    options.slabBytes = size_t(parseInteger(args.get("slab-mb"), "--slab-mb", 1, 1 << 20)) << 20;
-    auto volume = openVolume(input, volumeOptions(args));
-    applyCloudLayoutOptions(args, volume->info(), options);
-
-    ProgressBar bar("preprocess");
-    // --residual auto's passes take the first third.
+// The bar's share of each phase; --residual auto's passes take the first third.
+std::function<void(const std::string&, double)> progressOn(ProgressBar& bar,
+                                                           const ArgParser& args) {
     const double choosing = args.find("residual") == std::optional<std::string>("auto") ? 0.3 : 0.0;
-    options.progress = [&](const std::string& phase, double f) {
+    return [&bar, choosing](const std::string& phase, double f) {
         if (phase == "choose") return bar.update(choosing * f, phase);
         const double rest = 1.0 - choosing;
         bar.update(choosing + rest * (phase == "scan" ? 0.2 * f : 0.2 + 0.7 * f), phase);
     };
-    const auto start = std::chrono::steady_clock::now();
-    Drawn drawn = draw(args, *volume, options);
-    const PointCloud& cloud = drawn.cloud;
-    const double sampleSeconds =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    saveCloud(
-        output, cloud,
-        [&](uint64_t done, uint64_t total) {
-            bar.update(0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)), "write");
-        },
-        drawn.coarse ? &*drawn.coarse : nullptr);
-    bar.finish();
+}
 
+void printSummary(const ArgParser& args, const PreprocessOptions& options, const Drawn& drawn,
+                  const SampleChoice& samples, double sampleSeconds) {
+    const std::string input = args.positionalValue(0), output = args.get("output");
     const auto bytes = std::filesystem::file_size(output);
+    const PointCloud& cloud = drawn.cloud;
     const auto& h = cloud.header();
     std::printf("cloud        %s\n", output.c_str());
     std::printf("volume       %s (%lldx%lldx%lld)\n", input.c_str(), (long long)h.volume.dims[0],
@@ -177,6 +165,34 @@ int runPreprocess(int argc, char** argv) {
     std::printf("id           %s\n", h.contentHash().c_str());
     std::printf("peak memory  %.0f MiB resident (the cloud itself: %.0f MiB)\n", peakResidentMiB(),
                 double(h.sampleCount) * cloud.bytesPerSample() / 1048576.0);
+}
+
+}  // namespace
+
+int runPreprocess(int argc, char** argv) {
+    ArgParser args = preprocessArguments();
+    if (!args.parse(argc, argv)) return 0;
+
+    const SampleChoice samples = chooseSamples(args);
+    PreprocessOptions options = samplingOptions(args, samples.count);
+    options.slabBytes = size_t(parseInteger(args.get("slab-mb"), "--slab-mb", 1, 1 << 20)) << 20;
+    auto volume = openVolume(args.positionalValue(0), volumeOptions(args));
+    applyCloudLayoutOptions(args, volume->info(), options);
+
+    ProgressBar bar("preprocess");
+    options.progress = progressOn(bar, args);
+    const auto start = std::chrono::steady_clock::now();
+    const Drawn drawn = draw(args, *volume, options);
+    const double sampleSeconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    saveCloud(
+        args.get("output"), drawn.cloud,
+        [&](uint64_t done, uint64_t total) {
+            bar.update(0.9 + 0.1 * double(done) / double(std::max<uint64_t>(total, 1)), "write");
+        },
+        drawn.coarse ? &*drawn.coarse : nullptr);
+    bar.finish();
+    printSummary(args, options, drawn, samples, sampleSeconds);
     return 0;
 }
 

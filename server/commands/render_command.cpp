@@ -12,9 +12,9 @@
 #include "cli/command_options.h"
 #include "cli/shading_options.h"
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_quantization.h"
+#include "core/image/progressive_frames.h"
 #include "core/render/film.h"
-#include "core/render/image_quantization.h"
-#include "core/render/progressive_frames.h"
 #include "core/render/view_budget.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
@@ -129,9 +129,8 @@ void printBudget(const Film& film, const CloudHeader& header, const Camera& came
                      (unsigned long long)Accumulator::kMaxCount);
 }
 
-}  // namespace
-
-int runRender(int argc, char** argv) {
+// The command line: what render reads, draws and writes.
+ArgParser renderArguments() {
     ArgParser args(
         "mcvr-server render (CLOUD.mcpc | VOLUME) -o IMAGE.png [options]",
         "Projects the samples of a cloud (or of a volume sampled in memory) and counts them per\n"
@@ -152,6 +151,13 @@ int runRender(int argc, char** argv) {
     addSamplingOptions(args);
     addVolumeOptions(args);
     addShadingOptions(args);
+    return args;
+}
+
+}  // namespace
+
+int runRender(int argc, char** argv) {
+    ArgParser args = renderArguments();
     if (!args.parse(argc, argv)) return 0;
 
     const std::string input = args.positionalValue(0);

@@ -4,11 +4,11 @@
 // counters, and the registry through which a graceful shutdown stops them.
 // The server owns these; sessions hold the references.
 
-#include "server/net/client_shares.h"
-#include "server/net/cors_policy.h"
-#include "server/net/host_policy.h"
 #include "server/net/http_limits.h"
 #include "server/net/http_metrics.h"
+#include "server/net/policy/client_shares.h"
+#include "server/net/policy/cors_policy.h"
+#include "server/net/policy/host_policy.h"
 #include "server/net/server_log.h"
 #include "server/net/session_registry.h"
 

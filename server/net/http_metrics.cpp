@@ -20,13 +20,12 @@ void HttpMetrics::request(std::string_view route, int status, double seconds) {
 }
 
 void HttpMetrics::text(std::string& out) const {
-    metricHeader(out, "mcvr_http_connections_open", "gauge", "Connections open now.");
-    metricSample(out, "mcvr_http_connections_open", connectionsOpen.load());
-    metricHeader(out, "mcvr_http_connections_total", "counter", "Connections accepted.");
-    metricSample(out, "mcvr_http_connections_total", connectionsTotal.load());
-    metricHeader(out, "mcvr_http_bytes_sent_total", "counter",
-                 "Response bytes written to sockets.");
-    metricSample(out, "mcvr_http_bytes_sent_total", bytesSent.load());
+    metric(out, "mcvr_http_connections_open", "gauge", "Connections open now.",
+           connectionsOpen.load());
+    metric(out, "mcvr_http_connections_total", "counter", "Connections accepted.",
+           connectionsTotal.load());
+    metric(out, "mcvr_http_bytes_sent_total", "counter", "Response bytes written to sockets.",
+           bytesSent.load());
     labelledCounter(out, "mcvr_http_share_exceeded_total",
                     "Connections moved to the reserve or refused, and requests refused, by the "
                     "share they exceeded.",
@@ -34,12 +33,11 @@ void HttpMetrics::text(std::string& out) const {
                     {{"server_connections", overServerConnections.load()},
                      {"client_connections", overClientConnections.load()},
                      {"client_requests", overClientRequests.load()}});
-    metricHeader(out, "mcvr_http_reserve_connections_open", "gauge",
-                 "Connections in the reserve that may ask only /healthz and /metrics.");
-    metricSample(out, "mcvr_http_reserve_connections_open", reserveOpen.load());
-    metricHeader(out, "mcvr_http_clients_tracked", "gauge",
-                 "Clients (addresses) the per-client shares remember.");
-    metricSample(out, "mcvr_http_clients_tracked", clientsTracked.load());
+    metric(out, "mcvr_http_reserve_connections_open", "gauge",
+           "Connections in the reserve that may ask only /healthz and /metrics.",
+           reserveOpen.load());
+    metric(out, "mcvr_http_clients_tracked", "gauge",
+           "Clients (addresses) the per-client shares remember.", clientsTracked.load());
 
     std::lock_guard lock(mutex_);
     labelledCounter(out, "mcvr_http_connections_closed_total", "Connections closed, by reason.",

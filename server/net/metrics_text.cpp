@@ -24,11 +24,26 @@ std::string metricLabel(std::string_view value) {
     return s;
 }
 
+namespace {
+
+void labelledSample(std::string& out, const char* name, const char* key, std::string_view value,
+                    uint64_t n) {
+    metricSample(out, std::string(name) + "{" + key + "=\"" + metricLabel(value) + "\"}", n);
+}
+
+}  // namespace
+
 void labelledCounter(std::string& out, const char* name, const char* help, const char* key,
                      const std::map<std::string, uint64_t>& values) {
     metricHeader(out, name, "counter", help);
-    for (const auto& [value, n] : values)
-        metricSample(out, std::string(name) + "{" + key + "=\"" + metricLabel(value) + "\"}", n);
+    for (const auto& [value, n] : values) labelledSample(out, name, key, value, n);
+}
+
+void labelledMetric(std::string& out, const char* name, const char* type, const char* help,
+                    const char* key,
+                    std::initializer_list<std::pair<std::string_view, uint64_t>> values) {
+    metricHeader(out, name, type, help);
+    for (const auto& [value, n] : values) labelledSample(out, name, key, value, n);
 }
 
 std::string metricNumber(double v) {

@@ -12,10 +12,10 @@
 #include <string>
 #include <vector>
 
-#include "server/net/client_shares.h"
-#include "server/net/cors_policy.h"
 #include "server/net/connection_stream.h"
 #include "server/net/http_message.h"
+#include "server/net/policy/client_shares.h"
+#include "server/net/policy/cors_policy.h"
 #include "server/net/request_target.h"
 
 namespace mcvr::server {

@@ -1,6 +1,6 @@
 #include "server/render/render_params.h"
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/shading/display_brightness.h"
 #include "protocol/canonical_text.h"
 

@@ -23,41 +23,24 @@ void StreamMetrics::unacked(uint64_t framesUnacked) {
 }
 
 void StreamMetrics::text(std::string& out) const {
-    metricHeader(out, "mcvr_stream_sessions_open", "gauge",
-                 "WebSocket stream connections open now.");
-    metricSample(out, "mcvr_stream_sessions_open", sessionsOpen.load());
-    const struct {
-        const char* name;
-        const char* help;
-        int64_t value;
-    } gauges[] = {
-        {"mcvr_stream_queued_bytes", "Frame bytes read for streams and not yet written.",
-         queuedBytes.load()},
-        {"mcvr_stream_queued_bytes_peak", "The most frame bytes queued at once since the start.",
-         queuedBytesPeak.load()},
-        {"mcvr_stream_unacked_frames_peak",
-         "The most frames one stream had unacknowledged at once since the start.",
-         int64_t(unackedFramesPeak.load())},
-    };
-    for (const auto& g : gauges) {
-        metricHeader(out, g.name, "gauge", g.help);
-        metricSample(out, g.name, g.value);
-    }
-    const struct {
-        const char* name;
-        const char* help;
-        uint64_t value;
-    } counters[] = {
-        {"mcvr_streams_total", "Stream requests that reached their cloud.", started},
-        {"mcvr_stream_frames_total", "Chunk frames written.", frames},
-        {"mcvr_stream_chunks_total", "Cloud chunks written in frames.", chunks},
-        {"mcvr_stream_samples_total", "Samples written in frames.", samples},
-        {"mcvr_stream_bytes_sent_total", "Frame bytes written, headers included.", bytes},
-    };
-    for (const auto& c : counters) {
-        metricHeader(out, c.name, "counter", c.help);
-        metricSample(out, c.name, c.value);
-    }
+    metric(out, "mcvr_stream_sessions_open", "gauge", "WebSocket stream connections open now.",
+           sessionsOpen.load());
+    metric(out, "mcvr_stream_queued_bytes", "gauge",
+           "Frame bytes read for streams and not yet written.", queuedBytes.load());
+    metric(out, "mcvr_stream_queued_bytes_peak", "gauge",
+           "The most frame bytes queued at once since the start.", queuedBytesPeak.load());
+    metric(out, "mcvr_stream_unacked_frames_peak", "gauge",
+           "The most frames one stream had unacknowledged at once since the start.",
+           unackedFramesPeak.load());
+    metric(out, "mcvr_streams_total", "counter", "Stream requests that reached their cloud.",
+           started.load());
+    metric(out, "mcvr_stream_frames_total", "counter", "Chunk frames written.", frames.load());
+    metric(out, "mcvr_stream_chunks_total", "counter", "Cloud chunks written in frames.",
+           chunks.load());
+    metric(out, "mcvr_stream_samples_total", "counter", "Samples written in frames.",
+           samples.load());
+    metric(out, "mcvr_stream_bytes_sent_total", "counter", "Frame bytes written, headers included.",
+           bytes.load());
     std::lock_guard lock(mutex_);
     labelledCounter(out, "mcvr_streams_done_total", "Streams ended, by done reason.", "reason",
                     done_);

@@ -25,9 +25,9 @@
 #include <boost/beast/websocket/rfc6455.hpp>
 #include <boost/beast/websocket/stream.hpp>
 
-#include "server/net/client_shares.h"
 #include "server/net/connection_stream.h"
 #include "server/net/http_message.h"
+#include "server/net/policy/client_shares.h"
 #include "server/net/session_registry.h"
 #include "server/stream/stream_machine.h"
 

@@ -7,7 +7,7 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/child_process.h"
 

@@ -16,13 +16,13 @@
 #include "core/cloud/chunk_schedule.h"
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/sampling/preprocess.h"
 #include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/weighted_image.h"
 #include "core/util/error.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {

@@ -13,29 +13,21 @@
 #include "client/view_session.h"
 #include "core/cloud/chunk_file.h"
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_io.h"
+#include "core/image/image_metrics.h"
+#include "core/image/image_quantization.h"
 #include "core/reference/reference_image.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_io.h"
-#include "core/render/image_metrics.h"
-#include "core/render/image_quantization.h"
 #include "core/render/residual_film.h"
 #include "core/sampling/residual_choice.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "server/cache/cloud_identity.h"
+#include "tests/client/view_session_names.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/block_bias.h"
 
 namespace mcvr::test {
 namespace {
-
-using namespace protocol;
-using client::ProgressiveView;
-using client::SessionResult;
-using client::StreamRequest;
-using client::ViewSession;
-using client::ViewSettings;
-
-constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 
 // A smooth blob with grain on it, zero near the border: both residual signs
 // have mass, and the coarse part has no ramp at the border for the coarse
@@ -75,6 +67,17 @@ class ResidualView : public ServerFixture {
         }
         v.outDir = out.path() / dir;
         return v;
+    }
+
+    /// A server whose every stream connection ends after `frames` frames,
+    /// and the request of the whole cloud that resumes up to `reconnects` times.
+    StreamRequest startServerDroppingAfter(int frames, int reconnects) {
+        server::HttpServerLimits limits = testLimits();
+        limits.dropStreamAfterFrames = frames;
+        startServer(limits);
+        StreamRequest req = request(SampleCountStop{kMaxSamples});
+        req.maxReconnects = reconnects;
+        return req;
     }
 
     StreamRequest request(StopRule stop, int factor = 2) {
@@ -260,13 +263,9 @@ TEST_F(ResidualView, TheTargetErrorStopsAtTheResidualsBudget) {
 }
 
 TEST_F(ResidualView, AResumedStreamKeepsItsCoarseGridAndEverySample) {
-    server::HttpServerLimits limits = testLimits();
-    limits.dropStreamAfterFrames = 2;
-    startServer(limits);
+    const StreamRequest req = startServerDroppingAfter(2, 3);
     const ViewSettings v = settings("resume");
     ProgressiveView view(v);
-    StreamRequest req = request(SampleCountStop{kMaxSamples});
-    req.maxReconnects = 3;
     const SessionResult r = ViewSession(req, view).run();
     EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
     EXPECT_EQ(r.samples, kCloudSamples);
@@ -280,13 +279,9 @@ TEST_F(ResidualView, AResumedStreamKeepsItsCoarseGridAndEverySample) {
 TEST_F(ResidualView, ACoarseFrameSentAgainIsAcceptedAndChangesNothing) {
     // Every connection ends after its coarse frame: each resume from
     // sample 0 brings it again, until the client gives up.
-    server::HttpServerLimits limits = testLimits();
-    limits.dropStreamAfterFrames = 1;
-    startServer(limits);
+    const StreamRequest req = startServerDroppingAfter(1, 2);
     const ViewSettings v = settings("again");
     ProgressiveView view(v);
-    StreamRequest req = request(SampleCountStop{kMaxSamples});
-    req.maxReconnects = 2;
     std::string what;
     try {
         ViewSession(req, view).run();

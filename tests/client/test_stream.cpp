@@ -8,23 +8,15 @@
 
 #include "client/view_session.h"
 #include "core/cloud/cloud_reader.h"
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
+#include "tests/client/view_session_names.h"
 #include "tests/client/ws_test_client.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
 namespace {
 
-using namespace protocol;
-using client::ProgressiveView;
-using client::SessionResult;
-using client::StreamRequest;
-using client::ViewSession;
-using client::ViewSettings;
-
-// 1M samples in chunks of 4K doubling to 16K: 66 chunks, enough for
-// several frames.
-constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
+// The test cloud comes in chunks of 4K doubling to 16K: 66 chunks.
 constexpr uint64_t kChunk = 65536;
 
 /// Where the stream of the test cloud ends for a budget of `n` samples.
@@ -45,6 +37,14 @@ ServerMessage afterProgress(RawStream& s) {
     ServerMessage m = s.readMessage();
     while (std::holds_alternative<Progress>(m)) m = s.readMessage();
     return m;
+}
+
+/// The first message after progress that `st` is answered with on `s`, a
+/// new connection to the blob's server.
+ServerMessage answerTo(RawStream& s, const Stream& st) {
+    s.greet();
+    s.sendText(serialize(ClientMessage{st}));
+    return afterProgress(s);
 }
 
 class StreamTest : public ServerFixture {
@@ -386,9 +386,7 @@ TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     st.stop = SampleCountStop{1};
     expectRefusedBelowItsVersion(port, st, 1, "protocol version 2");
     RawStream s(port, "blob");
-    s.greet();
-    s.sendText(serialize(ClientMessage{st}));
-    const ServerMessage m = afterProgress(s);
+    const ServerMessage m = answerTo(s, st);
     ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
     const CloudHeader& h = std::get<CloudDescription>(m).header;
     EXPECT_EQ(h.attributes, std::vector<std::string>{"normal_oct16"});
@@ -409,9 +407,7 @@ TEST_F(StreamTest, ADensityMappingNeedsAVersionThreeConnection) {
     st.stop = SampleCountStop{1};
     expectRefusedBelowItsVersion(port, st, 2, "protocol version 3");
     RawStream s(port, "blob");
-    s.greet();
-    s.sendText(serialize(ClientMessage{st}));
-    const ServerMessage m = afterProgress(s);
+    const ServerMessage m = answerTo(s, st);
     ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
     const CloudHeader& h = std::get<CloudDescription>(m).header;
     EXPECT_EQ(h.formatVersion, 3);
@@ -427,9 +423,7 @@ TEST_F(StreamTest, AnImageTooFineForAnyCloudIsALimitNotAnInternalError) {
     st.cloud.params->image = ImageTarget{16384, 16384, 1.0};
     st.stop = SampleCountStop{1};
     RawStream s(port, "blob");
-    s.greet();
-    s.sendText(serialize(ClientMessage{st}));
-    const ServerMessage m = afterProgress(s);
+    const ServerMessage m = answerTo(s, st);
     ASSERT_TRUE(std::holds_alternative<ErrorMessage>(m)) << messageType(m);
     const ErrorMessage& e = std::get<ErrorMessage>(m);
     EXPECT_EQ(e.code, ErrorCode::LimitExceeded) << e.message;

@@ -11,16 +11,15 @@
 
 #include "client/view_session.h"
 #include "core/cloud/cloud_reader.h"
+#include "tests/client/view_session_names.h"
 #include "tests/client/ws_test_client.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
 namespace {
 
-using namespace protocol;
 using namespace std::chrono_literals;
 
-constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 constexpr int kHealthy = 8;
 // Frame payloads of at most this many bytes: the largest set-coded chunk
 // (16K samples, about 30 KB) fits, and the queue bound below follows from it.

@@ -10,20 +10,13 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/render/camera.h"
 #include "server/net/tls_context.h"
+#include "tests/client/view_session_names.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
 namespace {
 
-using namespace protocol;
 using client::ConnectFailed;
-using client::ProgressiveView;
-using client::SessionResult;
-using client::StreamRequest;
-using client::ViewSession;
-using client::ViewSettings;
-
-constexpr uint64_t kCloudSamples = uint64_t(1) << 20;
 
 const TestCertificates& certificates() {
     return TestCertificates::shared();

@@ -8,7 +8,7 @@
 
 #include <nlohmann/json.hpp>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "tests/protocol/protocol_fixtures.h"
 
 namespace mcvr::protocol {

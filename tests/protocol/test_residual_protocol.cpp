@@ -7,7 +7,7 @@
 #include <cmath>
 #include <string>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "protocol/cloud_query.h"
 #include "protocol/parameter_error.h"
 #include "tests/protocol/protocol_fixtures.h"

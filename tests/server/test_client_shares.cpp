@@ -5,7 +5,7 @@
 // /healthz and /metrics are still answered to it, and once the server's
 // connection limit is reached, through the reserve.
 
-#include "server/net/client_shares.h"
+#include "server/net/policy/client_shares.h"
 
 #include "tests/server/server_fixture.h"
 

@@ -5,12 +5,12 @@
 // earns, whose OPTIONS preflights pass the Host check and the shares and
 // render nothing, and whose IIIF ids follow a trusted proxy.
 
-#include "server/net/cors_policy.h"
+#include "server/net/policy/cors_policy.h"
 
 #include "core/util/error.h"
-#include "server/net/forwarded.h"
-#include "server/net/host_policy.h"
 #include "server/net/json_error.h"
+#include "server/net/policy/forwarded.h"
+#include "server/net/policy/host_policy.h"
 #include "server/net/request_target.h"
 #include "tests/server/render_fixture.h"
 

@@ -6,7 +6,7 @@
 #include <cmath>
 
 #include "core/cloud/cloud_reader.h"
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
 #include "tests/server/render_fixture.h"
 
 namespace mcvr::test {

@@ -4,7 +4,7 @@
 // render WebSocket, and IIIF's ids and Location never carry an unchecked
 // Host.
 
-#include "server/net/host_policy.h"
+#include "server/net/policy/host_policy.h"
 
 #include <boost/beast/websocket.hpp>
 

@@ -4,7 +4,7 @@
 
 #include <unistd.h>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {

@@ -5,7 +5,7 @@
 #include <cstdio>
 #include <regex>
 
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {

@@ -12,7 +12,7 @@
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/websocket.hpp>
 
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
 #include "tests/server/render_fixture.h"
 
 namespace mcvr::test {

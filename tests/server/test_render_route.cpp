@@ -8,8 +8,8 @@
 #include <future>
 #include <regex>
 
-#include "core/render/image_io.h"
-#include "core/render/image_quantization.h"
+#include "core/image/image_io.h"
+#include "core/image/image_quantization.h"
 #include "tests/server/render_fixture.h"
 
 namespace mcvr::test {

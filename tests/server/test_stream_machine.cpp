@@ -36,6 +36,21 @@ void expectClosed(const MachineDriver& d, const std::string& reason) {
     EXPECT_TRUE(d.machine->closed());
 }
 
+// The idle and ack deadline the timeout tests run against.
+StreamLimits idleTimeoutOf2s() {
+    StreamLimits l;
+    l.streamIdleTimeout = 2s;
+    return l;
+}
+
+// No error up to the 2 s deadline, the timeout `text` one millisecond after.
+void expectTimeoutJustAfter2s(MachineDriver& d, const std::string& text) {
+    d.advance(2s);
+    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
+    d.advance(1ms);
+    expectError(d, ErrorCode::Timeout, text);
+}
+
 void expectOpen(const MachineDriver& d) {
     EXPECT_FALSE(d.closeStarted);
     EXPECT_FALSE(d.dropped);
@@ -346,26 +361,26 @@ TEST(StreamMachine, AFileThatCannotBeOpenedCannotBeStreamed) {
 
 // ---- first sample and stopping rules ---------------------------------------
 
-TEST(StreamMachine, AFirstSampleOffAChunkBoundaryIsABadRequest) {
+// A stream from `firstSample` is refused with `message` and sends nothing.
+void expectFirstSampleRefused(uint64_t firstSample, const std::string& message) {
     MachineDriver d;
     d.greet();
-    d.streamTestCloud(300);
-    expectError(d, ErrorCode::BadRequest,
-                "first_sample 300 is not a chunk boundary of cloud " + testCloud().hash +
-                    " (200000 samples in chunks of 1024)");
+    d.streamTestCloud(firstSample);
+    expectError(d, ErrorCode::BadRequest, message);
     expectOpen(d);
     EXPECT_TRUE(d.frames().empty());
 }
 
+TEST(StreamMachine, AFirstSampleOffAChunkBoundaryIsABadRequest) {
+    expectFirstSampleRefused(300, "first_sample 300 is not a chunk boundary of cloud " +
+                                      testCloud().hash + " (200000 samples in chunks of 1024)");
+}
+
 TEST(StreamMachine, AFirstSamplePastTheEndIsCalledSo) {
-    MachineDriver d;
-    d.greet();
-    d.streamTestCloud(kTestCloudSamples + 1024);
-    expectError(d, ErrorCode::BadRequest,
-                "first_sample 201024 is past the end of the cloud " + testCloud().hash +
-                    ", which holds 200000 samples");
-    expectOpen(d);
-    EXPECT_TRUE(d.frames().empty());
+    expectFirstSampleRefused(kTestCloudSamples + 1024,
+                             "first_sample 201024 is past the end of "
+                             "the cloud " +
+                                 testCloud().hash + ", which holds 200000 samples");
 }
 
 TEST(StreamMachine, AResumeStartsAtItsFirstSample) {
@@ -609,9 +624,7 @@ TEST(StreamMachine, AChunkLargerThanTheFrameCapIsLimitExceeded) {
 // ---- deadlines ----------------------------------------------------------------
 
 TEST(StreamMachine, NoHelloWithinTheIdleTimeoutIsATimeout) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.accept();
     d.advance(2s);
     EXPECT_TRUE(d.received.empty());
@@ -621,51 +634,33 @@ TEST(StreamMachine, NoHelloWithinTheIdleTimeoutIsATimeout) {
 }
 
 TEST(StreamMachine, NoAckWithinTheIdleTimeoutIsATimeout) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.greet();
     d.streamTestCloud();
-    d.advance(2s);
-    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
-    d.advance(1ms);
-    expectError(d, ErrorCode::Timeout,
-                "no \"ack\" for 2.000000 s while frames were unacknowledged");
+    expectTimeoutJustAfter2s(d, "no \"ack\" for 2.000000 s while frames were unacknowledged");
     expectClosed(d, "timeout");
 }
 
 TEST(StreamMachine, TheAckDeadlineStartsAtTheFirstFrameAfterAQuietSpell) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.greet();
     d.streamTestCloud();
     d.send(Pause{});
     d.ackFrames();
     d.advance(1500ms);  // paused, nothing unacknowledged: no ack deadline runs
     d.send(Resume{});
-    d.advance(2s);
-    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
-    d.advance(1ms);
-    expectError(d, ErrorCode::Timeout, "no \"ack\"");
+    expectTimeoutJustAfter2s(d, "no \"ack\"");
 }
 
 TEST(StreamMachine, NoStreamAfterHelloForTheIdleTimeoutIsATimeout) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.greet();
-    d.advance(2s);
-    EXPECT_EQ(d.count<ErrorMessage>(), 0u);
-    d.advance(1ms);
-    expectError(d, ErrorCode::Timeout, "no stream running for 2 s");
+    expectTimeoutJustAfter2s(d, "no stream running for 2 s");
     expectClosed(d, "timeout");
 }
 
 TEST(StreamMachine, MessagesThatStartNoStreamDoNotPutTheIdleTimeoutOff) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.greet();
     d.advance(1500ms);
     d.send(Hello{});  // answered with an error, and no activity
@@ -675,9 +670,7 @@ TEST(StreamMachine, MessagesThatStartNoStreamDoNotPutTheIdleTimeoutOff) {
 }
 
 TEST(StreamMachine, TheIdleTimeoutStartsAgainWhenAStreamEnds) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.greet();
     d.advance(1500ms);
     d.streamTestCloud(0, SampleCountStop{1});
@@ -690,9 +683,7 @@ TEST(StreamMachine, TheIdleTimeoutStartsAgainWhenAStreamEnds) {
 }
 
 TEST(StreamMachine, AStreamPausedWithEverythingAcknowledgedTimesOut) {
-    StreamLimits l;
-    l.streamIdleTimeout = 2s;
-    MachineDriver d(l);
+    MachineDriver d(idleTimeoutOf2s());
     d.greet();
     d.streamTestCloud();
     d.send(Pause{});

@@ -290,16 +290,21 @@ TEST(StreamMachineFaults, AJumpPastTheHelloDeadlineTimesOutOnce) {
     EXPECT_EQ(d.dropped->reason, "timeout");
 }
 
-TEST(StreamMachineFaults, AJumpPastTheAckDeadlineTimesOutOnce) {
-    MachineDriver d;
-    d.answersClose = false;
-    d.greet();
-    d.streamTestCloud();
+// Two jumps of a day past a deadline: one timeout error, and the close begun.
+void expectOneTimeoutForTwoJumps(MachineDriver& d) {
     d.advance(24h);
     d.advance(24h);
     EXPECT_EQ(d.count<ErrorMessage>(), 1u);
     EXPECT_EQ(d.error()->code, ErrorCode::Timeout);
     EXPECT_TRUE(d.closeStarted);
+}
+
+TEST(StreamMachineFaults, AJumpPastTheAckDeadlineTimesOutOnce) {
+    MachineDriver d;
+    d.answersClose = false;
+    d.greet();
+    d.streamTestCloud();
+    expectOneTimeoutForTwoJumps(d);
 }
 
 TEST(StreamMachineFaults, AJumpPastTheWriteAndAckDeadlinesDropsWithoutAnError) {
@@ -318,11 +323,7 @@ TEST(StreamMachineFaults, AJumpPastTheIdleTimeoutAfterHelloTimesOutOnce) {
     MachineDriver d;
     d.answersClose = false;
     d.greet();
-    d.advance(24h);
-    d.advance(24h);
-    EXPECT_EQ(d.count<ErrorMessage>(), 1u);
-    EXPECT_EQ(d.error()->code, ErrorCode::Timeout);
-    EXPECT_TRUE(d.closeStarted);
+    expectOneTimeoutForTwoJumps(d);
 }
 
 TEST(StreamMachineFaults, AJumpPastTheIdleTimeoutAfterDoneTimesOut) {

@@ -11,8 +11,8 @@
 #include <nlohmann/json.hpp>
 
 #include "core/cloud/cloud_header.h"
+#include "core/image/image_quantization.h"
 #include "core/render/accumulator.h"
-#include "core/render/image_quantization.h"
 #include "core/util/error.h"
 #include "tests/core/render/render_test_util.h"
 #include "tests/stability/stability_support.h"

@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/render/view_budget.h"
 #include "core/util/error.h"
 #include "tests/stability/stability_support.h"

@@ -12,13 +12,13 @@
 #include <gtest/gtest.h>
 
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_quantization.h"
 #include "core/reference/axis_projection.h"
 #include "core/reference/fourier_projector.h"
 #include "core/reference/reconstructed_density.h"
-#include "core/render/image_quantization.h"
 #include "core/render/view_budget.h"
 #include "core/util/error.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "server/commands/commands.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/stability/stability_support.h"

@@ -7,7 +7,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 
 namespace mcvr::test {
 

@@ -12,9 +12,9 @@
 #include <vector>
 
 #include "core/cloud/point_cloud.h"
+#include "core/image/image_metrics.h"
 #include "core/render/accumulator.h"
 #include "core/render/camera.h"
-#include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
 #include "core/volume/slab_source.h"
 #include "tests/support/test_volumes.h"

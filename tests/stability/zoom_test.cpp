@@ -9,8 +9,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/image/image_quantization.h"
 #include "core/reference/axis_projection.h"
-#include "core/render/image_quantization.h"
 #include "core/render/view_budget.h"
 #include "tests/stability/stability_support.h"
 

@@ -9,11 +9,11 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/image/image_metrics.h"
 #include "core/reference/axis_projection.h"
 #include "core/render/accumulator.h"
-#include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {

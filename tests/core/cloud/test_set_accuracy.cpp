@@ -18,12 +18,12 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/cloud/image_target.h"
+#include "core/image/image_metrics.h"
 #include "core/reference/axis_projection.h"
 #include "core/render/accumulator.h"
-#include "core/render/image_metrics.h"
 #include "core/sampling/kernel.h"
 #include "core/sampling/preprocess.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {

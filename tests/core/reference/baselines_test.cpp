@@ -9,12 +9,12 @@
 
 #include <gtest/gtest.h>
 
+#include "core/image/image_metrics.h"
 #include "core/reference/axis_projection.h"
 #include "core/reference/fourier_projector.h"
 #include "core/reference/numerical_image.h"
 #include "core/reference/ray_caster.h"
 #include "core/reference/siddon_projector.h"
-#include "core/render/image_metrics.h"
 #include "core/util/error.h"
 #include "tests/core/reference/reference_test_views.h"
 #include "tests/support/test_volumes.h"

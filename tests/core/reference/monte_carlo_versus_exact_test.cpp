@@ -9,10 +9,10 @@
 
 #include "core/cloud/cloud_header.h"
 #include "core/cloud/point_cloud.h"
+#include "core/image/image_metrics.h"
+#include "core/image/image_quantization.h"
 #include "core/reference/axis_projection.h"
 #include "core/render/accumulator.h"
-#include "core/render/image_metrics.h"
-#include "core/render/image_quantization.h"
 
 namespace mcvr {
 namespace {

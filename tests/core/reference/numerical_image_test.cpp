@@ -10,12 +10,12 @@
 
 #include <gtest/gtest.h>
 
+#include "core/image/image_metrics.h"
 #include "core/reference/axis_projection.h"
 #include "core/reference/camera_rays.h"
 #include "core/reference/ray_integral.h"
 #include "core/reference/reference_image.h"
 #include "core/render/accumulator.h"
-#include "core/render/image_metrics.h"
 #include "core/sampling/preprocess.h"
 #include "core/util/error.h"
 #include "tests/core/reference/reference_test_views.h"

@@ -3,8 +3,8 @@
 
 #include <vector>
 
+#include "core/image/image_metrics.h"
 #include "core/render/camera.h"
-#include "core/render/image_metrics.h"
 
 namespace mcvr::test {
 

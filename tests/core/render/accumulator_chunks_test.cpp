@@ -17,7 +17,7 @@
 #include "core/sampling/preprocess.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/core/cloud/cloud_fixtures.h"
 
 namespace mcvr {

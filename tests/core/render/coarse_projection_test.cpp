@@ -12,11 +12,11 @@
 #include <cmath>
 #include <filesystem>
 
+#include "core/image/image_metrics.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_metrics.h"
 #include "core/render/residual_film.h"
 #include "core/util/error.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {

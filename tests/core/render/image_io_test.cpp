@@ -1,4 +1,4 @@
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
 
 #include <algorithm>
 #include <filesystem>

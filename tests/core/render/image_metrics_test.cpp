@@ -1,4 +1,4 @@
-#include "core/render/image_metrics.h"
+#include "core/image/image_metrics.h"
 
 #include <cmath>
 #include <limits>

@@ -1,4 +1,4 @@
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 
 #include <cmath>
 #include <limits>

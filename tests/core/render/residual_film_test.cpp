@@ -11,14 +11,14 @@
 #include <random>
 
 #include "core/cloud/chunk_schedule.h"
+#include "core/image/image_metrics.h"
 #include "core/reference/reconstructed_density.h"
 #include "core/reference/reference_image.h"
-#include "core/render/image_metrics.h"
 #include "core/render/residual_film.h"
 #include "core/sampling/residual_preprocess.h"
 #include "core/sampling/residual_source.h"
 #include "core/util/error.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/support/block_bias.h"
 #include "tests/support/test_volumes.h"
 

@@ -11,7 +11,7 @@
 
 #include "core/sampling/preprocess.h"
 #include "core/util/resource_usage.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 namespace {

@@ -11,7 +11,7 @@
 #include <gtest/gtest.h>
 #include <glm/geometric.hpp>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/render/weighted_accumulator.h"
 #include "core/sampling/preprocess.h"
 #include "core/shading/normal_pass.h"

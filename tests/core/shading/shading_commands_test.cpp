@@ -10,7 +10,7 @@
 #include <gtest/gtest.h>
 
 #include "core/cloud/cloud_reader.h"
-#include "core/render/image_io.h"
+#include "core/image/image_io.h"
 #include "core/render/weighted_accumulator.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/shading_table.h"

@@ -8,10 +8,10 @@
 
 #include <gtest/gtest.h>
 
-#include "core/volume/dicom_series.h"
-#include "core/volume/dicom_volume.h"
-#include "core/volume/open_volume.h"
-#include "core/volume/patient_axes.h"
+#include "core/volume_io/dicom_series.h"
+#include "core/volume_io/dicom_volume.h"
+#include "core/volume_io/open_volume.h"
+#include "core/volume_io/patient_axes.h"
 #include "tests/core/volume/dicom_test_slice.h"
 #include "tests/core/volume/volume_test_files.h"
 

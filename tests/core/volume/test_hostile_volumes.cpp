@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/core/volume/volume_test_files.h"
 #include "tests/support/hostile_files.h"
 

@@ -6,8 +6,8 @@
 
 #include <gtest/gtest.h>
 
-#include "core/volume/inflate_stream.h"
-#include "core/volume/stream_volume.h"
+#include "core/volume_io/inflate_stream.h"
+#include "core/volume_io/stream_volume.h"
 #include "tests/core/volume/volume_test_files.h"
 
 namespace mcvr {

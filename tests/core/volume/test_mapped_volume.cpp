@@ -7,10 +7,10 @@
 #include <gtest/gtest.h>
 
 #include "core/util/error.h"
-#include "core/volume/mapped_volume.h"
-#include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
+#include "core/volume_io/mapped_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "volume_test_files.h"
 
 namespace mcvr {

@@ -6,9 +6,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/volume/nifti_reader.h"
-#include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
+#include "core/volume_io/nifti_reader.h"
+#include "core/volume_io/open_volume.h"
 #include "nifti_test_file.h"
 #include "volume_test_files.h"
 

@@ -3,7 +3,7 @@
 
 #include <gtest/gtest.h>
 
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/core/volume/volume_test_files.h"
 
 namespace mcvr {

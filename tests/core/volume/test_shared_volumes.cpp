@@ -5,9 +5,9 @@
 
 #include <gtest/gtest.h>
 
-#include "core/volume/open_volume.h"
 #include "core/volume/volume_hash.h"
 #include "core/volume/volume_stats.h"
+#include "core/volume_io/open_volume.h"
 
 namespace mcvr {
 namespace {
