@@ -6,6 +6,7 @@
 
 #include "core/util/error.h"
 #include "core/volume_io/header_fields.h"
+#include "core/volume_io/patient_axes.h"
 #include "core/volume_io/stream_volume.h"
 #include "core/volume_io/volume_name.h"
 
@@ -116,6 +117,23 @@ glm::dvec3 spacingOf(const MetaFields& f, size_t dim) {
     return spacing;
 }
 
+// The patient axes of a 3-D image: TransformMatrix (which MetaIO also reads
+// as Rotation or Orientation) holds, row by row, the direction of each index
+// axis in LPS, the physical space ITK and MetaIO write. AnatomicalOrientation
+// only names those axes, so it is not read. The identity without a matrix.
+glm::dmat3 axesOf(const MetaFields& f, int dim) {
+    for (const char* spelled : {"TransformMatrix", "Rotation", "Orientation"}) {
+        const std::string key = lower(spelled);
+        if (!f.has(key)) continue;
+        if (dim != 3) break;
+        const std::vector<double> m = parseDoubles(f.file, spelled, f.get(key, spelled), 9);
+        return patientAxes({glm::dvec3(m[0], m[1], m[2]), glm::dvec3(m[3], m[4], m[5]),
+                            glm::dvec3(m[6], m[7], m[8])},
+                           f.file + ": " + spelled);
+    }
+    return glm::dmat3(1.0);
+}
+
 bool bigEndianOf(const MetaFields& f) {
     return f.flag("elementbyteordermsb", "ElementByteOrderMSB") ||
            f.flag("binarydatabyteordermsb", "BinaryDataByteOrderMSB") ||
@@ -200,6 +218,7 @@ DataLayout parseMetaImageHeader(std::istream& in, const std::filesystem::path& h
         parseInts(file, "DimSize", f.get("dimsize", "DimSize"), size_t(dim));
     for (int a = 0; a < 3; ++a) layout.info.dims[a] = a < dim ? sizes[size_t(a)] : 1;
     layout.info.spacing = spacingOf(f, size_t(dim));
+    layout.info.axes = axesOf(f, dim);
     checkGeometry(layout.info);
     layout.encoding =
         f.flag("compresseddata", "CompressedData") ? DataEncoding::Deflate : DataEncoding::Raw;

@@ -214,6 +214,49 @@ TEST(PatientAxes, NrrdSpaceDirectionsInAPatientSpace) {
         {"dir/test.nhdr", "space directions", "not perpendicular"});
 }
 
+TEST(PatientAxes, MetaImageTransformMatrixRowsAreTheLpsAxes) {
+    const auto axesOf = [](const std::string& fields, const std::string& dims = "3") {
+        std::istringstream in("ObjectType = Image\nNDims = " + dims + "\nDimSize = 2 3" +
+                              (dims == "3" ? " 4" : "") + "\nElementType = MET_UCHAR\n" + fields +
+                              "ElementDataFile = x.raw\n");
+        return parseMetaImageHeader(in, "dir/test.mhd").info.axes;
+    };
+    EXPECT_TRUE(isIndexAligned(axesOf("")));
+    EXPECT_TRUE(isIndexAligned(axesOf("TransformMatrix = 1 0 0 0 1 0 0 0 1\n")));
+    // AnatomicalOrientation names the axes but does not set them.
+    EXPECT_TRUE(isIndexAligned(axesOf("AnatomicalOrientation = RAI\n")));
+    EXPECT_EQ(describeAxes(axesOf("TransformMatrix = -1 0 0 0 -1 0 0 0 1\n"
+                                  "AnatomicalOrientation = LPI\n")),
+              "i->R j->A k->S");
+    EXPECT_EQ(describeAxes(axesOf("Rotation = 0 0 -1 1 0 0 0 -1 0\n")), "i->I j->L k->A");
+    EXPECT_EQ(describeAxes(axesOf("Orientation = 0 1 0 -1 0 0 0 0 1\n")), "i->P j->R k->S");
+    const double c = std::sqrt(0.5);
+    const glm::dmat3 oblique =
+        axesOf("TransformMatrix = " + std::to_string(c) + " " + std::to_string(c) + " 0 " +
+               std::to_string(-c) + " " + std::to_string(c) + " 0 0 0 1\n");
+    EXPECT_NEAR(oblique[0].y, c, 1e-6);
+    EXPECT_NEAR(oblique[1].x, -c, 1e-6);
+    // A 2-D image's matrix is of its plane alone: the slice keeps the index axes.
+    EXPECT_TRUE(isIndexAligned(axesOf("TransformMatrix = 0 1 1 0\n", "2")));
+    test::expectVolumeError([&] { axesOf("TransformMatrix = 1 0 0 0.6 0.8 0 0 0 1\n"); },
+                            {"dir/test.mhd", "TransformMatrix", "not perpendicular"});
+    test::expectVolumeError([&] { axesOf("TransformMatrix = 1 0 0 0 1 0 0 0\n"); },
+                            {"dir/test.mhd", "TransformMatrix"});
+}
+
+TEST(PatientAxes, AMetaImageFileKeepsItsAxesInItsCloud) {
+    test::TempDir dir;
+    const auto path = dir / "ct.mha";
+    test::writeFile(path, "ObjectType = Image\nNDims = 3\nDimSize = " + std::to_string(kNx) + " " +
+                              std::to_string(kNy) + " " + std::to_string(kNz) +
+                              "\nElementSpacing = 0.5 0.75 2\nElementType = MET_SHORT\n"
+                              "TransformMatrix = -1 0 0 0 0 1 0 1 0\nElementDataFile = LOCAL\n" +
+                              storedBytes(0, false));
+    const PointCloud cloud = huCloud(path);
+    EXPECT_EQ(describeAxes(cloud.header().volume.axes), "i->R j->S k->P");
+    EXPECT_EQ(cloud.header().volume.spacing, glm::dvec3(kSx, kSy, kSz));
+}
+
 TEST(PatientAxes, NiftiQformAndObliqueSform) {
     test::TempDir dir;
     test::NiftiFile f;
