@@ -15,13 +15,16 @@ using tcp = net::ip::tcp;
 
 namespace {
 
-/// What to do about a 401 or 403: the volume is guarded.
+/// What to do about a 401 (no token, on a server with tokens) or a 404 to a
+/// token: the server answers a guarded volume as it answers a missing one.
 std::string credentialHint(unsigned status, bool sentToken) {
-    if (status != 401 && status != 403) return "";
-    return sentToken ? " (the server does not accept this token for the volume: check the token "
-                       "file or MCVR_TOKEN)"
-                     : " (the volume is guarded: give its token with --token-file FILE or the "
-                       "MCVR_TOKEN environment variable)";
+    if (status == 401)
+        return " (no such open volume: if it is guarded, give its token with --token-file FILE "
+               "or the MCVR_TOKEN environment variable)";
+    if (status == 404 && sentToken)
+        return " (no such volume, or the server does not accept this token for it: check the "
+               "volume's name and the token file or MCVR_TOKEN)";
+    return "";
 }
 
 }  // namespace

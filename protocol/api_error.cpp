@@ -21,7 +21,6 @@ constexpr std::pair<ApiError, Entry> kErrors[] = {
     {ApiError::BadIdentifier, {"bad_identifier", 400}},
     {ApiError::BadMessage, {"bad_message", 400}},
     {ApiError::Unauthorized, {"unauthorized", 401}},
-    {ApiError::Forbidden, {"forbidden", 403}},
     {ApiError::ForbiddenOrigin, {"forbidden_origin", 403}},
     {ApiError::TooManyClouds, {"too_many_clouds", 403}},
     {ApiError::NotFound, {"not_found", 404}},

@@ -21,7 +21,6 @@ enum class ApiError {
     BadIdentifier,        ///< 400 "bad_identifier": an IIIF identifier that is not one
     BadMessage,           ///< 400 "bad_message": a render WebSocket message that is not valid
     Unauthorized,         ///< 401 "unauthorized": a guarded volume without a token
-    Forbidden,            ///< 403 "forbidden": a token that does not open the volume
     ForbiddenOrigin,      ///< 403 "forbidden_origin": a WebSocket upgrade from another site's page
     TooManyClouds,        ///< 403 "too_many_clouds": a volume's clouds built on request
     NotFound,             ///< 404 "not_found": no such route, volume or cloud

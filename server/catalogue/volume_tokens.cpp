@@ -69,17 +69,8 @@ bool VolumeTokens::allows(const std::string& volume, const Request& request) con
     return match;
 }
 
-void VolumeTokens::check(const std::string& volume, const Request& request) const {
-    if (allows(volume, request)) return;
-    if (!bearerToken(request)) {
-        HttpError e(
-            ApiError::Unauthorized,
-            "the volume '" + volume + "' needs a bearer token (Authorization: Bearer TOKEN)");
-        e.challenge = "Bearer realm=\"mcvr\"";
-        throw e;
-    }
-    throw HttpError(ApiError::Forbidden,
-                    "the bearer token given does not open the volume '" + volume + "'");
+bool VolumeTokens::hasBearerToken(const Request& request) {
+    return bearerToken(request).has_value();
 }
 
 }  // namespace mcvr::server

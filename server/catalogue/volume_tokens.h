@@ -2,7 +2,9 @@
 // Optional bearer tokens per volume (serve --tokens FILE.json): a volume
 // named in the file is shown only to requests that carry one of its tokens
 // as "Authorization: Bearer TOKEN" (in the list, its metadata, cloud and
-// stream routes and every image route); volumes not named stay open. A
+// stream routes and every image route); to any other request it is as
+// absent as a name the data folder does not hold (VolumeAccess). Volumes
+// not named stay open. A
 // cloud's bytes, /api/v1/clouds/{hash}, are reached by their unguessable
 // hash, which only the guarded cloud route tells. The file:
 //
@@ -28,13 +30,13 @@ class VolumeTokens {
     explicit VolumeTokens(const std::filesystem::path& file);
 
     bool guards(const std::string& volume) const { return tokens_.count(volume) != 0; }
+    /// Whether the file guards any volume.
+    bool guardsAny() const { return !tokens_.empty(); }
 
-    /// Returns when `request` may see `volume`; otherwise throws HttpError
-    /// 401 "unauthorized" (with a WWW-Authenticate challenge) without a
-    /// bearer token, 403 "forbidden" with a wrong one.
-    void check(const std::string& volume, const Request& request) const;
     /// Whether `request` may see `volume`.
     bool allows(const std::string& volume, const Request& request) const;
+    /// Whether `request` carries a bearer token at all.
+    static bool hasBearerToken(const Request& request);
 
   private:
     std::map<std::string, std::vector<std::string>> tokens_;

@@ -12,6 +12,12 @@
 // the view: a new window is a new cloud on the server, so it is asked for
 // once, when the drag ends, not while it moves.
 //
+// A volume the server guards with a bearer token (serve --tokens) is shown
+// once the token is entered in the page's token field: every request then
+// carries it as "Authorization: Bearer". It is kept for the tab only
+// (sessionStorage), never put in the address, and a 401 answer (or a 404
+// to a token) shows the field with the server's message.
+//
 // The image element's data-state says where it is: "loading", "preview",
 // "refining", "done" (the last frame of the stream is shown) or "error";
 // data-azimuth, data-elevation, data-samples and data-density (the density
@@ -62,6 +68,25 @@ const text = {
   status: document.getElementById('status'),
   window: document.getElementById('window'),
 };
+
+const tokenLabel = document.getElementById('sign-in');
+const tokenInput = document.getElementById('token');
+const TOKEN_KEY = 'mcvr-token';
+
+// fetch() with the viewer's token, when it has one.
+function api(url, options = {}) {
+  const token = sessionStorage.getItem(TOKEN_KEY);
+  if (!token) return fetch(url, options);
+  return fetch(url, { ...options, headers: { ...options.headers, Authorization: `Bearer ${token}` } });
+}
+
+// A refusal for want of the right token: the field, and why.
+function askForToken(message) {
+  tokenLabel.hidden = false;
+  tokenInput.focus();
+  const had = sessionStorage.getItem(TOKEN_KEY) ? 'the token entered' : 'no token';
+  setState('error', `${message} (${had}; enter the volume's token)`);
+}
 
 let stream = null;     // the AbortController of the stream being read
 let retryTimer = null; // a stream waiting for the server's cloud
@@ -220,9 +245,15 @@ async function startStream() {
   const url = imageQuery(view.samples).replace('/render?', '/render/stream?');
   setState('refining');
   try {
-    const response = await fetch(url, { signal: controller.signal });
+    const response = await api(url, { signal: controller.signal });
     if (!response.ok) {
       const problem = await response.json().catch(() => ({ error: { message: response.statusText } }));
+      // A guarded volume is answered as an absent one: 401 without a token,
+      // 404 to a token that does not open it.
+      if (response.status === 401 || (response.status === 404 && sessionStorage.getItem(TOKEN_KEY))) {
+        askForToken(problem.error.message);
+        return;
+      }
       const retry = Number(response.headers.get('Retry-After') || 0);
       if (response.status === 503 && retry > 0) {
         setState('loading', `${problem.error.message}`);
@@ -253,7 +284,7 @@ async function preview() {
   previewBusy = true;
   const angles = currentAngles();
   try {
-    const response = await fetch(imageQuery(PREVIEW_SAMPLES));
+    const response = await api(imageQuery(PREVIEW_SAMPLES));
     if (response.ok && !stream) {
       await showImage(await response.blob(), response.headers.get('X-Samples'),
                       response.headers.get('X-Estimated-RMSE'), angles);
@@ -326,23 +357,49 @@ densitySelect.addEventListener('change', () => {
   startStream();
 });
 
-async function init() {
-  img.width = view.size;
-  img.height = view.size;
-  modeSelect.value = view.mode;
-  showAngles();
-  const list = await (await fetch('/api/v1/volumes')).json();
+// The volumes the server shows this viewer (guarded ones with their token).
+async function listVolumes() {
+  const list = await (await api('/api/v1/volumes')).json();
   volumes = list.volumes;
   presets = list.windowPresets || [];
+  volumeSelect.replaceChildren();
   for (const v of list.volumes) {
     const option = document.createElement('option');
     option.value = v.name;
     option.textContent = `${v.name} (${v.dims.join('×')})`;
     volumeSelect.append(option);
   }
-  if (!view.volume && list.volumes.length) view.volume = list.volumes[0].name;
+}
+
+tokenInput.addEventListener('change', async () => {
+  if (tokenInput.value) sessionStorage.setItem(TOKEN_KEY, tokenInput.value);
+  else sessionStorage.removeItem(TOKEN_KEY);
+  await listVolumes();
+  if (volumes.some((v) => v.name === view.volume)) volumeSelect.value = view.volume;
+  startStream();
+});
+
+async function init() {
+  img.width = view.size;
+  img.height = view.size;
+  modeSelect.value = view.mode;
+  showAngles();
+  tokenLabel.hidden = !sessionStorage.getItem(TOKEN_KEY);
+  await listVolumes();
+  if (!view.volume && volumes.length) view.volume = volumes[0].name;
+  // A volume named in the address that the list does not show may be guarded:
+  // its stream's answer says so.
+  if (!volumes.some((v) => v.name === view.volume) && view.volume) {
+    const option = document.createElement('option');
+    option.value = option.textContent = view.volume;
+    volumeSelect.append(option);
+  }
   volumeSelect.value = view.volume;
-  if (!view.volume) return setState('error', 'the server offers no volume');
+  if (!view.volume) {
+    tokenLabel.hidden = false;
+    const asked = sessionStorage.getItem(TOKEN_KEY) ? 'to this token' : 'without a token';
+    return setState('error', `the server offers no volume ${asked}`);
+  }
   // Signed 16-bit volumes are CTs in Hounsfield units until told otherwise.
   if (!view.density) {
     const volume = volumes.find((v) => v.name === view.volume);

@@ -166,6 +166,7 @@ TEST_F(ClientCommand, AGuardedVolumeTakesItsTokenFromAFileOrTheEnvironment) {
                   (out.path() / "b").string());
     EXPECT_NE(wrong.exitCode, 0);
     EXPECT_NE(wrong.output.find("does not accept this token"), std::string::npos) << wrong.output;
+    EXPECT_NE(wrong.output.find("404"), std::string::npos) << wrong.output;
 
     writeFile(out.path() / "token", "  s3cret \n");
     const ClientRun file =

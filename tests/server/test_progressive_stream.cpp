@@ -178,9 +178,9 @@ TEST_F(Progressive, BearerTokensGuardBothStreams) {
     startServer();
     const std::string stream = "/api/v1/volumes/blob/render/stream?width=16&height=16";
     EXPECT_EQ(get(stream).status, 401);
-    EXPECT_EQ(get(stream, {{"Authorization", "Bearer wrong"}}).status, 403);
+    EXPECT_EQ(get(stream, {{"Authorization", "Bearer wrong"}}).status, 404);
     EXPECT_EQ(get("/api/v1/volumes/blob/render/ws", {{"Authorization", "Bearer wrong"}}).status,
-              403);
+              404);
     // The right token reaches the stream (here its header, by HEAD).
     const HeaderList right = {{"Authorization", "Bearer s3cret"}};
     ASSERT_EQ(render("width=8&height=8&samples=1000", right).status, 200);  // the cloud is ready

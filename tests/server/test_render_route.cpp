@@ -366,10 +366,10 @@ TEST_P(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
     expectError(none, 401, "unauthorized", "bearer");
     EXPECT_EQ(none.header("www-authenticate"), "Bearer realm=\"mcvr\"");
     expectError(render(q, {{"Authorization", "Basic czNjcmV0"}}), 401, "unauthorized");
-    expectError(render(q, {{"Authorization", "Bearer wrong"}}), 403, "forbidden");
-    expectError(render(q, {{"Authorization", "Bearer s3cre"}}), 403, "forbidden");
+    expectError(render(q, {{"Authorization", "Bearer wrong"}}), 404, "not_found");
+    expectError(render(q, {{"Authorization", "Bearer s3cre"}}), 404, "not_found");
     // Refused before the parameters are looked at.
-    expectError(render("width=100000", {{"Authorization", "Bearer wrong"}}), 403, "forbidden");
+    expectError(render("width=100000", {{"Authorization", "Bearer wrong"}}), 404, "not_found");
     EXPECT_EQ(render(q, {{"Authorization", "Bearer s3cret"}}).status, 200);
     EXPECT_EQ(render(q, {{"Authorization", "Bearer other"}}).status, 200);
     EXPECT_EQ(render(q, {}, "cube").status, 200);  // not in the file: open
@@ -396,7 +396,7 @@ TEST_P(Render, BearerTokensGuardEveryRouteOfTheVolume) {
          {"/api/v1/volumes/blob", "/api/v1/volumes/blob/cloud?samples=1000&build=0"}) {
         SCOPED_TRACE(target);
         expectError(get(target), 401, "unauthorized", "bearer");
-        expectError(get(target, wrong), 403, "forbidden");
+        expectError(get(target, wrong), 404, "not_found");
         EXPECT_EQ(get(target, right).status, 200);
     }
     EXPECT_EQ(get("/api/v1/volumes/cube").status, 200);
@@ -409,10 +409,31 @@ TEST_P(Render, BearerTokensGuardEveryRouteOfTheVolume) {
     expectError(get("/api/v1/volumes/blob/stream", upgrade), 401, "unauthorized");
     HeaderList wrongUpgrade = upgrade;
     wrongUpgrade.push_back(wrong.front());
-    expectError(get("/api/v1/volumes/blob/stream", wrongUpgrade), 403, "forbidden");
+    expectError(get("/api/v1/volumes/blob/stream", wrongUpgrade), 404, "not_found");
     HeaderList rightUpgrade = upgrade;
     rightUpgrade.push_back(right.front());
     EXPECT_EQ(get("/api/v1/volumes/blob/stream", rightUpgrade).status, 101);
+}
+
+// A refusal tells nothing of a guarded volume, not even that it exists: it
+// is the answer a name the data folder does not hold gets, byte for byte.
+TEST_P(Render, AGuardedVolumeIsRefusedAsAnAbsentOneIs) {
+    useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
+    startServer();
+    const HeaderList wrong = {{"Authorization", "Bearer nope"}};
+    for (const std::string route : {"", "/cloud?samples=1000", "/render?width=8&height=8"}) {
+        SCOPED_TRACE(route);
+        for (const HeaderList& headers : {HeaderList{}, wrong}) {
+            const HttpReply guarded = get("/api/v1/volumes/blob" + route, headers);
+            const HttpReply absent = get("/api/v1/volumes/blub" + route, headers);
+            EXPECT_EQ(guarded.status, headers.empty() ? 401 : 404);
+            EXPECT_EQ(absent.status, guarded.status);
+            std::string body = guarded.body;
+            body.replace(body.find("'blob'"), 6, "'blub'");
+            EXPECT_EQ(absent.body, body);
+            EXPECT_EQ(absent.header("www-authenticate"), guarded.header("www-authenticate"));
+        }
+    }
 }
 
 TEST_P(Render, AMalformedTokensFileStopsTheServer) {
