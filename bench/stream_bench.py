@@ -3,6 +3,7 @@
 
     python3 bench/stream_bench.py [--build build] [--rates 1,10,100] [--latency-ms 10]
                                   [--interval 250] [--seconds 8] [--size 256x256]
+                                  [--residual K]
 
 starts `mcvr-server serve --data data` on a free port, builds the engine's
 default cloud with one direct client run, then for each rate (Mbit/s) puts a
@@ -23,6 +24,10 @@ direction a token bucket of the rate and a fixed one-way latency, with at most
                 headers)
   goodput       the client's bytes over its streaming time
 
+With --residual K the clouds are the residual ones of coarse factor K: their
+first frames are the coarse grid's (session.json's coarse_bytes), which the
+bytes needed count too.
+
 Python 3 standard library only.
 """
 
@@ -42,15 +47,24 @@ FRAME_HEADER = 72
 WARM_SAMPLES = 65536
 
 
+COARSE_MAGICS = (b"CRSE", b"CRS2")
+
+
 def cloud_chunks(path):
     """(samples, bytes) of each chunk of a .mcpc file, magic to CRC, from the
-    12-byte chunk prefixes (core/cloud/cloud_format.h)."""
+    12-byte chunk prefixes (core/cloud/cloud_format.h), past a residual
+    cloud's coarse section (core/cloud/coarse_section.h)."""
     chunks = []
     with open(path, "rb") as f:
         magic, _version, json_len = struct.unpack("<8sII", f.read(16))
         if magic != b"MCPCLOUD":
             sys.exit(path + " is not a point cloud")
         f.seek(json_len + 4, os.SEEK_CUR)
+        head = f.read(8)
+        if head[:4] in COARSE_MAGICS:
+            f.seek(struct.unpack("<I", head[4:])[0] + 4, os.SEEK_CUR)
+        else:
+            f.seek(-len(head), os.SEEK_CUR)
         while True:
             prefix = f.read(12)
             if len(prefix) < 12:
@@ -106,10 +120,12 @@ def start_server(server_bin, data, cache):
     sys.exit("the server did not start within 10 s")
 
 
-def run_client(client_bin, port, out, samples, size, interval):
+def run_client(client_bin, port, out, samples, size, interval, residual):
     url = "http://127.0.0.1:%d/api/v1/volumes/engine" % port
     cmd = [client_bin, "view", url, "--size", size, "--samples", str(samples),
            "--interval", str(interval), "--out", out]
+    if residual:
+        cmd += ["--residual", residual]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "session.json")) as f:
         session = json.load(f)
@@ -128,6 +144,7 @@ def report(rate, session, frames, interval_ms, latency_s, budget, chunks):
     # up from one chunk while the server learns the link.
     intervals = [1000 * (b[0] - a[0]) for a, b in zip(frames[3:], frames[4:])]
     needed = needed_bytes(chunks, budget) + len(frames) * FRAME_HEADER
+    needed += session.get("coarse_bytes", 0) - FRAME_HEADER * ("coarse_bytes" in session)
     first_limit = interval_ms + 4000 * latency_s
     seconds = frames[-1][0] - frames[0][0] if len(frames) > 1 else 0.0
     goodput = 8e-6 * (frames[-1][1] - frames[0][1]) / seconds if seconds > 0 else 0.0
@@ -149,6 +166,7 @@ def main():
     p.add_argument("--interval", type=float, default=250.0, help="target frame interval, ms")
     p.add_argument("--seconds", type=float, default=8.0, help="stream length at each rate")
     p.add_argument("--size", default="256x256")
+    p.add_argument("--residual", help="stream the residual cloud of coarse factor K")
     p.add_argument("-v", "--verbose", action="store_true", help="print every frame too")
     a = p.parse_args()
     server_bin = os.path.join(a.build, "server", "mcvr-server")
@@ -158,7 +176,7 @@ def main():
         proc, port = start_server(server_bin, a.data, tmp)
         try:
             warm, _ = run_client(client_bin, port, os.path.join(tmp, "warm"), WARM_SAMPLES,
-                                 a.size, a.interval)
+                                 a.size, a.interval, a.residual)
             chunks = cloud_chunks(os.path.join(tmp, "clouds", warm["cloud"] + ".mcpc"))
             per_sample = sum(b for _, b in chunks) / sum(n for n, _ in chunks)
             print("one-way latency %g ms, target interval %g ms, %s image, chunks of %s samples, "
@@ -174,7 +192,7 @@ def main():
                 try:
                     session, frames = run_client(client_bin, proxy.port,
                                                  os.path.join(tmp, "r%g" % rate), budget,
-                                                 a.size, a.interval)
+                                                 a.size, a.interval, a.residual)
                 finally:
                     proxy.stop()
                 report(rate, session, frames, a.interval, a.latency_ms / 1000, budget, chunks)
