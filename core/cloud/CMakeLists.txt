@@ -2,7 +2,7 @@ target_sources(mcvr_core PRIVATE
   chunk_codec.cpp
   chunk_file.cpp
   chunk_schedule.cpp
-  cloud_header.cpp residual_fields.cpp coarse_section.cpp
+  cloud_header.cpp residual_fields.cpp coarse_section.cpp coarse_preview.cpp
   cloud_reader.cpp
   cloud_writer.cpp
   gap_coder.cpp

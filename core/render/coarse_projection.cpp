@@ -253,4 +253,12 @@ std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& 
     return pixelRuleImage(camera, rays, integral, KernelType::Tent, scale, options.pixel);
 }
 
+std::vector<double> coarsePreviewProjection(const CoarseGrid& preview, const CloudHeader& cloud,
+                                            const Camera& camera) {
+    if (!cloud.residual) throw ArgumentError("cloud " + cloud.contentHash() + " is not residual");
+    CloudHeader spaced = cloud;
+    spaced.residual->factor = preview.factor;
+    return coarseProjection(preview, spaced, camera);
+}
+
 }  // namespace mcvr

@@ -99,4 +99,10 @@ std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& 
                                      const Camera& camera,
                                      const CoarseProjectionOptions& options = {});
 
+/// The same for a preview of the cloud's grid (coarse_preview.h), whose
+/// knots lie further apart than the cloud's K: the image of its h over the
+/// cloud's density mass, a blurred likeness of the coarse image.
+std::vector<double> coarsePreviewProjection(const CoarseGrid& preview, const CloudHeader& cloud,
+                                            const Camera& camera);
+
 }  // namespace mcvr
