@@ -57,6 +57,14 @@ void ProgressiveView::setCoarse(const CoarseGrid& grid) {
     frames_.write(*residual_);
 }
 
+void ProgressiveView::setPreview(const CoarseGrid& preview) {
+    if (!cloud_ || !cloud_->residual)
+        throw ArgumentError("a coarse preview for a view whose cloud is not residual");
+    if (residual_) return;
+    frames_.write(ResidualFilm(*cloud_, settings_.film(),
+                               coarsePreviewProjection(preview, *cloud_, *camera_)));
+}
+
 void ProgressiveView::add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk) {
     if (cloud_ && cloud_->residual) return addResidual(chunks, firstChunk);
     for (size_t i = 0; i < chunks.size(); ++i) {

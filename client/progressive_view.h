@@ -12,7 +12,8 @@
 // the running film serves the error estimate (film.h).
 //
 // A residual cloud's view (X-ray only) waits for the coarse grid: its first
-// frame is the exact coarse image, noise-free and blurred, and every chunk
+// frame is the exact coarse image, noise-free and blurred (after the image
+// of the grid's preview, when the stream sends one), and every chunk
 // after it adds the signed residual estimate to the film of its sign
 // (residual_film.h), so the image refines from there.
 
@@ -70,6 +71,10 @@ class ProgressiveView {
     /// at the view and writes the first frame, the coarse image. A resumed
     /// stream may send it again; the view keeps the one it has.
     void setCoarse(const CoarseGrid& grid);
+    /// The preview of that grid (core/cloud/coarse_preview.h), which comes
+    /// first: writes a frame of its projection, a blurred coarse image, unless
+    /// the grid itself is in already.
+    void setPreview(const CoarseGrid& preview);
     /// Whether the view's cloud is residual and its coarse grid in.
     bool hasCoarse() const { return residual_.has_value(); }
     /// The image of a residual cloud's view once its coarse grid is in, else null.

@@ -224,6 +224,7 @@ void writeSession(const ArgParser& args, const StreamRequest& r, const ViewSetti
         j["residual"] = h && h->residual ? h->residual->factor : 0;
         if (r.cloud.residual == protocol::CloudParams::kAutoResidual) j["residual_asked"] = "auto";
         j["coarse_bytes"] = s.coarseBytes;
+        j["preview_bytes"] = s.previewBytes;
     }
     // The window's view, which drags may have turned away from the one the
     // files are of, and what the drags drew.

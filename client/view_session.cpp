@@ -3,6 +3,7 @@
 #include <sstream>
 #include <thread>
 
+#include "core/cloud/coarse_preview.h"
 #include "core/cloud/coarse_section.h"
 
 namespace mcvr::client {
@@ -151,10 +152,13 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
     DecodeLimits limits;
     limits.maxPayloadBytes = request_.maxFrameBytes;
     const FrameView frame = decodeFrame(bytes, limits);
-    std::optional<CoarseGrid> coarse;
+    std::optional<CoarseGrid> coarse, preview;
     if (frame.header.type == FrameType::Coarse) {
         coarse = readCoarse(frame);
         result_.coarseBytes += bytes.size();
+    } else if (frame.header.type == FrameType::Preview) {
+        preview = readPreview(frame);
+        result_.previewBytes += bytes.size();
     } else {
         onChunks(frame);
     }
@@ -173,6 +177,7 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
         view_.setCoarse(*coarse);
         if (received_) received_->setCoarse(*coarse);
     }
+    if (preview) view_.setPreview(*preview);
     status("streaming");
     checkTarget(connection);
 }
@@ -183,6 +188,11 @@ CoarseGrid ViewSession::readCoarse(const FrameView& frame) const {
     const std::span<const uint8_t> section = coarseSection(*view_.cloud(), frame);
     std::istringstream in(std::string(section.begin(), section.end()));
     return readCoarseSection(in, *view_.cloud(), "the coarse frame");
+}
+
+CoarseGrid ViewSession::readPreview(const FrameView& frame) const {
+    return decodePreviewSection(previewSection(*view_.cloud(), frame), *view_.cloud(),
+                                "the preview frame");
 }
 
 void ViewSession::onChunks(const FrameView& frame) {

@@ -5,8 +5,10 @@
 // resumed: the client reconnects and asks for the cloud (by id and by
 // parameters) from the first sample it does not hold, so that no sample is
 // counted twice and none is missed. A residual cloud's coarse frame comes
-// before its first chunk; a stream resumed at sample 0 may bring it again,
-// which is counted and otherwise changes nothing. A server that cannot be reached, speaks
+// before its first chunk, and in protocol version 4 the coarse grid's
+// preview before that, whose blurred image the view shows until the grid
+// is in; a stream resumed at sample 0 may bring them again, which is
+// counted and otherwise changes nothing. A server that cannot be reached, speaks
 // another protocol version or reports an error ends the session with an
 // Error that says so.
 
@@ -75,6 +77,8 @@ struct SessionResult {
     std::optional<CloudHeader> header;
     /// Bytes of the coarse frames received (a residual cloud's), in `bytes` too.
     uint64_t coarseBytes = 0;
+    /// Bytes of the preview frames received (a residual cloud's), in `bytes` too.
+    uint64_t previewBytes = 0;
     protocol::DoneReason reason = protocol::DoneReason::EndOfCloud;
     /// From the first `stream` request sent to the first frame received:
     /// a round trip plus the frame's transfer once the cloud exists.
@@ -109,6 +113,7 @@ class ViewSession {
     void onCloud(const protocol::CloudDescription& cloud);
     void onFrame(StreamConnection& connection, const std::vector<uint8_t>& bytes);
     CoarseGrid readCoarse(const protocol::FrameView& frame) const;
+    CoarseGrid readPreview(const protocol::FrameView& frame) const;
     void onChunks(const protocol::FrameView& frame);
     void checkTarget(StreamConnection& connection);
     void retryAfter(const std::string& why);

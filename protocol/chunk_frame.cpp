@@ -8,6 +8,7 @@
 #include "core/cloud/chunk_codec.h"
 #include "core/cloud/chunk_schedule.h"
 #include "core/cloud/cloud_format.h"
+#include "core/cloud/coarse_preview.h"
 #include "core/util/crc32c.h"
 #include "core/util/error.h"
 #include "protocol/json_fields.h"
@@ -97,30 +98,37 @@ void checkPayloadCap(const FrameHeader& h, uint32_t payload, const DecodeLimits&
                             ErrorCode::LimitExceeded);
 }
 
-// A coarse frame names no chunk and no sample, and carries at least the
-// section's magic, length and CRC.
+const char* frameTypeName(FrameType type) {
+    return type == FrameType::Coarse ? "coarse" : type == FrameType::Preview ? "preview" : "chunk";
+}
+
+// A coarse or preview frame names no chunk and no sample, and carries at
+// least its section's framing.
 void checkCoarseCounts(const FrameHeader& h, uint32_t payload, const DecodeLimits& limits) {
+    const std::string type = frameTypeName(h.type);
     if (h.firstSample != 0 || h.firstChunk != 0 || h.sampleCount != 0 || h.chunkCount != 0)
-        frameError(h.sequence, "a coarse frame with sample or chunk fields set (first sample " +
-                                   std::to_string(h.firstSample) + ", first chunk " +
-                                   std::to_string(h.firstChunk) + ", " +
-                                   std::to_string(h.sampleCount) + " samples, " +
-                                   std::to_string(h.chunkCount) + " chunks), expected all 0");
+        frameError(h.sequence,
+                   "a " + type + " frame with sample or chunk fields set (first sample " +
+                       std::to_string(h.firstSample) + ", first chunk " +
+                       std::to_string(h.firstChunk) + ", " + std::to_string(h.sampleCount) +
+                       " samples, " + std::to_string(h.chunkCount) + " chunks), expected all 0");
     checkPayloadCap(h, payload, limits);
-    if (payload < kMinCoarseSectionBytes)
+    const size_t least =
+        h.type == FrameType::Preview ? kMinPreviewSectionBytes : kMinCoarseSectionBytes;
+    if (payload < least)
         frameError(h.sequence, "payload length " + std::to_string(payload) +
-                                   " bytes is too short for a coarse section of at least " +
-                                   std::to_string(kMinCoarseSectionBytes));
+                                   " bytes is too short for a " + type + " section of at least " +
+                                   std::to_string(least));
 }
 
 void checkCounts(const FrameHeader& h, uint32_t payload, const DecodeLimits& limits) {
-    if (h.type != FrameType::Chunks && h.type != FrameType::Coarse)
+    if (h.type != FrameType::Chunks && h.type != FrameType::Coarse && h.type != FrameType::Preview)
         frameError(h.sequence, "unknown frame type " + std::to_string(uint16_t(h.type)) +
                                    "; protocol " + supportedVersionsText() +
-                                   " knows 1 (chunks) and 2 (coarse): the peer speaks a newer "
-                                   "protocol");
+                                   " knows 1 (chunks), 2 (coarse) and 3 (preview): the peer "
+                                   "speaks a newer protocol");
     if (h.flags != 0) frameError(h.sequence, "flags " + std::to_string(h.flags) + ", expected 0");
-    if (h.type == FrameType::Coarse) return checkCoarseCounts(h, payload, limits);
+    if (h.type != FrameType::Chunks) return checkCoarseCounts(h, payload, limits);
     const uint32_t maxChunks = std::min(limits.maxChunks, kMaxChunksPerFrame);
     if (h.chunkCount == 0 || h.chunkCount > maxChunks)
         frameError(h.sequence, "chunk count " + std::to_string(h.chunkCount) + ", expected 1 to " +
@@ -158,7 +166,8 @@ void checkCloudIdentity(const CloudHeader& cloud, const FrameHeader& h) {
 
 void checkCloud(const CloudHeader& cloud, const FrameHeader& h) {
     if (h.type != FrameType::Chunks)
-        frameError(h.sequence, "a coarse frame where chunks were expected");
+        frameError(h.sequence,
+                   "a " + std::string(frameTypeName(h.type)) + " frame where chunks were expected");
     checkCloudIdentity(cloud, h);
     const uint64_t chunks = chunkCount(cloud);
     if (h.firstChunk > chunks || h.chunkCount > chunks - h.firstChunk)
@@ -300,14 +309,33 @@ std::vector<FrameChunk> frameChunks(const CloudHeader& cloud, const FrameView& f
     return chunks;
 }
 
-std::span<const uint8_t> coarseSection(const CloudHeader& cloud, const FrameView& frame) {
+namespace {
+
+std::span<const uint8_t> sectionOf(const CloudHeader& cloud, const FrameView& frame,
+                                   FrameType type) {
     const FrameHeader& h = frame.header;
-    if (h.type != FrameType::Coarse)
-        frameError(h.sequence, "chunks where the coarse frame of a residual cloud was expected");
+    const std::string name = frameTypeName(type);
+    const std::string found = h.type == FrameType::Chunks
+                                  ? std::string("chunks")
+                                  : "a " + std::string(frameTypeName(h.type)) + " frame";
+    if (h.type != type)
+        frameError(h.sequence,
+                   found + " where the " + name + " frame of a residual cloud was expected");
     if (!cloud.residual)
-        frameError(h.sequence, "a coarse frame on the stream of a plain cloud, which has none");
+        frameError(h.sequence,
+                   "a " + name + " frame on the stream of a plain cloud, which has none");
     checkCloudIdentity(cloud, h);
     return frame.payload;
+}
+
+}  // namespace
+
+std::span<const uint8_t> coarseSection(const CloudHeader& cloud, const FrameView& frame) {
+    return sectionOf(cloud, frame, FrameType::Coarse);
+}
+
+std::span<const uint8_t> previewSection(const CloudHeader& cloud, const FrameView& frame) {
+    return sectionOf(cloud, frame, FrameType::Preview);
 }
 
 }  // namespace mcvr::protocol

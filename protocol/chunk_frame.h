@@ -9,7 +9,8 @@
 //   offset  bytes  field
 //   0       4      magic "MCVF"
 //   4       2      u16 protocol version (1)
-//   6       2      u16 frame type: 1 = chunks, 2 = coarse (version 3)
+//   6       2      u16 frame type: 1 = chunks, 2 = coarse (version 3),
+//                  3 = preview (version 4)
 //   8       16     cloud id: the content hash, most significant byte first
 //   24      8      u64 sequence number: 0, 1, 2, ... per connection
 //   32      8      u64 index of the first sample
@@ -29,6 +30,10 @@
 // (protocol version 3) carries a residual cloud's coarse section instead,
 // magic to CRC as the file holds it (core/cloud/coarse_section.h), with the
 // sample and chunk fields 0; the server sends it before the first chunk.
+// A preview frame (protocol version 4) is framed the same way around the
+// preview of that grid (core/cloud/coarse_preview.h), a few kilobytes that
+// the server sends before the coarse frame, so that a slow link shows a
+// blurred coarse image at once.
 
 #include <array>
 #include <cstdint>
@@ -46,7 +51,8 @@ inline constexpr size_t kFrameHeaderBytes = 72;
 /// What a frame carries; new meanings get new types (additive versions).
 enum class FrameType : uint16_t {
     Chunks = 1,
-    Coarse = 2,  ///< protocol version 3
+    Coarse = 2,   ///< protocol version 3
+    Preview = 3,  ///< protocol version 4
 };
 
 /// The smallest coarse section: magic, length and CRC around no data.
@@ -138,5 +144,11 @@ std::vector<FrameChunk> frameChunks(const CloudHeader& cloud, const FrameView& f
 /// readCoarseSection checks the section itself. Throws ProtocolError for a
 /// chunk frame, a plain cloud or another cloud.
 std::span<const uint8_t> coarseSection(const CloudHeader& cloud, const FrameView& frame);
+
+/// The preview section a decoded preview frame carries, checked as
+/// coarseSection checks a coarse frame; core's decodePreviewSection checks
+/// the section itself. Throws ProtocolError for any other frame, a plain
+/// cloud or another cloud.
+std::span<const uint8_t> previewSection(const CloudHeader& cloud, const FrameView& frame);
 
 }  // namespace mcvr::protocol

@@ -18,8 +18,11 @@ namespace mcvr::protocol {
 /// peer never sends anything the connection's version lacks.
 /// Version 2 adds the cloud parameters "normals" and "image" of `stream`;
 /// version 3 adds "density", the mapping from the volume's values to
-/// densities, "residual" and the coarse frame (chunk_frame.h).
-inline constexpr int kProtocolVersion = 3;
+/// densities, "residual" and the coarse frame (chunk_frame.h); version 4
+/// the preview frame, sent before a residual cloud's coarse frame, and
+/// coarse frames whose section is in byte planes ("CRS2",
+/// core/cloud/coarse_section.h), which version 3 gets as "CRSE".
+inline constexpr int kProtocolVersion = 4;
 inline constexpr int kMinProtocolVersion = 1;
 /// The version binary frames carry: their layout has not changed since
 /// version 1, so they say 1 and peers of every version read them.

@@ -1,8 +1,11 @@
 #include "server/stream/cloud_cursor.h"
 
 #include <algorithm>
+#include <sstream>
 
 #include "core/cloud/chunk_schedule.h"
+#include "core/cloud/coarse_preview.h"
+#include "core/cloud/coarse_section.h"
 #include "protocol/chunk_layout.h"
 #include "protocol/protocol_error.h"
 
@@ -59,17 +62,32 @@ uint64_t CloudCursor::frameChunks(uint64_t capBytes, double targetBytes) const {
     return n;
 }
 
-OutgoingMessage CloudCursor::takeCoarseFrame(uint64_t sequence) {
+OutgoingMessage CloudCursor::sectionFrame(protocol::FrameType type, uint64_t sequence,
+                                          std::vector<uint8_t> section) const {
     protocol::FrameHeader fh;
-    fh.type = protocol::FrameType::Coarse;
+    fh.type = type;
     fh.cloud = id_;
     fh.sequence = sequence;
     fh.layout = protocol::ChunkLayout::of(header());
     OutgoingMessage out;
     out.frame = true;
-    out.payload = chunks_->readCoarseSection();
+    out.payload = std::move(section);
     out.head = protocol::encodeFrameHeader(fh, out.payload);
     return out;
+}
+
+OutgoingMessage CloudCursor::takeCoarseFrame(uint64_t sequence, bool plainOnly) {
+    std::vector<uint8_t> section = chunks_->readCoarseSection();
+    if (plainOnly) section = recodeCoarseSection(header(), section, CoarseEncoding::Plain);
+    return sectionFrame(protocol::FrameType::Coarse, sequence, std::move(section));
+}
+
+OutgoingMessage CloudCursor::takePreviewFrame(uint64_t sequence) {
+    const std::vector<uint8_t> section = chunks_->readCoarseSection();
+    std::istringstream in(std::string(section.begin(), section.end()));
+    const CoarseGrid grid = readCoarseSection(in, header(), "the coarse section of the cloud");
+    return sectionFrame(protocol::FrameType::Preview, sequence,
+                        encodePreviewSection(header(), grid));
 }
 
 OutgoingMessage CloudCursor::takeFrame(uint64_t sequence, uint64_t count) {

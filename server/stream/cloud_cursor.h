@@ -43,10 +43,18 @@ class CloudCursor {
     /// Error when the chunks cannot be read.
     OutgoingMessage takeFrame(uint64_t sequence, uint64_t count);
     /// The coarse frame of a residual cloud (protocol version 3), read from
-    /// the chunks; the cursor stays. Throws Error when it cannot be read.
-    OutgoingMessage takeCoarseFrame(uint64_t sequence);
+    /// the chunks; the cursor stays. `plainOnly` (a version-3 peer) recodes
+    /// a "CRS2" section as "CRSE". Throws Error when it cannot be read.
+    OutgoingMessage takeCoarseFrame(uint64_t sequence, bool plainOnly);
+    /// The preview frame of a residual cloud (protocol version 4): the
+    /// preview of its coarse section (core/cloud/coarse_preview.h); the
+    /// cursor stays. Throws Error when the section cannot be read.
+    OutgoingMessage takePreviewFrame(uint64_t sequence);
 
   private:
+    OutgoingMessage sectionFrame(protocol::FrameType type, uint64_t sequence,
+                                 std::vector<uint8_t> section) const;
+
     std::unique_ptr<ChunkSource> chunks_;
     protocol::CloudId id_;
     uint64_t next_ = 0, end_ = 0;  ///< chunk indices

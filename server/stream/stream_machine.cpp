@@ -52,6 +52,7 @@ struct StreamMachine::ActiveStream {
     std::optional<protocol::CloudParams> params;  ///< request.cloud.params, the samples rounded
     std::string hash;                             ///< once resolved
     bool coarsePending = false;                   ///< a residual cloud's coarse frame, not sent yet
+    bool previewPending = false;                  ///< its preview frame (version 4), not sent yet
     ProgressThrottle progress;
     Clock::time_point start;
     uint64_t frames = 0, bytes = 0;
@@ -389,6 +390,7 @@ void StreamMachine::openCloud(const std::filesystem::path& path, const std::stri
     const uint64_t first = active_->request.firstSample;
     // A resuming client holds the coarse grid that came before its samples.
     active_->coarsePending = chunks->header().residual && first == 0;
+    active_->previewPending = active_->coarsePending && protocol_ >= 4;
     cursor_ = std::make_unique<CloudCursor>(std::move(chunks), hash, first);
     active_->hash = hash;
     rate_.emplace(active_->request.targetIntervalMs);
@@ -414,8 +416,14 @@ void StreamMachine::pump() {
     if (phase_ != Phase::Streaming || closing_) return;
     const uint64_t window = shared_.limits.streamMaxUnackedFrames;
     while (!paused_ && (active_->coarsePending || !cursor_->atEnd()) &&
-           nextSequence_ - ackedThrough_ < window && phase_ == Phase::Streaming)
-        active_->coarsePending ? sendCoarseFrame() : sendFrame();
+           nextSequence_ - ackedThrough_ < window && phase_ == Phase::Streaming) {
+        if (active_->previewPending)
+            sendPreviewFrame();
+        else if (active_->coarsePending)
+            sendCoarseFrame();
+        else
+            sendFrame();
+    }
     if (phase_ != Phase::Streaming || active_->coarsePending || !cursor_->atEnd()) return;
     const bool wholeCloud =
         sampleBudget(active_->request.stop, cursor_->header()) >= cursor_->header().sampleCount;
@@ -441,12 +449,23 @@ void StreamMachine::sendFrame() {
 }
 
 void StreamMachine::sendCoarseFrame() {
-    auto frame = std::make_shared<const OutgoingMessage>(cursor_->takeCoarseFrame(nextSequence_));
     active_->coarsePending = false;
+    queueSectionFrame(cursor_->takeCoarseFrame(nextSequence_, protocol_ < 4), "coarse section");
+}
+
+// Sent before the coarse frame, so that a slow link shows the preview's
+// blurred image within a frame interval.
+void StreamMachine::sendPreviewFrame() {
+    active_->previewPending = false;
+    queueSectionFrame(cursor_->takePreviewFrame(nextSequence_), "coarse preview");
+}
+
+void StreamMachine::queueSectionFrame(OutgoingMessage message, const char* what) {
+    auto frame = std::make_shared<const OutgoingMessage>(std::move(message));
     if (frame->payload.size() > frameCap()) {
         becomeIdle();
         return sendError(ErrorCode::LimitExceeded,
-                         "the coarse section of cloud " + active_->hash + " is " +
+                         std::string("the ") + what + " of cloud " + active_->hash + " is " +
                              std::to_string(frame->payload.size()) +
                              " bytes, more than the frame payload cap of " +
                              std::to_string(frameCap()));

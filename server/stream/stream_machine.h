@@ -116,6 +116,10 @@ class StreamMachine {
     uint64_t frameCap() const;
     void sendFrame();
     void sendCoarseFrame();
+    void sendPreviewFrame();
+    /// Queues the coarse or preview frame `message` (`what` it carries, for
+    /// the error), or refuses it when it exceeds the frame cap.
+    void queueSectionFrame(OutgoingMessage message, const char* what);
     /// Sends a frame cut for the next sequence number, under rate control.
     void queueFrame(std::shared_ptr<const OutgoingMessage> frame);
     void endStream(protocol::DoneReason reason);

@@ -1,8 +1,8 @@
 // A residual cloud's stream into the client: a real server on loopback,
-// the real client library. The first image is the exact coarse projection,
-// the final one is the offline residual image of the same prefix and
-// unbiased against the exact reference, the target error stops the stream
-// at the residual's budget, and resumes keep the coarse grid.
+// the real client library. The first image is the projection of the coarse
+// grid's preview, the next the exact coarse projection, the final one is the offline residual image
+// of the same prefix and unbiased against the exact reference, the target error stops the stream at
+// the residual's budget, and resumes keep the coarse grid.
 
 #include <fstream>
 
@@ -13,6 +13,7 @@
 #include "client/view_session.h"
 #include "core/cloud/chunk_file.h"
 #include "core/cloud/cloud_reader.h"
+#include "core/cloud/coarse_preview.h"
 #include "core/reference/reference_image.h"
 #include "core/render/coarse_projection.h"
 #include "core/render/image_io.h"
@@ -117,7 +118,7 @@ class ResidualView : public ServerFixture {
     TempDir out;
 };
 
-TEST_F(ResidualView, TheFirstImageIsTheCoarseProjection) {
+TEST_F(ResidualView, TheFirstImageIsThePreviewsAndTheNextTheCoarseProjection) {
     startServer();
     for (bool perspective : {false, true}) {
         SCOPED_TRACE(perspective ? "perspective" : "orthographic");
@@ -131,19 +132,28 @@ TEST_F(ResidualView, TheFirstImageIsTheCoarseProjection) {
         const SessionResult r = session.run();
         ASSERT_FALSE(first.empty()) << "no image of the coarse grid alone";
         CloudReader reader(cloudFile(r.cloud));
-        const std::vector<double> coarse = coarseProjection(
-            *reader.coarse(), reader.header(), Camera(reader.header().volume, v.view, v.size));
+        const Camera camera(reader.header().volume, v.view, v.size);
+        const std::vector<double> coarse =
+            coarseProjection(*reader.coarse(), reader.header(), camera);
         ASSERT_EQ(first.size(), coarse.size());
         for (size_t i = 0; i < coarse.size(); ++i)
             ASSERT_NEAR(first[i], coarse[i], 1e-6 * (1.0 + std::abs(coarse[i]))) << i;
-        // Written as the first frame, at no samples.
+        // The preview's image, then the coarse image, both at no samples.
+        const CoarseGrid preview =
+            reduceCoarseGrid(*reader.coarse(), previewSpacing(*reader.coarse()));
+        const ResidualFilm previewFilm(reader.header(), v.film(),
+                                       coarsePreviewProjection(preview, reader.header(), camera));
         EXPECT_EQ(firstFrameFile(v.outDir), "frame_00_0.png");
-        const ImageData<uint8_t> png = readImage8((v.outDir / "frame_00_0.png").string());
-        EXPECT_EQ(png.data, quantize(first, v.size, v.brightness));
+        EXPECT_EQ(readImage8((v.outDir / "frame_00_0.png").string()).data, previewFilm.pixels());
+        EXPECT_EQ(readImage8((v.outDir / "frame_01_0.png").string()).data,
+                  quantize(first, v.size, v.brightness));
+        EXPECT_GT(r.previewBytes, kFrameHeaderBytes + kMinPreviewSectionBytes);
         EXPECT_GT(r.coarseBytes, kFrameHeaderBytes);
         EXPECT_EQ(r.frames, r.arrivals.size());
-        EXPECT_EQ(r.arrivals.front().samples, 0u);
-        EXPECT_EQ(r.arrivals.front().bytes, r.coarseBytes);
+        ASSERT_GE(r.arrivals.size(), 2u);
+        EXPECT_EQ(r.arrivals[0].samples, 0u);
+        EXPECT_EQ(r.arrivals[0].bytes, r.previewBytes);
+        EXPECT_EQ(r.arrivals[1].bytes, r.previewBytes + r.coarseBytes);
     }
 }
 
@@ -260,8 +270,12 @@ TEST_F(ResidualView, TheTargetErrorStopsAtTheResidualsBudget) {
 }
 
 TEST_F(ResidualView, AResumedStreamKeepsItsCoarseGridAndEverySample) {
+    // Preview, coarse grid and one frame of chunks on the first connection,
+    // one frame unacknowledged at a time, so that each is read before the
+    // drop (see below).
     server::HttpServerLimits limits = testLimits();
-    limits.dropStreamAfterFrames = 2;
+    limits.dropStreamAfterFrames = 3;
+    limits.streamMaxUnackedFrames = 1;
     startServer(limits);
     const ViewSettings v = settings("resume");
     ProgressiveView view(v);
@@ -271,17 +285,24 @@ TEST_F(ResidualView, AResumedStreamKeepsItsCoarseGridAndEverySample) {
     EXPECT_EQ(r.reason, DoneReason::EndOfCloud);
     EXPECT_EQ(r.samples, kCloudSamples);
     EXPECT_GE(r.reconnects, 1);
-    // One coarse frame: the resumed connections sent chunks only.
+    // One preview and one coarse frame: the resumed connections sent chunks only.
     ChunkFile file(cloudFile(r.cloud));
     EXPECT_EQ(r.coarseBytes, kFrameHeaderBytes + file.readCoarseSection().size());
+    CloudReader reader(cloudFile(r.cloud));
+    EXPECT_EQ(r.previewBytes,
+              kFrameHeaderBytes + encodePreviewSection(reader.header(), *reader.coarse()).size());
     EXPECT_EQ(view.residualFilm()->intensity(), offline(r.cloud, r.samples, v).intensity());
 }
 
 TEST_F(ResidualView, ACoarseFrameSentAgainIsAcceptedAndChangesNothing) {
-    // Every connection ends after its coarse frame: each resume from
-    // sample 0 brings it again, until the client gives up.
+    // Every connection ends after its preview and coarse frames: each
+    // resume from sample 0 brings them again, until the client gives up.
+    // One frame unacknowledged at a time: the coarse frame then leaves
+    // once the preview's ack is in, so no ack reaches the closed socket
+    // (whose reset would discard the coarse frame before it is read).
     server::HttpServerLimits limits = testLimits();
-    limits.dropStreamAfterFrames = 1;
+    limits.dropStreamAfterFrames = 2;
+    limits.streamMaxUnackedFrames = 1;
     startServer(limits);
     const ViewSettings v = settings("again");
     ProgressiveView view(v);
@@ -298,12 +319,12 @@ TEST_F(ResidualView, ACoarseFrameSentAgainIsAcceptedAndChangesNothing) {
     EXPECT_NE(what.find("gave up after 2 attempts"), std::string::npos) << what;
     EXPECT_TRUE(view.hasCoarse());
     EXPECT_EQ(view.samples(), 0u);
-    // One first frame, however often the coarse grid came.
+    // One preview and one coarse frame, however often they came.
     EXPECT_EQ(firstFrameFile(v.outDir), "frame_00_0.png");
     std::ifstream csv(v.outDir / "frames.csv");
     int lines = 0;
     for (std::string line; std::getline(csv, line);) ++lines;
-    EXPECT_EQ(lines, 2);
+    EXPECT_EQ(lines, 3);
 }
 
 TEST_F(ResidualView, TheTurnedWindowDrawsCoarseAndResidualAtItsNewView) {

@@ -148,15 +148,16 @@ TEST(ChunkFrames, ImpossibleCountsAreErrors) {
 TEST(ChunkFrames, UnknownTypesVersionsFlagsAndMagicsAreClearErrors) {
     const auto f = makeFrame();
     auto typed = f.frame;
-    typed[6] = 3;
+    typed[6] = 4;
     reseal(typed);
     expectProtocolError([&] { decodeFrame(typed); },
-                        "unknown frame type 3; protocol 1..3 knows 1 (chunks) and 2 (coarse)");
+                        "unknown frame type 4; protocol 1..4 knows 1 (chunks), 2 (coarse) and "
+                        "3 (preview)");
     auto versioned = f.frame;
-    versioned[4] = 4;
+    versioned[4] = 5;
     reseal(versioned);
     expectProtocolError([&] { decodeFrame(versioned); },
-                        "protocol version 4, but this build speaks 1..3");
+                        "protocol version 5, but this build speaks 1..4");
     auto flagged = f.frame;
     flagged[63] = 0x80;
     reseal(flagged);

@@ -69,7 +69,7 @@ std::vector<BadMessage> badMessages() {
         {R"({"protocol":1})", "client message: required field \"type\" is missing"},
         {R"({"type":7})", "client message: field \"type\" is 7; expected a message type name"},
         {R"({"type":"subscribe"})",
-         "unknown message type \"subscribe\"; protocol 1..3 knows hello, "
+         "unknown message type \"subscribe\"; protocol 1..4 knows hello, "
          "stream, ack, pause, resume, set_stop, stop"},
         {R"({"type":"welcome"})", "unknown message type \"welcome\""},
         {R"({"type":"pause","x":)" + deep + "}", "nests arrays and objects deeper than 32"},

@@ -1,6 +1,7 @@
 // What protocol version 3 adds for residual clouds: the cloud parameter
 // "residual" in `stream` and in the cloud query, the coarse frame, and the
-// target-error budget at the residual's variance.
+// target-error budget at the residual's variance; and what version 4 adds:
+// the preview frame.
 
 #include <gtest/gtest.h>
 
@@ -29,9 +30,9 @@ Stream parsedStream(const std::string& cloudTail) {
     return std::get<Stream>(parseClientMessage(kStreamPrefix + cloudTail + "}}"));
 }
 
-TEST(ResidualProtocol, VersionThreeIsSpokenAndTheOlderOnesStill) {
-    EXPECT_EQ(kProtocolVersion, 3);
-    for (int v : {1, 2, 3}) EXPECT_TRUE(isSupportedVersion(v));
+TEST(ResidualProtocol, VersionFourIsSpokenAndTheOlderOnesStill) {
+    EXPECT_EQ(kProtocolVersion, 4);
+    for (int v : {1, 2, 3, 4}) EXPECT_TRUE(isSupportedVersion(v));
 }
 
 TEST(ResidualProtocol, TheStreamsCloudTakesAResidualFactorAndRoundTrips) {
@@ -135,6 +136,53 @@ TEST(ResidualProtocol, ACoarseFrameWithCountsOrForAnotherCloudIsRefused) {
     CloudHeader other = cloud;
     other.seed = 99;
     expectRefused([&] { coarseSection(other, view); }, ErrorCode::BadMessage, "cloud id");
+}
+
+FrameHeader previewFrameHeader(const CloudHeader& cloud) {
+    FrameHeader f = coarseFrameHeader(cloud);
+    f.type = FrameType::Preview;
+    return f;
+}
+
+TEST(ResidualProtocol, APreviewFrameRoundTripsAndYieldsItsSection) {
+    const CloudHeader cloud = residualHeader();
+    const std::vector<uint8_t> section(40, 5);
+    const std::vector<uint8_t> bytes = encodeFrame(previewFrameHeader(cloud), section);
+    const FrameView view = decodeFrame(bytes);
+    EXPECT_EQ(view.header, previewFrameHeader(cloud));
+    const auto got = previewSection(cloud, view);
+    EXPECT_EQ(std::vector<uint8_t>(got.begin(), got.end()), section);
+    expectRefused([&] { frameChunks(cloud, view); }, ErrorCode::BadMessage,
+                  "a preview frame where chunks were expected");
+    expectRefused([&] { coarseSection(cloud, view); }, ErrorCode::BadMessage,
+                  "a preview frame where the coarse frame of a residual cloud was expected");
+    const std::vector<uint8_t> coarse = encodeFrame(coarseFrameHeader(cloud), section);
+    expectRefused([&] { previewSection(cloud, decodeFrame(coarse)); }, ErrorCode::BadMessage,
+                  "a coarse frame where the preview frame of a residual cloud was expected");
+}
+
+TEST(ResidualProtocol, APreviewFrameWithCountsOrForAnotherCloudIsRefused) {
+    const CloudHeader cloud = residualHeader();
+    const std::vector<uint8_t> section(40, 5);
+    FrameHeader counted = previewFrameHeader(cloud);
+    counted.firstChunk = 2;
+    expectRefused([&] { decodeFrame(encodeFrame(counted, section)); }, ErrorCode::BadMessage,
+                  "a preview frame with sample or chunk fields set");
+    expectRefused(
+        [&] { decodeFrame(encodeFrame(previewFrameHeader(cloud), std::vector<uint8_t>(15))); },
+        ErrorCode::BadMessage, "too short for a preview section of at least 16");
+    const std::vector<uint8_t> bytes = encodeFrame(previewFrameHeader(cloud), section);
+    const FrameView view = decodeFrame(bytes);
+    CloudHeader plain = cloud;
+    plain.residual.reset();
+    expectRefused([&] { previewSection(plain, view); }, ErrorCode::BadMessage, "plain cloud");
+    CloudHeader other = cloud;
+    other.seed = 99;
+    expectRefused([&] { previewSection(other, view); }, ErrorCode::BadMessage, "cloud id");
+    FrameHeader newer = previewFrameHeader(cloud);
+    newer.type = FrameType(4);
+    expectRefused([&] { decodeFrame(encodeFrame(newer, section)); }, ErrorCode::BadMessage,
+                  "unknown frame type 4");
 }
 
 TEST(ResidualProtocol, ATargetErrorTakesTheResidualsShareOfTheSamples) {

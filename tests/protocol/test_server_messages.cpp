@@ -61,7 +61,7 @@ std::vector<BadMessage> badMessages() {
     return {
         {"nope", "server message is not valid JSON"},
         {R"({"type":"hello"})",
-         "unknown message type \"hello\"; protocol 1..3 knows welcome, "
+         "unknown message type \"hello\"; protocol 1..4 knows welcome, "
          "version_mismatch, cloud, progress, done, error"},
         // welcome
         {welcomeWith("/magic", "MCVR"),

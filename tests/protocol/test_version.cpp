@@ -20,7 +20,7 @@ TEST(ProtocolVersion, SpeaksItsOwnRangeOnly) {
     EXPECT_TRUE(isSupportedVersion(kMinProtocolVersion));
     EXPECT_FALSE(isSupportedVersion(kMinProtocolVersion - 1));
     EXPECT_FALSE(isSupportedVersion(kProtocolVersion + 1));
-    EXPECT_EQ(supportedVersionsText(), "1..3");
+    EXPECT_EQ(supportedVersionsText(), "1..4");
 }
 
 TEST(ProtocolVersion, FrameMagicIsItsBytesReadLittleEndian) {
@@ -29,13 +29,13 @@ TEST(ProtocolVersion, FrameMagicIsItsBytesReadLittleEndian) {
 }
 
 TEST(ProtocolVersion, HelloFromANewerClientParsesWhateverItsOtherFields) {
-    // A version-4 hello may carry fields version 3 never heard of; the
+    // A version-5 hello may carry fields version 4 never heard of; the
     // server must still read its version to answer version_mismatch.
     const std::string text =
-        R"({"type":"hello","magic":"mcvr-stream","protocol":4,"client":"future/9",)"
+        R"({"type":"hello","magic":"mcvr-stream","protocol":5,"client":"future/9",)"
         R"("codecs":["setcode"],"window":{"w":1}})";
     const auto hello = std::get<Hello>(parseClientMessage(text));
-    EXPECT_EQ(hello.protocol, 4);
+    EXPECT_EQ(hello.protocol, 5);
     EXPECT_EQ(hello.client, "future/9");
     EXPECT_FALSE(isSupportedVersion(hello.protocol));
 }
@@ -54,11 +54,11 @@ TEST(ProtocolVersion, HelloWithoutTheMagicIsNoMcvrClient) {
 }
 
 TEST(ProtocolVersion, MismatchReplyNamesBothSidesAndWhatToUpgrade) {
-    const VersionMismatch newer = VersionMismatch::forClient(4);
-    EXPECT_EQ(newer.clientProtocol, 4);
+    const VersionMismatch newer = VersionMismatch::forClient(5);
+    EXPECT_EQ(newer.clientProtocol, 5);
     EXPECT_EQ(newer.minProtocol, kMinProtocolVersion);
     EXPECT_EQ(newer.maxProtocol, kProtocolVersion);
-    EXPECT_NE(newer.message.find("protocol 4"), std::string::npos) << newer.message;
+    EXPECT_NE(newer.message.find("protocol 5"), std::string::npos) << newer.message;
     EXPECT_NE(newer.message.find("upgrade the server"), std::string::npos) << newer.message;
     const VersionMismatch older = VersionMismatch::forClient(0);
     EXPECT_NE(older.message.find("upgrade the client"), std::string::npos) << older.message;
@@ -67,21 +67,21 @@ TEST(ProtocolVersion, MismatchReplyNamesBothSidesAndWhatToUpgrade) {
 TEST(ProtocolVersion, MismatchReplyHasItsFrozenShape) {
     // These exact fields must parse in every version; a change here breaks
     // the one message that crosses versions.
-    const nlohmann::json j = nlohmann::json::parse(serialize(VersionMismatch::forClient(4)));
+    const nlohmann::json j = nlohmann::json::parse(serialize(VersionMismatch::forClient(5)));
     std::vector<std::string> keys;
     for (const auto& [key, value] : j.items()) keys.push_back(key);
     EXPECT_EQ(keys, (std::vector<std::string>{"client_protocol", "magic", "max_protocol", "message",
                                               "min_protocol", "type"}));
     EXPECT_EQ(j["magic"], kHelloMagic);
     const auto back = std::get<VersionMismatch>(parseServerMessage(j.dump()));
-    EXPECT_EQ(back, VersionMismatch::forClient(4));
+    EXPECT_EQ(back, VersionMismatch::forClient(5));
 }
 
 TEST(ProtocolVersion, WelcomeInAVersionThisBuildDoesNotSpeakIsRefused) {
     nlohmann::json j = nlohmann::json::parse(serialize(Welcome{1, "s", {}}));
-    j["protocol"] = 4;
+    j["protocol"] = 5;
     expectProtocolError([&] { parseServerMessage(j.dump()); },
-                        "the server chose protocol 4, which this build (1..3) does not speak");
+                        "the server chose protocol 5, which this build (1..4) does not speak");
 }
 
 }  // namespace

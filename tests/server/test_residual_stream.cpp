@@ -1,13 +1,16 @@
-// A residual cloud's stream (protocol version 3): the coarse frame first,
-// counted like every frame, then the chunks; a resume without it; older
-// connections told to upgrade; a cloud by parameters whose fit is a scan;
-// a target error met at the residual's budget.
+// A residual cloud's stream (protocol version 3): the preview frame
+// (version 4) and the coarse frame first, counted like every frame, then
+// the chunks; a resume without them; a version-3 connection given the
+// plain section and no preview; older connections told to upgrade; a cloud by parameters whose fit
+// is a scan; a target error met at the residual's budget.
 
 #include <gtest/gtest.h>
 
 #include <sstream>
 
 #include "core/cloud/chunk_schedule.h"
+#include "core/cloud/cloud_format.h"
+#include "core/cloud/coarse_preview.h"
 #include "core/cloud/coarse_section.h"
 #include "core/sampling/residual_preprocess.h"
 #include "tests/server/stream_machine_driver.h"
@@ -53,7 +56,13 @@ void offerResidualCloud(MachineDriver& d) {
     d.clouds->files[residualCloud().hash] = residualCloud().path;
 }
 
-TEST(ResidualStream, TheCoarseFrameComesFirstThenEveryChunk) {
+CoarseGrid coarseOf(const MachineDriver::Frame& frame, const CloudHeader& header) {
+    const auto section = coarseSection(header, FrameView{frame.header, frame.payload});
+    std::istringstream in(std::string(section.begin(), section.end()));
+    return readCoarseSection(in, header, "the coarse frame");
+}
+
+TEST(ResidualStream, ThePreviewAndTheCoarseFrameComeFirstThenEveryChunk) {
     const ResidualTestCloud& rc = residualCloud();
     MachineDriver d;
     offerResidualCloud(d);
@@ -62,19 +71,20 @@ TEST(ResidualStream, TheCoarseFrameComesFirstThenEveryChunk) {
     d.streamToTheEnd();
     d.expectDone(DoneReason::EndOfCloud, rc.header.sampleCount);
     const auto frames = d.frames();
-    ASSERT_GE(frames.size(), 2u);
-    EXPECT_EQ(frames[0].header.type, FrameType::Coarse);
-    EXPECT_EQ(frames[0].header.sequence, 0u);
-    const FrameView view{frames[0].header, frames[0].payload};
-    const auto section = coarseSection(rc.header, view);
-    std::istringstream in(std::string(section.begin(), section.end()));
-    EXPECT_EQ(readCoarseSection(in, rc.header, "the coarse frame").values, rc.coarse.values);
+    ASSERT_GE(frames.size(), 3u);
+    EXPECT_EQ(frames[0].header.type, FrameType::Preview);
+    const auto preview = previewSection(rc.header, FrameView{frames[0].header, frames[0].payload});
+    EXPECT_EQ(std::vector<uint8_t>(preview.begin(), preview.end()),
+              encodePreviewSection(rc.header, rc.coarse));
+    EXPECT_EQ(frames[1].header.type, FrameType::Coarse);
+    EXPECT_EQ(loadLE32(frames[1].payload.data()), kCoarseShuffledMagic);
+    EXPECT_EQ(coarseOf(frames[1], rc.header).values, rc.coarse.values);
     uint64_t chunk = 0, sample = 0, bytes = 0;
     for (size_t i = 0; i < frames.size(); ++i) {
         const auto& f = frames[i];
         bytes += kFrameHeaderBytes + f.payload.size();
         EXPECT_EQ(f.header.sequence, i);
-        if (i == 0) continue;
+        if (i < 2) continue;
         EXPECT_EQ(f.header.type, FrameType::Chunks);
         EXPECT_EQ(f.header.firstChunk, chunk);
         chunk += f.header.chunkCount;
@@ -84,6 +94,23 @@ TEST(ResidualStream, TheCoarseFrameComesFirstThenEveryChunk) {
     EXPECT_EQ(sample, rc.header.sampleCount);
     EXPECT_EQ(d.metrics.frames, frames.size());
     EXPECT_EQ(d.metrics.bytes, bytes);
+}
+
+TEST(ResidualStream, AVersionThreeConnectionGetsThePlainSectionAndNoPreview) {
+    const ResidualTestCloud& rc = residualCloud();
+    MachineDriver d;
+    offerResidualCloud(d);
+    d.greet(3);
+    d.send(residualRequest());
+    d.streamToTheEnd();
+    d.expectDone(DoneReason::EndOfCloud, rc.header.sampleCount);
+    const auto frames = d.frames();
+    ASSERT_GE(frames.size(), 2u);
+    EXPECT_EQ(frames[0].header.type, FrameType::Coarse);
+    EXPECT_EQ(loadLE32(frames[0].payload.data()), kCoarseMagic);
+    EXPECT_EQ(frames[0].payload, encodeCoarseSection(rc.header, rc.coarse, CoarseEncoding::Plain));
+    EXPECT_EQ(coarseOf(frames[0], rc.header).values, rc.coarse.values);
+    for (size_t i = 1; i < frames.size(); ++i) EXPECT_EQ(frames[i].header.type, FrameType::Chunks);
 }
 
 TEST(ResidualStream, AResumeHoldsTheCoarseGridAlreadyAndGetsChunksOnly) {
