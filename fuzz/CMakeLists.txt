@@ -14,6 +14,7 @@ set(MCVR_FUZZ_TARGETS
   server_messages
   view_messages
   chunk_frame
+  coarse_preview
   cloud_chunk
   cloud_file
   nrrd_header
