@@ -25,8 +25,9 @@ direction a token bucket of the rate and a fixed one-way latency, with at most
   goodput       the client's bytes over its streaming time
 
 With --residual K the clouds are the residual ones of coarse factor K: their
-first frames are the coarse grid's (session.json's coarse_bytes), which the
-bytes needed count too.
+first frames are the coarse grid's preview and the coarse grid
+(session.json's preview_bytes and coarse_bytes), which the bytes needed
+count too.
 
 Python 3 standard library only.
 """
@@ -144,7 +145,11 @@ def report(rate, session, frames, interval_ms, latency_s, budget, chunks):
     # up from one chunk while the server learns the link.
     intervals = [1000 * (b[0] - a[0]) for a, b in zip(frames[3:], frames[4:])]
     needed = needed_bytes(chunks, budget) + len(frames) * FRAME_HEADER
-    needed += session.get("coarse_bytes", 0) - FRAME_HEADER * ("coarse_bytes" in session)
+    # A residual stream's preview and coarse frames, whose headers the frame
+    # count has already.
+    for key in ("coarse_bytes", "preview_bytes"):
+        if session.get(key):
+            needed += session[key] - FRAME_HEADER
     first_limit = interval_ms + 4000 * latency_s
     seconds = frames[-1][0] - frames[0][0] if len(frames) > 1 else 0.0
     goodput = 8e-6 * (frames[-1][1] - frames[0][1]) / seconds if seconds > 0 else 0.0

@@ -18,8 +18,11 @@ session so that every ratio compares figures measured side by side:
             512x512, repeated; the median of the render time it prints
   chunks    bench_chunks --table: bytes a sample of set-coded chunks
   residual  bench_residual_bytes: bytes on the wire to 1 gray level measured
-            against the exact reference, the engine's residual cloud (K = 2)
-            against its plain cloud, streamed on loopback
+            against the exact reference, the residual cloud (K = 2) of the
+            engine (and, without --quick, of ../shared/data's foot and CT
+            head) against its plain cloud, streamed on loopback; and the
+            first image of the engine's residual stream at 1 Mbit/s
+            (bench/stream_bench.py --residual 2)
   stream    bench/stream_bench.py: the stream through a throttled link
   http      the image endpoint under wrk (bench/http/*.lua), with /healthz
             asked beside the renders
@@ -262,13 +265,35 @@ def run_chunks_table(cfg):
     return scrub(run(args, timeout=1200).rstrip())
 
 
+def residual_volumes(cfg):
+    """(name, folder) of the volumes the residual section measures."""
+    volumes = [("engine", os.path.join(ROOT, "data"))]
+    shared = os.path.join(SHARED, "data")
+    if not cfg.quick:
+        volumes += [(n, shared) for n in ("foot", "cthead")
+                    if os.path.exists(os.path.join(shared, n + ".nhdr"))]
+    return volumes
+
+
 def run_residual(cfg, work):
     exe = os.path.join(cfg.build, "bench", "bench_residual_bytes")
     if not os.access(exe, os.X_OK):
         return None
-    note("bench_residual_bytes")
-    return scrub(run([exe, "--data", os.path.join(ROOT, "data"), "--cache",
-                      os.path.join(work, "residual-cache")], timeout=1800).rstrip())
+    parts = []
+    for name, data in residual_volumes(cfg):
+        note("bench_residual_bytes --volume " + name)
+        out = run([exe, "--data", data, "--volume", name, "--cache",
+                   os.path.join(work, "residual-cache-" + name)], timeout=1800)
+        parts.append("%s\n%s" % (name, scrub(out.rstrip())))
+    args = [sys.executable, os.path.join(ROOT, "bench", "stream_bench.py"), "--build", cfg.build,
+            "--rates", "1", "--seconds", "3", "--residual", "2"]
+    note("bench/stream_bench.py " + " ".join(args[4:]))
+    rows = [m.groupdict() for m in map(STREAM_LINE.match, run(args, timeout=900).splitlines())
+            if m]
+    if rows:
+        parts.append("engine K = 2 at 1 Mbit/s: first image after %s ms (limit %s)" % (
+            rows[0]["first"], rows[0]["limit"]))
+    return "\n\n".join(parts)
 
 
 # ---- The stream through a throttled link ----------------------------------------------------
@@ -732,12 +757,15 @@ def chunks_section(text):
 def residual_section(text):
     if text is None:
         return None
-    return ("## Bytes to one gray level: residual against plain\n\n`bench_residual_bytes`: the "
-            "engine at 512², azimuth 30, elevation 20, streamed by a server on loopback to the "
+    return ("## Bytes to one gray level: residual against plain\n\n`bench_residual_bytes`: each "
+            "volume at 512², azimuth 30, elevation 20, streamed by a server on loopback to the "
             "client library; the image's RMS error is measured against the exact reference "
-            "after each frame (plain) or at each prefix (residual, whose coarse frame comes "
-            "first), and the bytes are every frame's, the coarse frame's included.\n\n"
-            "```\n%s\n```" % text)
+            "after each frame (plain) or at each prefix (residual, whose preview and coarse "
+            "frames come first), and the bytes are every frame's, the preview and coarse "
+            "frames' included. Last, the time from the `stream` request to the first image "
+            "of the engine's residual stream through a 1 Mbit/s link with 10 ms each way "
+            "(`bench/stream_bench.py --residual 2`; the limit is a frame interval plus two "
+            "round trips).\n\n```\n%s\n```" % text)
 
 
 def stream_section(s):
