@@ -1,12 +1,11 @@
 // The coarse grid's preview: a grid of knots further apart that keeps to
 // its knot budget, reproduces linear densities, round-trips through its
-// section to the bit, refuses damaged sections, and projects to a blurred
+// section exactly, refuses damaged sections, and projects to a blurred
 // likeness of the coarse image.
 
 #include <gtest/gtest.h>
 
 #include <cmath>
-#include <cstring>
 #include <filesystem>
 #include <numeric>
 
@@ -29,12 +28,6 @@ CloudHeader residualHeader(const SlabSource& volume, int factor, double mass = 1
     h.residual->factor = factor;
     h.residual->densityMass = mass;
     return h;
-}
-
-std::vector<uint32_t> bitsOf(const std::vector<float>& values) {
-    std::vector<uint32_t> bits(values.size());
-    std::memcpy(bits.data(), values.data(), values.size() * sizeof(float));
-    return bits;
 }
 
 TEST(CoarsePreview, ReproducesALinearDensityAwayFromTheFarFaces) {
@@ -72,7 +65,7 @@ std::filesystem::path engineFile() {
     return std::filesystem::path(MCVR_SOURCE_DIR) / "data/engine.nhdr";
 }
 
-TEST(CoarsePreview, RoundTripsTheEnginesPreviewToTheBitInAFewKilobytes) {
+TEST(CoarsePreview, RoundTripsTheEnginesPreviewExactlyInAFewKilobytes) {
     const auto source = openVolume(engineFile());
     for (int k : {2, 4}) {
         const CoarseGrid grid = fitCoarseGrid(*source, k, CoarseFit::TentMean);
@@ -84,7 +77,7 @@ TEST(CoarsePreview, RoundTripsTheEnginesPreviewToTheBitInAFewKilobytes) {
         const CoarseGrid expected = reduceCoarseGrid(grid, previewSpacing(grid));
         EXPECT_EQ(back.factor, expected.factor);
         EXPECT_EQ(back.dims, expected.dims);
-        EXPECT_EQ(bitsOf(back.values), bitsOf(expected.values)) << k;
+        EXPECT_EQ(back.values, expected.values) << k;
     }
 }
 
