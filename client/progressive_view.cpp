@@ -1,8 +1,8 @@
 #include "client/progressive_view.h"
 
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_io.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_io.h"
 #include "core/shading/normal_pass.h"
 #include "core/util/error.h"
 
@@ -55,6 +55,14 @@ void ProgressiveView::setCoarse(const CoarseGrid& grid) {
     if (residual_) return;
     residual_.emplace(*cloud_, settings_.film(), coarseProjection(grid, *cloud_, *camera_));
     frames_.write(*residual_);
+}
+
+void ProgressiveView::setPreview(const CoarseGrid& preview) {
+    if (!cloud_ || !cloud_->residual)
+        throw ArgumentError("a coarse preview for a view whose cloud is not residual");
+    if (residual_) return;
+    frames_.write(ResidualFilm(*cloud_, settings_.film(),
+                               coarsePreviewProjection(preview, *cloud_, *camera_)));
 }
 
 void ProgressiveView::add(std::vector<DecodedChunk>& chunks, uint64_t firstChunk) {

@@ -1,7 +1,7 @@
 #include "server/render/progressive_image.h"
 
+#include "core/image/image_io.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_io.h"
 
 namespace mcvr::server {
 

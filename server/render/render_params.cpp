@@ -4,7 +4,7 @@
 
 #include "core/cloud/chunk_schedule.h"
 #include "core/cloud/residual_fields.h"
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "core/shading/display_brightness.h"
 #include "protocol/canonical_text.h"
 #include "protocol/parameter_error.h"

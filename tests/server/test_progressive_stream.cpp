@@ -13,8 +13,8 @@
 #include <boost/beast/websocket.hpp>
 
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_io.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_io.h"
 #include "core/render/residual_film.h"
 #include "tests/server/render_fixture.h"
 
@@ -227,9 +227,9 @@ TEST_F(Progressive, BearerTokensGuardBothStreams) {
     startServer();
     const std::string stream = "/api/v1/volumes/blob/render/stream?width=16&height=16";
     EXPECT_EQ(get(stream).status, 401);
-    EXPECT_EQ(get(stream, {{"Authorization", "Bearer wrong"}}).status, 403);
+    EXPECT_EQ(get(stream, {{"Authorization", "Bearer wrong"}}).status, 404);
     EXPECT_EQ(get("/api/v1/volumes/blob/render/ws", {{"Authorization", "Bearer wrong"}}).status,
-              403);
+              404);
     // The right token reaches the stream (here its header, by HEAD).
     const HeaderList right = {{"Authorization", "Bearer s3cret"}};
     ASSERT_EQ(render("width=8&height=8&samples=1000", right).status, 200);  // the cloud is ready

@@ -9,7 +9,7 @@
 #include <future>
 #include <thread>
 
-#include "core/render/image_quantization.h"
+#include "core/image/image_quantization.h"
 #include "protocol/parameter_error.h"
 #include "server/render/build_waits.h"
 #include "server/render/image_cache.h"

@@ -10,13 +10,13 @@
 #include <regex>
 
 #include "core/cloud/cloud_reader.h"
+#include "core/image/image_io.h"
+#include "core/image/image_metrics.h"
+#include "core/image/image_quantization.h"
 #include "core/reference/reference_image.h"
 #include "core/render/coarse_projection.h"
-#include "core/render/image_io.h"
-#include "core/render/image_metrics.h"
-#include "core/render/image_quantization.h"
 #include "core/render/residual_film.h"
-#include "core/volume/open_volume.h"
+#include "core/volume_io/open_volume.h"
 #include "tests/server/render_fixture.h"
 #include "tests/support/block_bias.h"
 
