@@ -154,13 +154,20 @@ void ProgressiveSession::fail(const HttpError& error) {
 // the connection at once, even while no part is being written: the worker
 // is cancelled then, not at the next write. Bytes the client sends are read
 // and ignored (over TLS, records the stream's writes do not depend on, as
-// renegotiation is off): the connection ends with the stream.
+// renegotiation is off): the connection ends with the stream. The read never
+// blocks: a readiness that has gone by the time it runs (readiness is a
+// hint, not a promise) would otherwise hold a network thread, and with it
+// every write of the streams it serves, until the client sent more.
 void ProgressiveSession::watchPeer() {
     stream_.socket().async_wait(
         tcp::socket::wait_read, [self = shared_from_this()](beast::error_code ec) {
             if (self->closed_ || ec) return;
             beast::error_code rec;
-            const size_t n = self->stream_.socket().read_some(net::buffer(self->peerBytes_), rec);
+            auto& socket = self->stream_.socket();
+            socket.non_blocking(true, rec);
+            const size_t n = rec ? 0 : socket.read_some(net::buffer(self->peerBytes_), rec);
+            if (rec == net::error::would_block || rec == net::error::try_again)
+                return self->watchPeer();
             if (rec || n == 0) return self->close("client", "the client closed its stream");
             self->watchPeer();
         });
