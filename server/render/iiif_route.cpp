@@ -45,7 +45,10 @@ Response info(const VolumeAccess& access, RenderService& renders, const HostPoli
         protocol::iiifInfo(serviceId(hosts, r), imageCaps(renders.limits())), r.request.version());
     res.set(beast_http::field::content_type,
             "application/ld+json;profile=\"http://iiif.io/api/image/3/context.json\"");
-    res.set(beast_http::field::cache_control, "public, max-age=3600");
+    // A guarded volume's info is its token holder's alone (as its images are).
+    const bool credentialed = r.request.find(beast_http::field::authorization) != r.request.end();
+    res.set(beast_http::field::cache_control,
+            credentialed ? "private, max-age=3600" : "public, max-age=3600");
     return res;
 }
 

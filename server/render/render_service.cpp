@@ -15,8 +15,15 @@ namespace {
 using beast_http::status;
 
 // The image follows the volume's name, whose cloud can change when the
-// volume's file does: caches keep it an hour and revalidate by ETag.
+// volume's file does: caches keep it an hour and revalidate by ETag. An
+// answer to a request with credentials (a guarded volume's token) is for
+// its browser alone: "public" would let a shared cache hand it to anyone.
 constexpr const char* kCacheControl = "public, max-age=3600";
+constexpr const char* kPrivateCacheControl = "private, max-age=3600";
+
+bool hasCredentials(const Request& request) {
+    return request.find(beast_http::field::authorization) != request.end();
+}
 
 // X-ray images are projected in blocks of this many samples, the deadline
 // checked between them; counts are exact integers, so the blocks do not
@@ -42,10 +49,11 @@ std::string quoted(const std::string& tag) {
 }
 
 template <class Message>
-void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* image) {
+void setImageHeaders(Message& m, const std::string& etag, const RenderedImage* image,
+                     bool credentialed) {
     m.set(beast_http::field::server, "mcvr-server");
     m.set(beast_http::field::etag, etag);
-    m.set(beast_http::field::cache_control, kCacheControl);
+    m.set(beast_http::field::cache_control, credentialed ? kPrivateCacheControl : kCacheControl);
     m.set(beast_http::field::vary, "Accept");
     if (!image) return;
     m.set(beast_http::field::content_type, image->mediaType);
@@ -125,28 +133,30 @@ std::variant<Response, Deferred> RenderService::answer(const CatalogueVolume& vo
             inm != request.end() && noneMatchHits(inm->value(), etag)) {
             ++metrics_.renderNotModified;
             EmptyResponse notModified{status::not_modified, request.version()};
-            setImageHeaders(notModified, etag, nullptr);
+            setImageHeaders(notModified, etag, nullptr, hasCredentials(request));
             return notModified;
         }
         if (auto image = images_.find(etag)) {
             ++metrics_.renderCacheHits;
-            return imageResponse(*image, etag, request.version());
+            return imageResponse(*image, etag, request.version(), hasCredentials(request));
         }
         // The cloud is ready and the image not cached: straight to a render.
         return Deferred([this, hash = s.hash, samples, etag, cloud, params, deadline,
-                         version = request.version()](Responder done) {
+                         version = request.version(),
+                         privately = hasCredentials(request)](Responder done) {
             if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
             if (!admitImage()) return done(errorResponse(busy()));
-            submitRender(hash, samples, etag, {cloud, params, deadline, version, std::move(done)});
+            submitRender(hash, samples, etag,
+                         {cloud, params, deadline, version, privately, std::move(done)});
         });
     }
-    return Deferred(
-        [this, volume, cloud, params, deadline, version = request.version()](Responder done) {
-            if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
-            if (!admitImage()) return done(errorResponse(busy()));
-            const ImageJob job{cloud, params, deadline, version, std::move(done)};
-            if (!settle(volume, job)) waitForBuild(volume, job);
-        });
+    return Deferred([this, volume, cloud, params, deadline, version = request.version(),
+                     privately = hasCredentials(request)](Responder done) {
+        if (imageWorkers_.stopped()) return done(errorResponse(shuttingDown()));
+        if (!admitImage()) return done(errorResponse(busy()));
+        const ImageJob job{cloud, params, deadline, version, privately, std::move(done)};
+        if (!settle(volume, job)) waitForBuild(volume, job);
+    });
 }
 
 bool RenderService::settle(const CatalogueVolume& volume, const ImageJob& job) {
@@ -170,7 +180,7 @@ bool RenderService::settle(const CatalogueVolume& volume, const ImageJob& job) {
     if (auto image = images_.find(etag)) {
         ++metrics_.renderCacheHits;
         --admittedImages_;
-        job.done(imageResponse(*image, etag, job.version));
+        job.done(imageResponse(*image, etag, job.version, job.credentialed));
         return true;
     }
     submitRender(s.hash, samples, etag, job);
@@ -204,7 +214,7 @@ void RenderService::submitRender(const std::string& hash, std::optional<uint64_t
         try {
             auto image = render(hash, job.params, samples, job.deadline);
             images_.insert(etag, image);
-            response = imageResponse(*image, etag, job.version);
+            response = imageResponse(*image, etag, job.version, job.credentialed);
         } catch (...) {
             response = errorResponseOf(std::current_exception());
         }
@@ -219,9 +229,9 @@ void RenderService::submitRender(const std::string& hash, std::optional<uint64_t
 }
 
 StringResponse RenderService::imageResponse(const RenderedImage& image, const std::string& etag,
-                                            unsigned version) const {
+                                            unsigned version, bool credentialed) const {
     StringResponse res{status::ok, version};
-    setImageHeaders(res, etag, &image);
+    setImageHeaders(res, etag, &image, credentialed);
     res.body() = image.bytes;
     res.prepare_payload();
     return res;

@@ -93,6 +93,7 @@ class RenderService {
         RenderParams params;
         Clock::time_point deadline;
         unsigned version = 11;
+        bool credentialed = false;  ///< asked with Authorization: a private answer
         Responder done;
     };
     /// Answers `job` when its cloud's build has ended (image cache, render,
@@ -107,7 +108,7 @@ class RenderService {
     static HttpError notReady(const CatalogueVolume& volume, const protocol::CloudParams& cloud,
                               const CloudStatus& s, const char* when);
     StringResponse imageResponse(const RenderedImage& image, const std::string& etag,
-                                 unsigned version) const;
+                                 unsigned version, bool credentialed) const;
     /// Counts one more image request in, unless `concurrency + queueLimit`
     /// are already running or waiting.
     bool admitImage();

@@ -370,9 +370,18 @@ TEST_P(Render, BearerTokensGuardTheVolumesNamedInTheFile) {
     expectError(render(q, {{"Authorization", "Bearer s3cre"}}), 404, "not_found");
     // Refused before the parameters are looked at.
     expectError(render("width=100000", {{"Authorization", "Bearer wrong"}}), 404, "not_found");
-    EXPECT_EQ(render(q, {{"Authorization", "Bearer s3cret"}}).status, 200);
+    const HttpReply opened = render(q, {{"Authorization", "Bearer s3cret"}});
+    EXPECT_EQ(opened.status, 200);
+    // Its token holder's alone: no shared cache may keep it for others.
+    EXPECT_EQ(opened.header("cache-control"), "private, max-age=3600");
+    const HttpReply again =
+        render(q, {{"Authorization", "Bearer s3cret"}, {"If-None-Match", opened.header("etag")}});
+    EXPECT_EQ(again.status, 304);
+    EXPECT_EQ(again.header("cache-control"), "private, max-age=3600");
     EXPECT_EQ(render(q, {{"Authorization", "Bearer other"}}).status, 200);
-    EXPECT_EQ(render(q, {}, "cube").status, 200);  // not in the file: open
+    const HttpReply open = render(q, {}, "cube");  // not in the file: open
+    EXPECT_EQ(open.status, 200);
+    EXPECT_EQ(open.header("cache-control"), "public, max-age=3600");
 }
 
 // Not only the images: a guarded volume's metadata, cloud and stream routes
