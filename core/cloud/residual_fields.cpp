@@ -87,4 +87,12 @@ SignedCounts residualPrefixCounts(const CloudHeader& header, uint64_t samples) {
     return counts;
 }
 
+uint64_t samplesForBothSigns(const CloudHeader& header) {
+    if (!header.residual) return 0;
+    const std::vector<int> signs = residualChunkSigns(header);
+    for (size_t c = 1; c < signs.size(); ++c)
+        if (signs[c] != signs[0]) return firstSampleOfChunk(header, c) + 1;
+    return 0;
+}
+
 }  // namespace mcvr

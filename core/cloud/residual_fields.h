@@ -41,6 +41,11 @@ ResidualFields readResidualFields(const nlohmann::json& j);
 /// has no mass. Empty for a cloud that is not residual.
 std::vector<int> residualChunkSigns(const CloudHeader& header);
 
+/// The samples a residual cloud's image needs before it is unbiased: up to
+/// the first sample of the first chunk of the other sign (residual_film.h);
+/// 0 when one sign holds all of the residual's mass or the cloud is plain.
+uint64_t samplesForBothSigns(const CloudHeader& header);
+
 /// Samples of each sign among the first `samples` of a residual cloud.
 struct SignedCounts {
     uint64_t positive = 0;

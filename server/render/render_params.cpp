@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "core/cloud/chunk_schedule.h"
 #include "core/cloud/residual_fields.h"
 #include "core/image/image_quantization.h"
 #include "core/shading/display_brightness.h"
@@ -42,26 +41,12 @@ std::optional<uint64_t> RenderParams::knownSamples(const protocol::CloudParams& 
     return std::min(samplesWanted(), cloud.samples);
 }
 
-namespace {
-
-// The samples a residual cloud's image needs before it is unbiased: up to
-// the first sample of the first chunk of the other sign (residual_film.h),
-// or none when one sign holds all of the residual's mass.
-uint64_t bothSigns(const CloudHeader& header) {
-    if (!header.residual) return 0;
-    const std::vector<int> signs = residualChunkSigns(header);
-    for (size_t c = 1; c < signs.size(); ++c)
-        if (signs[c] != signs[0]) return firstSampleOfChunk(header, c) + 1;
-    return 0;
-}
-
-}  // namespace
-
 uint64_t RenderParams::samplesFor(const CloudHeader& header) const {
     if (samples) return std::min(*samples, header.sampleCount);
     const protocol::TargetErrorStop oneLevel{1.0, size.width, size.height,
                                              brightness.value_or(kDefaultBrightness)};
-    const uint64_t budget = std::max(protocol::sampleBudget(oneLevel, header), bothSigns(header));
+    const uint64_t budget =
+        std::max(protocol::sampleBudget(oneLevel, header), samplesForBothSigns(header));
     return std::min(budget, header.sampleCount);
 }
 
