@@ -377,21 +377,34 @@ void expectRefusedBelowItsVersion(uint16_t port, const Stream& st, int version,
         << std::get<ErrorMessage>(m).message;
 }
 
+// The cloud `params` asks for, which need protocol `version`: refused one
+// version below it, described on `s` (a connection of the current version).
+CloudHeader describedOnlyFromVersion(uint16_t port, RawStream& s, const CloudParams& params,
+                                     int version) {
+    Stream st;
+    st.cloud.params = params;
+    st.stop = SampleCountStop{1};
+    expectRefusedBelowItsVersion(port, st, version - 1,
+                                 "protocol version " + std::to_string(version));
+    const ServerMessage m = answerTo(s, st);
+    if (!std::holds_alternative<CloudDescription>(m)) {
+        ADD_FAILURE() << "no cloud description: " << messageType(m);
+        return {};
+    }
+    return std::get<CloudDescription>(m).header;
+}
+
 TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
     startServer();
-    Stream st;
-    st.cloud.params = CloudParams{"blob", kCloudSamples};
-    st.cloud.params->normals = true;
-    st.cloud.params->image = ImageTarget{256, 256, 1.0};
-    st.stop = SampleCountStop{1};
-    expectRefusedBelowItsVersion(port, st, 1, "protocol version 2");
+    CloudParams params{"blob", kCloudSamples};
+    params.normals = true;
+    params.image = ImageTarget{256, 256, 1.0};
     RawStream s(port, "blob");
-    const ServerMessage m = answerTo(s, st);
-    ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
-    const CloudHeader& h = std::get<CloudDescription>(m).header;
+    const CloudHeader h = describedOnlyFromVersion(port, s, params, 2);
     EXPECT_EQ(h.attributes, std::vector<std::string>{"normal_oct16"});
     EXPECT_EQ(h.chunkCoding, ChunkCoding::Set);
     EXPECT_EQ(h.precision, precisionForImages(h.volume, ImageTarget{256, 256, 1.0}));
+    ASSERT_FALSE(HasFailure());
     // The frames still say version 1, which every peer reads.
     bool binary = false;
     const std::string frame = s.readRaw(&binary);
@@ -401,15 +414,10 @@ TEST_F(StreamTest, VersionTwoCloudFieldsNeedAVersionTwoConnection) {
 
 TEST_F(StreamTest, ADensityMappingNeedsAVersionThreeConnection) {
     startServer();
-    Stream st;
-    st.cloud.params = CloudParams{"blob", kCloudSamples};
-    st.cloud.params->density = parseWindow("5,40", "window");
-    st.stop = SampleCountStop{1};
-    expectRefusedBelowItsVersion(port, st, 2, "protocol version 3");
+    CloudParams params{"blob", kCloudSamples};
+    params.density = parseWindow("5,40", "window");
     RawStream s(port, "blob");
-    const ServerMessage m = answerTo(s, st);
-    ASSERT_TRUE(std::holds_alternative<CloudDescription>(m)) << messageType(m);
-    const CloudHeader& h = std::get<CloudDescription>(m).header;
+    const CloudHeader h = describedOnlyFromVersion(port, s, params, 3);
     EXPECT_EQ(h.formatVersion, 3);
     EXPECT_EQ(h.volume.density.transfer, DensityTransfer::Window);
     EXPECT_EQ(h.volume.density.low, 5.0);

@@ -198,38 +198,35 @@ TEST(ChunkFrames, SplitIntoTheCloudsChunks) {
 TEST(ChunkFrames, FramesOfAnotherCloudOrLayoutAreRefused) {
     const auto f = makeFrame(95, 10, 2, 3);
     const CloudHeader& cloud = f.cloud.header();
-    auto check = [&](FrameHeader h, const std::string& expected) {
+    // The frame's header as `edit` changes it, refused with `expected`.
+    auto check = [&](auto edit, const std::string& expected) {
+        FrameHeader h = f.header;
+        edit(h);
         const std::vector<uint8_t> frame = encodeFrame(h, f.payload);
         expectProtocolError([&] { frameChunks(cloud, decodeFrame(frame)); }, expected);
     };
-    FrameHeader h = f.header;
-    h.cloud.bytes[3] ^= 1;
-    check(h, "but the stream's cloud is " + cloud.contentHash());
-    h = f.header;
-    h.layout.positionEncoding = 1;
-    check(h,
+    // Chunks of 10 samples: chunk c's first sample is 10 c.
+    auto startingAtChunk = [](uint64_t c) {
+        return [c](FrameHeader& h) {
+            h.firstChunk = c;
+            h.firstSample = 10 * c;
+        };
+    };
+    check([](FrameHeader& h) { h.cloud.bytes[3] ^= 1; },
+          "but the stream's cloud is " + cloud.contentHash());
+    check([](FrameHeader& h) { h.layout.positionEncoding = 1; },
           "chunk layout (format 1, coding 0, positions 1, 0 attributes) is not the cloud "
           "header's");
-    h = f.header;
-    h.layout.coding = 1;
-    check(h, "chunk layout (format 1, coding 1, positions 0, 0 attributes)");
-    h = f.header;
-    h.firstSample = 21;
-    check(h, "first sample 21 is not the first of chunk 2 (20)");
-    h = f.header;
-    h.firstChunk = 8;
-    h.firstSample = 80;
-    check(h, "chunks [8, 11) beyond the cloud's 10");
-    h = f.header;
-    h.sampleCount = 31;
-    check(h, "its chunks hold 30 samples, but its header says 31");
-    h = f.header;
-    h.chunkCount = 2;
-    check(h, "payload bytes after its 2 chunks");
-    h = f.header;
-    h.firstChunk = 7;  // chunks 7, 8, 9: the payload's third chunk is not the last one's size
-    h.firstSample = 70;
-    check(h, "chunk 9: holds 10 samples, but the cloud's chunk holds 5");
+    check([](FrameHeader& h) { h.layout.coding = 1; },
+          "chunk layout (format 1, coding 1, positions 0, 0 attributes)");
+    check([](FrameHeader& h) { h.firstSample = 21; },
+          "first sample 21 is not the first of chunk 2 (20)");
+    check(startingAtChunk(8), "chunks [8, 11) beyond the cloud's 10");
+    check([](FrameHeader& h) { h.sampleCount = 31; },
+          "its chunks hold 30 samples, but its header says 31");
+    check([](FrameHeader& h) { h.chunkCount = 2; }, "payload bytes after its 2 chunks");
+    // Chunks 7, 8, 9: the payload's third chunk is not the last one's size.
+    check(startingAtChunk(7), "chunk 9: holds 10 samples, but the cloud's chunk holds 5");
 }
 
 TEST(ChunkFrames, BrokenChunksInsideASealedFrameNameTheChunk) {

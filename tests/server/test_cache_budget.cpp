@@ -6,6 +6,7 @@
 
 #include "server/cache/file_lock.h"
 #include "tests/client/ws_test_client.h"
+#include "tests/server/error_reply.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
@@ -17,11 +18,6 @@ namespace fs = std::filesystem;
 std::string cloudQuery(int seed, uint64_t samples = 20000) {
     return "/api/v1/volumes/blob/cloud?samples=" + std::to_string(samples) +
            "&coding=plain&seed=" + std::to_string(seed);
-}
-
-void expectError(const HttpReply& r, int status, const std::string& code) {
-    EXPECT_EQ(r.status, status) << r.body;
-    EXPECT_EQ(json::parse(r.body)["error"]["code"], code) << r.body;
 }
 
 class CacheBudgetTest : public ServerFixture {

@@ -16,6 +16,7 @@
 #include "protocol/cloud_query.h"
 #include "server/cache/cloud_identity.h"
 #include "server/cache/file_lock.h"
+#include "tests/server/error_reply.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
@@ -181,9 +182,8 @@ TEST_F(CloudCacheTest, RangesEtagsAndHead) {
         EXPECT_EQ(r.header("etag"), "\"" + hash + "\"");
     }
     const HttpReply past = get(url, {{"Range", "bytes=" + std::to_string(size) + "-"}});
-    EXPECT_EQ(past.status, 416);
+    expectError(past, 416, "range_not_satisfiable");
     EXPECT_EQ(past.header("content-range"), "bytes */" + std::to_string(size));
-    EXPECT_EQ(json::parse(past.body)["error"]["code"], "range_not_satisfiable");
     EXPECT_EQ(get(url, {{"Range", "bytes=0-1,5-6"}}).status, 200);  // several ranges: whole
     // If-Range with a stale validator sends the whole cloud.
     EXPECT_EQ(get(url, {{"Range", "bytes=0-9"}, {"If-Range", "\"stale\""}}).status, 200);
@@ -366,8 +366,7 @@ TEST_F(CloudCacheTest, AFullJobQueueAnswers503) {
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     getJson("/api/v1/volumes/blob/cloud?samples=1000&seed=2", 202);  // queued
     const HttpReply full = get("/api/v1/volumes/blob/cloud?samples=1000&seed=3");
-    EXPECT_EQ(full.status, 503);
-    EXPECT_EQ(json::parse(full.body)["error"]["code"], "busy");
+    expectError(full, 503, "busy");
     EXPECT_EQ(full.header("retry-after"), "5");
     EXPECT_EQ(metric("mcvr_cloud_jobs_total{outcome=\"rejected\"}"), 1);
     EXPECT_EQ(metric("mcvr_cloud_jobs{state=\"queued\"}"), 1);
@@ -388,10 +387,7 @@ TEST_F(CloudCacheTest, AFailedBuildIsReportedAsAnError) {
         if (r.status != 202) break;
         std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
-    EXPECT_EQ(r.status, 500);
-    const json j = json::parse(r.body);
-    EXPECT_EQ(j["error"]["code"], "build_failed");
-    EXPECT_NE(j["error"]["message"].get<std::string>().find("zero"), std::string::npos) << r.body;
+    expectError(r, 500, "build_failed", "zero");
     EXPECT_EQ(metric("mcvr_cloud_jobs_total{outcome=\"failed\"}"), 1);
 }
 

@@ -7,6 +7,7 @@
 
 #include "core/cloud/cloud_reader.h"
 #include "core/image/image_io.h"
+#include "tests/server/error_reply.h"
 #include "tests/server/render_fixture.h"
 
 namespace mcvr::test {
@@ -41,15 +42,6 @@ class Density : public RenderFixture {
         writeHounsfieldVolume(dataDir, "ct", 16);
         writeFile(dataDir / "bone-only.tf.json",
                   R"({"description": "bone", "points": [[200, 0], [1000, 1]]})");
-    }
-
-    void expectError(const HttpReply& r, int status, const std::string& code,
-                     const std::string& inMessage) {
-        EXPECT_EQ(r.status, status) << r.body;
-        const json j = json::parse(r.body);
-        EXPECT_EQ(j["error"]["code"], code) << r.body;
-        EXPECT_NE(j["error"]["message"].get<std::string>().find(inMessage), std::string::npos)
-            << r.body;
     }
 };
 

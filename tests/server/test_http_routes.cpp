@@ -5,20 +5,13 @@
 #include <unistd.h>
 
 #include "core/image/image_quantization.h"
+#include "tests/server/error_reply.h"
 #include "tests/server/server_fixture.h"
 
 namespace mcvr::test {
 namespace {
 
 using nlohmann::json;
-
-void expectError(const HttpReply& r, int status, const std::string& code) {
-    EXPECT_EQ(r.status, status) << r.body;
-    EXPECT_EQ(r.header("content-type"), "application/json");
-    const json j = json::parse(r.body);
-    EXPECT_EQ(j["error"]["code"], code) << r.body;
-    EXPECT_FALSE(j["error"]["message"].get<std::string>().empty());
-}
 
 std::string percentEncodeAll(const std::filesystem::path& path) {
     std::string out;

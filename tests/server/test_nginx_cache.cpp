@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 
+#include "tests/server/error_reply.h"
 #include "tests/server/server_fixture.h"
 #include "tests/support/child_process.h"
 
@@ -184,8 +185,7 @@ TEST_F(NginxCache, TheApiPassesThroughUncached) {
     EXPECT_EQ(json::parse(list.body), json::parse(get("/api/v1/volumes").body));
     EXPECT_EQ(list.header("x-cache-status"), "");
     const HttpReply missing = httpGet(proxyPort, "/api/v1/clouds/" + std::string(32, '0'));
-    EXPECT_EQ(missing.status, 404);
-    EXPECT_EQ(json::parse(missing.body)["error"]["code"], "not_found") << missing.body;
+    expectError(missing, 404, "not_found");
 }
 
 }  // namespace

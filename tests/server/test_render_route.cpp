@@ -10,6 +10,7 @@
 
 #include "core/image/image_io.h"
 #include "core/image/image_quantization.h"
+#include "tests/server/error_reply.h"
 #include "tests/server/render_fixture.h"
 
 namespace mcvr::test {
@@ -38,6 +39,15 @@ class Render : public RenderFixture, public ::testing::WithParamInterface<Transp
         return replies;
     }
 
+    // A render the deadline cut: a 503 to retry after `retryAfter` seconds,
+    // counted as such.
+    void expectDeadlineRefusal(const HttpReply& r, const std::string& code,
+                               const std::string& inMessage, const std::string& retryAfter) {
+        expectError(r, 503, code, inMessage);
+        EXPECT_EQ(r.header("retry-after"), retryAfter);
+        EXPECT_GE(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
+    }
+
     // Polls /metrics until an image render runs while `queued` others wait;
     // false if that never happens within the time limit.
     bool seenRunningAndQueued(int queued = 1) {
@@ -51,16 +61,6 @@ class Render : public RenderFixture, public ::testing::WithParamInterface<Transp
         return false;
     }
 };
-
-void expectError(const HttpReply& r, int status, const std::string& code,
-                 const std::string& inMessage = "") {
-    EXPECT_EQ(r.status, status) << r.body;
-    ASSERT_EQ(r.header("content-type"), "application/json") << r.body;
-    const json j = json::parse(r.body);
-    EXPECT_EQ(j["error"]["code"], code) << r.body;
-    EXPECT_NE(j["error"]["message"].get<std::string>().find(inMessage), std::string::npos)
-        << r.body;
-}
 
 double printedRms(const std::string& out) {
     std::smatch m;
@@ -320,10 +320,8 @@ TEST_P(Render, APassedDeadlineAnswers503) {
     renderLimits.deadline = std::chrono::milliseconds(1);
     startServer();
     // Loading the cloud alone takes longer than the deadline.
-    const HttpReply r = render("width=64&height=64&samples=1M");
-    expectError(r, 503, "deadline_exceeded", "deadline");
-    EXPECT_EQ(r.header("retry-after"), "1");
-    EXPECT_GE(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
+    expectDeadlineRefusal(render("width=64&height=64&samples=1M"), "deadline_exceeded", "deadline",
+                          "1");
 }
 
 TEST_P(Render, TheFirstRequestForAnUnbuiltCloudWaitsForTheBuildAndGetsTheImage) {
@@ -352,10 +350,8 @@ TEST_P(Render, ABuildLongerThanTheDeadlineAnswers503NotReady) {
     renderLimits.cloudSamples = uint64_t(8) << 20;  // a build of seconds, not milliseconds
     renderLimits.deadline = std::chrono::milliseconds(30);
     startServer();
-    const HttpReply r = get("/api/v1/volumes/blob/render?width=32&height=32&samples=64K");
-    expectError(r, 503, "not_ready", "--render-deadline");
-    EXPECT_EQ(r.header("retry-after"), "2");
-    EXPECT_EQ(metric("mcvr_renders_total{outcome=\"deadline\"}"), 1);
+    expectDeadlineRefusal(get("/api/v1/volumes/blob/render?width=32&height=32&samples=64K"),
+                          "not_ready", "--render-deadline", "2");
 }
 
 TEST_P(Render, BearerTokensGuardTheVolumesNamedInTheFile) {

@@ -97,26 +97,32 @@ TEST(ImageCache, EvictsTheLeastRecentlyUsedToStayWithinItsBytes) {
     EXPECT_EQ(cache.find("a")->bytes.size(), 199u);
 }
 
+// A render queue's deadline `d` from now.
+RenderQueue::Clock::time_point in(RenderQueue::Clock::duration d) {
+    return RenderQueue::Clock::now() + d;
+}
+
+// Returns once a request waits in `queue`'s line.
+void untilOneWaits(const RenderQueue& queue) {
+    while (queue.waiting() == 0) std::this_thread::sleep_for(1ms);
+}
+
 TEST(RenderQueue, RefusesWhenTheLineIsFullAndGivesUpAtTheDeadline) {
-    using Clock = RenderQueue::Clock;
     RenderQueue queue(1, 1);
     RenderQueue::Refusal why;
-    auto first = queue.acquire(Clock::now() + std::chrono::seconds(1), &why);
+    auto first = queue.acquire(in(1s), &why);
     ASSERT_TRUE(first);
     EXPECT_EQ(queue.running(), 1);
     // One may wait; its deadline passes while the slot is held.
-    auto late = queue.acquire(Clock::now() + std::chrono::milliseconds(20), &why);
-    EXPECT_FALSE(late);
+    EXPECT_FALSE(queue.acquire(in(20ms), &why));
     EXPECT_EQ(why, RenderQueue::Refusal::Deadline);
     // While one waits, the next finds the line full at once.
     std::thread waiter([&] {
         RenderQueue::Refusal w;
-        auto slot = queue.acquire(Clock::now() + std::chrono::seconds(10), &w);
-        EXPECT_TRUE(slot);
+        EXPECT_TRUE(queue.acquire(in(10s), &w));
     });
-    while (queue.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    auto full = queue.acquire(Clock::now() + std::chrono::seconds(10), &why);
-    EXPECT_FALSE(full);
+    untilOneWaits(queue);
+    EXPECT_FALSE(queue.acquire(in(10s), &why));
     EXPECT_EQ(why, RenderQueue::Refusal::Full);
     { auto released = std::move(first); }  // frees the slot for the waiter
     waiter.join();
@@ -124,28 +130,26 @@ TEST(RenderQueue, RefusesWhenTheLineIsFullAndGivesUpAtTheDeadline) {
 }
 
 TEST(RenderQueue, ClosingWakesTheWaitersAndRefusesLaterRequests) {
-    using Clock = RenderQueue::Clock;
     RenderQueue queue(1, 4);
     RenderQueue::Refusal why;
-    auto held = queue.acquire(Clock::now() + std::chrono::seconds(1), &why);
+    auto held = queue.acquire(in(1s), &why);
     ASSERT_TRUE(held);
     RenderQueue::Refusal waiterWhy = RenderQueue::Refusal::None;
-    Clock::time_point woke;
+    RenderQueue::Clock::time_point woke;
     std::thread waiter([&] {
-        auto slot = queue.acquire(Clock::now() + std::chrono::minutes(10), &waiterWhy);
-        EXPECT_FALSE(slot);
-        woke = Clock::now();
+        EXPECT_FALSE(queue.acquire(in(10min), &waiterWhy));
+        woke = RenderQueue::Clock::now();
     });
-    while (queue.waiting() == 0) std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    const auto closed = Clock::now();
+    untilOneWaits(queue);
+    const auto closed = RenderQueue::Clock::now();
     queue.close();
     waiter.join();
     EXPECT_EQ(waiterWhy, RenderQueue::Refusal::Closed);
     // Woken by close(), not by its ten-minute deadline.
-    EXPECT_LT(woke - closed, std::chrono::seconds(30));
+    EXPECT_LT(woke - closed, 30s);
     // Even with a free slot, a closed queue admits nobody.
     { auto released = std::move(held); }
-    EXPECT_FALSE(queue.acquire(Clock::now() + std::chrono::seconds(1), &why));
+    EXPECT_FALSE(queue.acquire(in(1s), &why));
     EXPECT_EQ(why, RenderQueue::Refusal::Closed);
 }
 

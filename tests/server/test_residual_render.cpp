@@ -17,6 +17,7 @@
 #include "core/render/coarse_projection.h"
 #include "core/render/residual_film.h"
 #include "core/volume_io/open_volume.h"
+#include "tests/server/error_reply.h"
 #include "tests/server/render_fixture.h"
 #include "tests/support/block_bias.h"
 
@@ -44,15 +45,6 @@ class ResidualRender : public RenderFixture {
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
         }
         return r;
-    }
-
-    void expectErrorReply(const HttpReply& r, int status, const std::string& inMessage) {
-        EXPECT_EQ(r.status, status) << r.body;
-        ASSERT_EQ(r.header("content-type"), "application/json") << r.body;
-        const json j = json::parse(r.body);
-        EXPECT_EQ(j["error"]["code"], "bad_parameter") << r.body;
-        EXPECT_NE(j["error"]["message"].get<std::string>().find(inMessage), std::string::npos)
-            << r.body;
     }
 };
 
@@ -173,15 +165,14 @@ TEST_F(ResidualRender, BadValuesAndModesTheCoarsePartCannotWeightAreRefused) {
     startServer();
     for (const std::string bad : {"1", "3", "16", "plain", "-1", ""}) {
         SCOPED_TRACE(bad);
-        expectErrorReply(get("/api/v1/volumes/blob/render?width=8&height=8&residual=" + bad), 400,
-                         "expected 0 (the plain cloud), 2, 4 or 8");
+        expectError(get("/api/v1/volumes/blob/render?width=8&height=8&residual=" + bad), 400,
+                    "bad_parameter", "expected 0 (the plain cloud), 2, 4 or 8");
     }
     for (const std::string mode : {"shaded", "depth"})
-        expectErrorReply(
-            get("/api/v1/volumes/blob/render?width=8&height=8&residual=auto&mode=" + mode), 400,
-            "residual=0 for this mode");
-    expectErrorReply(get("/api/v1/volumes/blob/render/stream?width=8&residual=5"), 400,
-                     "'residual'");
+        expectError(get("/api/v1/volumes/blob/render?width=8&height=8&residual=auto&mode=" + mode),
+                    400, "bad_parameter", "residual=0 for this mode");
+    expectError(get("/api/v1/volumes/blob/render/stream?width=8&residual=5"), 400, "bad_parameter",
+                "'residual'");
 }
 
 TEST_F(ResidualRender, TheServersDefaultMakesIiifGrayImagesResidual) {

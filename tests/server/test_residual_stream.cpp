@@ -52,8 +52,20 @@ Stream residualRequest(uint64_t firstSample = 0, StopRule stop = SampleCountStop
     return s;
 }
 
-void offerResidualCloud(MachineDriver& d) {
+// Offers the residual cloud, greets in `version` and sends `request`.
+void askForResidualCloud(MachineDriver& d, int64_t version = kProtocolVersion,
+                         const Stream& request = residualRequest()) {
     d.clouds->files[residualCloud().hash] = residualCloud().path;
+    d.greet(version);
+    d.send(request);
+}
+
+// Every frame of the whole residual cloud streamed to a client of `version`.
+std::vector<MachineDriver::Frame> wholeResidualStream(MachineDriver& d, int64_t version) {
+    askForResidualCloud(d, version);
+    d.streamToTheEnd();
+    d.expectDone(DoneReason::EndOfCloud, residualCloud().header.sampleCount);
+    return d.frames();
 }
 
 CoarseGrid coarseOf(const MachineDriver::Frame& frame, const CloudHeader& header) {
@@ -65,12 +77,7 @@ CoarseGrid coarseOf(const MachineDriver::Frame& frame, const CloudHeader& header
 TEST(ResidualStream, ThePreviewAndTheCoarseFrameComeFirstThenEveryChunk) {
     const ResidualTestCloud& rc = residualCloud();
     MachineDriver d;
-    offerResidualCloud(d);
-    d.greet();
-    d.send(residualRequest());
-    d.streamToTheEnd();
-    d.expectDone(DoneReason::EndOfCloud, rc.header.sampleCount);
-    const auto frames = d.frames();
+    const auto frames = wholeResidualStream(d, kProtocolVersion);
     ASSERT_GE(frames.size(), 3u);
     EXPECT_EQ(frames[0].header.type, FrameType::Preview);
     const auto preview = previewSection(rc.header, FrameView{frames[0].header, frames[0].payload});
@@ -99,12 +106,7 @@ TEST(ResidualStream, ThePreviewAndTheCoarseFrameComeFirstThenEveryChunk) {
 TEST(ResidualStream, AVersionThreeConnectionGetsThePlainSectionAndNoPreview) {
     const ResidualTestCloud& rc = residualCloud();
     MachineDriver d;
-    offerResidualCloud(d);
-    d.greet(3);
-    d.send(residualRequest());
-    d.streamToTheEnd();
-    d.expectDone(DoneReason::EndOfCloud, rc.header.sampleCount);
-    const auto frames = d.frames();
+    const auto frames = wholeResidualStream(d, 3);
     ASSERT_GE(frames.size(), 2u);
     EXPECT_EQ(frames[0].header.type, FrameType::Coarse);
     EXPECT_EQ(loadLE32(frames[0].payload.data()), kCoarseMagic);
@@ -116,9 +118,7 @@ TEST(ResidualStream, AVersionThreeConnectionGetsThePlainSectionAndNoPreview) {
 TEST(ResidualStream, AResumeHoldsTheCoarseGridAlreadyAndGetsChunksOnly) {
     const ResidualTestCloud& rc = residualCloud();
     MachineDriver d;
-    offerResidualCloud(d);
-    d.greet();
-    d.send(residualRequest(firstSampleOfChunk(rc.header, 2)));
+    askForResidualCloud(d, kProtocolVersion, residualRequest(firstSampleOfChunk(rc.header, 2)));
     const auto frames = d.frames();
     ASSERT_FALSE(frames.empty());
     EXPECT_EQ(frames[0].header.type, FrameType::Chunks);
@@ -127,9 +127,7 @@ TEST(ResidualStream, AResumeHoldsTheCoarseGridAlreadyAndGetsChunksOnly) {
 
 TEST(ResidualStream, AVersionTwoConnectionIsToldToUpgrade) {
     MachineDriver d;
-    offerResidualCloud(d);
-    d.greet(2);
-    d.send(residualRequest());
+    askForResidualCloud(d, 2);
     const auto e = d.error();
     ASSERT_TRUE(e);
     EXPECT_EQ(e->code, ErrorCode::BadRequest);
@@ -174,9 +172,7 @@ TEST(ResidualStream, ATargetErrorEndsAtTheResidualsBudget) {
     ASSERT_LT(budget, rc.header.sampleCount / 2);
     ASSERT_GT(sampleBudget(stop), budget);
     MachineDriver d;
-    offerResidualCloud(d);
-    d.greet();
-    d.send(residualRequest(0, stop));
+    askForResidualCloud(d, kProtocolVersion, residualRequest(0, stop));
     d.streamToTheEnd();
     const uint64_t end = firstSampleOfChunk(rc.header, chunkOfSample(rc.header, budget - 1) + 1);
     d.expectDone(DoneReason::StopRuleMet, end);

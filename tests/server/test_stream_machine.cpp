@@ -564,12 +564,18 @@ void deliverOverALink(MachineDriver& d, double bytesPerSecond) {
     }
 }
 
-TEST(StreamMachine, FramesStartAtOneChunkAndGrowToGoodputTimesTheInterval) {
-    MachineDriver d;
+// Greets and asks for the test cloud with the request as `edit` changes it.
+template <class Edit>
+void requestTestCloud(MachineDriver& d, Edit edit) {
     d.greet();
     Stream s = testCloudRequest();
-    s.targetIntervalMs = 50;
+    edit(s);
     d.send(s);
+}
+
+TEST(StreamMachine, FramesStartAtOneChunkAndGrowToGoodputTimesTheInterval) {
+    MachineDriver d;
+    requestTestCloud(d, [](Stream& s) { s.targetIntervalMs = 50; });
     constexpr double kLink = 1e6;  // bytes a second
     deliverOverALink(d, kLink);
     ASSERT_TRUE(d.last<Done>());
@@ -592,10 +598,7 @@ TEST(StreamMachine, FramesStartAtOneChunkAndGrowToGoodputTimesTheInterval) {
 
 TEST(StreamMachine, NoFramePayloadExceedsTheClientsCap) {
     MachineDriver d;
-    d.greet();
-    Stream s = testCloudRequest();
-    s.maxFrameBytes = 20000;
-    d.send(s);
+    requestTestCloud(d, [](Stream& s) { s.maxFrameBytes = 20000; });
     d.streamToTheEnd();
     ASSERT_TRUE(d.last<Done>());
     uint32_t most = 0;

@@ -152,12 +152,19 @@ TEST(Preprocess, MonteCarloVoxelChoiceIsExact) {
     EXPECT_GT(r.pValue, 0.01) << r.describe();
 }
 
+// The cell test of a whole cloud of 2^17 requested samples, of which the
+// samplers with a low-discrepancy stage keep 2^17 - 1.
+test::ChiSquareResult cellTestOfLowDiscrepancy(InMemoryVolume& vol, SamplingMethod m,
+                                               KernelType k) {
+    const PointCloud cloud = draw(vol, m, k, 1 << 17);
+    EXPECT_EQ(cloud.size(), (1u << 17) - 1);
+    return cellTest(vol, cloud, cloud.size());
+}
+
 TEST(Preprocess, HybridFollowsTheDensity) {
     auto vol = test::makeLumpyVolume(5, 4, 6, 5);
     for (KernelType k : kKernels) {
-        const PointCloud cloud = draw(*vol, SamplingMethod::Hybrid, k, 1 << 17);
-        EXPECT_EQ(cloud.size(), (1u << 17) - 1);
-        const auto r = cellTest(*vol, cloud, cloud.size());
+        const auto r = cellTestOfLowDiscrepancy(*vol, SamplingMethod::Hybrid, k);
         EXPECT_GT(r.pValue, test::sidak(0.01, 3)) << kernelName(k) << ": " << r.describe();
     }
 }
@@ -165,13 +172,11 @@ TEST(Preprocess, HybridFollowsTheDensity) {
 TEST(Preprocess, QuasiMonteCarloFollowsTheDensityMoreEvenlyThanRandom) {
     auto vol = test::makeLumpyVolume(5, 4, 6, 9);
     for (KernelType k : kKernels) {
-        const PointCloud cloud = draw(*vol, SamplingMethod::QuasiMonteCarlo, k, 1 << 17);
-        ASSERT_EQ(cloud.size(), (1u << 17) - 1);
-        const auto r = cellTest(*vol, cloud, cloud.size());
+        const auto r = cellTestOfLowDiscrepancy(*vol, SamplingMethod::QuasiMonteCarlo, k);
         // A random sample gives chi2 close to its dof; a low-discrepancy set
         // that follows the density exactly gives far less.
         EXPECT_LT(r.statistic, 0.25 * r.dof) << kernelName(k) << ": " << r.describe();
-        const PointCloud mc = draw(*vol, SamplingMethod::MonteCarlo, k, cloud.size());
+        const PointCloud mc = draw(*vol, SamplingMethod::MonteCarlo, k, (1u << 17) - 1);
         const auto rmc = cellTest(*vol, mc, mc.size());
         EXPECT_LT(r.statistic, 0.25 * rmc.statistic) << kernelName(k);
     }

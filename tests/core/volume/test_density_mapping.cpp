@@ -42,6 +42,12 @@ std::string argumentErrorOf(F&& f) {
     return "";
 }
 
+// Expects `m` to map each value to its density (exactly, but for rounding).
+void expectMaps(const DensityMapping& m, std::initializer_list<std::pair<double, double>> pairs) {
+    for (const auto& [value, density] : pairs)
+        EXPECT_DOUBLE_EQ(m.map(value), density) << m.describe() << " at " << value;
+}
+
 void expectMentions(const std::string& message, std::initializer_list<std::string> parts) {
     for (const std::string& p : parts)
         EXPECT_NE(message.find(p), std::string::npos) << message << " lacks '" << p << "'";
@@ -62,12 +68,8 @@ TEST(DensityMapping, HounsfieldUnitsFollowPlastimatch) {
 }
 
 TEST(DensityMapping, WindowRampsFromLowToHigh) {
-    const DensityMapping w = parseWindow("-100,300", "--window");
-    EXPECT_EQ(w.map(-1000.0), 0.0);
-    EXPECT_EQ(w.map(-100.0), 0.0);
-    EXPECT_DOUBLE_EQ(w.map(100.0), 0.5);
-    EXPECT_EQ(w.map(300.0), 1.0);
-    EXPECT_EQ(w.map(3000.0), 1.0);
+    expectMaps(parseWindow("-100,300", "--window"),
+               {{-1000, 0}, {-100, 0}, {100, 0.5}, {300, 1}, {3000, 1}});
 }
 
 TEST(DensityMapping, PresetsAreTheStandardCtWindows) {
@@ -83,12 +85,8 @@ TEST(DensityMapping, PresetsAreTheStandardCtWindows) {
 }
 
 TEST(DensityMapping, TableInterpolatesAndHoldsItsEnds) {
-    const DensityMapping t = table({{-500, 0.5}, {0, 0}, {1000, 2}});
-    EXPECT_EQ(t.map(-2000.0), 0.5);
-    EXPECT_DOUBLE_EQ(t.map(-250.0), 0.25);
-    EXPECT_EQ(t.map(0.0), 0.0);
-    EXPECT_DOUBLE_EQ(t.map(250.0), 0.5);
-    EXPECT_EQ(t.map(5000.0), 2.0);
+    expectMaps(table({{-500, 0.5}, {0, 0}, {1000, 2}}),
+               {{-2000, 0.5}, {-250, 0.25}, {0, 0}, {250, 0.5}, {5000, 2}});
 }
 
 TEST(DensityMapping, RescaleComesFirst) {
