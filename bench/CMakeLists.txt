@@ -46,4 +46,4 @@ target_link_libraries(mcvr-phantom PRIVATE mcvr_cli mcvr_image_io mcvr_warnings)
 # Bytes on the wire to a measured error (the exact reference) for a residual
 # cloud and the plain one, streamed by an in-process server on loopback.
 add_executable(bench_residual_bytes residual_bytes.cpp)
-target_link_libraries(bench_residual_bytes PRIVATE mcvr_client mcvr_app mcvr_warnings)
+target_link_libraries(bench_residual_bytes PRIVATE mcvr_client mcvr_app mcvr_cli mcvr_warnings)

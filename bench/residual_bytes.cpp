@@ -15,6 +15,7 @@
 #include <limits>
 #include <optional>
 
+#include "cli/command_options.h"
 #include "client/view_session.h"
 #include "core/image/image_metrics.h"
 #include "core/reference/reference_image.h"
@@ -138,21 +139,18 @@ int run(int argc, char** argv) {
                    "Bytes on the wire until the streamed image's measured RMS error against the "
                    "exact reference is at most --target gray levels, for a residual cloud and the "
                    "plain one.");
+    addViewOptions(args, "512x512", "30", "20");
     args.options(
         {{"data", "DIR", "folder of volumes to serve", "data"},
          {"volume", "NAME", "the volume streamed", "engine"},
-         {"size", "WxH", "image size", "512x512"},
-         {"azimuth", "DEG", "view azimuth", "30"},
-         {"elevation", "DEG", "view elevation", "20"},
          {"residual", "K", "coarse factor of the residual cloud", "2"},
          {"target", "GRAY", "measured RMS error to reach", "1"},
          {"cloud-samples", "N", "samples of each cloud", "16M"},
          {"cache", "DIR", "the server's cloud cache (kept between runs)", "bench-residual-cache"}});
     if (!args.parse(argc, argv)) return 0;
     Bench b;
-    b.view.size = parseImageSize(args.get("size"));
-    b.view.view.azimuthDeg = parseNumber(args.get("azimuth"), "--azimuth");
-    b.view.view.elevationDeg = parseNumber(args.get("elevation"), "--elevation");
+    b.view.size = sizeOption(args);
+    b.view.view = viewOptions(args);
     b.target = parseNumber(args.get("target"), "--target");
     b.cloudSamples = parseCount(args.get("cloud-samples"), "--cloud-samples");
     const int k = protocol::parseResidual(args.get("residual"), "--residual");

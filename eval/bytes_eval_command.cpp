@@ -374,12 +374,10 @@ std::vector<View> orbitViews(const InMemoryVolume& volume, ImageSize size, ViewP
 
 void addBytesEvalOptions(ArgParser& args) {
     args.positional("VOLUME", "a volume (see preprocess --help)");
+    addViewOptions(args, "256x256", "30", "20");
     args.options({
         {"out", "DIR", "folder for bytes.csv and the chart"},
         {"samples", "N", "samples of the streamed clouds", "16M"},
-        {"size", "WxH", "image size in pixels", "256x256"},
-        {"azimuth", "DEG", "azimuth of the first view", "30"},
-        {"elevation", "DEG", "elevation of every view", "20"},
         {"orbit", "N", "views of the orbit, evenly spaced in azimuth", "10"},
         {"step", "VOXELS", "ray-casting step of the volume transport", "0.5"},
         {"seed", "N", "random seed of the clouds", std::to_string(kDefaultSeed)},
@@ -432,9 +430,7 @@ int runEvalBytes(int argc, char** argv) {
     fs::create_directories(out);
     const ImageSize size = sizeOption(args);
     const double brightness = brightnessOption(args);
-    ViewParams first;
-    first.azimuthDeg = parseNumber(args.get("azimuth"), "--azimuth");
-    first.elevationDeg = parseNumber(args.get("elevation"), "--elevation");
+    const ViewParams first = viewOptions(args);
     const int orbit = int(parseInteger(args.get("orbit"), "--orbit", 1, 360));
     auto volume = readAll(*openVolume(args.positionalValue(0), volumeOptions(args)));
     if (const auto factor = upsampleOption(args); factor != std::array<int, 3>{1, 1, 1})
