@@ -1,11 +1,13 @@
 #!/usr/bin/env python3
 """A volume of many GiB from a cold page cache, through serve -> stream -> client.
 
-    python3 bench/large_volume.py [--build build] [--size 2048] [--work DIR]
-                                  [--json FILE] [--check] [--keep]
+    python3 bench/large_volume.py [--build build] [--size 2048] [--type uint16|float32]
+                                  [--work DIR] [--json FILE] [--check] [--keep]
 
-makes an N^3 uint16 ball phantom on disk with bench's mcvr-phantom (2048^3 is
-16 GiB; its X-ray image has a closed form, core/reference/ball_phantom.h),
+makes an N^3 ball phantom on disk with bench's mcvr-phantom (2048^3 uint16 is
+16 GiB; its X-ray image has a closed form, core/reference/ball_phantom.h):
+uint16 densities, or with --type float32 a signed field (density - 0.5; 1024^3
+is 4 GiB) that the client asks to see through the density window -0.5,0.5,
 measures the disk's sequential read speed on it with the file evicted from
 the page cache (posix_fadvise DONTNEED after fsync), evicts it again, starts
 `mcvr-server serve` on its folder and streams it with `mcvr-client view` at
@@ -24,10 +26,10 @@ server's default 16M-sample cloud). It prints and, with --json, writes:
                  RMS against the image's own estimate (target: within 10 %)
 
 --check exits non-zero when the memory or the error target is missed (the
-tests run --size 512 --check); the speed targets depend on the machine and its
+tests run --size 512 --check, and --size 256 --type float32 --check); the speed targets depend on the machine and its
 load, and are reported, not checked.
-The phantom is kept between runs in --work (default: a folder in the system's
-temporary directory) unless its size changed; --keep keeps the cache too.
+The phantom is kept between runs in --work (default: a folder of the system's
+temporary directory, one for each --type) unless its size or type changed; --keep keeps the cache too.
 
 Python 3 standard library only; Linux (/proc).
 """
@@ -80,16 +82,38 @@ def disk_read_mb_s(path):
     return total / seconds / 1e6
 
 
-def make_phantom(phantom, data, size):
+SAMPLE_BYTES = {"uint16": 2, "float32": 4}
+NRRD_TYPE = {"uint16": "uint16", "float32": "float"}
+
+
+def stored_type(header):
+    """The type line of a phantom's NRRD header, or None where there is none."""
+    try:
+        with open(header) as f:
+            m = re.search(r"^type: (\S+)$", f.read(), re.M)
+    except OSError:
+        return None
+    return m.group(1) if m else None
+
+
+def make_phantom(phantom, data, size, kind):
     header = os.path.join(data, "phantom.nhdr")
     raw = os.path.join(data, "phantom.raw")
-    if os.path.exists(raw) and os.path.getsize(raw) == 2 * size ** 3:
+    if (stored_type(header) == NRRD_TYPE[kind] and os.path.exists(raw)
+            and os.path.getsize(raw) == SAMPLE_BYTES[kind] * size ** 3):
         return header, raw, None
     shutil.rmtree(data, ignore_errors=True)
     os.makedirs(data)
     start = time.monotonic()
-    subprocess.run([phantom, "write", header, "--size", str(size)], check=True)
+    subprocess.run([phantom, "write", header, "--size", str(size), "--type", kind], check=True)
     return header, raw, time.monotonic() - start
+
+
+def density_options(data):
+    """The client's options that map the phantom's stored values to its densities."""
+    with open(os.path.join(data, "phantom.json")) as f:
+        window = json.load(f).get("window")
+    return ["--density-window", "%g,%g" % tuple(window)] if window else []
 
 
 def start_server(server, data, cache):
@@ -123,10 +147,10 @@ def build_record(log):
     return None
 
 
-def stream(client, port, out):
+def stream(client, port, out, density):
     url = "http://127.0.0.1:%d/api/v1/volumes/phantom" % port
     start = time.monotonic()
-    subprocess.run([client, "view", url, "--out", out] + VIEW, check=True,
+    subprocess.run([client, "view", url, "--out", out] + VIEW + density, check=True,
                    stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "session.json")) as f:
         session = json.load(f)
@@ -136,13 +160,14 @@ def stream(client, port, out):
 
 def measure(cfg, work):
     data, cache, view = (os.path.join(work, d) for d in ("data", "cache", "view"))
-    header, raw, write_seconds = make_phantom(tool(cfg.build, "mcvr-phantom"), data, cfg.size)
+    header, raw, write_seconds = make_phantom(tool(cfg.build, "mcvr-phantom"), data, cfg.size,
+                                              cfg.type)
     disk = disk_read_mb_s(raw)
     shutil.rmtree(cache, ignore_errors=True)
     os.makedirs(cache)
     proc, port, log = start_server(tool(cfg.build, "mcvr-server"), data, cache)
     try:
-        session = stream(tool(cfg.build, "mcvr-client"), port, view)
+        session = stream(tool(cfg.build, "mcvr-client"), port, view, density_options(data))
         read_bytes = proc_field(proc.pid, "io", "read_bytes")
         peak_kib = proc_field(proc.pid, "status", "VmHWM")
     finally:
@@ -157,7 +182,8 @@ def measure(cfg, work):
                              check=True, capture_output=True, text=True)
     file_bytes = os.path.getsize(raw)
     return {
-        "size": cfg.size, "file_bytes": file_bytes, "write_seconds": write_seconds,
+        "size": cfg.size, "type": cfg.type, "density": " ".join(density_options(data)),
+        "file_bytes": file_bytes, "write_seconds": write_seconds,
         "disk_mb_s": disk, "build_seconds": job["seconds"], "read_bytes": read_bytes,
         "build_read_mb_s": read_bytes / job["seconds"] / 1e6,
         "first_frame_seconds": session["first_frame_seconds"],
@@ -188,7 +214,8 @@ def targets(r):
 
 def report(r):
     gib = r["file_bytes"] / 2 ** 30
-    print("volume         %d^3 uint16 ball phantom, %.2f GiB" % (r["size"], gib))
+    print("volume         %d^3 %s ball phantom, %.2f GiB %s"
+          % (r["size"], r["type"], gib, r["density"]))
     print("disk read      %.0f MB/s sequential, cold" % r["disk_mb_s"])
     print("preprocess     %.1f s, read %.2f GiB from storage at %.0f MB/s"
           % (r["build_seconds"], r["read_bytes"] / 2 ** 30, r["build_read_mb_s"]))
@@ -208,11 +235,16 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--build", default=os.path.join(ROOT, "build"))
     ap.add_argument("--size", type=int, default=2048)
-    ap.add_argument("--work", default=os.path.join(tempfile.gettempdir(), "mcvr-large-volume"))
+    ap.add_argument("--type", choices=sorted(SAMPLE_BYTES), default="uint16",
+                    help="uint16 densities, or a signed float32 field seen through a window")
+    ap.add_argument("--work", help="where the phantom is kept (default: mcvr-large-volume, "
+                    "or mcvr-large-volume-float32, in the system's temporary directory)")
     ap.add_argument("--json", help="write the figures to this file")
     ap.add_argument("--check", action="store_true", help="fail when a target is missed")
     ap.add_argument("--keep", action="store_true", help="keep the server's cache")
     cfg = ap.parse_args()
+    cfg.work = cfg.work or os.path.join(tempfile.gettempdir(), "mcvr-large-volume" +
+                                        ("" if cfg.type == "uint16" else "-" + cfg.type))
     os.makedirs(cfg.work, exist_ok=True)
     r = measure(cfg, cfg.work)
     r["targets"] = [{"name": n, "value": v, "target": t, "met": m, "checked": c}

@@ -1,18 +1,21 @@
 // mcvr-phantom: the large-volume benchmark's test volume and its exact image.
 //
-//   mcvr-phantom write OUT.nhdr --size N [--seed S]
-//       a uint16 N^3 ball phantom (core/reference/ball_phantom.h) as a
-//       detached NRRD (OUT.nhdr, OUT.raw) and its description (OUT.json),
-//       written slab by slab, never whole in memory
+//   mcvr-phantom write OUT.nhdr --size N [--type uint16|float32] [--seed S]
+//       an N^3 ball phantom (core/reference/ball_phantom.h) as a detached
+//       NRRD (OUT.nhdr, OUT.raw) and its description (OUT.json), written slab
+//       by slab, never whole in memory: uint16 densities, or a signed float32
+//       field that a density window maps back to them
 //   mcvr-phantom image OUT.json -o EXACT.exr [view options] [--compare IMAGE.exr]
 //       the exact orthographic image I_uv; with --compare, the RMS difference
 //       of IMAGE.exr from it in gray levels, as one JSON line
 
 #include <unistd.h>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <string>
@@ -38,27 +41,55 @@ namespace fs = std::filesystem;
 constexpr double kMaxUInt16 = 65535.0;
 constexpr int64_t kSlabSlices = 4;
 
-/// The slab's samples rounded to uint16; throws when one does not fit.
-void quantizeSlab(const std::vector<float>& slab, std::vector<uint16_t>& out, const fs::path& raw) {
-    out.resize(slab.size());
+/// How the phantom's densities d are stored: rounded to uint16, or as a
+/// signed float32 field v = d - 0.5 (d at most 0.8, so v in [-0.5, 0.3]),
+/// a simulation field that only the density window [-0.5, 0.5] maps back to
+/// d.
+struct StoredField {
+    ScalarType type = ScalarType::UInt16;
+    double maxDensity = kMaxUInt16;
+    double offset = 0.0;
+    std::array<double, 2> window{};  ///< the density window that gives d; none for uint16
+
+    static StoredField forType(const std::string& name) {
+        if (name == "uint16") return {};
+        if (name == "float32") return {ScalarType::Float32, 1.0, 0.5, {-0.5, 0.5}};
+        throw ArgumentError("--type: '" + name + "' is not uint16 or float32");
+    }
+    size_t bytes() const { return type == ScalarType::UInt16 ? 2 : 4; }
+    const char* nrrdType() const { return type == ScalarType::UInt16 ? "uint16" : "float"; }
+};
+
+/// The slab's samples as the field stores them, little-endian bytes; throws
+/// when one does not fit in uint16.
+void encodeSlab(const std::vector<float>& slab, const StoredField& field, std::vector<char>& out,
+                const fs::path& raw) {
+    out.resize(slab.size() * field.bytes());
     for (size_t i = 0; i < slab.size(); ++i) {
+        if (field.type == ScalarType::Float32) {
+            const float v = float(double(slab[i]) - field.offset);
+            std::memcpy(out.data() + 4 * i, &v, 4);
+            continue;
+        }
         const double v = std::round(double(slab[i]));
         if (!(v >= 0 && v <= kMaxUInt16))
             throw ArgumentError(raw.string() + ": a sample of the phantom (" + std::to_string(v) +
                                 ") does not fit in uint16; choose another --seed");
-        out[i] = uint16_t(v);
+        const uint16_t q = uint16_t(v);
+        std::memcpy(out.data() + 2 * i, &q, 2);
     }
 }
 
 /// Writes the samples slab by slab to a temporary file beside `raw`, synced
 /// and renamed into place, so that a reader never sees a partial volume.
-void writeRaw(const BallPhantom& phantom, const VolumeInfo& info, const fs::path& raw) {
+void writeRaw(const BallPhantom& phantom, const VolumeInfo& info, const StoredField& field,
+              const fs::path& raw) {
     const fs::path temp = temporaryBeside(raw);
     std::FILE* file = std::fopen(temp.c_str(), "wb");
     if (!file) throw Error(raw.string() + ": cannot create the file (is the folder writable?)");
     const int64_t n = info.dims[2], slice = info.sliceVoxels();
     std::vector<float> slab;
-    std::vector<uint16_t> samples;
+    std::vector<char> bytes;
     ProgressBar progress("phantom");
     bool ok = true;
     for (int64_t z0 = 0; z0 < n && ok; z0 += kSlabSlices) {
@@ -69,8 +100,8 @@ void writeRaw(const BallPhantom& phantom, const VolumeInfo& info, const fs::path
                 phantom.sampleSlice(
                     info, z0 + z, std::span<float>(slab).subspan(size_t(z * slice), size_t(slice)));
         });
-        quantizeSlab(slab, samples, raw);
-        ok = std::fwrite(samples.data(), 2, samples.size(), file) == samples.size();
+        encodeSlab(slab, field, bytes, raw);
+        ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
         progress.update(double(z0 + count) / double(n));
     }
     progress.finish();
@@ -84,37 +115,43 @@ void writeRaw(const BallPhantom& phantom, const VolumeInfo& info, const fs::path
     }
 }
 
-std::string nrrdHeader(const VolumeInfo& info, const fs::path& raw) {
+std::string nrrdHeader(const VolumeInfo& info, const StoredField& field, const fs::path& raw) {
     const std::string n = std::to_string(info.dims[0]);
-    return "NRRD0004\ntype: uint16\ndimension: 3\nsizes: " + n + " " + n + " " + n +
-           "\nspacings: 1 1 1\nendian: little\nencoding: raw\ndata file: " +
+    return "NRRD0004\ntype: " + std::string(field.nrrdType()) + "\ndimension: 3\nsizes: " + n +
+           " " + n + " " + n + "\nspacings: 1 1 1\nendian: little\nencoding: raw\ndata file: " +
            raw.filename().string() + "\n";
 }
 
 int runWrite(int argc, char** argv) {
-    ArgParser args("mcvr-phantom write OUT.nhdr --size N [--seed S]",
-                   "Writes a uint16 N^3 ball phantom as OUT.nhdr + OUT.raw and its description "
-                   "OUT.json.");
+    ArgParser args("mcvr-phantom write OUT.nhdr --size N [--type uint16|float32] [--seed S]",
+                   "Writes an N^3 ball phantom as OUT.nhdr + OUT.raw and its description "
+                   "OUT.json: uint16 densities, or a signed float32 field (density - 0.5) "
+                   "that the density window -0.5,0.5 maps back to the densities (the "
+                   "description's \"window\").");
     args.positional("OUT", "the NRRD header to write (.nhdr)");
     args.option("size", "N", "voxels along each axis", "256");
+    args.option("type", "uint16|float32", "how the samples are stored", "uint16");
     args.option("seed", "S", "where the lumps and holes lie", "20030101");
     if (!args.parse(argc, argv, 2)) return 0;
     const fs::path out = args.positionalValue(0);
     const int64_t n = parseInteger(args.get("size"), "--size", 8, 1 << 16);
+    const StoredField field = StoredField::forType(args.get("type"));
     VolumeInfo info;
     info.dims = {n, n, n};
-    info.type = ScalarType::UInt16;
+    info.type = field.type;
     const BallPhantom phantom = BallPhantom::textured(
-        n, uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX)), kMaxUInt16);
+        n, uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX)), field.maxDensity);
     const fs::path raw = fs::path(out).replace_extension(".raw");
-    writeRaw(phantom, info, raw);
-    writeTextFile(out, nrrdHeader(info, raw));
+    writeRaw(phantom, info, field, raw);
+    writeTextFile(out, nrrdHeader(info, field, raw));
     nlohmann::json description = phantom.toJson();
     description["dims"] = {n, n, n};
     description["spacing"] = {1.0, 1.0, 1.0};
+    if (field.type == ScalarType::Float32) description["window"] = field.window;
     writeTextFile(fs::path(out).replace_extension(".json"), description.dump(1) + "\n");
-    std::printf("%s: %lld^3 uint16, %.2f GiB\n", out.c_str(), static_cast<long long>(n),
-                double(info.voxelCount()) * 2.0 / double(1ll << 30));
+    std::printf("%s: %lld^3 %s, %.2f GiB\n", out.c_str(), static_cast<long long>(n),
+                args.get("type").c_str(),
+                double(info.voxelCount()) * double(field.bytes()) / double(1ll << 30));
     return 0;
 }
 
