@@ -49,6 +49,7 @@ Python 3 standard library only.
 """
 
 import argparse
+import csv
 import json
 import os
 import re
@@ -64,7 +65,7 @@ from datetime import datetime, timezone
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "residual", "stream", "http",
-            "remap", "large", "tests")
+            "remap", "hu", "large", "tests")
 BEGIN = "<!-- headline-figures:begin -->"
 END = "<!-- headline-figures:end -->"
 SHARED = os.path.join(ROOT, "..", "shared")
@@ -460,6 +461,48 @@ def run_remap(cfg, work):
     return {"rows": rows}
 
 
+# ---- A CT in Hounsfield units against plastimatch -------------------------------------------
+
+HU_VOLUME = os.path.join(SHARED, "data", "cthead.nhdr")
+HU_OPTIONS = ["--rescale", "1,-1024", "--density", "hu"]
+
+
+def run_hu(cfg, work):
+    if not os.path.exists(HU_VOLUME):
+        note("no %s: the Hounsfield-unit comparison is left out" % HU_VOLUME)
+        return None
+    out = os.path.join(work, "hu")
+    note("eval %s %s" % (HU_VOLUME, " ".join(HU_OPTIONS)))
+    run([cfg.server, "eval", HU_VOLUME, *HU_OPTIONS, "--methods", "mc,qmc,raycast,plastimatch",
+         "--samples", "1M,4M,16M", "--steps", "0.5", "--size", "256x256", "--repeat", "1",
+         "--no-plot", "--out", out], timeout=1800)
+    with open(os.path.join(out, "results.csv")) as f:
+        return {"rows": list(csv.DictReader(f)), "plastimatch": shutil.which("plastimatch")}
+
+
+def hu_section(h):
+    if h is None:
+        return None
+    body = [(x["method"], x["parameter"], x["samples"] or "—", x["view"],
+             "%.3f" % float(x["rms_gray"]),
+             fmt(float(x["predicted_rms_gray"]) if x["predicted_rms_gray"] else None, "%.3f"))
+            for x in h["rows"]]
+    text = ("## A CT in Hounsfield units against plastimatch\n\n`mcvr-server eval "
+            "../shared/data/cthead.nhdr %s --methods mc,qmc,raycast,plastimatch --samples "
+            "1M,4M,16M --steps 0.5 --size 256x256`: the CT head's values are CT numbers (air near 25, soft tissue "
+            "near 1024), so `--rescale 1,-1024` gives Hounsfield units and `--density hu` "
+            "plastimatch's attenuation. The reference is the exact image of that attenuation; "
+            "`plastimatch drr` is handed the Hounsfield units and maps them itself "
+            "(`-P preprocess`), so its error here is that of its projection and its mapping "
+            "together. Ray casting and plastimatch cast one ray a pixel, which aliases where "
+            "the view runs along the voxel rows (azimuth 0, elevation 0). RMS errors in gray "
+            "levels of Eq. 15:\n\n" % " ".join(HU_OPTIONS))
+    text += table(("method", "parameter", "samples", "view", "RMS gray", "predicted"), body)
+    if not h["plastimatch"]:
+        text += "\n\nplastimatch was not installed: its rows are missing."
+    return text
+
+
 # ---- Figures the tests print ----------------------------------------------------------------
 
 TEST_FIGURES = (
@@ -471,19 +514,23 @@ GTEST_NOISE = re.compile(r"^(\[|Test command|Working Directory|Environment varia
 
 
 def run_large(cfg, work):
-    out = os.path.join(work, "large_volume.json")
-    run([sys.executable, os.path.join(ROOT, "bench", "large_volume.py"), "--build", cfg.build,
-         "--size", str(cfg.large_size), "--json", out], timeout=3600)
-    with open(out) as f:
-        return json.load(f)
+    """The uint16 phantom at cfg.large_size and the signed float32 field at cfg.field_size."""
+    runs = {}
+    for kind, size in (("uint16", cfg.large_size), ("float32", cfg.field_size)):
+        out = os.path.join(work, "large_volume_%s.json" % kind)
+        run([sys.executable, os.path.join(ROOT, "bench", "large_volume.py"), "--build", cfg.build,
+             "--size", str(size), "--type", kind, "--json", out], timeout=3600)
+        with open(out) as f:
+            runs[kind] = json.load(f)
+    return runs
 
 
-def large_section(r):
-    if r is None:
-        return None
+def large_rows(r):
     gib = 2 ** 30
-    rows = [
-        ("volume", "%d³ uint16 ball phantom, %.2f GiB" % (r["size"], r["file_bytes"] / gib)),
+    what = ("%d³ uint16 ball phantom" % r["size"] if r["type"] == "uint16" else
+            "%d³ float32 signed field (density − 0.5), `%s`" % (r["size"], r["density"]))
+    return [
+        ("volume", "%s, %.2f GiB" % (what, r["file_bytes"] / gib)),
         ("disk", "%.0f MB/s sequential read of the cold file" % r["disk_mb_s"]),
         ("preprocessing", "%.1f s; %.2f GiB read from storage, %.0f MB/s"
          % (r["build_seconds"], r["read_bytes"] / gib, r["build_read_mb_s"])),
@@ -494,14 +541,23 @@ def large_section(r):
         ("error", "%.3f gray RMS against the closed form; %.3f estimated"
          % (r["measured_rms_gray"], r["estimated_rms_gray"])),
     ]
-    checks = [(t["name"], "%.3f" % t["value"], t["target"], "met" if t["met"] else "missed")
-              for t in r["targets"]]
-    return ("## A large volume end to end\n\n`bench/large_volume.py`: the ball phantom "
-            "(`core/reference/ball_phantom.h`) written to disk, evicted from the page cache, "
-            "then `mcvr-server serve` on its folder and `mcvr-client view` at 512², azimuth "
-            "30°, elevation 20°, until the client's stopping rule on the server's default "
-            "cloud.\n\n" + table(("what", "this run"), rows) + "\n\n" +
-            table(("target", "measured", "target", ""), checks))
+
+
+def large_section(runs):
+    if runs is None:
+        return None
+    parts = ["## A large volume end to end\n\n`bench/large_volume.py`: the ball phantom "
+             "(`core/reference/ball_phantom.h`) written to disk, evicted from the page cache, "
+             "then `mcvr-server serve` on its folder and `mcvr-client view` at 512², azimuth "
+             "30°, elevation 20°, until the client's stopping rule on the server's default "
+             "cloud: as uint16 densities, and as a signed float32 field that only the client's "
+             "density window maps back to the densities (`--type float32`)."]
+    for r in runs.values():
+        checks = [(t["name"], "%.3f" % t["value"], t["target"], "met" if t["met"] else "missed")
+                  for t in r["targets"]]
+        parts.append(table(("what", "this run"), large_rows(r)) + "\n\n" +
+                     table(("target", "measured", "target", ""), checks))
+    return "\n\n".join(parts)
 
 
 def printed_figures(out):
@@ -867,6 +923,7 @@ def document(r, cfg):
              stream_section(r.get("stream")),
              http_section(r.get("http")),
              remap_section(r.get("remap")),
+             hu_section(r.get("hu")),
              large_section(r.get("large")),
              tests_section(r.get("tests"))]
     failed = r.get("failed", {})
@@ -899,6 +956,7 @@ def measure(cfg):
              "chunks": lambda w: run_chunks_table(cfg), "residual": lambda w: run_residual(cfg, w),
              "stream": lambda w: run_stream(cfg),
              "http": lambda w: run_http(cfg, w), "remap": lambda w: run_remap(cfg, w),
+             "hu": lambda w: run_hu(cfg, w),
              "large": lambda w: run_large(cfg, w),
              "tests": lambda w: run_tests(cfg)}
     r = {"failed": {}}
@@ -945,6 +1003,7 @@ def options(argv):
     cfg.render_repeat = 3 if quick else 7
     cfg.wrk_seconds = 5 if quick else 10
     cfg.large_size = 512 if quick else 2048
+    cfg.field_size = 256 if quick else 1024
     return cfg
 
 
