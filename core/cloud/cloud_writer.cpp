@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <cerrno>
 #include <cstdio>
@@ -12,6 +13,7 @@
 #include <streambuf>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -22,6 +24,7 @@
 #include "core/util/error.h"
 #include "core/util/interrupt_cleanup.h"
 #include "core/util/nested_json.h"
+#include "core/util/parallel.h"
 
 namespace mcvr {
 namespace {
@@ -191,13 +194,26 @@ void writeCloud(std::ostream& out, const PointCloud& cloud, const CloudProgress&
                                          : "cannot write a coarse grid with a plain cloud");
     writeBytes(out, encodeFileHeader(header), "the header");
     if (coarse) writeBytes(out, encodeCoarseSection(header, *coarse), "the coarse grid");
+    // Chunks are encoded a batch at a time on every worker (a set-coded
+    // chunk costs a sort of its codes) and written in order.
     const uint64_t chunks = chunkCount(header);
+    const uint64_t batch = 4 * uint64_t(workerCount());
+    std::vector<std::vector<uint8_t>> encoded;
     uint64_t done = 0;
-    for (uint64_t c = 0; c < chunks; ++c) {
-        const uint32_t n = chunkSampleCount(header, c);
-        writeBytes(out, encodeChunk(header, cloud, done, n), "chunk " + std::to_string(c));
-        done += n;
-        if (progress) progress(done, header.sampleCount);
+    for (uint64_t c0 = 0; c0 < chunks; c0 += batch) {
+        encoded.assign(size_t(std::min(batch, chunks - c0)), {});
+        parallelFor(0, int64_t(encoded.size()), 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t i = b; i < e; ++i) {
+                const uint64_t c = c0 + uint64_t(i);
+                encoded[size_t(i)] = encodeChunk(header, cloud, firstSampleOfChunk(header, c),
+                                                 chunkSampleCount(header, c));
+            }
+        });
+        for (size_t i = 0; i < encoded.size(); ++i) {
+            writeBytes(out, encoded[i], "chunk " + std::to_string(c0 + i));
+            done += chunkSampleCount(header, c0 + i);
+            if (progress) progress(done, header.sampleCount);
+        }
     }
     out.flush();
     if (!out) throw CloudError("cannot write the point cloud: the output failed at its end");

@@ -20,6 +20,7 @@
 #include "core/util/cpu_features.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
+#include "core/util/radix_sort.h"
 
 namespace mcvr {
 namespace {
@@ -52,7 +53,7 @@ std::vector<uint32_t> curveOrder(const std::vector<uint64_t>& codes, int codeBit
         // One key per sample: sorting plain integers is several times faster.
         std::vector<uint64_t> keys(n);
         for (size_t i = 0; i < n; ++i) keys[i] = codes[i] << indexBits | i;
-        std::sort(keys.begin(), keys.end());
+        radixSort(keys, codeBits + indexBits);
         const uint64_t mask = (uint64_t(1) << indexBits) - 1;
         for (size_t i = 0; i < n; ++i) order[i] = uint32_t(keys[i] & mask);
     } else {
@@ -492,7 +493,7 @@ void encodeSetPayload(const CloudHeader& header, const PositionGrid& grid, const
         for (uint32_t i = 0; i < count; ++i) sorted[i] = codes[order[i]];
         codes = std::move(sorted);
     } else {
-        std::sort(codes.begin(), codes.end());
+        radixSort(codes, 3 * grid.axisBits());
     }
     const size_t lengthAt = out.size();
     out.resize(lengthAt + 4);
