@@ -104,16 +104,8 @@ TEST(ResidualCloud, CoarseImagePlusExactResidualsIsTheExactImage) {
 
 // Block bias |z| < 4 on 16x16 blocks, and the measured RMS error against
 // the estimated one.
-void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samples, int k,
-                    ImageSize size) {
-    const Camera camera = obliqueCamera(volume.info(), size);
-    const auto exact = referenceImage(volume, KernelType::Tent, camera).intensity;
-    const ResidualCloud rc = preprocessResidual(volume, optionsFor(method, samples), k);
-    FilmSettings settings;
-    settings.size = size;
-    ResidualFilm film(rc.cloud.header(), settings,
-                      coarseImage(rc.coarse, rc.cloud.header(), camera));
-    film.addSamples(rc.cloud, 0, rc.cloud.size(), camera);
+void expectUnbiasedImage(const ResidualFilm& film, const std::vector<double>& exact, ImageSize size,
+                         SamplingMethod method) {
     const std::vector<float> image = film.intensity();
     const std::vector<double> se = film.standardErrors();
     for (const test::BlockZ& b : test::blockZScores(image, exact, se, size))
@@ -124,6 +116,19 @@ void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samp
         EXPECT_NEAR(measured / estimated, 1.0, 0.1) << measured << " vs " << estimated;
     else
         EXPECT_LT(measured, 1.1 * estimated) << methodName(method);
+}
+
+void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samples, int k,
+                    ImageSize size) {
+    const Camera camera = obliqueCamera(volume.info(), size);
+    const auto exact = referenceImage(volume, KernelType::Tent, camera).intensity;
+    const ResidualCloud rc = preprocessResidual(volume, optionsFor(method, samples), k);
+    FilmSettings settings;
+    settings.size = size;
+    ResidualFilm film(rc.cloud.header(), settings,
+                      coarseImage(rc.coarse, rc.cloud.header(), camera));
+    film.addSamples(rc.cloud, 0, rc.cloud.size(), camera);
+    expectUnbiasedImage(film, exact, size, method);
 }
 
 TEST(ResidualCloud, UnbiasedOnASyntheticVolume) {
@@ -138,6 +143,46 @@ TEST(ResidualCloud, UnbiasedOnTheEngine) {
     for (SamplingMethod method : {SamplingMethod::MonteCarlo, SamplingMethod::QuasiMonteCarlo})
         expectUnbiased(*volume, method, 1'000'000, 4, {64, 64});
 }
+
+// Every real volume of the shared data folder, at three sample counts: the
+// prefixes (whole chunks) of one Monte Carlo residual cloud at K = 2. The
+// counts stop at 1M: on the aneurism, the volume with the largest residual,
+// the error then stays near a gray level, where the reference integrator's
+// own error (about a quarter of a gray level on its thin vessels at 128^2)
+// moves the measured RMS by a few percent; at 4M it would move it by 15 %.
+class ResidualOnSharedVolume : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ResidualOnSharedVolume, UnbiasedAtThreeCounts) {
+    const auto file = std::filesystem::path(MCVR_SHARED_DATA) / GetParam();
+    if (!std::filesystem::exists(file)) GTEST_SKIP() << "no shared data at " << file;
+    const auto volume = readAll(*openVolume(file));
+    const ImageSize size{128, 128};
+    const Camera camera = obliqueCamera(volume->info(), size);
+    const auto exact = referenceImage(*volume, KernelType::Tent, camera).intensity;
+    const ResidualCloud rc =
+        preprocessResidual(*volume, optionsFor(SamplingMethod::MonteCarlo, 1 << 20), 2);
+    const CloudHeader& h = rc.cloud.header();
+    const std::vector<double> coarse = coarseImage(rc.coarse, h, camera);
+    for (const uint64_t want : {uint64_t(1) << 16, uint64_t(1) << 18, h.sampleCount}) {
+        const uint64_t n =
+            want < h.sampleCount ? firstSampleOfChunk(h, chunkOfSample(h, want)) : want;
+        SCOPED_TRACE(std::to_string(n) + " samples");
+        FilmSettings settings;
+        settings.size = size;
+        ResidualFilm film(h, settings, coarse);
+        film.addSamples(rc.cloud, 0, n, camera);
+        expectUnbiasedImage(film, exact, size, SamplingMethod::MonteCarlo);
+    }
+}
+
+INSTANTIATE_TEST_SUITE_P(Shared, ResidualOnSharedVolume,
+                         ::testing::Values("engine.nhdr", "lobster_zfp.nhdr", "foot.nhdr",
+                                           "aneurism.nhdr", "cthead.nhdr", "headsq.nhdr",
+                                           "frog.nhdr"),
+                         [](const auto& param) {
+                             std::string name = param.param;
+                             return name.substr(0, name.find_first_of("._"));
+                         });
 
 TEST(ResidualCloud, PrefixesKeepBothSignsAndTheirCounts) {
     const auto volume = makeGrainyBlob();
