@@ -6,28 +6,10 @@
 #include "core/image/image_quantization.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
+#include "core/util/split_text.h"
 #include "core/volume/density_choice.h"
 
 namespace mcvr {
-namespace {
-
-std::vector<std::string> split(const std::string& text, const std::string& separators) {
-    std::vector<std::string> parts;
-    std::string part;
-    for (char c : text) {
-        if (separators.find(c) != std::string::npos) {
-            parts.push_back(part);
-            part.clear();
-        } else {
-            part += c;
-        }
-    }
-    parts.push_back(part);
-    return parts;
-}
-
-}  // namespace
-
 void addVolumeOptions(ArgParser& args) {
     args.options({
         {"dims", "NXxNYxNZ", "dimensions of a headerless raw volume"},
@@ -89,12 +71,12 @@ VolumeOpenOptions volumeOptions(const ArgParser& args) {
     if (!args.has("dims") || !args.has("type"))
         throw ArgumentError("a raw volume needs both --dims NXxNYxNZ and --type TYPE");
     RawLayout raw;
-    const auto dims = split(args.get("dims"), "x,");
+    const auto dims = splitText(args.get("dims"), "x,");
     if (dims.size() != 3) throw ArgumentError("--dims: '" + args.get("dims") + "' is not NXxNYxNZ");
     for (int a = 0; a < 3; ++a)
         raw.dims[size_t(a)] = parseInteger(dims[size_t(a)], "--dims", 1, 1 << 24);
     raw.type = parseScalarType(args.get("type"));
-    const auto spacing = split(args.get("spacing"), "x,");
+    const auto spacing = splitText(args.get("spacing"), "x,");
     if (spacing.size() != 3)
         throw ArgumentError("--spacing: '" + args.get("spacing") + "' is not SX,SY,SZ");
     for (int a = 0; a < 3; ++a) {
@@ -158,7 +140,7 @@ ViewParams viewOptions(const ArgParser& args) {
     v.elevationDeg = parseNumber(args.get("elevation"), "--elevation");
     v.zoom = parseNumber(args.get("zoom"), "--zoom");
     if (!(v.zoom > 0.0)) throw ArgumentError("--zoom must be positive");
-    const auto pan = split(args.get("pan"), ",");
+    const auto pan = splitText(args.get("pan"), ",");
     if (pan.size() != 2) throw ArgumentError("--pan: '" + args.get("pan") + "' is not X,Y");
     v.panX = parseNumber(pan[0], "--pan");
     v.panY = parseNumber(pan[1], "--pan");

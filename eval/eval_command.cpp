@@ -47,6 +47,7 @@
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
 #include "core/util/progress_bar.h"
+#include "core/util/split_text.h"
 #include "eval/chart_script.h"
 #include "eval/eval_commands.h"
 #include "eval/plastimatch_peer.h"
@@ -75,11 +76,10 @@ double medianSeconds(int repeat, const std::function<void()>& f) {
     return t[t.size() / 2];
 }
 
-std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> parts;
-    std::stringstream in(text);
-    for (std::string part; std::getline(in, part, separator);)
-        if (!part.empty()) parts.push_back(part);
+// The non-empty parts of a list option ("mc,,qmc," is "mc,qmc").
+std::vector<std::string> listItems(const std::string& text, char separator) {
+    std::vector<std::string> parts = splitText(text, std::string(1, separator));
+    std::erase(parts, std::string());
     return parts;
 }
 
@@ -403,7 +403,7 @@ std::unique_ptr<InMemoryVolume> hounsfieldUnits(const VolumeInfo& info, std::vec
 
 std::set<std::string> parseMethods(const std::string& text) {
     std::set<std::string> methods;
-    for (const std::string& m : split(text, ',')) {
+    for (const std::string& m : listItems(text, ',')) {
         if (std::find_if(std::begin(kMethods), std::end(kMethods),
                          [&](const char* k) { return m == k; }) == std::end(kMethods))
             throw ArgumentError("--methods: unknown method '" + m +
@@ -417,8 +417,8 @@ std::set<std::string> parseMethods(const std::string& text) {
 
 std::vector<ViewParams> parseViews(const std::string& text) {
     std::vector<ViewParams> views;
-    for (const std::string& item : split(text, ';')) {
-        const auto parts = split(item, ',');
+    for (const std::string& item : listItems(text, ';')) {
+        const auto parts = listItems(item, ',');
         if (parts.size() != 2)
             throw ArgumentError("--views: '" + item +
                                 "' is not AZIMUTH,ELEVATION; separate views with ';', e.g. "
@@ -444,13 +444,13 @@ Settings parseSettings(const ArgParser& args) {
     s.kernel = parseKernel(args.get("kernel"));
     s.repeat = int(parseInteger(args.get("repeat"), "--repeat", 1, 1000));
     s.seed = uint64_t(parseInteger(args.get("seed"), "--seed", 0, INT64_MAX));
-    for (const std::string& c : split(args.get("samples"), ','))
+    for (const std::string& c : listItems(args.get("samples"), ','))
         s.counts.push_back(parseCount(c, "--samples"));
     std::sort(s.counts.begin(), s.counts.end());
     s.counts.erase(std::unique(s.counts.begin(), s.counts.end()), s.counts.end());
-    for (const std::string& t : split(args.get("steps"), ','))
+    for (const std::string& t : listItems(args.get("steps"), ','))
         s.steps.push_back(parseNumber(t, "--steps"));
-    for (const std::string& f : split(args.get("filters"), ','))
+    for (const std::string& f : listItems(args.get("filters"), ','))
         s.filters.push_back(parseFourierFilter(f));
     s.fourier.padding = int(parseInteger(args.get("padding"), "--padding", 1, 4));
     s.numerical.subpixels = int(parseInteger(args.get("subpixels"), "--subpixels", 1, 64));

@@ -7,6 +7,7 @@
 #include <nlohmann/json.hpp>
 
 #include "core/util/parse.h"
+#include "core/util/split_text.h"
 #include "protocol/api_error.h"
 #include "protocol/parameter_error.h"
 
@@ -16,17 +17,6 @@ namespace {
 struct Rect {
     double x, y, w, h;
 };
-
-std::vector<std::string> split(const std::string& text, char separator) {
-    std::vector<std::string> parts(1);
-    for (char c : text) {
-        if (c == separator)
-            parts.emplace_back();
-        else
-            parts.back() += c;
-    }
-    return parts;
-}
 
 double numberIn(const std::string& part, const std::string& what) {
     const double v = parsedParameter(what, [&] { return parseNumber(part, what); });
@@ -41,7 +31,7 @@ int wholeIn(const std::string& part, const std::string& what) {
 Rect parseRegion(const std::string& text, double full) {
     if (text == "full" || text == "square") return {0, 0, full, full};  // the full image is square
     const bool pct = text.rfind("pct:", 0) == 0;
-    const auto parts = split(pct ? text.substr(4) : text, ',');
+    const auto parts = splitText(pct ? text.substr(4) : text, ",");
     if (parts.size() != 4)
         badParameter("region", "'" + text + "'; expected full, square, x,y,w,h or pct:x,y,w,h");
     double v[4];
@@ -75,7 +65,7 @@ ImageSize parseSize(const std::string& text, const Rect& r, const ImageCaps& cap
         h = r.h * n / 100.0;
     } else {
         const bool fit = !s.empty() && s[0] == '!';
-        const auto parts = split(fit ? s.substr(1) : s, ',');
+        const auto parts = splitText(fit ? s.substr(1) : s, ",");
         if (parts.size() != 2 || (parts[0].empty() && parts[1].empty()) ||
             (fit && (parts[0].empty() || parts[1].empty())))
             badParameter("size", "'" + text + "'; expected max, w,, ,h, w,h, !w,h or pct:n");
@@ -101,7 +91,7 @@ ImageSize parseSize(const std::string& text, const Rect& r, const ImageCaps& cap
 }  // namespace
 
 IiifIdentifier parseIiifIdentifier(const std::string& id) {
-    const auto parts = split(id, ',');
+    const auto parts = splitText(id, ",");
     auto fail = [&] {
         throw ApiFailure(ApiError::BadIdentifier,
                          "'" + id +

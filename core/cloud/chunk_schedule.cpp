@@ -6,6 +6,7 @@
 #include "core/cloud/cloud_format.h"
 #include "core/util/error.h"
 #include "core/util/parse.h"
+#include "core/util/split_text.h"
 
 namespace mcvr {
 
@@ -60,16 +61,6 @@ uint32_t parseChunkCount(std::string_view text, std::string_view option) {
     return static_cast<uint32_t>(n);
 }
 
-std::vector<std::string_view> split(std::string_view text, char separator) {
-    std::vector<std::string_view> parts;
-    for (size_t start = 0;;) {
-        const size_t end = text.find(separator, start);
-        parts.push_back(text.substr(start, end - start));
-        if (end == std::string_view::npos) return parts;
-        start = end + 1;
-    }
-}
-
 }  // namespace
 
 ChunkSizes ChunkSizes::parse(std::string_view text, std::string_view option) {
@@ -84,7 +75,7 @@ ChunkSizes ChunkSizes::parse(std::string_view text, std::string_view option) {
             sizes.schedule.push_back(static_cast<uint32_t>(n));
         return sizes;
     }
-    const auto parts = split(text, ',');
+    const auto parts = splitText(text, ",");
     if (parts.size() > kMaxScheduleEntries + 1)
         throw ArgumentError(std::string(option) + ": " + std::to_string(parts.size()) +
                             " chunk sizes; a schedule lists at most " +

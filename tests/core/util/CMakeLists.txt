@@ -1,2 +1,2 @@
 mcvr_add_test(test_util SOURCES test_huge_pages.cpp test_parallel.cpp test_radix_sort.cpp
-  test_vector_state.cpp LABELS core util)
+  test_split_text.cpp test_vector_state.cpp LABELS core util)
