@@ -164,14 +164,17 @@ Router::Result Router::dispatch(const Request& request, bool secure) const {
         RouteRequest routed{request, target, *match(found->segments, target.segments), secure, {}};
         if (found->cors) {
             const CrossOriginRoute& cors = *found->cors;
-            const CorsPolicy::Rule rule{cors.audience(routed), cors.fallback, cors.exposeHeaders};
             // A preflight is answered here: it runs no handler and carries
-            // only the preflight's own headers.
+            // only the preflight's own headers. It carries no token either,
+            // so its audience is what the page means to send, never the name.
             if (request.method() == beast_http::verb::options) {
+                const CorsPolicy::Rule rule{CorsPolicy::preflightAudience(request), cors.fallback,
+                                            cors.exposeHeaders};
                 result.response = cors.policy->preflight(request, rule);
                 setConnection(result.response, request.version(), request.keep_alive());
                 return result;
             }
+            const CorsPolicy::Rule rule{cors.audience(routed), cors.fallback, cors.exposeHeaders};
             crossOrigin = routed.crossOrigin =
                 cors.policy->headers(request[beast_http::field::origin], rule);
         }

@@ -1,8 +1,9 @@
 #pragma once
 // How the image routes (render, its progressive stream, IIIF) share their
-// answers with pages of other sites: a volume's answers are guarded when
-// the tokens file names it, public otherwise, and a page's script may read
-// the headers that describe the image (CorsPolicy has the rules).
+// answers with pages of other sites: an answer that shows a volume the
+// tokens file names (to a request with its token) is guarded, every other
+// answer public, refusals included; and a page's script may read the
+// headers that describe the image (CorsPolicy has the rules).
 
 #include <functional>
 #include <string>

@@ -251,10 +251,12 @@ class CrossOrigin : public RenderFixture {
     HttpReply options(const std::string& target, const HeaderList& headers) {
         return httpRequest(port, target, headers, bhttp::verb::options);
     }
-    HeaderList preflight(const std::string& origin) {
-        return {{"Origin", origin},
-                {"Access-Control-Request-Method", "GET"},
-                {"Access-Control-Request-Headers", "authorization"}};
+    // A preflight for a GET, with a token (Authorization) or without.
+    HeaderList preflight(const std::string& origin, bool token = true) {
+        HeaderList h{{"Origin", origin}, {"Access-Control-Request-Method", "GET"}};
+        h.push_back({"Access-Control-Request-Headers",
+                     token ? "accept, Authorization" : "accept, if-none-match"});
+        return h;
     }
 };
 
@@ -305,13 +307,50 @@ TEST_F(CrossOrigin, StarSharesUnguardedVolumesOnly) {
     const HttpReply guarded = render("width=16&height=16", from(kPage, true));
     ASSERT_EQ(guarded.status, 200) << guarded.body;
     EXPECT_EQ(guarded.header("access-control-allow-origin"), "");
-    const HttpReply pre = options("/api/v1/volumes/blob/render", preflight(kPage));
-    EXPECT_EQ(pre.status, 403);
-    EXPECT_EQ(pre.header("access-control-allow-origin"), "");
-    EXPECT_NE(pre.body.find("guarded"), std::string::npos) << pre.body;
-    EXPECT_EQ(options("/api/v1/volumes/cube/render", preflight(kPage))
-                  .header("access-control-allow-origin"),
-              "*");
+    // A preflight for a request with a token takes a site named in full,
+    // whichever the volume; one without is any site's.
+    for (const char* volume : {"blob", "cube"}) {
+        const std::string target = std::string("/api/v1/volumes/") + volume + "/render";
+        const HttpReply pre = options(target, preflight(kPage));
+        EXPECT_EQ(pre.status, 403) << volume;
+        EXPECT_EQ(pre.header("access-control-allow-origin"), "") << volume;
+        EXPECT_NE(pre.body.find("bearer token"), std::string::npos) << pre.body;
+        EXPECT_EQ(options(target, preflight(kPage, false)).header("access-control-allow-origin"),
+                  "*")
+            << volume;
+    }
+}
+
+// Nothing a page of another site may read tells a guarded name from an
+// absent one: the preflights, and the refusals' status, body and CORS
+// headers, are the same for both.
+TEST_F(CrossOrigin, NoAnswerAPageMayReadTellsAGuardedNameFromAnAbsentOne) {
+    for (const std::vector<std::string>& origins :
+         {std::vector<std::string>{"*"}, std::vector<std::string>{kPage}}) {
+        SCOPED_TRACE(origins[0]);
+        corsOrigins = origins;
+        startServer();
+        const auto same = [&](const HttpReply& guarded, const HttpReply& absent) {
+            EXPECT_EQ(guarded.status, absent.status);
+            EXPECT_EQ(guarded.header("access-control-allow-origin"),
+                      absent.header("access-control-allow-origin"));
+            EXPECT_EQ(guarded.header("vary"), absent.header("vary"));
+        };
+        for (const bool token : {false, true})
+            for (const std::string& origin :
+                 {std::string(kPage), std::string("http://evil.example")})
+                same(options("/api/v1/volumes/blob/render", preflight(origin, token)),
+                     options("/api/v1/volumes/nothere/render", preflight(origin, token)));
+        const HttpReply guarded = render("width=16&height=16", from(kPage));
+        const HttpReply absent = render("width=16&height=16", from(kPage), "nothere");
+        same(guarded, absent);
+        EXPECT_EQ(guarded.status, 401);
+        std::string named = guarded.body;  // the answer names the volume asked for
+        named.replace(named.find("'blob'"), 6, "'nothere'");
+        EXPECT_EQ(named, absent.body);
+        server->stop();
+        server.reset();
+    }
 }
 
 TEST_F(CrossOrigin, PreflightsPassTheHostCheckAndRenderNothing) {

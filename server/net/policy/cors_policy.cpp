@@ -2,7 +2,10 @@
 
 #include <algorithm>
 
+#include <boost/beast/core/string.hpp>
+
 #include "core/util/error.h"
+#include "core/util/split_text.h"
 #include "server/net/json_error.h"
 #include "server/net/policy/host_policy.h"
 
@@ -69,6 +72,13 @@ beast_http::fields CorsPolicy::headers(std::string_view origin, const Rule& rule
     return f;
 }
 
+CorsPolicy::Audience CorsPolicy::preflightAudience(const Request& request) {
+    for (const std::string& name :
+         splitText(request[beast_http::field::access_control_request_headers], ","))
+        if (boost::beast::iequals(trimWhitespace(name), "authorization")) return Audience::Guarded;
+    return Audience::Public;
+}
+
 Response CorsPolicy::preflight(const Request& request, const Rule& rule) const {
     const std::string_view origin = request[beast_http::field::origin];
     if (origin.empty()) {
@@ -91,8 +101,8 @@ Response CorsPolicy::preflight(const Request& request, const Rule& rule) const {
             ApiError::ForbiddenOrigin,
             "pages of " + std::string(webOrigin(origin).value_or("that origin")) +
                 " may not read this resource" +
-                (guardedOnly ? ": its volume is guarded, and '--cors-origin *' shares only "
-                               "unguarded volumes; name the site with --cors-origin ORIGIN"
+                (guardedOnly ? " with a bearer token: '--cors-origin *' shares only answers "
+                               "to requests without one; name the site with --cors-origin ORIGIN"
                              : ": start the server with --cors-origin ORIGIN to allow that site"),
             request.version(), request.keep_alive());
     }

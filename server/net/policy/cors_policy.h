@@ -39,6 +39,14 @@ class CorsPolicy {
     /// depends on the origin.
     beast_http::fields headers(std::string_view origin, const Rule& rule) const;
 
+    /// The audience of a preflight: guarded when the request it asks for
+    /// would carry Authorization (a bearer token), public otherwise. A
+    /// preflight carries no token, so a route's own audience (which volume,
+    /// whether the token opens it) cannot be known; this one depends on the
+    /// request alone, so that no preflight's answer tells which names are
+    /// guarded.
+    static Audience preflightAudience(const Request& request);
+
     /// The answer to an OPTIONS request: for a preflight from an origin
     /// that may read the route, 204 with the headers above and the methods,
     /// request headers and lifetime it allows; from any other origin 403
