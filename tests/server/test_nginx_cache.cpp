@@ -36,42 +36,36 @@ uint16_t freePort() {
     return ntohs(a.sin_port);
 }
 
-/// The configuration docker/nginx.conf holds, pointed at `upstream` and with
-/// every path inside `dir`. master_process off keeps one process under the
-/// test's user, so the cache folder needs no other owner.
+/// `text` with its one `from` replaced by `to`; throws when docker/nginx.conf
+/// no longer holds `from`, so that the test follows the shipped file.
+void replaceOne(std::string& text, const std::string& from, const std::string& to) {
+    const size_t at = text.find(from);
+    if (at == std::string::npos || text.find(from, at + 1) != std::string::npos)
+        throw std::runtime_error("docker/nginx.conf: expected one '" + from + "'");
+    text.replace(at, from.size(), to);
+}
+
+/// docker/nginx.conf as compose.yaml runs it, on loopback: its upstream the
+/// test's server, its port `listen`, every path inside `dir`, and one
+/// process under the test's user (master_process off), so that the cache
+/// folder needs no other owner.
 std::string nginxConfig(const std::filesystem::path& dir, uint16_t listen, uint16_t upstream) {
+    std::ifstream in(std::filesystem::path(MCVR_SOURCE_DIR) / "docker/nginx.conf");
+    std::string conf(std::istreambuf_iterator<char>(in), {});
     const std::string d = dir.string();
-    return "daemon off;\nmaster_process off;\npid " + d + "/nginx.pid;\nerror_log " + d +
-           "/error.log info;\nevents { worker_connections 64; }\nhttp {\n"
-           "  access_log " +
-           d +
-           "/access.log;\n"
-           "  client_body_temp_path " +
-           d + "/body;\n  proxy_temp_path " + d +
-           "/proxy;\n"
-           "  fastcgi_temp_path " +
-           d + "/fastcgi;\n  uwsgi_temp_path " + d +
-           "/uwsgi;\n"
-           "  scgi_temp_path " +
-           d +
-           "/scgi;\n"
-           "  proxy_cache_path " +
-           d +
-           "/cache levels=1:2 keys_zone=clouds:1m max_size=256m "
-           "inactive=7d use_temp_path=off;\n"
-           "  server {\n    listen 127.0.0.1:" +
-           std::to_string(listen) +
-           ";\n"
-           "    location /api/v1/clouds/ {\n"
-           "      proxy_pass http://127.0.0.1:" +
-           std::to_string(upstream) +
-           ";\n"
-           "      proxy_http_version 1.1;\n"
-           "      proxy_cache clouds;\n      proxy_cache_valid 200 7d;\n"
-           "      proxy_cache_lock on;\n"
-           "      add_header X-Cache-Status $upstream_cache_status always;\n    }\n"
-           "    location / {\n      proxy_pass http://127.0.0.1:" +
-           std::to_string(upstream) + ";\n      proxy_http_version 1.1;\n    }\n  }\n}\n";
+    replaceOne(conf, "server server:8080;", "server 127.0.0.1:" + std::to_string(upstream) + ";");
+    replaceOne(conf, "listen 8080;", "listen 127.0.0.1:" + std::to_string(listen) + ";");
+    replaceOne(conf, "/var/cache/nginx/clouds", d + "/cache");
+    replaceOne(conf, "max_size=20g", "max_size=256m");
+    replaceOne(conf, "events { worker_connections 1024; }",
+               "daemon off;\nmaster_process off;\npid " + d + "/nginx.pid;\nerror_log " + d +
+                   "/error.log info;\nevents { worker_connections 512; }");
+    replaceOne(conf, "\nhttp {\n",
+               "\nhttp {\n  access_log " + d + "/access.log;\n  client_body_temp_path " + d +
+                   "/body;\n  proxy_temp_path " + d + "/proxy;\n  fastcgi_temp_path " + d +
+                   "/fastcgi;\n  uwsgi_temp_path " + d + "/uwsgi;\n  scgi_temp_path " + d +
+                   "/scgi;\n");
+    return conf;
 }
 
 class NginxCache : public ServerFixture {
@@ -80,7 +74,10 @@ class NginxCache : public ServerFixture {
         if (!std::filesystem::exists(kNginx))
             GTEST_SKIP() << kNginx << " is not installed (scripts/install-deps.sh installs nginx)";
         ServerFixture::SetUp();
-        startServer();
+        allowHosts = {"mcvr"};  // nginx asks its upstream by that name, as compose.yaml has it
+        server::HttpServerLimits limits = testLimits();
+        limits.clientConnections = 0;  // the shares are nginx's (compose.yaml)
+        startServer(limits);
         proxyPort = freePort();
         const auto conf = proxyDir.path() / "nginx.conf";
         std::ofstream(conf) << nginxConfig(proxyDir.path(), proxyPort, port);
@@ -186,6 +183,22 @@ TEST_F(NginxCache, TheApiPassesThroughUncached) {
     EXPECT_EQ(list.header("x-cache-status"), "");
     const HttpReply missing = httpGet(proxyPort, "/api/v1/clouds/" + std::string(32, '0'));
     expectError(missing, 404, "not_found");
+}
+
+// Each client address has its own share at nginx: one past its burst gets
+// 429 while another address, and /healthz from the first, still get through.
+TEST_F(NginxCache, EachClientHasItsShareOfRequestsAndHealthChecksAreExempt) {
+    int refused = 0;
+    // 50 a second with a burst of 100: a client that asks as fast as it can
+    // runs past it within a few seconds on any machine.
+    for (int i = 0; i < 2000 && refused == 0; ++i)
+        refused +=
+            httpRequest(proxyPort, "/api/v1/volumes", {}, bhttp::verb::get, "127.0.0.2").status ==
+            429;
+    EXPECT_EQ(refused, 1) << "2000 requests never ran past the share";
+    EXPECT_EQ(httpRequest(proxyPort, "/healthz", {}, bhttp::verb::get, "127.0.0.2").status, 200);
+    EXPECT_EQ(httpRequest(proxyPort, "/api/v1/volumes", {}, bhttp::verb::get, "127.0.0.3").status,
+              200);
 }
 
 }  // namespace
