@@ -8,5 +8,6 @@ add_library(mcvr_catalogue STATIC
   volume_access.cpp
   volume_catalogue.cpp
   volume_hash_cache.cpp
+  url_tickets.cpp
   volume_tokens.cpp)
-target_link_libraries(mcvr_catalogue PUBLIC mcvr_net mcvr_core PRIVATE mcvr_warnings)
+target_link_libraries(mcvr_catalogue PUBLIC mcvr_net mcvr_core PRIVATE OpenSSL::Crypto mcvr_warnings)

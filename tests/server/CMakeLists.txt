@@ -70,3 +70,10 @@ mcvr_add_test(test_bench_command
   LABELS server bench)
 add_dependencies(test_bench_command mcvr-server)
 target_compile_definitions(test_bench_command PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>")
+
+# Signed, expiring, revocable URLs of guarded volumes: the ticket codec, and
+# the cloud and image routes with tickets on a real server.
+mcvr_add_test(test_tickets
+  SOURCES tickets/test_url_tickets.cpp
+  LABELS server
+  LIBS mcvr_app)
