@@ -23,6 +23,8 @@ constexpr std::pair<ApiError, Entry> kErrors[] = {
     {ApiError::Unauthorized, {"unauthorized", 401}},
     {ApiError::ForbiddenOrigin, {"forbidden_origin", 403}},
     {ApiError::TooManyClouds, {"too_many_clouds", 403}},
+    {ApiError::TicketExpired, {"ticket_expired", 403}},
+    {ApiError::TicketRevoked, {"ticket_revoked", 403}},
     {ApiError::NotFound, {"not_found", 404}},
     {ApiError::MethodNotAllowed, {"method_not_allowed", 405}},
     {ApiError::NotAcceptable, {"not_acceptable", 406}},

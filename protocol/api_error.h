@@ -23,6 +23,8 @@ enum class ApiError {
     Unauthorized,         ///< 401 "unauthorized": a guarded volume without a token
     ForbiddenOrigin,      ///< 403 "forbidden_origin": a WebSocket upgrade from another site's page
     TooManyClouds,        ///< 403 "too_many_clouds": a volume's clouds built on request
+    TicketExpired,        ///< 403 "ticket_expired": a signed URL past its expiry
+    TicketRevoked,        ///< 403 "ticket_revoked": a signed URL whose token was withdrawn
     NotFound,             ///< 404 "not_found": no such route, volume or cloud
     MethodNotAllowed,     ///< 405 "method_not_allowed": only GET and HEAD
     NotAcceptable,        ///< 406 "not_acceptable": an Accept header no format meets

@@ -52,9 +52,11 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       catalogue_(config_.dataDir),
       hashes_(config_.cacheDir / "volume-hashes.json"),
       clouds_(cacheOptions(config_, catalogue_), hashes_, metrics_.cache, log_),
-      tokens_(config_.render.tokensFile.empty() ? VolumeTokens()
-                                                : VolumeTokens(config_.render.tokensFile)),
-      access_(catalogue_, tokens_),
+      tokens_(config_.render.tokensFile, &log_),
+      tickets_(config_.render.urlKeyFile.empty()
+                   ? UrlTickets::withRandomKey()
+                   : UrlTickets::fromKeyFile(config_.render.urlKeyFile)),
+      access_(catalogue_, tokens_, tickets_, config_.render.urlLifetime),
       hosts_({config_.bind, config_.publicUrl, config_.allowHosts, config_.allowOrigins,
               config_.trustProxy}),
       cors_(config_.corsOrigins),
@@ -67,8 +69,8 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       io_(std::max(1, config_.ioThreads)) {
     addStatusRoutes(router_, metrics_);
     addCatalogueRoutes(router_, access_, hashes_);
-    addCloudRoutes(router_, access_, clouds_, config_.limits.maxSamples);
-    addStreamRoutes(router_, access_, streams_);
+    addCloudRoutes(router_, access_, hashes_, clouds_, config_.limits.maxSamples);
+    addStreamRoutes(router_, access_, hashes_, streams_);
     // The render WebSocket follows the streams' idle timeout.
     addRenderRoutes(router_, access_, http_, renders_, config_.limits.streamIdleTimeout);
     addIiifRoutes(router_, access_, renders_, http_);

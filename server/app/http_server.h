@@ -61,6 +61,7 @@ class HttpServer {
     CloudCache clouds_;
     SessionRegistry sessions_;
     VolumeTokens tokens_;
+    UrlTickets tickets_;
     VolumeAccess access_;
     HostPolicy hosts_;
     CorsPolicy cors_;

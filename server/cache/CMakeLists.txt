@@ -4,6 +4,7 @@ add_library(mcvr_cache STATIC
   cache_budget.cpp
   cache_metrics.cpp
   cloud_cache.cpp
+  cloud_audience.cpp
   cloud_download.cpp
   cloud_identity.cpp
   cloud_routes.cpp

@@ -491,7 +491,7 @@ void CloudCache::saveBuilt(Job& job, const BuiltCloud& built) {
     const auto stamp = stampOf(path);
     if (!stamp) throw Error(path.string() + ": written but cannot be read back");
     std::lock_guard lock(mutex_);
-    verified_[hash] = {path, *stamp, nullptr};
+    verified_[hash] = {path, *stamp, nullptr, built.cloud.header().volumeHash};
     ++metrics_.cloudsBuilt;
 }
 
@@ -514,8 +514,10 @@ bool CloudCache::check(Job& job, const fs::path& path) {
     setPhase(job, "verify", job.progress);
     const auto before = stampOf(path);
     if (!before) return false;
+    std::string volumeHash;
     try {
         CloudReader reader(path);
+        volumeHash = reader.header().volumeHash;
         if (reader.header().contentHash() != job.hash)
             throw CloudError(path.string() + ": its header describes the cloud " +
                              reader.header().contentHash() + ", not " + job.hash);
@@ -538,7 +540,7 @@ bool CloudCache::check(Job& job, const fs::path& path) {
     }
     if (stampOf(path) != before) return false;  // rewritten while it was read
     std::lock_guard lock(mutex_);
-    verified_[job.hash] = {path, *before, nullptr};
+    verified_[job.hash] = {path, *before, nullptr, volumeHash};
     return true;
 }
 

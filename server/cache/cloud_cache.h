@@ -63,6 +63,9 @@ struct CloudFile {
     /// The cloud's lock file held shared: while any copy lives, no replica
     /// evicts the cloud (open the file before letting the last one go).
     std::shared_ptr<const FileLock> lease;
+    /// The content hash of the volume it was drawn from (its header's), by
+    /// which the routes know whose tokens guard it.
+    std::string volumeHash;
 };
 
 /// Whether a build counts against --max-clouds-per-volume: a client's

@@ -6,15 +6,11 @@
 namespace mcvr::server {
 namespace {
 
-// A year is the longest max-age HTTP caches are asked to honour;
-// "immutable" tells browsers not to revalidate within it either.
-constexpr const char* kCacheControl = "public, max-age=31536000, immutable";
-
 template <class Message>
-void setCloudHeaders(Message& m, const std::string& etag) {
+void setCloudHeaders(Message& m, const std::string& etag, std::string_view cacheControl) {
     m.set(beast_http::field::server, "mcvr-server");
     m.set(beast_http::field::etag, etag);
-    m.set(beast_http::field::cache_control, kCacheControl);
+    m.set(beast_http::field::cache_control, cacheControl);
     m.set(beast_http::field::accept_ranges, "bytes");
 }
 
@@ -40,12 +36,13 @@ bool noneMatchHits(std::string_view ifNoneMatch, std::string_view etag) {
     return false;
 }
 
-Response cloudDownload(const Request& request, const std::string& hash, const CloudFile& file) {
+Response cloudDownload(const Request& request, const std::string& hash, const CloudFile& file,
+                       std::string_view cacheControl) {
     const std::string etag = "\"" + hash + "\"";
     if (auto inm = request.find(beast_http::field::if_none_match);
         inm != request.end() && noneMatchHits(inm->value(), etag)) {
         EmptyResponse notModified{beast_http::status::not_modified, request.version()};
-        setCloudHeaders(notModified, etag);
+        setCloudHeaders(notModified, etag, cacheControl);
         return notModified;
     }
     OpenFile opened(file.path);
@@ -73,7 +70,7 @@ Response cloudDownload(const Request& request, const std::string& hash, const Cl
     const bool partial = range.kind == RangeRequest::Kind::Partial;
     FileResponse res{partial ? beast_http::status::partial_content : beast_http::status::ok,
                      request.version()};
-    setCloudHeaders(res, etag);
+    setCloudHeaders(res, etag, cacheControl);
     res.set(beast_http::field::content_type, "application/octet-stream");
     res.body().file = std::move(opened);
     res.body().offset = partial ? range.range.first : 0;

@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include "protocol/cloud_query.h"
+#include "server/cache/cloud_audience.h"
 #include "server/cache/cloud_download.h"
 #include "server/catalogue/transfer_files.h"
 #include "server/net/json_error.h"
@@ -13,7 +14,8 @@ namespace {
 using beast_http::status;
 using nlohmann::json;
 
-json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const CloudStatus& s) {
+json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const CloudStatus& s,
+                const std::optional<VolumeAccess::Ticket>& ticket) {
     json body = {
         {"volume", v.name},
         {"params",
@@ -37,6 +39,10 @@ json statusJson(const CatalogueVolume& v, const protocol::CloudParams& p, const 
     if (s.state == CloudStatus::State::Building) body["phase"] = s.phase;
     if (s.state == CloudStatus::State::Ready) {
         body["url"] = "/api/v1/clouds/" + s.hash;
+        if (ticket) {
+            body["url"] = body["url"].get<std::string>() + "?ticket=" + ticket->text;
+            body["urlExpires"] = ticket->expiry;
+        }
         body["bytes"] = s.bytes;
     }
     return body;
@@ -55,27 +61,42 @@ Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t m
     if (s.state == CloudStatus::State::Failed)
         throw HttpError(ApiError::BuildFailed, "preprocessing " + v.name + " (" +
                                                    params.canonical() + ") failed: " + s.error);
+    std::optional<VolumeAccess::Ticket> ticket;
+    if (s.state == CloudStatus::State::Ready && access.tokens().guards(v.name))
+        ticket = access.issue(UrlTickets::cloudSubject(s.hash), r.request);
     // 202: accepted and under way; the client polls the same URL.
     return jsonResponse(s.state == CloudStatus::State::Building ? status::accepted : status::ok,
-                        statusJson(v, params, s));
+                        statusJson(v, params, s, ticket));
 }
 
-// Open to every request, tokens or not: a cloud's hash is learnt only from
-// the guarded cloud route, is not guessable (128 bits), and names immutable
-// bytes, so the URL itself is the capability, and caches in front of the
-// server (which keep no Authorization) can serve it.
-Response downloadCloud(CloudCache& clouds, const RouteRequest& r) {
+[[noreturn]] void noCloud(const std::string& hash) {
+    throw HttpError(ApiError::NotFound, "no cloud " + hash +
+                                            " in the cache (request it through "
+                                            "/api/v1/volumes/NAME/cloud)");
+}
+
+// An open volume's cloud is open to every request: its bytes are immutable,
+// so caches in front of the server may keep them. A guarded volume's needs
+// the volume's bearer token or a signed URL of it, which the cloud route
+// gives its token holders; to anyone else it is as absent as a cloud the
+// cache does not hold, so its hash alone opens nothing.
+Response downloadCloud(const VolumeAccess& access, VolumeHashCache& hashes, CloudCache& clouds,
+                       const RouteRequest& r) {
     const std::string& hash = r.params[0];
     if (!CloudCache::isHash(hash))
         throw HttpError(ApiError::BadHash,
                         "'" + hash + "' is not a cloud hash: 32 lower-case hex digits");
     bool checking = false;
     const auto file = clouds.find(hash, &checking);
-    if (file) return cloudDownload(r.request, hash, *file);
-    if (!checking)
-        throw HttpError(ApiError::NotFound, "no cloud " + hash +
-                                                " in the cache (request it through "
-                                                "/api/v1/volumes/NAME/cloud)");
+    if (file) {
+        const CloudAudience audience = cloudAudience(access, hashes, file->volumeHash);
+        if (audience.open) return cloudDownload(r.request, hash, *file);
+        const std::string caching =
+            access.admit(UrlTickets::cloudSubject(hash), audience.guardedBy, r.request,
+                         VolumeAccess::ticketOf(r.target.query), [&hash] { noCloud(hash); });
+        return cloudDownload(r.request, hash, *file, caching);
+    }
+    if (!checking) noCloud(hash);
     HttpError wait(ApiError::NotReady,
                    "the cloud " + hash + " is being built or checked: try again shortly");
     wait.retryAfter = 1;
@@ -84,14 +105,15 @@ Response downloadCloud(CloudCache& clouds, const RouteRequest& r) {
 
 }  // namespace
 
-void addCloudRoutes(Router& router, const VolumeAccess& access, CloudCache& clouds,
-                    uint64_t maxSamples) {
+void addCloudRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes,
+                    CloudCache& clouds, uint64_t maxSamples) {
     router.get("/api/v1/volumes/{name}/cloud",
                [&access, &clouds, maxSamples](const RouteRequest& r) {
                    return requestCloud(access, clouds, maxSamples, r);
                });
-    router.get("/api/v1/clouds/{hash}",
-               [&clouds](const RouteRequest& r) { return downloadCloud(clouds, r); });
+    router.get("/api/v1/clouds/{hash}", [&access, &hashes, &clouds](const RouteRequest& r) {
+        return downloadCloud(access, hashes, clouds, r);
+    });
 }
 
 }  // namespace mcvr::server

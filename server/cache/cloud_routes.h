@@ -2,8 +2,9 @@
 // The cache's routes (server/README.md lists their parameters):
 //   GET /api/v1/volumes/{name}/cloud?samples=&method=&kernel=&seed=&build=
 //       the state of a volume's cloud, its job started on first request
-//   GET /api/v1/clouds/{hash}
-//       a ready cloud's bytes, with ranges and ETags
+//   GET /api/v1/clouds/{hash}[?ticket=]
+//       a ready cloud's bytes, with ranges and ETags; a guarded volume's
+//       only with its token or the signed URL the cloud route gives
 
 #include <cstdint>
 
@@ -14,7 +15,7 @@
 namespace mcvr::server {
 
 /// `maxSamples` caps the clouds a request may ask to be built.
-void addCloudRoutes(Router& router, const VolumeAccess& access, CloudCache& clouds,
-                    uint64_t maxSamples);
+void addCloudRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes,
+                    CloudCache& clouds, uint64_t maxSamples);
 
 }  // namespace mcvr::server

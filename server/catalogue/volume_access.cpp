@@ -1,5 +1,8 @@
 #include "server/catalogue/volume_access.h"
 
+#include <algorithm>
+#include <ctime>
+
 #include "server/net/json_error.h"
 
 namespace mcvr::server {
@@ -42,6 +45,11 @@ CatalogueVolume VolumeAccess::open(const std::string& name, const Request& reque
     return *v;
 }
 
+std::string VolumeAccess::ticketOf(const std::map<std::string, std::string>& query) {
+    const auto it = query.find("ticket");
+    return it == query.end() ? std::string() : it->second;
+}
+
 // A volume guarded by tokens is listed only for a request that carries one
 // of them, as its own routes answer only such requests.
 std::vector<CatalogueVolume> VolumeAccess::list(const Request& request) const {
@@ -49,6 +57,52 @@ std::vector<CatalogueVolume> VolumeAccess::list(const Request& request) const {
     for (CatalogueVolume& v : catalogue_.list())
         if (tokens_.allows(v.name, request)) seen.push_back(std::move(v));
     return seen;
+}
+
+VolumeAccess::Ticket VolumeAccess::issue(std::string_view subject, const Request& request) const {
+    const auto token = VolumeTokens::bearerToken(request);
+    Ticket t;
+    t.expiry = UrlTickets::now() + lifetime_.count();
+    t.text = tickets_.issue(subject, t.expiry, tickets_.tokenId(token.value_or("")));
+    return t;
+}
+
+namespace {
+
+std::string utcText(int64_t unixSeconds) {
+    const std::time_t t = std::time_t(unixSeconds);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char text[32];
+    std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return text;
+}
+
+}  // namespace
+
+std::string VolumeAccess::admit(std::string_view subject, const std::vector<std::string>& volumes,
+                                const Request& request, const std::string& ticket,
+                                const std::function<void()>& absent) const {
+    const auto opens = [&](const auto& test) {
+        return std::any_of(volumes.begin(), volumes.end(), test);
+    };
+    if (VolumeTokens::hasBearerToken(request) &&
+        opens([&](const std::string& v) { return tokens_.allows(v, request); }))
+        return "private, max-age=3600";
+    if (ticket.empty()) absent();
+    const int64_t now = UrlTickets::now();
+    const auto verdict = tickets_.check(ticket, subject, now);
+    if (verdict.state == UrlTickets::Verdict::State::Forged || volumes.empty()) absent();
+    const auto idOf = [this](const std::string& token) { return tickets_.tokenId(token); };
+    if (!opens([&](const std::string& v) { return tokens_.opensId(v, verdict.tokenId, idOf); }))
+        throw HttpError(ApiError::TicketRevoked,
+                        "this signed URL was made for a bearer token that no longer opens it; "
+                        "ask for a new URL with a token you hold");
+    if (verdict.state == UrlTickets::Verdict::State::Expired)
+        throw HttpError(ApiError::TicketExpired,
+                        "this signed URL expired at " + utcText(verdict.expiry) +
+                            "; ask for a new URL (the route that gave it, with the bearer token)");
+    return "private, max-age=" + std::to_string(verdict.expiry - now);
 }
 
 }  // namespace mcvr::server

@@ -18,9 +18,21 @@ bool sameToken(std::string_view a, std::string_view b) {
     return diff == 0;
 }
 
+// A file rewritten in place is read again at most this often: a stat per
+// second, whatever the request rate.
+constexpr auto kLookInterval = std::chrono::seconds(1);
+
 }  // namespace
 
-VolumeTokens::VolumeTokens(const std::filesystem::path& file) {
+VolumeTokens::VolumeTokens(std::filesystem::path file, ServerLog* log)
+    : file_(std::move(file)), log_(log) {
+    if (file_.empty()) return;
+    stamp_ = stampOf(file_);
+    tokens_ = std::make_shared<const Tokens>(read(file_));
+    lookedAt_ = std::chrono::steady_clock::now();
+}
+
+VolumeTokens::Tokens VolumeTokens::read(const std::filesystem::path& file) {
     std::ifstream in(file);
     if (!in) throw Error(file.string() + ": cannot read the tokens file");
     const std::string expected =
@@ -33,6 +45,7 @@ VolumeTokens::VolumeTokens(const std::filesystem::path& file) {
     }
     if (!j.is_object() || !j.contains("volumes") || !j["volumes"].is_object())
         throw Error(file.string() + ": no \"volumes\" object" + expected);
+    Tokens tokens;
     for (const auto& [name, list] : j["volumes"].items()) {
         if (!list.is_array() || list.empty())
             throw Error(file.string() + ": the tokens of '" + name + "' are not a list" + expected);
@@ -40,15 +53,39 @@ VolumeTokens::VolumeTokens(const std::filesystem::path& file) {
             if (!token.is_string() || token.get<std::string>().empty())
                 throw Error(file.string() + ": a token of '" + name +
                             "' is not a non-empty string" + expected);
-            tokens_[name].push_back(token.get<std::string>());
+            tokens[name].push_back(token.get<std::string>());
         }
+    }
+    return tokens;
+}
+
+std::shared_ptr<const VolumeTokens::Tokens> VolumeTokens::current() const {
+    std::lock_guard lock(mutex_);
+    if (!file_.empty() && std::chrono::steady_clock::now() - lookedAt_ >= kLookInterval) reread();
+    return tokens_;
+}
+
+// Called with the mutex held. The stamp of a bad file is kept too, so that
+// it is logged once, not every second, and read again once it changes.
+void VolumeTokens::reread() const {
+    lookedAt_ = std::chrono::steady_clock::now();
+    const auto stamp = stampOf(file_);
+    if (stamp == stamp_) return;
+    stamp_ = stamp;
+    try {
+        tokens_ = std::make_shared<const Tokens>(read(file_));
+        if (log_) log_->event("tokens_reloaded", {{"volumes", tokens_->size()}});
+    } catch (const std::exception& e) {
+        if (log_)
+            log_->event("tokens_kept", {{"file", file_.string()},
+                                        {"why", e.what()},
+                                        {"remedy",
+                                         "the tokens read before stay in force; fix the "
+                                         "file and they are read again"}});
     }
 }
 
-namespace {
-
-// The token a request carries as "Authorization: Bearer TOKEN", or none.
-std::optional<std::string_view> bearerToken(const Request& request) {
+std::optional<std::string_view> VolumeTokens::bearerToken(const Request& request) {
     const auto field = request.find(beast_http::field::authorization);
     const std::string_view value = field == request.end() ? "" : field->value();
     const std::string_view scheme = "Bearer ";
@@ -57,20 +94,15 @@ std::optional<std::string_view> bearerToken(const Request& request) {
     return value.substr(scheme.size());
 }
 
-}  // namespace
-
 bool VolumeTokens::allows(const std::string& volume, const Request& request) const {
-    auto it = tokens_.find(volume);
-    if (it == tokens_.end()) return true;
+    const auto tokens = current();
+    auto it = tokens->find(volume);
+    if (it == tokens->end()) return true;
     const auto token = bearerToken(request);
     if (!token) return false;
     bool match = false;
     for (const std::string& t : it->second) match |= sameToken(*token, t);
     return match;
-}
-
-bool VolumeTokens::hasBearerToken(const Request& request) {
-    return bearerToken(request).has_value();
 }
 
 }  // namespace mcvr::server

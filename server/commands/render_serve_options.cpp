@@ -24,6 +24,10 @@ void addRenderServeOptions(ArgParser& args) {
          "0"},
         {"image-cache", "BYTES", "memory for rendered images kept for identical requests", "64M"},
         {"tokens", "FILE.json", "bearer tokens per volume (server/README.md)"},
+        {"url-key", "FILE",
+         "key of guarded volumes' signed URLs, 32+ random bytes (replicas share it); default: a "
+         "random key, whose URLs die with the process"},
+        {"url-lifetime", "SEC", "how long a guarded volume's signed URL opens it", "3600"},
     });
 }
 
@@ -46,6 +50,9 @@ server::RenderLimits renderServeOptions(const ArgParser& args) {
     r.residual = protocol::parseResidualOrPlain(args.get("render-residual"), "--render-residual");
     r.imageCacheBytes = size_t(parseCount(args.get("image-cache"), "--image-cache"));
     if (auto tokens = args.find("tokens")) r.tokensFile = *tokens;
+    if (auto key = args.find("url-key")) r.urlKeyFile = *key;
+    r.urlLifetime = std::chrono::seconds(
+        parseInteger(args.get("url-lifetime"), "--url-lifetime", 1, 7 * 24 * 3600));
     return r;
 }
 

@@ -25,6 +25,10 @@ struct RenderLimits {
     size_t imageCacheBytes = size_t(64) << 20;  ///< encoded images kept for identical requests
     size_t loadedClouds = 2;           ///< clouds kept in memory (6 B a sample, +2 normals)
     std::filesystem::path tokensFile;  ///< per-volume bearer tokens; empty for none
+    /// The key of guarded volumes' signed URLs (32+ bytes); empty: a random
+    /// one, whose URLs die with the process.
+    std::filesystem::path urlKeyFile;
+    std::chrono::seconds urlLifetime{3600};  ///< how long a signed URL opens (0: not at all)
     /// The frame interval a progressive stream aims for; a connection that
     /// takes longer to deliver one frame gets frames that far apart.
     std::chrono::milliseconds frameInterval{250};

@@ -50,8 +50,9 @@ class ClientNamedChunks final : public ChunkSource {
 
 }  // namespace
 
-CacheClouds::CacheClouds(CloudCache& cache, CatalogueVolume volume, CloudQuota quota)
-    : cache_(cache), volume_(std::move(volume)), quota_(quota) {}
+CacheClouds::CacheClouds(CloudCache& cache, CatalogueVolume volume, CloudQuota quota,
+                         Visible visible)
+    : cache_(cache), volume_(std::move(volume)), quota_(quota), visible_(std::move(visible)) {}
 
 CloudStatus CacheClouds::request(const protocol::CloudParams& params) {
     try {
@@ -64,7 +65,7 @@ CloudStatus CacheClouds::request(const protocol::CloudParams& params) {
 std::optional<std::filesystem::path> CacheClouds::find(const std::string& hash, bool* checking) {
     try {
         const auto file = cache_.find(hash, checking);
-        if (!file) return std::nullopt;
+        if (!file || !visible_(file->volumeHash)) return std::nullopt;
         lease_ = file->lease;
         return file->path;
     } catch (const HttpError& e) {

@@ -2,6 +2,9 @@
 
 #include <boost/beast/websocket/rfc6455.hpp>
 
+#include <algorithm>
+
+#include "server/cache/cloud_audience.h"
 #include "server/net/json_error.h"
 #include "server/stream/cache_clouds.h"
 #include "server/stream/stream_session.h"
@@ -26,16 +29,28 @@ StreamMachine::Shared sharedOf(const StreamContext& c) {
             c.http.log};
 }
 
-std::variant<Response, Takeover> stream(const VolumeAccess& access, StreamContext& context,
-                                        const RouteRequest& r) {
+// The clouds a stream of `volume` (which the request may see) may send: an
+// open one, or one that this volume's tokens open.
+CacheClouds::Visible visibleTo(const VolumeAccess& access, VolumeHashCache& hashes,
+                               const std::string& volume) {
+    return [&access, &hashes, volume](const std::string& volumeHash) {
+        const CloudAudience audience = cloudAudience(access, hashes, volumeHash);
+        const auto& names = audience.guardedBy;
+        return audience.open || std::find(names.begin(), names.end(), volume) != names.end();
+    };
+}
+
+std::variant<Response, Takeover> stream(const VolumeAccess& access, VolumeHashCache& hashes,
+                                        StreamContext& context, const RouteRequest& r) {
     CatalogueVolume volume = access.open(r.params[0], r.request);
     if (!boost::beast::websocket::is_upgrade(r.request)) return upgradeRequired(r.params[0]);
     // A guarded volume's token holders are trusted with its budget alone.
     const CloudQuota quota =
         access.tokens().guards(volume.name) ? CloudQuota::Exempt : CloudQuota::Counted;
-    return Takeover([&context, volume = std::move(volume), quota,
+    CacheClouds::Visible visible = visibleTo(access, hashes, volume.name);
+    return Takeover([&context, volume = std::move(volume), quota, visible = std::move(visible),
                      upgrade = r.request](TakenConnection&& connection) mutable {
-        auto clouds = std::make_unique<CacheClouds>(context.clouds, volume, quota);
+        auto clouds = std::make_unique<CacheClouds>(context.clouds, volume, quota, visible);
         auto machine =
             std::make_unique<StreamMachine>(sharedOf(context), std::move(clouds), volume.name,
                                             connection.remote, StreamMachine::Clock::now());
@@ -48,11 +63,13 @@ std::variant<Response, Takeover> stream(const VolumeAccess& access, StreamContex
 
 }  // namespace
 
-void addStreamRoutes(Router& router, const VolumeAccess& access, StreamContext& context) {
-    router.getStream("/api/v1/volumes/{name}/stream", {[&access, &context](const RouteRequest& r) {
-                                                           return stream(access, context, r);
-                                                       },
-                                                       "application/json"});
+void addStreamRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes,
+                     StreamContext& context) {
+    router.getStream("/api/v1/volumes/{name}/stream",
+                     {[&access, &hashes, &context](const RouteRequest& r) {
+                          return stream(access, hashes, context, r);
+                      },
+                      "application/json"});
 }
 
 }  // namespace mcvr::server

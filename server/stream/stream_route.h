@@ -5,11 +5,15 @@
 // is told to upgrade (426).
 
 #include "server/catalogue/volume_access.h"
+#include "server/catalogue/volume_hash_cache.h"
 #include "server/net/router.h"
 #include "server/stream/stream_context.h"
 
 namespace mcvr::server {
 
-void addStreamRoutes(Router& router, const VolumeAccess& access, StreamContext& context);
+/// `hashes`: the volumes' content hashes, by which a cloud named by its
+/// hash alone is known to be the stream's volume's or open (CacheClouds).
+void addStreamRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes,
+                     StreamContext& context);
 
 }  // namespace mcvr::server

@@ -74,6 +74,6 @@ target_compile_definitions(test_bench_command PRIVATE MCVR_SERVER_EXE="$<TARGET_
 # Signed, expiring, revocable URLs of guarded volumes: the ticket codec, and
 # the cloud and image routes with tickets on a real server.
 mcvr_add_test(test_tickets
-  SOURCES tickets/test_url_tickets.cpp
+  SOURCES tickets/test_url_tickets.cpp tickets/test_ticket_routes.cpp
   LABELS server
   LIBS mcvr_app)
