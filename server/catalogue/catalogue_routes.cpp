@@ -87,6 +87,26 @@ Response describeVolume(const VolumeAccess& access, VolumeHashCache& hashes,
     return jsonResponse(status::ok, body);
 }
 
+// A signed URL's ticket for the volume's image routes, made for the bearer
+// token of the request (a ticket does not make another: it would outlive
+// its own expiry). An open volume needs none.
+Response imageTicket(const VolumeAccess& access, const RouteRequest& r) {
+    if (!VolumeTokens::hasBearerToken(r.request) && !VolumeAccess::ticketOf(r.target.query).empty())
+        throw HttpError(ApiError::Unauthorized,
+                        "a signed URL's ticket is made with the volume's bearer token (send "
+                        "Authorization: Bearer TOKEN), not with another ticket");
+    const CatalogueVolume v = access.open(r.params[0], r.request);
+    json body = {{"volume", v.name}, {"ticket", nullptr}, {"expires", nullptr}};
+    if (access.tokens().guards(v.name)) {
+        const auto ticket = access.issue(UrlTickets::volumeSubject(v.name), r.request);
+        body["ticket"] = ticket.text;
+        body["expires"] = ticket.expiry;
+    }
+    StringResponse res = jsonResponse(status::ok, body);
+    res.set(beast_http::field::cache_control, "no-store");
+    return res;
+}
+
 }  // namespace
 
 void addCatalogueRoutes(Router& router, const VolumeAccess& access, VolumeHashCache& hashes) {
@@ -96,6 +116,8 @@ void addCatalogueRoutes(Router& router, const VolumeAccess& access, VolumeHashCa
     router.get("/api/v1/volumes/{name}", [&access, &hashes](const RouteRequest& r) {
         return describeVolume(access, hashes, r);
     });
+    router.get("/api/v1/volumes/{name}/ticket",
+               [&access](const RouteRequest& r) { return imageTicket(access, r); });
 }
 
 }  // namespace mcvr::server

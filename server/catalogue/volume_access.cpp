@@ -4,6 +4,7 @@
 #include <ctime>
 
 #include "server/net/json_error.h"
+#include "server/net/request_target.h"
 
 namespace mcvr::server {
 
@@ -43,6 +44,28 @@ CatalogueVolume VolumeAccess::open(const std::string& name, const Request& reque
     auto v = catalogue_.find(name);
     if (!v || !tokens_.allows(v->name, request)) notShown(name, request, tokens_);
     return *v;
+}
+
+CatalogueVolume VolumeAccess::openImages(const std::string& name, const Request& request,
+                                         const std::string& ticket) const {
+    if (ticket.empty() || VolumeTokens::hasBearerToken(request) ||
+        !VolumeCatalogue::isSafeName(name))
+        return open(name, request);
+    auto v = catalogue_.find(name);
+    if (!v) notShown(name, request, tokens_);
+    if (tokens_.guards(v->name))
+        admit(UrlTickets::volumeSubject(v->name), {v->name}, request, ticket,
+              [&] { notShown(name, request, tokens_); });
+    return *v;
+}
+
+bool VolumeAccess::credentialed(const Request& request) {
+    if (request.find(beast_http::field::authorization) != request.end()) return true;
+    try {
+        return !ticketOf(parseTarget(request.target()).query).empty();
+    } catch (const std::exception&) {
+        return true;  // the router refuses such a target before any route runs
+    }
 }
 
 std::string VolumeAccess::ticketOf(const std::map<std::string, std::string>& query) {

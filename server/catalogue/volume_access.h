@@ -31,6 +31,16 @@ class VolumeAccess {
     /// The volume called `name`, if `request` may see it; throws HttpError
     /// as the header says otherwise.
     CatalogueVolume open(const std::string& name, const Request& request) const;
+    /// open(), for the image routes, which a signed URL opens too: a request
+    /// without a bearer token may carry `ticket` (the query's `ticket=`,
+    /// empty for none) of an image URL of the volume (issue() of
+    /// volumeSubject). A ticket that opens nothing is refused as no token is.
+    CatalogueVolume openImages(const std::string& name, const Request& request,
+                               const std::string& ticket) const;
+    /// Whether `request` carries a credential (an Authorization header, or
+    /// a `ticket=` in its target): what it is answered is then its own, for
+    /// no shared cache to keep.
+    static bool credentialed(const Request& request);
     /// The `ticket=` of a query, or "".
     static std::string ticketOf(const std::map<std::string, std::string>& query);
 

@@ -20,10 +20,12 @@ std::string serviceId(const HostPolicy& hosts, const RouteRequest& r) {
 // The identifier's volume, if the caller may see it (VolumeAccess throws otherwise).
 CatalogueVolume identified(const VolumeAccess& access, const RouteRequest& r,
                            protocol::IiifIdentifier* id) {
-    if (!r.target.query.empty())
-        throw HttpError(ApiError::BadParameter, "IIIF image requests take no query parameters");
+    const std::string ticket = VolumeAccess::ticketOf(r.target.query);
+    if (r.target.query.size() != (ticket.empty() ? 0u : 1u))
+        throw HttpError(ApiError::BadParameter,
+                        "IIIF image requests take no query parameters but a signed URL's ticket");
     *id = protocol::parseIiifIdentifier(r.params[0]);
-    return access.open(id->volume, r.request);
+    return access.openImages(id->volume, r.request, ticket);
 }
 
 // The volume a CORS rule looks at; a malformed identifier names none, and
@@ -46,7 +48,7 @@ Response info(const VolumeAccess& access, RenderService& renders, const HostPoli
     res.set(beast_http::field::content_type,
             "application/ld+json;profile=\"http://iiif.io/api/image/3/context.json\"");
     // A guarded volume's info is its token holder's alone (as its images are).
-    const bool credentialed = r.request.find(beast_http::field::authorization) != r.request.end();
+    const bool credentialed = VolumeAccess::credentialed(r.request);
     res.set(beast_http::field::cache_control,
             credentialed ? "private, max-age=3600" : "public, max-age=3600");
     return res;

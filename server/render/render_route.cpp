@@ -20,15 +20,26 @@ std::string acceptOf(const Request& request) {
     return accept == request.end() ? std::string() : std::string(accept->value());
 }
 
+// The image parameters of a query: all of it but the signed URL's ticket,
+// which opened the volume and is no part of the image (nor of its tag).
+protocol::Query imageQuery(const RouteRequest& r) {
+    protocol::Query query = r.target.query;
+    query.erase("ticket");
+    return query;
+}
+
+CatalogueVolume openImages(const VolumeAccess& access, const RouteRequest& r) {
+    return access.openImages(r.params[0], r.request, VolumeAccess::ticketOf(r.target.query));
+}
+
 std::variant<Response, Deferred> renderImage(const VolumeAccess& access, RenderService& renders,
                                              const RouteRequest& r) {
     // The volume and its tokens come before the parameters, so that a
     // refused client learns nothing from the parameter errors either.
-    const CatalogueVolume volume = access.open(r.params[0], r.request);
+    const CatalogueVolume volume = openImages(access, r);
     const std::string acceptText = acceptOf(r.request);
     return renders.answer(
-        volume,
-        parseRenderParams(r.target.query, acceptText, renders.limits(), transfersOf(access)),
+        volume, parseRenderParams(imageQuery(r), acceptText, renders.limits(), transfersOf(access)),
         r.request);
 }
 
@@ -39,9 +50,9 @@ constexpr const char* kStreamRoute = "/api/v1/volumes/{name}/render/stream";
 // goes to a ProgressiveSession, which writes the stream.
 std::variant<Response, Takeover> renderStream(const VolumeAccess& access, HttpContext& c,
                                               RenderService& renders, const RouteRequest& r) {
-    const CatalogueVolume volume = access.open(r.params[0], r.request);
+    const CatalogueVolume volume = openImages(access, r);
     ProgressiveSession::StreamRequest stream;
-    stream.params = parseRenderParams(r.target.query, acceptOf(r.request), renders.limits(),
+    stream.params = parseRenderParams(imageQuery(r), acceptOf(r.request), renders.limits(),
                                       transfersOf(access));
     stream.start = renders.startProgressive(volume, stream.params);
     stream.route = kStreamRoute;
@@ -64,7 +75,7 @@ std::variant<Response, Takeover> renderSocket(const VolumeAccess& access, HttpCo
                                               RenderService& renders,
                                               std::chrono::milliseconds idleTimeout,
                                               const RouteRequest& r) {
-    const CatalogueVolume volume = access.open(r.params[0], r.request);
+    const CatalogueVolume volume = openImages(access, r);
     if (!boost::beast::websocket::is_upgrade(r.request))
         throw HttpError(ApiError::UpgradeRequired,
                         "/render/ws is a WebSocket: send the upgrade request (or use "

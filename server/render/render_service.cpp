@@ -6,6 +6,7 @@
 #include <optional>
 
 #include "server/cache/cloud_download.h"
+#include "server/catalogue/volume_access.h"
 #include "server/net/json_error.h"
 #include "server/render/progressive_image.h"
 
@@ -22,7 +23,7 @@ constexpr const char* kCacheControl = "public, max-age=3600";
 constexpr const char* kPrivateCacheControl = "private, max-age=3600";
 
 bool hasCredentials(const Request& request) {
-    return request.find(beast_http::field::authorization) != request.end();
+    return VolumeAccess::credentialed(request);
 }
 
 // X-ray images are projected in blocks of this many samples, the deadline

@@ -257,5 +257,83 @@ TEST_F(Tickets, AGuardedCloudsHashStreamsOnlyOnItsOwnVolumesStream) {
     EXPECT_EQ(streamByHash(port, "blob", cube, "s3cret"), "cloud");
 }
 
+// Image URLs: a ticket from /ticket opens the volume's image routes, for an
+// <img src> that cannot send a header.
+TEST_F(Tickets, AnImageTicketOpensTheVolumesImageRoutesAndNothingElse) {
+    useTokens(R"({"volumes": {"blob": ["s3cret"], "cube": ["c"]}})");
+    startServer();
+    expectError(get("/api/v1/volumes/blob/ticket"), 401, "unauthorized");
+    expectError(get("/api/v1/volumes/blob/ticket", bearer("c")), 404, "not_found");
+    const HttpReply issued = get("/api/v1/volumes/blob/ticket", bearer("s3cret"));
+    ASSERT_EQ(issued.status, 200) << issued.body;
+    EXPECT_EQ(issued.header("cache-control"), "no-store");
+    const json j = json::parse(issued.body);
+    const std::string ticket = j["ticket"];
+    EXPECT_GT(j["expires"].get<int64_t>(), 0);
+
+    const std::string q = "width=8&height=8&samples=1000";
+    const HttpReply byTicket = get("/api/v1/volumes/blob/render?" + q + "&ticket=" + ticket);
+    ASSERT_EQ(byTicket.status, 200) << byTicket.body;
+    EXPECT_EQ(byTicket.header("cache-control"), "private, max-age=3600");
+    const HttpReply byToken = get("/api/v1/volumes/blob/render?" + q, bearer("s3cret"));
+    EXPECT_EQ(byTicket.body, byToken.body);
+    EXPECT_EQ(byTicket.header("etag"), byToken.header("etag"));  // the ticket is no part of it
+    EXPECT_EQ(get("/api/v1/volumes/blob/render?" + q + "&ticket=" + ticket,
+                  {{"If-None-Match", byToken.header("etag")}})
+                  .status,
+              304);
+    const HttpReply info = get("/iiif/3/blob,30,10/info.json?ticket=" + ticket);
+    EXPECT_EQ(info.status, 200) << info.body;
+    EXPECT_EQ(info.header("cache-control"), "private, max-age=3600");
+    EXPECT_EQ(get("/iiif/3/blob,30,10/full/64,/0/default.png?ticket=" + ticket).status, 200);
+    EXPECT_EQ(get("/api/v1/volumes/blob/render/stream?" + q + "&ticket=" + ticket).status, 200);
+
+    // Not the volume's other routes, not another volume, not a forged one:
+    // each refused as a request without a token is.
+    const HttpReply none = get("/api/v1/volumes/blob/render?" + q);
+    for (const std::string& target :
+         {"/api/v1/volumes/blob?ticket=" + ticket,
+          "/api/v1/volumes/blob/cloud?samples=4K&ticket=" + ticket,
+          "/api/v1/volumes/cube/render?" + q + "&ticket=" + ticket,
+          "/api/v1/volumes/blob/render?" + q + "&ticket=" + ticket + "x"}) {
+        SCOPED_TRACE(target);
+        expectError(get(target), 401, "unauthorized");
+    }
+    EXPECT_EQ(get("/api/v1/volumes/blob/render?" + q + "&ticket=" + ticket + "x").body, none.body);
+    // A ticket does not make another.
+    expectError(get("/api/v1/volumes/blob/ticket?ticket=" + ticket), 401, "unauthorized");
+}
+
+TEST_F(Tickets, ImageTicketsExpireAndAreRevokedWithTheirToken) {
+    useTokens(R"({"volumes": {"blob": ["s3cret", "other"]}})");
+    renderLimits.urlLifetime = std::chrono::seconds(0);
+    startServer();
+    const std::string q = "/api/v1/volumes/blob/render?width=8&height=8&samples=1000&ticket=";
+    const std::string expired =
+        json::parse(get("/api/v1/volumes/blob/ticket", bearer("s3cret")).body)["ticket"];
+    expectError(get(q + expired), 403, "ticket_expired", "ask for a new URL");
+    server->stop();
+    renderLimits.urlLifetime = std::chrono::seconds(3600);
+    renderLimits.urlKeyFile = settings.path() / "url.key";
+    writeFile(renderLimits.urlKeyFile, std::string(48, 'k'));
+    startServer();
+    const std::string ticket =
+        json::parse(get("/api/v1/volumes/blob/ticket", bearer("other")).body)["ticket"];
+    EXPECT_EQ(get(q + ticket).status, 200);
+    writeFile(renderLimits.tokensFile, R"({"volumes": {"blob": ["s3cret"]}})");
+    waitForStatus(q + ticket, {}, 403);
+    expectError(get(q + ticket), 403, "ticket_revoked");
+}
+
+TEST_F(Tickets, AnOpenVolumeNeedsNoImageTicket) {
+    useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
+    startServer();
+    const HttpReply r = get("/api/v1/volumes/cube/ticket");
+    EXPECT_EQ(r.status, 200) << r.body;
+    EXPECT_TRUE(json::parse(r.body)["ticket"].is_null());
+    const HttpReply open = get("/api/v1/volumes/cube/render?width=8&height=8&samples=1000");
+    EXPECT_EQ(open.header("cache-control"), "public, max-age=3600");
+}
+
 }  // namespace
 }  // namespace mcvr::test
