@@ -87,9 +87,8 @@ void addIiifRoutes(Router& router, const VolumeAccess& access, RenderService& re
     // IIIF viewers load services from other origins: public views are
     // every site's unless --cors-origin says otherwise.
     for (const char* tail : {"{id}", "{id}/info.json", "{id}/{region}/{size}/{rotation}/{file}"})
-        router.shareCrossOrigin(kPrefix + tail,
-                                imageCrossOrigin(http.cors, access.tokens(), volumeOf,
-                                                 CorsPolicy::Fallback::AnyOrigin));
+        router.shareCrossOrigin(kPrefix + tail, imageCrossOrigin(http.cors, access, volumeOf,
+                                                                 CorsPolicy::Fallback::AnyOrigin));
 }
 
 }  // namespace mcvr::server

@@ -2,17 +2,22 @@
 
 namespace mcvr::server {
 
-CrossOriginRoute imageCrossOrigin(const CorsPolicy& policy, const VolumeTokens& tokens,
+CrossOriginRoute imageCrossOrigin(const CorsPolicy& policy, const VolumeAccess& access,
                                   std::function<std::string(const RouteRequest&)> volumeOf,
                                   CorsPolicy::Fallback fallback) {
-    // Only an answer that shows a guarded volume is guarded; a refused
-    // request gets the absent volume's answer, public like it, so that what
-    // a page may read of it tells nothing that the name is guarded.
-    auto audience = [&tokens, volumeOf = std::move(volumeOf)](const RouteRequest& r) {
+    // Only an answer that shows a guarded volume (to its token or a signed
+    // URL of it) is guarded; a refused request gets the absent volume's
+    // answer, public like it, so that what a page may read of it tells
+    // nothing that the name is guarded.
+    auto audience = [&access, volumeOf = std::move(volumeOf)](const RouteRequest& r) {
         const std::string volume = volumeOf(r);
-        return tokens.guards(volume) && tokens.allows(volume, r.request)
-                   ? CorsPolicy::Audience::Guarded
-                   : CorsPolicy::Audience::Public;
+        if (!access.tokens().guards(volume)) return CorsPolicy::Audience::Public;
+        try {
+            access.openImages(volume, r.request, VolumeAccess::ticketOf(r.target.query));
+            return CorsPolicy::Audience::Guarded;
+        } catch (const std::exception&) {
+            return CorsPolicy::Audience::Public;
+        }
     };
     return {&policy, std::move(audience), fallback, kImageExposeHeaders};
 }

@@ -109,10 +109,10 @@ void addRenderRoutes(Router& router, const VolumeAccess& access, HttpContext& ht
                       "application/json"});
     // The WebSocket is no fetch: pages of other sites open it as HostPolicy says.
     for (const char* pattern : {kImageRoute, kStreamRoute})
-        router.shareCrossOrigin(pattern, imageCrossOrigin(
-                                             http.cors, access.tokens(),
-                                             [](const RouteRequest& r) { return r.params[0]; },
-                                             CorsPolicy::Fallback::None));
+        router.shareCrossOrigin(
+            pattern, imageCrossOrigin(
+                         http.cors, access, [](const RouteRequest& r) { return r.params[0]; },
+                         CorsPolicy::Fallback::None));
 }
 
 }  // namespace mcvr::server

@@ -321,6 +321,29 @@ TEST_F(CrossOrigin, StarSharesUnguardedVolumesOnly) {
     }
 }
 
+// A signed URL shows the guarded volume as its token does: under '*' no
+// site reads it, a named site does; a forged ticket is the absent answer.
+TEST_F(CrossOrigin, ASignedImageUrlIsGuardedLikeItsToken) {
+    for (const std::string& allowed : {std::string("*"), std::string(kPage)}) {
+        SCOPED_TRACE(allowed);
+        corsOrigins = {allowed};
+        startServer();
+        const HttpReply issued = get("/api/v1/volumes/blob/ticket", from(kPage, true));
+        ASSERT_EQ(issued.status, 200) << issued.body;
+        const std::string ticket = nlohmann::json::parse(issued.body)["ticket"];
+        const HttpReply signedRender = render("width=16&height=16&ticket=" + ticket, from(kPage));
+        ASSERT_EQ(signedRender.status, 200) << signedRender.body;
+        EXPECT_EQ(signedRender.header("access-control-allow-origin"), allowed == "*" ? "" : kPage);
+        const HttpReply forged = render("width=16&height=16&ticket=1.2.3", from(kPage));
+        const HttpReply absent = render("width=16&height=16&ticket=1.2.3", from(kPage), "nothere");
+        EXPECT_EQ(forged.status, absent.status);
+        EXPECT_EQ(forged.header("access-control-allow-origin"),
+                  absent.header("access-control-allow-origin"));
+        server->stop();
+        server.reset();
+    }
+}
+
 // Nothing a page of another site may read tells a guarded name from an
 // absent one: the preflights, and the refusals' status, body and CORS
 // headers, are the same for both.
