@@ -8,7 +8,9 @@
 // coarse projection of a residual cloud (coarse_projection.h) of the
 // embedded engine at 512^2, azimuth 30, elevation 20: its default lattice
 // at K = 2, 4, 8, orthographic and perspective, and at K = 4 the exact ray
-// through every pixel it falls back to.
+// through every pixel it falls back to; at 256^2 and elevation 0 (the thin
+// clients' views, face_projection.h) from a field made once, as the server
+// keeps it, and the making of that field.
 //
 //   bench_render --benchmark_min_time=0.1
 //   bench_render --benchmark_filter=Coarse --benchmark_repetitions=9
@@ -173,6 +175,27 @@ void BM_CoarseProjectionRayAPixel(benchmark::State& state) {
     timeCoarseProjection(state, {.rule = CoarseRule::PixelRule});
 }
 
+// Arguments: K, azimuth; 256^2 at elevation 0, the thin clients' views
+// (bench/http/render_distinct_views.lua).
+void BM_CoarseProjectionThin(benchmark::State& state) {
+    const CoarseScene& s = coarseScene(int(state.range(0)));
+    ViewParams view;
+    view.azimuthDeg = double(state.range(1));
+    const Camera camera(s.header.volume, view, {256, 256});
+    const CoarseField field(s.grid);
+    coarseProjection(field, s.header, camera);
+    for (auto _ : state) benchmark::DoNotOptimize(coarseProjection(field, s.header, camera));
+    state.counters["workers"] = workerCount();
+}
+
+void BM_CoarseField(benchmark::State& state) {
+    const CoarseScene& s = coarseScene(int(state.range(0)));
+    for (auto _ : state) {
+        const CoarseField field(s.grid);
+        benchmark::DoNotOptimize(field.at(1, 1, 1));
+    }
+}
+
 void sides(benchmark::internal::Benchmark* b) {
     for (int64_t side : {256, 512, 2048}) b->Arg(side);
     b->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -196,6 +219,18 @@ BENCHMARK(BM_CoarseProjection)
 BENCHMARK(BM_CoarseProjectionRayAPixel)
     ->ArgNames({"K", "perspective"})
     ->ArgsProduct({{4}, {0, 1}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_CoarseProjectionThin)
+    ->ArgNames({"K", "azimuth"})
+    ->ArgsProduct({{2, 4, 8}, {0, 30, 61}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK(BM_CoarseField)
+    ->ArgName("K")
+    ->Arg(2)
+    ->Arg(4)
+    ->Arg(8)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 

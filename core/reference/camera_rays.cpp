@@ -25,25 +25,31 @@ CameraRays::CameraRays(const Camera& camera, const VolumeInfo& info, double cell
     pixelMeasure_ = scale_ * scale_;
 }
 
-bool CameraRays::ray(glm::dvec2 pixel, CellRay* out) const {
+CellRay CameraRays::line(glm::dvec2 pixel) const {
     const double a = (pixel.x - 0.5 * camera_.size().width) * scale_;
     const double b = (0.5 * camera_.size().height - pixel.y) * scale_;
     glm::dvec3 start, direction;
-    double tMin = -INFINITY;
+    CellRay r;
+    r.tMin = -INFINITY;
+    r.tMax = INFINITY;
     if (camera_.perspective()) {
         start = camera_.eye();
         direction = camera_.forward() + a * camera_.right() + b * camera_.up();
-        tMin = camera_.nearDistance();
+        r.tMin = camera_.nearDistance();
     } else {
         start = a * camera_.right() + b * camera_.up();
         direction = camera_.forward();
     }
-    CellRay r;
     r.origin = originCell_ + start * cellPerWorld_;
     r.direction = direction * cellPerWorld_;
     r.depthWeighted = camera_.perspective();
     r.worldPerT = glm::length(direction);
-    double tMax = INFINITY;
+    return r;
+}
+
+bool CameraRays::ray(glm::dvec2 pixel, CellRay* out) const {
+    CellRay r = line(pixel);
+    double tMin = r.tMin, tMax = INFINITY;
     for (int axis = 0; axis < 3; ++axis) {
         const double o = r.origin[axis], d = r.direction[axis];
         if (d == 0.0) {

@@ -37,6 +37,9 @@ class CameraRays {
     /// The ray through continuous pixel coordinates `pixel` (x right, y down,
     /// pixel (u, v) covering [u, u+1) x [v, v+1)); false when it misses the support.
     bool ray(glm::dvec2 pixel, CellRay* out) const;
+    /// The same ray unclipped: tMin and tMax infinite (in perspective, tMin
+    /// the near distance).
+    CellRay line(glm::dvec2 pixel) const;
 
     /// The world measure per unit area of pixel coordinates: the pixel's area
     /// in the view plane (orthographic), or in the tangent plane at unit depth

@@ -7,6 +7,7 @@ target_sources(mcvr_core PRIVATE
   camera.cpp
   film.cpp
   coarse_projection.cpp
+  face_projection.cpp
   residual_film.cpp
   lattice_resampling.cpp
   pixel_indices.cpp

@@ -3,10 +3,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include <glm/geometric.hpp>
 
 #include "core/reference/gauss_legendre.h"
+#include "core/render/face_projection.h"
 #include "core/render/lattice_resampling.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
@@ -48,7 +50,7 @@ std::array<double, N> ruleArray(const std::vector<double>& v) {
 
 }  // namespace
 
-CoarseField::CoarseField(const CoarseGrid& grid) : fine_(grid.fine) {
+CoarseField::CoarseField(const CoarseGrid& grid) : factor_(grid.factor), fine_(grid.fine) {
     std::array<std::vector<AxisWeights>, 3> weights;
     for (size_t a = 0; a < 3; ++a) {
         nodes_[a] = axisNodes(grid.fine[a], grid.factor);
@@ -89,6 +91,26 @@ glm::dvec3 CoarseField::supportHi() const {
 
 double CoarseField::integrate(const CellRay& ray) const {
     return ray.depthWeighted ? walk<3, true>(ray) : walk<2, false>(ray);
+}
+
+const std::vector<float>& CoarseField::linesAlong(int axis) const {
+    const size_t a = size_t(axis);
+    std::call_once(linesMade_[a], [&] {
+        const size_t p = a == 0 ? 1 : 0, q = a == 2 ? 1 : 2;
+        const std::array<int64_t, 3> stride{1, stride_[0], stride_[0] * stride_[1]};
+        const int64_t np = int64_t(nodes_[p].size()), nq = int64_t(nodes_[q].size()),
+                      nj = int64_t(nodes_[a].size());
+        lines_[a].resize(values_.size());
+        parallelFor(0, nq, 4, [&](int, int64_t begin, int64_t end) {
+            for (int64_t iq = begin; iq < end; ++iq)
+                for (int64_t ip = 0; ip < np; ++ip) {
+                    const float* in = &values_[size_t(iq * stride[q] + ip * stride[p])];
+                    float* out = &lines_[a][size_t((iq * np + ip) * nj)];
+                    for (int64_t j = 0; j < nj; ++j) out[j] = in[j * stride[a]];
+                }
+        });
+    });
+    return lines_[a];
 }
 
 namespace {
@@ -218,6 +240,13 @@ double leastAxisComponent(const Camera& camera, const VolumeInfo& volume) {
     return std::min({std::abs(d.x), std::abs(d.y), std::abs(d.z)});
 }
 
+std::vector<double> pixelRule(const CoarseField& field, const Camera& camera,
+                              const CameraRays& rays, double scale,
+                              const CoarseProjectionOptions& options) {
+    const RayIntegral integral = [&field](const CellRay& ray) { return field.integrate(ray); };
+    return pixelRuleImage(camera, rays, integral, KernelType::Tent, scale, options.pixel);
+}
+
 }  // namespace
 
 int coarseLatticeStep(const Camera& camera, const VolumeInfo& volume, int factor) {
@@ -233,24 +262,34 @@ std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& 
     if (!cloud.residual) throw ArgumentError("cloud " + cloud.contentHash() + " is not residual");
     if (grid.fine != cloud.volume.dims || grid.factor != cloud.residual->factor)
         throw ArgumentError("the coarse grid is not the one of cloud " + cloud.contentHash());
-    const CoarseField field(grid);
+    return coarseProjection(CoarseField(grid), cloud, camera, options);
+}
+
+std::vector<double> coarseProjection(const CoarseField& field, const CloudHeader& cloud,
+                                     const Camera& camera, const CoarseProjectionOptions& options) {
+    if (!cloud.residual) throw ArgumentError("cloud " + cloud.contentHash() + " is not residual");
+    if (field.fine() != cloud.volume.dims || field.factor() != cloud.residual->factor)
+        throw ArgumentError("the coarse grid is not the one of cloud " + cloud.contentHash());
     const CameraRays rays(camera, cloud.volume, 0.0, field.supportLo(), field.supportHi());
     const glm::dvec3 s = cloud.volume.spacing;
     const double mass = cloud.residual->densityMass * s.x * s.y * s.z;
     if (!(mass > 0.0)) return std::vector<double>(size_t(camera.size().pixels()), 0.0);
     const double scale = rays.pixelMeasure() / mass;
-    const int step = options.latticeStep > 0 ? options.latticeStep
-                                             : coarseLatticeStep(camera, cloud.volume, grid.factor);
-    if (options.rule == CoarseRule::Lattice && step >= 2) {
-        PixelLattice lattice(camera.size(), step);
-        fillLattice(lattice, [&](double x, double y) {
-            CellRay ray;
-            return rays.ray({x, y}, &ray) ? field.integrate(ray) * scale : 0.0;
-        });
-        return latticePixelMeans(lattice, camera.size());
-    }
-    const RayIntegral integral = [&field](const CellRay& ray) { return field.integrate(ray); };
-    return pixelRuleImage(camera, rays, integral, KernelType::Tent, scale, options.pixel);
+    if (options.rule == CoarseRule::PixelRule)
+        return pixelRule(field, camera, rays, scale, options);
+    const std::optional<FaceAlignment> alignment = faceAlignment(camera);
+    if (alignment && options.latticeStep == 0)
+        return faceProjection(field, rays, camera, *alignment, scale, options.faceSubrays);
+    const int step = options.latticeStep > 0
+                         ? options.latticeStep
+                         : coarseLatticeStep(camera, cloud.volume, field.factor());
+    if (step < 2) return pixelRule(field, camera, rays, scale, options);
+    PixelLattice lattice(camera.size(), step);
+    fillLattice(lattice, [&](double x, double y) {
+        CellRay ray;
+        return rays.ray({x, y}, &ray) ? field.integrate(ray) * scale : 0.0;
+    });
+    return latticePixelMeans(lattice, camera.size());
 }
 
 std::vector<double> coarsePreviewProjection(const CoarseGrid& preview, const CloudHeader& cloud,

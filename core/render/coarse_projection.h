@@ -10,13 +10,19 @@
 // the projected cells, so by default exact rays are cast on a lattice of
 // pixel corners a few pixels apart and each pixel is the mean over its
 // square of their cubic interpolant (lattice_resampling.h): within a tenth
-// of a gray level of the exact image at a ninth of the rays. Views that
-// would break that (a view axis along a cell face, cells projecting to
-// about a pixel) take one exact ray per pixel, by the numerical reference's
-// pixel rule (numerical_image.h).
+// of a gray level of the exact image at a ninth of the rays. Orthographic
+// views whose pixel rows or columns run along a grid axis (every view at
+// elevation 0, the views along an axis) are separable: h is linear in that
+// axis between node planes, and face_projection.h integrates them exactly
+// along it from 2-D walks shared by all node planes, at a few per cent of
+// the rays' cost. The other views that would break the lattice (a
+// perspective view axis along a cell face, cells projecting to about a
+// pixel) take one exact ray per pixel, by the numerical reference's pixel
+// rule (numerical_image.h).
 
 #include <array>
 #include <cstdint>
+#include <mutex>
 #include <vector>
 
 #include "core/cloud/cloud_header.h"
@@ -30,10 +36,14 @@ namespace mcvr {
 /// h on its rectilinear grid, in the tent's cell coordinates (voxel indices):
 /// nodes at -1, 0, K, 2K, ... below n - 1, then n - 1 and n along an axis of n
 /// voxels, h = g on the nodes inside the volume and 0 on the outer ones.
+/// Built once per grid, it serves any number of views, from any thread.
 class CoarseField {
   public:
     explicit CoarseField(const CoarseGrid& grid);
 
+    /// The grid's factor K and fine dimensions.
+    int factor() const { return factor_; }
+    const std::array<int64_t, 3>& fine() const { return fine_; }
     /// Node positions along an axis, increasing.
     const std::vector<double>& nodes(int axis) const { return nodes_[size_t(axis)]; }
     glm::dvec3 supportLo() const { return glm::dvec3(-1.0); }
@@ -47,23 +57,33 @@ class CoarseField {
     /// [ray.tMin, ray.tMax], the ray in the cell coordinates above.
     double integrate(const CellRay& ray) const;
 
+    /// h's values with `axis` fastest: node (a, b, c) at ((q * Np + p) * J
+    /// + j), j its index along `axis`, p and q along the other two axes in
+    /// increasing order, Np the node count along p. Made on first use.
+    const std::vector<float>& linesAlong(int axis) const;
+
   private:
     template <int Nodes, bool Depth>
     double walk(const CellRay& ray) const;
 
+    int factor_ = 0;
     std::array<int64_t, 3> fine_{};
     std::array<std::vector<double>, 3> nodes_, inverseWidths_;
     /// Per axis, the box holding [p, p + 1) at index p + 1, p = -1 ... n - 1.
     std::array<std::vector<int64_t>, 3> boxOfUnit_;
     std::array<int64_t, 2> stride_{};
     std::vector<float> values_;
+    mutable std::array<std::once_flag, 3> linesMade_;
+    mutable std::array<std::vector<float>, 3> lines_;
 };
 
 /// How coarseProjection integrates each pixel's area.
 enum class CoarseRule {
-    /// Exact rays on a lattice of pixel corners `step` pixels apart, the step
-    /// chosen from the projected cells (coarseLatticeStep), and pixel means of
-    /// their cubic interpolant (lattice_resampling.h); every pixel by `pixel`
+    /// Orthographic views whose pixel rows or columns run along a grid axis
+    /// by faceProjection (face_projection.h); other views by exact rays on a
+    /// lattice of pixel corners `step` pixels apart, the step chosen from
+    /// the projected cells (coarseLatticeStep), and pixel means of their
+    /// cubic interpolant (lattice_resampling.h); every pixel by `pixel`
     /// where the step comes out 1.
     Lattice,
     /// Every pixel by `pixel`: the exact rule, for tests and references.
@@ -78,8 +98,11 @@ struct CoarseProjectionOptions {
     /// level, a tenth of what the renders need.
     NumericalImageOptions pixel{.subpixels = 1, .extrapolate = false};
     CoarseRule rule = CoarseRule::Lattice;
-    /// The lattice's step in pixels; 0 chooses it from the view.
+    /// The lattice's step in pixels, for every view but the pixel rule's;
+    /// 0 chooses it from the view, and faceProjection where that applies.
     int latticeStep = 0;
+    /// faceProjection's rays across a strip's pixel width.
+    int faceSubrays = 4;
 };
 
 /// The lattice step CoarseRule::Lattice uses for `camera` on a coarse grid
@@ -96,6 +119,10 @@ int coarseLatticeStep(const Camera& camera, const VolumeInfo& volume, int factor
 /// rule it equals coarseImage to rounding; by default it is within 0.1 gray
 /// RMS of that at 512^2 (coarse_projection_test).
 std::vector<double> coarseProjection(const CoarseGrid& grid, const CloudHeader& cloud,
+                                     const Camera& camera,
+                                     const CoarseProjectionOptions& options = {});
+/// The same from h's field, made once for any number of views.
+std::vector<double> coarseProjection(const CoarseField& field, const CloudHeader& cloud,
                                      const Camera& camera,
                                      const CoarseProjectionOptions& options = {});
 

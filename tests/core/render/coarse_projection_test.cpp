@@ -11,9 +11,12 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <optional>
+#include <string>
 
 #include "core/image/image_metrics.h"
 #include "core/render/coarse_projection.h"
+#include "core/render/face_projection.h"
 #include "core/render/residual_film.h"
 #include "core/util/error.h"
 #include "core/volume_io/open_volume.h"
@@ -220,27 +223,202 @@ TEST(CoarseProjection, WithinATenthOfAGrayOnTheCtHead) {
 
 // Where the view axis runs along a cell face the kinks of h project to
 // straight lines that a lattice smears (0.3 gray at step 2 on the engine's
-// axis view): the default falls back to a ray through every pixel.
-TEST(CoarseProjection, FallsBackToARayAPixelWhereTheViewRunsAlongAFace) {
+// axis view): orthographic views there take faceProjection, perspective ones
+// a ray through every pixel.
+TEST(CoarseProjection, ViewsAlongAFaceTakeTheFaceRuleOrARayAPixel) {
     const auto volume = engine();
     const CoarseGrid grid = fitCoarseGrid(*volume, 4, CoarseFit::TentMean);
     const CloudHeader header = residualHeader(*volume, grid);
-    ViewParams axis, grazing = obliqueView(false);
-    grazing.elevationDeg = 5;
-    for (const ViewParams& view : {axis, grazing}) {
+    ViewParams axis, grazing = obliqueView(true);
+    grazing.elevationDeg = 0;
+    ViewParams inside = grazing;
+    inside.distance = 0.3;
+    inside.fovDeg = 90;
+    for (const ViewParams& view : {axis, grazing, inside}) {
         const Camera camera(volume->info(), view, {512, 512});
         EXPECT_EQ(coarseLatticeStep(camera, volume->info(), 4), 1);
     }
+    for (const ViewParams& view : {grazing, inside}) {
+        const Camera camera(volume->info(), view, {512, 512});
+        EXPECT_FALSE(faceAlignment(camera));
+        EXPECT_EQ(coarseProjection(grid, header, camera),
+                  coarseProjection(grid, header, camera, {.rule = CoarseRule::PixelRule}));
+    }
     const Camera camera(volume->info(), axis, {512, 512});
     const std::vector<double> reference = coarseProjection(grid, header, camera, kReferenceRule);
-    const std::vector<double> fallback = coarseProjection(grid, header, camera);
-    EXPECT_EQ(fallback, coarseProjection(grid, header, camera,
-                                         {.rule = CoarseRule::PixelRule, .latticeStep = 0}));
-    EXPECT_LT(grayError(fallback, reference, camera.size()).rms, 0.1);
+    EXPECT_LT(grayError(coarseProjection(grid, header, camera), reference, camera.size()).rms, 0.1);
     const CoarseProjectionOptions forced{.latticeStep = 2};
     EXPECT_GT(
         grayError(coarseProjection(grid, header, camera, forced), reference, camera.size()).rms,
         0.2);
+}
+
+ViewParams orthographicView(double azimuth, double elevation, double zoom = 1.0) {
+    ViewParams view;
+    view.azimuthDeg = azimuth;
+    view.elevationDeg = elevation;
+    view.zoom = zoom;
+    return view;
+}
+
+TEST(FaceProjection, FindsTheGridAxisAnImageAxisRunsAlong) {
+    const auto volume = makeLumpyVolume(19, 14, 11, {0.7, 1.0, 2.5});
+    const auto alignment = [&](const ViewParams& view) {
+        return faceAlignment(Camera(volume->info(), view, {40, 32}));
+    };
+    const auto expect = [&](const ViewParams& view, int axis, bool rows) {
+        const std::optional<FaceAlignment> a = alignment(view);
+        ASSERT_TRUE(a) << "az " << view.azimuthDeg << " el " << view.elevationDeg;
+        EXPECT_EQ(a->axis, axis);
+        EXPECT_EQ(a->rows, rows);
+    };
+    expect(orthographicView(30, 0), 1, true);
+    expect(orthographicView(0, 0), 1, true);
+    expect(orthographicView(0, 20), 0, false);
+    expect(orthographicView(90, -35), 2, false);
+    expect(orthographicView(0, 90), 2, true);
+    EXPECT_FALSE(alignment(orthographicView(30, 20)));
+    EXPECT_FALSE(alignment(orthographicView(30, 90)));
+    ViewParams perspective = orthographicView(30, 0);
+    perspective.perspective = true;
+    EXPECT_FALSE(alignment(perspective));
+}
+
+/// The face rule with many rays across a strip against the pixel rule with
+/// as many a side, unextrapolated: both tend to the exact image, the face
+/// rule exact along A already; they agree to the midpoint rule's error.
+void expectFaceRuleConverges(InMemoryVolume& volume, int factor, const ViewParams& view) {
+    const CoarseGrid grid = fitCoarseGrid(volume, factor, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(volume, grid);
+    const Camera camera(volume.info(), view, {40, 32});
+    ASSERT_TRUE(faceAlignment(camera));
+    constexpr int kRays = 48;
+    const std::vector<double> face = coarseProjection(grid, header, camera, {.faceSubrays = kRays});
+    const std::vector<double> exact = coarseProjection(
+        grid, header, camera,
+        {.pixel = {.subpixels = kRays, .extrapolate = false}, .rule = CoarseRule::PixelRule});
+    const double peak = *std::max_element(exact.begin(), exact.end());
+    ASSERT_GT(peak, 0.0);
+    for (size_t i = 0; i < exact.size(); ++i)
+        ASSERT_NEAR(face[i], exact[i], 2e-4 * peak)
+            << volume.info().name << " K=" << factor << " az " << view.azimuthDeg << " el "
+            << view.elevationDeg << " pixel " << i;
+}
+
+TEST(FaceProjection, TendsToTheExactImageOnSmallVolumes) {
+    const auto lumpy = makeLumpyVolume(19, 14, 11);
+    const auto stretched = makeLumpyVolume(13, 10, 9, {0.7, 1.0, 2.5});
+    const auto tiny = makeLumpyVolume(3, 2, 3);
+    for (int k : {2, 4, 8})
+        for (InMemoryVolume* v : {lumpy.get(), stretched.get(), tiny.get()})
+            for (const ViewParams& view :
+                 {orthographicView(30, 0), orthographicView(0, 0), orthographicView(90, 0),
+                  orthographicView(0, 90), orthographicView(0, 25), orthographicView(30, 0, 3)})
+                expectFaceRuleConverges(*v, k, view);
+}
+
+/// The default projection of a face-aligned view against `rule`: within
+/// `rms` gray levels RMS, no pixel more than `max` off.
+void expectFaceRuleNear(InMemoryVolume& volume, int factor, const ViewParams& view, ImageSize size,
+                        const CoarseProjectionOptions& rule, double rms, double max) {
+    const CoarseGrid grid = fitCoarseGrid(volume, factor, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(volume, grid);
+    const Camera camera(volume.info(), view, size);
+    ASSERT_TRUE(faceAlignment(camera));
+    const std::vector<double> reference = coarseProjection(grid, header, camera, rule);
+    const GrayError e = grayError(coarseProjection(grid, header, camera), reference, size);
+    const std::string what = volume.info().name + " K=" + std::to_string(factor) + " az " +
+                             std::to_string(view.azimuthDeg) + " el " +
+                             std::to_string(view.elevationDeg) + " zoom " +
+                             std::to_string(view.zoom) + " " + toString(size);
+    EXPECT_LT(e.rms, rms) << what;
+    EXPECT_LT(e.max, max) << what;
+}
+
+// The pixel rule unextrapolated with N x N rays a pixel: at elevation 0
+// the kinks of h at its y nodes run along the pixel rows, where
+// extrapolation does not apply (numerical_image.h) and the midpoint rule's
+// error falls as 1/N^2 (on the foot at 256^2, 4 x 4 rays are 0.07 gray RMS
+// and 2.8 at the worst pixel off the face rule, 16 x 16 rays 0.002 and
+// 0.05), while the face rule is exact along y. The bounds below are the
+// reference's own error at 8 x 8 rays (256^2) and 4 x 4 (512^2) with room.
+CoarseProjectionOptions unextrapolated(int n) {
+    return {.pixel = {.subpixels = n, .extrapolate = false}, .rule = CoarseRule::PixelRule};
+}
+
+void expectFaceRuleAt256(InMemoryVolume& volume, int factor, const ViewParams& view) {
+    expectFaceRuleNear(volume, factor, view, {256, 256}, unextrapolated(8), 0.05, 1.0);
+}
+
+void expectFaceRuleAt512(InMemoryVolume& volume, int factor, const ViewParams& view) {
+    expectFaceRuleNear(volume, factor, view, {512, 512}, unextrapolated(4), 0.1, 2.0);
+}
+
+TEST(FaceProjection, WithinATenthOfAGrayOnTheEngineAt256And512) {
+    const auto volume = engine();
+    for (const ViewParams& view : {orthographicView(30, 0), orthographicView(1, 0),
+                                   orthographicView(0, 25), orthographicView(61, 0, 8)})
+        expectFaceRuleAt256(*volume, 2, view);
+    expectFaceRuleAt256(*volume, 8, orthographicView(30, 0));
+    for (const ViewParams& view : {orthographicView(30, 0), orthographicView(30, 0, 2)})
+        expectFaceRuleAt512(*volume, 4, view);
+}
+
+// Along an axis the face rule is exact (both directions across the rays by
+// node weights); the pixel rule's error falls as 1/N^2 (on the engine at
+// 256^2, 16 x 16 rays a pixel are within 0.003 gray RMS of the face rule,
+// 4 x 4 rays 0.04 with 1.4 at the worst pixel, and one ray a pixel, which
+// these views took before, 0.7 and 23).
+TEST(FaceProjection, ExactOnViewsAlongAnAxis) {
+    const auto volume = engine();
+    for (const ViewParams& view :
+         {orthographicView(0, 0), orthographicView(90, 0), orthographicView(0, 90)})
+        expectFaceRuleAt256(*volume, 2, view);
+    expectFaceRuleAt256(*volume, 8, orthographicView(0, 90));
+}
+
+TEST(FaceProjection, WithinATenthOfAGrayOnTheFootAndTheCtHead) {
+    int found = 0;
+    for (const char* name : {"foot.nhdr", "cthead.nhdr"}) {
+        const auto file = std::filesystem::path(MCVR_SHARED_DATA) / name;
+        if (!std::filesystem::exists(file)) continue;
+        ++found;
+        const auto volume = readVolume(file);
+        expectFaceRuleAt256(*volume, 2, orthographicView(30, 0));
+        for (const ViewParams& view : {orthographicView(30, 0), orthographicView(0, 90)})
+            expectFaceRuleAt512(*volume, 4, view);
+    }
+    if (found == 0) GTEST_SKIP() << "neither volume is in " << MCVR_SHARED_DATA;
+}
+
+/// The thin clients' view against the reference integrator itself (the
+/// fine reconstruction of g).
+TEST(FaceProjection, WithinATenthOfAGrayOfTheReferenceIntegratorAt256) {
+    const auto volume = engine();
+    const CoarseGrid grid = fitCoarseGrid(*volume, 2, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(*volume, grid);
+    const Camera camera(volume->info(), orthographicView(30, 0), {256, 256});
+    const GrayError e = grayError(coarseProjection(grid, header, camera),
+                                  coarseImage(grid, header, camera), camera.size());
+    EXPECT_LT(e.rms, 0.1);
+    EXPECT_LT(e.max, 1.0);
+}
+
+TEST(FaceProjection, AFieldServesManyViewsAsTheGridDoes) {
+    const auto volume = makeLumpyVolume(19, 14, 11);
+    const CoarseGrid grid = fitCoarseGrid(*volume, 2, CoarseFit::TentMean);
+    const CloudHeader header = residualHeader(*volume, grid);
+    const CoarseField field(grid);
+    for (const ViewParams& view :
+         {orthographicView(30, 0), orthographicView(0, 25), orthographicView(0, 90),
+          obliqueView(false), obliqueView(true)}) {
+        const Camera camera(volume->info(), view, {40, 32});
+        EXPECT_EQ(coarseProjection(field, header, camera), coarseProjection(grid, header, camera));
+    }
+    CloudHeader other = header;
+    other.residual->factor = 4;
+    const Camera camera(volume->info(), ViewParams{}, {8, 8});
+    EXPECT_THROW(coarseProjection(field, other, camera), ArgumentError);
 }
 
 TEST(CoarseProjection, RefusesACloudThatIsNotResidualOrAnotherGrid) {
