@@ -1,5 +1,7 @@
 #include "server/render/loaded_clouds.h"
 
+#include <optional>
+
 #include "core/cloud/cloud_reader.h"
 
 namespace mcvr::server {
@@ -9,7 +11,8 @@ namespace {
 LoadedCloud readLoaded(const std::filesystem::path& path) {
     CloudReader reader(path);
     PointCloud cloud = readCloud(reader);
-    return {std::move(cloud), reader.coarse()};
+    const std::optional<CoarseGrid>& grid = reader.coarse();
+    return {std::move(cloud), grid ? std::make_shared<const CoarseField>(*grid) : nullptr};
 }
 
 }  // namespace

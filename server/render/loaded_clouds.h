@@ -9,19 +9,19 @@
 #include <list>
 #include <memory>
 #include <mutex>
-#include <optional>
 #include <string>
 
 #include "core/cloud/point_cloud.h"
-#include "core/sampling/coarse_grid.h"
+#include "core/render/coarse_projection.h"
 
 namespace mcvr::server {
 
 /// A cloud as images are drawn from it: its samples and, for a residual
-/// cloud, the coarse grid whose projection they refine.
+/// cloud, the field h of the coarse grid whose projection they refine, made
+/// once for every view drawn from it.
 struct LoadedCloud {
     PointCloud cloud;
-    std::optional<CoarseGrid> coarse;
+    std::shared_ptr<const CoarseField> coarse;
 };
 
 class LoadedClouds {
