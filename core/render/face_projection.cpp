@@ -235,16 +235,20 @@ void walkStrip(const CameraRays& rays, const Layout& layout, int strip, int subr
 }
 
 /// The strip's integrals on every node plane: `out`[j] for node j along A.
+/// In single precision, twice the lanes of double: its rounding, a few
+/// millionths of a strip's integral, is far below a gray level's.
 void stripIntegrals(const CoarseField& field, const CameraRays& rays, const Layout& layout,
-                    int strip, int subrays, PlaneWeights& weights, std::vector<double>& out) {
+                    int strip, int subrays, PlaneWeights& weights, std::vector<float>& out) {
     const std::vector<double>* nodes[2] = {&field.nodes(layout.p), &field.nodes(layout.q)};
     walkStrip(rays, layout, strip, subrays, nodes, weights);
     const std::vector<float>& lines = field.linesAlong(layout.alignment.axis);
     const size_t nj = out.size();
-    std::fill(out.begin(), out.end(), 0.0);
+    std::fill(out.begin(), out.end(), 0.0f);
+    float* sum = out.data();
     weights.drain([&](size_t node, double w) {
         const float* v = &lines[node * nj];
-        for (size_t j = 0; j < nj; ++j) out[j] += w * v[j];
+        const float weight = float(w);
+        for (size_t j = 0; j < nj; ++j) sum[j] += weight * v[j];
     });
 }
 
@@ -273,12 +277,12 @@ std::vector<double> faceProjection(const CoarseField& field, const CameraRays& r
     std::vector<double> image(size_t(camera.size().pixels()), 0.0);
     parallelFor(0, layout.strips, 4, [&](int, int64_t begin, int64_t end) {
         PlaneWeights weights(np, nq);
-        std::vector<double> integrals(nj);
+        std::vector<float> integrals(nj);
         for (int64_t s = begin; s < end; ++s) {
             stripIntegrals(field, rays, layout, int(s), subrays, weights, integrals);
             for (int l = 0; l < layout.lines; ++l) {
                 double sum = 0.0;
-                for (const auto& [j, w] : lines[size_t(l)]) sum += w * integrals[size_t(j)];
+                for (const auto& [j, w] : lines[size_t(l)]) sum += w * double(integrals[size_t(j)]);
                 image[layout.pixel(int(s), l, camera.size().width)] = sum * scale;
             }
         }
