@@ -63,16 +63,22 @@ std::vector<uint8_t> quantize(const Accumulator& acc, double brightness, int lev
     return out;
 }
 
-double estimatedRmsGray(const Accumulator& acc, double brightness, int levels) {
-    const double scale = grayScale(acc.size(), brightness, levels);
-    if (acc.total() == 0) return std::numeric_limits<double>::infinity();
+double binomialSum(const Accumulator& acc) {
+    if (acc.total() == 0) return 0.0;
     const double m = static_cast<double>(acc.total());
     double sum = 0.0;
     for (uint32_t c : acc.counts()) {
         const double i = c / m;
         sum += i * (1.0 - i);
     }
-    return std::sqrt(sum / double(acc.counts().size()) / m) * scale;
+    return sum;
+}
+
+double estimatedRmsGray(const Accumulator& acc, double brightness, int levels) {
+    const double scale = grayScale(acc.size(), brightness, levels);
+    if (acc.total() == 0) return std::numeric_limits<double>::infinity();
+    const double m = static_cast<double>(acc.total());
+    return std::sqrt(binomialSum(acc) / double(acc.counts().size()) / m) * scale;
 }
 
 uint64_t samplesForOneGrayLevel(ImageSize size, double brightness, int levels) {

@@ -31,6 +31,10 @@ std::vector<uint8_t> quantize(std::span<const float> intensity, ImageSize size,
 std::vector<uint8_t> quantize(const Accumulator& acc, double brightness = kDefaultBrightness,
                               int levels = kDefaultLevels);
 
+/// The sum over the pixels of I (1 - I), which over M is the sum of their
+/// estimated variances (Eq. 13); 0 while M = 0.
+double binomialSum(const Accumulator& acc);
+
 /// The image's estimated RMS error in gray levels: sqrt(mean_uv I (1 - I) / M)
 /// * L W H B, the per-pixel variance of Eq. 13 with I standing in for p.
 /// Infinite while M = 0.

@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "core/cloud/chunk_schedule.h"
+#include "core/image/image_quantization.h"
 #include "core/util/error.h"
 
 namespace mcvr {
@@ -110,8 +111,13 @@ double ResidualFilm::estimatedRmsGray() const {
     if ((weight(1) > 0.0 && positive_.samples() == 0) ||
         (weight(-1) > 0.0 && negative_.samples() == 0))
         return std::numeric_limits<double>::infinity();
-    double sum = 0.0;
-    for (const double e : standardErrors()) sum += e * e;
+    // The mean square of standardErrors(), without a root per pixel.
+    const auto variances = [](const Film& film) {
+        const Accumulator& counts = *film.counts();
+        return counts.total() > 0 ? binomialSum(counts) / double(counts.total()) : 0.0;
+    };
+    const double wp = weight(1), wm = weight(-1);
+    const double sum = wp * wp * variances(positive_) + wm * wm * variances(negative_);
     return grayScale(settings_.size, settings_.brightness) *
            std::sqrt(sum / double(std::max<size_t>(coarse_.size(), 1)));
 }

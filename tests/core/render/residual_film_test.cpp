@@ -120,6 +120,10 @@ void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samp
         EXPECT_LT(std::abs(b.z), 4.0) << methodName(method) << " block " << b.x << "," << b.y;
     const double measured = rmsDifferenceGray(image, exact, size);
     const double estimated = film.estimatedRmsGray();
+    double square = 0.0;
+    for (const double e : se) square += e * e;
+    EXPECT_NEAR(estimated, grayScale(size) * std::sqrt(square / double(se.size())),
+                1e-12 * estimated);
     if (method == SamplingMethod::MonteCarlo)
         EXPECT_NEAR(measured / estimated, 1.0, 0.1) << measured << " vs " << estimated;
     else
