@@ -318,13 +318,16 @@ def run_stream(cfg):
 # ---- The image endpoint under wrk -----------------------------------------------------------
 
 class Server:
-    """mcvr-server serve on a free loopback port, for the HTTP figures."""
+    """mcvr-server serve on a free loopback port, for the HTTP figures. wrk is
+    one client address: without --client-rate 0 the server's share for one
+    client (50 requests a second) would answer most requests with 429."""
 
     def __init__(self, cfg, cache, name, extra=()):
         self.log = open(os.path.join(cache, name + ".log"), "w+")
         self.proc = subprocess.Popen(
             [cfg.server, "serve", "--data", os.path.join(ROOT, "data"), "--cache", cache,
-             "--port", "0", "--threads", "2", "--render-queue", "32", *extra], stderr=self.log)
+             "--port", "0", "--threads", "2", "--render-queue", "32", "--client-rate", "0",
+             *extra], stderr=self.log)
         self.port = None
         for _ in range(400):
             self.log.seek(0)
@@ -373,7 +376,12 @@ def parse_wrk(out):
         m = re.search(r"^\s*%s%%\s+([0-9.]+)(us|ms|s)\b" % label, out, re.M)
         return float(m.group(1)) * {"us": 1e-3, "ms": 1.0, "s": 1e3}[m.group(2)] if m else None
     rate = re.search(r"^Requests/sec:\s+([0-9.]+)", out, re.M)
-    return {"requests_s": float(rate.group(1)) if rate else None,
+    total = re.search(r"^\s*(\d+) requests in", out, re.M)
+    refused = re.search(r"^\s*Non-2xx or 3xx responses:\s+(\d+)", out, re.M)
+    # Only the answered requests count: a refusal is not an image.
+    share = 1.0 - int(refused.group(1)) / int(total.group(1)) if refused and total else 1.0
+    return {"requests_s": float(rate.group(1)) * share if rate else None,
+            "refused": int(refused.group(1)) if refused else 0,
             "p50_ms": latency_ms("50"), "p99_ms": latency_ms("99")}
 
 
@@ -812,7 +820,8 @@ def http_section(h):
                 h.get("residual", {})),
             row("`/healthz` (`wrk -t1 -c1`) beside those renders", h["healthz"])]
     return ("## The image endpoint\n\n256² `samples=auto` X-ray renders of the engine (its "
-            "16M cloud) from `mcvr-server serve --threads 2 --render-queue 32`, under `wrk -t2 "
+            "16M cloud) from `mcvr-server serve --threads 2 --render-queue 32 --client-rate 0`, "
+            "under `wrk -t2 "
             "-c16 --latency` on loopback. A render took %s on average (`mcvr_render_seconds`, "
             "two at once); from the residual cloud `residual=auto` chooses, %s.\n\n"
             % (fmt(h.get("render_mean_ms"), "%.0f ms"),
