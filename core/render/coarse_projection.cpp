@@ -279,7 +279,9 @@ std::vector<double> coarseProjection(const CoarseField& field, const CloudHeader
         return pixelRule(field, camera, rays, scale, options);
     const std::optional<FaceAlignment> alignment = faceAlignment(camera);
     if (alignment && options.latticeStep == 0)
-        return faceProjection(field, rays, camera, *alignment, scale, options.faceSubrays);
+        return faceProjection(
+            field, rays, camera, *alignment, scale,
+            options.faceSubrays > 0 ? options.faceSubrays : faceSubraysFor(camera, *alignment));
     const int step = options.latticeStep > 0
                          ? options.latticeStep
                          : coarseLatticeStep(camera, cloud.volume, field.factor());

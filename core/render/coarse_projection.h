@@ -101,8 +101,9 @@ struct CoarseProjectionOptions {
     /// The lattice's step in pixels, for every view but the pixel rule's;
     /// 0 chooses it from the view, and faceProjection where that applies.
     int latticeStep = 0;
-    /// faceProjection's rays across a strip's pixel width.
-    int faceSubrays = 4;
+    /// faceProjection's rays across a strip's pixel width; 0 chooses them
+    /// from the view (faceSubraysFor).
+    int faceSubrays = 0;
 };
 
 /// The lattice step CoarseRule::Lattice uses for `camera` on a coarse grid

@@ -7,6 +7,7 @@
 
 #include <glm/geometric.hpp>
 
+#include "core/reference/gauss_legendre.h"
 #include "core/render/coarse_projection.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
@@ -228,9 +229,10 @@ void walkStrip(const CameraRays& rays, const Layout& layout, int strip, int subr
         }
         return;
     }
+    const QuadratureRule rule = gaussLegendre(subrays);
     for (int m = 0; m < subrays; ++m) {
-        r = planeRay(rays, layout, layout.point(strip + (m + 0.5) / subrays, middle));
-        if (clip(r, nodes)) walkPlane(r, nodes, 1.0 / subrays, weights);
+        r = planeRay(rays, layout, layout.point(strip + rule.x[size_t(m)], middle));
+        if (clip(r, nodes)) walkPlane(r, nodes, rule.w[size_t(m)], weights);
     }
 }
 
@@ -261,6 +263,15 @@ std::optional<FaceAlignment> faceAlignment(const Camera& camera) {
     for (int a = 0; a < 3; ++a)
         if (alongAxis(camera.right(), a)) return FaceAlignment{a, false};
     return std::nullopt;
+}
+
+int faceSubraysFor(const Camera& camera, FaceAlignment alignment) {
+    constexpr double kNearAxis = 0.1;
+    const glm::dvec3& d = camera.forward();
+    const int p = alignment.axis == 0 ? 1 : 0, q = alignment.axis == 2 ? 1 : 2;
+    const double minor = std::min(std::abs(d[p]), std::abs(d[q]));
+    const double major = std::max(std::abs(d[p]), std::abs(d[q]));
+    return minor < kNearAxis * major ? 4 : 2;
 }
 
 std::vector<double> faceProjection(const CoarseField& field, const CameraRays& rays,

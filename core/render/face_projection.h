@@ -10,9 +10,9 @@
 // weight per node of the plane, and the strip's integrals on all node planes
 // at once are those weights applied to h's lines of nodes along A. A
 // segment's weights are closed forms (the mean of a product of two linear
-// functions), and the strip's mean across its width is the midpoint rule
-// over sub-rays, exact along A: views along a grid axis (separable twice)
-// get the rule the numerical reference itself takes for them.
+// functions), and the strip's mean across its width is Gauss-Legendre over
+// a few rays, exact along A; views along a grid axis are separable twice,
+// and node weights make the strip's mean exact across the rays as well.
 
 #include <optional>
 #include <vector>
@@ -35,6 +35,12 @@ struct FaceAlignment {
 /// The alignment of `camera`'s image axes, to the rounding of the view's
 /// angles, or none (perspective, or neither image axis along a grid axis).
 std::optional<FaceAlignment> faceAlignment(const Camera& camera);
+
+/// The rays across a strip's pixel width for `camera`: two Gauss-Legendre
+/// nodes, exact for the cubic pieces of a strip's integral, four where the
+/// rays run within a tenth (in slope) of a grid axis, where those pieces
+/// shrink to kinks (the error falls as 1/n^2 there).
+int faceSubraysFor(const Camera& camera, FaceAlignment alignment);
 
 /// W * H pixel means of h's ray integrals times `scale` for a view of that
 /// alignment, `subrays` rays across each strip's pixel width (at least 1).
