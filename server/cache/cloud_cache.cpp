@@ -244,12 +244,15 @@ CloudStatus CloudCache::request(const CatalogueVolume& volume, const protocol::C
     if (auto known = residualHashes_.find(key); known != residualHashes_.end())
         hash = known->second;
     if (!hash.empty()) {
+        // A build is ready once its job has ended, not when its file is
+        // written: until then the job holds the cloud's lock, and the file's
+        // URL would answer 503 to the client that was just told it is ready.
+        auto running = jobsByHash_.find(hash);
+        if (running != jobsByHash_.end()) return statusOf(*running->second);
         if (auto file = verifiedLocked(hash)) {
             CloudStatus ready{State::Ready, "", 1.0, hash, "", file->stamp.size};
             return ready;
         }
-        auto running = jobsByHash_.find(hash);
-        if (running != jobsByHash_.end()) return statusOf(*running->second);
     }
     if (auto it = jobs_.find(key); it != jobs_.end()) {
         const Job& job = *it->second;
