@@ -12,6 +12,7 @@ mcvr_add_test(test_stability
     accumulation_limits_test.cpp
     baseline_settings_test.cpp
     scene_budget_test.cpp
+    residual_cases_test.cpp
   LABELS stability)
 # The same cases through the offline commands, on real files.
 mcvr_add_test(test_stability_commands

@@ -19,7 +19,7 @@
 #include "core/sampling/residual_source.h"
 #include "core/util/error.h"
 #include "core/volume_io/open_volume.h"
-#include "tests/support/block_bias.h"
+#include "tests/support/residual_checks.h"
 #include "tests/support/test_volumes.h"
 
 namespace mcvr {
@@ -102,26 +102,6 @@ TEST(ResidualCloud, CoarseImagePlusExactResidualsIsTheExactImage) {
     }
 }
 
-// Block bias |z| < 4 on 16x16 blocks, and the measured RMS error against
-// the estimated one.
-void expectUnbiasedImage(const ResidualFilm& film, const std::vector<double>& exact, ImageSize size,
-                         SamplingMethod method) {
-    const std::vector<float> image = film.intensity();
-    const std::vector<double> se = film.standardErrors();
-    for (const test::BlockZ& b : test::blockZScores(image, exact, se, size))
-        EXPECT_LT(std::abs(b.z), 4.0) << methodName(method) << " block " << b.x << "," << b.y;
-    const double measured = rmsDifferenceGray(image, exact, size);
-    const double estimated = film.estimatedRmsGray();
-    double square = 0.0;
-    for (const double e : se) square += e * e;
-    EXPECT_NEAR(estimated, grayScale(size) * std::sqrt(square / double(se.size())),
-                1e-12 * estimated);
-    if (method == SamplingMethod::MonteCarlo)
-        EXPECT_NEAR(measured / estimated, 1.0, 0.1) << measured << " vs " << estimated;
-    else
-        EXPECT_LT(measured, 1.1 * estimated) << methodName(method);
-}
-
 void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samples, int k,
                     ImageSize size) {
     const Camera camera = obliqueCamera(volume.info(), size);
@@ -132,7 +112,7 @@ void expectUnbiased(InMemoryVolume& volume, SamplingMethod method, uint64_t samp
     ResidualFilm film(rc.cloud.header(), settings,
                       coarseImage(rc.coarse, rc.cloud.header(), camera));
     film.addSamples(rc.cloud, 0, rc.cloud.size(), camera);
-    expectUnbiasedImage(film, exact, size, method);
+    test::expectUnbiasedResidualImage(film, exact, size, method);
 }
 
 TEST(ResidualCloud, UnbiasedOnASyntheticVolume) {
@@ -175,7 +155,7 @@ TEST_P(ResidualOnSharedVolume, UnbiasedAtThreeCounts) {
         settings.size = size;
         ResidualFilm film(h, settings, coarse);
         film.addSamples(rc.cloud, 0, n, camera);
-        expectUnbiasedImage(film, exact, size, SamplingMethod::MonteCarlo);
+        test::expectUnbiasedResidualImage(film, exact, size, SamplingMethod::MonteCarlo);
     }
 }
 
