@@ -234,6 +234,12 @@ double centrePixelSize(const Camera& camera) {
     return depth * 2.0 * camera.tanHalfFov() / camera.size().height;
 }
 
+/// The size in pixels of a coarse cell's shortest side at the volume's centre.
+double projectedCellPixels(const Camera& camera, const VolumeInfo& volume, int factor) {
+    const glm::dvec3 s = volume.spacing;
+    return factor * std::min({s.x, s.y, s.z}) / centrePixelSize(camera);
+}
+
 /// The smallest component of the view axis in voxel coordinates.
 double leastAxisComponent(const Camera& camera, const VolumeInfo& volume) {
     const glm::dvec3 d = glm::normalize(camera.forward() / volume.spacing);
@@ -247,11 +253,50 @@ std::vector<double> pixelRule(const CoarseField& field, const Camera& camera,
     return pixelRuleImage(camera, rays, integral, KernelType::Tent, scale, options.pixel);
 }
 
+/// The pixel rule's image with the midpoint rule's leading error added
+/// back: a pixel's mean exceeds its centre value by (f_xx + f_yy) / 24 in
+/// pixel units, which the image's own second differences estimate. Where
+/// cells project to about a pixel, h curves on that scale and a ray a pixel
+/// alone is off by tenths of a gray level; the sum over the image is kept
+/// (the differences are one-sided at its border).
+std::vector<double> curvatureCorrected(const std::vector<double>& centres, ImageSize size) {
+    std::vector<double> out(centres.size());
+    const int w = size.width, h = size.height;
+    const auto at = [&](int x, int y) {
+        return centres[size_t(std::clamp(y, 0, h - 1)) * size_t(w) +
+                       size_t(std::clamp(x, 0, w - 1))];
+    };
+    parallelFor(0, h, 16, [&](int, int64_t y0, int64_t y1) {
+        for (int y = int(y0); y < int(y1); ++y)
+            for (int x = 0; x < w; ++x) {
+                const double c = at(x, y);
+                const double laplacian =
+                    at(x - 1, y) + at(x + 1, y) + at(x, y - 1) + at(x, y + 1) - 4.0 * c;
+                out[size_t(y) * size_t(w) + size_t(x)] = c + laplacian / 24.0;
+            }
+    });
+    return out;
+}
+
+/// Every pixel by the pixel rule: one ray through its centre, corrected by
+/// curvatureCorrected, where a cell spans a pixel or more; where cells are
+/// smaller h varies inside a pixel faster than a Laplacian can tell, and 2 x
+/// 2 rays extrapolated from the centre one take its place.
+std::vector<double> pixelMeans(const CoarseField& field, const Camera& camera,
+                               const VolumeInfo& volume, const CameraRays& rays, double scale,
+                               CoarseProjectionOptions options) {
+    if (options.pixel.subpixels != 1) return pixelRule(field, camera, rays, scale, options);
+    if (projectedCellPixels(camera, volume, field.factor()) < 1.0) {
+        options.pixel = {.subpixels = 2, .extrapolate = true};
+        return pixelRule(field, camera, rays, scale, options);
+    }
+    return curvatureCorrected(pixelRule(field, camera, rays, scale, options), camera.size());
+}
+
 }  // namespace
 
 int coarseLatticeStep(const Camera& camera, const VolumeInfo& volume, int factor) {
-    const glm::dvec3 s = volume.spacing;
-    const double cell = factor * std::min({s.x, s.y, s.z}) / centrePixelSize(camera);
+    const double cell = projectedCellPixels(camera, volume, factor);
     const double oblique = std::min(1.0, leastAxisComponent(camera, volume) / kObliqueAxis);
     const double step = std::floor(cell * oblique / cellsPerStep(factor));
     return int(std::clamp(step, 1.0, double(kMaxLatticeStep)));
@@ -285,7 +330,7 @@ std::vector<double> coarseProjection(const CoarseField& field, const CloudHeader
     const int step = options.latticeStep > 0
                          ? options.latticeStep
                          : coarseLatticeStep(camera, cloud.volume, field.factor());
-    if (step < 2) return pixelRule(field, camera, rays, scale, options);
+    if (step < 2) return pixelMeans(field, camera, cloud.volume, rays, scale, options);
     PixelLattice lattice(camera.size(), step);
     fillLattice(lattice, [&](double x, double y) {
         CellRay ray;

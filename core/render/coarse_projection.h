@@ -17,8 +17,11 @@
 // along it from 2-D walks shared by all node planes, at a few per cent of
 // the rays' cost. The other views that would break the lattice (a
 // perspective view axis along a cell face, cells projecting to about a
-// pixel) take one exact ray per pixel, by the numerical reference's pixel
-// rule (numerical_image.h).
+// pixel) take one exact ray through each pixel's centre, by the numerical
+// reference's pixel rule (numerical_image.h), plus the midpoint rule's
+// leading error, a 24th of the image's Laplacian in pixel units; where a
+// cell projects to less than a pixel, 2 x 2 rays a pixel extrapolated from
+// the centre one.
 
 #include <array>
 #include <cstdint>
@@ -84,7 +87,8 @@ enum class CoarseRule {
     /// lattice of pixel corners `step` pixels apart, the step chosen from
     /// the projected cells (coarseLatticeStep), and pixel means of their
     /// cubic interpolant (lattice_resampling.h); every pixel by `pixel`
-    /// where the step comes out 1.
+    /// where the step comes out 1 (when `pixel` is one ray a pixel, corrected
+    /// by the Laplacian or with 2 x 2 rays, as above).
     Lattice,
     /// Every pixel by `pixel`: the exact rule, for tests and references.
     PixelRule,

@@ -241,8 +241,14 @@ TEST(CoarseProjection, ViewsAlongAFaceTakeTheFaceRuleOrARayAPixel) {
     for (const ViewParams& view : {grazing, inside}) {
         const Camera camera(volume->info(), view, {512, 512});
         EXPECT_FALSE(faceAlignment(camera));
-        EXPECT_EQ(coarseProjection(grid, header, camera),
-                  coarseProjection(grid, header, camera, {.rule = CoarseRule::PixelRule}));
+        const std::vector<double> exact =
+            coarseProjection(grid, header, camera, kQuickReferenceRule);
+        const GrayError midpoint =
+            grayError(coarseProjection(grid, header, camera, {.rule = CoarseRule::PixelRule}),
+                      exact, camera.size());
+        const GrayError e = grayError(coarseProjection(grid, header, camera), exact, camera.size());
+        EXPECT_LT(e.rms, 0.6 * midpoint.rms);
+        EXPECT_LT(e.max, midpoint.max);
     }
     const Camera camera(volume->info(), axis, {512, 512});
     const std::vector<double> reference = coarseProjection(grid, header, camera, kReferenceRule);
@@ -251,6 +257,41 @@ TEST(CoarseProjection, ViewsAlongAFaceTakeTheFaceRuleOrARayAPixel) {
     EXPECT_GT(
         grayError(coarseProjection(grid, header, camera, forced), reference, camera.size()).rms,
         0.2);
+}
+
+// Small images of small volumes, where a coarse cell projects to about a
+// pixel (lattice step 1): one ray through each pixel's centre misses the
+// pixel mean by about a third of a gray level RMS on the engine at 128^2 and
+// on a 20 x 16 x 12 phantom of sharp shells at 24^2. With the midpoint
+// rule's leading error added back (a 24th of the image's Laplacian), or 2 x
+// 2 rays where a cell is smaller than a pixel, each case is within a tenth.
+TEST(CoarseProjection, WithinATenthOfAGrayWhereACellIsAboutAPixel) {
+    const auto shells = test::makeVolume(20, 16, 12,
+                                         [](int64_t i, int64_t j, int64_t k) {
+                                             const double r = std::hypot(
+                                                 (i - 9.5) / 8.0, (j - 7.0) / 6.0, (k - 6.0) / 5.0);
+                                             return float(r < 0.6 ? 200 : r < 1.0 ? 60 : 0);
+                                         },
+                                         {1.0, 1.2, 0.9});
+    const auto volume = engine();
+    struct Case {
+        InMemoryVolume* volume;
+        int factor;
+        ImageSize size;
+        bool perspective;
+    };
+    for (const Case& c :
+         {Case{shells.get(), 2, {24, 24}, false}, Case{shells.get(), 4, {32, 32}, false},
+          Case{volume.get(), 2, {128, 128}, false}, Case{volume.get(), 2, {256, 256}, false},
+          Case{volume.get(), 4, {128, 128}, true}}) {
+        const CoarseGrid grid = fitCoarseGrid(*c.volume, c.factor, CoarseFit::TentMean);
+        const CloudHeader header = residualHeader(*c.volume, grid);
+        const Camera camera(c.volume->info(), obliqueView(c.perspective), c.size);
+        SCOPED_TRACE(std::to_string(c.size.width) + "^2 K=" + std::to_string(c.factor));
+        ASSERT_EQ(coarseLatticeStep(camera, c.volume->info(), c.factor), 1);
+        const std::vector<double> exact = coarseProjection(grid, header, camera, kReferenceRule);
+        EXPECT_LT(grayError(coarseProjection(grid, header, camera), exact, c.size).rms, 0.1);
+    }
 }
 
 ViewParams orthographicView(double azimuth, double elevation, double zoom = 1.0) {
