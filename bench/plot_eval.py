@@ -5,9 +5,10 @@
 
 writes, one panel per view:
   error_vs_time.png     RMS error (gray levels of Eq. 15) against render time, log-log:
-                        a line per sampler (over M) and for ray casting (over the step),
-                        a marker per Siddon, Fourier filter and plastimatch algorithm.
-  error_vs_samples.png  RMS error against M for mc, qmc and hybrid, with least-squares
+                        a line per sampler and residual factor K (over M) and for ray
+                        casting (over the step), a marker per Siddon, Fourier filter and
+                        plastimatch algorithm.
+  error_vs_samples.png  RMS error against M for mc, qmc, hybrid and residual, with least-squares
                         slopes of log RMS on log M in the legend, beside reference lines
                         of slope -1/2 (Monte Carlo) and -2/3 (quasi-Monte Carlo, Sec. 6)
                         and the error Monte Carlo theory predicts (Eq. 13).
@@ -32,6 +33,9 @@ COLOURS = {
     "mc": "tab:blue",
     "qmc": "tab:orange",
     "hybrid": "tab:green",
+    "residual K=2": "tab:cyan",
+    "residual K=4": "tab:olive",
+    "residual K=8": "tab:pink",
     "raycast": "tab:red",
     "siddon": "tab:purple",
     "fvr": "tab:brown",
@@ -91,12 +95,21 @@ def finish_error_axes(ax, xlabel, title):
     ax.legend(fontsize=8, loc="best")
 
 
+def line_name(r):
+    """The line a row belongs to: a sampler, ray casting or a residual factor; None for
+    the methods drawn as one marker per parameter."""
+    if r["method"] in LINES:
+        return r["method"]
+    if r["method"] == "residual":
+        return f"residual {r['parameter']}"
+    return None
+
+
 def plot_time(ax, rows, view):
     mine = [r for r in rows if r["view"] == view and r["render_s"] > 0 and r["rms_gray"] > 0]
     families = defaultdict(list)
     for r in mine:
-        key = r["method"] if r["method"] in LINES else (r["method"], r["parameter"])
-        families[key].append(r)
+        families[line_name(r) or (r["method"], r["parameter"])].append(r)
     for key, group in families.items():
         if isinstance(key, str):
             group.sort(key=lambda r: r["samples"] or 0)
@@ -117,16 +130,18 @@ def plot_time(ax, rows, view):
 
 
 def plot_samples(ax, rows, view):
-    mine = [r for r in rows if r["view"] == view and r["method"] in SAMPLERS and r["rms_gray"] > 0]
+    mine = [r for r in rows if r["view"] == view and r["rms_gray"] > 0 and r["samples"]
+            and (r["method"] in SAMPLERS or r["method"] == "residual")]
     anchor = None
-    for method in SAMPLERS:
-        group = sorted((r for r in mine if r["method"] == method), key=lambda r: r["samples"])
+    for method in sorted({line_name(r) for r in mine}, key=lambda m: (m not in SAMPLERS, m)):
+        group = sorted((r for r in mine if line_name(r) == method), key=lambda r: r["samples"])
         if len(group) < 2:
             continue
         xs = [r["samples"] for r in group]
         ys = [r["rms_gray"] for r in group]
         slope = fitted_slope(xs, ys)
-        ax.plot(xs, ys, "o-", color=COLOURS[method], label=f"{method} (fitted slope {slope:.2f})")
+        ax.plot(xs, ys, "o-", color=COLOURS.get(method),
+                label=f"{method} (fitted slope {slope:.2f})")
         if method == "mc":
             anchor = (xs[0], ys[0])
             predicted = [r["predicted_rms_gray"] for r in group]

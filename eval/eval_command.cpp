@@ -27,6 +27,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <limits>
 #include <optional>
 #include <set>
 #include <sstream>
@@ -39,7 +40,11 @@
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
 #include "core/reference/siddon_projector.h"
+#include "core/render/coarse_projection.h"
 #include "core/render/film.h"
+#include "core/render/residual_film.h"
+#include "core/sampling/residual_preprocess.h"
+#include "core/sampling/residual_source.h"
 #include "core/shading/display_brightness.h"
 #include "core/shading/normal_pass.h"
 #include "core/shading/shaded_axis_reference.h"
@@ -59,8 +64,8 @@ namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
 
 constexpr double kSignalSamples = 20.0;
-constexpr const char* kMethods[] = {"mc",     "qmc", "hybrid",     "raycast",
-                                    "siddon", "fvr", "plastimatch"};
+constexpr const char* kMethods[] = {"mc",      "qmc",    "hybrid", "residual",
+                                    "raycast", "siddon", "fvr",    "plastimatch"};
 
 double secondsOf(const std::function<void()>& f) {
     const auto start = Clock::now();
@@ -96,6 +101,7 @@ struct Settings {
     int repeat = 3;
     uint64_t seed = kDefaultSeed;
     std::vector<uint64_t> counts;
+    std::vector<int> residualFactors;  ///< K of the residual clouds
     std::vector<double> steps;
     std::vector<FourierFilter> filters;
     FourierOptions fourier;
@@ -165,6 +171,7 @@ class Evaluation {
     void run() {
         for (const char* m : {"mc", "qmc", "hybrid"})
             if (s_.methods.count(m)) runSampler(parseMethod(m));
+        if (s_.methods.count("residual")) runResidual();
         if (s_.methods.count("raycast")) runRayCast();
         if (s_.methods.count("siddon")) runSiddon();
         if (s_.methods.count("fvr")) runFourier();
@@ -180,6 +187,7 @@ class Evaluation {
         if (method == "siddon") return 1;
         if (method == "fvr") return int(s_.filters.size());
         if (method == "plastimatch") return 2;
+        if (method == "residual") return int(s_.counts.size() * s_.residualFactors.size());
         return int(s_.counts.size());
     }
 
@@ -277,6 +285,90 @@ class Evaluation {
         PointCloud cloud = preprocess(volume_, samplingOptions(method, samples));
         if (s_.weighted()) addNormals(cloud, volume_);
         return cloud;
+    }
+
+    /// Residual clouds: for each factor one Monte Carlo cloud of the
+    /// largest count in chunks of 4K (so that every prefix holds both signs
+    /// in proportion), whose prefixes are the smaller ones. A render is the
+    /// view's coarse projection plus the splats of the prefix, as for a new
+    /// view; the prediction and bias_z come from the exact images of the
+    /// residual's two parts.
+    void runResidual() {
+        for (int factor : s_.residualFactors) {
+            PreprocessOptions options =
+                samplingOptions(SamplingMethod::MonteCarlo, s_.counts.back());
+            options.chunkSamples = 4096;
+            std::optional<ResidualCloud> rc;
+            const double seconds =
+                secondsOf([&] { rc.emplace(preprocessResidual(volume_, options, factor)); });
+            std::vector<ResidualParts> parts;
+            for (const EvalView& view : views_) parts.push_back(residualParts(*rc, view.camera));
+            for (uint64_t requested : s_.counts)
+                for (size_t v = 0; v < views_.size(); ++v)
+                    addResidual(*rc, seconds, std::min(rc->cloud.size(), requested), views_[v],
+                                parts[v]);
+        }
+    }
+
+    /// The exact images of a residual cloud's positive and negative parts,
+    /// each over its own mass.
+    struct ResidualParts {
+        std::vector<double> positive, negative;
+    };
+
+    ResidualParts residualParts(const ResidualCloud& rc, const Camera& camera) {
+        const auto part = [&](int sign) {
+            ResidualSource source(volume_, rc.coarse, sign);
+            return referenceImage(*readAll(source), KernelType::Tent, camera, s_.numerical)
+                .intensity;
+        };
+        return {part(1), part(-1)};
+    }
+
+    void addResidual(const ResidualCloud& rc, double seconds, uint64_t m, const EvalView& view,
+                     const ResidualParts& parts) {
+        const CloudHeader& header = rc.cloud.header();
+        Row row = newRow("residual", "K=" + std::to_string(header.residual->factor), m);
+        row.preprocessSeconds = seconds;
+        std::optional<ResidualFilm> film;
+        row.renderSeconds = medianSeconds(s_.repeat, [&] {
+            film.emplace(header, FilmSettings{s_.size, RenderMode::XRay, {}, s_.brightness},
+                         coarseProjection(rc.coarse, header, view.camera));
+            film->addSamples(rc.cloud, 0, m, view.camera);
+        });
+        row.note = "prefix of one " + formatCount(rc.cloud.size()) +
+                   " cloud; render includes the coarse projection";
+        const std::vector<float> image = film->intensity();
+        residualStatistics(row, header, image, view.reference.intensity, parts);
+        add(std::move(row), view, image, false);
+    }
+
+    /// predicted_rms_gray and bias_z of a residual image, as for plain
+    /// Monte Carlo: per pixel the variance (D+/F)^2 p+(1 - p+)/m+ +
+    /// (D-/F)^2 p-(1 - p-)/m-, over the pixels that expect kSignalSamples.
+    void residualStatistics(Row& row, const CloudHeader& header, std::span<const float> image,
+                            const std::vector<double>& ref, const ResidualParts& parts) const {
+        const ResidualFields& r = *header.residual;
+        const SignedCounts n = residualPrefixCounts(header, *row.samples);
+        const double wp = r.positiveMass / r.densityMass, wm = r.negativeMass / r.densityMass;
+        const auto term = [](double w, double p, uint64_t count) {
+            if (w == 0.0) return 0.0;
+            if (count == 0) return std::numeric_limits<double>::infinity();
+            return w * w * p * (1.0 - p) / double(count);
+        };
+        double variance = 0.0, zSum = 0.0;
+        int64_t zCount = 0;
+        for (size_t i = 0; i < ref.size(); ++i) {
+            const double p = parts.positive[i], q = parts.negative[i];
+            const double v = term(wp, p, n.positive) + term(wm, q, n.negative);
+            variance += v;
+            if (p * double(n.positive) + q * double(n.negative) >= kSignalSamples && v > 0.0 &&
+                std::isfinite(v))
+                zSum += (double(image[i]) - ref[i]) / std::sqrt(v), ++zCount;
+        }
+        row.predictedRms =
+            std::sqrt(variance / double(ref.size())) * grayScale(s_.size, s_.brightness);
+        if (zCount > 0) row.biasZ = zSum / std::sqrt(double(zCount));
     }
 
     /// Adds the row of a shaded or depth-cued image of row.samples samples,
@@ -407,12 +499,24 @@ std::set<std::string> parseMethods(const std::string& text) {
         if (std::find_if(std::begin(kMethods), std::end(kMethods),
                          [&](const char* k) { return m == k; }) == std::end(kMethods))
             throw ArgumentError("--methods: unknown method '" + m +
-                                "'; expected a list of mc, qmc, hybrid, raycast, siddon, fvr, "
-                                "plastimatch");
+                                "'; expected a list of mc, qmc, hybrid, residual, raycast, siddon, "
+                                "fvr, plastimatch");
         methods.insert(m);
     }
     if (methods.empty()) throw ArgumentError("--methods: name at least one method");
     return methods;
+}
+
+std::vector<int> residualFactors(const std::string& text) {
+    std::vector<int> factors;
+    for (const std::string& k : listItems(text, ',')) {
+        const int factor = int(parseInteger(k, "--residual-factors", 2, 8));
+        if (factor != 2 && factor != 4 && factor != 8)
+            throw ArgumentError("--residual-factors: " + k + " is not 2, 4 or 8");
+        factors.push_back(factor);
+    }
+    if (factors.empty()) throw ArgumentError("--residual-factors: give at least one of 2, 4, 8");
+    return factors;
 }
 
 std::vector<ViewParams> parseViews(const std::string& text) {
@@ -455,6 +559,11 @@ Settings parseSettings(const ArgParser& args) {
     s.fourier.padding = int(parseInteger(args.get("padding"), "--padding", 1, 4));
     s.numerical.subpixels = int(parseInteger(args.get("subpixels"), "--subpixels", 1, 64));
     s.methods = parseMethods(args.get("methods"));
+    s.residualFactors = residualFactors(args.get("residual-factors"));
+    if (s.methods.count("residual") && s.kernel != KernelType::Tent)
+        throw ArgumentError(
+            "--methods residual: residual clouds are drawn with the tent kernel "
+            "only; use --kernel tent or leave residual out");
     s.images = args.has("images");
     s.shading = shadingOptions(args);
     s.referenceNodes = int(parseInteger(args.get("reference-nodes"), "--reference-nodes", 1, 8));
@@ -472,8 +581,8 @@ Settings parseSettings(const ArgParser& args) {
         if (!args.has("brightness"))
             s.brightness = defaultBrightness(s.shading.mode, s.shading.scene);
     }
-    if (s.counts.empty() &&
-        (s.methods.count("mc") || s.methods.count("qmc") || s.methods.count("hybrid")))
+    if (s.counts.empty() && (s.methods.count("mc") || s.methods.count("qmc") ||
+                             s.methods.count("hybrid") || s.methods.count("residual")))
         throw ArgumentError("--samples: give at least one sample count");
     return s;
 }
@@ -560,9 +669,11 @@ void addEvalOptions(ArgParser& args) {
         {"out", "DIR", "folder for results.csv, the charts and --images"},
         {"size", "WxH", "image size in pixels", "256x256"},
         {"views", "AZ,EL;AZ,EL", "orthographic views (quote the ';')", "30,20;0,0"},
-        {"methods", "LIST", "comma-separated: mc, qmc, hybrid, raycast, siddon, fvr, plastimatch",
-         "mc,qmc,hybrid,raycast,siddon,fvr,plastimatch"},
+        {"methods", "LIST",
+         "comma-separated: mc, qmc, hybrid, residual, raycast, siddon, fvr, plastimatch",
+         "mc,qmc,hybrid,residual,raycast,siddon,fvr,plastimatch"},
         {"samples", "LIST", "sample counts of the Monte Carlo methods", "64K,256K,1M,4M,16M"},
+        {"residual-factors", "LIST", "coarse factors K of the residual clouds (2, 4, 8)", "2,4"},
         {"steps", "LIST", "ray-casting steps in voxels", "4,2,1,0.5,0.25"},
         {"filters", "LIST", "Fourier resampling filters", "nearest,trilinear,cubic,lanczos"},
         {"padding", "P", "zero padding of the Fourier volume rendering", "2"},
@@ -593,7 +704,9 @@ int runEval(int argc, char** argv) {
         "Renders the same views with every method and writes DIR/results.csv: one row per\n"
         "method, parameter, sample count and view with the preprocessing and median render\n"
         "times and the RMS error in gray levels of Eq. 15 against the exact image (closed form\n"
-        "for axis views, the numerical integrator otherwise). bias_z (Monte Carlo methods) is\n"
+        "for axis views, the numerical integrator otherwise). residual is a Monte Carlo cloud\n"
+        "of the residual against a coarse grid of each --residual-factors K, its image the\n"
+        "grid's exact projection plus the signed samples. bias_z (Monte Carlo methods) is\n"
         "sum z / sqrt(n) over the n pixels expecting at least 20 samples, z the per-pixel\n"
         "z-score: about N(0, 1) when unbiased (empty if no pixel qualifies). --mode shaded or\n"
         "depth measures those images of mc, qmc and hybrid clouds (with normals) instead,\n"

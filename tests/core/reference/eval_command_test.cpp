@@ -66,6 +66,7 @@ TEST_F(EvalCommand, WritesTheStatedColumnsAndRows) {
     EXPECT_EQ(perMethod["mc"], 2 * 5);
     EXPECT_EQ(perMethod["qmc"], 2 * 5);
     EXPECT_EQ(perMethod["hybrid"], 2 * 5);
+    EXPECT_EQ(perMethod["residual"], 2 * 5 * 2);  // K = 2 and 4
     EXPECT_EQ(perMethod["raycast"], 2 * 3);
     EXPECT_EQ(perMethod["siddon"], 2);
     EXPECT_EQ(perMethod["fvr"], 2 * 4);
@@ -82,6 +83,10 @@ TEST_F(EvalCommand, WritesTheStatedColumnsAndRows) {
         EXPECT_TRUE(std::isfinite(rms) && rms > 0.0);
         EXPECT_GE(std::stod(row.at("render_s")), 0.0);
         const bool monteCarlo = m == "mc" || m == "qmc" || m == "hybrid";
+        if (m == "residual") {
+            EXPECT_FALSE(row.at("predicted_rms_gray").empty());
+            continue;  // its rows are checked by ResidualRowsMatchTheirPrediction
+        }
         EXPECT_EQ(row.at("bias_z").empty(), !monteCarlo);
         if (monteCarlo) {
             EXPECT_LT(std::abs(std::stod(row.at("bias_z"))), 5.0);
@@ -152,6 +157,46 @@ TEST_F(EvalCommand, DensityHuAgreesWithPlastimatchsOwnMapping) {
         EXPECT_EQ(other.at("note").find("-P preprocess"), std::string::npos);
         EXPECT_NEAR(a, b, 1e-3 * b + 1e-4);
     }
+}
+
+// Residual rows: the measured error within 15 % of the prediction from the
+// exact images of the residual's parts, no bias, less error than the plain
+// cloud's at the same count, and the render time including the coarse
+// projection.
+TEST_F(EvalCommand, ResidualRowsMatchTheirPrediction) {
+    const fs::path volume = writeVolume(dir_);
+    const fs::path out = dir_ / "residual";
+    ASSERT_EQ(run({volume.string(), "--out", out.string(), "--size", "32x32", "--samples",
+                   "16K,64K,256K", "--methods", "mc,residual", "--residual-factors", "2,4",
+                   "--repeat", "1", "--no-plot"}),
+              0);
+    std::map<std::string, double> plain;
+    std::vector<std::map<std::string, std::string>> residual;
+    for (const auto& row : readCsv(out / "results.csv").rows) {
+        if (row.at("method") == "mc")
+            plain[row.at("samples") + row.at("view")] = std::stod(row.at("rms_gray"));
+        else
+            residual.push_back(row);
+    }
+    ASSERT_EQ(residual.size(), 2u * 3u * 2u);
+    for (const auto& row : residual) {
+        SCOPED_TRACE(row.at("parameter") + " " + row.at("samples") + " " + row.at("view"));
+        EXPECT_EQ(row.at("method"), "residual");
+        const double rms = std::stod(row.at("rms_gray"));
+        EXPECT_NEAR(rms / std::stod(row.at("predicted_rms_gray")), 1.0, 0.15);
+        if (!row.at("bias_z").empty()) {
+            EXPECT_LT(std::abs(std::stod(row.at("bias_z"))), 4.0);
+        }
+        EXPECT_LT(rms, plain.at(row.at("samples") + row.at("view")));
+        EXPECT_GT(std::stod(row.at("render_s")), 0.0);
+    }
+    // Residual clouds are drawn with the tent kernel, at K = 2, 4 or 8.
+    EXPECT_THROW(
+        run({volume.string(), "--out", out.string(), "--methods", "residual", "--kernel", "box"}),
+        ArgumentError);
+    EXPECT_THROW(run({volume.string(), "--out", out.string(), "--methods", "residual",
+                      "--residual-factors", "3"}),
+                 ArgumentError);
 }
 
 TEST_F(EvalCommand, RejectsUnknownMethodsAndMissingOutput) {
