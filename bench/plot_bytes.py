@@ -24,6 +24,7 @@ STYLE = {
     "points_float32": ("tab:cyan", ".", "point stream, float32 positions"),
     "points16": ("tab:blue", "o", "point stream, 16-bit positions"),
     "points_set": ("tab:green", "s", "point stream, set-coded (1/4 pixel)"),
+    "points_residual": ("tab:olive", "P", "coarse grid + residual point stream, set-coded"),
     "png": ("tab:orange", "^", "server-rendered PNG (one per view)"),
     "png_progressive": ("tab:red", "v", "server-rendered PNG, progressive"),
     "volume": ("tab:purple", "D", "volume (zlib) + local ray cast"),

@@ -8,6 +8,9 @@
 //   points_float32  the same with float32 positions (12 bytes a sample);
 //   points_set  a version-2 cloud (set-coded at a quarter of a pixel, chunks
 //               4K..64K);
+//   points_residual  a residual cloud of --residual K, set-coded as points_set
+//               in chunks of 4K..16K, after its coarse section; its rows start
+//               where both signs have samples;
 //               a cloud serves every view, so its bytes do not grow with them;
 //   volume      the volume compressed (zlib at gzip's default level 6, at full, half and
 //               quarter resolution), then ray cast by the client (trilinear,
@@ -34,13 +37,17 @@
 #include "core/cloud/cloud_reader.h"
 #include "core/cloud/cloud_writer.h"
 #include "core/cloud/image_target.h"
+#include "core/cloud/residual_fields.h"
 #include "core/cloud/set_chunk.h"
 #include "core/image/image_io.h"
 #include "core/image/image_metrics.h"
 #include "core/reference/ray_caster.h"
 #include "core/reference/reference_image.h"
+#include "core/render/coarse_projection.h"
 #include "core/render/film.h"
+#include "core/render/residual_film.h"
 #include "core/sampling/preprocess.h"
+#include "core/sampling/residual_preprocess.h"
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/parse.h"
@@ -100,7 +107,9 @@ struct ChunkLevels {
 ChunkLevels chunkLevels(const fs::path& file) {
     CloudReader reader(file);
     ChunkLevels levels;
-    uint64_t bytes = encodeFileHeader(reader.header()).size();
+    // The header and, for a residual cloud, its coarse section: what a
+    // stream sends before the first chunk.
+    uint64_t bytes = fs::file_size(file) - reader.bytesRemaining().value();
     DecodedChunk chunk;
     while (reader.next(chunk)) {
         bytes += reader.lastChunkBytes();
@@ -146,6 +155,48 @@ class BytesEvaluation {
             while (nextLevel <= done) nextLevel *= 2;
             measureLevel(transport, images, levels.bytes[c], progressivePng,
                          transport == "points16");
+        }
+        bar.finish();
+        fs::remove(file);
+    }
+
+    /// A residual cloud of factor K, set-coded as `options` say, received
+    /// whole chunk by whole chunk after its coarse section; its image is the
+    /// grid's projection plus the signed samples, measured from the first
+    /// chunk that gives both signs samples.
+    void residual(int factor, const PreprocessOptions& options) {
+        const std::string transport = "points_residual";
+        const fs::path file = out_ / (transport + ".mcpc");
+        std::printf("%-16s preprocessing %s samples, K = %d\n", transport.c_str(),
+                    formatCount(options.samples).c_str(), factor);
+        {
+            const ResidualCloud rc = preprocessResidual(volume_, options, factor);
+            saveCloud(file, rc.cloud, {}, &rc.coarse);
+        }
+        const ChunkLevels levels = chunkLevels(file);
+        const CoarseGrid grid = *CloudReader(file).coarse();
+        const PointCloud cloud = readCloud(file);
+        std::vector<ResidualFilm> images;
+        for (const View& view : views_)
+            images.emplace_back(cloud.header(),
+                                FilmSettings{size_, RenderMode::XRay, {}, brightness_},
+                                coarseProjection(grid, cloud.header(), view.camera));
+        const uint64_t unbiased = samplesForBothSigns(cloud.header());
+        uint64_t done = 0, nextLevel = 4096;
+        ProgressBar bar(transport);
+        for (size_t c = 0; c < levels.samples.size(); ++c) {
+            const uint64_t end = levels.samples[c];
+            for (size_t v = 0; v < views_.size(); ++v)
+                images[v].addSamples(cloud, done, end, views_[v].camera);
+            done = end;
+            bar.update(double(c + 1) / double(levels.samples.size()), formatCount(done));
+            if (done < unbiased || (done < nextLevel && c + 1 < levels.samples.size())) continue;
+            while (nextLevel <= done) nextLevel *= 2;
+            std::vector<double> meanSquares;
+            for (size_t v = 0; v < views_.size(); ++v)
+                meanSquares.push_back(squared(rmsDifferenceGray(
+                    images[v].intensity(), views_[v].reference, size_, brightness_)));
+            addRows(transport, done, "K=" + std::to_string(factor), {levels.bytes[c]}, meanSquares);
         }
         bar.finish();
         fs::remove(file);
@@ -381,6 +432,7 @@ void addBytesEvalOptions(ArgParser& args) {
         {"orbit", "N", "views of the orbit, evenly spaced in azimuth", "10"},
         {"step", "VOXELS", "ray-casting step of the volume transport", "0.5"},
         {"seed", "N", "random seed of the clouds", std::to_string(kDefaultSeed)},
+        {"residual", "K", "coarse factor of the residual cloud (2, 4, 8; 0: none)", "2"},
         {"upsample", "F|FX,FY,FZ",
          "evaluate the tent upsampling of the volume, F times finer per axis (a large "
          "volume with the same content)"},
@@ -407,6 +459,14 @@ void measureClouds(const ArgParser& args, const VolumeInfo& info, ImageSize size
     options.precision = precisionForImages(info, {size.width, size.height, 1.0});
     options.chunkSchedule = {4096, 8192, 16384, 32768};
     evaluation.points("points_set", options);
+    const int factor = int(parseInteger(args.get("residual"), "--residual", 0, 8));
+    if (factor == 0) return;
+    if (factor != 2 && factor != 4 && factor != 8)
+        throw ArgumentError("--residual: " + args.get("residual") + " is not 2, 4, 8 or 0");
+    // As the server's stream clouds: chunks up to 16K, so that the signs mix early.
+    options.chunkSchedule = {4096, 8192};
+    options.chunkSamples = 16384;
+    evaluation.residual(factor, options);
 }
 
 }  // namespace
@@ -416,7 +476,8 @@ int runEvalBytes(int argc, char** argv) {
         "mcvr-server eval-bytes VOLUME --out DIR [options]",
         "Measures the RMS error (gray levels of Eq. 15, against the exact image) of what a remote\n"
         "viewer has after receiving each number of bytes: a point cloud streamed whole chunk by\n"
-        "whole chunk (16-bit and float32 positions, and set-coded at a quarter of a pixel), the\n"
+        "whole chunk (16-bit and float32 positions, set-coded at a quarter of a pixel, and a\n"
+        "set-coded residual cloud of --residual K after its coarse grid), the\n"
         "volume compressed with zlib and ray cast by the client (full, half and quarter\n"
         "resolution), and 8-bit PNG images rendered by the server (one per view and sample\n"
         "count, or every doubling of a progressive stream). Rows for the first view and for an\n"

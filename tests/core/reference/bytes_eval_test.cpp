@@ -77,8 +77,8 @@ TEST_F(BytesEval, WritesEveryTransportForOneViewAndTheOrbit) {
     ASSERT_EQ(status_, 0);
     EXPECT_EQ(csv_->header, (std::vector<std::string>{"transport", "views", "samples", "parameter",
                                                       "bytes", "rms_gray"}));
-    for (const char* t :
-         {"points16", "points_float32", "points_set", "png", "png_progressive", "volume"})
+    for (const char* t : {"points16", "points_float32", "points_set", "points_residual", "png",
+                          "png_progressive", "volume"})
         for (const int views : {1, 3}) EXPECT_FALSE(series(t, views).empty()) << t << " " << views;
     EXPECT_EQ(series("volume", 1).size(), 3u);  // full, half and quarter resolution
     // Nothing is left behind but the results.
@@ -133,6 +133,35 @@ TEST_F(BytesEval, ErrorsFallAsMonteCarloAndPngAddsOnlyRounding) {
         sum += png[i].bytes;
         EXPECT_EQ(progressive[i].bytes, sum);
     }
+}
+
+// The residual cloud (K = 2): its coarse section comes before its first
+// chunk, it serves every view, its error falls as Monte Carlo's from where
+// both signs have samples, and at the same samples it is below the plain
+// set-coded cloud's.
+TEST_F(BytesEval, ResidualRowsStartAfterItsCoarseGridAndErrBelowPlain) {
+    const auto residual = series("points_residual", 1), set = series("points_set", 1);
+    ASSERT_GE(residual.size(), 4u);
+    for (const auto& row : csv_->rows) {
+        if (row.at("transport") == "points_residual") {
+            EXPECT_EQ(row.at("parameter"), "K=2");
+        }
+    }
+    const auto orbit = series("points_residual", 3);
+    ASSERT_EQ(orbit.size(), residual.size());
+    for (size_t i = 0; i < residual.size(); ++i) EXPECT_EQ(orbit[i].bytes, residual[i].bytes);
+    // The coarse grid of the 20 x 16 x 12 phantom at K = 2 (11 x 9 x 7 knots)
+    // is more than the header and the chunks' bytes a sample would give.
+    const double perSample = double(residual.back().bytes - residual.front().bytes) /
+                             double(residual.back().samples - residual.front().samples);
+    EXPECT_GT(double(residual.front().bytes), perSample * double(residual.front().samples) + 200);
+    for (size_t i = 1; i < residual.size(); ++i)
+        EXPECT_GT(residual[i].bytes, residual[i - 1].bytes);
+    const Point &first = residual.front(), &last = residual.back();
+    EXPECT_NEAR(first.rms / last.rms, std::sqrt(double(last.samples) / double(first.samples)),
+                0.35 * std::sqrt(double(last.samples) / double(first.samples)));
+    ASSERT_EQ(last.samples, set.back().samples);
+    EXPECT_LT(last.rms, 0.7 * set.back().rms);
 }
 
 TEST_F(BytesEval, CoarserVolumesCostFewerBytesAndMoreError) {
