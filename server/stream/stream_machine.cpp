@@ -13,6 +13,7 @@ using namespace protocol;
 namespace {
 
 constexpr auto kTick = std::chrono::milliseconds(100);
+constexpr auto kAdmissionInterval = std::chrono::seconds(1);
 // Queued messages beyond the unacknowledged frames: a client whose own
 // messages keep more than this many answers waiting is not reading them.
 constexpr size_t kMaxQueuedMessages = 64;
@@ -59,12 +60,15 @@ struct StreamMachine::ActiveStream {
 };
 
 StreamMachine::StreamMachine(const Shared& shared, std::unique_ptr<StreamClouds> clouds,
-                             std::string volume, std::string remote, Clock::time_point now)
+                             std::string volume, std::string remote, Clock::time_point now,
+                             Admission admitted)
     : shared_(shared),
       clouds_(std::move(clouds)),
       volume_(std::move(volume)),
       remote_(std::move(remote)),
       opened_(now),
+      admitted_(std::move(admitted)),
+      admissionChecked_(now),
       now_(now),
       queue_(shared.metrics) {
     ++shared_.connections.connectionsOpen;
@@ -151,6 +155,7 @@ StreamActions StreamMachine::onTick(Clock::time_point now) {
     now_ = now;
     if (closed_) return take();
     checkDeadlines();
+    checkAdmission();
     if (phase_ == Phase::Building) pollCloud();
     return take();
 }
@@ -527,6 +532,21 @@ void StreamMachine::sendError(ErrorCode code, const std::string& message) {
 void StreamMachine::sayShuttingDown() {
     sendError(ErrorCode::ShuttingDown, "the server is shutting down: reconnect later from sample " +
                                            std::to_string(cursor_ ? cursor_->nextSample() : 0));
+}
+
+// The answer a volume the credential no longer opens gets at the upgrade
+// (not_found), then the close: a revoked token streams for at most about a
+// second more.
+void StreamMachine::checkAdmission() {
+    if (!admitted_ || closing_ || now_ - admissionChecked_ < kAdmissionInterval) return;
+    admissionChecked_ = now_;
+    if (admitted_()) return;
+    const std::string message = "volume " + volume_ +
+                                " is no longer open to this stream's credential (its token was "
+                                "revoked): ask for a new token";
+    shared_.metrics.error(errorCodeName(ErrorCode::NotFound));
+    send(ErrorMessage{ErrorCode::NotFound, message});
+    closeAfterWrites("revoked", message);
 }
 
 void StreamMachine::write() {

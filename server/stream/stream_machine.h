@@ -20,6 +20,7 @@
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -63,10 +64,16 @@ class StreamMachine {
         std::string serverName;                  ///< for the upgrade's Server field
     };
 
+    /// Whether the credential the stream was opened with still opens its
+    /// volume: a token taken out of the tokens file ends its streams too.
+    using Admission = std::function<bool()>;
+
     /// The stream of `volume` for the client at `remote`, whose upgrade
-    /// request came at `now`.
+    /// request came at `now`. `admitted`, when given, is asked about once a
+    /// second; once it says no, the client gets a not_found error and the
+    /// connection closes.
     StreamMachine(const Shared& shared, std::unique_ptr<StreamClouds> clouds, std::string volume,
-                  std::string remote, Clock::time_point now);
+                  std::string remote, Clock::time_point now, Admission admitted = {});
     ~StreamMachine();
     StreamMachine(const StreamMachine&) = delete;
     StreamMachine& operator=(const StreamMachine&) = delete;
@@ -133,6 +140,7 @@ class StreamMachine {
     void finish(const std::string& reason, const std::string& detail);
     void fail(const TransportFailure& failure);
     void checkDeadlines();
+    void checkAdmission();
     void checkIdle();
     void becomeIdle();
     bool unacked() const { return nextSequence_ > ackedThrough_; }
@@ -142,6 +150,8 @@ class StreamMachine {
     const std::string volume_;
     const std::string remote_;
     const Clock::time_point opened_;
+    const Admission admitted_;
+    Clock::time_point admissionChecked_;
     Clock::time_point now_;  ///< of the event being handled
     StreamActions actions_;  ///< of the event being handled
 

@@ -40,6 +40,21 @@ CacheClouds::Visible visibleTo(const VolumeAccess& access, VolumeHashCache& hash
     };
 }
 
+// Whether the upgrade's credential still opens the volume, as the upgrade
+// asked it: the tokens file is re-read on change, so a token taken out of it
+// ends the streams it opened.
+StreamMachine::Admission admissionOf(const VolumeAccess& access, const std::string& volume,
+                                     const Request& upgrade) {
+    return [&access, volume, upgrade] {
+        try {
+            access.open(volume, upgrade);
+            return true;
+        } catch (const HttpError&) {
+            return false;
+        }
+    };
+}
+
 std::variant<Response, Takeover> stream(const VolumeAccess& access, VolumeHashCache& hashes,
                                         StreamContext& context, const RouteRequest& r) {
     CatalogueVolume volume = access.open(r.params[0], r.request);
@@ -48,12 +63,14 @@ std::variant<Response, Takeover> stream(const VolumeAccess& access, VolumeHashCa
     const CloudQuota quota =
         access.tokens().guards(volume.name) ? CloudQuota::Exempt : CloudQuota::Counted;
     CacheClouds::Visible visible = visibleTo(access, hashes, volume.name);
+    StreamMachine::Admission admitted = admissionOf(access, volume.name, r.request);
     return Takeover([&context, volume = std::move(volume), quota, visible = std::move(visible),
+                     admitted = std::move(admitted),
                      upgrade = r.request](TakenConnection&& connection) mutable {
         auto clouds = std::make_unique<CacheClouds>(context.clouds, volume, quota, visible);
-        auto machine =
-            std::make_unique<StreamMachine>(sharedOf(context), std::move(clouds), volume.name,
-                                            connection.remote, StreamMachine::Clock::now());
+        auto machine = std::make_unique<StreamMachine>(
+            sharedOf(context), std::move(clouds), volume.name, connection.remote,
+            StreamMachine::Clock::now(), std::move(admitted));
         auto session = std::make_shared<StreamSession>(
             std::move(connection.stream), std::move(machine), std::move(connection.lease));
         context.http.sessions.add(session);

@@ -4,6 +4,7 @@
 #include <boost/beast/core/buffers_to_string.hpp>
 #include <boost/beast/websocket.hpp>
 
+#include "protocol/chunk_frame.h"
 #include "protocol/client_messages.h"
 #include "tests/server/server_fixture.h"
 
@@ -255,6 +256,86 @@ TEST_F(Tickets, AGuardedCloudsHashStreamsOnlyOnItsOwnVolumesStream) {
     // An open volume's cloud is anyone's, on any stream.
     EXPECT_EQ(streamByHash(port, "cube", cube, ""), "cloud");
     EXPECT_EQ(streamByHash(port, "blob", cube, "s3cret"), "cloud");
+}
+
+/// A stream of `volume` opened with `token` that streams the 4K-sample cloud
+/// `hash` whole, acknowledging its frames, and then waits for more.
+class OpenStream {
+  public:
+    OpenStream(uint16_t port, const std::string& volume, const std::string& hash,
+               const std::string& token)
+        : socket_(io_), hash_(hash) {
+        namespace ws = boost::beast::websocket;
+        socket_.next_layer().connect({net::ip::make_address("127.0.0.1"), port});
+        socket_.set_option(ws::stream_base::decorator([&](ws::request_type& req) {
+            req.set(bhttp::field::authorization, "Bearer " + token);
+        }));
+        socket_.handshake("127.0.0.1", "/api/v1/volumes/" + volume + "/stream");
+        socket_.write(net::buffer(protocol::serialize(protocol::Hello{})));
+        EXPECT_EQ(streamAgain(), "done");
+    }
+
+    /// Asks for the whole cloud again; the answer as nextText() gives it.
+    std::string streamAgain() {
+        protocol::Stream stream;
+        stream.cloud.id = protocol::CloudId::fromHex(hash_);
+        socket_.text(true);
+        socket_.write(net::buffer(protocol::serialize(stream)));
+        return nextText();
+    }
+
+    /// "done", an error's type and code ("error not_found"), or "closed",
+    /// whichever comes first, acknowledging the frames before it.
+    std::string nextText() {
+        for (;;) {
+            boost::beast::flat_buffer buffer;
+            boost::beast::error_code ec;
+            socket_.read(buffer, ec);
+            if (ec) return "closed";
+            if (!socket_.got_text()) {
+                acknowledge(buffer);
+                continue;
+            }
+            const json m = json::parse(boost::beast::buffers_to_string(buffer.data()));
+            const std::string type = m.value("type", "");
+            if (type == "error") return type + " " + m.value("code", "");
+            if (type == "done") return type;
+        }
+    }
+
+  private:
+    // Frames wait for their acks: the server times out a client that sends none.
+    void acknowledge(const boost::beast::flat_buffer& frame) {
+        const auto* data = static_cast<const uint8_t*>(frame.data().data());
+        const protocol::FrameView f = protocol::decodeFrame({data, frame.size()});
+        received_ += f.header.sampleCount;
+        bytes_ += frame.size();
+        socket_.text(true);
+        socket_.write(
+            net::buffer(protocol::serialize(protocol::Ack{f.header.sequence, received_, bytes_})));
+    }
+
+    net::io_context io_;
+    boost::beast::websocket::stream<net::ip::tcp::socket> socket_;
+    std::string hash_;
+    uint64_t received_ = 0, bytes_ = 0;
+};
+
+// A token taken out of the tokens file ends the streams it opened, within
+// about a second of the file's next reading (else the stream would idle
+// until its 30-second timeout, answered "error timeout"), and no other.
+TEST_F(Tickets, RemovingATokenEndsTheStreamsItOpened) {
+    useTokens(R"({"volumes": {"blob": ["s3cret", "other"]}})");
+    startServer();
+    const std::string hash = readyCloud("blob", bearer("s3cret"))["hash"];
+    OpenStream revoked(port, "blob", hash, "other"), kept(port, "blob", hash, "s3cret");
+    const auto start = std::chrono::steady_clock::now();
+    writeFile(renderLimits.tokensFile, R"({"volumes": {"blob": ["s3cret"]}})");
+    EXPECT_EQ(revoked.nextText(), "error not_found");
+    EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+    EXPECT_EQ(revoked.nextText(), "closed");
+    EXPECT_EQ(kept.streamAgain(), "done");
+    EXPECT_TRUE(logHas("revoked"));
 }
 
 // Image URLs: a ticket from /ticket opens the volume's image routes, for an
