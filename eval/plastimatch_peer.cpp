@@ -59,9 +59,15 @@ PlastimatchPeer::PlastimatchPeer(const InMemoryVolume& volume, std::filesystem::
     mass_ *= info.spacing.x * info.spacing.y * info.spacing.z;
 }
 
+// The volume goes; so do plastimatch's files and the folder, unless a run
+// failed, whose log an error message names.
 PlastimatchPeer::~PlastimatchPeer() {
     std::error_code ignored;
     std::filesystem::remove(volumePath_, ignored);
+    if (failed_) return;
+    for (const char* name : {"drr_0000.raw", "drr_0000.txt", "plastimatch.log"})
+        std::filesystem::remove(dir_ / name, ignored);
+    std::filesystem::remove(dir_, ignored);  // only if empty
 }
 
 std::vector<double> PlastimatchPeer::render(const Camera& camera,
@@ -84,12 +90,17 @@ std::vector<double> PlastimatchPeer::render(const Camera& camera,
         << quoted(volumePath_.string()) << " >" << quoted(log.string()) << " 2>&1";
     const std::filesystem::path image = dir_ / "drr_0000.raw";
     std::filesystem::remove(image);
-    if (std::system(cmd.str().c_str()) != 0)
+    if (std::system(cmd.str().c_str()) != 0) {
+        failed_ = true;
         throw Error("plastimatch drr failed; see " + log.string());
+    }
     std::vector<float> raw(size_t(size.pixels()));
     std::ifstream in(image, std::ios::binary);
     in.read(reinterpret_cast<char*>(raw.data()), std::streamsize(raw.size() * sizeof(float)));
-    if (!in) throw Error("plastimatch wrote no complete image at " + image.string());
+    if (!in) {
+        failed_ = true;
+        throw Error("plastimatch wrote no complete image at " + image.string());
+    }
     std::vector<double> intensity(raw.size());
     const double scale = 10.0 * p * p / mass_;
     for (int v = 0; v < size.height; ++v)

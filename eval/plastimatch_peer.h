@@ -31,7 +31,8 @@ class PlastimatchPeer {
     static bool available();
 
     /// Writes the volume as a float MetaImage into `workDir` (created if
-    /// needed); the file is removed again with the peer. With `hounsfield`,
+    /// needed); it and plastimatch's files go again with the peer (but for a
+    /// failed run's log, which an error names). With `hounsfield`,
     /// the Hounsfield units whose plastimatch mapping (plastimatchMapsHu)
     /// gave `volume`, it writes those instead and lets plastimatch convert
     /// them (-P preprocess), so that the peer checks the mapping as well.
@@ -48,6 +49,7 @@ class PlastimatchPeer {
 
   private:
     std::filesystem::path dir_, volumePath_;
+    mutable bool failed_ = false;  ///< a render failed: its log stays
     double mass_ = 0.0;
     bool convertsHu_ = false;
 };

@@ -71,6 +71,7 @@ TEST_F(EvalCommand, WritesTheStatedColumnsAndRows) {
     EXPECT_EQ(perMethod["siddon"], 2);
     EXPECT_EQ(perMethod["fvr"], 2 * 4);
     EXPECT_EQ(perMethod["plastimatch"], PlastimatchPeer::available() ? 2 * 2 : 0);
+    EXPECT_FALSE(fs::exists(out / "plastimatch"));  // the peer's files go with it
 
     std::map<std::string, std::map<std::string, double>> rmsAt;  // method+view -> samples -> rms
     for (const auto& row : csv.rows) {
