@@ -5,6 +5,7 @@ add_library(mcvr_stream STATIC
   cache_clouds.cpp
   chunk_source.cpp
   cloud_cursor.cpp
+  preview_cache.cpp
   progress_throttle.cpp
   rate_control.cpp
   send_queue.cpp

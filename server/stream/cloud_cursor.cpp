@@ -82,12 +82,16 @@ OutgoingMessage CloudCursor::takeCoarseFrame(uint64_t sequence, bool plainOnly) 
     return sectionFrame(protocol::FrameType::Coarse, sequence, std::move(section));
 }
 
-OutgoingMessage CloudCursor::takePreviewFrame(uint64_t sequence) {
-    const std::vector<uint8_t> section = chunks_->readCoarseSection();
-    std::istringstream in(std::string(section.begin(), section.end()));
-    const CoarseGrid grid = readCoarseSection(in, header(), "the coarse section of the cloud");
+OutgoingMessage CloudCursor::takePreviewFrame(uint64_t sequence, PreviewCache* previews) {
+    const auto make = [this] {
+        const std::vector<uint8_t> section = chunks_->readCoarseSection();
+        std::istringstream in(std::string(section.begin(), section.end()));
+        const CoarseGrid grid = readCoarseSection(in, header(), "the coarse section of the cloud");
+        return encodePreviewSection(header(), grid);
+    };
+    if (!previews) return sectionFrame(protocol::FrameType::Preview, sequence, make());
     return sectionFrame(protocol::FrameType::Preview, sequence,
-                        encodePreviewSection(header(), grid));
+                        *previews->get(header().contentHash(), make));
 }
 
 OutgoingMessage CloudCursor::takeFrame(uint64_t sequence, uint64_t count) {

@@ -9,6 +9,7 @@
 
 #include "protocol/cloud_id.h"
 #include "server/stream/chunk_source.h"
+#include "server/stream/preview_cache.h"
 #include "server/stream/stream_action.h"
 
 namespace mcvr::server {
@@ -47,9 +48,10 @@ class CloudCursor {
     /// a "CRS2" section as "CRSE". Throws Error when it cannot be read.
     OutgoingMessage takeCoarseFrame(uint64_t sequence, bool plainOnly);
     /// The preview frame of a residual cloud (protocol version 4): the
-    /// preview of its coarse section (core/cloud/coarse_preview.h); the
-    /// cursor stays. Throws Error when the section cannot be read.
-    OutgoingMessage takePreviewFrame(uint64_t sequence);
+    /// preview of its coarse section (core/cloud/coarse_preview.h), from
+    /// `previews` when given; the cursor stays. Throws Error when the
+    /// section cannot be read.
+    OutgoingMessage takePreviewFrame(uint64_t sequence, PreviewCache* previews = nullptr);
 
   private:
     OutgoingMessage sectionFrame(protocol::FrameType type, uint64_t sequence,

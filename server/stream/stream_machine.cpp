@@ -462,7 +462,7 @@ void StreamMachine::sendCoarseFrame() {
 // blurred image within a frame interval.
 void StreamMachine::sendPreviewFrame() {
     active_->previewPending = false;
-    queueSectionFrame(cursor_->takePreviewFrame(nextSequence_), "coarse preview");
+    queueSectionFrame(cursor_->takePreviewFrame(nextSequence_, shared_.previews), "coarse preview");
 }
 
 void StreamMachine::queueSectionFrame(OutgoingMessage message, const char* what) {

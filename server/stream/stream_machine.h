@@ -52,6 +52,7 @@ class StreamMachine {
         StreamMetrics& metrics;
         HttpMetrics& connections;
         ServerLog& log;
+        PreviewCache* previews = nullptr;  ///< residual clouds' previews, made once
     };
 
     /// How the adapter sets its transport up.

@@ -24,9 +24,10 @@ StringResponse upgradeRequired(const std::string& name) {
     return res;
 }
 
-StreamMachine::Shared sharedOf(const StreamContext& c) {
-    return {c.limits,  c.http.limits.writeTimeout, c.maxSamples, c.metrics, c.http.metrics,
-            c.http.log};
+StreamMachine::Shared sharedOf(StreamContext& c) {
+    return {
+        c.limits,   c.http.limits.writeTimeout, c.maxSamples, c.metrics, c.http.metrics, c.http.log,
+        &c.previews};
 }
 
 // The clouds a stream of `volume` (which the request may see) may send: an

@@ -137,16 +137,18 @@ class MachineDriver {
     using Kind = server::TransportFailure::Kind;
     using Operation = server::TransportFailure::Operation;
 
+    /// `previews`: the server's preview cache, none by default.
     explicit MachineDriver(server::StreamLimits streamLimits = {},
                            std::chrono::milliseconds writeTimeout = std::chrono::seconds(30),
-                           uint64_t maxSamples = uint64_t(1) << 24)
+                           uint64_t maxSamples = uint64_t(1) << 24,
+                           server::PreviewCache* previews = nullptr)
         : limits(streamLimits), log([this](const std::string& line) { logLines.push_back(line); }) {
         auto fake = std::make_unique<FakeClouds>();
         clouds = fake.get();
         clouds->offerTestCloud();
         machine = std::make_unique<server::StreamMachine>(
             server::StreamMachine::Shared{limits, writeTimeout, maxSamples, metrics, connections,
-                                          log},
+                                          log, previews},
             std::move(fake), "lumpy", "127.0.0.1:5000", now);
     }
 

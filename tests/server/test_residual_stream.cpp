@@ -2,7 +2,8 @@
 // (version 4) and the coarse frame first, counted like every frame, then
 // the chunks; a resume without them; a version-3 connection given the
 // plain section and no preview; older connections told to upgrade; a cloud by parameters whose fit
-// is a scan; a target error met at the residual's budget.
+// is a scan; a target error met at the residual's budget; a cloud's preview made once for all its
+// streams.
 
 #include <gtest/gtest.h>
 
@@ -13,6 +14,8 @@
 #include "core/cloud/coarse_preview.h"
 #include "core/cloud/coarse_section.h"
 #include "core/sampling/residual_preprocess.h"
+#include "core/util/error.h"
+#include "server/stream/preview_cache.h"
 #include "tests/server/stream_machine_driver.h"
 
 namespace mcvr::test {
@@ -101,6 +104,50 @@ TEST(ResidualStream, ThePreviewAndTheCoarseFrameComeFirstThenEveryChunk) {
     EXPECT_EQ(sample, rc.header.sampleCount);
     EXPECT_EQ(d.metrics.frames, frames.size());
     EXPECT_EQ(d.metrics.bytes, bytes);
+}
+
+// The server makes a cloud's preview once: every stream of it sends the
+// bytes the cache holds, the same as a stream without the cache.
+TEST(ResidualStream, StreamsOfACloudShareItsPreview) {
+    const ResidualTestCloud& rc = residualCloud();
+    server::PreviewCache previews;
+    MachineDriver first({}, std::chrono::seconds(30), uint64_t(1) << 24, &previews),
+        second({}, std::chrono::seconds(30), uint64_t(1) << 24, &previews);
+    const auto a = wholeResidualStream(first, kProtocolVersion);
+    const auto b = wholeResidualStream(second, kProtocolVersion);
+    ASSERT_FALSE(a.empty());
+    ASSERT_FALSE(b.empty());
+    EXPECT_EQ(previews.size(), 1u);
+    EXPECT_EQ(a[0].payload, b[0].payload);
+    const auto preview = previewSection(rc.header, FrameView{b[0].header, b[0].payload});
+    EXPECT_EQ(std::vector<uint8_t>(preview.begin(), preview.end()),
+              encodePreviewSection(rc.header, rc.coarse));
+}
+
+TEST(PreviewCache, MakesEachPreviewOnceAndKeepsTheRecentlyUsed) {
+    server::PreviewCache cache(2);
+    int made = 0;
+    const auto maker = [&made](uint8_t byte) {
+        return [&made, byte] {
+            ++made;
+            return std::vector<uint8_t>{byte};
+        };
+    };
+    EXPECT_EQ(*cache.get("a", maker(1)), std::vector<uint8_t>{1});
+    EXPECT_EQ(*cache.get("a", maker(9)), std::vector<uint8_t>{1});
+    EXPECT_EQ(made, 1);
+    cache.get("b", maker(2));
+    cache.get("a", maker(9));  // a used last: b goes when c comes
+    cache.get("c", maker(3));
+    EXPECT_EQ(cache.size(), 2u);
+    EXPECT_EQ(made, 3);
+    EXPECT_EQ(*cache.get("a", maker(9)), std::vector<uint8_t>{1});
+    EXPECT_EQ(*cache.get("b", maker(4)), std::vector<uint8_t>{4});
+    EXPECT_EQ(made, 4);
+    // A failure passes through and leaves nothing held.
+    EXPECT_THROW(cache.get("d", []() -> std::vector<uint8_t> { throw Error("unreadable"); }),
+                 Error);
+    EXPECT_EQ(*cache.get("d", maker(5)), std::vector<uint8_t>{5});
 }
 
 TEST(ResidualStream, AVersionThreeConnectionGetsThePlainSectionAndNoPreview) {
