@@ -36,9 +36,13 @@
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/uninitialized.h"
+#include "core/volume/slab_read_ahead.h"
 
 namespace mcvr {
 namespace {
+
+// Samples placed by one scalar call (placeRun).
+constexpr size_t kRun = 16;
 
 // The voxel CDF of one slab, over its non-zero voxels only, so that no
 // search walks across empty space (an angiogram is 99 % empty).
@@ -70,7 +74,7 @@ class SlabCdf {
         if (cum_.capacity() < size_t(count)) {
             cum_.reserve(size_t(count));
             voxel_.reserve(size_t(count));
-            guide_.reserve(size_t(count));
+            guide_.reserve((size_t(count) >> kGuideShift) + 1);
         }
         cum_.resize(first.back());
         voxel_.resize(first.back());
@@ -94,18 +98,25 @@ class SlabCdf {
     bool empty() const { return cum_.empty(); }
 
     // Index of the voxel whose CDF interval holds t: the first entry with
-    // cum > t, or the last entry when rounding puts t past the end.
-    size_t find(double t) const { return walk(step(step(guess(t), t), t), t); }
+    // cum > t, or the last entry when rounding puts t past the end; past
+    // the guide cell's own start instead where rounding put that above t
+    // (see guess).
+    size_t find(double t) const {
+        double target;
+        const size_t i = guess(t, target);
+        return walk(i, target);
+    }
 
-    // find() in stages, for n targets at once (see placeBucketRun): the
-    // guide's candidate, then two steps that the guide leaves in all but
-    // sparse stretches, taken without a branch (their outcome would be a coin
-    // toss), then the rest. The loads of each stage are independent.
+    // find() in stages, for n targets at once (see placeRun): the guide's
+    // candidates, then two steps each, taken without a branch (their
+    // outcome would be a coin toss), then the rest. The loads of each stage
+    // are independent.
     void find(const double* t, size_t* entry, int n) const {
-        for (int l = 0; l < n; ++l) entry[l] = guess(t[l]);
-        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], t[l]);
-        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], t[l]);
-        for (int l = 0; l < n; ++l) entry[l] = walk(entry[l], t[l]);
+        double target[kRun];
+        for (int l = 0; l < n; ++l) entry[l] = guess(t[l], target[l]);
+        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], target[l]);
+        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], target[l]);
+        for (int l = 0; l < n; ++l) entry[l] = walk(entry[l], target[l]);
     }
 
     // First entry with cum > t, by bisection: the start of a sorted walk.
@@ -124,39 +135,54 @@ class SlabCdf {
     uint32_t voxel(size_t i) const { return voxel_[i]; }
 
     CdfView view() const {
-        return CdfView{cum_.data(),   voxel_.data(), guide_.data(), cum_.size(),
-                       guide_.size(), lo_,           guideScale_};
+        return CdfView{cum_.data(), voxel_.data(), guide_.data(), cum_.size(),
+                       cells_,      lo_,           guideScale_,   kGuideShift};
     }
 
   private:
-    size_t guess(double t) const {
+    // The search starts from the guide entry of t's cell g, which is that
+    // of the cell 2^kGuideShift g' at or before it, and walks to the first
+    // entry above the larger of t and the cell's start lo + g / guideScale
+    // (a rounding can put the start above t): the entry a full guide's
+    // candidate for cell g, walked on to t, gives.
+    size_t guess(double t, double& target) const {
         const double g = (t - lo_) * guideScale_;
-        return guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
+        const size_t cell = static_cast<size_t>(std::clamp(g, 0.0, double(cells_ - 1)));
+        target = std::max(t, lo_ + double(cell) / guideScale_);
+        return guide_[cell >> kGuideShift];
     }
     size_t step(size_t i, double t) const {
         return i + (size_t(i < cum_.size() - 1) & size_t(cum_[i] <= t));
     }
 
-    // guide_[g]: the first entry with cum > lo + g / guideScale (or the last).
-    // Each part of the table starts with a bisection, so the parts are
-    // independent and the table is the same on any number of threads.
+    // The search's cells are as many as the entries; the guide holds every
+    // 2^kGuideShift-th: guide_[c] is the first entry with cum > lo + 2^s c /
+    // guideScale (or the last). Each part of the table starts with a
+    // bisection, so the parts are independent and the table is the same on
+    // any number of threads.
     void buildGuide() {
-        const size_t n = std::max<size_t>(cum_.size(), 1);
-        guide_.resize(n);
-        guideScale_ = hi_ > lo_ ? double(n) / (hi_ - lo_) : 0.0;
-        parallelFor(0, int64_t(n), 1 << 16, [&](int, int64_t b, int64_t e) {
-            size_t i = b == 0 ? 0 : lowerBound(lo_ + double(b) / guideScale_);
-            for (int64_t g = b; g < e; ++g) {
-                const double t = lo_ + double(g) / guideScale_;
+        cells_ = std::max<size_t>(cum_.size(), 1);
+        guide_.resize(((cells_ - 1) >> kGuideShift) + 1);
+        guideScale_ = hi_ > lo_ ? double(cells_) / (hi_ - lo_) : 0.0;
+        const auto start = [&](int64_t c) { return lo_ + double(c << kGuideShift) / guideScale_; };
+        parallelFor(0, int64_t(guide_.size()), 1 << 14, [&](int, int64_t b, int64_t e) {
+            size_t i = b == 0 ? 0 : lowerBound(start(b));
+            for (int64_t c = b; c < e; ++c) {
+                const double t = start(c);
                 while (i + 1 < cum_.size() && cum_[i] <= t) ++i;
-                guide_[size_t(g)] = static_cast<uint32_t>(i);
+                guide_[size_t(c)] = static_cast<uint32_t>(i);
             }
         });
     }
 
+    // A guide entry per 8 cells: a search walks about four entries more
+    // from it, in one stretch of the table, and the guide costs an eighth.
+    static constexpr int kGuideShift = 3;
+
     UninitializedVector<double> cum_;
     UninitializedVector<uint32_t> voxel_;
     UninitializedVector<uint32_t> guide_;
+    size_t cells_ = 1;
     double lo_ = 0.0, hi_ = 0.0, guideScale_ = 0.0;
 };
 
@@ -183,13 +209,12 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
     return plan;
 }
 
-// Reads the next slab of the plan (into `buffer` unless the source holds
-// it) and builds its CDF.
-int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s,
-                 UninitializedVector<float>& buffer, SlabCdf& cdf) {
-    const VolumeInfo& info = source.info();
+// Takes the next slab of the plan (slabs of plan.depth slices) and builds
+// its CDF.
+int64_t readSlab(const VolumeInfo& info, SlabReadAhead& slabs, const SlabPlan& plan, int64_t s,
+                 SlabCdf& cdf) {
     const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
-    const std::span<const float> slab = readSlices(source, want, buffer);
+    const std::span<const float> slab = slabs.next();
     const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
     if (got != want)
         throw VolumeError(info.path + ": the data ended inside slab " + std::to_string(s) +
@@ -448,7 +473,6 @@ std::span<std::byte> scratchBytes(PointCloud& cloud) {
 // Places a run of a bucket's samples, in order, each stage for the whole run
 // before the next: one sample's chain of a hash, two table loads and a
 // compare leaves the processor idle, and the run's chains overlap.
-constexpr size_t kRun = 16;
 
 template <KernelType K, class Index>
 void placeRun(std::span<const Index> samples, const BucketOrder<Index>& order, const SlabCdf& cdf,
@@ -510,7 +534,7 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
     const bool vector = options.vectorLoops && hasMonteCarloX8();
     const BucketOrder<Index> order(plan, rng, cloud.size(), scratchBytes(cloud), vector);
     ChunkCursors cursors(cloud.size(), cloud.header().chunkSamples);
-    UninitializedVector<float> slab;
+    SlabReadAhead slabs(source, plan.depth);
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     // More parts than workers, so that the balanced loop can move some
@@ -520,7 +544,7 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
                                     ? cloud.unorm16().data()
                                     : nullptr;
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(source, plan, s, slab, cdf);
+        readSlab(info, slabs, plan, s, cdf);
         const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
         if (!cdf.empty() && !samples.empty()) {
             auto start = cursors.assign(samples, parts);
@@ -572,11 +596,11 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
         while (j <= int64_t(M) && double(j) * step < mass) ++j;
         return j;
     };
-    UninitializedVector<float> slab;
+    SlabReadAhead slabs(source, plan.depth);
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(source, plan, s, slab, cdf);
+        readSlab(info, slabs, plan, s, cdf);
         const int64_t jb = firstJ(plan.before[size_t(s)]);
         const int64_t je =
             s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);

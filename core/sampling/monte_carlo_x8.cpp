@@ -34,12 +34,20 @@ MCVR_V inline __m512i twoSteps(const CdfView& cdf, __m512i i, __m512d t, __mmask
     return _mm512_mask_add_epi64(_mm512_mask_add_epi64(i, first, i, one), *more, next, one);
 }
 
-// The guide's candidate entry for each target.
-MCVR_V inline __m512i guess(const CdfView& cdf, __m512d t) {
+// The guide's candidate entry for each target t, and in `target` what the
+// search walks to from it: the larger of t and the start of t's cell, as
+// SlabCdf::guess. Where the cell's start is NaN (no mass to scale by), the
+// maximum's second operand, t, is taken.
+MCVR_V inline __m512i guess(const CdfView& cdf, __m512d t, __m512d* target) {
     const __m512d g = mul(sub(t, splat(cdf.lo)), splat(cdf.guideScale));
     const __m512d c =
         _mm512_min_pd(_mm512_max_pd(g, _mm512_setzero_pd()), splat(double(cdf.guideSize - 1)));
-    return _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(_mm512_cvttpd_epu64(c), cdf.guide, 4));
+    const __m512i cell = _mm512_cvttpd_epu64(c);
+    const __m512d start =
+        add(splat(cdf.lo), _mm512_div_pd(_mm512_cvtepu64_pd(cell), splat(cdf.guideScale)));
+    *target = _mm512_max_pd(start, t);
+    const __m512i entry = _mm512_srli_epi64(cell, unsigned(cdf.guideShift));
+    return _mm512_cvtepu32_epi64(_mm512_i64gather_epi32(entry, cdf.guide, 4));
 }
 
 // CounterRng::toUnit21x3: field a of the 64 bits as a uniform in (0, 1).
@@ -87,18 +95,18 @@ MCVR_V void placeLanes(const CounterRng& rng, double total, const CdfView& cdf,
         const __m512i r = _mm512_srli_epi64(bitsX8(rng, k[v], 0), 11);
         t[v] = mul(mul(_mm512_cvtepu64_pd(r), splat(0x1.0p-53)), splat(total));
     }
-    for (int v = 0; v < kVectors; ++v) i[v] = guess(cdf, t[v]);
-    // The two entries after the guide's candidate, which it leaves in all
-    // but sparse stretches, checked at once; then two more at a time for the
-    // lanes that took both, in all vectors together, so that the waits of
-    // the vectors' gathers overlap.
+    __m512d target[kVectors];
+    for (int v = 0; v < kVectors; ++v) i[v] = guess(cdf, t[v], &target[v]);
+    // The two entries after the guide's candidate checked at once; then two
+    // more at a time for the lanes that took both, in all vectors together,
+    // so that the waits of the vectors' gathers overlap.
     __mmask8 more[kVectors];
-    for (int v = 0; v < kVectors; ++v) i[v] = twoSteps(cdf, i[v], t[v], 0xff, &more[v]);
+    for (int v = 0; v < kVectors; ++v) i[v] = twoSteps(cdf, i[v], target[v], 0xff, &more[v]);
     for (bool any = true; any;) {
         any = false;
         for (int v = 0; v < kVectors; ++v)
             if (more[v]) {
-                i[v] = twoSteps(cdf, i[v], t[v], more[v], &more[v]);
+                i[v] = twoSteps(cdf, i[v], target[v], more[v], &more[v]);
                 any = true;
             }
     }

@@ -16,7 +16,8 @@ namespace mcvr {
 
 /// A slab's voxel CDF as the sampler holds it: the cumulative masses of the
 /// slab's non-zero voxels, their indices in the slab, and the guide table
-/// of the indexed search (guide[g]: the first entry with cum > lo + g /
+/// of the indexed search over guideSize cells, one entry per 2^guideShift
+/// of them (guide[c]: the first entry with cum > lo + 2^guideShift c /
 /// guideScale).
 struct CdfView {
     const double* cum = nullptr;
@@ -24,6 +25,7 @@ struct CdfView {
     const uint32_t* guide = nullptr;
     uint64_t entries = 0, guideSize = 0;
     double lo = 0.0, guideScale = 0.0;
+    int guideShift = 0;
 };
 
 /// What turns a voxel index of a slab into a stored position.

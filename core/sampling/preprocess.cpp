@@ -10,6 +10,7 @@
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/uninitialized.h"
+#include "core/volume/slab_read_ahead.h"
 #include "core/volume/volume_hash.h"
 
 namespace mcvr {
@@ -44,14 +45,14 @@ double sliceSum(const float* p, int64_t n) {
 SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options) {
     const VolumeInfo& info = source.info();
     const int64_t depth = slicesPerSlab(info, options.slabBytes);
-    UninitializedVector<float> buffer;
     SliceMasses masses;
     masses.slice.reserve(static_cast<size_t>(info.dims[2]));
     VolumeHasher hasher = VolumeHasher::forVolume(info);
     source.rewind();
+    SlabReadAhead slabs(source, depth);
     std::vector<double> sums;
     while (static_cast<int64_t>(masses.slice.size()) < info.dims[2]) {
-        const std::span<const float> slab = readSlices(source, depth, buffer);
+        const std::span<const float> slab = slabs.next();
         const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
         if (got == 0)
             throw VolumeError(info.path + ": the data ended after " +
@@ -63,7 +64,7 @@ SliceMasses scanSliceMasses(SlabSource& source, const PreprocessOptions& options
         sums.resize(size_t(got));
         bool hashed = false;
         const auto hash = [&] {
-            hasher.update(source.valuesBehind(slab));
+            hasher.update(slabs.valuesBehind());
             hashed = true;
         };
         parallelForBalanced(0, got, 1, [&](int worker, int64_t zb, int64_t ze) {

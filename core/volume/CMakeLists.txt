@@ -3,6 +3,7 @@
 target_sources(mcvr_core PRIVATE
   density_choice.cpp
   density_mapping.cpp
+  slab_read_ahead.cpp
   slab_source.cpp
   slab_walk.cpp
   volume_hash.cpp

@@ -11,6 +11,7 @@ mcvr_add_test(test_volume
     test_raw_reader.cpp
     test_shared_volumes.cpp
     test_slab_interface.cpp
+    test_slab_read_ahead.cpp
     test_volume_hash.cpp
     test_volume_stats.cpp
   LABELS core volume
