@@ -1,1 +1,1 @@
-target_sources(mcvr_core PRIVATE bit_reversal.cpp chunk_shuffle.cpp kernel.cpp radical_inverse.cpp preprocess.cpp coarse_grid.cpp residual_source.cpp residual_preprocess.cpp residual_choice.cpp cumulative_sampler.cpp conditional_sampler.cpp conditional_x8.cpp monte_carlo_x8.cpp)
+target_sources(mcvr_core PRIVATE bit_reversal.cpp chunk_shuffle.cpp kernel.cpp radical_inverse.cpp preprocess.cpp coarse_grid.cpp residual_source.cpp residual_preprocess.cpp residual_choice.cpp cumulative_sampler.cpp conditional_sampler.cpp conditional_x8.cpp monte_carlo_x8.cpp cdf_entries_x8.cpp)

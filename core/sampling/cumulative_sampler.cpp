@@ -27,6 +27,7 @@
 #include <type_traits>
 
 #include "core/sampling/bit_reversal.h"
+#include "core/sampling/cdf_entries_x8.h"
 #include "core/sampling/chunk_shuffle.h"
 #include "core/sampling/counter_rng.h"
 #include "core/sampling/kernel_offset.h"
@@ -52,23 +53,19 @@ class SlabCdf {
     // each slice's sum (from the first pass) and `base` the mass of all
     // slabs before it, so that entries hold absolute cumulative masses.
     // Slices are built apart, each from its starting mass, so that the
-    // table is the same on any number of threads.
-    void build(const float* samples, int64_t sliceVoxels, std::span<const double> mass,
-               double base) {
+    // table is the same on any number of threads. `vector`: with the vector
+    // loops where they give the scalar bits (cdf_entries_x8.h).
+    void build(const float* samples, int64_t sliceVoxels, std::span<const double> mass, double base,
+               bool vector) {
         const int64_t slices = int64_t(mass.size()), count = slices * sliceVoxels;
         std::vector<size_t> first(size_t(slices) + 1, 0);
         std::vector<double> start(size_t(slices) + 1, base);
-        parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t z = b; z < e; ++z) {
-                const float* p = samples + z * sliceVoxels;
-                first[size_t(z) + 1] =
-                    size_t(std::count_if(p, p + sliceVoxels, [](float f) { return f > 0.0f; }));
-            }
-        });
+        const bool whole = countEntries(samples, sliceVoxels, vector, first);
         for (size_t z = 1; z <= size_t(slices); ++z) {
             first[z] += first[z - 1];
             start[z] = start[z - 1] + mass[z - 1];
         }
+        const bool exact = cdfSumsExact(whole, base, start.back());
         // Room for a whole slab once (the slab budget allows for it), so
         // that slabs of different fill do not reallocate the tables.
         if (cum_.capacity() < size_t(count)) {
@@ -79,16 +76,8 @@ class SlabCdf {
         cum_.resize(first.back());
         voxel_.resize(first.back());
         parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t z = b; z < e; ++z) {
-                double run = start[size_t(z)];
-                size_t entry = first[size_t(z)];
-                for (int64_t v = z * sliceVoxels; v < (z + 1) * sliceVoxels; ++v)
-                    if (samples[v] > 0.0f) {
-                        run += samples[v];
-                        cum_[entry] = run;
-                        voxel_[entry++] = static_cast<uint32_t>(v);
-                    }
-            }
+            for (int64_t z = b; z < e; ++z)
+                fillSlice(samples, sliceVoxels, z, start[size_t(z)], first[size_t(z)], exact);
         });
         lo_ = base;
         hi_ = cum_.empty() ? base : cum_.back();
@@ -140,6 +129,45 @@ class SlabCdf {
     }
 
   private:
+    // first[z + 1] = the entries of slice z; returns whether the vector
+    // loops found every sample a whole number (false without them).
+    static bool countEntries(const float* samples, int64_t sliceVoxels, bool vector,
+                             std::vector<size_t>& first) {
+        const int64_t slices = int64_t(first.size()) - 1;
+        std::vector<char> whole(size_t(slices), 0);
+        parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t z = b; z < e; ++z) {
+                const float* p = samples + z * sliceVoxels;
+                if (vector) {
+                    const SliceFill fill = sliceFillX8(p, sliceVoxels);
+                    first[size_t(z) + 1] = size_t(fill.positive);
+                    whole[size_t(z)] = fill.whole;
+                } else {
+                    first[size_t(z) + 1] =
+                        size_t(std::count_if(p, p + sliceVoxels, [](float f) { return f > 0.0f; }));
+                }
+            }
+        });
+        return vector && std::all_of(whole.begin(), whole.end(), [](char w) { return w != 0; });
+    }
+
+    // The entries of slice z from its starting mass and first entry.
+    void fillSlice(const float* samples, int64_t sliceVoxels, int64_t z, double run, size_t entry,
+                   bool exact) {
+        const int64_t v0 = z * sliceVoxels;
+        if (exact) {
+            cdfEntriesX8(samples + v0, sliceVoxels, run, uint32_t(v0), cum_.data() + entry,
+                         voxel_.data() + entry);
+            return;
+        }
+        for (int64_t v = v0; v < v0 + sliceVoxels; ++v)
+            if (samples[v] > 0.0f) {
+                run += samples[v];
+                cum_[entry] = run;
+                voxel_[entry++] = static_cast<uint32_t>(v);
+            }
+    }
+
     // The search starts from the guide entry of t's cell g, which is that
     // of the cell 2^kGuideShift g' at or before it, and walks to the first
     // entry above the larger of t and the cell's start lo + g / guideScale
@@ -210,9 +238,9 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
 }
 
 // Takes the next slab of the plan (slabs of plan.depth slices) and builds
-// its CDF.
+// its CDF, with the vector loops where `vector`.
 int64_t readSlab(const VolumeInfo& info, SlabReadAhead& slabs, const SlabPlan& plan, int64_t s,
-                 SlabCdf& cdf) {
+                 SlabCdf& cdf, bool vector) {
     const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
     const std::span<const float> slab = slabs.next();
     const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
@@ -221,7 +249,7 @@ int64_t readSlab(const VolumeInfo& info, SlabReadAhead& slabs, const SlabPlan& p
                           " on the second pass (the file changed while it was read?)");
     cdf.build(slab.data(), info.sliceVoxels(),
               plan.slice.subspan(size_t(s * plan.depth), size_t(got)),
-              plan.before[static_cast<size_t>(s)]);
+              plan.before[static_cast<size_t>(s)], vector);
     return got;
 }
 
@@ -544,7 +572,7 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
                                     ? cloud.unorm16().data()
                                     : nullptr;
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(info, slabs, plan, s, cdf);
+        readSlab(info, slabs, plan, s, cdf, vector);
         const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
         if (!cdf.empty() && !samples.empty()) {
             auto start = cursors.assign(samples, parts);
@@ -596,11 +624,12 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
         while (j <= int64_t(M) && double(j) * step < mass) ++j;
         return j;
     };
+    const bool vector = options.vectorLoops && hasMonteCarloX8();
     SlabReadAhead slabs(source, plan.depth);
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(info, slabs, plan, s, cdf);
+        readSlab(info, slabs, plan, s, cdf, vector);
         const int64_t jb = firstJ(plan.before[size_t(s)]);
         const int64_t je =
             s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);
