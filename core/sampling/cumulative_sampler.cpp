@@ -54,9 +54,10 @@ class SlabCdf {
     // slabs before it, so that entries hold absolute cumulative masses.
     // Slices are built apart, each from its starting mass, so that the
     // table is the same on any number of threads. `vector`: with the vector
-    // loops where they give the scalar bits (cdf_entries_x8.h).
+    // loops where they give the scalar bits (cdf_entries_x8.h). `searches`:
+    // about how many find() calls the table is for, which sizes the guide.
     void build(const float* samples, int64_t sliceVoxels, std::span<const double> mass, double base,
-               bool vector) {
+               bool vector, uint64_t searches) {
         const int64_t slices = int64_t(mass.size()), count = slices * sliceVoxels;
         std::vector<size_t> first(size_t(slices) + 1, 0);
         std::vector<double> start(size_t(slices) + 1, base);
@@ -71,7 +72,7 @@ class SlabCdf {
         if (cum_.capacity() < size_t(count)) {
             cum_.reserve(size_t(count));
             voxel_.reserve(size_t(count));
-            guide_.reserve((size_t(count) >> kGuideShift) + 1);
+            guide_.reserve(size_t(count) + 1);
         }
         cum_.resize(first.back());
         voxel_.resize(first.back());
@@ -81,7 +82,7 @@ class SlabCdf {
         });
         lo_ = base;
         hi_ = cum_.empty() ? base : cum_.back();
-        buildGuide();
+        buildGuide(searches);
     }
 
     bool empty() const { return cum_.empty(); }
@@ -125,7 +126,7 @@ class SlabCdf {
 
     CdfView view() const {
         return CdfView{cum_.data(), voxel_.data(), guide_.data(), cum_.size(),
-                       cells_,      lo_,           guideScale_,   kGuideShift};
+                       cells_,      lo_,           guideScale_,   guideShift_};
     }
 
   private:
@@ -169,7 +170,7 @@ class SlabCdf {
     }
 
     // The search starts from the guide entry of t's cell g, which is that
-    // of the cell 2^kGuideShift g' at or before it, and walks to the first
+    // of the cell 2^guideShift g' at or before it, and walks to the first
     // entry above the larger of t and the cell's start lo + g / guideScale
     // (a rounding can put the start above t): the entry a full guide's
     // candidate for cell g, walked on to t, gives.
@@ -177,22 +178,23 @@ class SlabCdf {
         const double g = (t - lo_) * guideScale_;
         const size_t cell = static_cast<size_t>(std::clamp(g, 0.0, double(cells_ - 1)));
         target = std::max(t, lo_ + double(cell) / guideScale_);
-        return guide_[cell >> kGuideShift];
+        return guide_[cell >> guideShift_];
     }
     size_t step(size_t i, double t) const {
         return i + (size_t(i < cum_.size() - 1) & size_t(cum_[i] <= t));
     }
 
     // The search's cells are as many as the entries; the guide holds every
-    // 2^kGuideShift-th: guide_[c] is the first entry with cum > lo + 2^s c /
-    // guideScale (or the last). Each part of the table starts with a
-    // bisection, so the parts are independent and the table is the same on
-    // any number of threads.
-    void buildGuide() {
+    // 2^s-th: guide_[c] is the first entry with cum > lo + 2^s c / guideScale
+    // (or the last). Each part of the table starts with a bisection, so the
+    // parts are independent and the table is the same on any number of
+    // threads.
+    void buildGuide(uint64_t searches) {
         cells_ = std::max<size_t>(cum_.size(), 1);
-        guide_.resize(((cells_ - 1) >> kGuideShift) + 1);
+        guideShift_ = guideShiftFor(cells_, searches);
+        guide_.resize(((cells_ - 1) >> guideShift_) + 1);
         guideScale_ = hi_ > lo_ ? double(cells_) / (hi_ - lo_) : 0.0;
-        const auto start = [&](int64_t c) { return lo_ + double(c << kGuideShift) / guideScale_; };
+        const auto start = [&](int64_t c) { return lo_ + double(c << guideShift_) / guideScale_; };
         parallelFor(0, int64_t(guide_.size()), 1 << 14, [&](int, int64_t b, int64_t e) {
             size_t i = b == 0 ? 0 : lowerBound(start(b));
             for (int64_t c = b; c < e; ++c) {
@@ -203,10 +205,20 @@ class SlabCdf {
         });
     }
 
-    // A guide entry per 8 cells: a search walks about four entries more
-    // from it, in one stretch of the table, and the guide costs an eighth.
-    static constexpr int kGuideShift = 3;
+    // A guide of n / 2^s entries costs their divisions and stores once; each
+    // search walks about 2^(s - 1) entries more from it. The sum is least
+    // near 2^s = sqrt(2 n / searches): a full guide for a cloud of more
+    // samples than the slab has voxels, one entry in 16 for a slab of a
+    // volume 250 times the size of the cloud, none to speak of for no
+    // searches (the hybrid walk).
+    static int guideShiftFor(size_t cells, uint64_t searches) {
+        constexpr int kMost = 16;
+        if (searches == 0) return kMost;
+        const uint64_t twice = 2 * (uint64_t(cells) / searches);
+        return std::clamp((int(std::bit_width(twice)) - 1) / 2, 0, kMost);
+    }
 
+    int guideShift_ = 0;
     UninitializedVector<double> cum_;
     UninitializedVector<uint32_t> voxel_;
     UninitializedVector<uint32_t> guide_;
@@ -238,9 +250,9 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
 }
 
 // Takes the next slab of the plan (slabs of plan.depth slices) and builds
-// its CDF, with the vector loops where `vector`.
+// its CDF for `searches` searches, with the vector loops where `vector`.
 int64_t readSlab(const VolumeInfo& info, SlabReadAhead& slabs, const SlabPlan& plan, int64_t s,
-                 SlabCdf& cdf, bool vector) {
+                 SlabCdf& cdf, bool vector, uint64_t searches) {
     const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
     const std::span<const float> slab = slabs.next();
     const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
@@ -249,7 +261,7 @@ int64_t readSlab(const VolumeInfo& info, SlabReadAhead& slabs, const SlabPlan& p
                           " on the second pass (the file changed while it was read?)");
     cdf.build(slab.data(), info.sliceVoxels(),
               plan.slice.subspan(size_t(s * plan.depth), size_t(got)),
-              plan.before[static_cast<size_t>(s)], vector);
+              plan.before[static_cast<size_t>(s)], vector, searches);
     return got;
 }
 
@@ -572,8 +584,8 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
                                     ? cloud.unorm16().data()
                                     : nullptr;
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(info, slabs, plan, s, cdf, vector);
         const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
+        readSlab(info, slabs, plan, s, cdf, vector, samples.size());
         if (!cdf.empty() && !samples.empty()) {
             auto start = cursors.assign(samples, parts);
             const int64_t z0 = s * plan.depth;
@@ -629,7 +641,7 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(info, slabs, plan, s, cdf, vector);
+        readSlab(info, slabs, plan, s, cdf, vector, 0);  // the walk needs no guide
         const int64_t jb = firstJ(plan.before[size_t(s)]);
         const int64_t je =
             s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);

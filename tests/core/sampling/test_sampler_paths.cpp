@@ -154,6 +154,10 @@ TEST(SamplerPaths, MonteCarloChunksHoldExactlyTheirSamples) {
     expectMonteCarloChunksHoldTheirSamples<KernelType::Box>(*lumpy);
     expectMonteCarloChunksHoldTheirSamples<KernelType::Tent>(*lumpy);
     expectMonteCarloChunksHoldTheirSamples<KernelType::BSpline>(*lumpy);
+    // Twenty times as many voxels as samples: the search starts from a guide
+    // of every fourth cell.
+    auto wide = test::makeLumpyVolume(128, 96, 64, 9);
+    expectMonteCarloChunksHoldTheirSamples<KernelType::Tent>(*wide);
 }
 
 // Where the vector search has most to do: long runs of faint voxels, which
