@@ -27,6 +27,7 @@
 #include <type_traits>
 
 #include "core/sampling/bit_reversal.h"
+#include "core/sampling/cdf_entries_x8.h"
 #include "core/sampling/chunk_shuffle.h"
 #include "core/sampling/counter_rng.h"
 #include "core/sampling/kernel_offset.h"
@@ -36,9 +37,13 @@
 #include "core/util/error.h"
 #include "core/util/parallel.h"
 #include "core/util/uninitialized.h"
+#include "core/volume/slab_read_ahead.h"
 
 namespace mcvr {
 namespace {
+
+// Samples placed by one scalar call (placeRun).
+constexpr size_t kRun = 16;
 
 // The voxel CDF of one slab, over its non-zero voxels only, so that no
 // search walks across empty space (an angiogram is 99 % empty).
@@ -48,64 +53,60 @@ class SlabCdf {
     // each slice's sum (from the first pass) and `base` the mass of all
     // slabs before it, so that entries hold absolute cumulative masses.
     // Slices are built apart, each from its starting mass, so that the
-    // table is the same on any number of threads.
-    void build(const float* samples, int64_t sliceVoxels, std::span<const double> mass,
-               double base) {
+    // table is the same on any number of threads. `vector`: with the vector
+    // loops where they give the scalar bits (cdf_entries_x8.h). `searches`:
+    // about how many find() calls the table is for, which sizes the guide.
+    void build(const float* samples, int64_t sliceVoxels, std::span<const double> mass, double base,
+               bool vector, uint64_t searches) {
         const int64_t slices = int64_t(mass.size()), count = slices * sliceVoxels;
         std::vector<size_t> first(size_t(slices) + 1, 0);
         std::vector<double> start(size_t(slices) + 1, base);
-        parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t z = b; z < e; ++z) {
-                const float* p = samples + z * sliceVoxels;
-                first[size_t(z) + 1] =
-                    size_t(std::count_if(p, p + sliceVoxels, [](float f) { return f > 0.0f; }));
-            }
-        });
+        const bool whole = countEntries(samples, sliceVoxels, vector, first);
         for (size_t z = 1; z <= size_t(slices); ++z) {
             first[z] += first[z - 1];
             start[z] = start[z - 1] + mass[z - 1];
         }
+        const bool exact = cdfSumsExact(whole, base, start.back());
         // Room for a whole slab once (the slab budget allows for it), so
         // that slabs of different fill do not reallocate the tables.
         if (cum_.capacity() < size_t(count)) {
             cum_.reserve(size_t(count));
             voxel_.reserve(size_t(count));
-            guide_.reserve(size_t(count));
+            guide_.reserve(size_t(count) + 1);
         }
         cum_.resize(first.back());
         voxel_.resize(first.back());
         parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
-            for (int64_t z = b; z < e; ++z) {
-                double run = start[size_t(z)];
-                size_t entry = first[size_t(z)];
-                for (int64_t v = z * sliceVoxels; v < (z + 1) * sliceVoxels; ++v)
-                    if (samples[v] > 0.0f) {
-                        run += samples[v];
-                        cum_[entry] = run;
-                        voxel_[entry++] = static_cast<uint32_t>(v);
-                    }
-            }
+            for (int64_t z = b; z < e; ++z)
+                fillSlice(samples, sliceVoxels, z, start[size_t(z)], first[size_t(z)], exact);
         });
         lo_ = base;
         hi_ = cum_.empty() ? base : cum_.back();
-        buildGuide();
+        buildGuide(searches);
     }
 
     bool empty() const { return cum_.empty(); }
 
     // Index of the voxel whose CDF interval holds t: the first entry with
-    // cum > t, or the last entry when rounding puts t past the end.
-    size_t find(double t) const { return walk(step(step(guess(t), t), t), t); }
+    // cum > t, or the last entry when rounding puts t past the end; past
+    // the guide cell's own start instead where rounding put that above t
+    // (see guess).
+    size_t find(double t) const {
+        double target;
+        const size_t i = guess(t, target);
+        return walk(i, target);
+    }
 
-    // find() in stages, for n targets at once (see placeBucketRun): the
-    // guide's candidate, then two steps that the guide leaves in all but
-    // sparse stretches, taken without a branch (their outcome would be a coin
-    // toss), then the rest. The loads of each stage are independent.
+    // find() in stages, for n targets at once (see placeRun): the guide's
+    // candidates, then two steps each, taken without a branch (their
+    // outcome would be a coin toss), then the rest. The loads of each stage
+    // are independent.
     void find(const double* t, size_t* entry, int n) const {
-        for (int l = 0; l < n; ++l) entry[l] = guess(t[l]);
-        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], t[l]);
-        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], t[l]);
-        for (int l = 0; l < n; ++l) entry[l] = walk(entry[l], t[l]);
+        double target[kRun];
+        for (int l = 0; l < n; ++l) entry[l] = guess(t[l], target[l]);
+        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], target[l]);
+        for (int l = 0; l < n; ++l) entry[l] = step(entry[l], target[l]);
+        for (int l = 0; l < n; ++l) entry[l] = walk(entry[l], target[l]);
     }
 
     // First entry with cum > t, by bisection: the start of a sorted walk.
@@ -124,39 +125,104 @@ class SlabCdf {
     uint32_t voxel(size_t i) const { return voxel_[i]; }
 
     CdfView view() const {
-        return CdfView{cum_.data(),   voxel_.data(), guide_.data(), cum_.size(),
-                       guide_.size(), lo_,           guideScale_};
+        return CdfView{cum_.data(), voxel_.data(), guide_.data(), cum_.size(),
+                       cells_,      lo_,           guideScale_,   guideShift_};
     }
 
   private:
-    size_t guess(double t) const {
+    // first[z + 1] = the entries of slice z; returns whether the vector
+    // loops found every sample a whole number (false without them).
+    static bool countEntries(const float* samples, int64_t sliceVoxels, bool vector,
+                             std::vector<size_t>& first) {
+        const int64_t slices = int64_t(first.size()) - 1;
+        std::vector<char> whole(size_t(slices), 0);
+        parallelForBalanced(0, slices, 1, [&](int, int64_t b, int64_t e) {
+            for (int64_t z = b; z < e; ++z) {
+                const float* p = samples + z * sliceVoxels;
+                if (vector) {
+                    const SliceFill fill = sliceFillX8(p, sliceVoxels);
+                    first[size_t(z) + 1] = size_t(fill.positive);
+                    whole[size_t(z)] = fill.whole;
+                } else {
+                    first[size_t(z) + 1] =
+                        size_t(std::count_if(p, p + sliceVoxels, [](float f) { return f > 0.0f; }));
+                }
+            }
+        });
+        return vector && std::all_of(whole.begin(), whole.end(), [](char w) { return w != 0; });
+    }
+
+    // The entries of slice z from its starting mass and first entry.
+    void fillSlice(const float* samples, int64_t sliceVoxels, int64_t z, double run, size_t entry,
+                   bool exact) {
+        const int64_t v0 = z * sliceVoxels;
+        if (exact) {
+            cdfEntriesX8(samples + v0, sliceVoxels, run, uint32_t(v0), cum_.data() + entry,
+                         voxel_.data() + entry);
+            return;
+        }
+        for (int64_t v = v0; v < v0 + sliceVoxels; ++v)
+            if (samples[v] > 0.0f) {
+                run += samples[v];
+                cum_[entry] = run;
+                voxel_[entry++] = static_cast<uint32_t>(v);
+            }
+    }
+
+    // The search starts from the guide entry of t's cell g, which is that
+    // of the cell 2^guideShift g' at or before it, and walks to the first
+    // entry above the larger of t and the cell's start lo + g / guideScale
+    // (a rounding can put the start above t): the entry a full guide's
+    // candidate for cell g, walked on to t, gives.
+    size_t guess(double t, double& target) const {
         const double g = (t - lo_) * guideScale_;
-        return guide_[static_cast<size_t>(std::clamp(g, 0.0, double(guide_.size() - 1)))];
+        const size_t cell = static_cast<size_t>(std::clamp(g, 0.0, double(cells_ - 1)));
+        target = std::max(t, lo_ + double(cell) / guideScale_);
+        return guide_[cell >> guideShift_];
     }
     size_t step(size_t i, double t) const {
         return i + (size_t(i < cum_.size() - 1) & size_t(cum_[i] <= t));
     }
 
-    // guide_[g]: the first entry with cum > lo + g / guideScale (or the last).
-    // Each part of the table starts with a bisection, so the parts are
-    // independent and the table is the same on any number of threads.
-    void buildGuide() {
-        const size_t n = std::max<size_t>(cum_.size(), 1);
-        guide_.resize(n);
-        guideScale_ = hi_ > lo_ ? double(n) / (hi_ - lo_) : 0.0;
-        parallelFor(0, int64_t(n), 1 << 16, [&](int, int64_t b, int64_t e) {
-            size_t i = b == 0 ? 0 : lowerBound(lo_ + double(b) / guideScale_);
-            for (int64_t g = b; g < e; ++g) {
-                const double t = lo_ + double(g) / guideScale_;
+    // The search's cells are as many as the entries; the guide holds every
+    // 2^s-th: guide_[c] is the first entry with cum > lo + 2^s c / guideScale
+    // (or the last). Each part of the table starts with a bisection, so the
+    // parts are independent and the table is the same on any number of
+    // threads.
+    void buildGuide(uint64_t searches) {
+        cells_ = std::max<size_t>(cum_.size(), 1);
+        guideShift_ = guideShiftFor(cells_, searches);
+        guide_.resize(((cells_ - 1) >> guideShift_) + 1);
+        guideScale_ = hi_ > lo_ ? double(cells_) / (hi_ - lo_) : 0.0;
+        const auto start = [&](int64_t c) { return lo_ + double(c << guideShift_) / guideScale_; };
+        parallelFor(0, int64_t(guide_.size()), 1 << 14, [&](int, int64_t b, int64_t e) {
+            size_t i = b == 0 ? 0 : lowerBound(start(b));
+            for (int64_t c = b; c < e; ++c) {
+                const double t = start(c);
                 while (i + 1 < cum_.size() && cum_[i] <= t) ++i;
-                guide_[size_t(g)] = static_cast<uint32_t>(i);
+                guide_[size_t(c)] = static_cast<uint32_t>(i);
             }
         });
     }
 
+    // A guide of n / 2^s entries costs their divisions and stores once; each
+    // search walks about 2^(s - 1) entries more from it. The sum is least
+    // near 2^s = sqrt(2 n / searches): a full guide for a cloud of more
+    // samples than the slab has voxels, one entry in 16 for a slab of a
+    // volume 250 times the size of the cloud, none to speak of for no
+    // searches (the hybrid walk).
+    static int guideShiftFor(size_t cells, uint64_t searches) {
+        constexpr int kMost = 16;
+        if (searches == 0) return kMost;
+        const uint64_t twice = 2 * (uint64_t(cells) / searches);
+        return std::clamp((int(std::bit_width(twice)) - 1) / 2, 0, kMost);
+    }
+
+    int guideShift_ = 0;
     UninitializedVector<double> cum_;
     UninitializedVector<uint32_t> voxel_;
     UninitializedVector<uint32_t> guide_;
+    size_t cells_ = 1;
     double lo_ = 0.0, hi_ = 0.0, guideScale_ = 0.0;
 };
 
@@ -183,20 +249,19 @@ SlabPlan planSlabs(const VolumeInfo& info, const SliceMasses& masses, size_t sla
     return plan;
 }
 
-// Reads the next slab of the plan (into `buffer` unless the source holds
-// it) and builds its CDF.
-int64_t readSlab(SlabSource& source, const SlabPlan& plan, int64_t s,
-                 UninitializedVector<float>& buffer, SlabCdf& cdf) {
-    const VolumeInfo& info = source.info();
+// Takes the next slab of the plan (slabs of plan.depth slices) and builds
+// its CDF for `searches` searches, with the vector loops where `vector`.
+int64_t readSlab(const VolumeInfo& info, SlabReadAhead& slabs, const SlabPlan& plan, int64_t s,
+                 SlabCdf& cdf, bool vector, uint64_t searches) {
     const int64_t want = std::min(plan.depth, info.dims[2] - s * plan.depth);
-    const std::span<const float> slab = readSlices(source, want, buffer);
+    const std::span<const float> slab = slabs.next();
     const int64_t got = int64_t(slab.size()) / info.sliceVoxels();
     if (got != want)
         throw VolumeError(info.path + ": the data ended inside slab " + std::to_string(s) +
                           " on the second pass (the file changed while it was read?)");
     cdf.build(slab.data(), info.sliceVoxels(),
               plan.slice.subspan(size_t(s * plan.depth), size_t(got)),
-              plan.before[static_cast<size_t>(s)]);
+              plan.before[static_cast<size_t>(s)], vector, searches);
     return got;
 }
 
@@ -448,7 +513,6 @@ std::span<std::byte> scratchBytes(PointCloud& cloud) {
 // Places a run of a bucket's samples, in order, each stage for the whole run
 // before the next: one sample's chain of a hash, two table loads and a
 // compare leaves the processor idle, and the run's chains overlap.
-constexpr size_t kRun = 16;
 
 template <KernelType K, class Index>
 void placeRun(std::span<const Index> samples, const BucketOrder<Index>& order, const SlabCdf& cdf,
@@ -510,7 +574,7 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
     const bool vector = options.vectorLoops && hasMonteCarloX8();
     const BucketOrder<Index> order(plan, rng, cloud.size(), scratchBytes(cloud), vector);
     ChunkCursors cursors(cloud.size(), cloud.header().chunkSamples);
-    UninitializedVector<float> slab;
+    SlabReadAhead slabs(source, plan.depth);
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     // More parts than workers, so that the balanced loop can move some
@@ -520,8 +584,8 @@ void sampleMonteCarloWith(SlabSource& source, const SlabPlan& plan,
                                     ? cloud.unorm16().data()
                                     : nullptr;
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(source, plan, s, slab, cdf);
         const auto samples = order.samples(order.firstBucket(s), order.firstBucket(s + 1));
+        readSlab(info, slabs, plan, s, cdf, vector, samples.size());
         if (!cdf.empty() && !samples.empty()) {
             auto start = cursors.assign(samples, parts);
             const int64_t z0 = s * plan.depth;
@@ -572,11 +636,12 @@ void sampleHybrid(SlabSource& source, const SliceMasses& masses, const Preproces
         while (j <= int64_t(M) && double(j) * step < mass) ++j;
         return j;
     };
-    UninitializedVector<float> slab;
+    const bool vector = options.vectorLoops && hasMonteCarloX8();
+    SlabReadAhead slabs(source, plan.depth);
     SlabCdf cdf;
     const Placer<K> placer(info, rng, cloud);
     for (int64_t s = 0; s < plan.count(); ++s) {
-        readSlab(source, plan, s, slab, cdf);
+        readSlab(info, slabs, plan, s, cdf, vector, 0);  // the walk needs no guide
         const int64_t jb = firstJ(plan.before[size_t(s)]);
         const int64_t je =
             s + 1 == plan.count() ? int64_t(M) + 1 : firstJ(plan.before[size_t(s + 1)]);
