@@ -136,18 +136,22 @@ class SliceTableWindow {
             if (int64_t(slices.size()) != count * info_.sliceVoxels())
                 throw VolumeError(info_.path + ": the data ended before slice " +
                                   std::to_string(next_ + count) + " on the second pass");
-            const int64_t first = std::max(lo, next_);
-            const size_t built = tables_.size();
-            tables_.resize(built + size_t(next_ + count - first));
-            // Balanced: slices without mass build faster, so a static split
-            // would leave one worker waiting for the other.
-            parallelForBalanced(first, next_ + count, 1, [&](int, int64_t b, int64_t e) {
-                for (int64_t z = b; z < e; ++z)
-                    tables_[built + size_t(z - first)].build(
-                        z, slices.data() + (z - next_) * info_.sliceVoxels(), info_.dims[0],
-                        info_.dims[1], slot(z));
-            });
-            next_ += count;
+            // Slices read on the way to `lo` (a read of a few, past pieces
+            // without samples) are passed over; only those from `lo` on are built.
+            const int64_t first = std::max(lo, next_), end = next_ + count;
+            if (first < end) {
+                const size_t built = tables_.size();
+                tables_.resize(built + size_t(end - first));
+                // Balanced: slices without mass build faster, so a static split
+                // would leave one worker waiting for the other.
+                parallelForBalanced(first, end, 1, [&](int, int64_t b, int64_t e) {
+                    for (int64_t z = b; z < e; ++z)
+                        tables_[built + size_t(z - first)].build(
+                            z, slices.data() + (z - next_) * info_.sliceVoxels(), info_.dims[0],
+                            info_.dims[1], slot(z));
+                });
+            }
+            next_ = end;
         }
     }
 

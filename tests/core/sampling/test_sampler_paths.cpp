@@ -88,6 +88,36 @@ TEST(SamplerPaths, QuasiMonteCarloScalarSweepsEqualSampleBySample) {
     expectSameAsReference(SamplingMethod::QuasiMonteCarlo, 1 << 15, sampleConditionalDirect, false);
 }
 
+/// `volume` through read() alone, as a file is read: no slices in place.
+class CopyingSource final : public SlabSource {
+  public:
+    explicit CopyingSource(InMemoryVolume& volume) : volume_(volume) {}
+    const VolumeInfo& info() const override { return volume_.info(); }
+    int64_t read(int64_t slices, std::span<float> out) override {
+        return volume_.read(slices, out);
+    }
+    void rewind() override { volume_.rewind(); }
+
+  private:
+    InMemoryVolume& volume_;
+};
+
+// A quasi-Monte Carlo window one slice deep over a file whose first 30
+// slices are empty: its reads of a few slices at a time pass over slices
+// no piece samples, and the cloud is the in-memory one's.
+TEST(SamplerPaths, QuasiMonteCarloPassesOverEmptySlicesReadFromAFile) {
+    auto volume = test::makeVolume(6, 5, 40, [](int64_t i, int64_t j, int64_t k) {
+        return k < 30 ? 0.0f : float(1 + (i + 2 * j + k) % 4);
+    });
+    for (KernelType k : kKernels) {
+        const PreprocessOptions o =
+            options(SamplingMethod::QuasiMonteCarlo, k, 4095, PositionEncoding::UNorm16, 1);
+        const PointCloud inMemory = preprocess(*volume, o);
+        CopyingSource file(*volume);
+        EXPECT_TRUE(samePositions(preprocess(file, o), inMemory)) << kernelName(k);
+    }
+}
+
 TEST(SamplerPaths, HybridEqualsDirectStores) {
     expectSameAsReference(SamplingMethod::Hybrid, 1 << 15, sampleHybridDirect);
 }
