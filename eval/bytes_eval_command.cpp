@@ -143,20 +143,10 @@ class BytesEvaluation {
         std::vector<Film> images;
         for (size_t v = 0; v < views_.size(); ++v) images.emplace_back(cloud.header(), xray);
         std::vector<uint64_t> progressivePng(views_.size(), 0);
-        uint64_t done = 0, nextLevel = 4096;
-        ProgressBar bar(transport);
-        for (size_t c = 0; c < levels.samples.size(); ++c) {
-            const uint64_t end = levels.samples[c];
-            for (size_t v = 0; v < views_.size(); ++v)
-                images[v].addSamples(cloud, done, end, views_[v].camera);
-            done = end;
-            bar.update(double(c + 1) / double(levels.samples.size()), formatCount(done));
-            if (done < nextLevel && c + 1 < levels.samples.size()) continue;
-            while (nextLevel <= done) nextLevel *= 2;
+        receiveChunks(transport, cloud, levels, images, 0, [&](size_t c, uint64_t) {
             measureLevel(transport, images, levels.bytes[c], progressivePng,
                          transport == "points16");
-        }
-        bar.finish();
+        });
         fs::remove(file);
     }
 
@@ -182,23 +172,13 @@ class BytesEvaluation {
                                 FilmSettings{size_, RenderMode::XRay, {}, brightness_},
                                 coarseProjection(grid, cloud.header(), view.camera));
         const uint64_t unbiased = samplesForBothSigns(cloud.header());
-        uint64_t done = 0, nextLevel = 4096;
-        ProgressBar bar(transport);
-        for (size_t c = 0; c < levels.samples.size(); ++c) {
-            const uint64_t end = levels.samples[c];
-            for (size_t v = 0; v < views_.size(); ++v)
-                images[v].addSamples(cloud, done, end, views_[v].camera);
-            done = end;
-            bar.update(double(c + 1) / double(levels.samples.size()), formatCount(done));
-            if (done < unbiased || (done < nextLevel && c + 1 < levels.samples.size())) continue;
-            while (nextLevel <= done) nextLevel *= 2;
+        receiveChunks(transport, cloud, levels, images, unbiased, [&](size_t c, uint64_t done) {
             std::vector<double> meanSquares;
             for (size_t v = 0; v < views_.size(); ++v)
                 meanSquares.push_back(squared(rmsDifferenceGray(
                     images[v].intensity(), views_[v].reference, size_, brightness_)));
             addRows(transport, done, "K=" + std::to_string(factor), {levels.bytes[c]}, meanSquares);
-        }
-        bar.finish();
+        });
         fs::remove(file);
     }
 
@@ -230,6 +210,28 @@ class BytesEvaluation {
     const std::vector<Row>& rows() const { return rows_; }
 
   private:
+    /// Adds `cloud` whole chunk by whole chunk to every view's image and
+    /// calls measure(chunk, samples) at each doubling of the samples from
+    /// 4096 and at the last chunk, once `from` samples are in.
+    template <class Images, class Measure>
+    void receiveChunks(const std::string& transport, const PointCloud& cloud,
+                       const ChunkLevels& levels, Images& images, uint64_t from,
+                       Measure&& measure) {
+        uint64_t done = 0, nextLevel = 4096;
+        ProgressBar bar(transport);
+        for (size_t c = 0; c < levels.samples.size(); ++c) {
+            const uint64_t end = levels.samples[c];
+            for (size_t v = 0; v < views_.size(); ++v)
+                images[v].addSamples(cloud, done, end, views_[v].camera);
+            done = end;
+            bar.update(double(c + 1) / double(levels.samples.size()), formatCount(done));
+            if (done < from || (done < nextLevel && c + 1 < levels.samples.size())) continue;
+            while (nextLevel <= done) nextLevel *= 2;
+            measure(c, done);
+        }
+        bar.finish();
+    }
+
     // Error of the point images at one level, and of the PNGs a server
     // would send instead (only once: the 16-bit and set-coded images differ
     // by the cells' rounding alone).
