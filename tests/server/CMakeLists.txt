@@ -77,3 +77,15 @@ mcvr_add_test(test_tickets
   SOURCES tickets/test_url_tickets.cpp tickets/test_ticket_routes.cpp
   LABELS server
   LIBS mcvr_app)
+
+# Three `serve` processes over one shared cache behind nginx, as
+# docker/compose.yaml lays them out; one is killed while it streams.
+if(TARGET mcvr_throttle)
+  mcvr_add_test(test_replicas
+    SOURCES replicas/test_replicas.cpp
+    LABELS server nginx
+    LIBS mcvr_app mcvr_image_io mcvr_throttle)
+  add_dependencies(test_replicas mcvr-server mcvr-client)
+  target_compile_definitions(test_replicas PRIVATE MCVR_SERVER_EXE="$<TARGET_FILE:mcvr-server>"
+    MCVR_CLIENT_EXE="$<TARGET_FILE:mcvr-client>")
+endif()

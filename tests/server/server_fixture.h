@@ -63,6 +63,17 @@ inline std::string firstFrameFile(const std::filesystem::path& dir) {
     return "";
 }
 
+/// The value of one sample ("name{labels}") of a /metrics text, or -1 if absent.
+inline double metricValue(const std::string& text, const std::string& sample) {
+    const std::string key = sample + " ";
+    size_t at = 0;
+    while ((at = text.find(key, at)) != std::string::npos) {
+        if (at == 0 || text[at - 1] == '\n') return std::stod(text.substr(at + key.size()));
+        at += key.size();
+    }
+    return -1;
+}
+
 /// The transports a parametrised suite runs over: HTTP and WS, or HTTPS and WSS.
 enum class Transport { Plain, Tls };
 
@@ -156,16 +167,7 @@ class ServerFixture : public ::testing::Test {
     }
 
     /// The value of one sample of /metrics ("name{labels}"), or -1 if absent.
-    double metric(const std::string& sample) {
-        const std::string text = get("/metrics").body;
-        const std::string key = sample + " ";
-        size_t at = 0;
-        while ((at = text.find(key, at)) != std::string::npos) {
-            if (at == 0 || text[at - 1] == '\n') return std::stod(text.substr(at + key.size()));
-            at += key.size();
-        }
-        return -1;
-    }
+    double metric(const std::string& sample) { return metricValue(get("/metrics").body, sample); }
 
     /// Guards volumes for the next startServer(), as `serve --tokens FILE`
     /// with `json` in FILE.

@@ -3,70 +3,15 @@
 // client is served from nginx's cache without reaching the server, and any
 // byte range through the cache is the same bytes as from the server.
 
-#include <netinet/in.h>
-#include <sys/socket.h>
-
-#include <filesystem>
-#include <fstream>
-
 #include "tests/server/error_reply.h"
+#include "tests/server/nginx_fixture.h"
 #include "tests/server/server_fixture.h"
-#include "tests/support/child_process.h"
 
 namespace mcvr::test {
 namespace {
 
 using namespace std::chrono_literals;
 using json = nlohmann::json;
-
-const char* const kNginx = "/usr/sbin/nginx";
-
-/// A free loopback port: bound to port 0, read, released. nginx needs a port
-/// number in its configuration, so the test cannot let it choose.
-uint16_t freePort() {
-    const int fd = socket(AF_INET, SOCK_STREAM, 0);
-    sockaddr_in a{};
-    a.sin_family = AF_INET;
-    a.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
-    socklen_t length = sizeof a;
-    if (fd < 0 || bind(fd, reinterpret_cast<sockaddr*>(&a), sizeof a) != 0 ||
-        getsockname(fd, reinterpret_cast<sockaddr*>(&a), &length) != 0)
-        throw std::runtime_error("no free loopback port");
-    close(fd);
-    return ntohs(a.sin_port);
-}
-
-/// `text` with its one `from` replaced by `to`; throws when docker/nginx.conf
-/// no longer holds `from`, so that the test follows the shipped file.
-void replaceOne(std::string& text, const std::string& from, const std::string& to) {
-    const size_t at = text.find(from);
-    if (at == std::string::npos || text.find(from, at + 1) != std::string::npos)
-        throw std::runtime_error("docker/nginx.conf: expected one '" + from + "'");
-    text.replace(at, from.size(), to);
-}
-
-/// docker/nginx.conf as compose.yaml runs it, on loopback: its upstream the
-/// test's server, its port `listen`, every path inside `dir`, and one
-/// process under the test's user (master_process off), so that the cache
-/// folder needs no other owner.
-std::string nginxConfig(const std::filesystem::path& dir, uint16_t listen, uint16_t upstream) {
-    std::ifstream in(std::filesystem::path(MCVR_SOURCE_DIR) / "docker/nginx.conf");
-    std::string conf(std::istreambuf_iterator<char>(in), {});
-    const std::string d = dir.string();
-    replaceOne(conf, "server server:8080;", "server 127.0.0.1:" + std::to_string(upstream) + ";");
-    replaceOne(conf, "listen 8080;", "listen 127.0.0.1:" + std::to_string(listen) + ";");
-    replaceOne(conf, "/var/cache/nginx/clouds", d + "/cache");
-    replaceOne(conf, "max_size=20g", "max_size=256m");
-    replaceOne(conf, "events { worker_connections 1024; }",
-               "daemon off;\nmaster_process off;\npid " + d + "/nginx.pid;\nerror_log " + d +
-                   "/error.log info;\nevents { worker_connections 512; }");
-    replaceOne(conf, "\nhttp {\n",
-               "\nhttp {\n  access_log " + d + "/access.log;\n  client_body_temp_path " + d +
-                   "/body;\n  proxy_temp_path " + d + "/proxy;\n  fastcgi_temp_path " + d +
-                   "/fastcgi;\n  uwsgi_temp_path " + d + "/uwsgi;\n  scgi_temp_path " + d +
-                   "/scgi;\n");
-    return conf;
-}
 
 class NginxCache : public ServerFixture {
   protected:
@@ -78,37 +23,12 @@ class NginxCache : public ServerFixture {
         server::HttpServerLimits limits = testLimits();
         limits.clientConnections = 0;  // the shares are nginx's (compose.yaml)
         startServer(limits);
-        proxyPort = freePort();
-        const auto conf = proxyDir.path() / "nginx.conf";
-        std::ofstream(conf) << nginxConfig(proxyDir.path(), proxyPort, port);
-        nginx = startChild(kNginx, {"-p", proxyDir.path().string(), "-e",
-                                    (proxyDir.path() / "error.log").string(), "-c", conf.string()});
-        waitUntilListening();
+        nginx.start(proxyDir.path(), {port});
+        proxyPort = nginx.port();
     }
     void TearDown() override {
-        if (nginx.pid > 0) {
-            kill(nginx.pid, SIGQUIT);  // graceful: finish requests, then exit
-            EXPECT_EQ(waitExit(nginx.pid, 10s), 0) << errorLog();
-            std::fclose(nginx.err);
-        }
+        EXPECT_EQ(nginx.stop(), 0) << nginx.errorLog();
         ServerFixture::TearDown();
-    }
-
-    void waitUntilListening() {
-        const auto deadline = std::chrono::steady_clock::now() + 10s;
-        while (std::chrono::steady_clock::now() < deadline) {
-            try {
-                if (httpGet(proxyPort, "/healthz").status == 200) return;
-            } catch (const std::exception&) {
-            }
-            std::this_thread::sleep_for(20ms);
-        }
-        FAIL() << "nginx did not answer on port " << proxyPort << ": " << errorLog();
-    }
-
-    std::string errorLog() const {
-        std::ifstream in(proxyDir.path() / "error.log");
-        return std::string(std::istreambuf_iterator<char>(in), {});
     }
 
     /// A built cloud's download path, through the server directly.
@@ -126,8 +46,8 @@ class NginxCache : public ServerFixture {
     }
 
     TempDir proxyDir;
+    NginxProxy nginx;
     uint16_t proxyPort = 0;
-    Child nginx;
 };
 
 TEST_F(NginxCache, SecondClientIsServedFromTheCache) {

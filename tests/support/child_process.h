@@ -2,6 +2,7 @@
 // A program the tests start, read from and stop: the real `mcvr-server` or
 // a real peer such as nginx, run as a child process.
 
+#include <fcntl.h>
 #include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -40,6 +41,16 @@ struct Child {
     FILE* err = nullptr;
 };
 
+/// In a forked child: becomes `exe` with `args`, or exits 127.
+[[noreturn]] inline void execChild(const std::string& exe, const std::vector<std::string>& args) {
+    std::vector<char*> argv;
+    argv.push_back(const_cast<char*>(exe.c_str()));
+    for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+    argv.push_back(nullptr);
+    execv(exe.c_str(), argv.data());
+    _exit(127);
+}
+
 /// Starts `exe` with `args`, its standard error piped to `Child::err`.
 inline Child startChild(const std::string& exe, const std::vector<std::string>& args) {
     int pipeFds[2];
@@ -49,15 +60,28 @@ inline Child startChild(const std::string& exe, const std::vector<std::string>& 
     if (pid == 0) {
         dup2(pipeFds[1], 2);
         close(pipeFds[0]);
-        std::vector<char*> argv;
-        argv.push_back(const_cast<char*>(exe.c_str()));
-        for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-        argv.push_back(nullptr);
-        execv(exe.c_str(), argv.data());
-        _exit(127);
+        execChild(exe, args);
     }
     close(pipeFds[1]);
     return {pid, fdopen(pipeFds[0], "r")};
+}
+
+/// Starts `exe` with `args`, its standard output and error appended to the
+/// file `log`, which the test reads while the child runs (a pipe nobody
+/// reads would stop a child that writes much); `Child::err` is null.
+inline Child startChildLogged(const std::string& exe, const std::vector<std::string>& args,
+                              const std::string& log) {
+    const int fd = open(log.c_str(), O_WRONLY | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
+    if (fd < 0) throw std::runtime_error(log + ": cannot be opened for the child's output");
+    const pid_t pid = fork();
+    if (pid < 0) throw std::runtime_error("fork() failed");
+    if (pid == 0) {
+        dup2(fd, 1);
+        dup2(fd, 2);
+        execChild(exe, args);
+    }
+    close(fd);
+    return {pid, nullptr};
 }
 
 /// The next line of `f` that contains `text`, or "" at end of input.
