@@ -60,7 +60,7 @@ HttpServer::HttpServer(ServerConfig config, ServerLog& log)
       hosts_({config_.bind, config_.publicUrl, config_.allowHosts, config_.allowOrigins,
               config_.trustProxy}),
       cors_(config_.corsOrigins),
-      shares_(config_.limits, metrics_.http),
+      shares_(config_.limits, metrics_.http, config_.trustProxy),
       http_{config_.limits, log_, metrics_.http, sessions_, shares_, hosts_, cors_},
       streams_{http_, config_.limits, metrics_.stream, clouds_, config_.limits.maxSamples},
       renders_(config_.render, clouds_, metrics_.render),

@@ -78,9 +78,10 @@ void addServeOptions(ArgParser& args) {
          "the web viewer's files (default: web/ next to the executable, else "
          "../share/mcvr/web)"},
     });
-    args.flag(
-        "trust-proxy",
-        "IIIF ids from the proxy's Forwarded or X-Forwarded-Proto/-Host (behind a proxy only)");
+    args.flag("trust-proxy",
+              "IIIF ids from the proxy's Forwarded or X-Forwarded-Proto/-Host, and the client "
+              "shares by the client address it reports (Forwarded for=, X-Forwarded-For); behind a "
+              "proxy only");
 }
 
 // What a request may make the cloud cache build and keep.

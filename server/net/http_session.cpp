@@ -14,6 +14,7 @@
 
 #include "server/net/json_error.h"
 #include "server/net/metrics_text.h"
+#include "server/net/policy/forwarded.h"
 #include "server/net/transfer_coding.h"
 
 namespace mcvr::server {
@@ -235,6 +236,13 @@ std::optional<Response> HttpSession::refusal(const Request& request, const Route
                                  std::to_string(context_.limits.clientConnections) +
                                  " connections, is reached: this connection answers only "
                                  "/healthz and /metrics; close others or try again shortly",
+                             request.version(), false);
+    if (context_.shares.trustsProxy() && !lease_.follow(forwardedFor(request)))
+        return errorResponse(ApiError::TooManyConnections,
+                             "this client's share of " +
+                                 std::to_string(context_.limits.clientConnections) +
+                                 " connections through the proxy is reached: close others or "
+                                 "try again shortly",
                              request.version(), false);
     double wait = 0.0;
     if (lease_.takeRequest(now, &wait)) return std::nullopt;

@@ -78,6 +78,12 @@ mcvr_add_test(test_tickets
   LABELS server
   LIBS mcvr_app)
 
+# The shares of the clients a trusted proxy reports (serve --trust-proxy).
+mcvr_add_test(test_forwarded_shares
+  SOURCES replicas/test_forwarded_shares.cpp
+  LABELS server
+  LIBS mcvr_app)
+
 # Three `serve` processes over one shared cache behind nginx, as
 # docker/compose.yaml lays them out; one is killed while it streams.
 if(TARGET mcvr_throttle)

@@ -9,6 +9,7 @@ namespace mcvr::server {
 ClientShares::Lease::Lease(Lease&& other) noexcept
     : shares_(std::exchange(other.shares_, nullptr)),
       client_(std::move(other.client_)),
+      peer_(std::move(other.peer_)),
       kind_(other.kind_) {}
 
 ClientShares::Lease& ClientShares::Lease::operator=(Lease&& other) noexcept {
@@ -16,6 +17,7 @@ ClientShares::Lease& ClientShares::Lease::operator=(Lease&& other) noexcept {
         release();
         shares_ = std::exchange(other.shares_, nullptr);
         client_ = std::move(other.client_);
+        peer_ = std::move(other.peer_);
         kind_ = other.kind_;
     }
     return *this;
@@ -32,6 +34,15 @@ void ClientShares::Lease::release() {
 
 bool ClientShares::Lease::takeRequest(Clock::time_point now, double* wait) {
     return !shares_ || shares_->takeRequest(client_, now, wait);
+}
+
+bool ClientShares::Lease::follow(const std::optional<boost::asio::ip::address>& forwarded) {
+    if (!shares_ || !shares_->trustProxy_ || kind_ != Kind::Full) return true;
+    std::string client = forwarded ? clientOf(*forwarded) : peer_;
+    if (client == client_) return true;
+    if (!shares_->move(client_, client, forwarded.has_value())) return false;
+    client_ = std::move(client);
+    return true;
 }
 
 // ---- ClientShares ---------------------------------------------------------
@@ -71,19 +82,29 @@ void ClientShares::sweep(Clock::time_point now) {
     sweepAt_ = std::max<size_t>(1024, 2 * clients_.size());
 }
 
+// A client met for the first time starts with a full bucket.
+ClientShares::ClientMap::iterator ClientShares::entry(const std::string& key,
+                                                      Clock::time_point now) {
+    auto [it, fresh] = clients_.try_emplace(key);
+    if (fresh) {
+        it->second.tokens = limits_.clientRequestBurst;
+        it->second.updated = now;
+    }
+    return it;
+}
+
 std::optional<ClientShares::Lease> ClientShares::admit(const boost::asio::ip::address& address,
                                                        Clock::time_point now) {
     const std::string key = clientOf(address);
     std::lock_guard lock(mutex_);
     sweep(now);
-    auto [it, fresh] = clients_.try_emplace(key);
+    const auto it = entry(key, now);
     Client& c = it->second;
-    if (fresh) {
-        c.tokens = limits_.clientRequestBurst;
-        c.updated = now;
-    }
     const bool serverFull = fullOpen_ >= limits_.maxConnections;
-    const bool clientFull = limits_.clientConnections > 0 && c.full >= limits_.clientConnections;
+    // Behind a trusted proxy the peer is the proxy: the shares are its
+    // clients', counted once a request names them (Lease::follow).
+    const bool clientFull =
+        !trustProxy_ && limits_.clientConnections > 0 && c.full >= limits_.clientConnections;
     if (!serverFull && !clientFull) {
         ++c.full;
         ++fullOpen_;
@@ -118,6 +139,27 @@ void ClientShares::release(const std::string& client, Kind kind) {
     }
     if (forgettable(c, Clock::now())) clients_.erase(it);
     tracked();
+}
+
+bool ClientShares::move(const std::string& from, const std::string& to, bool limited) {
+    const auto now = Clock::now();
+    std::lock_guard lock(mutex_);
+    sweep(now);
+    const auto it = entry(to, now);
+    Client& c = it->second;
+    if (limited && limits_.clientConnections > 0 && c.full >= limits_.clientConnections) {
+        ++metrics_.overClientConnections;
+        if (forgettable(c, now)) clients_.erase(it);
+        tracked();
+        return false;
+    }
+    ++c.full;
+    if (auto old = clients_.find(from); old != clients_.end()) {
+        --old->second.full;
+        if (forgettable(old->second, now)) clients_.erase(old);
+    }
+    tracked();
+    return true;
 }
 
 void ClientShares::tracked() {

@@ -7,7 +7,12 @@
 // exempt routes (/healthz, /metrics): a client that holds its share, or
 // many that hold the whole limit, cannot keep a health check from being
 // answered. A client is its remote address; an IPv6 address counts by its
-// /64 prefix, what one host is usually given.
+// /64 prefix, what one host is usually given. Behind a trusted proxy
+// (--trust-proxy), every peer is the proxy, whose connections only the
+// server's limit bounds, and a request's client is the address the proxy
+// reports (forwarded.h) or, without a readable one, the peer: its
+// connection counts toward that client's share from the request on, and
+// the request spends that client's tokens.
 
 #include <chrono>
 #include <cstdint>
@@ -50,22 +55,30 @@ class ClientShares {
         /// Takes one of the client's request tokens at `now`. False when
         /// none is left; `*wait` is then the seconds until there is one.
         bool takeRequest(Clock::time_point now, double* wait);
+        /// Counts the connection toward the share of the client the proxy
+        /// reports for its current request (`forwarded`), or of its peer
+        /// without one. False, and counted as before, when that client's
+        /// connections are all taken. Only a Full lease of shares that
+        /// trust a proxy moves; any other stays with its peer.
+        bool follow(const std::optional<boost::asio::ip::address>& forwarded);
 
       private:
         friend class ClientShares;
         Lease(ClientShares* shares, std::string client, Kind kind)
-            : shares_(shares), client_(std::move(client)), kind_(kind) {}
+            : shares_(shares), client_(client), peer_(std::move(client)), kind_(kind) {}
         void release();
 
         ClientShares* shares_ = nullptr;
-        std::string client_;
+        std::string client_;  ///< whom the connection counts for now
+        std::string peer_;    ///< the connection's own address
         Kind kind_ = Kind::Full;
     };
 
     /// Counts what the shares refuse in `metrics` (the share_exceeded
-    /// counters, the reserve and client gauges).
-    ClientShares(const HttpLimits& limits, HttpMetrics& metrics)
-        : limits_(limits), metrics_(metrics) {}
+    /// counters, the reserve and client gauges). With `trustProxy`, a
+    /// request's client is the one its proxy reports (Lease::follow).
+    ClientShares(const HttpLimits& limits, HttpMetrics& metrics, bool trustProxy = false)
+        : limits_(limits), metrics_(metrics), trustProxy_(trustProxy) {}
     ClientShares(const ClientShares&) = delete;
     ClientShares& operator=(const ClientShares&) = delete;
 
@@ -77,6 +90,7 @@ class ClientShares {
     /// The client an address counts as: the address, or an IPv6 one's /64.
     static std::string clientOf(const boost::asio::ip::address& address);
 
+    bool trustsProxy() const { return trustProxy_; }
     int fullOpen() const;    ///< connections admitted Full and open now
     size_t clients() const;  ///< clients remembered (open connections or a bucket refilling)
 
@@ -87,18 +101,25 @@ class ClientShares {
         Clock::time_point updated;  ///< when `tokens` was last brought up to date
     };
 
+    using ClientMap = std::map<std::string, Client>;
+
+    ClientMap::iterator entry(const std::string& key, Clock::time_point now);
     void refill(Client& c, Clock::time_point now) const;
     bool forgettable(Client& c, Clock::time_point now) const;
     void sweep(Clock::time_point now);
     void release(const std::string& client, Kind kind);
+    /// Moves one Full connection from client `from` to `to`, within `to`'s
+    /// share when `limited`.
+    bool move(const std::string& from, const std::string& to, bool limited);
     bool takeRequest(const std::string& client, Clock::time_point now, double* wait);
 
     void tracked();
 
     const HttpLimits& limits_;
     HttpMetrics& metrics_;
+    const bool trustProxy_;
     mutable std::mutex mutex_;
-    std::map<std::string, Client> clients_;
+    ClientMap clients_;
     size_t sweepAt_ = 1024;  ///< the table size at which forgettable clients are dropped
     int fullOpen_ = 0, reserveOpen_ = 0;
 };

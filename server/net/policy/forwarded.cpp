@@ -1,5 +1,6 @@
 #include "server/net/policy/forwarded.h"
 
+#include <algorithm>
 #include <cctype>
 #include <string_view>
 #include <vector>
@@ -59,28 +60,61 @@ std::string lastValue(const Request& request, std::string_view name) {
     return std::string(split(all, ',').back());
 }
 
+/// The address of a node value: "192.0.2.1", "192.0.2.1:4711", "[2001:db8::1]",
+/// "[2001:db8::1]:4711" or a bare IPv6 literal; nothing for anything else.
+std::optional<boost::asio::ip::address> nodeAddress(std::string_view node) {
+    std::string_view host = node;
+    if (node.substr(0, 1) == "[") {
+        const size_t close = node.find(']');
+        if (close == std::string_view::npos) return std::nullopt;
+        const std::string_view rest = node.substr(close + 1);
+        if (!rest.empty() && rest[0] != ':') return std::nullopt;
+        host = node.substr(1, close - 1);
+    } else if (std::count(node.begin(), node.end(), ':') == 1) {
+        host = node.substr(0, node.find(':'));
+    }
+    boost::system::error_code ec;
+    const auto address = boost::asio::ip::make_address(std::string(host), ec);
+    if (ec || (node[0] == '[' && !address.is_v6())) return std::nullopt;
+    return address;
+}
+
+/// The value of `name` in the last element of Forwarded (its last, should
+/// the element repeat it), or nothing when the element has none.
+std::optional<std::string> lastForwarded(const Request& request, std::string_view name) {
+    // The views split() gives point into `all`, which outlives them.
+    const std::string all = joined(request, "Forwarded");
+    std::optional<std::string> value;
+    for (std::string_view pair : split(split(all, ',').back(), ';')) {
+        const size_t eq = pair.find('=');
+        if (eq != std::string_view::npos && namedAs(trimWhitespace(pair.substr(0, eq)), name))
+            value = unquoted(trimWhitespace(pair.substr(eq + 1)));
+    }
+    return value;
+}
+
 }  // namespace
 
 ForwardedOrigin forwardedOrigin(const Request& request) {
     ForwardedOrigin o;
     o.proto = lastValue(request, "X-Forwarded-Proto");
     o.host = lastValue(request, "X-Forwarded-Host");
-    // The views below point into `all`, which outlives them.
-    const std::string all = joined(request, "Forwarded");
-    const std::vector<std::string_view> elements = split(all, ',');
-    for (std::string_view pair : split(elements.back(), ';')) {
-        const size_t eq = pair.find('=');
-        if (eq == std::string_view::npos) continue;
-        const std::string_view name = trimWhitespace(pair.substr(0, eq));
-        if (namedAs(name, "proto")) {
-            o.proto = unquoted(trimWhitespace(pair.substr(eq + 1)));
-            o.protoHeader = "Forwarded";
-        } else if (namedAs(name, "host")) {
-            o.host = unquoted(trimWhitespace(pair.substr(eq + 1)));
-            o.hostHeader = "Forwarded";
-        }
+    if (auto proto = lastForwarded(request, "proto")) {
+        o.proto = std::move(*proto);
+        o.protoHeader = "Forwarded";
+    }
+    if (auto host = lastForwarded(request, "host")) {
+        o.host = std::move(*host);
+        o.hostHeader = "Forwarded";
     }
     return o;
+}
+
+std::optional<boost::asio::ip::address> forwardedFor(const Request& request) {
+    const std::string node =
+        lastForwarded(request, "for").value_or(lastValue(request, "X-Forwarded-For"));
+    if (node.empty()) return std::nullopt;
+    return nodeAddress(node);
 }
 
 }  // namespace mcvr::server
