@@ -26,6 +26,10 @@ session so that every ratio compares figures measured side by side:
   stream    bench/stream_bench.py: the stream through a throttled link
   http      the image endpoint under wrk (bench/http/*.lua), with /healthz
             asked beside the renders
+  replicas  docker/nginx.conf on loopback in front of one and of three serve
+            replicas over one cache folder: renders of distinct views under
+            wrk and three clients streaming at once, then three replicas with
+            the one streaming killed (SIGKILL)
   remap     a new window of the engine, one after another: the cloud's build
             and the 256x256 image's arrival, with the volume held in memory
             (--volume-memory-mb) and without
@@ -65,7 +69,7 @@ from datetime import datetime, timezone
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 SECTIONS = ("anchors", "bench", "gbench", "shaded", "chunks", "residual", "stream", "http",
-            "remap", "hu", "large", "tests")
+            "replicas", "remap", "hu", "large", "tests")
 BEGIN = "<!-- headline-figures:begin -->"
 END = "<!-- headline-figures:end -->"
 SHARED = os.path.join(ROOT, "..", "shared")
@@ -432,6 +436,195 @@ def run_distinct(cfg, cache, name, render):
     renders = float(after["mcvr_render_seconds_count"]) - float(before["mcvr_render_seconds_count"])
     spent = float(after["mcvr_render_seconds_sum"]) - float(before["mcvr_render_seconds_sum"])
     return distinct, healthz, 1000 * spent / renders if renders else None
+
+
+# ---- Replicas behind nginx ---------------------------------------------------------------------
+
+NGINX = "/usr/sbin/nginx"
+REPLICA_OPTIONS = ("--client-connections", "0", "--allow-host", "mcvr")  # as compose.yaml
+
+
+def replace_one(text, old, new):
+    if text.count(old) != 1:
+        raise RuntimeError("docker/nginx.conf: expected one '%s'" % old)
+    return text.replace(old, new)
+
+
+def nginx_config(folder, listen, ports):
+    """docker/nginx.conf on loopback in front of `ports`, as tests/server/nginx_fixture.h
+    runs it, without nginx's per-client shares: wrk is one client address."""
+    with open(os.path.join(ROOT, "docker", "nginx.conf")) as f:
+        conf = f.read()
+    line = "server server:8080 max_fails=1 fail_timeout=10s;"
+    conf = replace_one(conf, line, "\n    ".join(
+        line.replace("server:8080", "127.0.0.1:%d" % p) for p in ports))
+    conf = replace_one(conf, "listen 8080;", "listen 127.0.0.1:%d;" % listen)
+    conf = replace_one(conf, "/var/cache/nginx/clouds", folder + "/cache")
+    conf = replace_one(conf, "limit_conn client_connections 32;", "")
+    conf = replace_one(conf, "limit_req zone=client_requests burst=100 nodelay;", "")
+    conf = replace_one(conf, "events { worker_connections 1024; }",
+                       "daemon off;\nmaster_process off;\npid %s/nginx.pid;\nerror_log "
+                       "%s/error.log;\nevents { worker_connections 1024; }" % (folder, folder))
+    paths = "".join("  %s_temp_path %s/%s;\n" % (k, folder, k)
+                    for k in ("client_body", "proxy", "fastcgi", "uwsgi", "scgi"))
+    return replace_one(conf, "\nhttp {\n", "\nhttp {\n  access_log off;\n" + paths)
+
+
+def free_port():
+    import socket
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+class Nginx:
+    def __init__(self, folder, ports):
+        os.makedirs(folder, exist_ok=True)
+        self.port = free_port()
+        conf = os.path.join(folder, "nginx.conf")
+        with open(conf, "w") as f:
+            f.write(nginx_config(folder, self.port, ports))
+        self.proc = subprocess.Popen([NGINX, "-p", folder, "-e", folder + "/error.log", "-c",
+                                      conf], stderr=subprocess.DEVNULL)
+        for _ in range(200):
+            try:
+                with urllib.request.urlopen(self.url("/healthz"), timeout=5):
+                    return
+            except OSError:
+                time.sleep(0.05)
+        self.stop()
+        raise RuntimeError("nginx did not start; see %s/error.log" % folder)
+
+    def url(self, path):
+        return "http://127.0.0.1:%d%s" % (self.port, path)
+
+    def stop(self):
+        self.proc.send_signal(3)  # SIGQUIT: graceful
+        self.proc.wait(timeout=30)
+
+
+def replica_set(cfg, cache, name, count):
+    replicas = []
+    try:
+        for i in range(count):
+            replicas.append(Server(cfg, cache, "%s-%d" % (name, i), REPLICA_OPTIONS))
+    except RuntimeError:
+        for r in replicas:
+            r.stop()
+        raise
+    return replicas
+
+
+def stream_clients(cfg, nginx, work, name, clients, kill=None):
+    """`clients` views of the engine's default cloud at once through nginx: their
+    wall time, bytes and reconnects; with `kill`, the first replica seen
+    streaming is killed (SIGKILL) at once."""
+    exe = os.path.join(cfg.build, "client", "mcvr-client")
+    url = nginx.url("/api/v1/volumes/engine")
+    start = time.time()
+    procs = [subprocess.Popen([exe, "view", url, "--size", "256x256", "--samples", "16M",
+                               "--out", os.path.join(work, "%s-%d" % (name, i))],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+             for i in range(clients)]
+    killed = kill(procs) if kill else None
+    for p in procs:
+        if p.wait(timeout=600) != 0:
+            raise RuntimeError("mcvr-client view failed (%s)" % name)
+    seconds = time.time() - start
+    sessions = []
+    for i in range(clients):
+        with open(os.path.join(work, "%s-%d" % (name, i), "session.json")) as f:
+            sessions.append(json.load(f))
+    total = sum(s["bytes"] for s in sessions)
+    return {"seconds": seconds, "mb_s": total / seconds / 1e6,
+            "slowest_s": max(s["seconds"] for s in sessions),
+            "reconnects": sum(s["reconnects"] for s in sessions), "killed": killed}
+
+
+def kill_streaming(replicas):
+    def kill(procs):
+        deadline = time.time() + 120
+        while time.time() < deadline and any(p.poll() is None for p in procs):
+            for r in replicas:
+                with open(r.log.name) as f:  # the replica's own offset is left alone
+                    text = f.read()
+                if text.count('"event":"stream_start"') > text.count('"event":"stream_done"'):
+                    r.proc.kill()
+                    r.proc.wait()
+                    return True
+            time.sleep(0.01)
+        return False
+    return kill
+
+
+def run_replicas(cfg, work):
+    if not os.access(NGINX, os.X_OK) or not shutil.which("wrk"):
+        return {"absent": "nginx or wrk is not installed (scripts/install-deps.sh installs them)"}
+    rows = []
+    for count in (1, 3):
+        rows.append(measure_replicas(cfg, work, count))
+    rows.append(measure_killed(cfg, work))
+    return {"rows": rows}
+
+
+def measure_replicas(cfg, work, count):
+    cache = os.path.join(work, "replicas-%d" % count)
+    os.makedirs(cache, exist_ok=True)
+    replicas = replica_set(cfg, cache, "replica", count)
+    try:
+        nginx = Nginx(os.path.join(cache, "nginx"), [r.port for r in replicas])
+        try:
+            note("replicas: %d behind nginx, a new view each request" % count)
+            for i in range(count):  # each replica has the render cloud in memory
+                wait_through(nginx, RENDER + "&azimuth=%d.25" % i)
+            lua = os.path.join(ROOT, "bench", "http", "render_distinct_views.lua")
+            renders = parse_wrk(run(wrk(cfg.wrk_seconds, nginx.url(RENDER), script=lua)))
+            note("replicas: %d behind nginx, three clients streaming at once" % count)
+            stream_clients(cfg, nginx, cache, "warm", 1)
+            streams = stream_clients(cfg, nginx, cache, "streams", 3)
+        finally:
+            nginx.stop()
+    finally:
+        for r in replicas:
+            if r.proc.poll() is None:
+                r.stop()
+    return {"replicas": count, "renders": renders, "streams": streams}
+
+
+def measure_killed(cfg, work):
+    cache = os.path.join(work, "replicas-killed")
+    os.makedirs(cache, exist_ok=True)
+    replicas = replica_set(cfg, cache, "replica", 3)
+    try:
+        nginx = Nginx(os.path.join(cache, "nginx"), [r.port for r in replicas])
+        try:
+            note("replicas: 3 behind nginx, the one streaming killed")
+            stream_clients(cfg, nginx, cache, "warm", 1)
+            streams = stream_clients(cfg, nginx, cache, "streams", 3, kill_streaming(replicas))
+            wait_through(nginx, RENDER + "&azimuth=0.75")
+            lua = os.path.join(ROOT, "bench", "http", "render_distinct_views.lua")
+            renders = parse_wrk(run(wrk(cfg.wrk_seconds, nginx.url(RENDER), script=lua)))
+        finally:
+            nginx.stop()
+    finally:
+        for r in replicas:
+            if r.proc.poll() is None:
+                r.stop()
+    return {"replicas": "3, one killed", "renders": renders, "streams": streams}
+
+
+def wait_through(nginx, path, seconds=300):
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        try:
+            with urllib.request.urlopen(nginx.url(path), timeout=60) as r:
+                if r.status == 200:
+                    return
+        except urllib.error.HTTPError as e:
+            if e.code not in (502, 503):
+                raise
+        time.sleep(1)
+    raise RuntimeError("no image through nginx from %s within %d s" % (path, seconds))
 
 
 WINDOWS = ("40,200", "60,220", "30,150", "80,250", "50,180", "20,120", "70,240")
@@ -885,6 +1078,31 @@ def http_section(h):
             table(("requests", "requests/s", "p50 ms", "p99 ms"), body))
 
 
+def replicas_section(x):
+    if x is None:
+        return None
+    if x.get("absent"):
+        return "## Replicas behind nginx\n\nNot measured: %s." % x["absent"]
+    body = [(str(row["replicas"]), fmt(row["renders"].get("requests_s"), "%.1f"),
+             fmt(row["renders"].get("p50_ms"), "%.0f"), fmt(row["renders"].get("p99_ms"), "%.0f"),
+             fmt(row["streams"]["mb_s"], "%.1f"), fmt(row["streams"]["slowest_s"], "%.2f"),
+             str(row["streams"]["reconnects"]))
+            for row in x["rows"]]
+    return ("## Replicas behind nginx\n\n`docker/nginx.conf` on loopback (without its "
+            "per-client shares: wrk is one address) in front of `mcvr-server serve` replicas "
+            "over one cache folder, with compose.yaml's options. Renders: 256² `samples=auto` "
+            "X-ray images of the engine, a new view each request "
+            "(`bench/http/render_distinct_views.lua`, `wrk -t2 -c16`). Streams: three "
+            "`mcvr-client view` of the engine's default cloud at once (256², 16M samples), "
+            "the cloud built beforehand; MB/s is their bytes over the wall time. In the last "
+            "row the replica first seen streaming is killed with SIGKILL as its stream "
+            "begins, its clients resume through the others, and the renders then run on the "
+            "two left. Every process shares the machine's cores, so more replicas add no "
+            "CPU: what they buy is surviving the loss of one.\n\n"
+            + table(("replicas", "renders/s", "p50 ms", "p99 ms", "streams MB/s",
+                     "slowest stream s", "reconnects"), body))
+
+
 def remap_section(m):
     if m is None:
         return None
@@ -931,6 +1149,7 @@ def document(r, cfg):
              residual_section(r.get("residual")),
              stream_section(r.get("stream")),
              http_section(r.get("http")),
+             replicas_section(r.get("replicas")),
              remap_section(r.get("remap")),
              hu_section(r.get("hu")),
              large_section(r.get("large")),
@@ -964,7 +1183,8 @@ def measure(cfg):
              "gbench": lambda w: run_gbench(cfg), "shaded": lambda w: run_shaded(cfg, w),
              "chunks": lambda w: run_chunks_table(cfg), "residual": lambda w: run_residual(cfg, w),
              "stream": lambda w: run_stream(cfg),
-             "http": lambda w: run_http(cfg, w), "remap": lambda w: run_remap(cfg, w),
+             "http": lambda w: run_http(cfg, w), "replicas": lambda w: run_replicas(cfg, w),
+             "remap": lambda w: run_remap(cfg, w),
              "hu": lambda w: run_hu(cfg, w),
              "large": lambda w: run_large(cfg, w),
              "tests": lambda w: run_tests(cfg)}
