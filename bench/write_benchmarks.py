@@ -53,6 +53,7 @@ Python 3 standard library only.
 """
 
 import argparse
+import contextlib
 import csv
 import json
 import os
@@ -322,6 +323,22 @@ def run_stream(cfg):
 
 # ---- The image endpoint under wrk -----------------------------------------------------------
 
+def wait_for_image(url, seconds=300):
+    """Asks for url until it is served (200): the first image waits for its cloud
+    (503), and nginx answers 502 while a replica it tried is down."""
+    deadline = time.time() + seconds
+    while time.time() < deadline:
+        try:
+            with urllib.request.urlopen(url, timeout=60) as r:
+                if r.status == 200:
+                    return
+        except urllib.error.HTTPError as e:
+            if e.code not in (502, 503):
+                raise
+        time.sleep(1)
+    raise RuntimeError("no image from %s within %d s" % (url, seconds))
+
+
 class Server:
     """mcvr-server serve on a free loopback port, for the HTTP figures. wrk is
     one client address: without --client-rate 0 the server's share for one
@@ -350,18 +367,7 @@ class Server:
         return "http://127.0.0.1:%d%s" % (self.port, path)
 
     def wait_for(self, path, seconds=300):
-        """Asks for path until it is served (200): the first image waits for its cloud."""
-        deadline = time.time() + seconds
-        while time.time() < deadline:
-            try:
-                with urllib.request.urlopen(self.url(path), timeout=60) as r:
-                    if r.status == 200:
-                        return
-            except urllib.error.HTTPError as e:
-                if e.code != 503:
-                    raise
-            time.sleep(1)
-        raise RuntimeError("no image from %s within %d s" % (path, seconds))
+        wait_for_image(self.url(path), seconds)
 
     def metrics(self):
         with urllib.request.urlopen(self.url("/metrics"), timeout=10) as r:
@@ -503,16 +509,29 @@ class Nginx:
         self.proc.wait(timeout=30)
 
 
-def replica_set(cfg, cache, name, count):
+@contextlib.contextmanager
+def behind_nginx(cfg, work, name, count):
+    """`count` replicas over one cache folder of their own behind nginx: (replicas, nginx)."""
+    cache = os.path.join(work, name)
+    os.makedirs(cache, exist_ok=True)
     replicas = []
     try:
         for i in range(count):
-            replicas.append(Server(cfg, cache, "%s-%d" % (name, i), REPLICA_OPTIONS))
-    except RuntimeError:
+            replicas.append(Server(cfg, cache, "replica-%d" % i, REPLICA_OPTIONS))
+        nginx = Nginx(os.path.join(cache, "nginx"), [r.port for r in replicas])
+        try:
+            yield replicas, nginx
+        finally:
+            nginx.stop()
+    finally:
         for r in replicas:
-            r.stop()
-        raise
-    return replicas
+            if r.proc.poll() is None:
+                r.stop()
+
+
+def distinct_renders(cfg, nginx):
+    lua = os.path.join(ROOT, "bench", "http", "render_distinct_views.lua")
+    return parse_wrk(run(wrk(cfg.wrk_seconds, nginx.url(RENDER), script=lua)))
 
 
 def stream_clients(cfg, nginx, work, name, clients, kill=None):
@@ -568,63 +587,25 @@ def run_replicas(cfg, work):
 
 
 def measure_replicas(cfg, work, count):
-    cache = os.path.join(work, "replicas-%d" % count)
-    os.makedirs(cache, exist_ok=True)
-    replicas = replica_set(cfg, cache, "replica", count)
-    try:
-        nginx = Nginx(os.path.join(cache, "nginx"), [r.port for r in replicas])
-        try:
-            note("replicas: %d behind nginx, a new view each request" % count)
-            for i in range(count):  # each replica has the render cloud in memory
-                wait_through(nginx, RENDER + "&azimuth=%d.25" % i)
-            lua = os.path.join(ROOT, "bench", "http", "render_distinct_views.lua")
-            renders = parse_wrk(run(wrk(cfg.wrk_seconds, nginx.url(RENDER), script=lua)))
-            note("replicas: %d behind nginx, three clients streaming at once" % count)
-            stream_clients(cfg, nginx, cache, "warm", 1)
-            streams = stream_clients(cfg, nginx, cache, "streams", 3)
-        finally:
-            nginx.stop()
-    finally:
-        for r in replicas:
-            if r.proc.poll() is None:
-                r.stop()
+    with behind_nginx(cfg, work, "replicas-%d" % count, count) as (_, nginx):
+        note("replicas: %d behind nginx, a new view each request" % count)
+        for i in range(count):  # each replica has the render cloud in memory
+            wait_for_image(nginx.url(RENDER + "&azimuth=%d.25" % i))
+        renders = distinct_renders(cfg, nginx)
+        note("replicas: %d behind nginx, three clients streaming at once" % count)
+        stream_clients(cfg, nginx, work, "warm-%d" % count, 1)
+        streams = stream_clients(cfg, nginx, work, "streams-%d" % count, 3)
     return {"replicas": count, "renders": renders, "streams": streams}
 
 
 def measure_killed(cfg, work):
-    cache = os.path.join(work, "replicas-killed")
-    os.makedirs(cache, exist_ok=True)
-    replicas = replica_set(cfg, cache, "replica", 3)
-    try:
-        nginx = Nginx(os.path.join(cache, "nginx"), [r.port for r in replicas])
-        try:
-            note("replicas: 3 behind nginx, the one streaming killed")
-            stream_clients(cfg, nginx, cache, "warm", 1)
-            streams = stream_clients(cfg, nginx, cache, "streams", 3, kill_streaming(replicas))
-            wait_through(nginx, RENDER + "&azimuth=0.75")
-            lua = os.path.join(ROOT, "bench", "http", "render_distinct_views.lua")
-            renders = parse_wrk(run(wrk(cfg.wrk_seconds, nginx.url(RENDER), script=lua)))
-        finally:
-            nginx.stop()
-    finally:
-        for r in replicas:
-            if r.proc.poll() is None:
-                r.stop()
+    with behind_nginx(cfg, work, "replicas-killed", 3) as (replicas, nginx):
+        note("replicas: 3 behind nginx, the one streaming killed")
+        stream_clients(cfg, nginx, work, "warm-killed", 1)
+        streams = stream_clients(cfg, nginx, work, "streams-killed", 3, kill_streaming(replicas))
+        wait_for_image(nginx.url(RENDER + "&azimuth=0.75"))
+        renders = distinct_renders(cfg, nginx)
     return {"replicas": "3, one killed", "renders": renders, "streams": streams}
-
-
-def wait_through(nginx, path, seconds=300):
-    deadline = time.time() + seconds
-    while time.time() < deadline:
-        try:
-            with urllib.request.urlopen(nginx.url(path), timeout=60) as r:
-                if r.status == 200:
-                    return
-        except urllib.error.HTTPError as e:
-            if e.code not in (502, 503):
-                raise
-        time.sleep(1)
-    raise RuntimeError("no image through nginx from %s within %d s" % (path, seconds))
 
 
 WINDOWS = ("40,200", "60,220", "30,150", "80,250", "50,180", "20,120", "70,240")
