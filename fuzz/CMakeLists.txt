@@ -7,6 +7,7 @@
 # built with AddressSanitizer and UBSan (docs/fuzzing.md).
 set(MCVR_FUZZ_TARGETS
   request_target
+  forwarded_headers
   cloud_query
   image_query
   iiif_request
@@ -22,6 +23,7 @@ set(MCVR_FUZZ_TARGETS
   nifti_header)
 
 set(fuzz_libs_request_target mcvr_net)
+set(fuzz_libs_forwarded_headers mcvr_net)
 set(fuzz_libs_cloud_query mcvr_net)
 set(fuzz_libs_image_query mcvr_net)
 
