@@ -35,6 +35,13 @@ std::string fileBytes(const std::filesystem::path& path) {
     return std::string(std::istreambuf_iterator<char>(in), {});
 }
 
+/// The sample a client's "resuming from sample N" note names, 0 without one.
+uint64_t resumedAt(const std::string& output) {
+    const std::string note = "resuming from sample ";
+    const size_t at = output.find(note);
+    return at == std::string::npos ? 0 : std::stoull(output.substr(at + note.size()));
+}
+
 /// A client's view through nginx, over a link of its own.
 struct ViewClient {
     std::unique_ptr<bench::ThrottleProxy> link;
@@ -149,6 +156,7 @@ TEST_F(Replicas, StreamsResumeThroughAnotherReplicaWhenOneIsKilled) {
     EXPECT_EQ(metricSum("mcvr_clouds_built_total"), 1);
     EXPECT_GE(metricSum("mcvr_cloud_jobs_total{outcome=\"started\"}"), 2);
     EXPECT_EQ(cloudFiles(), 1u);
+    std::this_thread::sleep_for(300ms);  // its client holds samples: the resume must skip them
     set.killHard(*victim);
     const auto killed = std::chrono::steady_clock::now();
 
@@ -162,7 +170,8 @@ TEST_F(Replicas, StreamsResumeThroughAnotherReplicaWhenOneIsKilled) {
         EXPECT_LE(s["reconnects"], 1) << c.output();  // one resume, nginx does the retry
         reconnects += s["reconnects"].get<int>();
         if (s["reconnects"] == 1) {
-            EXPECT_NE(c.output().find("resuming from sample"), std::string::npos) << c.output();
+            // Resumed past what it held, so that a sample counted twice would show.
+            EXPECT_GT(resumedAt(c.output()), 0u) << c.output();
         }
     }
     EXPECT_GE(reconnects, 1) << "no client's stream was cut";
