@@ -26,6 +26,12 @@ namespace mcvr::test {
 
 inline const char* const kNginx = "/usr/sbin/nginx";
 
+/// Why a test of nginx skips on this machine, or "" where nginx is there.
+inline std::string nginxMissing() {
+    if (std::filesystem::exists(kNginx)) return "";
+    return std::string(kNginx) + " is not installed (scripts/install-deps.sh installs nginx)";
+}
+
 /// A free loopback port: bound to port 0, read, released. nginx needs a port
 /// number in its configuration, so the test cannot let it choose.
 inline uint16_t freePort() {

@@ -16,8 +16,7 @@ using json = nlohmann::json;
 class NginxCache : public ServerFixture {
   protected:
     void SetUp() override {
-        if (!std::filesystem::exists(kNginx))
-            GTEST_SKIP() << kNginx << " is not installed (scripts/install-deps.sh installs nginx)";
+        if (const std::string why = nginxMissing(); !why.empty()) GTEST_SKIP() << why;
         ServerFixture::SetUp();
         allowHosts = {"mcvr"};  // nginx asks its upstream by that name, as compose.yaml has it
         server::HttpServerLimits limits = testLimits();

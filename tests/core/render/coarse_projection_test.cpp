@@ -10,6 +10,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -290,7 +291,15 @@ TEST(CoarseProjection, WithinATenthOfAGrayWhereACellIsAboutAPixel) {
         SCOPED_TRACE(std::to_string(c.size.width) + "^2 K=" + std::to_string(c.factor));
         ASSERT_EQ(coarseLatticeStep(camera, c.volume->info(), c.factor), 1);
         const std::vector<double> exact = coarseProjection(grid, header, camera, kReferenceRule);
-        EXPECT_LT(grayError(coarseProjection(grid, header, camera), exact, c.size).rms, 0.1);
+        const double rms = grayError(coarseProjection(grid, header, camera), exact, c.size).rms;
+        const double midpoint =
+            grayError(coarseProjection(grid, header, camera, {.rule = CoarseRule::PixelRule}),
+                      exact, c.size)
+                .rms;
+        std::printf("[coarse] %dx%d K=%d %s: %.3f gray RMS (a bare ray a pixel: %.3f)\n",
+                    c.size.width, c.size.height, c.factor,
+                    c.perspective ? "perspective" : "orthographic", rms, midpoint);
+        EXPECT_LT(rms, 0.1);
     }
 }
 

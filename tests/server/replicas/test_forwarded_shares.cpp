@@ -124,8 +124,7 @@ TEST_F(ForwardedSharesOnLoopback, AForgedHeaderChangesNothingWithoutTrustProxy) 
 class SharesBehindNginx : public ForwardedSharesOnLoopback {
   protected:
     void SetUp() override {
-        if (!std::filesystem::exists(kNginx))
-            GTEST_SKIP() << kNginx << " is not installed (scripts/install-deps.sh installs nginx)";
+        if (const std::string why = nginxMissing(); !why.empty()) GTEST_SKIP() << why;
         ForwardedSharesOnLoopback::SetUp();
         allowHosts = {"mcvr"};
         trustProxy = true;

@@ -56,8 +56,7 @@ struct ViewClient {
 class Replicas : public ServerFixture {
   protected:
     void SetUp() override {
-        if (!std::filesystem::exists(kNginx))
-            GTEST_SKIP() << kNginx << " is not installed (scripts/install-deps.sh installs nginx)";
+        if (const std::string why = nginxMissing(); !why.empty()) GTEST_SKIP() << why;
         ServerFixture::SetUp();
         set.start(3, dataDir, cacheDir, logs.path(), {"--render-cloud-samples", "1M"});
         nginx.start(proxyDir.path(), set.ports());
