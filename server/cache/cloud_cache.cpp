@@ -288,17 +288,22 @@ std::optional<CloudFile> CloudCache::leasedLocked(const std::string& hash) {
     return file;
 }
 
-std::optional<CloudFile> CloudCache::find(const std::string& hash, bool* checking) {
-    if (checking) *checking = false;
+std::optional<CloudFile> CloudCache::find(const std::string& hash,
+                                          std::optional<PendingCloud>* pending) {
+    auto mark = [&](std::string volumeHash) {
+        if (pending) *pending = PendingCloud{std::move(volumeHash)};
+    };
+    if (pending) pending->reset();
     std::lock_guard lock(mutex_);
     const bool known = verified_.count(hash) != 0;
     if (auto file = leasedLocked(hash)) return file;
     if (known && verified_.count(hash)) {  // its lock is held: an eviction, a build elsewhere
-        if (checking) *checking = true;
+        mark(verified_.at(hash).volumeHash);
         return std::nullopt;
     }
-    if (jobsByHash_.count(hash)) {
-        if (checking) *checking = true;
+    if (auto job = jobsByHash_.find(hash); job != jobsByHash_.end()) {
+        const std::string& volumeHash = job->second->volumeHash;
+        mark(volumeHash.empty() ? headerVolumeLocked(hash) : volumeHash);
         return std::nullopt;
     }
     indexPremade();
@@ -310,8 +315,23 @@ std::optional<CloudFile> CloudCache::find(const std::string& hash, bool* checkin
     job->checkOnly = true;
     job->hash = hash;
     submitLocked(job);
-    if (checking) *checking = true;
+    mark(headerVolumeLocked(hash));
     return std::nullopt;
+}
+
+// The volume an unchecked file of `hash` says it is drawn from: a header
+// read, not a check, which only tells whose tokens are asked before the
+// cache says it has the cloud.
+std::string CloudCache::headerVolumeLocked(const std::string& hash) {
+    for (const auto& [path, m] : premade_)
+        if (m.hash == hash && !m.bad) return m.volumeHash;
+    try {
+        const CloudHeader header = CloudReader(cloudPath(hash)).header();
+        if (header.contentHash() == hash) return header.volumeHash;
+    } catch (const Error&) {
+        // Unreadable: nobody's until its check says otherwise.
+    }
+    return "";
 }
 
 void CloudCache::stop() {
@@ -561,9 +581,11 @@ void CloudCache::indexPremade() {
             found[path] = old->second;
             return;
         }
-        Premade m{*stamp, "", false};
+        Premade m{*stamp, "", "", false};
         try {
-            m.hash = CloudReader(path).header().contentHash();
+            const CloudHeader header = CloudReader(path).header();
+            m.hash = header.contentHash();
+            m.volumeHash = header.volumeHash;
         } catch (const Error&) {
             // Not a readable cloud: it can never match a hash.
         }

@@ -68,6 +68,15 @@ struct CloudFile {
     std::string volumeHash;
 };
 
+/// A cloud the cache holds or makes but does not offer yet: its file is
+/// being checked, built or evicted.
+struct PendingCloud {
+    /// The content hash of the volume it is drawn from, as its job or its
+    /// file's header tells; empty when neither can (a header that cannot be
+    /// read), which makes the cloud nobody's.
+    std::string volumeHash;
+};
+
 /// Whether a build counts against --max-clouds-per-volume: a client's
 /// request does, the server's own clouds (images) and a guarded volume's
 /// token holders do not.
@@ -102,8 +111,10 @@ class CloudCache {
 
     /// The checked file of the cloud `hash`, if there is one, held against
     /// eviction, and its use noted. An unchecked file found for it starts a
-    /// check and gives `*checking` = true, and so does one being evicted.
-    std::optional<CloudFile> find(const std::string& hash, bool* checking = nullptr);
+    /// check and sets `*pending`, and so does one being built or evicted:
+    /// the routes tell whose it is before they say it exists.
+    std::optional<CloudFile> find(const std::string& hash,
+                                  std::optional<PendingCloud>* pending = nullptr);
 
     /// Ends the jobs: running ones stop at their next progress report,
     /// queued ones are dropped. Returns once every worker has finished.
@@ -152,6 +163,7 @@ class CloudCache {
     bool useExisting(Job& job);
     bool check(Job& job, const std::filesystem::path& path);
     void indexPremade();
+    std::string headerVolumeLocked(const std::string& hash);
     void setPhase(Job& job, const char* phase, double progress);
     void finish(Job& job, bool ok, const std::string& error);
 
@@ -169,8 +181,9 @@ class CloudCache {
     std::map<std::string, std::string> residualHashes_;       ///< by request key, once fitted
     struct Premade {
         FileStamp stamp;
-        std::string hash;  ///< empty when the header could not be read
-        bool bad = false;  ///< failed its check with this stamp
+        std::string hash;        ///< empty when the header could not be read
+        std::string volumeHash;  ///< its header's
+        bool bad = false;        ///< failed its check with this stamp
     };
     std::map<std::filesystem::path, Premade> premade_;  ///< by path
     std::chrono::steady_clock::time_point lastIndex_{};

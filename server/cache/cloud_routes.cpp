@@ -79,24 +79,24 @@ Response requestCloud(const VolumeAccess& access, CloudCache& clouds, uint64_t m
 // so caches in front of the server may keep them. A guarded volume's needs
 // the volume's bearer token or a signed URL of it, which the cloud route
 // gives its token holders; to anyone else it is as absent as a cloud the
-// cache does not hold, so its hash alone opens nothing.
+// cache does not hold, so its hash alone opens nothing, nor tells that it
+// exists while it is being built or checked.
 Response downloadCloud(const VolumeAccess& access, VolumeHashCache& hashes, CloudCache& clouds,
                        const RouteRequest& r) {
     const std::string& hash = r.params[0];
     if (!CloudCache::isHash(hash))
         throw HttpError(ApiError::BadHash,
                         "'" + hash + "' is not a cloud hash: 32 lower-case hex digits");
-    bool checking = false;
-    const auto file = clouds.find(hash, &checking);
-    if (file) {
-        const CloudAudience audience = cloudAudience(access, hashes, file->volumeHash);
-        if (audience.open) return cloudDownload(r.request, hash, *file);
-        const std::string caching =
-            access.admit(UrlTickets::cloudSubject(hash), audience.guardedBy, r.request,
-                         VolumeAccess::ticketOf(r.target.query), [&hash] { noCloud(hash); });
-        return cloudDownload(r.request, hash, *file, caching);
-    }
-    if (!checking) noCloud(hash);
+    std::optional<PendingCloud> pending;
+    const auto file = clouds.find(hash, &pending);
+    if (!file && !pending) noCloud(hash);
+    const CloudAudience audience =
+        cloudAudience(access, hashes, file ? file->volumeHash : pending->volumeHash);
+    std::string caching(kPublicCloudCaching);
+    if (!audience.open)
+        caching = access.admit(UrlTickets::cloudSubject(hash), audience.guardedBy, r.request,
+                               VolumeAccess::ticketOf(r.target.query), [&hash] { noCloud(hash); });
+    if (file) return cloudDownload(r.request, hash, *file, caching);
     HttpError wait(ApiError::NotReady,
                    "the cloud " + hash + " is being built or checked: try again shortly");
     wait.retryAfter = 1;

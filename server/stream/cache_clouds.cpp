@@ -64,7 +64,10 @@ CloudStatus CacheClouds::request(const protocol::CloudParams& params) {
 
 std::optional<std::filesystem::path> CacheClouds::find(const std::string& hash, bool* checking) {
     try {
-        const auto file = cache_.find(hash, checking);
+        std::optional<PendingCloud> pending;
+        const auto file = cache_.find(hash, &pending);
+        // Another volume's cloud, ready or not, is as absent as no cloud.
+        if (checking) *checking = pending && visible_(pending->volumeHash);
         if (!file || !visible_(file->volumeHash)) return std::nullopt;
         lease_ = file->lease;
         return file->path;

@@ -24,7 +24,8 @@ class StreamClouds {
     /// (busy) when no build can be queued.
     virtual CloudStatus request(const protocol::CloudParams& params) = 0;
     /// The checked file of cloud `hash`, if there is one. An unchecked file
-    /// found for it starts a check and sets `*checking` (when given).
+    /// found for it starts a check and sets `*checking` (when given) where
+    /// the stream may see that cloud once it is checked.
     virtual std::optional<std::filesystem::path> find(const std::string& hash, bool* checking) = 0;
     /// The chunks of a file find() gave. Throws Error when it cannot be read.
     virtual std::unique_ptr<ChunkSource> open(const std::filesystem::path& path) = 0;

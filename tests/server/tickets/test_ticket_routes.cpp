@@ -61,11 +61,11 @@ class Tickets : public ServerFixture {
 
     /// The answer to `target` once the server has checked the cloud file
     /// it found for it (503 not_ready until then, after a start).
-    HttpReply getChecked(const std::string& target) {
-        HttpReply r = get(target);
+    HttpReply getChecked(const std::string& target, const HeaderList& headers = {}) {
+        HttpReply r = get(target, headers);
         for (int i = 0; i < 500 && r.status == 503; ++i) {
             std::this_thread::sleep_for(std::chrono::milliseconds(20));
-            r = get(target);
+            r = get(target, headers);
         }
         return r;
     }
@@ -219,9 +219,10 @@ TEST_F(Tickets, ReplicasWithOneKeyFileAcceptEachOthersUrlsAndARandomKeyDiesWithI
 
 /// The type and code of the first message after `welcome` that answers a
 /// stream of the cloud `hash` over `volume`'s stream ("cloud", or "error"
-/// and its code).
+/// and its code); with `firstOnly`, of the first message of any type
+/// ("progress" while the cloud is being checked).
 std::string streamByHash(uint16_t port, const std::string& volume, const std::string& hash,
-                         const std::string& token) {
+                         const std::string& token, bool firstOnly = false) {
     namespace ws = boost::beast::websocket;
     net::io_context io;
     ws::stream<net::ip::tcp::socket> socket(io);
@@ -242,6 +243,7 @@ std::string streamByHash(uint16_t port, const std::string& volume, const std::st
         const std::string type = m.value("type", "");
         if (type == "cloud") return type;
         if (type == "error") return type + " " + m.value("code", "");
+        if (firstOnly && type != "welcome") return type;
     }
     return "no answer";
 }
@@ -256,6 +258,29 @@ TEST_F(Tickets, AGuardedCloudsHashStreamsOnlyOnItsOwnVolumesStream) {
     // An open volume's cloud is anyone's, on any stream.
     EXPECT_EQ(streamByHash(port, "cube", cube, ""), "cloud");
     EXPECT_EQ(streamByHash(port, "blob", cube, "s3cret"), "cloud");
+}
+
+// After a start every cloud file is unchecked until a request asks for it;
+// a guarded one's hash still tells a stranger nothing then (not 503 "being
+// checked", which would say that the server holds it), while its token
+// holders wait for the check and get it.
+TEST_F(Tickets, AnUncheckedGuardedCloudIsAbsentToItsBareHashAfterAStart) {
+    useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
+    startServer();
+    const std::string hash = readyCloud("blob", bearer("s3cret"))["hash"];
+    readyCloud("cube");
+    const std::string target = "/api/v1/clouds/" + hash;
+    for (bool stranger : {true, false}) {
+        server->stop();
+        startServer();
+        if (stranger) {
+            EXPECT_EQ(get(target).body, absentBody(hash));
+            EXPECT_EQ(get(target, bearer("nope")).status, 404);
+            EXPECT_EQ(streamByHash(port, "cube", hash, "", true), "error not_found");
+        }
+        EXPECT_EQ(getChecked(target, bearer("s3cret")).status, 200);
+        EXPECT_EQ(get(target).body, absentBody(hash));
+    }
 }
 
 /// A stream of `volume` opened with `token` that streams the 4K-sample cloud
