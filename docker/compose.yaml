@@ -1,13 +1,13 @@
 # The server scaled out behind an nginx cache, over one shared cloud cache:
 #   docker compose -f docker/compose.yaml up --scale server=3
-# then open http://localhost:8080/ or stream with the client service:
-#   docker compose -f docker/compose.yaml run --rm client
+# then open http://localhost:8080/ or stream with the client service, which
+# writes its frames to docker/out as the user who runs it:
+#   mkdir -p docker/out
+#   MCVR_UID=$(id -u) MCVR_GID=$(id -g) docker compose -f docker/compose.yaml run --rm client
 # Clouds are immutable and content-addressed, so the replicas need no
 # coordination beyond the cache's single-flight lock files (CACHE/locks):
 # whichever replica takes a volume's lock first preprocesses it, the others
 # wait for its file and then serve it.
-name: mcvr
-
 services:
   server:
     build:
@@ -40,6 +40,7 @@ services:
   client:
     image: mcvr
     profiles: ["client"]
+    user: "${MCVR_UID:-10001}:${MCVR_GID:-10001}"
     entrypoint: ["mcvr-client"]
     command: ["view", "http://nginx:8080/api/v1/volumes/engine", "--size", "512x512",
               "--azimuth", "30", "--elevation", "20", "--out", "/out"]

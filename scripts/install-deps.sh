@@ -8,7 +8,7 @@ packages=(
   libboost1.81-dev libglm-dev libopenimageio-dev nlohmann-json3-dev zlib1g-dev
   libgtest-dev libbenchmark-dev
   libzstd-dev libfftw3-dev libgdcm-dev libssl-dev openssl
-  nginx wrk
+  nginx wrk docker-compose
   libglfw3-dev libgl-dev xvfb xauth xdotool
   python3-matplotlib plastimatch
   chromium

@@ -40,6 +40,7 @@ add_subdirectory(stability)
 add_subdirectory(client)
 add_subdirectory(web)
 add_subdirectory(install)
+add_subdirectory(docker)
 add_subdirectory(bench)
 
 # The folders' layering: no part includes a part above it (cmake/CheckLayers.cmake).
