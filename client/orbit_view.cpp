@@ -17,16 +17,20 @@ OrbitView::OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks,
       film_(cloud, settings.film(), kViewNormalsRemedy) {
     if (!cloud.residual) return;
     coarse_ = chunks.coarse();
-    if (!coarse_)
+    if (!coarse_) preview_ = chunks.preview();
+    if (!coarse_ && !preview_)
         throw ArgumentError("residual cloud " + cloud.contentHash() +
-                            ": its coarse grid has not come yet");
+                            ": neither its coarse grid nor its preview has come yet");
     startResidual();
 }
 
-// The exact coarse image of the current view, with no samples on it yet.
+// The exact coarse image of the current view (or, until the grid is in,
+// the preview's), with no samples on it yet.
 void OrbitView::startResidual() {
     const Camera camera(cloud_.volume, settings_.view, settings_.size);
-    residual_.emplace(cloud_, settings_.film(), coarseProjection(*coarse_, cloud_, camera));
+    residual_.emplace(cloud_, settings_.film(),
+                      coarse_ ? coarseProjection(*coarse_, cloud_, camera)
+                              : coarsePreviewProjection(*preview_, cloud_, camera));
 }
 
 OrbitView::~OrbitView() = default;
@@ -90,6 +94,11 @@ void OrbitView::draw(size_t end) {
 }
 
 bool OrbitView::update() {
+    if (showsPreview() && (coarse_ = chunks_.coarse())) {
+        preview_.reset();
+        reset();
+        return true;
+    }
     const size_t held = chunks_.count();
     if (moved_) {
         moved_ = false;

@@ -14,7 +14,8 @@
 // for bit. A residual cloud's view starts from the exact coarse image of
 // the view it is turned to (coarse_projection.h, from the coarse grid the
 // chunks came with) and adds the signed chunks to it, as the stream's view
-// does (residual_film.h).
+// does (residual_film.h); until the grid is in, it shows (and turns) the
+// projection of the grid's preview, blurred and without samples.
 
 #include <cstdint>
 #include <functional>
@@ -52,17 +53,19 @@ class OrbitView {
 
     /// A view of `settings` (size, starting view, brightness, mode, scene).
     /// Throws ArgumentError for a shaded view of a cloud without normals,
-    /// and for a residual cloud whose coarse grid `chunks` does not hold yet.
+    /// and for a residual cloud of which `chunks` holds neither the coarse
+    /// grid nor its preview yet.
     OrbitView(const CloudHeader& cloud, const ReceivedChunks& chunks, const ViewSettings& settings,
               double frameBudgetSeconds);
     ~OrbitView();
 
     /// Turns the view by a drag of (dx, dy) pixels; elevation stays in [-90, 90].
     void drag(double dx, double dy);
-    /// Draws the next frame: a budget-sized prefix after a drag, else the
-    /// next slice of the samples held, else (shaded and depth-cued views,
-    /// once setOnePass was called) the one-pass image. Returns false when
-    /// there was nothing to draw.
+    /// Draws the next frame: the coarse image once a residual cloud's grid
+    /// has come after its preview, a budget-sized prefix after a drag, else
+    /// the next slice of the samples held, else (shaded and depth-cued
+    /// views, once setOnePass was called) the one-pass image. Returns false
+    /// when there was nothing to draw.
     bool update();
     /// For shaded and depth-cued views, once no more chunks will arrive:
     /// where the still image that holds every chunk comes from.
@@ -84,6 +87,8 @@ class OrbitView {
     const WeightedAccumulator* weightedImage() const { return film_.weights(); }
     const ViewParams& view() const { return settings_.view; }
     const DragRecord& drags() const { return drags_; }
+    /// Whether the image is a residual cloud's preview (its grid not in yet).
+    bool showsPreview() const { return residual_ && !coarse_; }
 
   private:
     size_t chunksForBudget() const;
@@ -97,6 +102,7 @@ class OrbitView {
     double budget_;
     Film film_;
     std::optional<CoarseGrid> coarse_;      ///< residual clouds only
+    std::optional<CoarseGrid> preview_;     ///< until coarse_ comes
     std::optional<ResidualFilm> residual_;  ///< residual clouds: the image instead of film_
     OnePassImage onePass_;                  ///< shaded and depth-cued views only
     bool onePassShown_ = false;

@@ -59,21 +59,30 @@ void OrbitWindow::step(double waitSeconds) {
 
 void OrbitWindow::show() {
     char title[200];
-    std::snprintf(title, sizeof title,
-                  "mcvr-client  %s  %s samples  %.2f gray RMS  azimuth %.1f  elevation %.1f",
-                  volume_.c_str(), formatCount(orbit_->samples()).c_str(),
-                  orbit_->estimatedRmsGray(), orbit_->view().azimuthDeg,
-                  orbit_->view().elevationDeg);
+    if (orbit_->showsPreview())
+        std::snprintf(title, sizeof title,
+                      "mcvr-client  %s  preview (blurred, before the coarse grid)  azimuth %.1f  "
+                      "elevation %.1f",
+                      volume_.c_str(), orbit_->view().azimuthDeg, orbit_->view().elevationDeg);
+    else
+        std::snprintf(title, sizeof title,
+                      "mcvr-client  %s  %s samples  %.2f gray RMS  azimuth %.1f  elevation %.1f",
+                      volume_.c_str(), formatCount(orbit_->samples()).c_str(),
+                      orbit_->estimatedRmsGray(), orbit_->view().azimuthDeg,
+                      orbit_->view().elevationDeg);
     window_.show(orbit_->pixels(), orbit_->channels(), title);
 }
 
 // The view is made once the stream has named its cloud (and, for a
-// residual cloud, sent its coarse grid).
+// residual cloud, sent its coarse grid or the grid's preview).
 bool OrbitWindow::haveCloud() {
     if (orbit_) return true;
     const auto cloud = chunks_.cloud();
-    if (!cloud || (cloud->residual && !chunks_.coarse())) return false;
+    if (!cloud || (cloud->residual && !chunks_.coarse() && !chunks_.preview())) return false;
     orbit_.emplace(*cloud, chunks_, settings_, budget_);
+    // A residual cloud's first image (its preview or coarse projection)
+    // comes before any chunk: shown now, not at the first chunk.
+    show();
     return true;
 }
 

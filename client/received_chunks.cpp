@@ -26,6 +26,16 @@ std::optional<CoarseGrid> ReceivedChunks::coarse() const {
     return coarse_;
 }
 
+void ReceivedChunks::setPreview(const CoarseGrid& preview) {
+    std::lock_guard lock(mutex_);
+    if (!preview_) preview_ = preview;
+}
+
+std::optional<CoarseGrid> ReceivedChunks::preview() const {
+    std::lock_guard lock(mutex_);
+    return preview_;
+}
+
 void ReceivedChunks::add(std::span<const protocol::FrameChunk> chunks) {
     std::lock_guard lock(mutex_);
     for (const protocol::FrameChunk& c : chunks) {

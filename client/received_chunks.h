@@ -7,7 +7,8 @@
 // window draws from it on another: every member is safe to call from any
 // thread, and the bytes of a chunk never move once added. A residual
 // cloud's coarse grid is kept beside its chunks, for the coarse image of
-// every view.
+// every view, and so is its preview, which a window shows until the grid
+// is in.
 
 #include <cstdint>
 #include <deque>
@@ -32,6 +33,9 @@ class ReceivedChunks {
     void setCoarse(const CoarseGrid& grid);
     /// The coarse grid, once it came (residual clouds only).
     std::optional<CoarseGrid> coarse() const;
+    /// The coarse grid's preview (core/cloud/coarse_preview.h), sent before it.
+    void setPreview(const CoarseGrid& preview);
+    std::optional<CoarseGrid> preview() const;
 
     /// Keeps a copy of `chunks`, which continue the chunks held (a frame's
     /// chunks, checked by frameChunks). Throws ArgumentError for a gap.
@@ -50,7 +54,7 @@ class ReceivedChunks {
   private:
     mutable std::mutex mutex_;
     std::optional<CloudHeader> cloud_;
-    std::optional<CoarseGrid> coarse_;
+    std::optional<CoarseGrid> coarse_, preview_;
     std::deque<std::vector<uint8_t>> bytes_;  ///< one element a chunk; a deque never moves them
     std::vector<uint64_t> ends_;              ///< samples in chunks [0, i]
 };

@@ -177,7 +177,10 @@ void ViewSession::onFrame(StreamConnection& connection, const std::vector<uint8_
         view_.setCoarse(*coarse);
         if (received_) received_->setCoarse(*coarse);
     }
-    if (preview) view_.setPreview(*preview);
+    if (preview) {
+        view_.setPreview(*preview);
+        if (received_) received_->setPreview(*preview);
+    }
     status("streaming");
     checkTarget(connection);
 }

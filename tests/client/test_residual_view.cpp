@@ -341,6 +341,53 @@ TEST_F(ResidualView, TheTurnedWindowDrawsCoarseAndResidualAtItsNewView) {
     EXPECT_THROW(orbit.image(), ArgumentError);
 }
 
+// A window on a slow link has the preview long before the coarse grid (a
+// few KB against about a MB): it shows the preview's projection, turns it
+// with drags, and changes to the exact coarse image once the grid is in.
+TEST_F(ResidualView, TheWindowShowsThePreviewUntilTheCoarseGridComes) {
+    startServer();
+    const ViewSettings v = settings("preview-window");
+    ProgressiveView view(v);
+    client::ReceivedChunks received;
+    ViewSession session(request(SampleCountStop{20000}), view);
+    session.keepChunks(received);
+    const SessionResult r = session.run();
+    ASSERT_TRUE(received.preview());
+    ASSERT_TRUE(received.coarse());
+
+    client::ReceivedChunks early;
+    early.setCloud(*r.header);
+    EXPECT_THROW(client::OrbitView(*r.header, early, v, 10.0), ArgumentError);
+    early.setPreview(*received.preview());
+    client::OrbitView orbit(*r.header, early, v, 10.0);
+    const auto previewAt = [&](const ViewParams& at) {
+        const Camera camera(r.header->volume, at, v.size);
+        return ResidualFilm(*r.header, v.film(),
+                            coarsePreviewProjection(*received.preview(), *r.header, camera))
+            .pixels();
+    };
+    EXPECT_TRUE(orbit.showsPreview());
+    EXPECT_EQ(orbit.samples(), 0u);
+    EXPECT_EQ(orbit.pixels(), previewAt(v.view));
+    EXPECT_FALSE(orbit.update());
+
+    orbit.drag(40, -20);
+    EXPECT_TRUE(orbit.update());
+    EXPECT_TRUE(orbit.showsPreview());
+    EXPECT_EQ(orbit.pixels(), previewAt(orbit.view()));
+    EXPECT_NE(orbit.pixels(), previewAt(v.view));
+
+    early.setCoarse(*received.coarse());
+    EXPECT_TRUE(orbit.update());
+    EXPECT_FALSE(orbit.showsPreview());
+    const Camera camera(r.header->volume, orbit.view(), v.size);
+    ASSERT_NE(orbit.residualImage(), nullptr);
+    EXPECT_EQ(
+        orbit.residualImage()->intensity(),
+        ResidualFilm(*r.header, v.film(), coarseProjection(*received.coarse(), *r.header, camera))
+            .intensity());
+}
+
 TEST_F(ResidualView, AShadedOrDepthViewOfAResidualCloudIsRefused) {
     ViewSettings v = settings("shaded");
     v.mode = RenderMode::Depth;
