@@ -427,15 +427,32 @@ std::string CloudCache::hashVolume(Job& job) {
 // hash is remembered by request key, so that later requests find the file.
 // residual=auto plans each K and keeps the plan of fewest bytes, or none
 // for the plain cloud, which the build then draws as any plain one.
+// Planning reads the volume twice a factor: a volume the build reads from
+// its files slab by slab (neither held in memory nor one slab) would be
+// read six times more before its first sample, so it gets the plain cloud.
 std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
                                  std::optional<ResidualPlan>& plan) {
     const CatalogueVolume& v = *job.volume;
-    if (!job.params.residual) {
-        if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
-        return cloudIdentity(mappedInfo(v.info, job.params), job.volumeHash, options,
-                             job.params.attributes())
-            .contentHash();
+    const bool auto_ = job.params.residual == protocol::CloudParams::kAutoResidual;
+    const bool plansAuto =
+        volumes_.fits(v.info) || uint64_t(v.info.voxelCount()) * sizeof(float) <= options.slabBytes;
+    if (job.params.residual && (!auto_ || plansAuto)) return identifyResidual(job, options, plan);
+    if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
+    const std::string hash = cloudIdentity(mappedInfo(v.info, job.params), job.volumeHash, options,
+                                           job.params.attributes())
+                                 .contentHash();
+    if (auto_) {
+        log_.event("residual_chosen",
+                   {{"job", job.key}, {"residual", 0}, {"reason", "read_in_slabs"}});
+        std::lock_guard lock(mutex_);
+        residualHashes_[job.key] = hash;
     }
+    return hash;
+}
+
+std::string CloudCache::identifyResidual(Job& job, const PreprocessOptions& options,
+                                         std::optional<ResidualPlan>& plan) {
+    const CatalogueVolume& v = *job.volume;
     setPhase(job, "fit", 0.0);
     auto source = volumes_.open(v, openOptions(job.params));
     std::string hash;

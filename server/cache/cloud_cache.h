@@ -158,6 +158,8 @@ class CloudCache {
     void build(Job& job);
     std::string identify(Job& job, const PreprocessOptions& options,
                          std::optional<ResidualPlan>& plan);
+    std::string identifyResidual(Job& job, const PreprocessOptions& options,
+                                 std::optional<ResidualPlan>& plan);
     void saveBuilt(Job& job, const BuiltCloud& built);
     std::string hashVolume(Job& job);
     bool useExisting(Job& job);

@@ -8,8 +8,7 @@ namespace mcvr::server {
 
 std::unique_ptr<SlabSource> VolumeMemory::open(const CatalogueVolume& volume,
                                                const VolumeOpenOptions& options) {
-    const uint64_t bytes = uint64_t(volume.info.voxelCount()) * sizeof(float);
-    if (bytes == 0 || bytes > budget_) return openVolume(volume.header, options);
+    if (!fits(volume.info)) return openVolume(volume.header, options);
     const std::string key = volume.header.string() + "|" + volume.stamp;
     std::shared_ptr<const Held> held = find(key);
     if (!held) held = load(volume, options, key);

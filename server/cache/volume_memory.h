@@ -34,6 +34,12 @@ class VolumeMemory {
     /// files. Throws what openVolume throws.
     std::unique_ptr<SlabSource> open(const CatalogueVolume& volume,
                                      const VolumeOpenOptions& options);
+    /// Whether a volume of `info` fits the budget, so that open() reads it
+    /// from memory after its first read.
+    bool fits(const VolumeInfo& info) const {
+        const uint64_t bytes = uint64_t(info.voxelCount()) * sizeof(float);
+        return bytes != 0 && bytes <= budget_;
+    }
 
   private:
     struct Held {

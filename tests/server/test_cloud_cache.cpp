@@ -159,6 +159,45 @@ TEST_F(CloudCacheTest, ResidualAutoBuildsTheCloudItMeasuresCheapest) {
     EXPECT_TRUE(logHas("\"event\":\"residual_chosen\""));
 }
 
+// Planning reads a volume twice a factor: one the build reads from its
+// files slab by slab (more than one 64 MiB slab of floats, none held in
+// memory) gets the plain cloud from residual=auto without being planned,
+// though a residual cloud would be cheaper; a small one is still planned.
+TEST_F(CloudCacheTest, ResidualAutoGivesAVolumeReadInSlabsThePlainCloud) {
+    const int n = 256, slices = 260;  // 68 MB of floats
+    std::string bytes(size_t(n) * n * slices, '\0');
+    for (int k = 0; k < slices; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                bytes[(size_t(k) * n + j) * n + i] =
+                    char(100 + 60 * std::sin(0.05 * i) * std::cos(0.04 * j) + 0.1 * k);
+    writeFile(dataDir / "large.raw", bytes);
+    writeFile(dataDir / "large.nhdr",
+              "NRRD0004\ntype: uchar\ndimension: 3\nsizes: 256 256 260\nencoding: raw\n"
+              "data file: large.raw\n");
+    server::HttpServerLimits limits = testLimits();
+    limits.volumeMemoryBytes = 0;
+    startServer(limits);
+    const json ready = waitForCloud("/api/v1/volumes/large/cloud?samples=20000&residual=auto");
+    ASSERT_EQ(ready["state"], "ready") << ready.dump();
+    std::istringstream in(get(ready["url"]).body);
+    EXPECT_FALSE(CloudReader(in).header().residual);
+    EXPECT_EQ(waitForCloud("/api/v1/volumes/large/cloud?samples=20000")["hash"], ready["hash"]);
+    EXPECT_TRUE(logHas("\"reason\":\"read_in_slabs\""));
+
+    // The small one's choice is measured: its event says the bytes it weighed.
+    ASSERT_EQ(waitForCloud("/api/v1/volumes/blob/cloud?samples=20000&residual=auto")["state"],
+              "ready");
+    std::lock_guard lock(logMutex);
+    EXPECT_EQ(std::count_if(logLines.begin(), logLines.end(),
+                            [](const std::string& l) {
+                                return l.find("residual_chosen") != std::string::npos &&
+                                       l.find("blob") != std::string::npos &&
+                                       l.find("\"bytes\"") != std::string::npos;
+                            }),
+              1);
+}
+
 TEST_F(CloudCacheTest, RangesEtagsAndHead) {
     startServer();
     const json ready = waitForCloud("/api/v1/volumes/cube/cloud?samples=30000");
