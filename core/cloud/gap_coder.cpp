@@ -12,9 +12,9 @@
 namespace mcvr {
 namespace {
 
-#define MCVR_WIDE                                                                \
-    __attribute__((                                                              \
-        target("avx512f,avx512bw,avx512vl,avx512dq,avx512vbmi,avx512vbmi2,bmi2," \
+#define MCVR_WIDE                                                                    \
+    __attribute__((                                                                  \
+        target("avx512f,avx512bw,avx512vl,avx512dq,avx512vbmi,avx512vbmi2,bmi,bmi2," \
                "popcnt")))
 
 // GCC 12 warns that its AVX-512 intrinsics read the undefined vector they
@@ -69,8 +69,10 @@ MCVR_WIDE inline uint64_t bitsAt(const uint8_t* data, size_t size, uint64_t bit)
         lo = uint64_t(_mm_cvtsi128_si64(v));
         hi = uint64_t(_mm_extract_epi64(v, 1));
     }
+    // Two shifts of hi make shift 0 need no branch, which would be taken
+    // at random one time in eight.
     const unsigned shift = unsigned(bit & 7);
-    return shift == 0 ? lo : lo >> shift | hi << (64 - shift);
+    return lo >> shift | (hi << 1) << (63 - shift);
 }
 
 // Where each of the first kGapBlock unary codes from `start` ends (the bit
@@ -101,10 +103,15 @@ MCVR_WIDE inline bool unaryEnds(const uint8_t* data, size_t size, uint64_t start
     const int c0 = std::popcount(w0);
     if (c0 + std::popcount(w1) < kGapBlock) [[unlikely]]
         return unaryEndsByWords(data, size, start, ends, unaryBits);
+    // Whether the first word holds the block's last end varies from block
+    // to block at random: selects, not branches. The lanes from c0 on (none
+    // when c0 >= kGapBlock) take the second word's ends.
     const bool inFirst = c0 >= kGapBlock;
-    ends = _mm512_mask_expand_epi16(
-        oneBitIndices(w0, 0), inFirst ? __mmask32(0) : ~__mmask32(0) << c0, oneBitIndices(w1, 64));
-    unaryBits = inFirst ? lastEnd(w0, 0) : 64 + lastEnd(w1, c0);
+    const __mmask32 fromSecond = __mmask32(~uint64_t(0) << std::min(c0, kGapBlock));
+    ends = _mm512_mask_expand_epi16(oneBitIndices(w0, 0), fromSecond, oneBitIndices(w1, 64));
+    const uint64_t first = uint64_t(0) - uint64_t(inFirst);
+    const int found = c0 & ~int(first);
+    unaryBits = (64 & ~first) + lastEnd((w0 & first) | (w1 & ~first), found);
     return true;
 }
 
@@ -175,11 +182,13 @@ MCVR_WIDE int wideBlocks(const uint8_t* data, size_t size, uint64_t& bit, int& k
                          int blocks) {
     for (int b = 0; b < blocks; ++b, gaps += kGapBlock) {
         // The k code without a branch: k changes from block to block.
+        // Masks rather than conditionals, which the compiler makes branches.
         const uint64_t code = bitsAt(data, size, bit);
-        const bool same = (code & 1) != 0, small = (code & 2) != 0;
+        const int same = -int(code & 1), small = -int(code >> 1 & 1);
         const int stepped = k + 2 * int(code >> 2 & 1) - 1, coded = int(code >> 2 & 31);
-        const int next = same ? k : small ? stepped : coded;
-        const int codeBits = same ? 1 : small ? 3 : 7;
+        const int next = (k & same) | (~same & ((stepped & small) | (coded & ~small)));
+        // 7, 1, 3, 1 bits for the codes ending 00, 1, 01.
+        const int codeBits = int(0x1317u >> (4 * (code & 3)) & 15);
         uint64_t end = 0;
         if (next < 0 || next > kMaxRiceK ||
             !wideBlock(data, size, bit + uint64_t(codeBits), next, gaps, end))
