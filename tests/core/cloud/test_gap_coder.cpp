@@ -188,5 +188,42 @@ TEST(GapCoder, WideAndScalarReadersAgree) {
     }
 }
 
+// Blocks chosen to take every way through the vector decoder, each from
+// every bit offset within a byte: unary codes that all end in the block's
+// first 64 bits and ones that run into the next 64, and k codes of each
+// kind (the same k, one up, one down, a jump).
+TEST(GapCoder, WideReaderTakesEveryWayThroughABlock) {
+    if (!hasAvx512Vbmi2()) GTEST_SKIP() << "this processor has no AVX-512 VBMI2";
+    const auto block = [](std::initializer_list<uint64_t> head, uint64_t rest) {
+        std::vector<uint64_t> gaps(head);
+        gaps.resize(kGapBlock, rest);
+        return gaps;
+    };
+    const std::vector<std::vector<uint64_t>> kinds = {
+        block({}, 0),          // k = 0, 32 unary bits: every end in the first word
+        block({20, 20}, 0),    // k = 0, 72 unary bits: ends in the second word
+        block({}, 1000),       // a jump to k = 9
+        block({}, 2000),       // one up
+        block({}, 1000),       // one down
+        block({3, 5}, 1000)};  // the same k
+    for (uint64_t shift = 0; shift < 8; ++shift)
+        for (size_t first = 0; first < kinds.size(); ++first) {
+            // The first block's first gap moves every later block by `shift` bits.
+            std::vector<uint64_t> gaps = block({shift}, 0);
+            for (size_t i = 0; i < kinds.size(); ++i) {
+                const auto& kind = kinds[(first + i) % kinds.size()];
+                gaps.insert(gaps.end(), kind.begin(), kind.end());
+            }
+            const std::vector<uint8_t> bytes = encode(gaps, 1);
+            const std::string what =
+                "shift " + std::to_string(shift) + ", first kind " + std::to_string(first);
+            bool wideEnded = false, scalarEnded = false;
+            EXPECT_EQ(decode(bytes, gaps.size(), 1, &wideEnded, true), gaps) << what;
+            EXPECT_EQ(decode(bytes, gaps.size(), 1, &scalarEnded, false), gaps) << what;
+            EXPECT_TRUE(wideEnded) << what;
+            EXPECT_TRUE(scalarEnded) << what;
+        }
+}
+
 }  // namespace
 }  // namespace mcvr
