@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/cloud/residual_fields.h"
 #include "core/image/image_quantization.h"
 #include "protocol/json_fields.h"
 #include "protocol/limits.h"
@@ -33,7 +34,12 @@ uint64_t sampleBudget(const StopRule& rule) {
 uint64_t sampleBudget(const StopRule& rule, const CloudHeader& cloud) {
     if (!cloud.residual || !(cloud.residual->densityMass > 0.0)) return budgetOf(rule, 1.0);
     const double share = cloud.residual->residualMass() / cloud.residual->densityMass;
-    return budgetOf(rule, share * share);
+    const uint64_t budget = budgetOf(rule, share * share);
+    // An error is only estimated, and the image only unbiased, once both
+    // signs' chunks are in: a target is never met before.
+    if (std::holds_alternative<TargetErrorStop>(rule))
+        return std::max(budget, samplesForBothSigns(cloud));
+    return budget;
 }
 
 void to_json(json& j, const StopRule& rule) {

@@ -40,7 +40,8 @@ using StopRule = std::variant<SampleCountStop, TargetErrorStop>;
 uint64_t sampleBudget(const StopRule& rule);
 
 /// The same for the stream of `cloud`: a residual cloud's target error
-/// takes (D/F)^2 of the samples (its variance is the residual's), a plain
+/// takes (D/F)^2 of the samples (its variance is the residual's), and at
+/// least the prefix that holds both signs (samplesForBothSigns), a plain
 /// cloud's what sampleBudget(rule) says.
 uint64_t sampleBudget(const StopRule& rule, const CloudHeader& cloud);
 

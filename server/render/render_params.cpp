@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-#include "core/cloud/residual_fields.h"
 #include "core/image/image_quantization.h"
 #include "core/shading/display_brightness.h"
 #include "protocol/canonical_text.h"
@@ -45,9 +44,7 @@ uint64_t RenderParams::samplesFor(const CloudHeader& header) const {
     if (samples) return std::min(*samples, header.sampleCount);
     const protocol::TargetErrorStop oneLevel{1.0, size.width, size.height,
                                              brightness.value_or(kDefaultBrightness)};
-    const uint64_t budget =
-        std::max(protocol::sampleBudget(oneLevel, header), samplesForBothSigns(header));
-    return std::min(budget, header.sampleCount);
+    return std::min(protocol::sampleBudget(oneLevel, header), header.sampleCount);
 }
 
 std::vector<protocol::CloudParams> imageClouds(const RenderLimits& limits) {

@@ -3,11 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include "core/cloud/residual_fields.h"
+
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/cloud/residual_fields.h"
 #include "core/image/image_quantization.h"
 #include "tests/protocol/protocol_fixtures.h"
 
@@ -229,6 +232,24 @@ TEST(StopRules, TargetErrorScalesTheEq17Budget) {
     EXPECT_EQ(sampleBudget(TargetErrorStop{kMinTargetErrorGray, kMaxImageSide, kMaxImageSide,
                                            kMaxBrightness}),
               kMaxSamples);
+}
+
+// A residual cloud's image has no error estimate, and is biased, until a
+// chunk of each sign is in: a target error never stops a stream before.
+TEST(StopRules, AResidualTargetWaitsForBothSigns) {
+    CloudHeader h;
+    h.formatVersion = 3;
+    h.sampleCount = uint64_t(1) << 20;
+    h.chunkSamples = 4096;
+    h.residual = ResidualFields{2, "tent", 1000.0, 5.0, 5.0};  // D/F = 0.01
+    const TargetErrorStop target{2.0, 32, 32, 1.0 / 16.0};
+    const uint64_t scaled = (sampleBudget(target) + 9999) / 10000;
+    ASSERT_LT(scaled, 4096u);
+    EXPECT_EQ(samplesForBothSigns(h), 4097u);
+    EXPECT_EQ(sampleBudget(target, h), 4097u);
+    EXPECT_EQ(sampleBudget(SampleCountStop{100}, h), 100u);  // a count is what it says
+    h.residual->negativeMass = 0.0;  // one sign holds it all: nothing to wait for
+    EXPECT_LE(sampleBudget(target, h), scaled + 1);
 }
 
 }  // namespace
