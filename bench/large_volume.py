@@ -45,7 +45,9 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-VIEW = ["--size", "512x512", "--azimuth", "30", "--elevation", "20"]
+# The plain cloud, whose one build is what is measured against the disk
+# (the server gives volumes read in slabs the plain cloud for auto too).
+VIEW = ["--size", "512x512", "--azimuth", "30", "--elevation", "20", "--residual", "0"]
 MIB = 1 << 20
 
 

@@ -125,8 +125,8 @@ def run_client(client_bin, port, out, samples, size, interval, residual):
     url = "http://127.0.0.1:%d/api/v1/volumes/engine" % port
     cmd = [client_bin, "view", url, "--size", size, "--samples", str(samples),
            "--interval", str(interval), "--out", out]
-    if residual:
-        cmd += ["--residual", residual]
+    # The plain cloud unless asked: the client's default (auto) would choose.
+    cmd += ["--residual", residual or "0"]
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "session.json")) as f:
         session = json.load(f)

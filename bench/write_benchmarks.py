@@ -542,7 +542,7 @@ def stream_clients(cfg, nginx, work, name, clients, kill=None):
     url = nginx.url("/api/v1/volumes/engine")
     start = time.time()
     procs = [subprocess.Popen([exe, "view", url, "--size", "256x256", "--samples", "16M",
-                               "--out", os.path.join(work, "%s-%d" % (name, i))],
+                               "--residual", "0", "--out", os.path.join(work, "%s-%d" % (name, i))],
                               stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
              for i in range(clients)]
     killed = kill(procs) if kill else None

@@ -53,11 +53,12 @@ void addOptions(ArgParser& args) {
          "size of the cloud to stream from (the server's default cloud, shared by every "
          "client, unless told otherwise)",
          "16M"},
-        {"residual", "K|auto",
+        {"residual", "K|auto|0",
          "stream the residual cloud of coarse factor K (2, 4 or 8; X-ray, tent kernel): the "
          "coarse grid first, whose exact image is the first frame, then signed samples of "
-         "the rest, which need (D/F)^2 of the samples for the same error; auto: whichever "
-         "K or the plain cloud the server measures to need the fewest bytes for --size"},
+         "the rest, which need (D/F)^2 of the samples for the same error; auto (the default "
+         "for X-ray views of tent-kernel clouds): whichever K or the plain cloud the server "
+         "measures to need the fewest bytes for --size; 0: the plain cloud"},
         {"interval", "MS", "aim for one frame this often", "250"},
         {"token-file", "FILE",
          "a file holding the bearer token of a volume the server guards (serve --tokens); "
@@ -129,10 +130,19 @@ std::string bearerToken(const ArgParser& args) {
     return token;
 }
 
-// --residual K|auto, in the words the server's cloud query uses for it.
+// --residual K|auto|0, in the words the server's cloud query uses for it.
+// Without it, X-ray views of clouds a residual cloud can stand for ask for
+// auto: the server streams the plain cloud where that is cheaper.
 int residualFactor(const ArgParser& args, const protocol::CloudParams& cloud, RenderMode mode) {
     const auto text = args.find("residual");
-    if (!text) return 0;
+    if (!text) {
+        protocol::CloudParams automatic = cloud;
+        automatic.residual = protocol::CloudParams::kAutoResidual;
+        const bool fits =
+            mode == RenderMode::XRay && protocol::residualParamsProblem(automatic).empty();
+        return fits ? automatic.residual : 0;
+    }
+    if (*text == "0") return 0;
     if (mode != RenderMode::XRay)
         throw ArgumentError("--residual makes X-ray images only (its coarse part would need the " +
                             renderModeName(mode) +

@@ -455,10 +455,11 @@ std::string CloudCache::identifyResidual(Job& job, const PreprocessOptions& opti
     const CatalogueVolume& v = *job.volume;
     setPhase(job, "fit", 0.0);
     auto source = volumes_.open(v, openOptions(job.params));
-    std::string hash;
+    std::string hash, volumeHash;
     if (job.params.residual == protocol::CloudParams::kAutoResidual) {
         ResidualChoice choice = chooseResidualFor(*source, options, job.params.image);
         plan = std::move(choice.plan);
+        volumeHash = choice.volumeHash;
         hash = plan ? plan->header.contentHash()
                     : cloudIdentity(mappedInfo(v.info, job.params), choice.volumeHash, options,
                                     job.params.attributes())
@@ -469,10 +470,15 @@ std::string CloudCache::identifyResidual(Job& job, const PreprocessOptions& opti
     } else {
         plan = planResidual(*source, options, job.params.residual);
         hash = plan->header.contentHash();
+        volumeHash = plan->header.volumeHash;
     }
     if (stampsOf(v.files) != v.stamp)
         throw Error(v.header.string() + ": the volume's files changed while it was being read; " +
                     "ask for the cloud again");
+    // As hashVolume() does: the routes know the volume's clouds by it,
+    // a guarded volume's residual clouds too.
+    hashes_.store(v, volumeHash);
+    job.volumeHash = volumeHash;
     std::lock_guard lock(mutex_);
     residualHashes_[job.key] = hash;
     return hash;

@@ -72,8 +72,8 @@ TEST_F(ClientCommand, ViewWritesFramesFinalImagesAndTheSession) {
     startServer();
     const auto dir = out.path() / "view";
     const ClientRun r = runClient("view " + url() +
-                                  " --cloud-samples 1M --size 64x48 --azimuth 30 --samples 300000 "
-                                  "--out " +
+                                  " --residual 0 --cloud-samples 1M --size 64x48 --azimuth 30 "
+                                  "--samples 300000 --out " +
                                   dir.string());
     ASSERT_EQ(r.exitCode, 0) << r.output;
     const nlohmann::json s = readJson(dir / "session.json");
@@ -151,6 +151,27 @@ TEST_F(ClientCommand, AResidualViewCountsTheCoarseFrameInItsSession) {
         << shaded.output;
 }
 
+// Without --residual an X-ray view asks for residual=auto and a view the
+// residual cloud cannot make (shaded, the box kernel) for the plain cloud;
+// --residual 0 asks for the plain cloud.
+TEST_F(ClientCommand, XRayViewsAskForTheResidualCloudAutoByDefault) {
+    startServer();
+    const auto session = [&](const std::string& options) {
+        const auto dir = out.path() / std::to_string(std::hash<std::string>{}(options));
+        const ClientRun r = runClient("view " + url() + " --cloud-samples 64K --samples 10000 " +
+                                      "--size 16x16" + options + " --out " + dir.string());
+        EXPECT_EQ(r.exitCode, 0) << options << ": " << r.output;
+        return readJson(dir / "session.json");
+    };
+    const nlohmann::json automatic = session("");
+    EXPECT_EQ(automatic.value("residual_asked", ""), "auto") << automatic.dump();
+    for (const std::string plain : {" --residual 0", " --mode shaded", " --kernel box"}) {
+        const nlohmann::json s = session(plain);
+        EXPECT_FALSE(s.contains("residual_asked")) << plain << ": " << s.dump();
+        EXPECT_FALSE(s.contains("residual")) << plain << ": " << s.dump();
+    }
+}
+
 TEST_F(ClientCommand, AGuardedVolumeTakesItsTokenFromAFileOrTheEnvironment) {
     useTokens(R"({"volumes": {"blob": ["s3cret"]}})");
     startServer();
@@ -208,8 +229,9 @@ TEST_P(ClientMatchesRender, FinalImagesEqualTheOfflineRender) {
     startServer();
     const std::string view = std::string(GetParam()) + " --size 40x32 --azimuth 30 --elevation 15";
     const auto dir = out.path() / "client";
-    const ClientRun c = runClient("view " + url() + " --cloud-samples 256K --samples 100000 " +
-                                  view + " --out " + dir.string());
+    const ClientRun c =
+        runClient("view " + url() + " --residual 0 --cloud-samples 256K --samples 100000 " + view +
+                  " --out " + dir.string());
     ASSERT_EQ(c.exitCode, 0) << c.output;
     const nlohmann::json s = readJson(dir / "session.json");
     const std::string hash = s["cloud"];

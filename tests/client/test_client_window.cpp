@@ -57,10 +57,12 @@ TEST_F(ClientWindow, ScreenshotOfTheWindowIsTheFinalImage) {
     if (!onPath("xvfb-run")) GTEST_SKIP() << "xvfb-run is not installed (Debian package xvfb)";
     startServer();
     // The residual view's image is its coarse image plus the signed chunks.
-    const std::pair<const char*, const char*> views[] = {{"xray", "--mode xray"},
+    // The default: X-ray, residual=auto.
+    const std::pair<const char*, const char*> views[] = {{"xray", "--mode xray --residual 0"},
                                                          {"shaded", "--mode shaded"},
                                                          {"depth", "--mode depth"},
-                                                         {"residual", "--residual 2"}};
+                                                         {"residual", "--residual 2"},
+                                                         {"default", ""}};
     for (const auto& [name, options] : views) {
         SCOPED_TRACE(name);
         const auto dir = out.path() / name;
@@ -138,7 +140,7 @@ TEST_F(ClientWindow, DragTurnsTheViewAndTheStillImageIsTheOfflineRenderThere) {
             << "set -e\n"
             << MCVR_CLIENT_EXE << " view http://127.0.0.1:" << link.port()
             << "/api/v1/volumes/blob --cloud-samples 1M --samples 1M --size 72x56 "
-               "--azimuth 40 --elevation 10 --mode "
+               "--azimuth 40 --elevation 10 --residual 0 --mode "
             << name << " --out " << dir.string() << " --window --window-screenshot "
             << shot.string() << " --window-frame-ms 0.2 &\n"
             << "client=$!\n"

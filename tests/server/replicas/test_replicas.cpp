@@ -81,7 +81,8 @@ class Replicas : public ServerFixture {
             MCVR_CLIENT_EXE,
             {"view", "http://127.0.0.1:" + std::to_string(c.link->port()) + "/api/v1/volumes/blob",
              "--cloud-samples", std::to_string(kCloudSamples), "--samples", std::to_string(kBudget),
-             "--size", "64x64", "--azimuth", "30", "--elevation", "20", "--out", c.out.string()},
+             "--size", "64x64", "--azimuth", "30", "--elevation", "20", "--residual", "0", "--out",
+             c.out.string()},
             c.log.string());
         clients.push_back(std::move(c));
     }
