@@ -45,9 +45,7 @@ import tempfile
 import time
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# The plain cloud, whose one build is what is measured against the disk
-# (the server gives volumes read in slabs the plain cloud for auto too).
-VIEW = ["--size", "512x512", "--azimuth", "30", "--elevation", "20", "--residual", "0"]
+VIEW = ["--size", "512x512", "--azimuth", "30", "--elevation", "20"]
 MIB = 1 << 20
 
 
@@ -152,8 +150,10 @@ def build_record(log):
 def stream(client, port, out, density):
     url = "http://127.0.0.1:%d/api/v1/volumes/phantom" % port
     start = time.monotonic()
-    subprocess.run([client, "view", url, "--out", out] + VIEW + density, check=True,
-                   stdout=subprocess.DEVNULL)
+    # The plain cloud, whose one build is what is measured against the disk
+    # (the server gives volumes read in slabs the plain cloud for auto too).
+    subprocess.run([client, "view", url, "--out", out, "--residual", "0"] + VIEW + density,
+                   check=True, stdout=subprocess.DEVNULL)
     with open(os.path.join(out, "session.json")) as f:
         session = json.load(f)
     session["wall_seconds"] = time.monotonic() - start

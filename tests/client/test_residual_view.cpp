@@ -122,6 +122,16 @@ class ResidualView : public ServerFixture {
 
     void expectUnbiased(const ProgressiveView& view, const std::string& hash);
 
+    /// The first `samples` of the cloud streamed into a view of `v`, every
+    /// frame kept in `received` as a window's store keeps them.
+    SessionResult streamKeeping(const ViewSettings& v, uint64_t samples,
+                                client::ReceivedChunks& received) {
+        ProgressiveView view(v);
+        ViewSession session(request(SampleCountStop{samples}), view);
+        session.keepChunks(received);
+        return session.run();
+    }
+
     TempDir out;
 };
 
@@ -322,11 +332,8 @@ TEST_F(ResidualView, ACoarseFrameSentAgainIsAcceptedAndChangesNothing) {
 TEST_F(ResidualView, TheTurnedWindowDrawsCoarseAndResidualAtItsNewView) {
     startServer();
     const ViewSettings v = settings("orbit");
-    ProgressiveView view(v);
     client::ReceivedChunks received;
-    ViewSession session(request(SampleCountStop{200000}), view);
-    session.keepChunks(received);
-    const SessionResult r = session.run();
+    const SessionResult r = streamKeeping(v, 200000, received);
     ASSERT_TRUE(received.coarse());
     client::OrbitView orbit(*r.header, received, v, 10.0);
     orbit.drag(40, -20);  // 20 degrees of azimuth, -10 of elevation
@@ -347,11 +354,8 @@ TEST_F(ResidualView, TheTurnedWindowDrawsCoarseAndResidualAtItsNewView) {
 TEST_F(ResidualView, TheWindowShowsThePreviewUntilTheCoarseGridComes) {
     startServer();
     const ViewSettings v = settings("preview-window");
-    ProgressiveView view(v);
     client::ReceivedChunks received;
-    ViewSession session(request(SampleCountStop{20000}), view);
-    session.keepChunks(received);
-    const SessionResult r = session.run();
+    const SessionResult r = streamKeeping(v, 20000, received);
     ASSERT_TRUE(received.preview());
     ASSERT_TRUE(received.coarse());
 
