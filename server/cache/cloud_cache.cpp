@@ -302,8 +302,7 @@ std::optional<CloudFile> CloudCache::find(const std::string& hash,
         return std::nullopt;
     }
     if (auto job = jobsByHash_.find(hash); job != jobsByHash_.end()) {
-        const std::string& volumeHash = job->second->volumeHash;
-        mark(volumeHash.empty() ? headerVolumeLocked(hash) : volumeHash);
+        mark(job->second->volumeHash);
         return std::nullopt;
     }
     indexPremade();
@@ -314,8 +313,10 @@ std::optional<CloudFile> CloudCache::find(const std::string& hash,
     job->key = "check:" + hash;
     job->checkOnly = true;
     job->hash = hash;
+    // Read once, for every request while the check runs.
+    job->volumeHash = headerVolumeLocked(hash);
     submitLocked(job);
-    mark(headerVolumeLocked(hash));
+    mark(job->volumeHash);
     return std::nullopt;
 }
 
@@ -435,7 +436,7 @@ std::string CloudCache::identify(Job& job, const PreprocessOptions& options,
     const CatalogueVolume& v = *job.volume;
     const bool auto_ = job.params.residual == protocol::CloudParams::kAutoResidual;
     const bool plansAuto =
-        volumes_.fits(v.info) || uint64_t(v.info.voxelCount()) * sizeof(float) <= options.slabBytes;
+        volumes_.fits(v.info) || VolumeMemory::bytesOf(v.info) <= options.slabBytes;
     if (job.params.residual && (!auto_ || plansAuto)) return identifyResidual(job, options, plan);
     if (job.volumeHash.empty()) job.volumeHash = hashVolume(job);
     const std::string hash = cloudIdentity(mappedInfo(v.info, job.params), job.volumeHash, options,
@@ -461,7 +462,7 @@ std::string CloudCache::identifyResidual(Job& job, const PreprocessOptions& opti
         plan = std::move(choice.plan);
         volumeHash = choice.volumeHash;
         hash = plan ? plan->header.contentHash()
-                    : cloudIdentity(mappedInfo(v.info, job.params), choice.volumeHash, options,
+                    : cloudIdentity(mappedInfo(v.info, job.params), volumeHash, options,
                                     job.params.attributes())
                           .contentHash();
         log_.event("residual_chosen", {{"job", job.key},

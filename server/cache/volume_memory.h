@@ -37,8 +37,11 @@ class VolumeMemory {
     /// Whether a volume of `info` fits the budget, so that open() reads it
     /// from memory after its first read.
     bool fits(const VolumeInfo& info) const {
-        const uint64_t bytes = uint64_t(info.voxelCount()) * sizeof(float);
-        return bytes != 0 && bytes <= budget_;
+        return bytesOf(info) != 0 && bytesOf(info) <= budget_;
+    }
+    /// The bytes a volume of `info` takes held, as floats.
+    static uint64_t bytesOf(const VolumeInfo& info) {
+        return uint64_t(info.voxelCount()) * sizeof(float);
     }
 
   private:
